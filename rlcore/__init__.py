@@ -1,0 +1,24 @@
+"""rlcore: the computations behind the app, headless and tested.
+
+Everything public is re-exported here; see each module's docstring for the equations
+and thesis references.
+"""
+
+from .approximation import Fit, least_squares_fit, mse_by_dimension
+from .environments import (
+    MAZE_PRESETS, PRESETS, graph_mdp, load_env, load_maze, low_stretch_tree, multichain_mdp,
+    open_grid_maze, open_world_mdp, three_room_maze, torus_mdp, tree_mdp,
+)
+from .errors import InputError
+from .graphs import estimated_graph, ground_truth_graph, laplacian, smoothness
+from .maze import MAX_CELLS, GridDynamics, Maze, cell_kinds, maze_to_mdp, parse_maze
+from .mdp import FiniteMDP, from_dense
+from .representations import REGISTRY, FeatureSpec, Method, Param, compute_features, get_method
+from .representations.pvf import fix_signs, smallest_eigenpairs
+from .sampling import Sampler, Transitions, episodes, random_walks
+from .solvers import (
+    greedy_policy, iterative_policy_evaluation, optimal_values, policy_evaluation, policy_iteration,
+    q_from_v, random_policy_values, state_values, successor_representation, value_iteration,
+)
+
+__all__ = [name for name in dir() if not name.startswith("_")]

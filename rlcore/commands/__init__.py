@@ -1,0 +1,1 @@
+"""Subcommands of ``python -m rlcore``, one module each (see :mod:`rlcore.cli`)."""

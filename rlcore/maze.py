@@ -1,0 +1,179 @@
+"""Grid mazes: the plain-text format and the dynamics of thesis §4.3.1.
+
+Format: one character per cell, rows of equal length.
+
+======  =====================================================================
+``#``   wall (not a state)
+``.``   free cell
+``~``   difficult access: a move into it succeeds w.p. ``difficult_success``
+``G``   goal: ``goal_reward`` on entering it, terminal
+``X``   danger: ``danger_reward`` on entering it
+``S``   start (optional; otherwise episodes start anywhere)
+======  =====================================================================
+
+Dynamics (§4.3.1): four actions (up, right, down, left); a possible move succeeds
+with probability ``success`` (``difficult_success`` into a ``~`` cell), otherwise the
+agent stays; a move into a wall or off the grid leaves it in place.  Rewards are paid
+when the agent moves into a different cell; a failed move or a bump pays nothing.
+States are the non-wall cells in row-major order.
+"""
+
+from __future__ import annotations
+
+from collections import deque
+from dataclasses import dataclass
+
+import numpy as np
+import scipy.sparse as sp
+
+from .errors import InputError
+from .mdp import FiniteMDP
+
+WALL, FREE, DIFFICULT, GOAL, DANGER, START = "#", ".", "~", "G", "X", "S"
+CELL_CHARS = frozenset(WALL + FREE + DIFFICULT + GOAL + DANGER + START)
+ACTION_NAMES = ("up", "right", "down", "left")
+ACTION_DELTAS = ((-1, 0), (0, 1), (1, 0), (0, -1))
+
+#: Largest maze a user may load (cells, walls included): keeps every exact solver
+#: and sparse eigensolver well under a second on the server. The thesis's largest,
+#: the 100x50 three-room, has 5,000.
+MAX_CELLS = 10_000
+
+
+@dataclass(frozen=True)
+class Maze:
+    """A parsed maze: ``rows`` is the layout, one string per row (hashable, for caching)."""
+
+    rows: tuple[str, ...]
+    name: str = "maze"
+
+    @property
+    def shape(self) -> tuple[int, int]:
+        return len(self.rows), len(self.rows[0])
+
+    def cells(self) -> list[tuple[int, int]]:
+        """Non-wall cells in row-major order: the states."""
+        return [(r, c) for r, row in enumerate(self.rows) for c, ch in enumerate(row) if ch != WALL]
+
+    def count(self, chars: str) -> int:
+        return sum(row.count(ch) for row in self.rows for ch in chars)
+
+    @property
+    def text(self) -> str:
+        return "\n".join(self.rows)
+
+
+@dataclass(frozen=True)
+class GridDynamics:
+    """Parameters of the grid dynamics and rewards (defaults from thesis §4.3.1, §5.4)."""
+
+    success: float = 0.9
+    difficult_success: float = 0.2
+    goal_reward: float = 100.0
+    danger_reward: float = -10.0
+    gamma: float = 0.9
+
+    def __post_init__(self):
+        for name in ("success", "difficult_success"):
+            v = getattr(self, name)
+            if not 0.0 < v <= 1.0:
+                raise InputError(f"{name} must be in (0, 1], got {v}.")
+        if not 0.0 < self.gamma <= 1.0:
+            raise InputError(f"gamma must be in (0, 1], got {self.gamma}.")
+
+
+def parse_maze(text: str, name: str = "maze", max_cells: int = MAX_CELLS,
+               require_goal: bool = True) -> Maze:
+    """Parse and validate a maze; every problem raises :class:`InputError`."""
+    lines = [line.rstrip("\r") for line in text.strip("\n").split("\n")]
+    lines = [line for line in lines if line.strip() != ""]
+    if not lines:
+        raise InputError("The maze is empty.")
+    width = len(lines[0])
+    for i, line in enumerate(lines):
+        if len(line) != width:
+            raise InputError(
+                f"Row {i + 1} has {len(line)} characters but row 1 has {width}: rows must have equal length."
+            )
+        bad = sorted(set(line) - CELL_CHARS)
+        if bad:
+            raise InputError(
+                f"Row {i + 1} has unknown character {bad[0]!r}; use # . ~ G X S."
+            )
+    if len(lines) * width > max_cells:
+        raise InputError(
+            f"The maze has {len(lines) * width} cells; the limit is {max_cells}."
+        )
+    maze = Maze(tuple(lines), name)
+    if maze.count(FREE + DIFFICULT + GOAL + DANGER + START) == 0:
+        raise InputError("The maze has no free cell.")
+    if maze.count(START) > 1:
+        raise InputError("The maze has more than one start cell S.")
+    if require_goal:
+        if maze.count(GOAL) == 0:
+            raise InputError("The maze has no goal cell G.")
+        if not _goal_reachable(maze):
+            raise InputError("No cell can reach the goal: it is walled in.")
+    return maze
+
+
+def _goal_reachable(maze: Maze) -> bool:
+    """True when some non-goal cell reaches a goal through free cells."""
+    h, w = maze.shape
+    goals = [(r, c) for r, c in maze.cells() if maze.rows[r][c] == GOAL]
+    seen = set(goals)
+    queue = deque(goals)
+    while queue:
+        r, c = queue.popleft()
+        for dr, dc in ACTION_DELTAS:
+            nr, nc = r + dr, c + dc
+            if 0 <= nr < h and 0 <= nc < w and (nr, nc) not in seen:
+                ch = maze.rows[nr][nc]
+                if ch == WALL:
+                    continue
+                if ch != GOAL:
+                    return True
+                seen.add((nr, nc))
+                queue.append((nr, nc))
+    return False
+
+
+def maze_to_mdp(maze: Maze, dynamics: GridDynamics = GridDynamics()) -> FiniteMDP:
+    """The MDP of a maze under the grid dynamics of §4.3.1 (see module docstring)."""
+    cells = maze.cells()
+    index = {cell: i for i, cell in enumerate(cells)}
+    n = len(cells)
+    h, w = maze.shape
+    kind = np.array([maze.rows[r][c] for r, c in cells])
+    terminal = kind == GOAL
+    enter_reward = np.where(kind == GOAL, dynamics.goal_reward,
+                            np.where(kind == DANGER, dynamics.danger_reward, 0.0))
+    P, R = [], []
+    for dr, dc in ACTION_DELTAS:
+        rows, cols, probs, rews = [], [], [], []
+        for s, (r, c) in enumerate(cells):
+            target = index.get((r + dr, c + dc)) if 0 <= r + dr < h and 0 <= c + dc < w else None
+            if terminal[s] or target is None:
+                rows.append(s); cols.append(s); probs.append(1.0); rews.append(0.0)
+                continue
+            p = dynamics.difficult_success if kind[target] == DIFFICULT else dynamics.success
+            rows += [s, s]; cols += [target, s]; probs += [p, 1.0 - p]
+            rews += [enter_reward[target], 0.0]
+        P.append(sp.csr_matrix((probs, (rows, cols)), shape=(n, n)))
+        # Explicit zeros would be dropped by coo->csr summing; keep rewards aligned to P.
+        R.append(sp.csr_matrix((rews, (rows, cols)), shape=(n, n)))
+    start = None
+    if maze.count(START):
+        start = (kind == START).astype(float)
+    walls = np.array([[ch == WALL for ch in row] for row in maze.rows])
+    return FiniteMDP(
+        P=tuple(P), R_sas=tuple(R), terminal=terminal, gamma=dynamics.gamma,
+        name=maze.name, coords=np.array(cells, dtype=int), grid_shape=(h, w),
+        labels=tuple(f"({r},{c})" for r, c in cells), start=start,
+        action_names=ACTION_NAMES, action_deltas=ACTION_DELTAS, walls=walls,
+    )
+
+
+def cell_kinds(maze: Maze) -> np.ndarray:
+    """The character of each state, in state order."""
+    return np.array([maze.rows[r][c] for r, c in maze.cells()])

@@ -1,0 +1,34 @@
+"""What several representations share: the state graph they are learned on.
+
+Graph-based methods (PVFs, node2vec, ...) run either on the ground-truth graph of
+the MDP or on the graph estimated from samples (thesis Alg. 1 in §4.3: sample
+collection, then ``embed(D, d)``).  The sample set is ``n_walks`` random walks of
+``walk_steps`` steps under the random policy (§4.3.1: 100 walks of length 100), drawn
+with the method's Generator so the whole pipeline follows the spec's seed.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import scipy.sparse as sp
+
+from ..graphs import estimated_graph, ground_truth_graph
+from ..mdp import FiniteMDP
+from ..sampling import random_walks
+from .registry import Param
+
+GRAPH_PARAMS = (
+    Param("graph", "true", "State graph: 'true' (weighted by transition probabilities) or "
+          "'estimated' (unit edges between consecutive sampled states, Alg. 1).", str,
+          choices=("true", "estimated")),
+    Param("sample_walks", 100, "Random walks collected to estimate the graph (§4.3.1: 100).", int, low=1),
+    Param("sample_steps", 100, "Steps per sampled walk (§4.3.1: 100).", int, low=1),
+)
+
+
+def state_graph(mdp: FiniteMDP, params: dict, rng: np.random.Generator) -> sp.csr_matrix:
+    """The adjacency of the ground-truth or the estimated graph, as ``params['graph']`` says."""
+    if params["graph"] == "true":
+        return ground_truth_graph(mdp)
+    samples = random_walks(mdp, params["sample_walks"], params["sample_steps"], rng)
+    return estimated_graph(mdp.n_states, samples)

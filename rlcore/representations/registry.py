@@ -1,0 +1,152 @@
+"""The representation interface: a registry of feature constructors and their specs.
+
+A method maps ``(mdp, dim, rng, params) -> features``, an ``S x dim`` array with one
+row per state.  Each method declares its hyperparameters once, as :class:`Param`
+records with defaults, bounds and help text: the CLI builds its flags from them, the
+app its widgets, and the tests their default settings, so defaults live in one place.
+
+A :class:`FeatureSpec` names a method, a dimension, a seed and hyperparameter values;
+it is frozen, hashable (a cache key) and validated when built, with every problem
+reported as :class:`~rlcore.errors.InputError`.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any, Callable
+
+import numpy as np
+
+from ..errors import InputError
+from ..mdp import FiniteMDP
+
+
+@dataclass(frozen=True)
+class Param:
+    """One hyperparameter: type, default, bounds (inclusive unless ``*_open``), help."""
+
+    name: str
+    default: Any
+    help: str
+    kind: type = float
+    low: float | None = None
+    high: float | None = None
+    low_open: bool = False
+    choices: tuple | None = None
+
+    def check(self, value: Any) -> Any:
+        """``value`` coerced to ``kind``; raises InputError when out of bounds."""
+        try:
+            if self.kind is bool and isinstance(value, str):
+                value = value.strip().lower() in ("1", "true", "yes")
+            elif self.kind is int and isinstance(value, float) and not value.is_integer():
+                raise ValueError
+            value = self.kind(value)
+        except (TypeError, ValueError):
+            raise InputError(f"{self.name} must be of type {self.kind.__name__}, got {value!r}.") from None
+        if self.choices is not None and value not in self.choices:
+            raise InputError(f"{self.name} must be one of {', '.join(map(str, self.choices))}; got {value!r}.")
+        if self.low is not None and (value <= self.low if self.low_open else value < self.low):
+            bound = "greater than" if self.low_open else "at least"
+            raise InputError(f"{self.name} must be {bound} {self.low}, got {value}.")
+        if self.high is not None and value > self.high:
+            raise InputError(f"{self.name} must be at most {self.high}, got {value}.")
+        return value
+
+
+@dataclass(frozen=True)
+class Method:
+    """A registered representation; ``max_dim(mdp, params)`` bounds the dimension."""
+
+    name: str
+    label: str
+    description: str
+    build: Callable[[FiniteMDP, int, np.random.Generator, dict], np.ndarray]
+    params: tuple[Param, ...] = ()
+    max_dim: Callable[[FiniteMDP, dict], int] = lambda mdp, params: mdp.n_states
+    min_dim: int = 1
+
+    def defaults(self) -> dict:
+        return {p.name: p.default for p in self.params}
+
+    def param(self, name: str) -> Param:
+        for p in self.params:
+            if p.name == name:
+                return p
+        raise KeyError(name)
+
+
+REGISTRY: dict[str, Method] = {}
+
+
+def register(method: Method) -> Method:
+    """Add ``method`` to the registry (module import time)."""
+    if method.name in REGISTRY:
+        raise ValueError(f"representation {method.name!r} registered twice")
+    REGISTRY[method.name] = method
+    return method
+
+
+def get_method(name: str) -> Method:
+    try:
+        return REGISTRY[name]
+    except KeyError:
+        raise InputError(f"Unknown method {name!r}; choose one of {', '.join(sorted(REGISTRY))}.") from None
+
+
+@dataclass(frozen=True)
+class FeatureSpec:
+    """Which features to build: method, dimension, seed, hyperparameters (sorted pairs).
+
+    Omitted hyperparameters take the method's defaults, so two specs that mean the
+    same features compare (and hash) equal.
+    """
+
+    method: str
+    dim: int
+    seed: int = 0
+    params: tuple[tuple[str, Any], ...] = field(default=())
+
+    def __post_init__(self):
+        method = get_method(self.method)
+        given = dict(self.params)
+        unknown = sorted(set(given) - {p.name for p in method.params})
+        if unknown:
+            raise InputError(f"{self.method} has no parameter {unknown[0]!r}.")
+        full = {p.name: p.check(given.get(p.name, p.default)) for p in method.params}
+        object.__setattr__(self, "params", tuple(sorted(full.items())))
+        if isinstance(self.dim, bool) or not isinstance(self.dim, (int, np.integer)):
+            raise InputError(f"The dimension must be a whole number, got {self.dim!r}.")
+        if self.dim < method.min_dim:
+            raise InputError(f"The dimension must be at least {method.min_dim}, got {self.dim}.")
+        if not isinstance(self.seed, (int, np.integer)) or self.seed < 0:
+            raise InputError(f"The seed must be a non-negative whole number, got {self.seed!r}.")
+
+    @classmethod
+    def of(cls, method: str, dim: int, seed: int = 0, **params) -> "FeatureSpec":
+        return cls(method, int(dim), int(seed), tuple(sorted(params.items())))
+
+    @property
+    def kwargs(self) -> dict:
+        return dict(self.params)
+
+
+def check_dimension(mdp: FiniteMDP, spec: FeatureSpec) -> None:
+    """Raise InputError when ``spec.dim`` exceeds what the method gives on ``mdp``."""
+    method = get_method(spec.method)
+    top = method.max_dim(mdp, spec.kwargs)
+    if spec.dim > top:
+        raise InputError(
+            f"{method.label} gives at most {top} dimensions on this environment "
+            f"({mdp.n_states} states); got {spec.dim}."
+        )
+
+
+def compute_features(mdp: FiniteMDP, spec: FeatureSpec) -> np.ndarray:
+    """The ``S x dim`` features of ``spec`` on ``mdp``; same spec, same numbers."""
+    check_dimension(mdp, spec)
+    rng = np.random.default_rng(spec.seed)
+    features = np.asarray(get_method(spec.method).build(mdp, spec.dim, rng, spec.kwargs), dtype=float)
+    if features.shape != (mdp.n_states, spec.dim):
+        raise RuntimeError(f"{spec.method} returned shape {features.shape}, expected {(mdp.n_states, spec.dim)}")
+    return features

@@ -1,0 +1,115 @@
+"""Exact dynamic programming on a :class:`~rlcore.mdp.FiniteMDP` (thesis Ch. 2).
+
+With ``M_pi = P_pi diag(1 - terminal)`` (a transition into a terminal state is not
+discounted onward, see :mod:`rlcore.mdp`):
+
+* exact policy evaluation (eq. 2.13-2.14): ``V_pi = (I - gamma M_pi)^-1 r_pi``,
+  a sparse linear solve;
+* iterative policy evaluation: ``V <- r_pi + gamma M_pi V`` until the change is small;
+* ``Q(s, a) = R(s, a) + gamma sum_s' P[a][s, s'] (1 - terminal(s')) V(s')``;
+* value iteration: ``V <- max_a Q(s, a)``; policy iteration: evaluate exactly, act
+  greedily, stop when the greedy policy is stable;
+* the successor representation (eq. 5.13): ``Psi = (I - gamma M_pi)^-1``, so that
+  ``V_pi = Psi r_pi``.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import scipy.sparse as sp
+import scipy.sparse.linalg as spla
+
+from .mdp import FiniteMDP
+
+
+def _discounted_policy_matrix(mdp: FiniteMDP, pi: np.ndarray) -> sp.csr_matrix:
+    return sp.csr_matrix(mdp.policy_matrix(pi) @ sp.diags(mdp.continuation))
+
+
+def policy_evaluation(mdp: FiniteMDP, pi: np.ndarray) -> np.ndarray:
+    """Exact ``V_pi`` by a sparse solve of ``(I - gamma M_pi) V = r_pi`` (eq. 2.14)."""
+    A = sp.identity(mdp.n_states, format="csc") - mdp.gamma * _discounted_policy_matrix(mdp, pi)
+    return np.asarray(spla.spsolve(sp.csc_matrix(A), mdp.policy_reward(pi)), dtype=float).ravel()
+
+
+def iterative_policy_evaluation(mdp: FiniteMDP, pi: np.ndarray, tol: float = 1e-10,
+                                max_iter: int = 100_000) -> np.ndarray:
+    """``V <- r_pi + gamma M_pi V`` from ``V = 0`` until ``max |dV| < tol`` (eq. 2.13)."""
+    M = _discounted_policy_matrix(mdp, pi)
+    r = mdp.policy_reward(pi)
+    V = np.zeros(mdp.n_states)
+    for _ in range(max_iter):
+        new = r + mdp.gamma * (M @ V)
+        if np.max(np.abs(new - V)) < tol:
+            return new
+        V = new
+    return V
+
+
+def q_from_v(mdp: FiniteMDP, V: np.ndarray) -> np.ndarray:
+    """``Q[s, a] = R[s, a] + gamma P[a] ((1 - terminal) * V)``."""
+    cont = mdp.continuation * V
+    return mdp.R + mdp.gamma * np.stack([p @ cont for p in mdp.P], axis=1)
+
+
+def greedy_policy(mdp: FiniteMDP, V: np.ndarray, tol: float = 1e-9) -> np.ndarray:
+    """Deterministic greedy policy (``S x A`` one-hot); ties go to the lowest action."""
+    Q = q_from_v(mdp, V)
+    best = np.argmax(Q >= Q.max(axis=1, keepdims=True) - tol, axis=1)
+    pi = np.zeros_like(Q)
+    pi[np.arange(mdp.n_states), best] = 1.0
+    return pi
+
+
+def value_iteration(mdp: FiniteMDP, tol: float = 1e-10, max_iter: int = 100_000) -> np.ndarray:
+    """Optimal ``V*`` by ``V <- max_a Q(s, a)`` until ``max |dV| < tol``."""
+    V = np.zeros(mdp.n_states)
+    for _ in range(max_iter):
+        new = q_from_v(mdp, V).max(axis=1)
+        if np.max(np.abs(new - V)) < tol:
+            return new
+        V = new
+    return V
+
+
+def policy_iteration(mdp: FiniteMDP, max_iter: int = 1_000) -> tuple[np.ndarray, np.ndarray]:
+    """Policy iteration from the uniform policy; returns ``(V*, pi*)``."""
+    pi = mdp.uniform_policy()
+    V = policy_evaluation(mdp, pi)
+    for _ in range(max_iter):
+        new_pi = greedy_policy(mdp, V)
+        new_V = policy_evaluation(mdp, new_pi)
+        if np.array_equal(new_pi, pi) or np.max(np.abs(new_V - V)) < 1e-12:
+            return new_V, new_pi
+        pi, V = new_pi, new_V
+    return V, pi
+
+
+def optimal_values(mdp: FiniteMDP) -> np.ndarray:
+    """``V*``: policy iteration when ``gamma < 1``; value iteration when ``gamma = 1``,
+    where an improper intermediate policy (one that never terminates) would make the
+    exact evaluation singular."""
+    if mdp.gamma < 1.0:
+        return policy_iteration(mdp)[0]
+    return value_iteration(mdp)
+
+
+def random_policy_values(mdp: FiniteMDP) -> np.ndarray:
+    """Values of the environment's random policy (uniform, or its ``default_policy``)."""
+    return policy_evaluation(mdp, mdp.uniform_policy())
+
+
+def state_values(mdp: FiniteMDP, policy: str) -> np.ndarray:
+    """``V`` of the ``"random"`` or the ``"optimal"`` policy."""
+    if policy == "random":
+        return random_policy_values(mdp)
+    if policy == "optimal":
+        return optimal_values(mdp)
+    raise ValueError(f"policy must be 'random' or 'optimal', got {policy!r}")
+
+
+def successor_representation(mdp: FiniteMDP, pi: np.ndarray | None = None) -> np.ndarray:
+    """Dense ``Psi = (I - gamma M_pi)^-1`` (eq. 5.13); ``pi`` defaults to the random policy."""
+    pi = mdp.uniform_policy() if pi is None else pi
+    M = _discounted_policy_matrix(mdp, pi).toarray()
+    return np.linalg.solve(np.eye(mdp.n_states) - mdp.gamma * M, np.eye(mdp.n_states))
