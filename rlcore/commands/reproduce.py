@@ -1,0 +1,48 @@
+"""``reproduce``: run a thesis study, write DIR/ID.json (numbers) and DIR/ID.html (figure)."""
+
+import json
+from pathlib import Path
+
+import numpy as np
+
+from ..errors import InputError
+from ..studies import STUDIES, get_study
+
+NAME = "reproduce"
+HELP = "reproduce a figure or table of the thesis as data (JSON) and a plotly figure (HTML)"
+
+
+def add_arguments(p):
+    p.add_argument("id", nargs="?", help="study id, e.g. fig4.6 (see --list)")
+    p.add_argument("--list", action="store_true", help="list the study ids and exit")
+    p.add_argument("--quick", action="store_true", help="small settings that finish in under a minute")
+    p.add_argument("--seed", type=int, default=0, help="root seed of the study")
+    p.add_argument("--out", default="out", help="output folder (default ./out)")
+
+
+def _plain(obj):
+    if isinstance(obj, np.ndarray):
+        return obj.tolist()
+    if isinstance(obj, np.generic):
+        return obj.item()
+    raise TypeError(type(obj).__name__)
+
+
+def run(args):
+    if args.list:
+        return {"studies": [{"id": s.id, "title": s.title} for s in STUDIES.values()]}
+    if not args.id:
+        raise InputError("Give a study id or --list.")
+    study = get_study(args.id)
+    if args.seed < 0:
+        raise InputError("The seed must be non-negative.")
+    data = study.run(quick=args.quick, seed=args.seed)
+    out = Path(args.out)
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+        (out / f"{study.id}.json").write_text(json.dumps(data, default=_plain))
+        study.figure(data).write_html(out / f"{study.id}.html", include_plotlyjs=True)
+    except OSError as err:
+        raise InputError(f"Cannot write to {out}: {err}.") from err
+    return {"id": study.id, "json": str(out / f"{study.id}.json"), "html": str(out / f"{study.id}.html"),
+            "summary": study.summary(data)}

@@ -1,0 +1,39 @@
+"""One runner for every sweep (methods x dimensions x seeds, hyperparameter grids).
+
+``run_sweep(task, configs)`` evaluates ``task(**config)`` for each config through
+``joblib.Parallel``.  The backend is joblib's choice by default; wrapping a call in
+``joblib.parallel_config(backend="dask")`` (or ``"ray"``, after registering it) sends
+the same sweep to a cluster without code changes.  Tasks must be module-level
+functions of plain arguments (picklable) and take their seed as an argument, so
+results do not depend on which worker ran them.
+"""
+
+from __future__ import annotations
+
+import itertools
+from typing import Any, Callable, Iterable
+
+from joblib import Parallel, delayed
+
+
+def grid(**axes: Iterable) -> list[dict[str, Any]]:
+    """Cartesian product of named axes as a list of dicts, in row-major order."""
+    names = list(axes)
+    return [dict(zip(names, values)) for values in itertools.product(*(list(axes[n]) for n in names))]
+
+
+def run_sweep(task: Callable[..., Any], configs: list[dict[str, Any]], n_jobs: int = 1,
+              progress: Callable[[int, int], None] | None = None) -> list[Any]:
+    """``[task(**c) for c in configs]``, in order, through joblib.
+
+    ``progress(done, total)`` is called as results arrive (results are still returned
+    in the order of ``configs``).
+    """
+    total = len(configs)
+    results = []
+    parallel = Parallel(n_jobs=n_jobs, return_as="generator")
+    for i, result in enumerate(parallel(delayed(task)(**c) for c in configs)):
+        results.append(result)
+        if progress is not None:
+            progress(i + 1, total)
+    return results
