@@ -1,0 +1,62 @@
+"""Small pieces the Chapter 4-5 studies share: seeds of repeated runs, spread of results,
+the §5.1 environments and cached feature matrices."""
+
+from __future__ import annotations
+
+from functools import lru_cache
+
+import numpy as np
+
+from ..environments import PRESETS, load_env, load_maze
+from ..maze import GridDynamics, maze_to_mdp
+from ..mdp import FiniteMDP
+from ..representations import FeatureSpec, compute_features
+
+
+def run_seeds(seed: int, n_runs: int) -> list[int]:
+    """Independent seeds of ``n_runs`` repetitions, derived from a study's root seed.
+
+    Spawned with :class:`numpy.random.SeedSequence`, so the first ``k`` of ``n`` runs do
+    not depend on ``n``: a quick run is a prefix of the full one.
+    """
+    return [int(child.generate_state(1)[0]) for child in np.random.SeedSequence(seed).spawn(n_runs)]
+
+
+def spread(values) -> dict:
+    """Mean, standard deviation (ddof 0), min and max of repeated measurements."""
+    v = np.asarray(values, dtype=float)
+    return {"mean": float(v.mean()), "std": float(v.std()), "min": float(v.min()), "max": float(v.max()),
+            "n": int(v.size)}
+
+
+@lru_cache(maxsize=None)
+def section51_env(name: str) -> FiniteMDP:
+    """The environments of §5.1 with reward +1 at the rewarding node and gamma 0.9.
+
+    The tree and torus presets already pay +1 at their rewarding node; the four-room
+    maze pays +1 (not the +100 of §5.4) on entering its goal cell, which stays
+    terminal as in the maze format.
+    """
+    if PRESETS[name].maze is None:
+        return load_env(name)
+    return maze_to_mdp(load_maze(name), GridDynamics(goal_reward=1.0, gamma=0.9))
+
+
+@lru_cache(maxsize=None)
+def cached_env(name: str) -> FiniteMDP:
+    return load_env(name)
+
+
+@lru_cache(maxsize=64)
+def _features(env_key: tuple, spec: FeatureSpec) -> np.ndarray:
+    mdp = section51_env(env_key[1]) if env_key[0] == "s51" else cached_env(env_key[1])
+    out = compute_features(mdp, spec)
+    out.setflags(write=False)
+    return out
+
+
+def features(env: str, spec: FeatureSpec, section51: bool = False) -> np.ndarray:
+    """``compute_features`` on a preset (or its §5.1 variant), cached within a process:
+    the same spec gives the same numbers, so studies that show the same embedding
+    (Fig 5.3 and A.2, say) compute it once."""
+    return _features(("s51" if section51 else "preset", env), spec)
