@@ -1,0 +1,152 @@
+"""Fig 4.9 (thesis §4.3.2): GraphWave's value map, and equal embeddings of symmetric states.
+
+The thesis fits the two-room's values with GRPI (LSPI) on GraphWave features of
+dimension 70 and finds that geometrically similar states (the corners) get similar
+values, because GraphWave embeds structure, not position.  Here:
+
+* value map: least squares (eq. 4.10) of the optimal ``V*`` of the 10x10 two-room on
+  GraphWave features of the ground-truth graph, ``d = 70`` capped at the largest even
+  dimension GraphWave gives (``2 floor(|S|/2)``); LSPI is left out so the map shows
+  what the features can represent, not the control loop's noise;
+* MSE against ``V*`` for several ``d``, GraphWave vs PVFs vs random features (mean of
+  ``n_random`` draws) of the same dimension;
+* corners (cells with one wall above or below and one left or right): the mean
+  pairwise distance of their embeddings over the mean pairwise distance of all
+  embeddings (0 = all corners embedded alike);
+* exact symmetry: the automorphisms of the weighted ground-truth graph (networkx
+  VF2 with equal edge weights), on this environment and on the small two-room of
+  Fig 4.2 (whose rows mirror); the largest embedding difference between a state and
+  its image under any automorphism, to compare with the typical distance.
+"""
+
+from __future__ import annotations
+
+import networkx as nx
+import numpy as np
+import plotly.graph_objects as go
+from networkx.algorithms.isomorphism import GraphMatcher
+from plotly.subplots import make_subplots
+
+from ..approximation import least_squares_fit
+from ..environments import load_maze
+from ..graphs import ground_truth_graph
+from ..maze import Maze, WALL
+from ..representations import REGISTRY, FeatureSpec
+from ..solvers import optimal_values
+from . import Study, register_study
+from ._common import cached_env, features, run_seeds
+from ._plots import curves_figure, state_map_traces
+
+THESIS_DIM = 70
+
+
+def corner_cells(maze: Maze) -> list[int]:
+    """States with exactly one wall among up/down and exactly one among left/right."""
+    h, w = maze.shape
+
+    def wall(r, c):
+        return not (0 <= r < h and 0 <= c < w) or maze.rows[r][c] == WALL
+
+    return [s for s, (r, c) in enumerate(maze.cells())
+            if (wall(r - 1, c) != wall(r + 1, c)) and (wall(r, c - 1) != wall(r, c + 1))]
+
+
+def automorphisms(mdp) -> list[dict]:
+    """Every automorphism of the weighted ground-truth graph, identity first."""
+    W = ground_truth_graph(mdp)
+    G = nx.from_scipy_sparse_array(W)
+    G.add_nodes_from(range(mdp.n_states))
+    matcher = GraphMatcher(G, G, edge_match=lambda a, b: abs(a["weight"] - b["weight"]) < 1e-12)
+    return list(matcher.isomorphisms_iter())
+
+
+def _mean_pairwise(X: np.ndarray) -> float:
+    diff = np.linalg.norm(X[:, None, :] - X[None, :, :], axis=-1)
+    n = X.shape[0]
+    return float(diff.sum() / (n * (n - 1)))
+
+
+def symmetry_check(env: str, dim: int) -> dict:
+    """Largest ``||f(u) - f(sigma(u))||`` over automorphisms ``sigma`` vs the mean distance."""
+    mdp = cached_env(env)
+    dim = min(dim, REGISTRY["graphwave"].max_dim(mdp, {}))
+    F = features(env, FeatureSpec.of("graphwave", dim))
+    autos = automorphisms(mdp)
+    moved = [(u, v) for a in autos for u, v in a.items() if u != v]
+    gap = max((float(np.linalg.norm(F[u] - F[v])) for u, v in moved), default=0.0)
+    return {"env": env, "dim": dim, "n_automorphisms": len(autos), "moved_pairs": len(moved),
+            "max_automorphic_distance": gap, "mean_pairwise_distance": _mean_pairwise(F)}
+
+
+def run_graphwave(quick: bool = False, seed: int = 0, env: str = "two-room",
+                  symmetric_env: str = "two-room-small", n_random: int | None = None) -> dict:
+    mdp = cached_env(env)
+    V = optimal_values(mdp)
+    top = REGISTRY["graphwave"].max_dim(mdp, {})
+    dim = min(THESIS_DIM, top)
+    dims = sorted({d for d in (10, 20, 30, 40, dim) if d <= top})
+    n_random = n_random or (3 if quick else 10)
+    mse = {"graphwave": [], "pvf": [], "random": []}
+    for d in dims:
+        mse["graphwave"].append(least_squares_fit(features(env, FeatureSpec.of("graphwave", d)), V).mse)
+        mse["pvf"].append(least_squares_fit(features(env, FeatureSpec.of("pvf", d)), V).mse)
+        mse["random"].append(float(np.mean([
+            least_squares_fit(features(env, FeatureSpec.of("random", d, s)), V).mse
+            for s in run_seeds(seed, n_random)])))
+    F = features(env, FeatureSpec.of("graphwave", dim))
+    fit = least_squares_fit(F, V)
+    corners = corner_cells(load_maze(env))
+    return {
+        "env": env, "n_states": mdp.n_states, "dim": dim, "thesis_dim": THESIS_DIM,
+        "settings": {"graph": "true", "values": "optimal (policy iteration)", "fit": "least squares (eq. 4.10)",
+                     "n_random": n_random, "seed": seed,
+                     "graphwave_params": REGISTRY["graphwave"].defaults()},
+        "values": V.tolist(), "fitted": fit.fitted.tolist(), "mse": fit.mse,
+        "feature_rank": int(np.linalg.matrix_rank(F)),
+        "dims": dims, "mse_by_dim": mse,
+        "corners": corners,
+        "corner_true_values": V[corners].tolist(), "corner_fitted_values": fit.fitted[corners].tolist(),
+        "corner_distance_ratio": _mean_pairwise(F[corners]) / _mean_pairwise(F),
+        "symmetry": [symmetry_check(e, dim) for e in dict.fromkeys((env, symmetric_env))],
+    }
+
+
+def graphwave_figure(data: dict) -> go.Figure:
+    mdp = cached_env(data["env"])
+    fig = make_subplots(rows=1, cols=3, column_widths=[0.3, 0.3, 0.4],
+                        subplot_titles=("V* (optimal values)", f"least squares on GraphWave, d = {data['dim']}",
+                                        "MSE against V* vs d"))
+    lo, hi = min(data["values"] + data["fitted"]), max(data["values"] + data["fitted"])
+    for col, vals in ((1, data["values"]), (2, data["fitted"])):
+        for trace in state_map_traces(mdp, vals, colorscale="Viridis", showscale=col == 2):
+            trace.update(zmin=lo, zmax=hi)
+            fig.add_trace(trace, row=1, col=col)
+    curves = curves_figure(data["dims"], {k: {"y": v} for k, v in data["mse_by_dim"].items()}, "d", "MSE")
+    for trace in curves.data:
+        fig.add_trace(trace, row=1, col=3)
+    for k in (1, 2):
+        fig.update_yaxes(autorange="reversed", scaleanchor=f"x{'' if k == 1 else k}", showticklabels=False,
+                         row=1, col=k)
+        fig.update_xaxes(showticklabels=False, row=1, col=k)
+    fig.update_yaxes(type="log", row=1, col=3)
+    fig.update_layout(title=f"Fig 4.9 on {data['env']}: GraphWave value map (MSE {data['mse']:.1f}); corner "
+                            f"distance ratio {data['corner_distance_ratio']:.2f}", height=420)
+    return fig
+
+
+def graphwave_summary(data: dict) -> str:
+    sym = "; ".join(f"{s['env']}: {s['n_automorphisms']} automorphisms, max automorphic distance "
+                    f"{s['max_automorphic_distance']:.1e} (mean distance {s['mean_pairwise_distance']:.2f})"
+                    for s in data["symmetry"])
+    m = data["mse_by_dim"]
+    return (f"d={data['dim']}: MSE GraphWave {m['graphwave'][-1]:.1f} vs PVF {m['pvf'][-1]:.2g} vs random "
+            f"{m['random'][-1]:.2g} (feature rank {data['feature_rank']}); corner distance ratio "
+            f"{data['corner_distance_ratio']:.2f}; {sym}")
+
+
+register_study(Study(
+    id="fig4.9", title="GraphWave value map and equal embeddings of symmetric corners",
+    claim="GraphWave embeds structurally similar states (the corners) alike, so a linear fit gives them "
+          "similar values and approximates the two-room's value function badly.",
+    run=run_graphwave, figure=graphwave_figure, summary=graphwave_summary,
+))
