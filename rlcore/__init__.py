@@ -11,10 +11,11 @@ from .environments import (
 )
 from .errors import InputError
 from .graphs import estimated_graph, ground_truth_graph, laplacian, smoothness
-from .maze import MAX_CELLS, GridDynamics, Maze, cell_kinds, maze_to_mdp, parse_maze
+from .maze import MAX_CELLS, GridDynamics, Maze, cell_kinds, doorway_cells, maze_to_mdp, parse_maze, room_labels
 from .mdp import FiniteMDP, from_dense
 from .representations import REGISTRY, FeatureSpec, Method, Param, compute_features, get_method
 from .representations.pvf import fix_signs, smallest_eigenpairs
+from .sweep import grid, run_sweep
 from .sampling import Sampler, Transitions, episodes, random_walks
 from .solvers import (
     greedy_policy, iterative_policy_evaluation, optimal_values, policy_evaluation, policy_iteration,

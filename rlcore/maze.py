@@ -177,3 +177,39 @@ def maze_to_mdp(maze: Maze, dynamics: GridDynamics = GridDynamics()) -> FiniteMD
 def cell_kinds(maze: Maze) -> np.ndarray:
     """The character of each state, in state order."""
     return np.array([maze.rows[r][c] for r, c in maze.cells()])
+
+
+def doorway_cells(maze: Maze) -> list[tuple[int, int]]:
+    """Cells with walls on two opposite sides: the doorways between rooms."""
+    rows = maze.rows
+    h, w = maze.shape
+
+    def wall(r, c):
+        return not (0 <= r < h and 0 <= c < w) or rows[r][c] == WALL
+
+    return [(r, c) for r, c in maze.cells()
+            if (wall(r - 1, c) and wall(r + 1, c)) or (wall(r, c - 1) and wall(r, c + 1))]
+
+
+def room_labels(maze: Maze) -> np.ndarray:
+    """Per state: ``"room k"`` (connected regions once doorways are removed, numbered in
+    row-major order of their first cell) or ``"doorway"`` (used to colour Fig 5.2/5.5/5.9)."""
+    doors = set(doorway_cells(maze))
+    cells = maze.cells()
+    index = {cell: i for i, cell in enumerate(cells)}
+    labels = np.array(["doorway" if cell in doors else "" for cell in cells], dtype=object)
+    room = 0
+    for start in cells:
+        if labels[index[start]]:
+            continue
+        room += 1
+        labels[index[start]] = f"room {room}"
+        queue = deque([start])
+        while queue:
+            r, c = queue.popleft()
+            for dr, dc in ACTION_DELTAS:
+                nb = (r + dr, c + dc)
+                if nb in index and not labels[index[nb]]:
+                    labels[index[nb]] = f"room {room}"
+                    queue.append(nb)
+    return labels.astype(str)

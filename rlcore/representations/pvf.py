@@ -62,6 +62,7 @@ PVF = register(Method(
     label="Proto-value functions",
     description="The d smoothest eigenvectors of the graph Laplacian (§3.3.1, §4.1.2).",
     build=pvf_features,
+    nested=True,
     params=(Param("laplacian", "combinatorial", "Laplacian: 'combinatorial' L = D - W or "
                   "'normalized' I - D^-1/2 W D^-1/2 (eq. 3.10).", str,
                   choices=("combinatorial", "normalized")),) + GRAPH_PARAMS,

@@ -56,7 +56,11 @@ class Param:
 
 @dataclass(frozen=True)
 class Method:
-    """A registered representation; ``max_dim(mdp, params)`` bounds the dimension."""
+    """A registered representation; ``max_dim(mdp, params)`` bounds the dimension.
+
+    ``nested`` says that the first ``d`` columns of the features at dimension ``D > d``
+    are the features at dimension ``d`` (PVFs), so a curve over ``d`` needs one build.
+    """
 
     name: str
     label: str
@@ -65,6 +69,7 @@ class Method:
     params: tuple[Param, ...] = ()
     max_dim: Callable[[FiniteMDP, dict], int] = lambda mdp, params: mdp.n_states
     min_dim: int = 1
+    nested: bool = False
 
     def defaults(self) -> dict:
         return {p.name: p.default for p in self.params}

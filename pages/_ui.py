@@ -1,0 +1,157 @@
+"""The app layer shared by every page: the environment picker and cached wrappers.
+
+Pages read widgets, build a spec, call a cached wrapper from here and draw a plotly
+figure from :mod:`rlcore.plots`.  Cached wrappers take only hashable arguments (an
+:class:`EnvChoice`, a :class:`~rlcore.FeatureSpec`, strings and numbers), so
+Streamlit's cache keys are exact and a rerun with the same inputs costs nothing.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import streamlit as st
+
+import rlcore
+from rlcore import FeatureSpec, InputError
+from rlcore.maze import cell_kinds
+
+#: Upload limit (bytes) for maze files: 10,000 cells and their newlines fit easily.
+MAX_UPLOAD_BYTES = 64_000
+BLANK_MAZE = "\n".join(["##########"] + ["#........#"] * 7 + ["#.......G#", "##########"])
+
+
+@dataclass(frozen=True)
+class EnvChoice:
+    """What the user picked: a preset name, or maze text they drew or uploaded."""
+
+    preset: str | None
+    text: str | None = None
+    name: str = "maze"
+    gamma: float | None = None
+
+    @property
+    def label(self) -> str:
+        return self.preset or self.name
+
+
+@st.cache_resource(max_entries=64, show_spinner=False)
+def load(choice: EnvChoice):
+    """``(mdp, maze or None)``; raises InputError for a bad maze."""
+    if choice.preset is not None:
+        preset = rlcore.PRESETS[choice.preset]
+        maze = preset.maze() if preset.maze is not None else None
+        mdp = rlcore.load_env(choice.preset, choice.gamma)
+        return mdp, maze
+    maze = rlcore.parse_maze(choice.text or "", choice.name)
+    dyn = rlcore.GridDynamics() if choice.gamma is None else rlcore.GridDynamics(gamma=choice.gamma)
+    return rlcore.maze_to_mdp(maze, dyn), maze
+
+
+@st.cache_data(max_entries=256, show_spinner=False)
+def values(choice: EnvChoice, policy: str) -> np.ndarray:
+    return rlcore.state_values(load(choice)[0], policy)
+
+
+@st.cache_data(max_entries=64, show_spinner=False)
+def greedy(choice: EnvChoice, policy: str) -> np.ndarray:
+    mdp = load(choice)[0]
+    return rlcore.greedy_policy(mdp, values(choice, policy))
+
+
+@st.cache_data(max_entries=512, show_spinner=False)
+def features(choice: EnvChoice, spec: FeatureSpec) -> np.ndarray:
+    return rlcore.compute_features(load(choice)[0], spec)
+
+
+def kinds(choice: EnvChoice) -> np.ndarray | None:
+    maze = load(choice)[1]
+    if maze is None:
+        return None
+    return cell_kinds(maze)
+
+
+def show_error(err: Exception) -> None:
+    """Show a user error and end this run; the widgets above stay usable."""
+    st.error(str(err))
+    st.stop()
+
+
+def current_env() -> tuple[EnvChoice, rlcore.FiniteMDP]:
+    """The environment chosen in the sidebar, loaded; shows st.error on a bad maze."""
+    choice = st.session_state.get("env_choice") or EnvChoice("four-room")
+    try:
+        mdp, _ = load(choice)
+    except InputError as err:
+        show_error(err)
+    return choice, mdp
+
+
+def environment_sidebar() -> None:
+    """The sidebar picker shared by every page (rendered by app.py on each run).
+
+    The preset name goes into the URL (``?env=four-room``) so a link reopens it.
+    """
+    presets = list(rlcore.PRESETS)
+    linked = st.query_params.get("env")
+    if "env_preset" not in st.session_state:
+        st.session_state["env_preset"] = linked if linked in presets else "four-room"
+    with st.sidebar:
+        st.header("Environment")
+        source = st.radio("Source", ["Preset", "Draw / edit", "Upload"], horizontal=True, key="env_source",
+                          help="A preset of the thesis, a maze you type, or a maze file (# . ~ G X S).")
+        preset = st.selectbox("Preset", presets, key="env_preset",
+                              format_func=lambda n: f"{n} — {rlcore.PRESETS[n].description}")
+        own_gamma = st.checkbox("Environment's own discount", value=True, key="env_own_gamma",
+                                help="0.9 for mazes and graphs (§4.3.1, §5.1); 1 for the open world and multi-chain (§6.4).")
+        gamma = None
+        if not own_gamma:
+            gamma = st.number_input("Discount γ", min_value=0.0, max_value=1.0, value=0.9, step=0.05,
+                                    key="env_gamma", help="Must be in (0, 1].")
+        choice = EnvChoice(preset, gamma=gamma)
+        if source == "Draw / edit":
+            start = rlcore.PRESETS[preset].maze().text if rlcore.PRESETS[preset].maze else BLANK_MAZE
+            text = st.text_area("Maze (one character per cell)", value=start, height=260, key=f"maze_text_{preset}",
+                                help="# wall, . free, ~ difficult access (entered w.p. 0.2), G goal (+100, "
+                                     "terminal), X danger (-10), S start. Rows of equal length.")
+            choice = EnvChoice(None, text=text, name="drawn maze", gamma=gamma)
+        elif source == "Upload":
+            upload = st.file_uploader("Maze file (.txt)", type=["txt"], key="maze_upload")
+            if upload is not None:
+                raw = upload.getvalue()
+                if len(raw) > MAX_UPLOAD_BYTES:
+                    st.error(f"The file is larger than {MAX_UPLOAD_BYTES // 1000} kB; a maze may have at most "
+                             f"{rlcore.MAX_CELLS} cells.")
+                else:
+                    choice = EnvChoice(None, text=raw.decode("utf-8", errors="replace"),
+                                       name=upload.name.rsplit(".", 1)[0], gamma=gamma)
+        if gamma is not None and gamma <= 0.0:
+            st.error("γ must be greater than 0.")
+            choice = EnvChoice(preset)
+        st.caption(f"Mazes up to {rlcore.MAX_CELLS:,} cells.")
+    if choice.preset is not None:
+        st.query_params["env"] = choice.preset
+    st.session_state["env_choice"] = choice
+
+
+def param_widgets(method: rlcore.Method, key: str) -> dict:
+    """One widget per hyperparameter, defaults and help from the registry."""
+    out = {}
+    for p in method.params:
+        wkey = f"{key}_{method.name}_{p.name}"
+        if p.choices is not None:
+            out[p.name] = st.selectbox(p.name, p.choices, index=p.choices.index(p.default), help=p.help, key=wkey)
+        elif p.kind is bool:
+            out[p.name] = st.checkbox(p.name, value=bool(p.default), help=p.help, key=wkey)
+        elif p.kind is int:
+            lo = int(p.low) + (1 if p.low_open else 0) if p.low is not None else None
+            hi = int(p.high) if p.high is not None else None
+            out[p.name] = int(st.number_input(p.name, min_value=lo, max_value=hi, value=int(p.default), step=1,
+                                              help=p.help, key=wkey))
+        else:
+            lo = float(p.low) if p.low is not None and not p.low_open else None
+            hi = float(p.high) if p.high is not None else None
+            out[p.name] = float(st.number_input(p.name, min_value=lo, max_value=hi, value=float(p.default),
+                                                help=p.help, key=wkey, format="%.4g"))
+    return out

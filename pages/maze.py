@@ -1,0 +1,31 @@
+"""Maze & values: the exact value functions of the chosen environment."""
+
+import streamlit as st
+
+from pages import _ui
+from rlcore import plots
+
+choice, mdp = _ui.current_env()
+st.title(f"Maze & values — {choice.label}")
+st.caption(f"{mdp.n_states} states, {mdp.n_actions} actions, γ = {mdp.gamma:g}. "
+           "Values are exact (sparse linear solve for the random policy, policy iteration for the optimal one).")
+
+arrows = st.toggle("Greedy-policy arrows", value=True, key="maze_arrows",
+                   help="The greedy action of each cell with respect to the value function shown.")
+kinds = _ui.kinds(choice)
+left, right = st.columns(2)
+for column, policy, title in ((left, "random", "Random policy V"), (right, "optimal", "Optimal V*")):
+    with column:
+        v = _ui.values(choice, policy)
+        pi = _ui.greedy(choice, policy) if arrows else None
+        st.plotly_chart(plots.state_map(mdp, v, title, kinds=kinds, policy=pi), key=f"maze_{policy}")
+        st.caption(f"min {v.min():.3g}, max {v.max():.3g}, mean {v.mean():.3g}")
+
+if mdp.grid_shape is not None and kinds is not None:
+    st.markdown("Walls dark grey · ★ goal (+100, terminal) · ✕ danger (−10) · ○ start · "
+                "open squares: difficult access (a move in succeeds w.p. 0.2 instead of 0.9).")
+maze = _ui.load(choice)[1]
+if maze is not None:
+    with st.expander("Maze text"):
+        st.code(maze.text, language=None)
+        st.download_button("Download maze file", maze.text + "\n", file_name=f"{maze.name}.txt")
