@@ -1,0 +1,253 @@
+"""state2vec (thesis §5.3, eq. 5.9-5.11; Madjiheurem & Toni 2019).
+
+State-action embeddings learned from exploratory trajectories
+``L = ((s_0, a_0), ..., (s_n, a_n))`` of the random policy.  Every successor of a pair
+is a neighbour (eq. 5.9-5.10),
+
+    max_Phi  sum_L sum_i log P(N(s_i, a_i) | Phi(s_i, a_i)),
+    P(N(s_i, a_i) | Phi(s_i, a_i)) = prod_{j > i} P((s_j, a_j) | Phi(s_i, a_i)),
+    P((s_j, a_j) | Phi(s_i, a_i)) = gamma^(j-i) sigma(Phi'(s_j, a_j) . Phi(s_i, a_i))     (5.11)
+
+with the normalisation replaced by negative sampling, as in node2vec: ``negative``
+tokens drawn from the unigram^0.75 distribution count as non-neighbours,
+``log sigma(-Phi'(n) . Phi(s_i, a_i))``.  As in word2vec and node2vec implementations,
+centre (``Phi``) and context (``Phi'``) vectors are separate; the features are ``Phi``.
+
+**What is optimised.**  Taken literally, eq. 5.11 makes ``gamma^(j-i)`` a factor of the
+likelihood, so ``log gamma^(j-i)`` is an additive constant: it changes no gradient, and
+the literal objective weighs every successor within the horizon equally
+(``weighting = "uniform"``).  The text's intent ("neighbours further in time should be
+further discounted") is met by the default ``weighting = "discounted"``: read
+``gamma^(j-i)`` as the probability that ``(s_j, a_j)`` belongs to the neighbourhood (a
+geometric horizon, the discounting of the SR) and ``sigma`` as the model's probability
+of it; the expected log-likelihood of eq. 5.9-5.10 over such neighbourhoods is then
+
+    J(Phi) = sum_L sum_i sum_{1 <= j-i <= H} w_(j-i) [log sigma(Phi'_j . Phi_i)
+             + negative * E_{n ~ q} log sigma(-Phi'_n . Phi_i)],   w_k = gamma^k,
+
+(``w_k = 1`` for ``"uniform"``), cut at the horizon ``H`` (``gamma^H`` of the weight
+dropped).  The trainer is plain SGD (word2vec's linearly decaying step) on pairs
+sampled so that their expected gradient is ``grad J``: for every position ``i``,
+``samples`` offsets ``k`` are drawn with ``P(k) = w_k / sum_{k'<=H} w_k'`` and those past
+the end of the trajectory dropped, so pair ``(i, i+k)`` is used ``samples w_k / Z``
+times per epoch in expectation, ``Z`` a constant.  (Word2vec's windows would instead
+weigh offset ``k`` by ``(H - k + 1) / H``.)  :func:`expected_loss` evaluates ``-J`` exactly
+(negatives in expectation, from the weighted co-occurrence counts); the tests check
+that the offsets follow ``w_k / Z`` and that ``-J`` falls over training.
+
+**Trajectories.**  ``num_walks`` walks of ``walk_length`` steps of the random policy
+(§5.4: 300 walks of 100 steps, gamma 0.8), cut where they enter a terminal state:
+the terminal state ends its trajectory, paired with an action drawn from the policy,
+and the restarted walk is a new trajectory (no neighbours across the reset).
+
+**State features** (for value fitting): ``phi(s) = sum_a pi(a|s) Phi(s, a)`` over the
+pairs that occur in the data, ``pi`` renormalised over them (the features of
+``V_pi(s) = sum_a pi(a|s) Q_pi(s, a)`` under the sampling policy); a state that never
+occurs gets the zero vector.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import scipy.sparse as sp
+
+from ..mdp import FiniteMDP
+from ..sampling import random_walks
+from .registry import Method, Param, register
+
+#: Pairs per SGD step (their gradients are summed, Hogwild-style, as one update).
+BATCH = 2048
+#: word2vec's final step size, as a fraction of the initial one.
+MIN_LR_FRACTION = 1e-4
+NOISE_POWER = 0.75
+TABLE_SIZE = 1 << 20
+
+
+@dataclass(frozen=True, eq=False)
+class Corpus:
+    """Trajectories as one token array: token ``s * A + a``; ``end[i]`` ends ``i``'s trajectory."""
+
+    tokens: np.ndarray
+    end: np.ndarray
+    n_states: int
+    n_actions: int
+
+    @property
+    def vocabulary(self) -> int:
+        return self.n_states * self.n_actions
+
+
+def corpus_from_walks(mdp: FiniteMDP, n_walks: int, walk_length: int, rng: np.random.Generator,
+                      policy: np.ndarray | None = None) -> Corpus:
+    """Random-policy walks cut into trajectories at terminal states (module docstring)."""
+    pi = mdp.uniform_policy() if policy is None else np.asarray(policy, float)
+    data = random_walks(mdp, n_walks, walk_length, rng, pi)
+    A = mdp.n_actions
+    into_terminal = np.flatnonzero(mdp.terminal[data.s_next])
+    last_actions = np.array([rng.choice(A, p=pi[s]) for s in data.s_next[into_terminal]], dtype=np.int64)
+    tokens = np.insert(data.s * A + data.a, into_terminal + 1, data.s_next[into_terminal] * A + last_actions)
+    # Original step t moves right by the number of terminal tokens inserted before it.
+    position = np.arange(len(data)) + np.searchsorted(into_terminal, np.arange(len(data)), side="left")
+    starts = np.zeros(tokens.shape[0] + 1, dtype=bool)
+    starts[0] = True
+    starts[position[1:][data.episode[1:] != data.episode[:-1]]] = True
+    starts[into_terminal + np.arange(into_terminal.shape[0]) + 2] = True
+    starts = starts[:-1]
+    boundaries = np.append(np.flatnonzero(starts)[1:], tokens.shape[0])
+    end = boundaries[np.cumsum(starts) - 1]
+    return Corpus(tokens.astype(np.int64), end.astype(np.int64), mdp.n_states, A)
+
+
+def offset_weights(discount: float, horizon: int, weighting: str) -> np.ndarray:
+    """``w_k`` for ``k = 1..H``: ``gamma^k`` ("discounted") or 1 ("uniform")."""
+    k = np.arange(1, horizon + 1)
+    return discount ** k if weighting == "discounted" else np.ones(horizon)
+
+
+def cooccurrence(corpus: Corpus, weights: np.ndarray) -> sp.csr_matrix:
+    """``N[u, v] = sum`` of ``w_(j-i)`` over pairs with centre token ``u`` and successor ``v``."""
+    rows, cols, vals = [], [], []
+    n = corpus.tokens.shape[0]
+    for k, w in enumerate(weights, start=1):
+        i = np.arange(n - k)
+        ok = i + k < corpus.end[i]
+        rows.append(corpus.tokens[i[ok]])
+        cols.append(corpus.tokens[i[ok] + k])
+        vals.append(np.full(int(ok.sum()), w))
+    V = corpus.vocabulary
+    return sp.csr_matrix((np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))), shape=(V, V))
+
+
+def noise_distribution(corpus: Corpus) -> np.ndarray:
+    """Unigram^0.75 over tokens (word2vec's negative-sampling distribution)."""
+    counts = np.bincount(corpus.tokens, minlength=corpus.vocabulary).astype(float) ** NOISE_POWER
+    return counts / counts.sum()
+
+
+def expected_loss(W_in: np.ndarray, W_out: np.ndarray, counts: sp.csr_matrix, noise: np.ndarray,
+                  negative: int) -> float:
+    """``-J / sum(N)``: the objective of the module docstring, negatives in expectation."""
+    X = W_in @ W_out.T
+    pos = counts.tocoo()
+    positive = np.sum(pos.data * -np.logaddexp(0.0, -X[pos.row, pos.col]))
+    centre_weight = np.asarray(counts.sum(axis=1)).ravel()
+    negatives = negative * centre_weight @ (-np.logaddexp(0.0, X) @ noise)
+    return float(-(positive + negatives) / counts.sum())
+
+
+def _scatter(index: np.ndarray, rows: np.ndarray, size: int) -> np.ndarray:
+    """``out[index[b]] += rows[b]`` summed over duplicates (a sparse product, faster than add.at)."""
+    m = sp.csr_matrix((np.ones(index.shape[0]), (index, np.arange(index.shape[0]))), shape=(size, index.shape[0]))
+    return m @ rows
+
+
+def _sigmoid(x: np.ndarray) -> np.ndarray:
+    return 0.5 * (1.0 + np.tanh(0.5 * x))
+
+
+def sample_pairs(corpus: Corpus, weights: np.ndarray, samples: int,
+                 rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """``(centre tokens, context tokens, offsets)``: ``samples`` offsets per position, ``P(k) ∝ w_k``."""
+    n = corpus.tokens.shape[0]
+    centres = np.repeat(np.arange(n), samples)
+    cdf = np.cumsum(weights) / np.sum(weights)
+    offsets = 1 + np.minimum(np.searchsorted(cdf, rng.random(centres.shape[0]), side="right"), len(weights) - 1)
+    ok = centres + offsets < corpus.end[centres]
+    centres, offsets = centres[ok], offsets[ok]
+    return corpus.tokens[centres], corpus.tokens[centres + offsets], offsets
+
+
+def train_state2vec(corpus: Corpus, dim: int, rng: np.random.Generator, discount: float = 0.8,
+                    horizon: int = 20, weighting: str = "discounted", negative: int = 5,
+                    samples: int = 5, epochs: int = 5, lr: float = 0.025,
+                    track_loss: bool = False) -> tuple[np.ndarray, np.ndarray, list[float]]:
+    """SGD with negative sampling on sampled pairs (module docstring).
+
+    Returns ``(Phi, Phi', losses)``; with ``track_loss`` the exact :func:`expected_loss`
+    before training and after each epoch (``O(V^2 d)`` each), else ``[]``.
+    """
+    V = corpus.vocabulary
+    weights = offset_weights(discount, horizon, weighting)
+    noise = noise_distribution(corpus)
+    # word2vec's unigram table: uniform draws from it follow ``noise`` to 1 / TABLE_SIZE.
+    table = np.repeat(np.arange(V), np.round(noise * TABLE_SIZE).astype(np.int64))
+    W_in = (rng.random((V, dim)) - 0.5) / dim
+    W_out = np.zeros((V, dim))
+    counts = cooccurrence(corpus, weights) if track_loss else None
+    losses = [expected_loss(W_in, W_out, counts, noise, negative)] if track_loss else []
+    epoch_pairs = [sample_pairs(corpus, weights, samples, rng)[:2] for _ in range(epochs)]
+    total = sum(u.shape[0] for u, _ in epoch_pairs)
+    done = 0
+    for u_all, v_all in epoch_pairs:
+        order = rng.permutation(u_all.shape[0])
+        for lo in range(0, order.shape[0], BATCH):
+            pick = order[lo:lo + BATCH]
+            u, v = u_all[pick], v_all[pick]
+            neg = table[rng.integers(0, table.shape[0], size=(pick.shape[0], negative))]
+            step = lr * max(MIN_LR_FRACTION, 1.0 - done / total)
+            done += pick.shape[0]
+            wu, cv, cn = W_in[u], W_out[v], W_out[neg]
+            g_pos = 1.0 - _sigmoid(np.einsum("bd,bd->b", wu, cv))          # d/dx log sigma(x)
+            g_neg = -_sigmoid(np.einsum("bkd,bd->bk", cn, wu))             # d/dx log sigma(-x)
+            grad_in = g_pos[:, None] * cv + np.einsum("bk,bkd->bd", g_neg, cn)
+            out_rows = np.concatenate([g_pos[:, None] * wu, (g_neg[:, :, None] * wu[:, None, :]).reshape(-1, dim)])
+            W_out += step * _scatter(np.concatenate([v, neg.ravel()]), out_rows, V)
+            W_in += step * _scatter(u, grad_in, V)
+        if track_loss:
+            losses.append(expected_loss(W_in, W_out, counts, noise, negative))
+    return W_in, W_out, losses
+
+
+def state_features_from_pairs(Phi: np.ndarray, corpus: Corpus, policy: np.ndarray) -> np.ndarray:
+    """``phi(s) = sum_a pi(a|s) Phi(s, a)`` over the pairs seen, ``pi`` renormalised; 0 if unseen."""
+    S, A = corpus.n_states, corpus.n_actions
+    seen = (np.bincount(corpus.tokens, minlength=S * A) > 0).reshape(S, A)
+    w = np.asarray(policy, float) * seen
+    total = w.sum(axis=1, keepdims=True)
+    w = np.divide(w, total, out=np.zeros_like(w), where=total > 0)
+    return np.einsum("sa,sad->sd", w, Phi.reshape(S, A, -1))
+
+
+def _train(mdp: FiniteMDP, dim: int, rng: np.random.Generator, params: dict) -> tuple[np.ndarray, Corpus]:
+    corpus = corpus_from_walks(mdp, params["num_walks"], params["walk_length"], rng)
+    Phi = train_state2vec(corpus, dim, rng, params["discount"], params["horizon"], params["weighting"],
+                          params["negative"], params["samples"], params["epochs"], params["lr"])[0]
+    return Phi, corpus
+
+
+def state_action_embeddings(mdp: FiniteMDP, dim: int, rng: np.random.Generator, params: dict) -> np.ndarray:
+    """``Phi(s, a)`` as an ``(S * A) x dim`` array, row ``s * A + a`` (for LSPI, eq. 5.12)."""
+    return _train(mdp, dim, rng, params)[0]
+
+
+def state2vec_features(mdp: FiniteMDP, dim: int, rng: np.random.Generator, params: dict) -> np.ndarray:
+    """State features: the policy-weighted mean of the state-action embeddings."""
+    Phi, corpus = _train(mdp, dim, rng, params)
+    return state_features_from_pairs(Phi, corpus, mdp.uniform_policy())
+
+
+STATE2VEC = register(Method(
+    name="state2vec",
+    label="state2vec",
+    description="State-action embeddings from random-policy trajectories, every successor a "
+                "neighbour discounted by gamma^(j-i) (§5.3); states average their actions.",
+    build=state2vec_features,
+    params=(
+        Param("num_walks", 300, "Number of random walks sampled (state2vec §5.4: 300).", int, low=1),
+        Param("walk_length", 100, "Steps per random walk (state2vec §5.4: 100).", int, low=1),
+        Param("discount", 0.8, "state2vec discount gamma of eq. 5.11 (§5.4: 0.8).", float, low=0.0,
+              high=1.0, low_open=True),
+        Param("horizon", 20, "state2vec: successors at most this many steps ahead are neighbours "
+              "(gamma^20 = 1% of the weight at gamma 0.8).", int, low=1),
+        Param("weighting", "discounted", "state2vec pair weights: 'discounted' (gamma^(j-i)) or "
+              "'uniform' (eq. 5.11 read literally: log gamma^(j-i) is a constant).", str,
+              choices=("discounted", "uniform")),
+        Param("negative", 5, "Negative samples per positive pair.", int, low=1),
+        Param("samples", 5, "state2vec: successor pairs drawn per trajectory position per epoch.", int, low=1),
+        Param("epochs", 5, "Training epochs (full passes over the data).", int, low=1),
+        Param("lr", 0.025, "Initial learning rate (state2vec: SGD, linearly decayed as word2vec).",
+              float, low=0.0, low_open=True),
+    ),
+))
