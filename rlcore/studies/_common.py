@@ -12,6 +12,13 @@ from ..maze import GridDynamics, maze_to_mdp
 from ..mdp import FiniteMDP
 from ..representations import FeatureSpec, compute_features
 
+#: node2vec as §5.1 runs it: p = 1, walk length 10, window 3 (q varies; d = |S| / 2).
+SECTION51_NODE2VEC = {"p": 1.0, "walk_length": 10, "window": 3}
+#: The in-out parameter used where the thesis shows "the best" node2vec embedding
+#: (Fig 5.2, 5.3, A.2-A.6): q = 4, the grid-search optimum of §4.3.1 and the BFS-like end
+#: of Fig 5.1's range; fixed here rather than re-tuned per run.
+SHOWN_Q = 4.0
+
 
 def run_seeds(seed: int, n_runs: int) -> list[int]:
     """Independent seeds of ``n_runs`` repetitions, derived from a study's root seed.
