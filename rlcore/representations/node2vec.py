@@ -1,0 +1,62 @@
+"""node2vec state features (thesis §4.1.3.1, eq. 4.2-4.5; §5.1-5.2).
+
+``num_walks`` rounds of one second-order walk (eq. 4.5, :mod:`rlcore.walks`) of
+``walk_length`` nodes from every state of the ground-truth or estimated graph, then
+skip-gram with negative sampling (:mod:`rlcore.skipgram`); the features of a state are
+its ``d``-dimensional embedding, rows in state order.
+
+Defaults: ``p = 1, q = 4`` (the best setting of §4.3.1 / Fig 4.10), walk length 10 and
+window 3 (§5.1), 10 walks per state and 5 negative samples (the node2vec reference
+code's defaults), and 10 epochs: the thesis does not give the number of epochs, and
+the walks of a ~100-state maze hold only ~10^4 tokens, too few for one pass (the
+reference code's default) to train a ``|S|/2``-dimensional embedding.  Four-room at
+these defaults takes well under a second.
+
+States with no edge (on the estimated graph: states the samples never reached) start no
+walk and appear in none, so they get all-zero feature rows: the fit predicts 0 there.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..mdp import FiniteMDP
+from ..skipgram import skipgram_embedding
+from ..walks import node2vec_walks
+from .common import GRAPH_PARAMS, state_graph
+from .registry import Method, Param, register
+
+WALK_PARAMS = (
+    Param("p", 1.0, "Return parameter p of eq. 4.5: a step back to the previous state weighs 1/p.",
+          float, low=0.0, low_open=True),
+    Param("q", 4.0, "In-out parameter q of eq. 4.5: a step away from the previous state weighs 1/q "
+          "(q > 1: local, BFS-like walks; q < 1: DFS-like).", float, low=0.0, low_open=True),
+    Param("num_walks", 10, "Walks started from every state.", int, low=1),
+    Param("walk_length", 10, "States per walk, the start included (§5.1: 10).", int, low=1),
+)
+SKIPGRAM_PARAMS = (
+    Param("window", 3, "Skip-gram context window: states up to this many steps apart in a walk are "
+          "neighbours (§5.1: 3).", int, low=1),
+    Param("epochs", 10, "Passes of skip-gram over the walks.", int, low=1),
+    Param("negative", 5, "Negative samples per positive pair.", int, low=1),
+)
+
+
+def node2vec_features(mdp: FiniteMDP, dim: int, rng: np.random.Generator, params: dict) -> np.ndarray:
+    """Skip-gram embeddings of eq.-4.5 walks on the state graph; zero rows for isolated states."""
+    W = state_graph(mdp, params, rng)
+    connected = np.flatnonzero(np.diff(W.tocsr().indptr) > 0)
+    walks = node2vec_walks(W, params["num_walks"], params["walk_length"], params["p"], params["q"],
+                           rng, starts=connected)
+    return skipgram_embedding(walks, mdp.n_states, dim, params["window"], params["epochs"],
+                              params["negative"], rng)
+
+
+NODE2VEC = register(Method(
+    name="node2vec",
+    label="node2vec",
+    description="Skip-gram embeddings of second-order biased random walks with return p and "
+                "in-out q (§4.1.3.1, eq. 4.5).",
+    build=node2vec_features,
+    params=WALK_PARAMS + SKIPGRAM_PARAMS + GRAPH_PARAMS,
+))
