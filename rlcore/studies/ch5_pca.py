@@ -9,8 +9,10 @@ scaling).  Settings (``quick`` changes none of them: each study takes seconds):
   :data:`rlcore.studies._common.SHOWN_Q`), walk length 10, window 3, ground-truth graph;
 * Fig 5.5, state2vec as §5.4: ``d = 50``, the method's defaults (300 walks of 100
   steps, discount 0.8);
-* Fig 5.9, the exact SR ``Psi = (I - gamma P_pi)^-1`` of the random policy (registry
-  method ``sr``, its defaults) next to the state2vec of Fig 5.5.
+* Fig 5.9, the rows of the exact SR ``Psi = (I - gamma P_pi)^-1`` of the random policy
+  (:func:`rlcore.solvers.successor_representation`, ``|S|``-dimensional as in the
+  thesis) next to the state2vec of Fig 5.5; ``gamma`` is state2vec's discount (0.8), so
+  both look equally far ahead (the thesis does not say which it used).
 
 "Rooms cluster, doorways isolated" is measured by
 
@@ -38,8 +40,9 @@ from sklearn.decomposition import PCA
 from sklearn.metrics import silhouette_score
 
 from ..environments import load_maze
-from ..representations import FeatureSpec, compute_features
-from ..solvers import random_policy_values
+from ..environments import with_gamma
+from ..representations import REGISTRY, FeatureSpec, compute_features
+from ..solvers import random_policy_values, successor_representation
 from . import Study, register_study
 from ._common import SECTION51_NODE2VEC, SHOWN_Q, section51_env
 from ._layout import DOORWAY, room_labels
@@ -95,9 +98,10 @@ def state2vec_embedding(seed: int) -> np.ndarray:
     return compute_features(section51_env(ENV), FeatureSpec.of("state2vec", STATE2VEC_DIM, seed))
 
 
-def sr_embedding() -> np.ndarray:
-    mdp = section51_env(ENV)
-    return compute_features(mdp, FeatureSpec.of("sr", mdp.n_states))
+def sr_embedding(gamma: float) -> np.ndarray:
+    """Rows of the exact SR matrix: the registry's ``sr`` method returns an orthonormal
+    reduction (singular vectors), whose PCA would only show the whitened basis."""
+    return successor_representation(with_gamma(section51_env(ENV), gamma))
 
 
 def _base(embeddings: list[dict], settings: dict) -> dict:
@@ -120,14 +124,16 @@ def run_state2vec_pca(quick: bool = False, seed: int = 0) -> dict:
     return _base([entry], {"dim": STATE2VEC_DIM, "seed": seed, "state2vec": "registry defaults (§5.4)"})
 
 
-def run_sr_pca(quick: bool = False, seed: int = 0) -> dict:
+def run_sr_pca(quick: bool = False, seed: int = 0, sr_gamma: float | None = None) -> dict:
     labels = room_labels(load_maze(ENV))
-    sr, s2v = sr_embedding(), state2vec_embedding(seed)
+    sr_gamma = sr_gamma or REGISTRY["state2vec"].defaults()["discount"]
+    sr, s2v = sr_embedding(sr_gamma), state2vec_embedding(seed)
     entries = [embedding_entry("exact SR", sr, labels, seed), embedding_entry("state2vec", s2v, labels, seed)]
     p_sr, p_s2v = np.asarray(entries[0]["points"]), np.asarray(entries[1]["points"])
     rand = np.random.default_rng(seed).standard_normal(s2v.shape)
     data = _base(entries, {"state2vec_dim": STATE2VEC_DIM, "seed": seed,
-                           "state2vec": "registry defaults (§5.4)", "sr": "registry defaults"})
+                           "state2vec": "registry defaults (§5.4)", "sr_gamma": sr_gamma,
+                           "sr": "rows of the exact SR of the random policy"})
     data["similarity"] = {
         "cka_state2vec_sr": linear_cka(s2v, sr), "cka_random_sr": linear_cka(rand, sr),
         "procrustes_state2vec_sr": float(procrustes(p_sr, p_s2v)[2]),
