@@ -94,6 +94,10 @@ def environment_sidebar() -> None:
     The preset name goes into the URL (``?env=four-room``) so a link reopens it.
     """
     presets = list(rlcore.PRESETS)
+    # Streamlit drops the state of widgets it did not draw in the previous run, which
+    # would reset the picker on a page switch; writing each value back keeps it.
+    for key in [k for k in st.session_state if str(k).startswith(("env_", "maze_text_"))]:
+        st.session_state[key] = st.session_state[key]
     linked = st.query_params.get("env")
     if "env_preset" not in st.session_state:
         st.session_state["env_preset"] = linked if linked in presets else "four-room"
@@ -129,6 +133,11 @@ def environment_sidebar() -> None:
         if gamma is not None and gamma <= 0.0:
             st.error("γ must be greater than 0.")
             choice = EnvChoice(preset)
+        if choice.preset is None:
+            try:
+                load(choice)
+            except InputError as err:
+                st.error(str(err))
         st.caption(f"Mazes up to {rlcore.MAX_CELLS:,} cells.")
     if choice.preset is not None:
         st.query_params["env"] = choice.preset

@@ -11,6 +11,9 @@ from rlcore.maze import room_labels
 
 GALLERY = 8
 CURVE_POINTS = 10
+#: Largest dimension offered by the slider and the curves: keeps a rerun interactive
+#: on the largest mazes (README, "Size limits").
+MAX_APP_DIM = 200
 
 choice, mdp = _ui.current_env()
 st.title(f"Representations — {choice.label}")
@@ -28,7 +31,7 @@ def method_controls(key: str, default: str) -> FeatureSpec | None:
         seed = int(st.number_input("seed", min_value=0, value=0, step=1, key=f"{key}_{name}_seed",
                                    help="Seed of the method's random generator: same seed, same features."))
     try:
-        top = method.max_dim(mdp, params)
+        top = min(method.max_dim(mdp, params), MAX_APP_DIM)
     except InputError as err:
         st.error(str(err))
         return None
@@ -95,7 +98,7 @@ with curve_tab:
     chosen = st.multiselect("Representations on the plot", methods, default=[spec.method],
                             format_func=lambda n: rlcore.REGISTRY[n].label, key="curve_methods",
                             help="Each at its default hyperparameters (the first uses the settings above).")
-    top = min(rlcore.REGISTRY[m].max_dim(mdp, dict(FeatureSpec.of(m, 1).params)) for m in chosen) if chosen else 1
+    top = min([rlcore.REGISTRY[m].max_dim(mdp, dict(FeatureSpec.of(m, 1).params)) for m in chosen] + [MAX_APP_DIM // 2])
     dims = np.unique(np.linspace(1, top, min(CURVE_POINTS, top)).round().astype(int))
     series = {}
     progress = st.progress(0.0, text="Computing curves…")

@@ -1,0 +1,96 @@
+"""The app, headless: every page on every preset, and bad input shown as st.error."""
+
+from pathlib import Path
+
+import pytest
+from streamlit.testing.v1 import AppTest
+
+import rlcore
+
+APP = str(Path(__file__).resolve().parent.parent / "app.py")
+PAGES = ["pages/maze.py", "pages/representations.py"]
+
+
+def fresh(preset: str | None = None) -> AppTest:
+    at = AppTest.from_file(APP, default_timeout=120)
+    at.run()
+    assert not at.exception
+    if preset is not None:
+        at.sidebar.selectbox(key="env_preset").set_value(preset)
+        at.run()
+    return at
+
+
+def test_home_page_runs():
+    at = fresh()
+    assert not at.exception and not at.error
+    assert "thesis" in at.markdown[0].value
+
+
+@pytest.mark.parametrize("preset", list(rlcore.PRESETS))
+def test_every_page_runs_on_every_preset(preset):
+    at = fresh(preset)
+    for page in PAGES:
+        at.switch_page(page)
+        at.run()
+        assert not at.exception, (page, preset, at.exception)
+        assert not at.error, (page, preset, [e.value for e in at.error])
+        assert at.get("plotly_chart"), (page, preset)
+
+
+def test_values_on_screen_come_from_rlcore():
+    at = fresh("two-room")
+    at.switch_page("pages/maze.py")
+    at.run()
+    v = rlcore.optimal_values(rlcore.load_env("two-room"))
+    assert f"max {v.max():.3g}" in " ".join(c.value for c in at.caption)
+
+
+def test_dimension_slider_changes_the_fit():
+    at = fresh("four-room")
+    at.switch_page("pages/representations.py")
+    at.run()
+    first = at.metric[0].value
+    at.slider(key="rep0_pvf_dim").set_value(40)
+    at.run()
+    assert not at.exception
+    mdp = rlcore.load_env("four-room")
+    phi = rlcore.compute_features(mdp, rlcore.FeatureSpec.of("pvf", 40))
+    expected = rlcore.least_squares_fit(phi, rlcore.random_policy_values(mdp)).mse
+    assert at.metric[0].value == f"{expected:.4g}" != first
+
+
+def test_a_bad_drawn_maze_is_an_error_not_a_crash():
+    at = fresh()
+    at.sidebar.radio(key="env_source").set_value("Draw / edit")
+    at.run()
+    at.sidebar.text_area(key="maze_text_four-room").set_value("#####\n#..#\n#####")
+    at.run()
+    assert not at.exception
+    assert any("equal length" in e.value for e in at.sidebar.error)
+    for page in PAGES:  # every page shows the message and stops cleanly
+        at.switch_page(page)
+        at.run()
+        assert not at.exception
+        assert any("equal length" in e.value for e in at.error)
+    at.switch_page(APP)
+    at.run()
+    at.sidebar.radio(key="env_source").set_value("Draw / edit")
+    at.run()
+    at.sidebar.text_area(key="maze_text_four-room").set_value("#####\n#..G#\n#####")
+    at.run()
+    assert not at.exception and not at.error
+    at.switch_page("pages/maze.py")
+    at.run()
+    assert not at.exception and not at.error
+    assert at.title[0].value == "Maze & values — drawn maze"
+
+
+def test_compare_mode_and_other_methods():
+    at = fresh("two-room-small")
+    at.switch_page("pages/representations.py")
+    at.run()
+    at.toggle(key="rep_compare").set_value(True)
+    at.run()
+    assert not at.exception and not at.error
+    assert len(at.metric) == 2

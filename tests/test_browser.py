@@ -1,0 +1,70 @@
+"""Once for real: the running app in headless Chromium (Debian's package) shows the heatmap."""
+
+import shutil
+import socket
+import subprocess
+import sys
+import time
+import urllib.request
+from pathlib import Path
+
+import pytest
+from playwright.sync_api import sync_playwright
+
+ROOT = Path(__file__).resolve().parent.parent
+CHROMIUM = shutil.which("chromium") or "/usr/bin/chromium"
+FLAGS = ["--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
+         "--disable-background-networking", "--disable-component-update", "--disable-sync"]
+
+
+def free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+@pytest.fixture(scope="module")
+def server():
+    port = free_port()
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "streamlit", "run", "app.py", "--server.headless", "true",
+         "--server.port", str(port), "--server.address", "127.0.0.1",
+         "--browser.gatherUsageStats", "false"],
+        cwd=ROOT, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    url = f"http://127.0.0.1:{port}"
+    deadline = time.time() + 60
+    while time.time() < deadline:
+        try:
+            urllib.request.urlopen(f"{url}/_stcore/health", timeout=2)
+            break
+        except OSError:
+            time.sleep(0.5)
+    else:
+        proc.kill()
+        raise RuntimeError("streamlit did not start within 60 s")
+    yield url
+    proc.terminate()
+    proc.wait(timeout=20)
+
+
+def test_maze_page_shows_the_value_heatmap(server, tmp_path):
+    assert Path(CHROMIUM).exists(), "Debian's chromium package is needed (apt-get install chromium)"
+    with sync_playwright() as p:
+        browser = p.chromium.launch(executable_path=CHROMIUM, args=FLAGS)
+        page = browser.new_page(viewport={"width": 1400, "height": 1000})
+        page.goto(server, timeout=60_000)
+        page.get_by_text("Maze & values").first.click()
+        page.wait_for_selector(".js-plotly-plot", timeout=60_000)
+        page.wait_for_function(
+            "() => [...document.querySelectorAll('.js-plotly-plot')]"
+            ".some(el => (el.data || []).some(t => t.type === 'heatmap' && t.name === 'value'))",
+            timeout=60_000)
+        n_cells = page.evaluate(
+            "() => { const el = [...document.querySelectorAll('.js-plotly-plot')][0];"
+            " const t = el._fullData.find(t => t.name === 'value');"
+            " const rows = Array.from(t.z, r => Array.from(r));"
+            " return rows.flat().filter(v => v !== null && !Number.isNaN(v)).length; }")
+        assert page.get_by_text("Maze & values — four-room").count() >= 1
+        page.screenshot(path=str(tmp_path / "maze.png"))
+        browser.close()
+    assert n_cells == 104  # the four-room's accessible cells, one heatmap cell each
