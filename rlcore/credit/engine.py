@@ -1,0 +1,176 @@
+"""Vectorised prediction sweeps: many learners x seeds through one :class:`TraceLearner`.
+
+``run_prediction(mdp, configs, seeds, n_episodes)`` runs every configuration on the
+episodes of every seed (``len(configs) * len(seeds)`` runs, config-major).  Runs of
+the same kind (algorithm, trace, target) advance together in one batched learner,
+one transition per step for all of them, so the cost of a sweep is the number of
+steps of its longest seed times a few numpy operations on ``B x d`` arrays - the
+update equations are those of :mod:`rlcore.credit.learners`, not a second copy.
+
+The error is the thesis's (§6.4.2): the root mean squared error over every
+non-terminal state against the exact values ``V_pi`` of the sampling policy,
+
+    RMSE = sqrt( mean_{s non-terminal} (V_w(s) - V_pi(s))^2 ).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..errors import InputError
+from ..mdp import FiniteMDP
+from ..solvers import policy_evaluation
+from .features import SparseFeatures
+from .learners import DIVERGENCE_LIMIT, TraceConfig, TraceLearner
+from .trajectories import EpisodeStreams, sample_streams
+
+#: Largest expected-trace array of one batch, in bytes; larger sweeps run in chunks.
+THETA_BUDGET = 256 * 2**20
+
+
+@dataclass(frozen=True, eq=False)
+class PredictionResult:
+    """Per run (``len(configs) * len(seeds)``, config-major): final values, RMSE, divergence."""
+
+    configs: list
+    seeds: list
+    values: np.ndarray        # R x S
+    rmse: np.ndarray          # R
+    diverged: np.ndarray      # R
+    curves: np.ndarray | None  # R x K: RMSE after each episode, when recorded
+    true_values: np.ndarray
+    history: np.ndarray | None = None  # R x K x S: values after each episode, when recorded
+
+    def by_config(self, array: np.ndarray) -> np.ndarray:
+        """Reshape a per-run array to ``(n_configs, n_seeds, ...)``."""
+        return array.reshape(len(self.configs), len(self.seeds), *array.shape[1:])
+
+
+def rmse(values: np.ndarray, true_values: np.ndarray, terminal: np.ndarray) -> np.ndarray:
+    """RMSE over the non-terminal states, for each row of ``values``."""
+    err = values[..., ~terminal] - true_values[~terminal]
+    with np.errstate(over="ignore", invalid="ignore"):
+        return np.sqrt(np.mean(err * err, axis=-1))
+
+
+def seed_generators(seeds) -> list[np.random.Generator]:
+    return [np.random.default_rng(int(s)) for s in seeds]
+
+
+def visit_counts(states: np.ndarray) -> np.ndarray:
+    """``n_t(S_t) = sum_{i<=t} I(S_i = S_t)`` along each row of ``states`` (the visit counted)."""
+    counts = np.empty(states.shape)
+    for row, s in enumerate(states):
+        order = np.argsort(s, kind="stable")
+        ranked = s[order]
+        group_start = np.r_[0, np.flatnonzero(np.diff(ranked)) + 1]
+        starts = np.repeat(group_start, np.diff(np.r_[group_start, ranked.size]))
+        counts[row, order] = np.arange(ranked.size) - starts + 1
+    return counts
+
+
+def stream_step_sizes(learner: TraceLearner, streams: EpisodeStreams,
+                      stream_of_run: np.ndarray) -> tuple[np.ndarray, np.ndarray | None]:
+    """The learner's ``alpha_t`` and ``beta_t`` for every step of its runs' streams, ``(N, B)`` each.
+
+    The same schedules as :meth:`TraceLearner.step_sizes`, evaluated for all steps at
+    once: visit counts and episode numbers depend only on the stream, so each distinct
+    schedule is evaluated once per stream and gathered for the runs that use it.
+    """
+    visits = visit_counts(streams.s).T                              # N x n_streams
+    episode = streams.episode.T + 1.0
+
+    def evaluate(arrays):
+        keys = np.stack([arrays.code, arrays.scale, arrays.exponent], axis=1)
+        unique, which = np.unique(keys, axis=0, return_inverse=True)
+        table = np.empty((unique.shape[0],) + visits.shape)
+        for u, (code, scale, exponent) in enumerate(unique):
+            count = visits if code == 2 else episode if code == 1 else np.ones_like(visits)
+            table[u] = scale * count ** -exponent
+        return np.ascontiguousarray(table[which.ravel(), :, stream_of_run].T, dtype=learner.w.dtype)
+
+    return evaluate(learner.alpha), evaluate(learner.beta) if learner.expected else None
+
+
+def run_on_streams(learner: TraceLearner, streams: EpisodeStreams, stream_of_run: np.ndarray,
+                   on_episode_end=None) -> None:
+    """Feed run ``b`` the stream ``stream_of_run[b]``, step by step.
+
+    ``on_episode_end(learner, runs, episode)`` is called after the last transition
+    of an episode with the mask of the runs that finished one.
+    """
+    cols = (streams.s.T, streams.r.T, streams.discount.T, streams.s_next.T)
+    first, last, active = streams.first.T, streams.last.T, streams.active.T
+    padded = not streams.active.all()
+    alpha, beta = stream_step_sizes(learner, streams, stream_of_run)
+    with np.errstate(over="ignore", invalid="ignore"):
+        for t in range(streams.n_steps):
+            starts = first[t, stream_of_run]
+            if starts.all():
+                learner.begin_episode()
+            elif starts.any():
+                learner.begin_episode(starts)
+            s, r, disc, s_next = (c[t, stream_of_run] for c in cols)
+            learner.step(s, r, disc, s_next, active[t, stream_of_run] if padded else None,
+                         alpha[t], None if beta is None else beta[t])
+            if on_episode_end is not None:
+                ends = last[t, stream_of_run]
+                if ends.any():
+                    on_episode_end(learner, ends, streams.episode[stream_of_run, t])
+
+
+def _chunks(n_runs: int, dim: int, expected: bool) -> list[slice]:
+    per_run = dim * dim * 8 if expected else 1
+    size = max(1, min(n_runs, THETA_BUDGET // per_run))
+    return [slice(i, min(n_runs, i + size)) for i in range(0, n_runs, size)]
+
+
+def run_prediction(mdp: FiniteMDP, configs: list[TraceConfig], seeds, n_episodes: int,
+                   features: SparseFeatures | None = None, policy: np.ndarray | None = None,
+                   record_curves: bool = False, max_steps: int = 1000,
+                   streams: EpisodeStreams | None = None, record_values: bool = False,
+                   dtype=np.float64) -> PredictionResult:
+    """Every config on the episodes of every seed; see the module docstring.
+
+    ``record_curves`` keeps the RMSE after every episode, ``record_values`` the values
+    (``R x K x S``, small problems); ``dtype`` is the learners' float type.
+    """
+    seeds = list(seeds)
+    if not seeds:
+        raise InputError("Give at least one seed.")
+    if not configs:
+        raise InputError("Give at least one learner configuration.")
+    pi = mdp.uniform_policy() if policy is None else np.asarray(policy, dtype=float)
+    true_values = policy_evaluation(mdp, pi)
+    if streams is None:
+        streams = sample_streams(mdp, n_episodes, seed_generators(seeds), pi, max_steps)
+    n_seeds, S = len(seeds), mdp.n_states
+    R = len(configs) * n_seeds
+    values = np.zeros((R, S))
+    curves = np.full((R, n_episodes), np.nan) if record_curves else None
+    history = np.zeros((R, n_episodes, S), np.float32) if record_values else None
+    groups: dict[tuple, list[int]] = {}
+    for i, c in enumerate(configs):
+        groups.setdefault((c.algo, c.trace, c.target), []).append(i)
+    for (algo, _, _), members in groups.items():
+        runs = np.array([i * n_seeds + j for i in members for j in range(n_seeds)])
+        dim = S if features is None else features.dim
+        for part in _chunks(runs.size, dim, algo == "et"):
+            chunk = runs[part]
+            learner = TraceLearner([configs[r // n_seeds] for r in chunk], S, features, dtype)
+
+            def record(lrn, ends, episode, chunk=chunk):
+                rows = np.flatnonzero(ends)
+                v = lrn.values()[rows]
+                if record_curves:
+                    curves[chunk[rows], episode[rows]] = rmse(v, true_values, mdp.terminal)
+                if record_values:
+                    history[chunk[rows], episode[rows]] = v
+
+            run_on_streams(learner, streams, chunk % n_seeds, record if record_curves or record_values else None)
+            values[chunk] = learner.values()
+    diverged = ~np.isfinite(values).all(axis=1) | (np.abs(np.nan_to_num(values, nan=np.inf)) > DIVERGENCE_LIMIT).any(axis=1)
+    return PredictionResult(list(configs), seeds, values, rmse(values, true_values, mdp.terminal),
+                            diverged, curves, true_values, history)

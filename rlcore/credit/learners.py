@@ -1,0 +1,283 @@
+"""Prediction with traces: TD(lambda) and ET(lambda, eta), batched over runs (Ch. 6).
+
+One :class:`TraceLearner` advances ``B`` independent runs (seeds x hyperparameters)
+by one transition per call of :meth:`TraceLearner.step`; each run has its own
+lambda, eta, step sizes and state.  The app animates a batch of one, the sweeps
+vectorise over hundreds: the update equations are the same code.
+
+Values are linear, ``V_w(s) = w^T x(s)`` (tabular: ``x(s)`` one-hot, see
+:mod:`rlcore.credit.features`), so ``grad_w V_w(S_t) = x_t``.  With
+``gamma_t`` the discount of the transition into ``S_t`` (0 at an episode start, which
+resets every trace):
+
+* TD error (eq. 6.1): ``delta_t = R_{t+1} + gamma_{t+1} V(S_{t+1}) - V(S_t)``.
+* TD(lambda) (§6.1), accumulating trace: ``e_t = gamma_t lambda e_{t-1} + x_t``,
+  ``Delta w = alpha delta_t e_t``; TD(0) is lambda = 0.  Replacing traces
+  (option): ``e_t[i] = x_t[i]`` where ``x_t[i] != 0``.
+* ET(lambda, eta) (Alg. 2, eq. 6.2-6.3), in the order of Alg. 2:
+
+  1. ``e_t = gamma_t lambda e_{t-1} + x_t`` (the instantaneous trace);
+  2. ``Theta <- Theta + beta (target_t - z_Theta(S_t)) x_t^T``: a gradient step on
+     ``1/2 ||target_t - Theta x_t||^2`` (§6.2.1), with ``target_t = e_t`` (Alg. 2,
+     the default) or the eq. 6.8 target ``x_t + gamma_t lambda y_{t-1}`` (option
+     ``target="mixture"``: with eta = 0 it depends on one transition only, so
+     expected traces can be learned from replayed single transitions);
+  3. the mixture trace (eq. 6.3), with the updated ``z``:
+     ``y_t = (1 - eta) z_Theta(S_t) + eta (gamma_t lambda y_{t-1} + x_t)``;
+  4. ``Delta w = alpha delta_t y_t``.
+
+  eta = 0 is ET(lambda) (``y_t = z(S_t)``), eta = 1 is TD(lambda) (``y_t = e_t``).
+  Tabular ``z(s) = Theta e_s`` is column ``s`` of ``Theta``; with
+  ``beta = n_t(s)^-1`` it is the empirical mean of the traces seen in ``s``
+  (Proposition 2).
+
+Step sizes follow :mod:`rlcore.credit.schedules`; visit counts ``n_t(s)`` are kept
+per state (also with features), the visit counted before the step.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..errors import InputError
+from .features import SparseFeatures, tabular_features
+from .schedules import Schedule, ScheduleArrays, per_episode, resolve_beta
+
+ALGOS = ("td", "et")
+TRACES = ("accumulating", "replacing")
+TARGETS = ("instantaneous", "mixture")
+
+#: Values beyond this magnitude count as diverged (no return in the thesis's
+#: environments comes within orders of magnitude of it).
+DIVERGENCE_LIMIT = 1e6
+
+
+def _unit_interval(name: str, value: float) -> float:
+    value = float(value)
+    if not 0.0 <= value <= 1.0:
+        raise InputError(f"{name} must be in [0, 1], got {value}.")
+    return value
+
+
+@dataclass(frozen=True)
+class TraceConfig:
+    """One prediction learner: ``algo="td"`` for TD(lambda), ``"et"`` for ET(lambda, eta).
+
+    ``beta`` (the expected-trace step size) follows ``alpha`` unless given.
+    """
+
+    algo: str = "et"
+    lam: float = 0.9
+    eta: float = 0.0
+    alpha: Schedule = field(default_factory=per_episode)
+    beta: Schedule | None = None
+    trace: str = "accumulating"
+    target: str = "instantaneous"
+
+    def __post_init__(self):
+        if self.algo not in ALGOS:
+            raise InputError(f"The algorithm must be one of {', '.join(ALGOS)}; got {self.algo!r}.")
+        if self.trace not in TRACES:
+            raise InputError(f"The trace must be one of {', '.join(TRACES)}; got {self.trace!r}.")
+        if self.target not in TARGETS:
+            raise InputError(f"The trace target must be one of {', '.join(TARGETS)}; got {self.target!r}.")
+        object.__setattr__(self, "lam", _unit_interval("lambda", self.lam))
+        object.__setattr__(self, "eta", _unit_interval("eta", self.eta))
+
+    @property
+    def beta_schedule(self) -> Schedule:
+        return resolve_beta(self.alpha, self.beta)
+
+    @property
+    def label(self) -> str:
+        if self.algo == "td":
+            return f"TD({self.lam:g})"
+        return f"ET({self.lam:g})" if self.eta == 0 else f"ET({self.lam:g}, {self.eta:g})"
+
+
+def td(lam: float, alpha: Schedule, **kwargs) -> TraceConfig:
+    return TraceConfig("td", lam, 1.0, alpha, **kwargs)
+
+
+def et(lam: float, alpha: Schedule, eta: float = 0.0, **kwargs) -> TraceConfig:
+    return TraceConfig("et", lam, eta, alpha, **kwargs)
+
+
+class TraceLearner:
+    """``B`` runs of one algorithm (the same ``algo``, ``trace`` and ``target``), stepped together.
+
+    Exposes ``w`` (``B x d`` weights), :meth:`values` (``B x S``), :meth:`trace`
+    (the trace that multiplies ``alpha delta`` in the last update), :meth:`expected_trace`,
+    and ``delta`` / ``alpha_used`` of the last step.
+    """
+
+    def __init__(self, configs: list[TraceConfig], n_states: int, features: SparseFeatures | None = None,
+                 dtype=np.float64):
+        """``dtype`` float32 halves the memory traffic of large sweeps (values of order 10
+        keep about 6 significant digits, far below the errors being measured)."""
+        if not configs:
+            raise InputError("Give at least one learner configuration.")
+        kinds = {(c.algo, c.trace, c.target) for c in configs}
+        if len(kinds) != 1:
+            raise ValueError("a TraceLearner batch needs one algo, trace and target; group the configs")
+        self.configs = list(configs)
+        self.algo, self.trace_kind, self.target = kinds.pop()
+        self.features = tabular_features(n_states) if features is None else features
+        if self.features.n_states != n_states:
+            raise InputError(f"The features have {self.features.n_states} rows but the MDP has {n_states} states.")
+        B, d = len(configs), self.features.dim
+        self.n_runs, self.n_states, self.dim = B, n_states, d
+        self.rows = np.arange(B)
+        self.lam = np.array([c.lam for c in configs], dtype)
+        self.eta = np.array([c.eta for c in configs], dtype)
+        self.alpha = ScheduleArrays.of([c.alpha for c in configs])
+        self.beta = ScheduleArrays.of([c.beta_schedule for c in configs])
+        self.w = np.zeros((B, d), dtype)
+        self._scratch = np.zeros((B, d), dtype)
+        # Tabular features (one index per state, value 1) skip the feature products.
+        self._one_hot = self.features.index.shape[1] == 1 and bool(np.all(self.features.value == 1.0))
+        self.e = np.zeros((B, d), dtype)
+        self.expected = self.algo == "et"
+        if self.expected:
+            self.y = np.zeros((B, d), dtype)
+            # theta[b, j] is column j of Theta: z_Theta(s) = sum_j x(s)[j] theta[b, j].
+            self.theta = np.zeros((B, d, d), dtype)
+            self._theta_rows = self.theta.reshape(B * d, d)   # row b*d + j is column j of run b's Theta
+            self._row_base = self.rows * d
+            self._pure_expected = bool(np.all(self.eta == 0.0))
+        self.visits = np.zeros((B, n_states))
+        self.episode = np.zeros(B)
+        self.gamma_prev = np.zeros(B, dtype)
+        self.delta = np.zeros(B, dtype)
+        self.alpha_used = np.zeros(B, dtype)
+
+    # -- reading the state -------------------------------------------------
+    def values(self) -> np.ndarray:
+        """``V_w(s)`` for every run and state (``B x S``)."""
+        f = self.features
+        return np.einsum("bsk,sk->bs", self.w[:, f.index], f.value)
+
+    def trace(self) -> np.ndarray:
+        """The trace of the last value update: ``e_t`` (TD) or ``y_t`` (ET), ``B x d``."""
+        return self.y if self.expected else self.e
+
+    def expected_trace(self, s: int) -> np.ndarray:
+        """``z_Theta(s) = Theta x(s)`` for every run (``B x d``); zeros for TD learners."""
+        if not self.expected:
+            return np.zeros((self.n_runs, self.dim))
+        idx, val = self.features.index[s], self.features.value[s]
+        return np.einsum("bkd,k->bd", self.theta[:, idx], val)
+
+    def diverged(self) -> np.ndarray:
+        """Runs whose weights are non-finite or beyond :data:`DIVERGENCE_LIMIT`."""
+        with np.errstate(invalid="ignore"):
+            bad = ~np.isfinite(self.w) | (np.abs(self.w) > DIVERGENCE_LIMIT)
+        return bad.any(axis=1)
+
+    # -- learning ----------------------------------------------------------
+    def begin_episode(self, runs: np.ndarray | None = None) -> None:
+        """Start a new episode in ``runs`` (a boolean mask; default all): traces reset, ``k += 1``."""
+        if runs is None:
+            self.gamma_prev[:] = 0.0
+            self.episode += 1
+        else:
+            self.gamma_prev[runs] = 0.0
+            self.episode[runs] += 1
+
+    def step_sizes(self, s: np.ndarray) -> tuple[np.ndarray, np.ndarray | None]:
+        """Count the visit to ``S_t`` (before the step) and return ``(alpha_t, beta_t)`` per run."""
+        self.visits[self.rows, s] += 1.0
+        n = self.visits[self.rows, s]
+        beta = self.beta(self.episode, n) if self.expected else None
+        return self.alpha(self.episode, n), beta
+
+    def step(self, s: np.ndarray, r: np.ndarray, discount: np.ndarray, s_next: np.ndarray,
+             active: np.ndarray | None = None, alpha: np.ndarray | None = None,
+             beta: np.ndarray | None = None) -> None:
+        """One transition ``(S_t, R_{t+1}, gamma_{t+1}, S_{t+1})`` per run (arrays of shape ``B``).
+
+        Runs where ``active`` is False are left unchanged apart from their traces
+        (their step sizes are zero); used to pad runs of unequal length.  ``alpha``
+        and ``beta`` may be given precomputed (a sweep computes the schedules of all
+        steps at once from the episode streams, :func:`rlcore.credit.engine.stream_step_sizes`);
+        otherwise :meth:`step_sizes` counts the visit and evaluates them.
+        """
+        f, rows = self.features, self.rows
+        idx, val = f.index[s], f.value[s]                      # B x k
+        delta = r + discount * self._value(s_next) - self._value(s)
+        if alpha is None:
+            alpha, beta = self.step_sizes(s)
+        if active is not None:
+            alpha = alpha * active
+            beta = None if beta is None else beta * active
+        decay = self.lam * self.gamma_prev
+        if self.expected:
+            if self.target == "instantaneous":
+                self.e *= decay[:, None]
+                self._add_gradient(self.e, idx, val)
+                target = self.e
+            else:  # eq. 6.8: x_t + gamma_t lambda y_{t-1}
+                target = decay[:, None] * self.y
+                self._add_gradient(target, idx, val)
+            z = self._update_expected_trace(idx, val, target, beta)
+            if self._pure_expected:        # eta = 0: y_t = z(S_t)
+                self.y = z
+            else:  # eq. 6.3: y_t = (1 - eta) z(S_t) + eta (gamma_t lambda y_{t-1} + x_t)
+                self.y *= (self.eta * decay)[:, None]
+                self._add_gradient(self.y, idx, val * self.eta[:, None])
+                z *= (1.0 - self.eta)[:, None]
+                self.y += z
+            used = self.y
+        else:
+            self.e *= decay[:, None]
+            self._add_gradient(self.e, idx, val)
+            used = self.e
+        np.multiply(used, (alpha * delta)[:, None], out=self._scratch)
+        self.w += self._scratch
+        self.gamma_prev = np.array(discount, dtype=self.w.dtype)
+        self.delta, self.alpha_used = delta, alpha
+
+    def _value(self, s: np.ndarray) -> np.ndarray:
+        f = self.features
+        idx, val = f.index[s], f.value[s]
+        if self._one_hot:
+            return self.w[self.rows, idx[:, 0]]
+        v = self.w[self.rows, idx[:, 0]] * val[:, 0]
+        for j in range(1, idx.shape[1]):
+            v += self.w[self.rows, idx[:, j]] * val[:, j]
+        return v
+
+    def _update_expected_trace(self, idx, val, target, beta) -> np.ndarray:
+        """``Theta += beta (target - Theta x) x^T``; returns the updated ``z = Theta x`` (B x d)."""
+        rows, base = self._theta_rows, self._row_base
+        if self._one_hot:              # z(s) is column s of Theta
+            at = base + idx[:, 0]
+            column = rows[at]
+            step = target - column
+            step *= beta[:, None]
+            column += step
+            rows[at] = column
+            return column
+        at = base[:, None] + idx
+        z = rows[at[:, 0]] * val[:, :1]
+        for j in range(1, idx.shape[1]):
+            z += rows[at[:, j]] * val[:, j:j + 1]
+        step = target - z
+        step *= beta[:, None]
+        for j in range(idx.shape[1]):
+            rows[at[:, j]] += val[:, j:j + 1] * step
+        z += step * (val * val).sum(axis=1)[:, None]
+        return z
+
+    def _add_gradient(self, trace: np.ndarray, idx: np.ndarray, val: np.ndarray) -> None:
+        """``trace += x_t`` (accumulating) or ``trace[i] = x_t[i]`` where ``x_t[i] != 0`` (replacing)."""
+        if self._one_hot and self.trace_kind == "accumulating":
+            trace[self.rows, idx[:, 0]] += val[:, 0]
+            return
+        where = (self.rows[:, None], idx)
+        if self.trace_kind == "accumulating":
+            trace[where] += val
+        else:
+            trace[where] = np.where(val != 0, val, trace[where])
