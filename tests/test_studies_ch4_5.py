@@ -14,6 +14,7 @@ import pytest
 
 import rlcore
 from rlcore.cli import main
+from rlcore.environments import with_gamma
 from rlcore.studies import STUDIES, get_study
 from rlcore.studies._common import run_seeds, section51_env
 from rlcore.studies._layout import DOORWAY, doorway_cells, room_labels
@@ -80,7 +81,7 @@ def test_fig_4_6_nested_pvf_curves(quick):
     curves = [data["true"][k] for k in data["true"]] + [data["estimated"][k]["mean"] for k in data["estimated"]]
     for curve in curves:
         assert np.all(np.diff(curve) <= 1e-9 * max(curve))  # nested bases: never worse with more PVFs
-        assert curve[-1] == pytest.approx(0.0, abs=1e-12)  # a full basis fits exactly
+        assert curve[-1] <= 1e-9 * curve[0]  # a full basis fits exactly
     # PVF 1 of a connected graph is constant (combinatorial L): the fit is the mean
     assert data["true"]["combinatorial"][0] == pytest.approx(np.var(V), rel=1e-9)
 
@@ -181,14 +182,14 @@ def test_pca_room_scores(quick, study_id):
     D = np.linalg.norm(pts[:, None] - pts[None], axis=-1)
     inner = D[np.ix_(rooms, rooms)] + np.diag(np.full(rooms.sum(), np.inf))
     isolation = D[np.ix_(~rooms, rooms)].min(axis=1) / np.median(inner.min(axis=1))
-    np.testing.assert_allclose(entry["doorway_isolation"], isolation)
+    np.testing.assert_allclose(entry["scores"]["doorway_isolation"], isolation)
     assert sum(entry["explained_variance"]) <= 1.0 + 1e-12
     assert len(data["values"]) == len(pts) == 104
 
 
 def test_fig_5_9_sr_and_similarity(quick):
     data = quick("fig5.9")
-    mdp = rlcore.with_gamma(section51_env("four-room"), data["settings"]["sr_gamma"])
+    mdp = with_gamma(section51_env("four-room"), data["settings"]["sr_gamma"])
     sr = rlcore.successor_representation(mdp)
     pi = mdp.uniform_policy()
     np.testing.assert_allclose(sr @ mdp.policy_reward(pi), rlcore.policy_evaluation(mdp, pi), atol=1e-10)
@@ -237,3 +238,15 @@ def test_figures_and_summaries_build(quick, study_id):
     json.dumps(data)
     assert len(study.figure(data).data) > 0
     assert study.summary(data)
+
+
+def test_fig_4_6_curve_is_the_least_squares_fit():
+    from rlcore.studies.ch4_smoothness import pvf_mse_run, sampled_graph
+    dims = [1, 5, 20, 60]
+    seed = run_seeds(0, 1)[0]
+    mdp = rlcore.load_env("difficult-rooms")
+    V = rlcore.optimal_values(mdp)
+    W = sampled_graph("difficult-rooms", seed, 100, 100)
+    U = rlcore.smallest_eigenpairs(rlcore.laplacian(W, normalized=True), 60)[1]
+    curves = pvf_mse_run("difficult-rooms", seed, 100, 100, dims)
+    np.testing.assert_allclose(curves["normalized"], rlcore.mse_by_dimension(U, V, dims), rtol=1e-8, atol=1e-9)

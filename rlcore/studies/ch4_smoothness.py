@@ -31,7 +31,6 @@ import numpy as np
 import plotly.graph_objects as go
 import scipy.sparse as sp
 
-from ..approximation import mse_by_dimension
 from ..graphs import estimated_graph, ground_truth_graph, laplacian, smoothness
 from ..representations.pvf import smallest_eigenpairs
 from ..sampling import episodes
@@ -120,6 +119,14 @@ def table_summary(data: dict) -> str:
             f"{data['normalised']['estimated']['mean']:.4f} vs {data['normalised']['true']:.4f}")
 
 
+def orthonormal_mse(U: np.ndarray, V: np.ndarray, dims) -> list[float]:
+    """MSE of the least-squares fit of ``V`` on the first ``d`` columns of an orthonormal ``U``:
+    ``(||V||^2 - sum_{k<=d} (u_k . V)^2) / |S|``, the same numbers as
+    :func:`rlcore.approximation.mse_by_dimension` without one solve per ``d``."""
+    captured = np.concatenate([[0.0], np.cumsum((U.T @ V) ** 2)])
+    return [float(max(V @ V - captured[d], 0.0) / V.shape[0]) for d in dims]
+
+
 def pvf_mse_run(env: str, seed: int, n_episodes: int, max_steps: int, dims: list[int]) -> dict:
     """MSE of V* on the first d PVFs of one estimated graph, both Laplacians."""
     mdp = cached_env(env)
@@ -128,7 +135,7 @@ def pvf_mse_run(env: str, seed: int, n_episodes: int, max_steps: int, dims: list
     out = {}
     for kind in ("combinatorial", "normalized"):
         _, U = smallest_eigenpairs(laplacian(W, kind == "normalized"), max(dims))
-        out[kind] = mse_by_dimension(U, V, dims).tolist()
+        out[kind] = orthonormal_mse(U, V, dims)
     return out
 
 
@@ -143,7 +150,7 @@ def run_pvf_mse(quick: bool = False, seed: int = 0, env: str = "difficult-rooms"
     true = {}
     for kind in ("combinatorial", "normalized"):
         _, U = smallest_eigenpairs(laplacian(W_true, kind == "normalized"), max(dims))
-        true[kind] = mse_by_dimension(U, V, dims).tolist()
+        true[kind] = orthonormal_mse(U, V, dims)
     runs = run_sweep(pvf_mse_run, [dict(env=env, seed=s, n_episodes=n_episodes, max_steps=max_steps, dims=dims)
                                    for s in run_seeds(seed, n_runs)])
     estimated = {kind: {"mean": np.mean([r[kind] for r in runs], axis=0).tolist(),

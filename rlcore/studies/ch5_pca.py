@@ -41,10 +41,10 @@ from sklearn.metrics import silhouette_score
 
 from ..environments import load_maze
 from ..environments import with_gamma
-from ..representations import REGISTRY, FeatureSpec, compute_features
+from ..representations import REGISTRY, FeatureSpec
 from ..solvers import random_policy_values, successor_representation
 from . import Study, register_study
-from ._common import SECTION51_NODE2VEC, SHOWN_Q, section51_env
+from ._common import SECTION51_NODE2VEC, SHOWN_Q, features, section51_env
 from ._layout import DOORWAY, room_labels
 from ._plots import scatter_traces
 
@@ -90,12 +90,12 @@ def embedding_entry(name: str, F: np.ndarray, labels: list[str], seed: int) -> d
 
 def node2vec_embedding(seed: int) -> np.ndarray:
     mdp = section51_env(ENV)
-    return compute_features(mdp, FeatureSpec.of("node2vec", mdp.n_states // 2, seed,
-                                                **dict(SECTION51_NODE2VEC, q=SHOWN_Q)))
+    spec = FeatureSpec.of("node2vec", mdp.n_states // 2, seed, **dict(SECTION51_NODE2VEC, q=SHOWN_Q))
+    return features(ENV, spec, section51=True)
 
 
 def state2vec_embedding(seed: int) -> np.ndarray:
-    return compute_features(section51_env(ENV), FeatureSpec.of("state2vec", STATE2VEC_DIM, seed))
+    return features(ENV, FeatureSpec.of("state2vec", STATE2VEC_DIM, seed), section51=True)
 
 
 def sr_embedding(gamma: float) -> np.ndarray:

@@ -1,0 +1,105 @@
+"""Fig 5.1 (thesis §5.1): node2vec's value-approximation error against the in-out parameter q.
+
+Environments of §5.1 (:func:`rlcore.studies._common.section51_env`): the four-room,
+the 64-node low-stretch tree and the 80-node torus, reward +1 at the rewarding node,
+gamma 0.9, values ``V`` of the uniform random policy.  For each ``q`` and each run,
+node2vec on the ground-truth graph with ``p = 1``, walk length 10, window 3,
+``d = |S| / 2`` (the method's defaults for walks per node, epochs and negative
+samples), then least squares (eq. 5.2) against ``V``.  The thesis averages 10 runs;
+each run has its own seed (walks and skip-gram initialisation).
+
+The claim "MSE falls as q grows" is measured per environment by the Spearman
+correlation between ``q`` and the mean MSE, and by a Welch t statistic of the MSE at
+the largest ``q`` against the smallest.  PVFs of the same dimension on the same graph
+are reported for reference.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import plotly.graph_objects as go
+from plotly.subplots import make_subplots
+from scipy.stats import spearmanr, ttest_ind
+
+from ..approximation import least_squares_fit
+from ..representations import FeatureSpec, compute_features
+from ..solvers import random_policy_values
+from ..sweep import grid, run_sweep
+from . import Study, register_study
+from ._common import SECTION51_NODE2VEC, run_seeds, section51_env, spread
+from ._plots import PALETTE
+
+ENVS = ("four-room", "tree", "torus")
+Q_VALUES = (0.25, 0.5, 1.0, 2.0, 4.0)
+QUICK_Q_VALUES = (0.25, 1.0, 4.0)
+
+
+def node2vec_mse(env: str, q: float, seed: int) -> float:
+    """MSE (eq. 5.2) of the random-policy values on one node2vec embedding of §5.1."""
+    mdp = section51_env(env)
+    params = dict(SECTION51_NODE2VEC, q=q)
+    F = compute_features(mdp, FeatureSpec.of("node2vec", mdp.n_states // 2, seed, **params))
+    return least_squares_fit(F, random_policy_values(mdp)).mse
+
+
+def run_q_sweep(quick: bool = False, seed: int = 0, n_runs: int | None = None,
+                q_values: tuple | None = None, n_jobs: int = 1) -> dict:
+    n_runs = n_runs or (2 if quick else 10)
+    q_values = tuple(q_values or (QUICK_Q_VALUES if quick else Q_VALUES))
+    seeds = run_seeds(seed, n_runs)
+    configs = grid(env=ENVS, q=q_values, seed=seeds)
+    results = run_sweep(node2vec_mse, configs, n_jobs=n_jobs)
+    out = {}
+    for env in ENVS:
+        mdp = section51_env(env)
+        V = random_policy_values(mdp)
+        per_q = [[r for c, r in zip(configs, results) if c["env"] == env and c["q"] == q] for q in q_values]
+        means = [float(np.mean(m)) for m in per_q]
+        pvf = compute_features(mdp, FeatureSpec.of("pvf", mdp.n_states // 2))
+        t = ttest_ind(per_q[-1], per_q[0], equal_var=False) if n_runs > 1 else None
+        out[env] = {
+            "n_states": mdp.n_states, "dim": mdp.n_states // 2,
+            "mse": per_q, "mean": means, "std": [float(np.std(m)) for m in per_q],
+            "spread": [spread(m) for m in per_q],
+            "spearman_q_vs_mean_mse": float(spearmanr(q_values, means).statistic),
+            "ratio_largest_to_smallest_q": means[-1] / means[0],
+            "welch_t_largest_vs_smallest_q": None if t is None else float(t.statistic),
+            "welch_p_largest_vs_smallest_q": None if t is None else float(t.pvalue),
+            "pvf_mse_same_dim": least_squares_fit(pvf, V).mse,
+            "value_variance": float(np.var(V)),
+        }
+    return {"q_values": list(q_values), "envs": out,
+            "settings": dict(SECTION51_NODE2VEC, q="varied", dim="|S|/2", n_runs=n_runs, seed=seed,
+                             values="random policy, gamma 0.9, reward +1")}
+
+
+def q_sweep_figure(data: dict) -> go.Figure:
+    fig = make_subplots(rows=1, cols=len(data["envs"]), subplot_titles=[
+        f"{env} (|S| = {d['n_states']}, d = {d['dim']})" for env, d in data["envs"].items()])
+    for k, (env, d) in enumerate(data["envs"].items(), start=1):
+        fig.add_trace(go.Scatter(x=data["q_values"], y=d["mean"], error_y=dict(type="data", array=d["std"]),
+                                 mode="lines+markers", name="node2vec", line=dict(color=PALETTE[0]),
+                                 showlegend=k == 1), row=1, col=k)
+        fig.add_trace(go.Scatter(x=data["q_values"], y=[d["pvf_mse_same_dim"]] * len(data["q_values"]),
+                                 mode="lines", name="PVFs, same d", line=dict(color=PALETTE[1], dash="dash"),
+                                 showlegend=k == 1), row=1, col=k)
+        fig.update_xaxes(type="log", title_text="q", row=1, col=k)
+    fig.update_yaxes(title_text="MSE (eq. 5.2)", row=1, col=1)
+    fig.update_layout(title=f"Fig 5.1: node2vec MSE vs q (p = 1, walk length 10, window 3; "
+                            f"{data['settings']['n_runs']} runs)", height=420)
+    return fig
+
+
+def q_sweep_summary(data: dict) -> str:
+    return "; ".join(
+        f"{env}: MSE {d['mean'][0]:.2e} (q={data['q_values'][0]}) -> {d['mean'][-1]:.2e} "
+        f"(q={data['q_values'][-1]}), Spearman {d['spearman_q_vs_mean_mse']:+.2f}"
+        for env, d in data["envs"].items())
+
+
+register_study(Study(
+    id="fig5.1", title="node2vec MSE vs the in-out parameter q (four-room, tree, torus)",
+    claim="A BFS-like walk (large q) approximates values better: the MSE falls as q grows, clearly on the "
+          "four-room, hardly on the tree and the torus (no significant change from q = 0.5 to q = 4).",
+    run=run_q_sweep, figure=q_sweep_figure, summary=q_sweep_summary,
+))
