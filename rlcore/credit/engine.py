@@ -121,8 +121,8 @@ def run_on_streams(learner: TraceLearner, streams: EpisodeStreams, stream_of_run
                     on_episode_end(learner, ends, streams.episode[stream_of_run, t])
 
 
-def _chunks(n_runs: int, dim: int, expected: bool) -> list[slice]:
-    per_run = dim * dim * 8 if expected else 1
+def _chunks(n_runs: int, dim: int, expected: bool, itemsize: int) -> list[slice]:
+    per_run = dim * dim * itemsize if expected else 1
     size = max(1, min(n_runs, THETA_BUDGET // per_run))
     return [slice(i, min(n_runs, i + size)) for i in range(0, n_runs, size)]
 
@@ -154,10 +154,13 @@ def run_prediction(mdp: FiniteMDP, configs: list[TraceConfig], seeds, n_episodes
     groups: dict[tuple, list[int]] = {}
     for i, c in enumerate(configs):
         groups.setdefault((c.algo, c.trace, c.target), []).append(i)
+    dim = S if features is None else features.dim
+    if "et" in {c.algo for c in configs} and dim * dim * np.dtype(dtype).itemsize > THETA_BUDGET:
+        raise InputError(f"ET keeps a {dim} x {dim} expected-trace matrix per run, too large here: "
+                         "use a smaller environment or linear features.")
     for (algo, _, _), members in groups.items():
         runs = np.array([i * n_seeds + j for i in members for j in range(n_seeds)])
-        dim = S if features is None else features.dim
-        for part in _chunks(runs.size, dim, algo == "et"):
+        for part in _chunks(runs.size, dim, algo == "et", np.dtype(dtype).itemsize):
             chunk = runs[part]
             learner = TraceLearner([configs[r // n_seeds] for r in chunk], S, features, dtype)
 

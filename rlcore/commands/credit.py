@@ -1,0 +1,102 @@
+"""``credit``: prediction with TD(lambda) or ET(lambda, eta) (thesis Ch. 6), RMSE against exact values.
+
+Runs ``--seeds`` independent runs of ``--episodes`` episodes under the environment's
+random policy and prints the RMSE over the non-terminal states (mean over seeds and
+its standard error) and the mean final values.  Step sizes:
+``alpha = --alpha * count^-(--step-exponent)``, ``count`` = the visit count
+``n_t(S_t)`` (``--schedule visits``, the default, as in Fig 6.4), the episode number
+(``episode``) or 1 (``constant``); beta follows alpha unless ``--beta`` sets its scale.
+Values that blow up (non-finite or beyond 1e6) stop the command with an error
+instead of printing NaN.
+"""
+
+import numpy as np
+
+from ..credit import et, multichain_features, run_prediction, sparse_from_dense, td
+from ..credit.schedules import KINDS, Schedule
+from ..environments import load_env, multichain_mdp, open_world_mdp
+from ..errors import InputError
+from ._shared import states_json
+
+NAME = "credit"
+HELP = "TD(lambda) or ET(lambda, eta) prediction: RMSE over seeds against the exact values"
+
+
+def add_arguments(p):
+    where = p.add_mutually_exclusive_group(required=True)
+    where.add_argument("--env", choices=("multichain", "open-world"), help="a Chapter 6 environment")
+    where.add_argument("--maze", help="a maze preset or file (random policy)")
+    p.add_argument("--m", type=int, default=4, help="multi-chain: number of chains (default 4)")
+    p.add_argument("--n", type=int, default=4, help="multi-chain: chain length (default 4)")
+    p.add_argument("--size", type=int, default=10, help="open world: side of the grid (default 10)")
+    p.add_argument("--gamma", type=float, default=None, help="discount in (0, 1] (default: the environment's)")
+    p.add_argument("--algo", choices=("td", "et"), required=True, help="TD(lambda) or ET(lambda, eta)")
+    p.add_argument("--lam", type=float, default=0.9, help="trace parameter lambda in [0, 1] (default 0.9)")
+    p.add_argument("--eta", type=float, default=None, help="ET only: mixture parameter eta in [0, 1] (default 0)")
+    p.add_argument("--schedule", choices=KINDS, default="visits", help="step-size schedule (default visits)")
+    p.add_argument("--step-exponent", type=float, default=0.5, help="exponent d of the schedule (default 0.5)")
+    p.add_argument("--alpha", type=float, default=1.0, help="scale of the value step size (default 1)")
+    p.add_argument("--beta", type=float, default=None, help="scale of the expected-trace step size (default: alpha's)")
+    p.add_argument("--trace", choices=("accumulating", "replacing"), default="accumulating")
+    p.add_argument("--target", choices=("instantaneous", "mixture"), default="instantaneous",
+                   help="expected-trace target: the trace e_t (Alg. 2) or eq. 6.8's x_t + gamma lambda y_{t-1}")
+    p.add_argument("--features", choices=("tabular", "linear"), default="tabular",
+                   help="linear: the multi-chain features of §6.4.2")
+    p.add_argument("--episodes", type=int, default=1024, help="episodes per run (default 1024)")
+    p.add_argument("--seeds", type=int, default=10, help="number of runs (default 10)")
+    p.add_argument("--seed", type=int, default=0, help="first seed (default 0)")
+    p.add_argument("--max-steps", type=int, default=1000, help="episode length cap (default 1000)")
+
+
+def _environment(args):
+    if args.gamma is not None and not 0.0 < args.gamma <= 1.0:
+        raise InputError(f"gamma must be in (0, 1], got {args.gamma}.")
+    gamma = 1.0 if args.gamma is None else args.gamma
+    if args.maze is not None:
+        return load_env(args.maze, args.gamma)
+    if args.env == "multichain":
+        if args.m > 1024 or args.n > 1024:
+            raise InputError("The multi-chain is limited to m, n <= 1024 here.")
+        return multichain_mdp(args.m, args.n, gamma)
+    if not 2 <= args.size <= 100:
+        raise InputError(f"The open world's size must be between 2 and 100, got {args.size}.")
+    return open_world_mdp(args.size, gamma=gamma)
+
+
+def run(args):
+    for name, low in (("episodes", 1), ("seeds", 1), ("max_steps", 1)):
+        if getattr(args, name) < low:
+            raise InputError(f"--{name.replace('_', '-')} must be at least {low}, got {getattr(args, name)}.")
+    if args.seed < 0:
+        raise InputError("The seed must be non-negative.")
+    if args.episodes * args.seeds > 1_000_000:
+        raise InputError("episodes x seeds is limited to 1,000,000.")
+    if args.algo == "td" and args.eta is not None:
+        raise InputError("--eta applies to --algo et only (TD(lambda) is ET(lambda, 1)).")
+    mdp = _environment(args)
+    alpha = Schedule(args.schedule, args.alpha, args.step_exponent)
+    beta = None if args.beta is None else Schedule(args.schedule, args.beta, args.step_exponent)
+    kwargs = dict(trace=args.trace)
+    if args.algo == "td":
+        config = td(args.lam, alpha, **kwargs)
+    else:
+        config = et(args.lam, alpha, 0.0 if args.eta is None else args.eta, beta=beta, target=args.target, **kwargs)
+    features = None
+    if args.features == "linear":
+        if args.env != "multichain":
+            raise InputError("--features linear is defined for --env multichain (§6.4.2).")
+        features = sparse_from_dense(multichain_features(args.m, args.n))
+    seeds = list(range(args.seed, args.seed + args.seeds))
+    res = run_prediction(mdp, [config], seeds, args.episodes, features=features, max_steps=args.max_steps)
+    if res.diverged.any():
+        bad = [s for s, d in zip(seeds, res.diverged) if d]
+        raise InputError(
+            f"The values diverged (non-finite or beyond 1e6 in magnitude) for seed(s) {bad[:5]}: "
+            "use a smaller --alpha or a decaying --schedule.")
+    n = len(seeds)
+    return {
+        "algo": config.label, "rmse": float(res.rmse.mean()),
+        "stderr": float(res.rmse.std(ddof=1) / np.sqrt(n)) if n > 1 else 0.0,
+        "rmse_per_seed": res.rmse, "values": res.values.mean(axis=0),
+        "true_values": res.true_values, "states": states_json(mdp),
+    }

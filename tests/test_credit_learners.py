@@ -1,0 +1,195 @@
+"""Theory as tests for the prediction learners of Chapter 6 (TD(lambda), ET(lambda, eta))."""
+
+import numpy as np
+import pytest
+
+from rlcore.credit import (
+    TraceLearner, constant, et, expected_traces, per_episode, per_visit, run_prediction,
+    sample_streams, sparse_from_dense, td,
+)
+from rlcore.credit.engine import seed_generators, visit_counts
+from rlcore.environments import multichain_mdp, open_world_mdp
+from rlcore.sampling import episodes
+
+
+def _stream(mdp, n_episodes, seed):
+    return sample_streams(mdp, n_episodes, seed_generators([seed]))
+
+
+def _replay(learners, streams, after_step=None):
+    """Step every learner through stream 0 (each learner a batch of one run)."""
+    for t in range(streams.n_steps):
+        if not streams.active[0, t]:
+            break
+        tr = tuple(np.array([a[0, t]]) for a in (streams.s, streams.r, streams.discount, streams.s_next))
+        for lrn in learners:
+            if streams.first[0, t]:
+                lrn.begin_episode()
+            lrn.step(*tr)
+        if after_step is not None:
+            after_step(t)
+
+
+@pytest.mark.parametrize("trace", ["accumulating", "replacing"])
+def test_et_with_eta_one_is_td_lambda_update_for_update(trace):
+    mdp = multichain_mdp(3, 3)
+    streams = _stream(mdp, 60, seed=4)
+    alpha = per_visit(0.8)
+    tdl = TraceLearner([td(0.9, alpha, trace=trace)], mdp.n_states)
+    et1 = TraceLearner([et(0.9, alpha, eta=1.0, trace=trace)], mdp.n_states)
+    et_half = TraceLearner([et(0.9, alpha, eta=0.5, trace=trace)], mdp.n_states)
+    gaps = []
+
+    def check(t):
+        np.testing.assert_array_equal(et1.w, tdl.w)
+        gaps.append(np.abs(et_half.w - tdl.w).max())
+
+    _replay([tdl, et1, et_half], streams, check)
+    assert max(gaps) > 1e-3          # eta < 1 is a different algorithm on branching paths
+
+
+def test_single_deterministic_path_makes_et_equal_td():
+    """m = 1: every state is reached by one path, so z(s) = e_t from the first visit on."""
+    mdp = multichain_mdp(1, 5)
+    streams = _stream(mdp, 80, seed=1)
+    alpha = per_visit(0.9)
+    a = TraceLearner([td(0.8, alpha)], mdp.n_states)
+    b = TraceLearner([et(0.8, alpha)], mdp.n_states)
+    _replay([a, b], streams, lambda t: np.testing.assert_allclose(b.w, a.w, rtol=0, atol=1e-12))
+    # With two chains the bottleneck has two pasts, and the algorithms part ways.
+    mdp2 = multichain_mdp(2, 5)
+    a2 = TraceLearner([td(0.8, alpha)], mdp2.n_states)
+    b2 = TraceLearner([et(0.8, alpha)], mdp2.n_states)
+    _replay([a2, b2], _stream(mdp2, 80, seed=1))
+    assert np.abs(a2.w - b2.w).max() > 1e-3
+
+
+def _reference_td_lambda(mdp, trans, lam, d):
+    """Textbook tabular TD(lambda), accumulating traces, alpha = n(s)^-d, one loop per step."""
+    V = np.zeros(mdp.n_states)
+    n = np.zeros(mdp.n_states)
+    e = np.zeros(mdp.n_states)
+    for i in range(len(trans)):
+        if i == 0 or trans.episode[i] != trans.episode[i - 1]:
+            e[:] = 0.0
+        s, s2 = trans.s[i], trans.s_next[i]
+        n[s] += 1
+        delta = trans.r[i] + trans.discount[i] * V[s2] - V[s]
+        e *= lam * mdp.gamma
+        e[s] += 1
+        V += n[s] ** -d * delta * e
+    return V
+
+
+def _reference_et(mdp, trans, lam, eta, beta_const, alpha_const, X):
+    """Alg. 2 with the mixture of eq. 6.3, dense matrices: Theta (d x d), z = Theta x."""
+    dim = X.shape[1]
+    w = np.zeros(dim)
+    Theta = np.zeros((dim, dim))
+    e = np.zeros(dim)
+    y = np.zeros(dim)
+    for i in range(len(trans)):
+        if i == 0 or trans.episode[i] != trans.episode[i - 1]:
+            e[:] = 0.0
+            y[:] = 0.0
+        x, x2 = X[trans.s[i]], X[trans.s_next[i]]
+        delta = trans.r[i] + trans.discount[i] * w @ x2 - w @ x
+        e = mdp.gamma * lam * e + x
+        Theta += beta_const * np.outer(e - Theta @ x, x)
+        y = (1 - eta) * (Theta @ x) + eta * (mdp.gamma * lam * y + x)
+        w += alpha_const * delta * y
+    return X @ w
+
+
+def test_engine_matches_independent_reference_implementations():
+    mdp = multichain_mdp(3, 2)
+    rng = np.random.default_rng(7)
+    trans = episodes(mdp, 40, 100, rng)
+    # Feed the learners exactly these transitions through a hand-built stream.
+    from rlcore.credit.trajectories import EpisodeStreams
+    first = np.r_[True, trans.episode[1:] != trans.episode[:-1]]
+    last = np.r_[trans.episode[1:] != trans.episode[:-1], True]
+    row = lambda a: np.asarray(a)[None, :]
+    streams = EpisodeStreams(row(trans.s), row(trans.r), row(trans.s_next), row(trans.discount),
+                             row(first), row(last), row(np.ones(len(trans), bool)), row(trans.episode))
+    res = run_prediction(mdp, [td(0.7, per_visit(0.8))], [0], 40, streams=streams)
+    np.testing.assert_allclose(res.values[0], _reference_td_lambda(mdp, trans, 0.7, 0.8), atol=1e-10)
+
+    X = np.random.default_rng(3).integers(0, 2, size=(mdp.n_states, 4)).astype(float)
+    X[:, 0] = 1.0
+    X[-1] = 0.0
+    sparse = sparse_from_dense(X)
+    assert sparse.index.shape[1] > 1        # the general (non one-hot) path
+    ref = _reference_et(mdp, trans, 0.8, 0.3, 0.05, 0.02, X)
+    res = run_prediction(mdp, [et(0.8, constant(0.02), eta=0.3, beta=constant(0.05))], [0], 40,
+                         features=sparse, streams=streams)
+    np.testing.assert_allclose(res.values[0], ref, atol=1e-10)
+    # Tabular ET against the dense reference with identity features.
+    ref_tab = _reference_et(mdp, trans, 0.8, 0.0, 0.1, 0.1, np.eye(mdp.n_states))
+    res = run_prediction(mdp, [et(0.8, constant(0.1))], [0], 40, streams=streams)
+    np.testing.assert_allclose(res.values[0], ref_tab, atol=1e-10)
+
+
+def test_visit_counts_count_the_current_visit():
+    np.testing.assert_array_equal(visit_counts(np.array([[3, 1, 3, 3, 1, 0]])), [[1, 1, 2, 3, 2, 1]])
+    learner = TraceLearner([td(0.0, per_visit(1.0))], 3)
+    alpha, _ = learner.step_sizes(np.array([2]))
+    assert alpha[0] == 1.0                      # first visit: step 1
+    alpha, _ = learner.step_sizes(np.array([2]))
+    assert alpha[0] == 0.5
+
+
+def test_tabular_td_and_et_converge_to_exact_values():
+    mdp = multichain_mdp(2, 2)
+    configs = [td(0.9, per_visit(0.9)), et(0.9, per_visit(0.9))]
+    early = run_prediction(mdp, configs, range(4), 30).rmse
+    late = run_prediction(mdp, configs, range(4), 3000)
+    assert np.all(late.rmse < 0.05)
+    assert np.all(late.by_config(late.rmse).mean(axis=1) < early.reshape(2, 4).mean(axis=1) / 3)
+
+
+def test_open_world_td_lambda_converges_with_decaying_steps():
+    mdp = open_world_mdp(size=3)
+    res = run_prediction(mdp, [td(0.9, per_episode()), et(0.9, per_episode())], range(3), 3000)
+    assert np.all(res.rmse < 0.05), res.rmse
+
+
+def test_learned_expected_trace_matches_closed_form_and_lowers_update_variance():
+    """Proposition 1-2: E[delta z | s] = E[delta e | s] and V[delta z | s] <= V[delta e | s]."""
+    mdp = multichain_mdp(4, 2)
+    bottleneck = 1 + 4 * 2
+    lam = 0.9
+    # alpha tiny: the values stay ~0, so delta at the bottleneck is the +-1 reward.
+    learner = TraceLearner([et(lam, constant(1e-9), beta=per_visit(1.0))], mdp.n_states)
+    streams = _stream(mdp, 3000, seed=2)
+    td_updates, et_updates = [], []
+
+    def collect(t):
+        if streams.s[0, t] == bottleneck:
+            td_updates.append(learner.delta[0] * learner.e[0].copy())
+            et_updates.append(learner.delta[0] * learner.y[0].copy())
+
+    _replay([learner], streams, collect)
+    exact = expected_traces(mdp, lam)
+    np.testing.assert_allclose(learner.expected_trace(bottleneck)[0], exact[bottleneck], atol=0.03)
+    td_u, et_u = np.array(td_updates), np.array(et_updates)
+    # Expected trace of the bottleneck: the last state of each chain w.p. 1/4.
+    chain_ends = [1 + i * 2 + 1 for i in range(4)]
+    np.testing.assert_allclose(exact[bottleneck, chain_ends], lam / 4, atol=1e-12)
+    stderr = td_u.std(axis=0) / np.sqrt(len(td_u))
+    assert np.all(np.abs(td_u.mean(axis=0) - et_u.mean(axis=0)) <= 4 * stderr + 1e-3)
+    assert np.all(et_u.var(axis=0)[chain_ends] < 0.5 * td_u.var(axis=0)[chain_ends])
+    assert np.all(et_u.var(axis=0) <= td_u.var(axis=0) + 1e-3)
+
+
+def test_same_seed_same_curves_and_other_seed_other_curves():
+    mdp = multichain_mdp(4, 3)
+    configs = [td(0.5, per_visit(0.8)), et(0.5, per_visit(0.8))]
+    a = run_prediction(mdp, configs, [5, 6], 50, record_curves=True)
+    b = run_prediction(mdp, configs, [5, 6], 50, record_curves=True)
+    c = run_prediction(mdp, configs, [7, 8], 50, record_curves=True)
+    np.testing.assert_array_equal(a.curves, b.curves)
+    assert not np.allclose(a.curves, c.curves)
+    # A run's numbers do not depend on which other runs share its batch.
+    alone = run_prediction(mdp, configs[1:], [6], 50, record_curves=True)
+    np.testing.assert_allclose(alone.curves[0], a.by_config(a.curves)[1, 1], atol=1e-12)
