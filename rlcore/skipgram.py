@@ -25,7 +25,6 @@ from __future__ import annotations
 import zlib
 
 import numpy as np
-from gensim.models import Word2Vec
 
 from .errors import InputError
 
@@ -44,6 +43,9 @@ def skipgram_embedding(walks: np.ndarray, n_nodes: int, dim: int, window: int, e
     for name, value in (("dim", dim), ("window", window), ("epochs", epochs), ("negative", negative)):
         if int(value) != value or value < 1:
             raise InputError(f"{name} must be a whole number of at least 1, got {value}.")
+    # gensim takes ~2 s to import: load it on first use so that importing rlcore stays fast.
+    from gensim.models import Word2Vec
+
     features = np.zeros((n_nodes, int(dim)))
     walks = np.asarray(walks)
     if walks.size == 0:

@@ -57,7 +57,7 @@ CHUNK = 1 << 16
 #: Rejection rounds before the remaining walkers switch to the exact CSR scan.
 REJECTION_ROUNDS = 4
 #: Largest transition table (``nnz x max degree`` entries, 8 bytes each) the table sampler builds.
-TABLE_LIMIT = 1 << 24
+TABLE_LIMIT = 1 << 23
 STRATEGIES = ("auto", "table", "rejection")
 
 

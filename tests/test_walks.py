@@ -75,6 +75,32 @@ def test_first_step_respects_edge_weights():
     assert counts[1] == 0
 
 
+def test_equal_weight_rows_step_uniformly_and_the_bias_still_applies():
+    # Unit-weight square 0-1-2-3-0 plus the chord 0-2: every row has equal weights.
+    A = sp.csr_matrix(square_with_chord())
+    assert WalkGraph.from_adjacency(A).uniform_rows
+    first = node2vec_walks(A, 20000, 2, 1.0, 1.0, np.random.default_rng(4), starts=[0])[:, 1]
+    assert chisquare(np.bincount(first, minlength=4)[1:]).pvalue > 1e-3
+    walks = node2vec_walks(A, 4000, 8, 0.5, 3.0, np.random.default_rng(5))
+    counts = next_counts(walks, 1, 0, 4)  # from 0 after 1: back to 1, to 2 (next to 1), to 3 (outward)
+    law = eq45_law(A, 1, 0, 0.5, 3.0)
+    assert chisquare(counts[law > 0], counts.sum() * law[law > 0]).pvalue > 1e-3
+
+
+def square_with_chord():
+    A = np.zeros((4, 4))
+    for i, j in [(0, 1), (1, 2), (2, 3), (3, 0), (0, 2)]:
+        A[i, j] = A[j, i] = 1.0
+    return A
+
+
+def test_a_graph_without_edges_gives_walks_that_stay_put_and_no_start_gives_no_walk():
+    empty = sp.csr_matrix((3, 3))
+    walks = node2vec_walks(empty, 2, 4, 0.5, 2.0, np.random.default_rng(0))
+    assert np.array_equal(walks, np.repeat(walks[:, :1], 4, axis=1))
+    assert node2vec_walks(empty, 2, 4, 0.5, 2.0, np.random.default_rng(0), starts=[]).shape == (0, 4)
+
+
 @pytest.mark.parametrize("strategy", ["table", "rejection"])
 def test_walks_follow_edges_of_the_maze_graph(strategy):
     W = ground_truth_graph(load_env("four-room"))

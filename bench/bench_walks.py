@@ -1,0 +1,221 @@
+"""Benchmark: our node2vec walks and node2vec end to end against PecanPy 2.0.9 (+ gensim).
+
+Run: ``/work/venv/bin/python bench/bench_walks.py [--quick]``.
+
+PecanPy pins numpy < 2, so it lives in its own virtual environment (never in
+requirements.txt)::
+
+    python3 -m venv /work/bench-venv
+    /work/bench-venv/bin/pip install pecanpy==2.0.9 gensim
+
+(or set ``PECANPY_PYTHON`` to another interpreter that has it).  This script runs PecanPy
+there through a subprocess, on an edge list it writes to a temporary directory.
+
+Figures printed:
+
+1. Walks on open grids of ~5,000 and ~100,000 cells (ground-truth graph, p = 1, q = 4):
+   warm steps/s of ours and of PecanPy SparseOTF with 2 workers (its numba kernel on a
+   prepared graph, and its ``simulate_walks``, which also maps indices to node names),
+   PecanPy's first-call time (numba compilation included), our start-up time (import of
+   ``rlcore.walks`` in a fresh interpreter, graph preparation, first call) and the ratio.
+   A step is one transition: a walk of L nodes makes L - 1 steps; PecanPy's
+   ``walk_length`` counts steps, ours nodes, so PecanPy gets L - 1.
+2. node2vec end to end (walks + skip-gram; 10 walks x 80 nodes, d = 64, window 10, one
+   epoch, 5 negatives, p = 1, q = 4) on the 100x50 three-room: ours (one gensim worker,
+   deterministic) vs PecanPy + gensim with 1 and with 2 workers, cold and warm.
+3. node2vec and struc2vec on four-room at their default settings.
+
+The machine's 2 cores are shared with other sessions: run twice and compare.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parent.parent
+sys.path.insert(0, str(ROOT))
+
+from rlcore.environments import load_env, open_grid_maze  # noqa: E402
+from rlcore.graphs import ground_truth_graph  # noqa: E402
+from rlcore.maze import maze_to_mdp  # noqa: E402
+from rlcore.representations import FeatureSpec, compute_features  # noqa: E402
+from rlcore.skipgram import skipgram_embedding  # noqa: E402
+from rlcore.walks import WalkGraph, node2vec_walks  # noqa: E402
+
+PECANPY_PYTHON = os.environ.get("PECANPY_PYTHON", "/work/bench-venv/bin/python")
+P, Q = 1.0, 4.0
+
+# Runs inside the PecanPy venv: argv = edge file, mode, p, q, num_walks, steps, [dim window epochs].
+PECANPY_SCRIPT = r"""
+import json, sys, time
+import numpy as np
+from numba_progress import ProgressBar
+from pecanpy.pecanpy import SparseOTF
+
+path, mode = sys.argv[1], sys.argv[2]
+p, q, num_walks, steps = float(sys.argv[3]), float(sys.argv[4]), int(sys.argv[5]), int(sys.argv[6])
+out = {}
+t = time.perf_counter()
+g = SparseOTF(p=p, q=q, workers=2, verbose=False, extend=False, random_state=0)
+g.read_edg(path, weighted=True, directed=False)
+out["load_s"] = time.perf_counter() - t
+
+def kernel():
+    # simulate_walks without the final index -> name mapping, on a compiled move_forward.
+    g._preprocess_transition_probs()
+    starts = np.concatenate([np.arange(g.num_nodes, dtype=np.uint32)] * num_walks)
+    with ProgressBar(total=starts.size, disable=True) as progress:
+        return g._random_walks(starts.size, steps, 0, starts, has_nbrs, move_forward, progress)
+
+if mode == "walks":
+    t = time.perf_counter(); walks = g.simulate_walks(num_walks, steps); out["first_call_s"] = time.perf_counter() - t
+    out["simulate_walks_s"] = []
+    for _ in range(2):
+        t = time.perf_counter(); g.simulate_walks(num_walks, steps); out["simulate_walks_s"].append(time.perf_counter() - t)
+    move_forward, has_nbrs = g.get_move_forward(), g.get_has_nbrs()
+    kernel()
+    out["kernel_s"] = []
+    for _ in range(2):
+        t = time.perf_counter(); kernel(); out["kernel_s"].append(time.perf_counter() - t)
+    out["walks"] = len(walks)
+else:
+    from gensim.models import Word2Vec
+    dim, window, epochs = int(sys.argv[7]), int(sys.argv[8]), int(sys.argv[9])
+    for run in ("cold", "warm"):
+        t = time.perf_counter(); walks = g.simulate_walks(num_walks, steps); tw = time.perf_counter() - t
+        out[f"{run}_walks_s"] = tw
+        for workers in (1, 2):
+            t = time.perf_counter()
+            Word2Vec(walks, vector_size=dim, window=window, min_count=0, sg=1, workers=workers, epochs=epochs, seed=0)
+            out[f"{run}_w2v_{workers}w_s"] = time.perf_counter() - t
+print(json.dumps(out))
+"""
+
+
+def grid_graph(rows: int, cols: int):
+    return ground_truth_graph(maze_to_mdp(open_grid_maze(rows, cols)))
+
+
+def write_edges(W, path: Path) -> None:
+    upper = W.tocoo()
+    keep = upper.row < upper.col
+    np.savetxt(path, np.column_stack([upper.row[keep], upper.col[keep], upper.data[keep]]),
+               fmt=["%d", "%d", "%.6g"], delimiter="\t")
+
+
+def run_pecanpy(W, *args) -> dict | None:
+    if not Path(PECANPY_PYTHON).exists():
+        print(f"  (PecanPy interpreter {PECANPY_PYTHON} not found: see the docstring)")
+        return None
+    with tempfile.TemporaryDirectory() as tmp:
+        path = Path(tmp) / "graph.edg"
+        write_edges(W, path)
+        env = dict(os.environ, NUMBA_NUM_THREADS="2")
+        res = subprocess.run([PECANPY_PYTHON, "-c", PECANPY_SCRIPT, str(path), *map(str, args)],
+                             capture_output=True, text=True, env=env)
+    if res.returncode != 0:
+        print("  PecanPy failed:", res.stderr.strip().splitlines()[-1:])
+        return None
+    return json.loads(res.stdout.strip().splitlines()[-1])
+
+
+def import_time(module: str) -> float:
+    code = f"import time; t = time.perf_counter(); import {module}; print(time.perf_counter() - t)"
+    res = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=ROOT, check=True)
+    return float(res.stdout)
+
+
+def bench_walks(rows: int, cols: int, num_walks: int, length: int) -> None:
+    W = grid_graph(rows, cols)
+    n = W.shape[0]
+    steps = num_walks * n * (length - 1)
+    print(f"\n== walks: {rows}x{cols} open grid, {n} states, {num_walks} walks x {length} nodes, "
+          f"p = {P}, q = {Q}: {steps / 1e6:.2f} M steps")
+    t = time.perf_counter()
+    graph = WalkGraph.from_adjacency(W)
+    prep = time.perf_counter() - t
+    t = time.perf_counter()
+    node2vec_walks(graph, num_walks, length, P, Q, np.random.default_rng(0))
+    first = time.perf_counter() - t
+    warm = []
+    for seed in (1, 2):
+        t = time.perf_counter()
+        node2vec_walks(graph, num_walks, length, P, Q, np.random.default_rng(seed))
+        warm.append(time.perf_counter() - t)
+    ours = steps / min(warm)
+    print(f"  ours: start-up {import_time('rlcore.walks'):.2f} s import of rlcore.walks (numpy + scipy.sparse "
+          f"alone: {import_time('scipy.sparse'):.2f} s) + {prep:.3f} s graph prep + "
+          f"{first:.2f} s first call (transition table included); warm {min(warm):.3f} s "
+          f"= {ours / 1e6:.2f} M steps/s (runs {', '.join(f'{w:.3f}' for w in warm)} s)")
+    pec = run_pecanpy(W, "walks", P, Q, num_walks, length - 1)
+    if pec:
+        kernel = steps / min(pec["kernel_s"])
+        sim = steps / min(pec["simulate_walks_s"])
+        print(f"  PecanPy SparseOTF (2 workers): first call {pec['first_call_s']:.2f} s (compile included; "
+              f"edge-list load {pec['load_s']:.2f} s); warm kernel {kernel / 1e6:.2f} M steps/s, "
+              f"warm simulate_walks {sim / 1e6:.2f} M steps/s")
+        print(f"  ratio ours / PecanPy: {ours / kernel:.1f}x its kernel, {ours / sim:.1f}x its simulate_walks")
+
+
+def bench_end_to_end(num_walks: int = 10, length: int = 80, dim: int = 64, window: int = 10,
+                     epochs: int = 1, negative: int = 5) -> None:
+    mdp = load_env("three-room")
+    W = ground_truth_graph(mdp)
+    print(f"\n== node2vec end to end: three-room ({mdp.n_states} states), {num_walks} walks x {length}, "
+          f"d = {dim}, window {window}, {epochs} epoch, p = {P}, q = {Q}")
+    spec = FeatureSpec.of("node2vec", dim, 0, p=P, q=Q, num_walks=num_walks, walk_length=length,
+                          window=window, epochs=epochs, negative=negative)
+    for run in ("cold", "warm"):
+        rng = np.random.default_rng(0)
+        t = time.perf_counter()
+        walks = node2vec_walks(W, num_walks, length, P, Q, rng)
+        tw = time.perf_counter() - t
+        skipgram_embedding(walks, mdp.n_states, dim, window, epochs, negative, rng)
+        total = time.perf_counter() - t
+        t = time.perf_counter()
+        compute_features(mdp, spec)
+        print(f"  ours ({run}): walks {tw:.2f} s + skip-gram {total - tw:.2f} s = {total:.2f} s; "
+              f"compute_features {time.perf_counter() - t:.2f} s")
+    pec = run_pecanpy(W, "embed", P, Q, num_walks, length - 1, dim, window, epochs)
+    if pec:
+        for run in ("cold", "warm"):
+            w = pec[f"{run}_walks_s"]
+            print(f"  PecanPy + gensim ({run}): walks {w:.2f} s + Word2Vec 1 worker "
+                  f"{pec[f'{run}_w2v_1w_s']:.2f} s = {w + pec[f'{run}_w2v_1w_s']:.2f} s; "
+                  f"with 2 workers {w + pec[f'{run}_w2v_2w_s']:.2f} s")
+
+
+def bench_four_room() -> None:
+    mdp = load_env("four-room")
+    print(f"\n== four-room ({mdp.n_states} states) at default settings, d = {mdp.n_states // 2}")
+    for method in ("node2vec", "struc2vec"):
+        times = []
+        for seed in (0, 1):
+            t = time.perf_counter()
+            compute_features(mdp, FeatureSpec.of(method, mdp.n_states // 2, seed))
+            times.append(time.perf_counter() - t)
+        print(f"  {method}: {', '.join(f'{x:.2f}' for x in times)} s")
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--quick", action="store_true", help="only the 5,000-cell grid and four-room")
+    args = parser.parse_args()
+    bench_walks(50, 100, 10, 80)
+    if not args.quick:
+        bench_walks(250, 400, 1, 80)
+        bench_end_to_end()
+    bench_four_room()
+
+
+if __name__ == "__main__":
+    main()
