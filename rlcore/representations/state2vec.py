@@ -137,9 +137,13 @@ def expected_loss(W_in: np.ndarray, W_out: np.ndarray, counts: sp.csr_matrix, no
     return float(-(positive + negatives) / counts.sum())
 
 
-def _scatter(index: np.ndarray, rows: np.ndarray, size: int) -> np.ndarray:
-    """``out[index[b]] += rows[b]`` summed over duplicates (a sparse product, faster than add.at)."""
-    m = sp.csr_matrix((np.ones(index.shape[0]), (index, np.arange(index.shape[0]))), shape=(size, index.shape[0]))
+def _scatter(index: np.ndarray, coefficient: np.ndarray, rows: np.ndarray, size: int) -> np.ndarray:
+    """``out[index[b, k]] += coefficient[b, k] * rows[b]``, summed over duplicates.
+
+    A sparse ``size x B`` matrix times ``rows``: faster than ``np.add.at`` and never
+    forms the ``B x k x d`` array of products."""
+    B, k = index.shape
+    m = sp.csr_matrix((coefficient.ravel(), (index.ravel(), np.repeat(np.arange(B), k))), shape=(size, B))
     return m @ rows
 
 
@@ -173,8 +177,9 @@ def train_state2vec(corpus: Corpus, dim: int, rng: np.random.Generator, discount
     noise = noise_distribution(corpus)
     # word2vec's unigram table: uniform draws from it follow ``noise`` to 1 / TABLE_SIZE.
     table = np.repeat(np.arange(V), np.round(noise * TABLE_SIZE).astype(np.int64))
-    W_in = (rng.random((V, dim)) - 0.5) / dim
-    W_out = np.zeros((V, dim))
+    # float32 halves the memory traffic of the gathers, as word2vec's reals do.
+    W_in = ((rng.random((V, dim)) - 0.5) / dim).astype(np.float32)
+    W_out = np.zeros((V, dim), dtype=np.float32)
     counts = cooccurrence(corpus, weights) if track_loss else None
     losses = [expected_loss(W_in, W_out, counts, noise, negative)] if track_loss else []
     epoch_pairs = [sample_pairs(corpus, weights, samples, rng)[:2] for _ in range(epochs)]
@@ -188,13 +193,14 @@ def train_state2vec(corpus: Corpus, dim: int, rng: np.random.Generator, discount
             neg = table[rng.integers(0, table.shape[0], size=(pick.shape[0], negative))]
             step = lr * max(MIN_LR_FRACTION, 1.0 - done / total)
             done += pick.shape[0]
-            wu, cv, cn = W_in[u], W_out[v], W_out[neg]
-            g_pos = 1.0 - _sigmoid(np.einsum("bd,bd->b", wu, cv))          # d/dx log sigma(x)
-            g_neg = -_sigmoid(np.einsum("bkd,bd->bk", cn, wu))             # d/dx log sigma(-x)
-            grad_in = g_pos[:, None] * cv + np.einsum("bk,bkd->bd", g_neg, cn)
-            out_rows = np.concatenate([g_pos[:, None] * wu, (g_neg[:, :, None] * wu[:, None, :]).reshape(-1, dim)])
-            W_out += step * _scatter(np.concatenate([v, neg.ravel()]), out_rows, V)
-            W_in += step * _scatter(u, grad_in, V)
+            contexts = np.concatenate([v[:, None], neg], axis=1)          # B x (1 + negative)
+            wu, cc = W_in[u], W_out[contexts]
+            # d/dx log sigma(x) for the true successor, d/dx log sigma(-x) for the negatives.
+            g = -_sigmoid(np.einsum("bkd,bd->bk", cc, wu))
+            g[:, 0] += 1.0
+            grad_in = np.einsum("bk,bkd->bd", g, cc)
+            W_out += _scatter(contexts, step * g, wu, V)
+            W_in += _scatter(u[:, None], np.full((u.shape[0], 1), step), grad_in, V)
         if track_loss:
             losses.append(expected_loss(W_in, W_out, counts, noise, negative))
     return W_in, W_out, losses
