@@ -3,9 +3,10 @@ the §5.1 environments and cached feature matrices."""
 
 from __future__ import annotations
 
-from functools import lru_cache
+from functools import lru_cache, wraps
 
 import numpy as np
+from threadpoolctl import threadpool_limits
 
 from ..environments import PRESETS, load_env, load_maze
 from ..maze import GridDynamics, maze_to_mdp
@@ -18,6 +19,21 @@ SECTION51_NODE2VEC = {"p": 1.0, "walk_length": 10, "window": 3}
 #: (Fig 5.2, 5.3, A.2-A.6): q = 4, the grid-search optimum of §4.3.1 and the BFS-like end
 #: of Fig 5.1's range; fixed here rather than re-tuned per run.
 SHOWN_Q = 4.0
+
+
+def one_blas_thread(run):
+    """Run a study with BLAS limited to one thread.
+
+    The studies solve many small dense problems (eigendecompositions of ~100 x 100
+    Laplacians, least squares); on a shared 2-core machine a multi-threaded BLAS spends
+    more time synchronising than computing on those (measured: ``eigh`` of a 117 x 117
+    matrix 40x slower with 2 threads under load than with 1).
+    """
+    @wraps(run)
+    def limited(*args, **kwargs):
+        with threadpool_limits(limits=1, user_api="blas"):
+            return run(*args, **kwargs)
+    return limited
 
 
 def run_seeds(seed: int, n_runs: int) -> list[int]:

@@ -34,7 +34,7 @@ from ..maze import Maze, WALL
 from ..representations import REGISTRY, FeatureSpec
 from ..solvers import optimal_values
 from . import Study, register_study
-from ._common import cached_env, features, run_seeds
+from ._common import cached_env, features, one_blas_thread, run_seeds
 from ._plots import curves_figure, state_map_traces
 
 THESIS_DIM = 70
@@ -148,5 +148,5 @@ register_study(Study(
     id="fig4.9", title="GraphWave value map and equal embeddings of symmetric corners",
     claim="GraphWave embeds structurally similar states (the corners) alike, so a linear fit gives them "
           "similar values and approximates the two-room's value function badly.",
-    run=run_graphwave, figure=graphwave_figure, summary=graphwave_summary,
+    run=one_blas_thread(run_graphwave), figure=graphwave_figure, summary=graphwave_summary,
 ))

@@ -37,7 +37,7 @@ from ..sampling import episodes
 from ..solvers import optimal_values
 from ..sweep import run_sweep
 from . import Study, register_study
-from ._common import cached_env, run_seeds, spread
+from ._common import cached_env, one_blas_thread, run_seeds, spread
 from ._plots import curves_figure
 
 THESIS_TABLE = {"estimated": 14831.72, "true": 5705.65}
@@ -189,10 +189,10 @@ register_study(Study(
     id="tab4.1", title="Smoothness of V* on the estimated vs the ground-truth graph",
     claim="V*ᵀ L V* is larger on the graph estimated from 100 random episodes (14831.72) than on the "
           "ground-truth weighted graph (5705.65): the value function is less smooth on the estimate.",
-    run=run_table, figure=table_figure, summary=table_summary,
+    run=one_blas_thread(run_table), figure=table_figure, summary=table_summary,
 ))
 register_study(Study(
     id="fig4.6", title="MSE vs number of PVFs: ground-truth vs estimated graph",
     claim="PVFs of the estimated graph fit V* worse (higher MSE) than PVFs of the ground-truth graph.",
-    run=run_pvf_mse, figure=pvf_mse_figure, summary=pvf_mse_summary,
+    run=one_blas_thread(run_pvf_mse), figure=pvf_mse_figure, summary=pvf_mse_summary,
 ))

@@ -28,7 +28,7 @@ from ..environments import load_maze
 from ..graphs import ground_truth_graph, laplacian
 from ..representations.pvf import smallest_eigenpairs
 from . import Study, register_study
-from ._common import cached_env
+from ._common import cached_env, one_blas_thread
 from ._layout import DOORWAY, room_labels
 from ._plots import grid_matrix, maps_figure
 
@@ -89,5 +89,5 @@ register_study(Study(
     id="fig4.4", title="Laplacian eigenvectors 2-7 on the small two-room",
     claim="Eigenvector 2 splits the two rooms; 3 and 4 separate halves of each room; 5 orders states by "
           "distance to the doorway; 6 shows a cardinal symmetry. Eigenvector 1 is constant.",
-    run=run_eigenvectors, figure=eigenvectors_figure, summary=eigenvectors_summary,
+    run=one_blas_thread(run_eigenvectors), figure=eigenvectors_figure, summary=eigenvectors_summary,
 ))

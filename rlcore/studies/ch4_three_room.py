@@ -17,7 +17,8 @@ they see the same graph; the study checks that by rebuilding it
 samples never reached (isolated nodes: a zero row of node2vec, an eigenvector of
 eigenvalue 0 for the PVFs).  Least squares as eq. 4.10.
 
-``quick``: two dimensions and two node2vec walks per node instead of the defaults.
+``quick``: two dimensions and one node2vec walk per node instead of the defaults (10): a
+smoke run whose node2vec numbers are worse than the full run's.
 """
 
 from __future__ import annotations
@@ -31,14 +32,14 @@ from ..representations.common import state_graph
 from ..solvers import value_iteration
 from ..sweep import run_sweep
 from . import Study, register_study
-from ._common import cached_env
+from ._common import cached_env, one_blas_thread
 from ._plots import curves_figure
 
 ENV = "three-room"
 DIMS = (10, 20, 30, 50, 70, 100)
-QUICK_DIMS = (10, 50)
+QUICK_DIMS = (10, 30)
 GRPI_NODE2VEC = {"p": 1.0, "q": 4.0}
-QUICK_NODE2VEC = {"num_walks": 2}
+QUICK_NODE2VEC = {"num_walks": 1}
 
 
 def optimal_three_room_values(env: str) -> np.ndarray:
@@ -94,5 +95,5 @@ register_study(Study(
     id="fig4.11", title="Three-room (100x50): MSE vs d, PVFs vs node2vec",
     claim="On the large three-room, node2vec features approximate V* with lower MSE than PVFs of the same "
           "dimension, both built from a graph estimated from 500 samples of length <= 100.",
-    run=run_three_room, figure=three_room_figure, summary=three_room_summary,
+    run=one_blas_thread(run_three_room), figure=three_room_figure, summary=three_room_summary,
 ))

@@ -30,7 +30,7 @@ from ..graphs import ground_truth_graph, laplacian
 from ..representations import FeatureSpec
 from ..representations.pvf import smallest_eigenpairs
 from . import Study, register_study
-from ._common import SECTION51_NODE2VEC, SHOWN_Q, features, section51_env
+from ._common import SECTION51_NODE2VEC, SHOWN_Q, features, one_blas_thread, section51_env
 from ._plots import maps_figure
 
 SHOWN = 18
@@ -162,16 +162,16 @@ RESEMBLANCE_CLAIM = ("node2vec dimensions capture information similar to the PVF
 register_study(Study(
     id="fig5.3", title="PVFs 4 and 9 beside matching node2vec dimensions (four-room)",
     claim="Selected node2vec dimensions capture the same information as PVFs 4 and 9: " + RESEMBLANCE_CLAIM,
-    run=run_fig53, figure=fig53_figure, summary=fig53_summary,
+    run=one_blas_thread(run_fig53), figure=fig53_figure, summary=fig53_summary,
 ))
 for number, env in ((1, "four-room"), (3, "tree"), (5, "torus")):
     register_study(Study(
         id=f"figA.{number}", title=f"First 18 PVFs on the {env}",
         claim=f"The smoothest Laplacian eigenvectors of the {env} vary slowly over the graph (App. A.4).",
-        run=run_pvf_maps(env), figure=maps_study_figure, summary=pvf_maps_summary,
+        run=one_blas_thread(run_pvf_maps(env)), figure=maps_study_figure, summary=pvf_maps_summary,
     ))
     register_study(Study(
         id=f"figA.{number + 1}", title=f"18 node2vec dimensions on the {env}",
-        claim=RESEMBLANCE_CLAIM, run=run_node2vec_maps(env), figure=maps_study_figure,
+        claim=RESEMBLANCE_CLAIM, run=one_blas_thread(run_node2vec_maps(env)), figure=maps_study_figure,
         summary=node2vec_maps_summary,
     ))

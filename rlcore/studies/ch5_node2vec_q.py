@@ -26,7 +26,7 @@ from ..representations import FeatureSpec, compute_features
 from ..solvers import random_policy_values
 from ..sweep import grid, run_sweep
 from . import Study, register_study
-from ._common import SECTION51_NODE2VEC, run_seeds, section51_env, spread
+from ._common import SECTION51_NODE2VEC, one_blas_thread, run_seeds, section51_env, spread
 from ._plots import PALETTE
 
 ENVS = ("four-room", "tree", "torus")
@@ -101,5 +101,5 @@ register_study(Study(
     id="fig5.1", title="node2vec MSE vs the in-out parameter q (four-room, tree, torus)",
     claim="A BFS-like walk (large q) approximates values better: the MSE falls as q grows, clearly on the "
           "four-room, hardly on the tree and the torus (no significant change from q = 0.5 to q = 4).",
-    run=run_q_sweep, figure=q_sweep_figure, summary=q_sweep_summary,
+    run=one_blas_thread(run_q_sweep), figure=q_sweep_figure, summary=q_sweep_summary,
 ))

@@ -44,7 +44,7 @@ from ..environments import with_gamma
 from ..representations import REGISTRY, FeatureSpec
 from ..solvers import random_policy_values, successor_representation
 from . import Study, register_study
-from ._common import SECTION51_NODE2VEC, SHOWN_Q, features, section51_env
+from ._common import SECTION51_NODE2VEC, SHOWN_Q, features, one_blas_thread, section51_env
 from ._layout import DOORWAY, room_labels
 from ._plots import scatter_traces
 
@@ -182,15 +182,15 @@ def pca_summary(data: dict) -> str:
 register_study(Study(
     id="fig5.2", title="2-D PCA of node2vec on the four-room",
     claim="node2vec captures the rooms: in the 2-D PCA states of a room group together.",
-    run=run_node2vec_pca, figure=pca_figure, summary=pca_summary,
+    run=one_blas_thread(run_node2vec_pca), figure=pca_figure, summary=pca_summary,
 ))
 register_study(Study(
     id="fig5.5", title="2-D PCA of state2vec (d = 50) on the four-room",
     claim="state2vec clusters the states of each room together and isolates the doorway states.",
-    run=run_state2vec_pca, figure=pca_figure, summary=pca_summary,
+    run=one_blas_thread(run_state2vec_pca), figure=pca_figure, summary=pca_summary,
 ))
 register_study(Study(
     id="fig5.9", title="2-D PCA of the exact SR and of state2vec on the four-room",
     claim="state2vec is a close approximation of the exact SR: both group the rooms and isolate the doorways.",
-    run=run_sr_pca, figure=pca_figure, summary=pca_summary,
+    run=one_blas_thread(run_sr_pca), figure=pca_figure, summary=pca_summary,
 ))
