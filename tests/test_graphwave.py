@@ -88,7 +88,7 @@ def test_bad_input():
     with pytest.raises(InputError, match="even"):
         compute_features(mdp, FeatureSpec.of("graphwave", 7))
     with pytest.raises(InputError, match="at most"):
-        compute_features(mdp, FeatureSpec.of("graphwave", 28))
+        compute_features(mdp, FeatureSpec.of("graphwave", 2 * mdp.n_states + 2))
     with pytest.raises(InputError):
         FeatureSpec.of("graphwave", 4, t_max=0)
     with pytest.raises(InputError):

@@ -27,7 +27,9 @@ Choices where the thesis is silent, each configurable:
   the reference code's 0.95 and 0.80), and the single scale of §4.1.3.3 is their
   midpoint; ``lambda_2`` is the smallest non-zero eigenvalue (so disconnected graphs,
   like estimated graphs with unvisited states, still get a scale);
-* odd ``d`` is refused (features come in ``[Re, Im]`` pairs): InputError.
+* odd ``d`` is refused (features come in ``[Re, Im]`` pairs): InputError;
+* ``d`` up to ``2 |S|`` (``|S|`` sample points): the thesis uses ``d = 70`` on the
+  57-state two-room (Fig 4.9), although the rank never exceeds ``|S|``.
 
 Isolated states (unvisited in an estimated graph) have ``Psi delta_u = delta_u``, so
 they all share one embedding.  Small graphs use a dense eigendecomposition; larger
@@ -172,6 +174,6 @@ GRAPHWAVE = register(Method(
         Param("t_max", 100.0, "GraphWave: the characteristic function is sampled at d/2 evenly "
               "spaced points in (0, t_max] (paper: [0, 100]).", float, low=0.0, low_open=True),
     ) + GRAPH_PARAMS,
-    max_dim=lambda mdp, params: 2 * (mdp.n_states // 2),
+    max_dim=lambda mdp, params: 2 * mdp.n_states,
     min_dim=2,
 ))
