@@ -23,7 +23,8 @@ def home():
     st.markdown(
         "- **Maze & values**: the exact value function of the random and the optimal policy, with the greedy policy.\n"
         "- **Representations**: pick a representation and a dimension; compare the fitted and the true values, "
-        "the error against the dimension, a 2-D PCA of the features and the basis functions themselves.\n\n"
+        "the error against the dimension, a 2-D PCA of the features and the basis functions themselves.\n"
+        "- **Studies**: the thesis's figures and tables recomputed, its claim beside the measured result.\n\n"
         "Pick an environment in the sidebar: a preset of the thesis, a maze you type, or a maze file."
     )
 
@@ -32,6 +33,7 @@ PAGES = [
     st.Page(home, title="About", icon="🏠", default=True),
     st.Page("pages/maze.py", title="Maze & values", icon="🗺️"),
     st.Page("pages/representations.py", title="Representations", icon="🧩"),
+    st.Page("pages/studies.py", title="Studies", icon="📊"),
 ]
 
 _ui.environment_sidebar()

@@ -164,3 +164,10 @@ def param_widgets(method: rlcore.Method, key: str) -> dict:
             out[p.name] = float(st.number_input(p.name, min_value=lo, max_value=hi, value=float(p.default),
                                                 help=p.help, key=wkey, format="%.4g"))
     return out
+
+
+@st.cache_data(max_entries=64, show_spinner=False)
+def study_data(study_id: str, quick: bool, seed: int) -> dict:
+    from rlcore.studies import get_study
+
+    return get_study(study_id).run(quick=quick, seed=seed)

@@ -8,7 +8,8 @@ from streamlit.testing.v1 import AppTest
 import rlcore
 
 APP = str(Path(__file__).resolve().parent.parent / "app.py")
-PAGES = ["pages/maze.py", "pages/representations.py"]
+PAGES = ["pages/maze.py", "pages/representations.py", "pages/studies.py"]
+PLOT_PAGES = PAGES[:2]
 
 
 def fresh(preset: str | None = None) -> AppTest:
@@ -35,7 +36,8 @@ def test_every_page_runs_on_every_preset(preset):
         at.run()
         assert not at.exception, (page, preset, at.exception)
         assert not at.error, (page, preset, [e.value for e in at.error])
-        assert at.get("plotly_chart"), (page, preset)
+        if page in PLOT_PAGES:
+            assert at.get("plotly_chart"), (page, preset)
 
 
 def test_values_on_screen_come_from_rlcore():
@@ -68,7 +70,7 @@ def test_a_bad_drawn_maze_is_an_error_not_a_crash():
     at.run()
     assert not at.exception
     assert any("equal length" in e.value for e in at.sidebar.error)
-    for page in PAGES:  # every page shows the message and stops cleanly
+    for page in PLOT_PAGES:  # every page on the environment shows the message and stops cleanly
         at.switch_page(page)
         at.run()
         assert not at.exception
@@ -94,3 +96,16 @@ def test_compare_mode_and_other_methods():
     at.run()
     assert not at.exception and not at.error
     assert len(at.metric) == 2
+
+
+def test_a_study_runs_on_the_studies_page_with_its_claim():
+    at = fresh()
+    at.switch_page("pages/studies.py")
+    at.run()
+    at.selectbox(key="study_id").set_value("fig4.4")
+    at.button(key="study_run").click()
+    at.run()
+    assert not at.exception and not at.error
+    text = " ".join(m.value for m in at.markdown)
+    assert "The thesis:" in text and "Measured here:" in text
+    assert at.get("plotly_chart")

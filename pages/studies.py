@@ -1,0 +1,37 @@
+"""Studies: the thesis's figures and tables, recomputed, with its claim beside the result."""
+
+import streamlit as st
+
+from pages import _ui
+from rlcore.studies import STUDIES
+
+st.title("Studies: the thesis's figures, recomputed")
+st.markdown("Each study is a function of `rlcore` that returns the figure's numbers; the same data is "
+            "written by `python -m rlcore reproduce ID --out DIR`. *Quick* settings finish in seconds; "
+            "full settings follow the thesis and can take minutes.")
+
+ids = list(STUDIES)
+study_id = st.selectbox("Study", ids, format_func=lambda i: f"{i} — {STUDIES[i].title}", key="study_id")
+study = STUDIES[study_id]
+left, right = st.columns([2, 1])
+with right:
+    quick = st.toggle("Quick settings", value=True, key="study_quick",
+                      help="Fewer seeds, walks and dimensions: the same study, smaller.")
+    seed = int(st.number_input("Root seed", min_value=0, value=0, step=1, key="study_seed"))
+    run = st.button("Run the study", type="primary", key="study_run")
+with left:
+    st.markdown(f"**The thesis:** {study.claim}")
+
+key = (study_id, quick, seed)
+done = st.session_state.setdefault("study_results", {})
+if run or key in done:
+    with st.spinner(f"Running {study_id}…"):
+        data = _ui.study_data(study_id, quick, seed)
+    done[key] = True
+    with left:
+        st.markdown(f"**Measured here:** {study.summary(data)}")
+    st.plotly_chart(study.figure(data), key=f"study_fig_{study_id}")
+    with st.expander("The numbers (JSON)"):
+        st.json(data, expanded=False)
+else:
+    st.info("Press *Run the study* to compute it.")
