@@ -128,7 +128,7 @@ def test_fig_4_9_graphwave_symmetry(quick):
     assert sym["two-room"]["n_automorphisms"] == 1  # its door is off-centre: no symmetry
     V = np.array(data["values"])
     assert data["mse"] == pytest.approx(np.mean((np.array(data["fitted"]) - V) ** 2))
-    assert data["dim"] == 2 * (data["n_states"] // 2)
+    assert data["dim"] == min(70, rlcore.REGISTRY["graphwave"].max_dim(rlcore.load_env("two-room"), {}))
 
 
 def test_fig_4_11_through_the_command_line(tmp_path, capsys):

@@ -5,11 +5,11 @@ dimension 70 and finds that geometrically similar states (the corners) get simil
 values, because GraphWave embeds structure, not position.  Here:
 
 * value map: least squares (eq. 4.10) of the optimal ``V*`` of the 10x10 two-room on
-  GraphWave features of the ground-truth graph, ``d = 70`` capped at the largest even
-  dimension GraphWave gives (``2 floor(|S|/2)``); LSPI is left out so the map shows
-  what the features can represent, not the control loop's noise;
+  GraphWave features of the ground-truth graph, ``d = 70`` as the thesis (capped at
+  what GraphWave gives, ``2 |S|``); LSPI is left out so the map shows what the features
+  can represent, not the control loop's noise;
 * MSE against ``V*`` for several ``d``, GraphWave vs PVFs vs random features (mean of
-  ``n_random`` draws) of the same dimension;
+  ``n_random`` draws) of the same dimension (those two only up to ``d = |S|``);
 * corners (cells with one wall above or below and one left or right): the mean
   pairwise distance of their embeddings over the mean pairwise distance of all
   embeddings (0 = all corners embedded alike);
@@ -84,11 +84,15 @@ def run_graphwave(quick: bool = False, seed: int = 0, env: str = "two-room",
     V = optimal_values(mdp)
     top = REGISTRY["graphwave"].max_dim(mdp, {})
     dim = min(THESIS_DIM, top)
-    dims = sorted({d for d in (10, 20, 30, 40, dim) if d <= top})
+    dims = sorted({d for d in (10, 20, 30, 40, 2 * (mdp.n_states // 2), dim) if d <= top})
     n_random = n_random or (3 if quick else 10)
     mse = {"graphwave": [], "pvf": [], "random": []}
     for d in dims:
         mse["graphwave"].append(least_squares_fit(features(env, FeatureSpec.of("graphwave", d)), V).mse)
+        if d > mdp.n_states:  # PVFs and random features stop at |S|; GraphWave's [Re, Im] go to 2|S|
+            mse["pvf"].append(None)
+            mse["random"].append(None)
+            continue
         mse["pvf"].append(least_squares_fit(features(env, FeatureSpec.of("pvf", d)), V).mse)
         mse["random"].append(float(np.mean([
             least_squares_fit(features(env, FeatureSpec.of("random", d, s)), V).mse
@@ -139,8 +143,10 @@ def graphwave_summary(data: dict) -> str:
                     f"{s['max_automorphic_distance']:.1e} (mean distance {s['mean_pairwise_distance']:.2f})"
                     for s in data["symmetry"])
     m = data["mse_by_dim"]
-    return (f"d={data['dim']}: MSE GraphWave {m['graphwave'][-1]:.1f} vs PVF {m['pvf'][-1]:.2g} vs random "
-            f"{m['random'][-1]:.2g} (feature rank {data['feature_rank']}); corner distance ratio "
+    k = max(i for i, v in enumerate(m["pvf"]) if v is not None)
+    return (f"d={data['dims'][k]}: MSE GraphWave {m['graphwave'][k]:.1f} vs PVF {m['pvf'][k]:.2g} vs random "
+            f"{m['random'][k]:.2g}; d={data['dim']}: GraphWave {data['mse']:.1f} (feature rank "
+            f"{data['feature_rank']}); corner distance ratio "
             f"{data['corner_distance_ratio']:.2f}; {sym}")
 
 
