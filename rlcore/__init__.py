@@ -16,7 +16,7 @@ from .mdp import FiniteMDP, from_dense
 from .representations import REGISTRY, FeatureSpec, Method, Param, compute_features, get_method
 from .representations.pvf import fix_signs, smallest_eigenpairs
 from .sweep import grid, run_sweep
-from .sampling import Sampler, Transitions, episodes, random_walks
+from .sampling import TransitionTable, Transitions, episodes, random_walks, sample_actions
 from .solvers import (
     greedy_policy, iterative_policy_evaluation, optimal_values, policy_evaluation, policy_iteration,
     q_from_v, random_policy_values, state_values, successor_representation, value_iteration,

@@ -39,17 +39,41 @@ def test_same_seed_same_rollout(name):
 def test_sampled_transitions_follow_P_and_stochastic_rewards():
     mdp = rlcore.load_env("obstacle-room")
     rng = np.random.default_rng(0)
-    sampler = rlcore.Sampler(mdp)
+    table = rlcore.TransitionTable.of(mdp)
     s = int(np.flatnonzero([lab == "(1,3)" for lab in mdp.labels])[0])  # below it is a '~' cell
-    down = 2
-    outcomes = [sampler.step(s, down, rng)[0] for _ in range(4000)]
-    freq = np.bincount(outcomes, minlength=mdp.n_states) / len(outcomes)
-    np.testing.assert_allclose(freq, mdp.P[down][s].toarray().ravel(), atol=0.03)
+    down, n = 2, 20_000
+    s_next, r, disc = table.step(np.full(n, s), np.full(n, down), rng.random(n), rng.random(n))
+    freq = np.bincount(s_next, minlength=mdp.n_states) / n
+    np.testing.assert_allclose(freq, mdp.P[down][s].toarray().ravel(), atol=0.01)
+    assert np.all(disc == mdp.gamma) and np.all(r == 0.0)
+    goal = int(np.flatnonzero(mdp.terminal)[0])
+    left_of_goal = int(np.flatnonzero(mdp.P[1][:, goal].toarray().ravel() > 0.5)[0])
+    s_next, r, disc = table.step(np.full(n, left_of_goal), np.full(n, 1), rng.random(n), rng.random(n))
+    assert np.mean(s_next == goal) == pytest.approx(0.9, abs=0.01)
+    np.testing.assert_array_equal(r, np.where(s_next == goal, 100.0, 0.0))
+    np.testing.assert_array_equal(disc, np.where(s_next == goal, 0.0, mdp.gamma))
     mc = rlcore.multichain_mdp(2, 2)
     bottleneck = mc.n_states - 2
-    rewards = [sampler_r for _, sampler_r, _ in (rlcore.Sampler(mc).step(bottleneck, 0, rng) for _ in range(3000))]
-    assert set(rewards) == {1.0, -1.0}
-    assert np.mean(rewards) == pytest.approx(0.8, abs=0.05)
+    table = rlcore.TransitionTable.of(mc)
+    _, rewards, disc = table.step(np.full(n, bottleneck), np.zeros(n, int), rng.random(n), rng.random(n))
+    assert set(rewards) == {1.0, -1.0} and np.all(disc == 0.0)
+    assert np.mean(rewards) == pytest.approx(0.8, abs=0.02)
+
+
+def test_walks_restart_on_termination_and_episodes_stop():
+    mdp = rlcore.load_env("two-room-small")
+    walks = rlcore.random_walks(mdp, 50, 200, np.random.default_rng(2))
+    ended = mdp.terminal[walks.s_next]
+    assert ended.any()
+    # After a terminal transition the next one of the same walk starts afresh, never from G.
+    assert not mdp.terminal[walks.s].any()
+    same_walk = walks.episode[1:] == walks.episode[:-1]
+    continues = same_walk & ~ended[:-1]
+    np.testing.assert_array_equal(walks.s[1:][continues], walks.s_next[:-1][continues])
+    eps = rlcore.episodes(mdp, 30, 500, np.random.default_rng(3))
+    last = np.r_[eps.episode[1:] != eps.episode[:-1], True]
+    assert np.all(mdp.terminal[eps.s_next][~last] == False)  # noqa: E712
+    assert np.all(mdp.terminal[eps.s_next[last]] | (np.bincount(eps.episode) == 500))
 
 
 def test_thesis_layout_counts():
