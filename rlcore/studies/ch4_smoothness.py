@@ -165,6 +165,7 @@ def run_pvf_mse(quick: bool = False, seed: int = 0, env: str = "difficult-rooms"
                      "values": "optimal (policy iteration)", "gamma": mdp.gamma},
         "true": true, "estimated": estimated,
         "fraction_of_dims_estimated_worse": float(np.mean(comb_est[inner] > comb_true[inner])),
+        "dims_estimated_worse": [d for d, e, t in zip(dims, comb_est, comb_true) if e > t],
         "mean_mse_true": float(comb_true[inner].mean()), "mean_mse_estimated": float(comb_est[inner].mean()),
     }
 
@@ -180,9 +181,11 @@ def pvf_mse_figure(data: dict) -> go.Figure:
 
 
 def pvf_mse_summary(data: dict) -> str:
+    worse = data["dims_estimated_worse"]
+    low = [d for d in worse if d <= 25]
     return (f"mean MSE over d: ground truth {data['mean_mse_true']:.1f} vs estimated "
-            f"{data['mean_mse_estimated']:.1f}; estimated worse at "
-            f"{100 * data['fraction_of_dims_estimated_worse']:.0f}% of d (combinatorial L)")
+            f"{data['mean_mse_estimated']:.1f}; estimated worse at {len(worse)} of {len(data['dims'])} d, "
+            f"{len(low)} of them d <= 25 (combinatorial L)")
 
 
 register_study(Study(
