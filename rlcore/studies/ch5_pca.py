@@ -73,7 +73,9 @@ def room_scores(F: np.ndarray, points: np.ndarray, labels: list[str]) -> dict:
 
 
 def linear_cka(X: np.ndarray, Y: np.ndarray) -> float:
-    """Linear centred kernel alignment of two embeddings of the same states (1 = same up to rotation and scale)."""
+    """Linear centred kernel alignment (Kornblith et al. 2019) of two embeddings of the same states:
+    ``||Y^T X||_F^2 / (||X^T X||_F ||Y^T Y||_F)`` on column-centred ``X, Y``; 1 = the same up to a
+    rotation and a scale, whatever the two dimensions."""
     X = X - X.mean(axis=0)
     Y = Y - Y.mean(axis=0)
     return float(np.linalg.norm(Y.T @ X) ** 2 / (np.linalg.norm(X.T @ X) * np.linalg.norm(Y.T @ Y)))
