@@ -3,7 +3,7 @@
 * :mod:`.schedules` - step sizes: constant, 1/sqrt(k) per episode, n_t(s)^-d per visit;
 * :mod:`.features` - tabular and sparse linear features, the multi-chain features of §6.4.2;
 * :mod:`.learners` - TD(lambda) and ET(lambda, eta) (Alg. 2, eq. 6.2-6.3, 6.8), batched;
-* :mod:`.trajectories` - vectorised sampling of episodes;
+* :mod:`.trajectories` - episode streams per seed (on :func:`rlcore.sampling.episodes`);
 * :mod:`.engine` - vectorised sweeps over seeds and hyperparameters, RMSE;
 * :mod:`.theory` - expected traces (eq. 6.6) and TD(lambda) fixed points in closed form;
 * :mod:`.control` - Q(lambda) (Alg. 3) and QET(lambda) (Alg. 4), epsilon-greedy;
@@ -17,6 +17,6 @@ from .features import SparseFeatures, multichain_features, sparse_from_dense, ta
 from .learners import TraceConfig, TraceLearner, et, td
 from .schedules import Schedule, constant, per_episode, per_visit
 from .theory import expected_traces, expected_visits, td_fixed_point
-from .trajectories import EpisodeStreams, TransitionTable, sample_streams
+from .trajectories import EpisodeStreams, sample_streams
 
 __all__ = [name for name in dir() if not name.startswith("_")]

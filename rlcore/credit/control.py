@@ -36,7 +36,7 @@ from ..errors import InputError
 from ..mdp import FiniteMDP
 from .features import SparseFeatures, tabular_features
 from .learners import DIVERGENCE_LIMIT, _unit_interval
-from .trajectories import TransitionTable, _cumulative, _inverse_cdf
+from ..sampling import TransitionTable
 
 
 @dataclass(frozen=True)
@@ -62,6 +62,11 @@ class ControlConfig:
     def label(self) -> str:
         return f"Q({self.lam:g})" if self.eta == 1 else f"QET({self.lam:g})" if self.eta == 0 \
             else f"QET({self.lam:g}, eta={self.eta:g})"
+
+
+def _draw_start(start_cum: np.ndarray, u: np.ndarray) -> np.ndarray:
+    """States drawn from the start distribution (cumulative ``start_cum``) by inverse CDF."""
+    return np.minimum(np.searchsorted(start_cum, u, side="right"), start_cum.size - 1)
 
 
 class RunUniforms:
@@ -172,7 +177,8 @@ def run_control(mdp: FiniteMDP, configs: list[ControlConfig], seeds, n_episodes:
     runs = [c for c in configs for _ in seeds]
     learner = QLearner(runs, mdp, features)
     table = TransitionTable.of(mdp)
-    start_cum = _cumulative(mdp.start_distribution())[None, :]
+    start_cum = np.cumsum(mdp.start_distribution())
+    start_cum /= start_cum[-1]
     draws = RunUniforms([np.random.default_rng(int(s)) for _ in configs for s in seeds], width=6)
     B = len(runs)
     lengths = np.zeros((B, n_episodes), dtype=int)
@@ -181,7 +187,7 @@ def run_control(mdp: FiniteMDP, configs: list[ControlConfig], seeds, n_episodes:
     steps_in_episode = np.zeros(B, dtype=int)
     episode_return = np.zeros(B)
     u = draws.next()
-    s = _inverse_cdf(u[:, 0], start_cum.repeat(B, 0))
+    s = _draw_start(start_cum, u[:, 0])
     gamma_prev = np.zeros(B)
     v = learner.q_values(s).max(axis=1)
     with np.errstate(over="ignore", invalid="ignore"):
@@ -199,7 +205,7 @@ def run_control(mdp: FiniteMDP, configs: list[ControlConfig], seeds, n_episodes:
             lengths[finished, episode[finished]] = steps_in_episode[finished]
             returns[finished, episode[finished]] = episode_return[finished]
             episode[done] += 1
-            restart = _inverse_cdf(u[:, 5], start_cum.repeat(B, 0))
+            restart = _draw_start(start_cum, u[:, 5])
             s = np.where(done, restart, s_next)
             gamma_prev = np.where(done, 0.0, disc)
             v = np.where(done, learner.q_values(s).max(axis=1), v_next)

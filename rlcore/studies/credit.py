@@ -1,0 +1,436 @@
+"""Chapter 6 studies: TD(lambda) against expected traces ET(lambda) (Fig 6.1, 6.2, 6.4-6.6)
+and a small control analogue of the Atari Fig 6.7-6.8 (Q(lambda) vs QET(lambda)).
+
+Every run uses the learners of :mod:`rlcore.credit`; sweeps are vectorised over seeds
+and hyperparameters inside one task and spread over environments with
+:func:`rlcore.sweep.run_sweep`.  Seeds derive from the study's root seed
+(:func:`rlcore.studies._common.run_seeds`); within a seed every learner and
+hyperparameter sees the same episodes.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import plotly.graph_objects as go
+from plotly.subplots import make_subplots
+
+from ..credit import (
+    ControlConfig, animation_frames, constant, et, multichain_features, per_episode, per_visit,
+    run_control, run_prediction, sparse_from_dense, td,
+)
+from ..environments import load_env, multichain_mdp, open_world_mdp
+from ..solvers import optimal_values, policy_evaluation
+from ..sweep import run_sweep
+from . import Study, register_study
+from ._common import run_seeds
+
+LAMBDAS = (0.0, 0.5, 0.8, 0.9, 0.95, 1.0)
+EXPONENTS = (0.5, 0.8, 0.9, 1.0)
+LINEAR_ALPHAS = (0.01, 0.03, 0.1)
+COLORS = {"TD": "#1f77b4", "ET": "#ff7f0e", "TD(0)": "#2ca02c"}
+
+
+def _stderr(x: np.ndarray, axis: int) -> np.ndarray:
+    """Standard error over ``axis``; 0 where a diverged run (inf) makes it undefined."""
+    n = x.shape[axis]
+    if n < 2:
+        return np.zeros(np.delete(x.shape, axis))
+    with np.errstate(invalid="ignore"):
+        err = x.std(axis=axis, ddof=1) / np.sqrt(n)
+    return np.where(np.isfinite(err), err, 0.0)
+
+
+# -- Fig 6.1 and 6.2: the open world ------------------------------------------------
+
+def _open_world_maps(n_episodes: int, seed: int, lam: float = 0.9) -> dict:
+    """Per-episode frames of TD(0), TD(lambda), ET(lambda) on the open world; the rewarded episodes."""
+    mdp = open_world_mdp()
+    frames = animation_frames(mdp, n_episodes, seed, lam=lam, every_step=False)
+    rewarded = frames.episode[frames.reward > 0]
+    size = mdp.grid_shape[0]
+    grid = lambda v: np.asarray(v[: size * size], float).reshape(size, size)
+    return {"frames": frames, "rewarded": rewarded, "grid": grid, "mdp": mdp}
+
+
+def _first_reward_maps(mdp, seed: int, n_episodes: int = 200) -> dict | None:
+    """Values of TD(0), TD(0.9), ET(0.9) just after the first positive reward of one seed."""
+    frames = animation_frames(mdp, n_episodes, seed, lam=0.9)
+    positive = frames.reward_frames[frames.reward[frames.reward_frames] > 0]
+    if positive.size == 0:
+        return None
+    f = int(positive[0])
+    values = frames.values[f]
+    on_path = np.zeros(mdp.n_states, bool)
+    on_path[frames.trajectory(f)] = True
+    cells = mdp.n_states - 1                                   # the end state is not a cell
+    updated = (np.abs(values) > 1e-12)[:, :cells]
+    size = mdp.grid_shape[0]
+    return {
+        "episode": int(frames.episode[f]) + 1, "labels": frames.labels,
+        "maps": [v[:cells].reshape(size, size).tolist() for v in values],
+        "updated": updated.sum(axis=1).tolist(),
+        "off_trajectory": (updated & ~on_path[:cells]).sum(axis=1).tolist(),
+        "trajectory_length": int(on_path[:cells].sum()),
+        "visited_before": int(np.unique(frames.state[frames.episode < frames.episode[f]]).size),
+    }
+
+
+def _fig61_run(quick: bool, seed: int) -> dict:
+    """Over several seeds (the first reward can come in episode 1, leaving no earlier
+    episodes to credit); the map shown is that of the first seed, in seed order, whose
+    first positive reward follows at least one unrewarded episode."""
+    mdp = open_world_mdp()
+    runs = [_first_reward_maps(mdp, s) for s in run_seeds(seed, 5 if quick else 20)]
+    runs = [r for r in runs if r is not None]
+    shown = next((i for i, r in enumerate(runs) if r["episode"] > 1), 0)
+    later = [r for r in runs if r["episode"] > 1]
+    return {
+        "labels": runs[0]["labels"], "shown_run": shown, **{k: runs[shown][k] for k in ("episode", "maps")},
+        "first_reward_episodes": [r["episode"] for r in runs],
+        "updated": [r["updated"] for r in runs], "off_trajectory": [r["off_trajectory"] for r in runs],
+        "trajectory_length": [r["trajectory_length"] for r in runs],
+        "visited_before": [r["visited_before"] for r in runs],
+        "et_credits_earlier_episodes": sum(r["off_trajectory"][2] > 0 for r in later), "runs_with_earlier": len(later),
+    }
+
+
+def _heatmap_row(fig, maps, labels, row, zmax):
+    for j, (m, label) in enumerate(zip(maps, labels)):
+        fig.add_trace(go.Heatmap(z=m, zmin=0, zmax=zmax, colorscale="Viridis", showscale=j == 2 and row == 1,
+                                 name=label), row=row, col=j + 1)
+        fig.update_yaxes(autorange="reversed", showticklabels=False, row=row, col=j + 1)
+        fig.update_xaxes(showticklabels=False, row=row, col=j + 1)
+
+
+def _fig61_figure(data: dict):
+    fig = make_subplots(rows=1, cols=3, subplot_titles=data["labels"])
+    _heatmap_row(fig, data["maps"], data["labels"], 1, max(0.2, max(np.max(m) for m in data["maps"])))
+    fig.update_layout(title=f"Open world: values after the first positive reward (episode {data['episode']})")
+    return fig
+
+
+def _fig61_summary(data: dict) -> str:
+    off = np.array(data["off_trajectory"])
+    return (f"first reward in episodes {data['first_reward_episodes']}; TD(0) updated "
+            f"{sorted(set(u[0] for u in data['updated']))} state(s), TD(lambda) only its trajectory "
+            f"(off-trajectory max {off[:, 1].max()}); ET(lambda) also credited earlier episodes' states in "
+            f"{data['et_credits_earlier_episodes']}/{data['runs_with_earlier']} runs that had any "
+            f"(mean {off[:, 2].mean():.1f} off-trajectory states)")
+
+
+def _fig62_run(quick: bool, seed: int) -> dict:
+    n_episodes = 1000 if quick else 10_000
+    ow = _open_world_maps(n_episodes, seed)
+    frames, rewarded = ow["frames"], ow["rewarded"]
+    targets = [2, 20, 200, 2000]
+    snapshots = []
+    for count in targets:
+        if rewarded.size >= count:
+            k = int(rewarded[count - 1])
+            snapshots.append({"rewards": count, "episode": k + 1,
+                              "maps": [ow["grid"](v).tolist() for v in frames.values[k]]})
+    n_seeds = 3 if quick else 10
+    seeds = run_seeds(seed, n_seeds)
+    alpha = per_episode()
+    configs = [td(0.0, alpha), td(0.9, alpha), et(0.9, alpha)]
+    res = run_prediction(ow["mdp"], configs, seeds, n_episodes, record_curves=True)
+    curves = res.by_config(res.curves)
+    checkpoints = [e for e in (10, 30, 100, 300, 1000, 3000, 10_000) if e <= n_episodes]
+    return {
+        "labels": frames.labels, "snapshots": snapshots, "true_map": ow["grid"](frames.true_values).tolist(),
+        "checkpoints": checkpoints,
+        "rmse": curves.mean(axis=1)[:, np.array(checkpoints) - 1].tolist(),
+        "stderr": _stderr(curves, 1)[:, np.array(checkpoints) - 1].tolist(),
+        "n_seeds": n_seeds, "n_episodes": n_episodes,
+    }
+
+
+def _fig62_figure(data: dict):
+    snaps = data["snapshots"]
+    rows = len(snaps) + 1
+    titles = [f"{l} after {s['rewards']} rewards (ep. {s['episode']})" for s in snaps for l in data["labels"]]
+    fig = make_subplots(rows=rows, cols=3, subplot_titles=titles + ["RMSE vs episodes", "", ""],
+                        vertical_spacing=0.05)
+    zmax = float(np.max(data["true_map"])) * 1.2
+    for i, s in enumerate(snaps):
+        _heatmap_row(fig, s["maps"], data["labels"], i + 1, zmax)
+    colors = [COLORS["TD(0)"], COLORS["TD"], COLORS["ET"]]
+    for label, mean, err, color in zip(data["labels"], data["rmse"], data["stderr"], colors):
+        fig.add_trace(go.Scatter(x=data["checkpoints"], y=mean, error_y=dict(array=err), name=label,
+                                 line=dict(color=color)), row=rows, col=1)
+    fig.update_xaxes(type="log", title="episodes", row=rows, col=1)
+    fig.update_layout(height=260 * rows, title="Open world: values after 2, 20, 200, 2000 rewards")
+    return fig
+
+
+def _fig62_summary(data: dict) -> str:
+    last = [r[-1] for r in data["rmse"]]
+    return (f"RMSE after {data['checkpoints'][-1]} episodes ({data['n_seeds']} seeds): "
+            + ", ".join(f"{l} {v:.4f}" for l, v in zip(data["labels"], last)))
+
+
+# -- Fig 6.4 and 6.6: tabular multi-chain -------------------------------------------
+
+def multichain_sweep(m: int, n: int, seeds: list, n_episodes: int, lambdas=LAMBDAS, exponents=EXPONENTS) -> dict:
+    """RMSE after ``n_episodes`` of TD(lambda) and ET(lambda) for every (lambda, d), per seed.
+
+    Step sizes ``alpha = beta = n_t(S_t)^-d`` (Fig 6.6's caption).  Returns
+    ``rmse[learner][lambda][d][seed]`` (learner 0 = TD, 1 = ET) and the diverged count.
+    """
+    mdp = multichain_mdp(m, n)
+    configs = [make(lam, per_visit(d)) for make in (td, et) for lam in lambdas for d in exponents]
+    res = run_prediction(mdp, configs, seeds, n_episodes, dtype=np.float32)
+    r = np.where(res.diverged, np.inf, res.rmse).reshape(2, len(lambdas), len(exponents), len(seeds))
+    return {"m": m, "rmse": r.tolist(), "diverged": int(res.diverged.sum())}
+
+
+def _multichain_settings(quick: bool):
+    if quick:
+        return (1, 4, 16, 64), 5, 1024
+    return (1, 2, 4, 8, 16, 32, 64, 128), 10, 1024
+
+
+def _fig64_run(quick: bool, seed: int) -> dict:
+    ms, n_seeds, n_episodes = _multichain_settings(quick)
+    seeds = run_seeds(seed, n_seeds)
+    results = run_sweep(multichain_sweep, [dict(m=m, n=4, seeds=seeds, n_episodes=n_episodes) for m in ms])
+    best_mean, best_err, vs_lambda, vs_lambda_err, best_setting = [], [], {}, {}, []
+    for out in results:
+        r = np.array(out["rmse"])                       # 2 x L x D x seeds
+        mean = r.mean(axis=3)
+        err = _stderr(r, 3)
+        flat = mean.reshape(2, -1)
+        i = np.argmin(flat, axis=1)
+        best_mean.append(flat[[0, 1], i].tolist())
+        best_err.append(err.reshape(2, -1)[[0, 1], i].tolist())
+        best_setting.append([[LAMBDAS[j // len(EXPONENTS)], EXPONENTS[j % len(EXPONENTS)]] for j in i])
+        d_best = np.argmin(mean, axis=2)                # best exponent per lambda
+        vs_lambda[out["m"]] = np.take_along_axis(mean, d_best[..., None], 2)[..., 0].tolist()
+        vs_lambda_err[out["m"]] = np.take_along_axis(err, d_best[..., None], 2)[..., 0].tolist()
+    return {"ms": list(ms), "n": 4, "n_seeds": n_seeds, "n_episodes": n_episodes, "lambdas": list(LAMBDAS),
+            "exponents": list(EXPONENTS), "best": best_mean, "best_stderr": best_err, "best_setting": best_setting,
+            "vs_lambda": {str(k): v for k, v in vs_lambda.items()},
+            "vs_lambda_stderr": {str(k): v for k, v in vs_lambda_err.items()},
+            "diverged": sum(o["diverged"] for o in results)}
+
+
+def _fig64_figure(data: dict):
+    shown = [m for m in (8, 32, 128) if str(m) in data["vs_lambda"]] or [int(k) for k in data["vs_lambda"]][-3:]
+    fig = make_subplots(rows=1, cols=1 + len(shown),
+                        subplot_titles=["RMSE vs m (best lambda, d)"] + [f"m = {m}" for m in shown])
+    best, err = np.array(data["best"]), np.array(data["best_stderr"])
+    for j, name in enumerate(("TD", "ET")):
+        fig.add_trace(go.Scatter(x=data["ms"], y=best[:, j], error_y=dict(array=err[:, j]), name=f"{name}(lambda)",
+                                 line=dict(color=COLORS[name])), row=1, col=1)
+        for c, m in enumerate(shown):
+            fig.add_trace(go.Scatter(x=data["lambdas"], y=data["vs_lambda"][str(m)][j],
+                                     error_y=dict(array=data["vs_lambda_stderr"][str(m)][j]),
+                                     line=dict(color=COLORS[name]), showlegend=False), row=1, col=c + 2)
+            fig.update_xaxes(title="lambda", row=1, col=c + 2)
+    fig.update_xaxes(type="log", title="m (chains)", row=1, col=1)
+    fig.update_yaxes(title="RMSE after %d episodes" % data["n_episodes"], row=1, col=1)
+    fig.update_layout(title="Multi-chain (n = 4): TD(lambda) (blue) vs ET(lambda) (orange)")
+    return fig
+
+
+def _fig64_summary(data: dict) -> str:
+    parts = [f"m={m}: TD {b[0]:.4f}, ET {b[1]:.4f}" for m, b in zip(data["ms"], data["best"])]
+    wins = sum(b[1] < b[0] for b in data["best"])
+    return f"best RMSE ({data['n_seeds']} seeds) " + "; ".join(parts) + f"; ET lower at {wins}/{len(data['ms'])} m"
+
+
+def _fig66_run(quick: bool, seed: int) -> dict:
+    n_seeds = 5 if quick else 10
+    out = multichain_sweep(32, 4, run_seeds(seed, n_seeds), 1024)
+    r = np.array(out["rmse"])
+    return {"m": 32, "n_seeds": n_seeds, "lambdas": list(LAMBDAS), "exponents": list(EXPONENTS),
+            "rmse": r.mean(axis=3).tolist(), "stderr": _stderr(r, 3).tolist(), "diverged": out["diverged"]}
+
+
+def _fig66_figure(data: dict):
+    fig = make_subplots(rows=1, cols=2, subplot_titles=["TD(lambda)", "ET(lambda)"], shared_yaxes=True)
+    r = np.array(data["rmse"])
+    for j, name in enumerate(("TD", "ET")):
+        for i, d in enumerate(data["exponents"]):
+            fig.add_trace(go.Scatter(x=data["lambdas"], y=r[j, :, i], error_y=dict(array=np.array(data["stderr"])[j, :, i]),
+                                     name=f"alpha = n^-{d:g}", legendgroup=str(d), showlegend=j == 0),
+                          row=1, col=j + 1)
+        fig.update_xaxes(title="lambda", row=1, col=j + 1)
+    fig.update_yaxes(title="RMSE after 1024 episodes", row=1, col=1)
+    fig.update_layout(title="Multi-chain m = 32: step-size and lambda sensitivity")
+    return fig
+
+
+def _fig66_summary(data: dict) -> str:
+    r = np.array(data["rmse"])
+    return (f"m=32 RMSE range over (lambda, d): TD {r[0].min():.4f}-{r[0].max():.4f}, "
+            f"ET {r[1].min():.4f}-{r[1].max():.4f}; ET below TD in {int((r[1] < r[0]).sum())}/{r[0].size} settings")
+
+
+# -- Fig 6.5: linear multi-chain ----------------------------------------------------
+
+def linear_multichain_sweep(m: int, n: int, seeds: list, n_episodes: int, lambdas=LAMBDAS,
+                            alphas=LINEAR_ALPHAS, etas=None) -> dict:
+    """Linear TD(lambda) and ET(lambda) (or ET(lambda, eta) for each eta) with the §6.4.2 features.
+
+    One constant step size shared by every update (``alpha = beta``).  Returns
+    ``rmse[learner][lambda][alpha][seed]`` (or ``rmse[eta][alpha][seed]`` with ``etas``).
+    """
+    mdp = multichain_mdp(m, n)
+    features = sparse_from_dense(multichain_features(m, n))
+    if etas is None:
+        configs = [make(lam, constant(a)) for make in (td, et) for lam in lambdas for a in alphas]
+        shape = (2, len(lambdas), len(alphas), len(seeds))
+    else:
+        configs = [et(lambdas[0], constant(a), eta=eta) for eta in etas for a in alphas]
+        shape = (len(etas), len(alphas), len(seeds))
+    res = run_prediction(mdp, configs, seeds, n_episodes, features=features)
+    r = np.where(res.diverged, np.inf, res.rmse).reshape(shape)
+    return {"m": m, "rmse": r.tolist(), "diverged": int(res.diverged.sum())}
+
+
+def _fig65_run(quick: bool, seed: int) -> dict:
+    if quick:
+        ms, n_seeds, n_episodes, lambda_ms = (2, 16, 64), 3, 512, (16, 64)
+    else:
+        ms, n_seeds, n_episodes, lambda_ms = (1, 2, 4, 8, 16, 32, 64, 128), 10, 1024, (16, 128)
+    seeds = run_seeds(seed, n_seeds)
+    results = run_sweep(linear_multichain_sweep, [dict(m=m, n=16, seeds=seeds, n_episodes=n_episodes) for m in ms])
+    etas = [round(x, 2) for x in np.linspace(0, 1, 11)]
+    eta_out = linear_multichain_sweep(16, 16, seeds, n_episodes, lambdas=(0.9,), etas=etas)
+    best, best_err, vs_lambda, vs_lambda_err = [], [], {}, {}
+    for out in results:
+        r = np.array(out["rmse"])                      # 2 x L x A x seeds
+        mean, err = r.mean(axis=3), _stderr(r, 3)
+        flat = mean.reshape(2, -1)
+        i = np.argmin(flat, axis=1)
+        best.append(flat[[0, 1], i].tolist())
+        best_err.append(err.reshape(2, -1)[[0, 1], i].tolist())
+        if out["m"] in lambda_ms:
+            a_best = np.argmin(mean, axis=2)
+            vs_lambda[str(out["m"])] = np.take_along_axis(mean, a_best[..., None], 2)[..., 0].tolist()
+            vs_lambda_err[str(out["m"])] = np.take_along_axis(err, a_best[..., None], 2)[..., 0].tolist()
+    e = np.array(eta_out["rmse"])                      # etas x A x seeds
+    e_mean, e_err = e.mean(axis=2), _stderr(e, 2)
+    a_best = np.argmin(e_mean, axis=1)
+    return {"ms": list(ms), "n": 16, "n_seeds": n_seeds, "n_episodes": n_episodes, "lambdas": list(LAMBDAS),
+            "alphas": list(LINEAR_ALPHAS), "best": best, "best_stderr": best_err, "vs_lambda": vs_lambda,
+            "vs_lambda_stderr": vs_lambda_err, "etas": etas,
+            "vs_eta": e_mean[np.arange(len(etas)), a_best].tolist(),
+            "vs_eta_stderr": e_err[np.arange(len(etas)), a_best].tolist(),
+            "diverged": sum(o["diverged"] for o in results) + eta_out["diverged"]}
+
+
+def _fig65_figure(data: dict):
+    shown = list(data["vs_lambda"])
+    fig = make_subplots(rows=1, cols=2 + len(shown),
+                        subplot_titles=["vs m"] + [f"vs lambda, m = {m}" for m in shown] + ["vs eta (lambda 0.9, m 16)"])
+    best, err = np.array(data["best"]), np.array(data["best_stderr"])
+    for j, name in enumerate(("TD", "ET")):
+        fig.add_trace(go.Scatter(x=data["ms"], y=best[:, j], error_y=dict(array=err[:, j]), name=f"{name}(lambda)",
+                                 line=dict(color=COLORS[name])), row=1, col=1)
+        for c, m in enumerate(shown):
+            fig.add_trace(go.Scatter(x=data["lambdas"], y=data["vs_lambda"][m][j],
+                                     error_y=dict(array=data["vs_lambda_stderr"][m][j]),
+                                     line=dict(color=COLORS[name]), showlegend=False), row=1, col=c + 2)
+    fig.add_trace(go.Scatter(x=data["etas"], y=data["vs_eta"], error_y=dict(array=data["vs_eta_stderr"]),
+                             name="ET(0.9, eta)", line=dict(color="#9467bd")), row=1, col=2 + len(shown))
+    fig.update_xaxes(type="log", title="m", row=1, col=1)
+    fig.update_layout(title=f"Linear multi-chain (n = 16), RMSE after {data['n_episodes']} episodes")
+    return fig
+
+
+def _fig65_summary(data: dict) -> str:
+    parts = [f"m={m}: TD {b[0]:.3f}, ET {b[1]:.3f}" for m, b in zip(data["ms"], data["best"])]
+    v = data["vs_eta"]
+    return ("best RMSE " + "; ".join(parts)
+            + f"; vs eta (m=16): eta=0 {v[0]:.3f}, eta=0.5 {v[len(v) // 2]:.3f}, eta=1 {v[-1]:.3f}")
+
+
+# -- control: Q(lambda) vs QET(lambda) ----------------------------------------------
+
+CONTROL_MAZE = "obstacle-room"
+
+
+def control_run(alpha: float, seeds: list, n_episodes: int, lam: float = 0.95, gamma: float = 0.99,
+                max_steps: int = 200) -> dict:
+    """Q(lambda) (eta = 1) and QET(lambda) (eta = 0) on the stochastic obstacle room.
+
+    epsilon = 0.1, beta = 0.1 (the thesis's Atari beta); per episode its length and
+    return; at the end the exact value of each run's greedy policy relative to ``V*``.
+    """
+    mdp = load_env(CONTROL_MAZE, gamma=gamma)
+    configs = [ControlConfig(lam, eta, alpha, 0.1, 0.1) for eta in (1.0, 0.0)]
+    res = run_control(mdp, configs, seeds, n_episodes, max_steps)
+    v_star = optimal_values(mdp)
+    live = ~mdp.terminal
+    ratio = [float(np.mean(policy_evaluation(mdp, np.eye(mdp.n_actions)[np.argmax(q, axis=1)])[live] / v_star[live]))
+             for q in res.q]
+    n = len(seeds)
+    return {"alpha": alpha, "lengths": res.lengths.reshape(2, n, -1).tolist(),
+            "greedy_ratio": np.array(ratio).reshape(2, n).tolist(), "diverged": int(res.diverged.sum())}
+
+
+def _control_run(quick: bool, seed: int) -> dict:
+    alphas, n_seeds, n_episodes = ((0.1, 0.3), 3, 100) if quick else ((0.03, 0.1, 0.3), 10, 300)
+    seeds = run_seeds(seed, n_seeds)
+    results = run_sweep(control_run, [dict(alpha=a, seeds=seeds, n_episodes=n_episodes) for a in alphas])
+    curves, curve_err, final, final_err, greedy = [], [], [], [], []
+    window = max(1, n_episodes // 10)
+    for out in results:
+        L = np.array(out["lengths"], float)            # 2 x seeds x K
+        smooth = np.stack([np.convolve(x, np.ones(window) / window, mode="valid") for x in L.reshape(-1, L.shape[2])])
+        smooth = smooth.reshape(2, n_seeds, -1)
+        curves.append(smooth.mean(axis=1).tolist())
+        curve_err.append(_stderr(smooth, 1).tolist())
+        last = L[:, :, -window:].mean(axis=2)
+        final.append(last.mean(axis=1).tolist())
+        final_err.append(_stderr(last, 1).tolist())
+        greedy.append(np.array(out["greedy_ratio"]).mean(axis=1).tolist())
+    return {"maze": CONTROL_MAZE, "alphas": list(alphas), "n_seeds": n_seeds, "n_episodes": n_episodes,
+            "window": window, "lam": 0.95, "curves": curves, "curve_stderr": curve_err,
+            "final_steps": final, "final_stderr": final_err, "greedy_ratio": greedy,
+            "diverged": sum(o["diverged"] for o in results)}
+
+
+def _control_figure(data: dict):
+    fig = make_subplots(rows=1, cols=len(data["alphas"]), subplot_titles=[f"alpha = {a:g}" for a in data["alphas"]],
+                        shared_yaxes=True)
+    for c, (curve, err) in enumerate(zip(data["curves"], data["curve_stderr"])):
+        for j, (name, color) in enumerate((("Q(lambda)", COLORS["TD"]), ("QET(lambda)", COLORS["ET"]))):
+            x = np.arange(len(curve[j])) + data["window"]
+            y, e = np.array(curve[j]), np.array(err[j])
+            fig.add_trace(go.Scatter(x=np.r_[x, x[::-1]], y=np.r_[y + e, (y - e)[::-1]], fill="toself",
+                                     line=dict(width=0), fillcolor=color, opacity=0.2, showlegend=False),
+                          row=1, col=c + 1)
+            fig.add_trace(go.Scatter(x=x, y=y, name=name, line=dict(color=color), showlegend=c == 0),
+                          row=1, col=c + 1)
+        fig.update_xaxes(title="episode", row=1, col=c + 1)
+    fig.update_yaxes(title=f"steps to goal ({data['window']}-episode mean)", row=1, col=1)
+    fig.update_layout(title=f"Control on {data['maze']}: Q(lambda) vs QET(lambda), lambda = {data['lam']}")
+    return fig
+
+
+def _control_summary(data: dict) -> str:
+    parts = [f"alpha={a:g}: Q {f[0]:.1f} vs QET {f[1]:.1f} steps" for a, f in zip(data["alphas"], data["final_steps"])]
+    return f"steps per episode over the last {data['window']} episodes ({data['n_seeds']} seeds): " + "; ".join(parts)
+
+
+register_study(Study("fig6.1", "Open world: values after the first positive reward",
+                     "TD(0) updates only the last state, TD(lambda) the rewarded trajectory, ET(lambda) also "
+                     "states of earlier, unrewarded episodes.", _fig61_run, _fig61_figure, _fig61_summary))
+register_study(Study("fig6.2", "Open world: values after 2, 20, 200 and 2000 rewards",
+                     "TD(0) learns slowly, TD(lambda) fast but with high variance, ET(lambda) fast and stable.",
+                     _fig62_run, _fig62_figure, _fig62_summary))
+register_study(Study("fig6.4", "Multi-chain: RMSE of TD(lambda) vs ET(lambda) as the number of chains grows",
+                     "ET(lambda) attains lower error than TD(lambda) for every m, and scales better with m.",
+                     _fig64_run, _fig64_figure, _fig64_summary))
+register_study(Study("fig6.5", "Linear multi-chain: RMSE vs m, lambda and eta",
+                     "With linear features ET(lambda) attains lower error than TD(lambda) for all m and lambda; "
+                     "eta interpolates, eta = 0 performing well.", _fig65_run, _fig65_figure, _fig65_summary))
+register_study(Study("fig6.6", "Multi-chain m = 32: lambda x step-size sensitivity",
+                     "TD(0) needs large steps, TD(1) small ones; ET(lambda) performs well for every combination.",
+                     _fig66_run, _fig66_figure, _fig66_summary))
+register_study(Study("control-qet", "Control: Q(lambda) vs QET(lambda) on a stochastic maze (stand-in for Fig 6.7-6.8)",
+                     "Expected traces speed up online control compared with accumulating traces (Atari, Fig 6.7-6.8).",
+                     _control_run, _control_figure, _control_summary))
