@@ -171,3 +171,18 @@ def study_data(study_id: str, quick: bool, seed: int) -> dict:
     from rlcore.studies import get_study
 
     return get_study(study_id).run(quick=quick, seed=seed)
+
+
+@st.cache_data(max_entries=16, show_spinner=False)
+def credit_frames(choice: EnvChoice, n_episodes: int, seed: int, lam: float, eta: float, alpha, beta):
+    from rlcore.credit import animation_frames
+
+    return animation_frames(load(choice)[0], n_episodes=n_episodes, seed=seed, lam=lam, eta=eta,
+                            alpha=alpha, beta=beta)
+
+
+@st.cache_data(max_entries=16, show_spinner=False)
+def multichain_history(m: int, n: int, lam: float, eta: float, alpha, n_episodes: int, n_seeds: int) -> dict:
+    from rlcore.credit import multichain_history as history
+
+    return history(m=m, n=n, lam=lam, eta=eta, alpha=alpha, n_episodes=n_episodes, seeds=range(n_seeds))

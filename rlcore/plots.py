@@ -223,3 +223,62 @@ def embedding_scatter(points: np.ndarray, colour, names: list[str], title: str,
     fig.update_layout(title=title, xaxis_title="PC 1", yaxis_title="PC 2", height=420,
                       margin=dict(l=10, r=10, t=40, b=10))
     return fig
+
+
+def animated_state_maps(mdp: FiniteMDP, values: np.ndarray, titles: list[str], frame_labels: list[str],
+                        paths: list[np.ndarray] | None = None, marked: np.ndarray | None = None,
+                        zrange=None, duration_ms: int = 120, kinds: np.ndarray | None = None) -> go.Figure:
+    """Panels of per-state values (``values[f, panel, s]``) animated client-side by plotly.
+
+    ``paths[f]`` (states) is drawn as a line over every panel in frame ``f``;
+    ``marked[f]`` puts a ★ in the slider label of frames where a reward arrived.
+    Play / pause buttons and a frame slider run in the browser, without a server round trip.
+    """
+    n_frames, n_panels, _ = values.shape
+    if zrange is None:
+        zrange = (float(np.nanmin(values)), float(np.nanmax(values)))
+    if zrange[0] == zrange[1]:
+        zrange = (zrange[0] - 1e-9, zrange[1] + 1e-9)
+    fig = make_subplots(rows=1, cols=n_panels, subplot_titles=titles, horizontal_spacing=0.03)
+
+    def path_xy(f):
+        if paths is None:
+            return [], []
+        cells = [s for s in paths[f] if mdp.coords[s, 0] >= 0]
+        return mdp.coords[cells, 1].tolist(), mdp.coords[cells, 0].tolist()
+
+    for p in range(n_panels):
+        for trace in grid_traces(mdp, values[0, p], kinds=kinds, zrange=zrange, showscale=p == n_panels - 1):
+            fig.add_trace(trace, row=1, col=p + 1)
+        x, y = path_xy(0)
+        fig.add_trace(go.Scatter(x=x, y=y, mode="lines+markers", line=dict(color="#ff4fd8", width=3),
+                                 marker=dict(size=5), hoverinfo="skip", showlegend=False, name="trajectory"),
+                      row=1, col=p + 1)
+    per_panel = len(fig.data) // n_panels
+    value_idx = [p * per_panel + 1 for p in range(n_panels)]
+    path_idx = [p * per_panel + per_panel - 1 for p in range(n_panels)]
+    frames = []
+    for f in range(n_frames):
+        x, y = path_xy(f)
+        data = [go.Heatmap(z=grid_of(mdp, values[f, p])) for p in range(n_panels)]
+        data += [go.Scatter(x=x, y=y) for _ in range(n_panels)]
+        frames.append(go.Frame(data=data, traces=value_idx + path_idx, name=str(f)))
+    fig.frames = frames
+    star = set(np.asarray(marked if marked is not None else [], dtype=int).tolist())
+    steps = [dict(method="animate", label=("★ " if f in star else "") + frame_labels[f],
+                  args=[[str(f)], dict(mode="immediate", frame=dict(duration=0, redraw=True),
+                                       transition=dict(duration=0))]) for f in range(n_frames)]
+    fig.update_layout(
+        height=430, margin=dict(l=10, r=10, t=40, b=10), plot_bgcolor="white",
+        updatemenus=[dict(type="buttons", direction="left", x=0.0, y=-0.08, xanchor="left", yanchor="top",
+                          buttons=[dict(label="▶ play", method="animate",
+                                        args=[None, dict(frame=dict(duration=duration_ms, redraw=True),
+                                                         transition=dict(duration=0), fromcurrent=True)]),
+                                   dict(label="❚❚ pause", method="animate",
+                                        args=[[None], dict(mode="immediate", frame=dict(duration=0, redraw=False),
+                                                           transition=dict(duration=0))])])],
+        sliders=[dict(active=0, steps=steps, x=0.15, y=-0.05, len=0.85, currentvalue=dict(prefix=""),
+                      pad=dict(t=10))],
+    )
+    _style_axes(fig, mdp, n_panels)
+    return fig

@@ -8,8 +8,9 @@ from streamlit.testing.v1 import AppTest
 import rlcore
 
 APP = str(Path(__file__).resolve().parent.parent / "app.py")
-PAGES = ["pages/maze.py", "pages/representations.py", "pages/studies.py"]
-PLOT_PAGES = PAGES[:2]
+PAGES = ["pages/maze.py", "pages/representations.py", "pages/credit.py", "pages/studies.py"]
+PLOT_PAGES = PAGES[:3]
+ENV_PAGES = PAGES[:2]  # pages that draw the sidebar environment
 
 
 def fresh(preset: str | None = None) -> AppTest:
@@ -70,7 +71,7 @@ def test_a_bad_drawn_maze_is_an_error_not_a_crash():
     at.run()
     assert not at.exception
     assert any("equal length" in e.value for e in at.sidebar.error)
-    for page in PLOT_PAGES:  # every page on the environment shows the message and stops cleanly
+    for page in ENV_PAGES:  # every page on the environment shows the message and stops cleanly
         at.switch_page(page)
         at.run()
         assert not at.exception
@@ -109,3 +110,25 @@ def test_a_study_runs_on_the_studies_page_with_its_claim():
     text = " ".join(m.value for m in at.markdown)
     assert "The thesis:" in text and "Measured here:" in text
     assert at.get("plotly_chart")
+
+
+def test_credit_page_animates_the_three_learners_and_the_multichain():
+    at = fresh()
+    at.switch_page("pages/credit.py")
+    at.run()
+    assert not at.exception and not at.error
+    charts = at.get("plotly_chart")
+    assert len(charts) >= 4  # animation, expected trace, multi-chain graphs and curves
+    assert any("non-zero rewards" in c.value for c in at.caption)
+
+
+def test_credit_page_reports_a_zero_step_size_as_an_error():
+    at = fresh()
+    at.switch_page("pages/credit.py")
+    at.run()
+    at.selectbox(key="cr_alpha_kind").set_value("constant")
+    at.run()
+    at.number_input(key="cr_alpha_value").set_value(0.0)
+    at.run()
+    assert not at.exception
+    assert any("positive" in e.value for e in at.error)
