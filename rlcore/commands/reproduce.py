@@ -6,7 +6,6 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import InputError
-from ..studies import STUDIES, get_study
 
 NAME = "reproduce"
 HELP = "reproduce a figure or table of the thesis as data (JSON) and a plotly figure (HTML)"
@@ -29,6 +28,10 @@ def _plain(obj):
 
 
 def run(args):
+    # Imported here: the studies pull in scipy.stats and scikit-learn, which every other
+    # command would otherwise pay for at start-up.
+    from ..studies import STUDIES, get_study
+
     if args.list:
         return {"studies": [{"id": s.id, "title": s.title} for s in STUDIES.values()]}
     if not args.id:
