@@ -250,3 +250,11 @@ def test_fig_4_6_curve_is_the_least_squares_fit():
     U = rlcore.smallest_eigenpairs(rlcore.laplacian(W, normalized=True), 60)[1]
     curves = pvf_mse_run("difficult-rooms", seed, 100, 100, dims)
     np.testing.assert_allclose(curves["normalized"], rlcore.mse_by_dimension(U, V, dims), rtol=1e-8, atol=1e-9)
+
+
+def test_pca_scores_over_seeds_start_with_the_drawn_embedding(quick):
+    entry = quick("fig5.2")["embeddings"][0]
+    spread = entry["over_seeds"]
+    assert spread["silhouette_2d"]["n"] == 2
+    assert spread["silhouette_2d"]["min"] <= entry["scores"]["silhouette_2d"] <= spread["silhouette_2d"]["max"]
+    assert entry["scores"]["doorways_isolated"] == sum(x > 1 for x in entry["scores"]["doorway_isolation"])

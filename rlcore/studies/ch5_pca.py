@@ -3,7 +3,7 @@
 All on the four-room (§5.1 variant: the preset's dynamics, +1 at the goal, gamma 0.9;
 the representations do not see rewards).  Each embedding (one row per state) is
 projected on its first two principal components (scikit-learn ``PCA``, centred, no
-scaling).  Settings (``quick`` changes none of them: each study takes seconds):
+scaling).  Settings:
 
 * Fig 5.2, node2vec as §5.1: ``d = |S| / 2``, ``p = 1``, ``q = 4`` (see
   :data:`rlcore.studies._common.SHOWN_Q`), walk length 10, window 3, ground-truth graph;
@@ -24,9 +24,11 @@ scaling).  Settings (``quick`` changes none of them: each study takes seconds):
   apart from the room clouds);
 
 each next to the same numbers for random Gaussian features of the same dimension
-(one draw), the no-structure baseline.  Fig 5.9 adds how alike state2vec and the SR
-are: linear CKA of the full embeddings and the Procrustes disparity of the 2-D
-projections (scipy), with the random baseline again.
+(one draw), the no-structure baseline.  The figure shows one embedding (the study's
+seed); Fig 5.2 and 5.5 also give the spread of the scores over 5 seeds (2 with
+``quick``), and the number of doorways with isolation above 1.  Fig 5.9 adds how alike
+state2vec and the SR are: linear CKA of the full embeddings and the Procrustes
+disparity of the 2-D projections (scipy), with the random baseline again.
 """
 
 from __future__ import annotations
@@ -44,12 +46,14 @@ from ..environments import with_gamma
 from ..representations import REGISTRY, FeatureSpec
 from ..solvers import random_policy_values, successor_representation
 from . import Study, register_study
-from ._common import SECTION51_NODE2VEC, SHOWN_Q, features, one_blas_thread, section51_env
+from ._common import SECTION51_NODE2VEC, SHOWN_Q, features, one_blas_thread, run_seeds, section51_env, spread
 from ._layout import DOORWAY, room_labels
 from ._plots import scatter_traces
 
 ENV = "four-room"
 STATE2VEC_DIM = 50
+#: Embeddings (seeds) whose scores are summarised next to the one drawn.
+N_SEEDS = 5
 
 
 def pca_2d(F: np.ndarray) -> tuple[np.ndarray, list[float]]:
@@ -69,7 +73,19 @@ def room_scores(F: np.ndarray, points: np.ndarray, labels: list[str]) -> dict:
     doors = cdist(points[~room], points[room]).min(axis=1) / scale
     out["doorway_isolation"] = doors.tolist()
     out["doorway_isolation_mean"] = float(doors.mean())
+    out["doorways_isolated"] = int((doors > 1.0).sum())
     return out
+
+
+def scores_over_seeds(embed, labels: list[str], seed: int, n_seeds: int) -> dict:
+    """Spread of the room scores over ``n_seeds`` embeddings: ``seed`` (the one drawn) and
+    seeds spawned from it, so one lucky or unlucky draw does not decide the verdict."""
+    runs = []
+    for s in [seed] + run_seeds(seed, n_seeds - 1):
+        F = embed(s)
+        runs.append(room_scores(F, pca_2d(F)[0], labels))
+    return {key: spread([r[key] for r in runs])
+            for key in ("silhouette_2d", "silhouette_full", "doorway_isolation_mean", "doorways_isolated")}
 
 
 def linear_cka(X: np.ndarray, Y: np.ndarray) -> float:
@@ -113,17 +129,21 @@ def _base(embeddings: list[dict], settings: dict) -> dict:
             "embeddings": embeddings, "settings": settings}
 
 
-def run_node2vec_pca(quick: bool = False, seed: int = 0) -> dict:
-    """``quick`` changes nothing in the PCA studies: the full settings take a few seconds."""
+def run_node2vec_pca(quick: bool = False, seed: int = 0, n_seeds: int | None = None) -> dict:
+    n_seeds = n_seeds or (2 if quick else N_SEEDS)
     labels = room_labels(load_maze(ENV))
     entry = embedding_entry("node2vec", node2vec_embedding(seed), labels, seed)
-    return _base([entry], dict(SECTION51_NODE2VEC, q=SHOWN_Q, dim="|S|/2", seed=seed))
+    entry["over_seeds"] = scores_over_seeds(node2vec_embedding, labels, seed, n_seeds)
+    return _base([entry], dict(SECTION51_NODE2VEC, q=SHOWN_Q, dim="|S|/2", seed=seed, n_seeds=n_seeds))
 
 
-def run_state2vec_pca(quick: bool = False, seed: int = 0) -> dict:
+def run_state2vec_pca(quick: bool = False, seed: int = 0, n_seeds: int | None = None) -> dict:
+    n_seeds = n_seeds or (2 if quick else N_SEEDS)
     labels = room_labels(load_maze(ENV))
     entry = embedding_entry("state2vec", state2vec_embedding(seed), labels, seed)
-    return _base([entry], {"dim": STATE2VEC_DIM, "seed": seed, "state2vec": "registry defaults (§5.4)"})
+    entry["over_seeds"] = scores_over_seeds(state2vec_embedding, labels, seed, n_seeds)
+    return _base([entry], {"dim": STATE2VEC_DIM, "seed": seed, "state2vec": "registry defaults (§5.4)",
+                           "n_seeds": n_seeds})
 
 
 def run_sr_pca(quick: bool = False, seed: int = 0, sr_gamma: float | None = None) -> dict:
@@ -172,8 +192,15 @@ def pca_summary(data: dict) -> str:
     parts = []
     for e in data["embeddings"]:
         s, b = e["scores"], e["random_baseline_scores"]
-        parts.append(f"{e['name']}: room silhouette 2-D {s['silhouette_2d']:.2f} (random {b['silhouette_2d']:.2f}), "
-                     f"doorway isolation {s['doorway_isolation_mean']:.2f} (random {b['doorway_isolation_mean']:.2f})")
+        text = (f"{e['name']}: room silhouette 2-D {s['silhouette_2d']:.2f} (random {b['silhouette_2d']:.2f}), "
+                f"doorway isolation {s['doorway_isolation_mean']:.2f} (random {b['doorway_isolation_mean']:.2f}), "
+                f"{s['doorways_isolated']}/{len(s['doorway_isolation'])} doorways isolated")
+        if "over_seeds" in e:
+            o = e["over_seeds"]
+            text += (f"; over {o['silhouette_2d']['n']} seeds silhouette {o['silhouette_2d']['mean']:.2f} ± "
+                     f"{o['silhouette_2d']['std']:.2f}, isolated doorways {o['doorways_isolated']['min']:.0f}-"
+                     f"{o['doorways_isolated']['max']:.0f}")
+        parts.append(text)
     if "similarity" in data:
         sim = data["similarity"]
         parts.append(f"CKA(state2vec, SR) {sim['cka_state2vec_sr']:.2f} (random {sim['cka_random_sr']:.2f}), "
