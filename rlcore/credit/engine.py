@@ -71,27 +71,37 @@ def visit_counts(states: np.ndarray) -> np.ndarray:
     return counts
 
 
-def stream_step_sizes(learner: TraceLearner, streams: EpisodeStreams,
-                      stream_of_run: np.ndarray) -> tuple[np.ndarray, np.ndarray | None]:
-    """The learner's ``alpha_t`` and ``beta_t`` for every step of its runs' streams, ``(N, B)`` each.
+class StreamStepSizes:
+    """A learner's ``alpha_t`` and ``beta_t`` for every step of its runs' streams.
 
     The same schedules as :meth:`TraceLearner.step_sizes`, evaluated for all steps at
     once: visit counts and episode numbers depend only on the stream, so each distinct
-    schedule is evaluated once per stream and gathered for the runs that use it.
+    schedule is tabulated once per stream (``N x U x n_streams``) and each step
+    gathers the ``B`` values of its runs.
     """
-    visits = visit_counts(streams.s).T                              # N x n_streams
-    episode = streams.episode.T + 1.0
 
-    def evaluate(arrays):
-        keys = np.stack([arrays.code, arrays.scale, arrays.exponent], axis=1)
-        unique, which = np.unique(keys, axis=0, return_inverse=True)
-        table = np.empty((unique.shape[0],) + visits.shape)
-        for u, (code, scale, exponent) in enumerate(unique):
-            count = visits if code == 2 else episode if code == 1 else np.ones_like(visits)
-            table[u] = scale * count ** -exponent
-        return np.ascontiguousarray(table[which.ravel(), :, stream_of_run].T, dtype=learner.w.dtype)
+    def __init__(self, learner: TraceLearner, streams: EpisodeStreams, stream_of_run: np.ndarray):
+        visits = visit_counts(streams.s).T                          # N x n_streams
+        episode = streams.episode.T + 1.0
+        self.stream_of_run = stream_of_run
+        dtype = learner.w.dtype
 
-    return evaluate(learner.alpha), evaluate(learner.beta) if learner.expected else None
+        def tabulate(arrays):
+            keys = np.stack([arrays.code, arrays.scale, arrays.exponent], axis=1)
+            unique, which = np.unique(keys, axis=0, return_inverse=True)
+            table = np.empty((visits.shape[0], unique.shape[0], visits.shape[1]), dtype)
+            for u, (code, scale, exponent) in enumerate(unique):
+                count = visits if code == 2 else episode if code == 1 else np.ones_like(visits)
+                table[:, u] = scale * count ** -exponent
+            return table, which.ravel()
+
+        self.alpha = tabulate(learner.alpha)
+        self.beta = tabulate(learner.beta) if learner.expected else None
+
+    def at(self, t: int) -> tuple[np.ndarray, np.ndarray | None]:
+        alpha = self.alpha[0][t][self.alpha[1], self.stream_of_run]
+        beta = None if self.beta is None else self.beta[0][t][self.beta[1], self.stream_of_run]
+        return alpha, beta
 
 
 def run_on_streams(learner: TraceLearner, streams: EpisodeStreams, stream_of_run: np.ndarray,
@@ -101,22 +111,25 @@ def run_on_streams(learner: TraceLearner, streams: EpisodeStreams, stream_of_run
     ``on_episode_end(learner, runs, episode)`` is called after the last transition
     of an episode with the mask of the runs that finished one.
     """
-    cols = (streams.s.T, streams.r.T, streams.discount.T, streams.s_next.T)
-    first, last, active = streams.first.T, streams.last.T, streams.active.T
-    padded = not streams.active.all()
-    alpha, beta = stream_step_sizes(learner, streams, stream_of_run)
+    # Time-major copies of the streams, so each step gathers its runs from one row.
+    cols = [np.ascontiguousarray(a.T) for a in (streams.s, streams.r, streams.discount, streams.s_next)]
+    first = np.ascontiguousarray(streams.first.T)
+    runs_first = first[:, stream_of_run]
+    every_start, some_start = runs_first.all(axis=1), runs_first.any(axis=1)
+    last = np.ascontiguousarray(streams.last.T) if on_episode_end is not None else None
+    active = np.ascontiguousarray(streams.active.T) if not streams.active.all() else None
+    step_sizes = StreamStepSizes(learner, streams, stream_of_run)
     with np.errstate(over="ignore", invalid="ignore"):
         for t in range(streams.n_steps):
-            starts = first[t, stream_of_run]
-            if starts.all():
+            if every_start[t]:
                 learner.begin_episode()
-            elif starts.any():
-                learner.begin_episode(starts)
-            s, r, disc, s_next = (c[t, stream_of_run] for c in cols)
-            learner.step(s, r, disc, s_next, active[t, stream_of_run] if padded else None,
-                         alpha[t], None if beta is None else beta[t])
-            if on_episode_end is not None:
-                ends = last[t, stream_of_run]
+            elif some_start[t]:
+                learner.begin_episode(runs_first[t])
+            alpha, beta = step_sizes.at(t)
+            s, r, disc, s_next = (c[t][stream_of_run] for c in cols)
+            learner.step(s, r, disc, s_next, None if active is None else active[t][stream_of_run], alpha, beta)
+            if last is not None:
+                ends = last[t][stream_of_run]
                 if ends.any():
                     on_episode_end(learner, ends, streams.episode[stream_of_run, t])
 
@@ -125,6 +138,42 @@ def _chunks(n_runs: int, dim: int, expected: bool, itemsize: int) -> list[slice]
     per_run = dim * dim * itemsize if expected else 1
     size = max(1, min(n_runs, THETA_BUDGET // per_run))
     return [slice(i, min(n_runs, i + size)) for i in range(0, n_runs, size)]
+
+
+def _run_batches(run_configs: list[TraceConfig], stream_of_run: np.ndarray, streams: EpisodeStreams,
+                 n_states: int, features: SparseFeatures | None, dtype, recorder=None) -> np.ndarray:
+    """Final values (``R x S``) of runs ``r`` (config ``run_configs[r]`` on stream
+    ``stream_of_run[r]``), grouped into batched learners of one kind and chunked to
+    :data:`THETA_BUDGET`.  ``recorder(runs)`` gives the ``on_episode_end`` hook of a chunk."""
+    dim = n_states if features is None else features.dim
+    itemsize = np.dtype(dtype).itemsize
+    if any(c.algo == "et" for c in run_configs) and dim * dim * itemsize > THETA_BUDGET:
+        raise InputError(f"ET keeps a {dim} x {dim} expected-trace matrix per run, too large here: "
+                         "use a smaller environment or linear features.")
+    groups: dict[tuple, list[int]] = {}
+    for r, c in enumerate(run_configs):
+        groups.setdefault((c.algo, c.trace, c.target), []).append(r)
+    values = np.zeros((len(run_configs), n_states))
+    for (algo, _, _), members in groups.items():
+        runs = np.array(members)
+        for part in _chunks(runs.size, dim, algo == "et", itemsize):
+            chunk = runs[part]
+            learner = TraceLearner([run_configs[r] for r in chunk], n_states, features, dtype)
+            run_on_streams(learner, streams, stream_of_run[chunk], None if recorder is None else recorder(chunk))
+            values[chunk] = learner.values()
+    return values
+
+
+def _diverged(values: np.ndarray) -> np.ndarray:
+    with np.errstate(invalid="ignore"):
+        return ~np.isfinite(values).all(axis=1) | (np.abs(values) > DIVERGENCE_LIMIT).any(axis=1)
+
+
+def _check(configs, seeds):
+    if not seeds:
+        raise InputError("Give at least one seed.")
+    if not configs:
+        raise InputError("Give at least one learner configuration.")
 
 
 def run_prediction(mdp: FiniteMDP, configs: list[TraceConfig], seeds, n_episodes: int,
@@ -138,42 +187,28 @@ def run_prediction(mdp: FiniteMDP, configs: list[TraceConfig], seeds, n_episodes
     (``R x K x S``, small problems); ``dtype`` is the learners' float type.
     """
     seeds = list(seeds)
-    if not seeds:
-        raise InputError("Give at least one seed.")
-    if not configs:
-        raise InputError("Give at least one learner configuration.")
+    _check(configs, seeds)
     pi = mdp.uniform_policy() if policy is None else np.asarray(policy, dtype=float)
     true_values = policy_evaluation(mdp, pi)
     if streams is None:
         streams = sample_streams(mdp, n_episodes, seed_generators(seeds), pi, max_steps)
     n_seeds, S = len(seeds), mdp.n_states
     R = len(configs) * n_seeds
-    values = np.zeros((R, S))
     curves = np.full((R, n_episodes), np.nan) if record_curves else None
     history = np.zeros((R, n_episodes, S), np.float32) if record_values else None
-    groups: dict[tuple, list[int]] = {}
-    for i, c in enumerate(configs):
-        groups.setdefault((c.algo, c.trace, c.target), []).append(i)
-    dim = S if features is None else features.dim
-    if "et" in {c.algo for c in configs} and dim * dim * np.dtype(dtype).itemsize > THETA_BUDGET:
-        raise InputError(f"ET keeps a {dim} x {dim} expected-trace matrix per run, too large here: "
-                         "use a smaller environment or linear features.")
-    for (algo, _, _), members in groups.items():
-        runs = np.array([i * n_seeds + j for i in members for j in range(n_seeds)])
-        for part in _chunks(runs.size, dim, algo == "et", np.dtype(dtype).itemsize):
-            chunk = runs[part]
-            learner = TraceLearner([configs[r // n_seeds] for r in chunk], S, features, dtype)
 
-            def record(lrn, ends, episode, chunk=chunk):
-                rows = np.flatnonzero(ends)
-                v = lrn.values()[rows]
-                if record_curves:
-                    curves[chunk[rows], episode[rows]] = rmse(v, true_values, mdp.terminal)
-                if record_values:
-                    history[chunk[rows], episode[rows]] = v
+    def recorder(chunk):
+        def record(lrn, ends, episode):
+            rows = np.flatnonzero(ends)
+            v = lrn.values()[rows]
+            if record_curves:
+                curves[chunk[rows], episode[rows]] = rmse(v, true_values, mdp.terminal)
+            if record_values:
+                history[chunk[rows], episode[rows]] = v
+        return record
 
-            run_on_streams(learner, streams, chunk % n_seeds, record if record_curves or record_values else None)
-            values[chunk] = learner.values()
-    diverged = ~np.isfinite(values).all(axis=1) | (np.abs(np.nan_to_num(values, nan=np.inf)) > DIVERGENCE_LIMIT).any(axis=1)
+    run_configs = [c for c in configs for _ in seeds]
+    values = _run_batches(run_configs, np.tile(np.arange(n_seeds), len(configs)), streams, S, features, dtype,
+                          recorder if record_curves or record_values else None)
     return PredictionResult(list(configs), seeds, values, rmse(values, true_values, mdp.terminal),
-                            diverged, curves, true_values, history)
+                            _diverged(values), curves, true_values, history)

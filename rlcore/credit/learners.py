@@ -147,6 +147,8 @@ class TraceLearner:
             self._theta_rows = self.theta.reshape(B * d, d)   # row b*d + j is column j of run b's Theta
             self._row_base = self.rows * d
             self._pure_expected = bool(np.all(self.eta == 0.0))
+            self._column = np.zeros((B, d), dtype)
+            self._step = np.zeros((B, d), dtype)
         self.visits = np.zeros((B, n_states))
         self.episode = np.zeros(B)
         self.gamma_prev = np.zeros(B, dtype)
@@ -201,7 +203,7 @@ class TraceLearner:
         Runs where ``active`` is False are left unchanged apart from their traces
         (their step sizes are zero); used to pad runs of unequal length.  ``alpha``
         and ``beta`` may be given precomputed (a sweep computes the schedules of all
-        steps at once from the episode streams, :func:`rlcore.credit.engine.stream_step_sizes`);
+        steps at once from the episode streams, :class:`rlcore.credit.engine.StreamStepSizes`);
         otherwise :meth:`step_sizes` counts the visit and evaluates them.
         """
         f, rows = self.features, self.rows
@@ -223,7 +225,7 @@ class TraceLearner:
                 self._add_gradient(target, idx, val)
             z = self._update_expected_trace(idx, val, target, beta)
             if self._pure_expected:        # eta = 0: y_t = z(S_t)
-                self.y = z
+                self.y = z                 # (already so on the one-hot path)
             else:  # eq. 6.3: y_t = (1 - eta) z(S_t) + eta (gamma_t lambda y_{t-1} + x_t)
                 self.y *= (self.eta * decay)[:, None]
                 self._add_gradient(self.y, idx, val * self.eta[:, None])
@@ -254,10 +256,12 @@ class TraceLearner:
         rows, base = self._theta_rows, self._row_base
         if self._one_hot:              # z(s) is column s of Theta
             at = base + idx[:, 0]
-            column = rows[at]
-            step = target - column
-            step *= beta[:, None]
-            column += step
+            # Preallocated buffers: fresh B x d temporaries each step cost page faults.
+            column = self.y if self._pure_expected else self._column
+            np.take(rows, at, axis=0, out=column)
+            np.subtract(target, column, out=self._step)
+            self._step *= beta[:, None]
+            column += self._step
             rows[at] = column
             return column
         at = base[:, None] + idx

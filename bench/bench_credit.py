@@ -1,0 +1,102 @@
+"""Benchmark of the credit-assignment learners (rlcore.credit), printed as plain text.
+
+1. The full Fig 6.4 sweep: 8 m x 4 d x 6 lambda x 10 seeds x 2 learners x 1024 episodes
+   on the multi-chain (n = 4), vectorised (one batched TraceLearner per m and learner,
+   the study's float32 and float64), against a plain per-step loop of the same learners
+   (one TraceLearner of one run per configuration, stepping one transition at a time
+   and computing its own step sizes).  The plain loop times a measured subset - for
+   every m, one TD and one ET configuration on one seed, all 1024 episodes - and
+   extrapolates linearly to the 480 runs per m; the output says so.  Both use the same
+   pre-sampled episodes (sampling is timed separately).
+2. Animation frames for 100 open-world episodes (TD(0) | TD(0.9) | ET(0.9)).
+
+Usage: python bench/bench_credit.py [--jobs 2]
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+
+import numpy as np
+
+from rlcore.credit import TraceLearner, animation_frames, et, per_visit, run_prediction, sample_streams, td
+from rlcore.credit.engine import seed_generators
+from rlcore.environments import multichain_mdp, open_world_mdp
+from rlcore.studies.credit import EXPONENTS, LAMBDAS, multichain_sweep
+from rlcore.sweep import run_sweep
+
+MS = (1, 2, 4, 8, 16, 32, 64, 128)
+SEEDS = list(range(10))
+EPISODES = 1024
+
+
+def configs():
+    return [make(lam, per_visit(d)) for make in (td, et) for lam in LAMBDAS for d in EXPONENTS]
+
+
+def plain_loop(mdp, config, streams, seed_index: int) -> float:
+    """Seconds for one run, one transition per call, step sizes from the learner's own counts."""
+    learner = TraceLearner([config], mdp.n_states)
+    cols = [streams.s[seed_index], streams.r[seed_index], streams.discount[seed_index], streams.s_next[seed_index]]
+    first, active = streams.first[seed_index], streams.active[seed_index]
+    start = time.perf_counter()
+    for t in range(streams.n_steps):
+        if not active[t]:
+            break
+        if first[t]:
+            learner.begin_episode()
+        learner.step(*(np.array([c[t]]) for c in cols))
+    return time.perf_counter() - start
+
+
+def main():
+    parser = argparse.ArgumentParser()
+    parser.add_argument("--jobs", type=int, default=2, help="workers for the run_sweep variant (default 2)")
+    args = parser.parse_args()
+    cfgs = configs()
+    runs_per_m = len(cfgs) * len(SEEDS)
+    print(f"Fig 6.4 sweep: {len(MS)} m x {len(EXPONENTS)} d x {len(LAMBDAS)} lambda x {len(SEEDS)} seeds "
+          f"x 2 learners x {EPISODES} episodes = {len(MS) * runs_per_m} runs")
+
+    start = time.perf_counter()
+    streams = {m: sample_streams(multichain_mdp(m, 4), EPISODES, seed_generators(SEEDS)) for m in MS}
+    sampling = time.perf_counter() - start
+    print(f"  sampling the episodes (10 seeds x 8 m): {sampling:.2f} s")
+
+    vectorised = {}
+    for dtype in (np.float32, np.float64):
+        start = time.perf_counter()
+        for m in MS:
+            run_prediction(multichain_mdp(m, 4), cfgs, SEEDS, EPISODES, streams=streams[m], dtype=dtype)
+        vectorised[dtype.__name__] = time.perf_counter() - start
+        print(f"  vectorised ({dtype.__name__}, one process): {vectorised[dtype.__name__]:.2f} s")
+
+    start = time.perf_counter()
+    run_sweep(multichain_sweep, [dict(m=m, n=4, seeds=SEEDS, n_episodes=EPISODES) for m in MS], n_jobs=args.jobs)
+    swept = time.perf_counter() - start
+    print(f"  vectorised (float32, the fig6.4 study through run_sweep, {args.jobs} jobs, sampling included): "
+          f"{swept:.2f} s")
+
+    plain_total, measured = 0.0, 0.0
+    for m in MS:
+        mdp = multichain_mdp(m, 4)
+        per_run = [plain_loop(mdp, config, streams[m], 0) for config in (td(0.9, per_visit(0.8)), et(0.9, per_visit(0.8)))]
+        measured += sum(per_run)
+        plain_total += (per_run[0] + per_run[1]) * runs_per_m / 2
+    print(f"  plain per-step loop: measured {2 * len(MS)} runs in {measured:.2f} s; extrapolated linearly to all "
+          f"{len(MS) * runs_per_m} runs: {plain_total:.1f} s")
+    for name, seconds in vectorised.items():
+        print(f"  speed-up, vectorised {name} vs plain loop: {plain_total / seconds:.0f}x")
+    print(f"  speed-up, run_sweep variant vs plain loop: {plain_total / swept:.0f}x")
+
+    mdp = open_world_mdp()
+    animation_frames(mdp, 5, 0)                             # warm-up (imports, caches)
+    start = time.perf_counter()
+    frames = animation_frames(mdp, 100, 0)
+    print(f"Open-world animation frames, 100 episodes ({frames.values.shape[0]} frames x 3 learners): "
+          f"{time.perf_counter() - start:.3f} s")
+
+
+if __name__ == "__main__":
+    main()
