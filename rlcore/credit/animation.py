@@ -43,9 +43,13 @@ class Frames:
     expected_traces: np.ndarray
     trace_episodes: np.ndarray
     true_values: np.ndarray
+    every_step: bool = True
 
     def trajectory(self, frame: int) -> np.ndarray:
-        """States of the current episode up to and including frame ``frame``'s next state."""
+        """States of the current episode up to and including frame ``frame``'s next state
+        (frames of every step only: per-episode frames do not keep the path)."""
+        if not self.every_step:
+            raise ValueError("trajectories need frames of every step (every_step=True)")
         start = frame - int(self.step[frame])
         return np.append(self.state[start:frame + 1], self.next_state[frame])
 
@@ -108,7 +112,7 @@ def animation_frames(mdp: FiniteMDP, n_episodes: int = 100, seed: int = 0, lam: 
         state=streams.s[0, :N][keep], next_state=streams.s_next[0, :N][keep], reward=reward[keep],
         episode=streams.episode[0, :N][keep], step=step[keep],
         reward_frames=np.flatnonzero(reward[keep] != 0), expected_traces=np.array(snaps, dtype=np.float32),
-        trace_episodes=np.array(snap_episodes), true_values=policy_evaluation(mdp, pi),
+        trace_episodes=np.array(snap_episodes), true_values=policy_evaluation(mdp, pi), every_step=every_step,
     )
 
 
