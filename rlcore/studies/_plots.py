@@ -33,11 +33,13 @@ def grid_matrix(mdp: FiniteMDP, values) -> np.ndarray:
 
 
 def state_map_traces(mdp: FiniteMDP, values, colorscale: str = "Viridis",
-                     showscale: bool = False, name: str = "") -> list:
-    """Traces drawing ``values`` (one per state) on the MDP's grid or graph layout."""
+                     showscale: bool = False, name: str = "", centred: bool = False) -> list:
+    """Traces drawing ``values`` (one per state) on the MDP's grid or graph layout;
+    ``centred`` puts 0 at the middle of the colour scale (signed features)."""
+    mid = 0.0 if centred else None
     if mdp.grid_shape is not None and mdp.coords is not None:
         return [go.Heatmap(z=grid_matrix(mdp, values), colorscale=colorscale, showscale=showscale,
-                           hoverongaps=False, name=name,
+                           hoverongaps=False, name=name, zmid=mid,
                            hovertemplate="row %{y}, col %{x}<br>%{z:.4g}<extra></extra>")]
     if mdp.positions is None:
         raise ValueError(f"{mdp.name} has neither a grid nor graph positions to draw on")
@@ -53,7 +55,7 @@ def state_map_traces(mdp: FiniteMDP, values, colorscale: str = "Viridis",
     nodes = go.Scatter(x=pos[:, 0], y=pos[:, 1], mode="markers", showlegend=False, name=name,
                        text=mdp.state_names(),
                        marker=dict(color=np.asarray(values, dtype=float).tolist(), colorscale=colorscale,
-                                   size=8, showscale=showscale, line=dict(width=0)),
+                                   size=8, showscale=showscale, line=dict(width=0), cmid=mid),
                        hovertemplate="node %{text}<br>%{marker.color:.4g}<extra></extra>")
     return [edges, nodes]
 
@@ -71,13 +73,14 @@ def _style_map_axes(fig: go.Figure, mdp: FiniteMDP, n_panels: int) -> None:
 
 def maps_figure(mdp: FiniteMDP, columns, titles, n_cols: int = 3, title: str = "",
                 colorscale: str = "RdBu", panel_height: int = 220) -> go.Figure:
-    """One state map per entry of ``columns`` (each a per-state vector), in a grid of panels."""
+    """One state map per entry of ``columns`` (each a per-state signed vector: colours centred
+    at 0), in a grid of panels."""
     n = len(columns)
     n_rows = int(np.ceil(n / n_cols))
     fig = make_subplots(rows=n_rows, cols=n_cols, subplot_titles=list(titles),
                         horizontal_spacing=0.03, vertical_spacing=0.08 if n_rows > 1 else 0.1)
     for k, col in enumerate(columns):
-        for trace in state_map_traces(mdp, col, colorscale=colorscale):
+        for trace in state_map_traces(mdp, col, colorscale=colorscale, centred=True):
             fig.add_trace(trace, row=k // n_cols + 1, col=k % n_cols + 1)
     _style_map_axes(fig, mdp, n_rows * n_cols)
     fig.update_layout(title=title, height=max(300, panel_height * n_rows + 80),
