@@ -11,7 +11,9 @@ each run has its own seed (walks and skip-gram initialisation).
 The claim "MSE falls as q grows" is measured per environment by the Spearman
 correlation between ``q`` and the mean MSE, and by a Welch t statistic of the MSE at
 the largest ``q`` against the smallest.  PVFs of the same dimension on the same graph
-are reported for reference.
+are reported for reference.  ``overrides`` changes other node2vec hyperparameters for a
+sensitivity check (the notes report ``{"epochs": 1}``, the node2vec reference code's
+single pass, next to the method's default of 10).
 """
 
 from __future__ import annotations
@@ -22,7 +24,7 @@ from plotly.subplots import make_subplots
 from scipy.stats import spearmanr, ttest_ind
 
 from ..approximation import least_squares_fit
-from ..representations import FeatureSpec, compute_features
+from ..representations import REGISTRY, FeatureSpec, compute_features
 from ..solvers import random_policy_values
 from ..sweep import grid, run_sweep
 from . import Study, register_study
@@ -34,20 +36,21 @@ Q_VALUES = (0.25, 0.5, 1.0, 2.0, 4.0)
 QUICK_Q_VALUES = (0.25, 1.0, 4.0)
 
 
-def node2vec_mse(env: str, q: float, seed: int) -> float:
+def node2vec_mse(env: str, q: float, seed: int, overrides: dict | None = None) -> float:
     """MSE (eq. 5.2) of the random-policy values on one node2vec embedding of §5.1."""
     mdp = section51_env(env)
-    params = dict(SECTION51_NODE2VEC, q=q)
+    params = dict(SECTION51_NODE2VEC, q=q, **(overrides or {}))
     F = compute_features(mdp, FeatureSpec.of("node2vec", mdp.n_states // 2, seed, **params))
     return least_squares_fit(F, random_policy_values(mdp)).mse
 
 
 def run_q_sweep(quick: bool = False, seed: int = 0, n_runs: int | None = None,
-                q_values: tuple | None = None, n_jobs: int = 1) -> dict:
+                q_values: tuple | None = None, n_jobs: int = 1, overrides: dict | None = None) -> dict:
+    """``overrides``: other node2vec hyperparameters (e.g. ``{"epochs": 1}``), by registry name."""
     n_runs = n_runs or (2 if quick else 10)
     q_values = tuple(q_values or (QUICK_Q_VALUES if quick else Q_VALUES))
     seeds = run_seeds(seed, n_runs)
-    configs = grid(env=ENVS, q=q_values, seed=seeds)
+    configs = grid(env=ENVS, q=q_values, seed=seeds, overrides=[overrides or {}])
     results = run_sweep(node2vec_mse, configs, n_jobs=n_jobs)
     out = {}
     for env in ENVS:
@@ -70,7 +73,9 @@ def run_q_sweep(quick: bool = False, seed: int = 0, n_runs: int | None = None,
         }
     return {"q_values": list(q_values), "envs": out,
             "settings": dict(SECTION51_NODE2VEC, q="varied", dim="|S|/2", n_runs=n_runs, seed=seed,
-                             values="random policy, gamma 0.9, reward +1")}
+                             values="random policy, gamma 0.9, reward +1",
+                             node2vec={k: v for k, v in REGISTRY["node2vec"].defaults().items()
+                                       if k not in SECTION51_NODE2VEC and k != "q"} | (overrides or {}))}
 
 
 def q_sweep_figure(data: dict) -> go.Figure:
