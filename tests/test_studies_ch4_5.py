@@ -258,3 +258,10 @@ def test_pca_scores_over_seeds_start_with_the_drawn_embedding(quick):
     assert spread["silhouette_2d"]["n"] == 2
     assert spread["silhouette_2d"]["min"] <= entry["scores"]["silhouette_2d"] <= spread["silhouette_2d"]["max"]
     assert entry["scores"]["doorways_isolated"] == sum(x > 1 for x in entry["scores"]["doorway_isolation"])
+
+
+def test_table_4_1_thesis_weights_by_hand(quick):
+    data = quick("tab4.1")
+    V = rlcore.optimal_values(rlcore.load_env("difficult-rooms"))
+    by_hand = sum((0.2 if w == 0.2 else 1.0) * (V[i] - V[j]) ** 2 for i, j, w in maze_edges("difficult-rooms"))
+    assert data["true_with_thesis_weights"] == pytest.approx(by_hand, rel=1e-9)

@@ -17,7 +17,9 @@ both.  That number scales with the edge weights, and ``G^`` has unit weights whe
 ``G`` has 0.9 and 0.2, so the study also reports the scale-free Rayleigh quotient
 ``V^T L V / (V^T V)`` divided by the mean eigenvalue ``tr(L) / |S|``, and the
 smoothness on the complete unit-weight graph (the limit of ``G^`` with unlimited
-samples), which separates "unit weights" from "missing edges".
+samples), which separates "unit weights" from "missing edges", and on ``G`` with the
+thesis's weights (1 for ordinary edges, 0.2 into difficult cells: the same maze with
+moves that always succeed).
 
 Fig 4.6 fits ``V*`` by least squares (eq. 4.10) on the first ``d`` PVFs of each graph
 (combinatorial Laplacian, as Table 4.1 uses; the normalised one of Alg. 1 is reported
@@ -31,7 +33,9 @@ import numpy as np
 import plotly.graph_objects as go
 import scipy.sparse as sp
 
+from ..environments import load_maze
 from ..graphs import estimated_graph, ground_truth_graph, laplacian, smoothness
+from ..maze import GridDynamics, maze_to_mdp
 from ..representations.pvf import smallest_eigenpairs
 from ..sampling import episodes
 from ..solvers import optimal_values
@@ -75,6 +79,8 @@ def run_table(quick: bool = False, seed: int = 0, env: str = "difficult-rooms", 
     W_true = ground_truth_graph(mdp)
     L_true = laplacian(W_true)
     L_unit = laplacian((W_true > 0).astype(float))
+    # The thesis weighs ordinary edges 1, not the move's success probability 0.9
+    L_thesis = laplacian(ground_truth_graph(maze_to_mdp(load_maze(env), GridDynamics(success=1.0))))
     runs = run_sweep(smoothness_run, [dict(env=env, seed=s, n_episodes=n_episodes, max_steps=max_steps)
                                       for s in run_seeds(seed, n_runs)])
     est = spread([r["smoothness"] for r in runs])
@@ -86,6 +92,7 @@ def run_table(quick: bool = False, seed: int = 0, env: str = "difficult-rooms", 
         "true": true, "estimated": est, "ratio": est["mean"] / true,
         "ratio_spread": spread([r["smoothness"] / true for r in runs]),
         "complete_unit_graph": smoothness(V, L_unit),
+        "true_with_thesis_weights": smoothness(V, L_thesis),
         "normalised": {"true": normalised_smoothness(V, L_true),
                        "estimated": spread([r["normalised"] for r in runs]),
                        "complete_unit_graph": normalised_smoothness(V, L_unit)},
@@ -100,6 +107,8 @@ def table_figure(data: dict) -> go.Figure:
              f"{data['normalised']['estimated']['mean']:.4f}", f"{data['thesis']['estimated']:.2f}"),
             ("Ground-truth graph G (weighted)", f"{data['true']:.2f}", f"{data['normalised']['true']:.4f}",
              f"{data['thesis']['true']:.2f}"),
+            ("G with the thesis's weights (1, and 0.2 into difficult cells)",
+             f"{data['true_with_thesis_weights']:.2f}", "-", "-"),
             ("Complete unit-weight graph", f"{data['complete_unit_graph']:.2f}",
              f"{data['normalised']['complete_unit_graph']:.4f}", "-")]
     fig = go.Figure(go.Table(
