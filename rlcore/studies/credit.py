@@ -119,16 +119,14 @@ def _fig61_summary(data: dict) -> str:
 
 
 def _fig62_run(quick: bool, seed: int) -> dict:
+    """Snapshots after the second positive reward and after 100, 1000 (and 10,000)
+    episodes - the thesis's "roughly 20, 200 and 2000 rewards" - with the reward count."""
     n_episodes = 1000 if quick else 10_000
     ow = _open_world_maps(n_episodes, seed)
     frames, rewarded = ow["frames"], ow["rewarded"]
-    targets = [2, 20, 200, 2000]
-    snapshots = []
-    for count in targets:
-        if rewarded.size >= count:
-            k = int(rewarded[count - 1])
-            snapshots.append({"rewards": count, "episode": k + 1,
-                              "maps": [ow["grid"](v).tolist() for v in frames.values[k]]})
+    points = ([int(rewarded[1]) + 1] if rewarded.size >= 2 else []) + [e for e in (100, 1000, 10_000) if e <= n_episodes]
+    snapshots = [{"episode": e, "rewards": int(np.sum(rewarded < e)),
+                  "maps": [ow["grid"](v).tolist() for v in frames.values[e - 1]]} for e in points]
     n_seeds = 3 if quick else 10
     seeds = run_seeds(seed, n_seeds)
     alpha = per_episode()
@@ -194,13 +192,16 @@ def _fig64_run(quick: bool, seed: int) -> dict:
     ms, n_seeds, n_episodes = _multichain_settings(quick)
     seeds = run_seeds(seed, n_seeds)
     results = run_sweep(multichain_sweep, [dict(m=m, n=4, seeds=seeds, n_episodes=n_episodes) for m in ms])
-    best_mean, best_err, vs_lambda, vs_lambda_err, best_setting = [], [], {}, {}, []
+    best_mean, best_err, vs_lambda, vs_lambda_err, best_setting, paired = [], [], {}, {}, [], []
     for out in results:
         r = np.array(out["rmse"])                       # 2 x L x D x seeds
         mean = r.mean(axis=3)
         err = _stderr(r, 3)
         flat = mean.reshape(2, -1)
         i = np.argmin(flat, axis=1)
+        # Seeds share their episodes across learners: the paired difference is the sharper test.
+        diff = r.reshape(2, -1, r.shape[3])[1, i[1]] - r.reshape(2, -1, r.shape[3])[0, i[0]]
+        paired.append([float(diff.mean()), float(_stderr(diff[None], 1)[0])])
         best_mean.append(flat[[0, 1], i].tolist())
         best_err.append(err.reshape(2, -1)[[0, 1], i].tolist())
         best_setting.append([[LAMBDAS[j // len(EXPONENTS)], EXPONENTS[j % len(EXPONENTS)]] for j in i])
@@ -211,7 +212,7 @@ def _fig64_run(quick: bool, seed: int) -> dict:
             "exponents": list(EXPONENTS), "best": best_mean, "best_stderr": best_err, "best_setting": best_setting,
             "vs_lambda": {str(k): v for k, v in vs_lambda.items()},
             "vs_lambda_stderr": {str(k): v for k, v in vs_lambda_err.items()},
-            "diverged": sum(o["diverged"] for o in results)}
+            "et_minus_td_paired": paired, "diverged": sum(o["diverged"] for o in results)}
 
 
 def _fig64_figure(data: dict):
@@ -236,7 +237,9 @@ def _fig64_figure(data: dict):
 def _fig64_summary(data: dict) -> str:
     parts = [f"m={m}: TD {b[0]:.4f}, ET {b[1]:.4f}" for m, b in zip(data["ms"], data["best"])]
     wins = sum(b[1] < b[0] for b in data["best"])
-    return f"best RMSE ({data['n_seeds']} seeds) " + "; ".join(parts) + f"; ET lower at {wins}/{len(data['ms'])} m"
+    paired = "; ".join(f"m={m}: {d[0]:+.4f} +- {d[1]:.4f}" for m, d in zip(data["ms"], data["et_minus_td_paired"]))
+    return (f"best RMSE ({data['n_seeds']} seeds) " + "; ".join(parts) + f"; ET lower at {wins}/{len(data['ms'])} m"
+            + f"; paired ET - TD: {paired}")
 
 
 def _fig66_run(quick: bool, seed: int) -> dict:
@@ -286,7 +289,8 @@ def linear_multichain_sweep(m: int, n: int, seeds: list, n_episodes: int, lambda
         shape = (len(etas), len(alphas), len(seeds))
     res = run_prediction(mdp, configs, seeds, n_episodes, features=features)
     r = np.where(res.diverged, np.inf, res.rmse).reshape(shape)
-    return {"m": m, "rmse": r.tolist(), "diverged": int(res.diverged.sum())}
+    by_alpha = np.isinf(r).sum(axis=tuple(i for i in range(r.ndim) if i != r.ndim - 2)).tolist()
+    return {"m": m, "rmse": r.tolist(), "diverged": int(res.diverged.sum()), "diverged_by_alpha": by_alpha}
 
 
 def _fig65_run(quick: bool, seed: int) -> dict:
@@ -318,7 +322,8 @@ def _fig65_run(quick: bool, seed: int) -> dict:
             "vs_lambda_stderr": vs_lambda_err, "etas": etas,
             "vs_eta": e_mean[np.arange(len(etas)), a_best].tolist(),
             "vs_eta_stderr": e_err[np.arange(len(etas)), a_best].tolist(),
-            "diverged": sum(o["diverged"] for o in results) + eta_out["diverged"]}
+            "diverged": sum(o["diverged"] for o in results) + eta_out["diverged"],
+            "diverged_by_alpha": np.sum([o["diverged_by_alpha"] for o in results + [eta_out]], axis=0).tolist()}
 
 
 def _fig65_figure(data: dict):
@@ -368,7 +373,8 @@ def control_run(alpha: float, seeds: list, n_episodes: int, lam: float = 0.95, g
              for q in res.q]
     n = len(seeds)
     return {"alpha": alpha, "lengths": res.lengths.reshape(2, n, -1).tolist(),
-            "greedy_ratio": np.array(ratio).reshape(2, n).tolist(), "diverged": int(res.diverged.sum())}
+            "greedy_ratio": np.array(ratio).reshape(2, n).tolist(),
+            "diverged": res.diverged.reshape(2, n).sum(axis=1).tolist()}
 
 
 def _control_run(quick: bool, seed: int) -> dict:
@@ -390,7 +396,7 @@ def _control_run(quick: bool, seed: int) -> dict:
     return {"maze": CONTROL_MAZE, "alphas": list(alphas), "n_seeds": n_seeds, "n_episodes": n_episodes,
             "window": window, "lam": 0.95, "curves": curves, "curve_stderr": curve_err,
             "final_steps": final, "final_stderr": final_err, "greedy_ratio": greedy,
-            "diverged": sum(o["diverged"] for o in results)}
+            "diverged": [o["diverged"] for o in results]}
 
 
 def _control_figure(data: dict):
@@ -412,7 +418,9 @@ def _control_figure(data: dict):
 
 
 def _control_summary(data: dict) -> str:
-    parts = [f"alpha={a:g}: Q {f[0]:.1f} vs QET {f[1]:.1f} steps" for a, f in zip(data["alphas"], data["final_steps"])]
+    parts = [f"alpha={a:g}: Q {f[0]:.1f} vs QET {f[1]:.1f} steps (greedy value {g[0]:.2f} vs {g[1]:.2f} of V*; "
+             f"diverged {d[0]} vs {d[1]})"
+             for a, f, g, d in zip(data["alphas"], data["final_steps"], data["greedy_ratio"], data["diverged"])]
     return f"steps per episode over the last {data['window']} episodes ({data['n_seeds']} seeds): " + "; ".join(parts)
 
 
