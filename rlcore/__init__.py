@@ -14,8 +14,15 @@ from .graphs import estimated_graph, ground_truth_graph, laplacian, smoothness
 from .maze import MAX_CELLS, GridDynamics, Maze, cell_kinds, doorway_cells, maze_to_mdp, parse_maze, room_labels
 from .mdp import FiniteMDP, from_dense
 from .representations import REGISTRY, FeatureSpec, Method, Param, compute_features, get_method
+from .representations.graphwave import characteristic_function, graphwave_embedding
+from .representations.krylov import bellman_error_basis, krylov_basis
 from .representations.pvf import fix_signs, smallest_eigenpairs
+from .representations.state2vec import corpus_from_walks, expected_loss, state_action_embeddings, train_state2vec
+from .representations.successor import successor_matrix
+from .representations.vgae import loss_and_gradients, train_vgae
+from .skipgram import skipgram_embedding
 from .sweep import grid, run_sweep
+from .walks import WalkGraph, check_walk_params, node2vec_walks
 from .sampling import TransitionTable, Transitions, episodes, random_walks, sample_actions
 from .solvers import (
     greedy_policy, iterative_policy_evaluation, optimal_values, policy_evaluation, policy_iteration,
