@@ -12,10 +12,16 @@ from dataclasses import dataclass
 
 import numpy as np
 import streamlit as st
+from threadpoolctl import threadpool_limits
 
 import rlcore
 from rlcore import FeatureSpec, InputError
 from rlcore.maze import cell_kinds
+
+# The app solves many small dense problems (eigendecompositions, least squares); with
+# several sessions on a 2-core server a multi-threaded BLAS spends more time
+# synchronising than computing, so each computation runs on one BLAS thread.
+threadpool_limits(limits=1, user_api="blas")
 
 #: Upload limit (bytes) for maze files: 10,000 cells and their newlines fit easily.
 MAX_UPLOAD_BYTES = 64_000
