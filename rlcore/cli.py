@@ -10,6 +10,7 @@ from __future__ import annotations
 import argparse
 import importlib
 import json
+import os
 import pkgutil
 import sys
 
@@ -60,6 +61,10 @@ def main(argv: list[str] | None = None) -> int:
         print(f"error: {err}", file=sys.stderr)
         return 2
     if result is not None:
-        json.dump(result, sys.stdout, default=_jsonable)
-        sys.stdout.write("\n")
+        try:
+            json.dump(result, sys.stdout, default=_jsonable)
+            sys.stdout.write("\n")
+            sys.stdout.flush()
+        except BrokenPipeError:  # the reader (e.g. `head`) closed the pipe: not an error
+            sys.stdout = open(os.devnull, "w")
     return 0
