@@ -4,10 +4,12 @@
    on the multi-chain (n = 4), vectorised (one batched TraceLearner per m and learner,
    the study's float32 and float64), against a plain per-step loop of the same learners
    (one TraceLearner of one run per configuration, stepping one transition at a time
-   and computing its own step sizes).  The plain loop times a measured subset - for
-   every m, one TD and one ET configuration on one seed, all 1024 episodes - and
-   extrapolates linearly to the 480 runs per m; the output says so.  Both use the same
-   pre-sampled episodes (sampling is timed separately).
+   and computing its own step sizes), and against a lean hand-written loop of the same
+   equations (1-D numpy arrays per run, Python scalars; the strongest plain baseline).
+   The plain loops time a measured subset - for every m, one TD and one ET
+   configuration on one seed, all 1024 episodes - and extrapolate linearly to the 480
+   runs per m; the output says so.  All use the same pre-sampled episodes (sampling
+   is timed separately).  Wall and CPU seconds are printed: the machine is shared.
 2. Animation frames for 100 open-world episodes (TD(0) | TD(0.9) | ET(0.9)).
 
 Usage: python bench/bench_credit.py [--jobs 2]
@@ -50,6 +52,33 @@ def plain_loop(mdp, config, streams, seed_index: int) -> float:
     return time.perf_counter() - start
 
 
+def lean_loop(n_states: int, streams, seed_index: int, lam: float, d: float, expected: bool) -> float:
+    """Seconds for one run of tabular TD(lambda) / ET(lambda) (alpha = beta = n(s)^-d), written plainly."""
+    s_, r_, g_, s2_, first = (getattr(streams, k)[seed_index].tolist()
+                              for k in ("s", "r", "discount", "s_next", "first"))
+    V, e, n = np.zeros(n_states), np.zeros(n_states), [0] * n_states
+    theta = np.zeros((n_states, n_states)) if expected else None   # row s = z(s)
+    gamma_prev = 0.0
+    start = time.perf_counter()
+    for t in range(len(s_)):
+        s, s2 = s_[t], s2_[t]
+        if first[t]:
+            gamma_prev = 0.0
+        n[s] += 1
+        step = n[s] ** -d
+        delta = r_[t] + g_[t] * V[s2] - V[s]
+        e *= lam * gamma_prev
+        e[s] += 1.0
+        if expected:
+            z = theta[s]
+            z += step * (e - z)
+            V += (step * delta) * z
+        else:
+            V += (step * delta) * e
+        gamma_prev = g_[t]
+    return time.perf_counter() - start
+
+
 def main():
     parser = argparse.ArgumentParser()
     parser.add_argument("--jobs", type=int, default=2, help="workers for the run_sweep variant (default 2)")
@@ -66,11 +95,12 @@ def main():
 
     vectorised = {}
     for dtype in (np.float32, np.float64):
-        start = time.perf_counter()
+        start, cpu = time.perf_counter(), time.process_time()
         for m in MS:
             run_prediction(multichain_mdp(m, 4), cfgs, SEEDS, EPISODES, streams=streams[m], dtype=dtype)
         vectorised[dtype.__name__] = time.perf_counter() - start
-        print(f"  vectorised ({dtype.__name__}, one process): {vectorised[dtype.__name__]:.2f} s")
+        print(f"  vectorised ({dtype.__name__}, one process): {vectorised[dtype.__name__]:.2f} s wall, "
+              f"{time.process_time() - cpu:.2f} s CPU")
 
     start = time.perf_counter()
     run_sweep(multichain_sweep, [dict(m=m, n=4, seeds=SEEDS, n_episodes=EPISODES) for m in MS], n_jobs=args.jobs)
@@ -78,17 +108,24 @@ def main():
     print(f"  vectorised (float32, the fig6.4 study through run_sweep, {args.jobs} jobs, sampling included): "
           f"{swept:.2f} s")
 
-    plain_total, measured = 0.0, 0.0
+    plain_total, measured, lean_total, lean_measured = 0.0, 0.0, 0.0, 0.0
     for m in MS:
         mdp = multichain_mdp(m, 4)
         per_run = [plain_loop(mdp, config, streams[m], 0) for config in (td(0.9, per_visit(0.8)), et(0.9, per_visit(0.8)))]
         measured += sum(per_run)
         plain_total += (per_run[0] + per_run[1]) * runs_per_m / 2
-    print(f"  plain per-step loop: measured {2 * len(MS)} runs in {measured:.2f} s; extrapolated linearly to all "
-          f"{len(MS) * runs_per_m} runs: {plain_total:.1f} s")
+        lean = [lean_loop(mdp.n_states, streams[m], 0, 0.9, 0.8, expected) for expected in (False, True)]
+        lean_measured += sum(lean)
+        lean_total += (lean[0] + lean[1]) * runs_per_m / 2
+    print(f"  plain per-step loop of TraceLearner: measured {2 * len(MS)} runs in {measured:.2f} s; "
+          f"extrapolated linearly to all {len(MS) * runs_per_m} runs: {plain_total:.1f} s")
+    print(f"  lean hand-written loop: measured {2 * len(MS)} runs in {lean_measured:.2f} s; "
+          f"extrapolated linearly: {lean_total:.1f} s")
     for name, seconds in vectorised.items():
-        print(f"  speed-up, vectorised {name} vs plain loop: {plain_total / seconds:.0f}x")
-    print(f"  speed-up, run_sweep variant vs plain loop: {plain_total / swept:.0f}x")
+        print(f"  speed-up, vectorised {name}: {plain_total / seconds:.0f}x vs the TraceLearner loop, "
+              f"{lean_total / seconds:.0f}x vs the lean loop")
+    print(f"  speed-up, run_sweep variant: {plain_total / swept:.0f}x vs the TraceLearner loop, "
+          f"{lean_total / swept:.0f}x vs the lean loop")
 
     mdp = open_world_mdp()
     animation_frames(mdp, 5, 0)                             # warm-up (imports, caches)
