@@ -33,6 +33,8 @@ WALL, FREE, DIFFICULT, GOAL, DANGER, START = "#", ".", "~", "G", "X", "S"
 CELL_CHARS = frozenset(WALL + FREE + DIFFICULT + GOAL + DANGER + START)
 ACTION_NAMES = ("up", "right", "down", "left")
 ACTION_DELTAS = ((-1, 0), (0, 1), (1, 0), (0, -1))
+#: The label :func:`room_labels` gives a doorway cell.
+DOORWAY = "doorway"
 
 #: Largest maze a user may load (cells, walls included): keeps every exact solver
 #: and sparse eigensolver well under a second on the server. The thesis's largest,
@@ -197,7 +199,7 @@ def room_labels(maze: Maze) -> np.ndarray:
     doors = set(doorway_cells(maze))
     cells = maze.cells()
     index = {cell: i for i, cell in enumerate(cells)}
-    labels = np.array(["doorway" if cell in doors else "" for cell in cells], dtype=object)
+    labels = np.array([DOORWAY if cell in doors else "" for cell in cells], dtype=object)
     room = 0
     for start in cells:
         if labels[index[start]]:

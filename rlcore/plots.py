@@ -18,6 +18,9 @@ from .mdp import FiniteMDP
 WALL_COLOUR = "#3b3b3b"
 COLOURSCALE = "Viridis"
 DIVERGING = "RdBu_r"
+#: Fixed colours for series that must look the same across panels of one figure
+#: (plotly's default colourway would give each panel's traces new colours).
+PALETTE = ("#1f77b4", "#d62728", "#2ca02c", "#9467bd", "#ff7f0e", "#8c564b", "#e377c2", "#17becf")
 
 
 def grid_of(mdp: FiniteMDP, per_state: np.ndarray) -> np.ndarray:
@@ -157,8 +160,13 @@ def state_map(mdp: FiniteMDP, per_state: np.ndarray, title: str = "", height: in
 
 
 def state_maps(mdp: FiniteMDP, panels: list[tuple[str, np.ndarray]], cols: int | None = None,
-               height: int | None = None, shared_scale: bool = False, **kwargs) -> go.Figure:
-    """Several panels side by side (a gallery when ``cols`` < number of panels)."""
+               height: int | None = None, shared_scale: bool = False, title: str = "",
+               colourbars: bool = True, **kwargs) -> go.Figure:
+    """Several panels side by side (a gallery when ``cols`` < number of panels).
+
+    ``title`` is one title over the whole gallery; ``colourbars=False`` draws none (for
+    panels on their own scales, such as signed eigenvectors where the pattern matters).
+    """
     n = len(panels)
     cols = cols or n
     rows = -(-n // cols)
@@ -170,25 +178,31 @@ def state_maps(mdp: FiniteMDP, panels: list[tuple[str, np.ndarray]], cols: int |
         zrange = (float(np.nanmin(allv)), float(np.nanmax(allv)))
     for k, (_, values) in enumerate(panels):
         r, c = divmod(k, cols)
-        show = (not shared_scale and rows == 1) or k == n - 1
+        show = colourbars and ((not shared_scale and rows == 1) or k == n - 1)
         cb_x = (c + 1) / cols - 0.01 if show and not shared_scale else None
         for trace in state_traces(mdp, values, showscale=show, zrange=zrange, colorbar_x=cb_x, **kwargs):
             fig.add_trace(trace, row=r + 1, col=c + 1)
-    fig.update_layout(height=height or 320 * rows, margin=dict(l=10, r=10, t=40, b=10),
+    fig.update_layout(height=height or 320 * rows, margin=dict(l=10, r=10, t=80 if title else 40, b=10),
                       plot_bgcolor="white")
+    if title:
+        fig.update_layout(title=title)
     _style_axes(fig, mdp, rows * cols, rows)
     return fig
 
 
 def curves(x, series: dict[str, np.ndarray], title: str, xlabel: str, ylabel: str,
            log_y: bool = False, errors: dict[str, np.ndarray] | None = None,
-           log_x: bool = False) -> go.Figure:
-    """Line plot of named series over a shared x (optionally with error bars)."""
+           log_x: bool = False, palette: tuple[str, ...] | None = None) -> go.Figure:
+    """Line plot of named series over a shared x (optionally with error bars).
+
+    ``palette`` fixes the colour of the k-th series (cycling), so the traces keep their
+    colours when moved into panels of another figure."""
     fig = go.Figure()
-    for name, y in series.items():
+    for k, (name, y) in enumerate(series.items()):
         err = None if errors is None or name not in errors else dict(type="data", array=np.asarray(errors[name]))
+        line = None if palette is None else dict(color=palette[k % len(palette)])
         fig.add_trace(go.Scatter(x=list(x), y=np.asarray(y, float), mode="lines+markers", name=name,
-                                 error_y=err))
+                                 error_y=err, line=line))
     fig.update_layout(title=title, xaxis_title=xlabel, yaxis_title=ylabel, height=380,
                       margin=dict(l=10, r=10, t=40, b=10))
     if log_y:
@@ -199,17 +213,22 @@ def curves(x, series: dict[str, np.ndarray], title: str, xlabel: str, ylabel: st
 
 
 def embedding_scatter(points: np.ndarray, colour, names: list[str], title: str,
-                      categorical: bool = False, highlight: list[int] | None = None) -> go.Figure:
-    """2-D scatter of an embedding (PCA) coloured by value or by a category (rooms)."""
+                      categorical: bool = False, highlight: list[int] | None = None,
+                      palette: tuple[str, ...] | None = None) -> go.Figure:
+    """2-D scatter of an embedding (PCA) coloured by value or by a category (rooms).
+
+    ``palette`` fixes the colour of the k-th category in first-seen order (cycling), so
+    several scatters of the same categories share their colours."""
     fig = go.Figure()
     if categorical:
         colour = np.asarray(colour)
-        for cat in dict.fromkeys(colour.tolist()):
+        for k, cat in enumerate(dict.fromkeys(colour.tolist())):
             idx = np.flatnonzero(colour == cat)
+            marker = dict(size=9) if palette is None else dict(size=9, color=palette[k % len(palette)])
             fig.add_trace(go.Scatter(x=points[idx, 0], y=points[idx, 1], mode="markers", name=str(cat),
                                      text=[names[i] for i in idx], customdata=idx,
                                      hovertemplate="%{text}<extra>%{fullData.name}</extra>",
-                                     marker=dict(size=9)))
+                                     marker=marker))
     else:
         fig.add_trace(go.Scatter(x=points[:, 0], y=points[:, 1], mode="markers", text=names,
                                  customdata=np.arange(len(names)),
