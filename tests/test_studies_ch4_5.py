@@ -17,7 +17,7 @@ from rlcore.cli import main
 from rlcore.environments import with_gamma
 from rlcore.studies import STUDIES, get_study
 from rlcore.studies._common import run_seeds, section51_env
-from rlcore.studies._layout import DOORWAY, doorway_cells, room_labels
+from rlcore.maze import DOORWAY, doorway_cells, room_labels
 from rlcore.studies.ch4_graphwave import automorphisms, corner_cells
 from rlcore.studies.ch5_feature_maps import span_r2
 from rlcore.studies.ch5_pca import linear_cka
@@ -109,8 +109,8 @@ def test_fig_4_4_eigenvectors_by_hand(quick):
 
 def test_rooms_and_doorways_of_the_four_room():
     maze = rlcore.load_maze("four-room")
-    assert doorway_cells(maze) == {(3, 6), (6, 2), (7, 9), (10, 6)}
-    labels = room_labels(maze)
+    assert sorted(doorway_cells(maze)) == [(3, 6), (6, 2), (7, 9), (10, 6)]
+    labels = room_labels(maze).tolist()
     assert sorted(labels.count(f"room {k}") for k in range(1, 5)) == [20, 25, 25, 30]
     assert labels.count(DOORWAY) == 4 and len(labels) == 104
 

@@ -31,11 +31,11 @@ from ..approximation import least_squares_fit
 from ..environments import load_maze
 from ..graphs import ground_truth_graph
 from ..maze import Maze, WALL
+from ..plots import PALETTE, curves, state_traces
 from ..representations import REGISTRY, FeatureSpec
 from ..solvers import optimal_values
 from . import Study, register_study
 from ._common import cached_env, features, one_blas_thread, run_seeds
-from ._plots import curves_figure, state_map_traces
 
 THESIS_DIM = 70
 
@@ -117,24 +117,23 @@ def run_graphwave(quick: bool = False, seed: int = 0, env: str = "two-room",
 
 def graphwave_figure(data: dict) -> go.Figure:
     mdp = cached_env(data["env"])
-    fig = make_subplots(rows=1, cols=3, column_widths=[0.3, 0.3, 0.4],
+    fig = make_subplots(rows=1, cols=3, column_widths=[0.3, 0.3, 0.4], horizontal_spacing=0.12,
                         subplot_titles=("V* (optimal values)", f"least squares on GraphWave, d = {data['dim']}",
                                         "MSE against V* vs d"))
     lo, hi = min(data["values"] + data["fitted"]), max(data["values"] + data["fitted"])
     for col, vals in ((1, data["values"]), (2, data["fitted"])):
-        for trace in state_map_traces(mdp, vals, colorscale="Viridis", showscale=col == 2):
-            trace.update(zmin=lo, zmax=hi)
+        for trace in state_traces(mdp, vals, zrange=(lo, hi), showscale=col == 2, colorbar_x=0.58):
             fig.add_trace(trace, row=1, col=col)
-    curves = curves_figure(data["dims"], {k: {"y": v} for k, v in data["mse_by_dim"].items()}, "d", "MSE")
-    for trace in curves.data:
+    for trace in curves(data["dims"], data["mse_by_dim"], "", "d", "MSE", palette=PALETTE).data:
         fig.add_trace(trace, row=1, col=3)
     for k in (1, 2):
         fig.update_yaxes(autorange="reversed", scaleanchor=f"x{'' if k == 1 else k}", showticklabels=False,
-                         row=1, col=k)
-        fig.update_xaxes(showticklabels=False, row=1, col=k)
-    fig.update_yaxes(type="log", row=1, col=3)
+                         showgrid=False, zeroline=False, row=1, col=k)
+        fig.update_xaxes(showticklabels=False, showgrid=False, zeroline=False, row=1, col=k)
+    fig.update_xaxes(title_text="d", gridcolor="#eeeeee", row=1, col=3)
+    fig.update_yaxes(type="log", gridcolor="#eeeeee", row=1, col=3)
     fig.update_layout(title=f"Fig 4.9 on {data['env']}: GraphWave value map (MSE {data['mse']:.1f}); corner "
-                            f"distance ratio {data['corner_distance_ratio']:.2f}", height=420)
+                            f"distance ratio {data['corner_distance_ratio']:.2f}", height=420, plot_bgcolor="white")
     return fig
 
 

@@ -36,13 +36,13 @@ import scipy.sparse as sp
 from ..environments import load_maze
 from ..graphs import estimated_graph, ground_truth_graph, laplacian, smoothness
 from ..maze import GridDynamics, maze_to_mdp
+from ..plots import PALETTE, curves
 from ..representations.pvf import smallest_eigenpairs
 from ..sampling import episodes
 from ..solvers import optimal_values
 from ..sweep import run_sweep
 from . import Study, register_study
 from ._common import cached_env, one_blas_thread, run_seeds, spread
-from ._plots import curves_figure
 
 THESIS_TABLE = {"estimated": 14831.72, "true": 5705.65}
 
@@ -180,13 +180,13 @@ def run_pvf_mse(quick: bool = False, seed: int = 0, env: str = "difficult-rooms"
 
 
 def pvf_mse_figure(data: dict) -> go.Figure:
-    series = {}
+    series, errors = {}, {}
     for kind in ("combinatorial", "normalized"):
-        series[f"G, {kind} L"] = {"y": data["true"][kind]}
-        series[f"G^, {kind} L (mean ± sd)"] = {"y": data["estimated"][kind]["mean"],
-                                                "err": data["estimated"][kind]["std"]}
-    return curves_figure(data["dims"], series, "number of PVFs d", "MSE against V*", log_y=True,
-                         title=f"Fig 4.6 on {data['env']}: PVFs of the ground-truth vs the estimated graph")
+        series[f"G, {kind} L"] = data["true"][kind]
+        series[f"G^, {kind} L (mean ± sd)"] = data["estimated"][kind]["mean"]
+        errors[f"G^, {kind} L (mean ± sd)"] = data["estimated"][kind]["std"]
+    return curves(data["dims"], series, f"Fig 4.6 on {data['env']}: PVFs of the ground-truth vs the estimated graph",
+                  "number of PVFs d", "MSE against V*", log_y=True, errors=errors, palette=PALETTE)
 
 
 def pvf_mse_summary(data: dict) -> str:

@@ -26,11 +26,11 @@ from scipy.stats import spearmanr
 
 from ..environments import load_maze
 from ..graphs import ground_truth_graph, laplacian
+from ..maze import DOORWAY, room_labels
+from ..plots import DIVERGING, grid_of, state_maps
 from ..representations.pvf import smallest_eigenpairs
 from . import Study, register_study
 from ._common import cached_env, one_blas_thread
-from ._layout import DOORWAY, room_labels
-from ._plots import grid_matrix, maps_figure
 
 SHOWN = tuple(range(2, 8))
 
@@ -57,10 +57,10 @@ def run_eigenvectors(quick: bool = False, seed: int = 0, env: str = "two-room-sm
     corr = {k: float(spearmanr(vecs[:, k - 1], hops).statistic) for k in SHOWN}
     return {
         "env": env, "n_states": mdp.n_states, "grid_shape": list(mdp.grid_shape),
-        "coords": mdp.coords.tolist(), "labels": labels,
+        "coords": mdp.coords.tolist(), "labels": labels.tolist(),
         "eigenvalues": vals.tolist(),
         "eigenvectors": {str(k): vecs[:, k - 1].tolist() for k in SHOWN},
-        "grid_maps": {str(k): _nan_to_none(grid_matrix(mdp, vecs[:, k - 1])) for k in SHOWN},
+        "grid_maps": {str(k): _nan_to_none(grid_of(mdp, vecs[:, k - 1])) for k in SHOWN},
         "first_eigenvector_spread": float(np.ptp(vecs[:, 0])),
         "v2_room_sign_agreement": float(np.mean(agreement)),
         "v2_rooms_opposite": len(set(majority.values())) == len(rooms) == 2,
@@ -71,10 +71,10 @@ def run_eigenvectors(quick: bool = False, seed: int = 0, env: str = "two-room-sm
 
 def eigenvectors_figure(data: dict) -> go.Figure:
     mdp = cached_env(data["env"])
-    columns = [data["eigenvectors"][str(k)] for k in SHOWN]
-    titles = [f"eigenvector {k} (λ = {data['eigenvalues'][k - 1]:.3f})" for k in SHOWN]
-    return maps_figure(mdp, columns, titles, n_cols=3,
-                       title=f"Fig 4.4: Laplacian eigenvectors 2-7 on {data['env']}")
+    panels = [(f"eigenvector {k} (λ = {data['eigenvalues'][k - 1]:.3f})", data["eigenvectors"][str(k)])
+              for k in SHOWN]
+    return state_maps(mdp, panels, cols=3, height=560, colourbars=False, colourscale=DIVERGING, zmid=0.0,
+                      title=f"Fig 4.4: Laplacian eigenvectors 2-7 on {data['env']}")
 
 
 def eigenvectors_summary(data: dict) -> str:

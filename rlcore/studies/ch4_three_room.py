@@ -27,13 +27,13 @@ import numpy as np
 import plotly.graph_objects as go
 
 from ..approximation import least_squares_fit, mse_by_dimension
+from ..plots import PALETTE, curves
 from ..representations import FeatureSpec, compute_features
 from ..representations.common import state_graph
 from ..solvers import value_iteration
 from ..sweep import run_sweep
 from . import Study, register_study
 from ._common import cached_env, one_blas_thread
-from ._plots import curves_figure
 
 ENV = "three-room"
 DIMS = (10, 20, 30, 50, 70, 100)
@@ -78,11 +78,11 @@ def run_three_room(quick: bool = False, seed: int = 0, env: str = ENV, sample_wa
 
 
 def three_room_figure(data: dict) -> go.Figure:
-    return curves_figure(data["dims"], {"PVFs": {"y": data["mse"]["pvf"]}, "node2vec": {"y": data["mse"]["node2vec"]}},
-                         "dimension d", "MSE against V* (eq. 4.10)", log_y=True,
-                         title=f"Fig 4.11 on {data['env']} ({data['n_states']} states): graph from "
-                               f"{data['settings']['sample_walks']} walks of {data['settings']['sample_steps']} "
-                               f"steps, {data['estimated_graph']['unvisited_states']} states unvisited")
+    return curves(data["dims"], {"PVFs": data["mse"]["pvf"], "node2vec": data["mse"]["node2vec"]},
+                  f"Fig 4.11 on {data['env']} ({data['n_states']} states): graph from "
+                  f"{data['settings']['sample_walks']} walks of {data['settings']['sample_steps']} "
+                  f"steps, {data['estimated_graph']['unvisited_states']} states unvisited",
+                  "dimension d", "MSE against V* (eq. 4.10)", log_y=True, palette=PALETTE)
 
 
 def three_room_summary(data: dict) -> str:

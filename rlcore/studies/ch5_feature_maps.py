@@ -27,11 +27,11 @@ import numpy as np
 import plotly.graph_objects as go
 
 from ..graphs import ground_truth_graph, laplacian
+from ..plots import DIVERGING, state_maps
 from ..representations import FeatureSpec
 from ..representations.pvf import smallest_eigenpairs
 from . import Study, register_study
 from ._common import SECTION51_NODE2VEC, SHOWN_Q, features, one_blas_thread, section51_env
-from ._plots import maps_figure
 
 SHOWN = 18
 FIG53_PVFS = (4, 9)
@@ -115,6 +115,14 @@ def run_fig53(quick: bool = False, seed: int = 0, env: str = "four-room") -> dic
                 settings=dict(SECTION51_NODE2VEC, q=SHOWN_Q, dim=F.shape[1], seed=seed))
 
 
+def signed_maps(mdp, panels: list, cols: int, panel_height: int, title: str) -> go.Figure:
+    """A gallery of signed features, each on its own scale with 0 at the middle of the colours
+    (a feature's sign pattern is what the maps compare; colour bars would not apply across panels)."""
+    rows = -(-len(panels) // cols)
+    return state_maps(mdp, panels, cols=cols, height=panel_height * rows + 80, title=title, colourbars=False,
+                      colourscale=DIVERGING, zmid=0.0)
+
+
 def maps_study_figure(data: dict) -> go.Figure:
     mdp = section51_env(data["env"])
     columns = np.asarray(data["features"]).T
@@ -122,17 +130,17 @@ def maps_study_figure(data: dict) -> go.Figure:
         titles = [f"PVF {k} (λ={lam:.3f})" for k, lam in zip(data["indices"], data["eigenvalues"])]
     else:
         titles = [f"node2vec {k}" for k in data["indices"]]
-    return maps_figure(mdp, columns, titles, n_cols=6, panel_height=170,
+    return signed_maps(mdp, list(zip(titles, columns)), cols=6, panel_height=170,
                        title=f"{data['method']} features on {data['env']} (first {len(columns)})")
 
 
 def fig53_figure(data: dict) -> go.Figure:
     mdp = section51_env(data["env"])
-    columns, titles = [], []
+    panels = []
     for p in data["pairs"]:
-        columns += [p["pvf_values"], p["node2vec_values"]]
-        titles += [f"PVF {p['pvf']}", f"node2vec {p['node2vec_dim']} (|r| = {p['abs_correlation']:.2f})"]
-    return maps_figure(mdp, columns, titles, n_cols=2, panel_height=300,
+        panels += [(f"PVF {p['pvf']}", p["pvf_values"]),
+                   (f"node2vec {p['node2vec_dim']} (|r| = {p['abs_correlation']:.2f})", p["node2vec_values"])]
+    return signed_maps(mdp, panels, cols=2, panel_height=300,
                        title=f"Fig 5.3 on {data['env']}: PVFs and their best-matching node2vec dimensions")
 
 

@@ -25,11 +25,11 @@ from scipy.stats import spearmanr, ttest_ind
 
 from ..approximation import least_squares_fit
 from ..representations import REGISTRY, FeatureSpec, compute_features
+from ..plots import PALETTE, curves
 from ..solvers import random_policy_values
 from ..sweep import grid, run_sweep
 from . import Study, register_study
 from ._common import SECTION51_NODE2VEC, one_blas_thread, run_seeds, section51_env, spread
-from ._plots import PALETTE
 
 ENVS = ("four-room", "tree", "torus")
 Q_VALUES = (0.25, 0.5, 1.0, 2.0, 4.0)
@@ -82,13 +82,13 @@ def q_sweep_figure(data: dict) -> go.Figure:
     fig = make_subplots(rows=1, cols=len(data["envs"]), subplot_titles=[
         f"{env} (|S| = {d['n_states']}, d = {d['dim']})" for env, d in data["envs"].items()])
     for k, (env, d) in enumerate(data["envs"].items(), start=1):
-        fig.add_trace(go.Scatter(x=data["q_values"], y=d["mean"], error_y=dict(type="data", array=d["std"]),
-                                 mode="lines+markers", name="node2vec", line=dict(color=PALETTE[0]),
-                                 showlegend=k == 1), row=1, col=k)
-        fig.add_trace(go.Scatter(x=data["q_values"], y=[d["pvf_mse_same_dim"]] * len(data["q_values"]),
-                                 mode="lines", name="PVFs, same d", line=dict(color=PALETTE[1], dash="dash"),
-                                 showlegend=k == 1), row=1, col=k)
+        series = {"node2vec": d["mean"], "PVFs, same d": [d["pvf_mse_same_dim"]] * len(data["q_values"])}
+        for trace in curves(data["q_values"], series, "", "q", "MSE", errors={"node2vec": d["std"]},
+                            palette=PALETTE).data:
+            trace.update(showlegend=k == 1, legendgroup=trace.name)
+            fig.add_trace(trace, row=1, col=k)
         fig.update_xaxes(type="log", title_text="q", row=1, col=k)
+    fig.update_traces(mode="lines", line_dash="dash", selector=dict(name="PVFs, same d"))
     fig.update_yaxes(title_text="MSE (eq. 5.2)", row=1, col=1)
     fig.update_layout(title=f"Fig 5.1: node2vec MSE vs q (p = 1, walk length 10, window 3; "
                             f"{data['settings']['n_runs']} runs)", height=420)

@@ -43,12 +43,12 @@ from sklearn.metrics import silhouette_score
 
 from ..environments import load_maze
 from ..environments import with_gamma
+from ..maze import DOORWAY, room_labels
+from ..plots import PALETTE, embedding_scatter
 from ..representations import REGISTRY, FeatureSpec
 from ..solvers import random_policy_values, successor_representation
 from . import Study, register_study
 from ._common import SECTION51_NODE2VEC, SHOWN_Q, features, one_blas_thread, run_seeds, section51_env, spread
-from ._layout import DOORWAY, room_labels
-from ._plots import scatter_traces
 
 ENV = "four-room"
 STATE2VEC_DIM = 50
@@ -125,7 +125,7 @@ def sr_embedding(gamma: float) -> np.ndarray:
 def _base(embeddings: list[dict], settings: dict) -> dict:
     mdp = section51_env(ENV)
     return {"env": ENV, "n_states": mdp.n_states, "coords": mdp.coords.tolist(),
-            "labels": room_labels(load_maze(ENV)), "values": random_policy_values(mdp).tolist(),
+            "labels": room_labels(load_maze(ENV)).tolist(), "values": random_policy_values(mdp).tolist(),
             "embeddings": embeddings, "settings": settings}
 
 
@@ -173,14 +173,16 @@ def pca_figure(data: dict) -> go.Figure:
     fig = make_subplots(rows=len(entries), cols=2, subplot_titles=titles)
     for row, e in enumerate(entries, start=1):
         pts = np.asarray(e["points"])
-        for trace in scatter_traces(pts, data["labels"], hover):
-            trace.update(showlegend=row == 1)
+        for trace in embedding_scatter(pts, data["labels"], hover, "", categorical=True, palette=PALETTE).data:
+            trace.update(showlegend=row == 1, legendgroup=trace.name)
+            if trace.name == DOORWAY:
+                trace.update(marker_symbol="diamond")
             fig.add_trace(trace, row=row, col=1)
-        fig.add_trace(go.Scatter(x=pts[:, 0], y=pts[:, 1], mode="markers", text=hover, showlegend=False,
-                                 marker=dict(color=data["values"], colorscale="Viridis", size=7,
-                                             showscale=row == 1),
-                                 hovertemplate="%{text}<br>V = %{marker.color:.3g}<extra></extra>"),
-                      row=row, col=2)
+        for trace in embedding_scatter(pts, data["values"], hover, "").data:
+            # the colour bar sits under the room legend, which shares the right margin
+            trace.update(marker_showscale=row == 1,
+                         marker_colorbar=dict(lenmode="pixels", len=110, y=0, yanchor="bottom"))
+            fig.add_trace(trace, row=row, col=2)
     fig.update_xaxes(title_text="PC 1")
     fig.update_yaxes(title_text="PC 2")
     scores = ", ".join(f"{e['name']} silhouette {e['scores']['silhouette_2d']:.2f}" for e in entries)
