@@ -1,0 +1,26 @@
+"""The joblib sweep runner: order, progress, and the same numbers on any number of workers."""
+
+import numpy as np
+
+import rlcore
+from rlcore import FeatureSpec, grid, run_sweep
+
+
+def random_feature_mse(dim: int, seed: int) -> float:
+    mdp = rlcore.load_env("two-room-small")
+    phi = rlcore.compute_features(mdp, FeatureSpec.of("random", dim, seed=seed))
+    return rlcore.least_squares_fit(phi, rlcore.random_policy_values(mdp)).mse
+
+
+def test_grid_is_the_cartesian_product_in_order():
+    assert grid(a=[1, 2], b="xy") == [dict(a=1, b="x"), dict(a=1, b="y"), dict(a=2, b="x"), dict(a=2, b="y")]
+
+
+def test_sweep_results_follow_configs_and_do_not_depend_on_workers():
+    configs = grid(dim=[2, 8, 20], seed=[0, 1])
+    seen = []
+    serial = run_sweep(random_feature_mse, configs, progress=lambda done, total: seen.append((done, total)))
+    parallel = run_sweep(random_feature_mse, configs, n_jobs=2)
+    assert serial == [random_feature_mse(**c) for c in configs]
+    np.testing.assert_array_equal(serial, parallel)
+    assert seen == [(k, 6) for k in range(1, 7)]
