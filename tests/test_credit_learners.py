@@ -193,3 +193,19 @@ def test_same_seed_same_curves_and_other_seed_other_curves():
     # A run's numbers do not depend on which other runs share its batch.
     alone = run_prediction(mdp, configs[1:], [6], 50, record_curves=True)
     np.testing.assert_allclose(alone.curves[0], a.by_config(a.curves)[1, 1], atol=1e-12)
+
+
+@pytest.mark.parametrize("env", ["multichain", "open-world", "maze"])
+def test_episode_support_path_matches_dense_updates(env, monkeypatch):
+    """The tabular update restricted to the episode's states equals the dense update."""
+    from rlcore.credit import learners
+    from rlcore.environments import load_env
+    mdp = {"multichain": lambda: multichain_mdp(20, 3), "open-world": lambda: open_world_mdp(size=6),
+           "maze": lambda: load_env("two-room-small")}[env]()
+    configs = [td(0.9, per_visit(0.8)), td(0.5, per_visit(0.5), trace="replacing"), et(0.9, per_visit(0.8)),
+               et(0.8, per_episode(), trace="replacing")]
+    fast = run_prediction(mdp, configs, [0, 1], 30, max_steps=200)
+    monkeypatch.setattr(learners, "SUPPORT_RATIO", 10 ** 9)      # support too small: always dense
+    dense = run_prediction(mdp, configs, [0, 1], 30, max_steps=200)
+    np.testing.assert_allclose(fast.values, dense.values, rtol=0, atol=1e-9)
+    assert np.abs(fast.values).max() > 0.1

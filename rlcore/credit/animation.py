@@ -100,7 +100,7 @@ def animation_frames(mdp: FiniteMDP, n_episodes: int = 100, seed: int = 0, lam: 
                 values[f, 2] = ets.values()[0]
                 f += 1
             if streams.last[0, t] and (snapshot_all or t == N - 1):
-                snaps.append(ets.theta[0].T.copy())        # row s = z(s)
+                snaps.append(ets.expected_trace_matrix(0).copy())        # row s = z(s)
                 snap_episodes.append(int(streams.episode[0, t]))
     if (tds.diverged().any() or ets.diverged().any()):
         raise InputError("The values diverged (non-finite or beyond 1e6): use smaller or decaying step sizes.")

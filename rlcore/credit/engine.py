@@ -155,7 +155,9 @@ def _run_batches(run_configs: list[TraceConfig], stream_of_run: np.ndarray, stre
         groups.setdefault((c.algo, c.trace, c.target), []).append(r)
     values = np.zeros((len(run_configs), n_states))
     for (algo, _, _), members in groups.items():
-        runs = np.array(members)
+        # Runs sharing a stream side by side: they visit the same states, so their
+        # expected-trace rows are neighbours in memory.
+        runs = np.array(members)[np.argsort(stream_of_run[members], kind="stable")]
         for part in _chunks(runs.size, dim, algo == "et", itemsize):
             chunk = runs[part]
             learner = TraceLearner([run_configs[r] for r in chunk], n_states, features, dtype)

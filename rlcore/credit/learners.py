@@ -49,6 +49,11 @@ ALGOS = ("td", "et")
 TRACES = ("accumulating", "replacing")
 TARGETS = ("instantaneous", "mixture")
 
+#: Tabular traces are updated on the states of the current episode only while an
+#: episode has visited at most ``n_states / SUPPORT_RATIO`` of them (then densely):
+#: the trace is zero elsewhere, and fancy-indexed updates cost several dense ones.
+SUPPORT_RATIO = 8
+
 #: Values beyond this magnitude count as diverged (no return in the thesis's
 #: environments comes within orders of magnitude of it).
 DIVERGENCE_LIMIT = 1e6
@@ -142,13 +147,22 @@ class TraceLearner:
         self.expected = self.algo == "et"
         if self.expected:
             self.y = np.zeros((B, d), dtype)
-            # theta[b, j] is column j of Theta: z_Theta(s) = sum_j x(s)[j] theta[b, j].
-            self.theta = np.zeros((B, d, d), dtype)
-            self._theta_rows = self.theta.reshape(B * d, d)   # row b*d + j is column j of run b's Theta
-            self._row_base = self.rows * d
+            # theta[j, b] is column j of run b's Theta: z_Theta(s) = sum_j x(s)[j] theta[j, b].
+            # Feature-major, so runs in the same state read neighbouring rows.
+            self.theta = np.zeros((d, B, d), dtype)
+            self._theta_rows = self.theta.reshape(d * B, d)   # row j*B + b
             self._pure_expected = bool(np.all(self.eta == 0.0))
             self._column = np.zeros((B, d), dtype)
             self._step = np.zeros((B, d), dtype)
+        # Episode support (tabular TD, and ET with eta = 0 and the instantaneous target):
+        # the states visited in the current episode, where alone the trace is non-zero.
+        self._support_cap = n_states // SUPPORT_RATIO if self._one_hot else 0
+        if self.expected and not (self._pure_expected and self.target == "instantaneous"):
+            self._support_cap = 0
+        if self._support_cap >= 2:
+            self._support = np.zeros((B, self._support_cap), dtype=int)
+            self._support_len = np.zeros(B, dtype=int)
+            self._support_full = np.zeros(B, dtype=bool)
         self.visits = np.zeros((B, n_states))
         self.episode = np.zeros(B)
         self.gamma_prev = np.zeros(B, dtype)
@@ -170,7 +184,11 @@ class TraceLearner:
         if not self.expected:
             return np.zeros((self.n_runs, self.dim))
         idx, val = self.features.index[s], self.features.value[s]
-        return np.einsum("bkd,k->bd", self.theta[:, idx], val)
+        return np.einsum("kbd,k->bd", self.theta[idx], val)
+
+    def expected_trace_matrix(self, run: int = 0) -> np.ndarray:
+        """Run ``run``'s ``Theta^T`` (``d x d``): row ``j`` is ``z`` of feature ``j`` (tabular: row ``s`` is ``z(s)``)."""
+        return self.theta[:, run, :]
 
     def diverged(self) -> np.ndarray:
         """Runs whose weights are non-finite or beyond :data:`DIVERGENCE_LIMIT`."""
@@ -181,12 +199,13 @@ class TraceLearner:
     # -- learning ----------------------------------------------------------
     def begin_episode(self, runs: np.ndarray | None = None) -> None:
         """Start a new episode in ``runs`` (a boolean mask; default all): traces reset, ``k += 1``."""
-        if runs is None:
-            self.gamma_prev[:] = 0.0
-            self.episode += 1
-        else:
-            self.gamma_prev[runs] = 0.0
-            self.episode[runs] += 1
+        runs = slice(None) if runs is None else runs
+        self.gamma_prev[runs] = 0.0
+        self.episode[runs] += 1
+        if self._support_cap >= 2:
+            self.e[runs] = 0.0
+            self._support_len[runs] = 0
+            self._support_full[runs] = False
 
     def step_sizes(self, s: np.ndarray) -> tuple[np.ndarray, np.ndarray | None]:
         """Count the visit to ``S_t`` (before the step) and return ``(alpha_t, beta_t)`` per run."""
@@ -215,7 +234,10 @@ class TraceLearner:
             alpha = alpha * active
             beta = None if beta is None else beta * active
         decay = self.lam * self.gamma_prev
-        if self.expected:
+        used = None                        # set when the update is dense
+        if self._support_cap >= 2 and self._support_step(s, delta, alpha, beta, decay):
+            pass
+        elif self.expected:
             if self.target == "instantaneous":
                 self.e *= decay[:, None]
                 self._add_gradient(self.e, idx, val)
@@ -236,10 +258,48 @@ class TraceLearner:
             self.e *= decay[:, None]
             self._add_gradient(self.e, idx, val)
             used = self.e
-        np.multiply(used, (alpha * delta)[:, None], out=self._scratch)
-        self.w += self._scratch
+        if used is not None:
+            np.multiply(used, (alpha * delta)[:, None], out=self._scratch)
+            self.w += self._scratch
         self.gamma_prev = np.array(discount, dtype=self.w.dtype)
         self.delta, self.alpha_used = delta, alpha
+
+    def _support_step(self, s, delta, alpha, beta, decay) -> bool:
+        """The tabular update restricted to the episode's states; False (nothing done
+        but the bookkeeping) when some run's episode has outgrown the support.
+
+        Same equations as the dense path: ``e`` is zero off the support, so TD's
+        ``w += alpha delta e`` and the trace decay only touch the support, and ET's
+        ``z <- z + beta (e - z) = (1 - beta) z + beta e`` needs ``e`` there only.
+        Padding slots repeat states whose trace is zero or already listed, and every
+        fancy-indexed write is idempotent under repeats.
+        """
+        rows, n = self.rows, self._support_len
+        room = n < self._support_cap
+        self._support[rows[room], n[room]] = s[room]
+        n[room] += 1
+        self._support_full |= ~room
+        if self._support_full.any():
+            return False
+        where = (rows[:, None], self._support[:, : int(n.max())])
+        self.e[where] = self.e[where] * decay[:, None]
+        if self.trace_kind == "accumulating":
+            self.e[rows, s] += 1.0
+        else:
+            self.e[rows, s] = 1.0
+        coef = (alpha * delta)[:, None]
+        if not self.expected:
+            self.w[where] += coef * self.e[where]
+            return True
+        at = s * self.n_runs + rows
+        column = self.y
+        np.take(self._theta_rows, at, axis=0, out=column)
+        column *= (1.0 - beta)[:, None]
+        column[where] += beta[:, None] * self.e[where]
+        self._theta_rows[at] = column
+        np.multiply(column, coef, out=self._scratch)
+        self.w += self._scratch
+        return True
 
     def _value(self, s: np.ndarray) -> np.ndarray:
         f = self.features
@@ -253,9 +313,9 @@ class TraceLearner:
 
     def _update_expected_trace(self, idx, val, target, beta) -> np.ndarray:
         """``Theta += beta (target - Theta x) x^T``; returns the updated ``z = Theta x`` (B x d)."""
-        rows, base = self._theta_rows, self._row_base
+        rows = self._theta_rows
         if self._one_hot:              # z(s) is column s of Theta
-            at = base + idx[:, 0]
+            at = idx[:, 0] * self.n_runs + self.rows
             # Preallocated buffers: fresh B x d temporaries each step cost page faults.
             column = self.y if self._pure_expected else self._column
             np.take(rows, at, axis=0, out=column)
@@ -264,7 +324,7 @@ class TraceLearner:
             column += self._step
             rows[at] = column
             return column
-        at = base[:, None] + idx
+        at = idx * self.n_runs + self.rows[:, None]
         z = rows[at[:, 0]] * val[:, :1]
         for j in range(1, idx.shape[1]):
             z += rows[at[:, j]] * val[:, j:j + 1]

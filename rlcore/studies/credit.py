@@ -174,6 +174,7 @@ def multichain_sweep(m: int, n: int, seeds: list, n_episodes: int, lambdas=LAMBD
 
     Step sizes ``alpha = beta = n_t(S_t)^-d`` (Fig 6.6's caption).  Returns
     ``rmse[learner][lambda][d][seed]`` (learner 0 = TD, 1 = ET) and the diverged count.
+    Runs in float32 (values below 10, errors above 1e-3: rounding is 4 orders smaller).
     """
     mdp = multichain_mdp(m, n)
     configs = [make(lam, per_visit(d)) for make in (td, et) for lam in lambdas for d in exponents]
