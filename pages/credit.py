@@ -19,18 +19,20 @@ st.markdown(
 )
 
 
-def schedule_controls(prefix: str, label: str):
+SCHEDULES = ["1/√k per episode (thesis §6.4.1)", "constant", "n(s)^-d per visit (thesis §6.4.2)"]
+
+
+def schedule_controls(prefix: str, label: str, default: int = 0):
     """A step-size schedule from the widgets; a bad one shows st.error and ends the run."""
     try:
-        return _schedule(prefix, label)
+        return _schedule(prefix, label, default)
     except InputError as err:
         _ui.show_error(err)
 
 
-def _schedule(prefix: str, label: str):
-    kind = st.selectbox(f"{label} schedule", ["1/√k per episode (thesis §6.4.1)", "constant", "n(s)^-d per visit"],
-                        key=f"{prefix}_kind", help="k is the episode number; n(s) counts visits to the state, "
-                                                   "the current one included.")
+def _schedule(prefix: str, label: str, default: int):
+    kind = st.selectbox(f"{label} schedule", SCHEDULES, index=default, key=f"{prefix}_kind",
+                        help="k is the episode number; n(s) counts visits to the state, the current one included.")
     if kind.startswith("constant"):
         return constant(st.number_input(f"{label}", min_value=0.0, max_value=1.0, value=0.1, step=0.01,
                                         key=f"{prefix}_value", format="%.3f"))
@@ -119,7 +121,7 @@ with chain_tab:
         mc_lam = st.slider("λ", 0.0, 1.0, 0.9, 0.05, key="mc_lam")
         mc_eta = st.slider("η (ET)", 0.0, 1.0, 0.0, 0.05, key="mc_eta")
     with c3:
-        mc_alpha = schedule_controls("mc_alpha", "α")
+        mc_alpha = schedule_controls("mc_alpha", "α", default=2)
         mc_episodes = int(st.number_input("episodes", min_value=1, max_value=2048, value=256, key="mc_k"))
         mc_seeds = int(st.number_input("seeds", min_value=1, max_value=20, value=5, key="mc_seeds"))
     try:
