@@ -98,10 +98,18 @@ class StreamStepSizes:
         self.alpha = tabulate(learner.alpha)
         self.beta = tabulate(learner.beta) if learner.expected else None
 
-    def at(self, t: int) -> tuple[np.ndarray, np.ndarray | None]:
-        alpha = self.alpha[0][t][self.alpha[1], self.stream_of_run]
-        beta = None if self.beta is None else self.beta[0][t][self.beta[1], self.stream_of_run]
-        return alpha, beta
+    def block(self, t0: int, t1: int) -> tuple[np.ndarray, np.ndarray | None]:
+        """``alpha`` and ``beta`` of steps ``t0 .. t1 - 1`` for every run, ``(t1 - t0) x B`` each."""
+        def gather(table):
+            if table is None:
+                return None
+            values, which = table
+            return values[t0:t1][:, which, self.stream_of_run]
+        return gather(self.alpha), gather(self.beta)
+
+
+#: Steps gathered per block in :func:`run_on_streams` (one fancy index per block, not per step).
+BLOCK = 256
 
 
 def run_on_streams(learner: TraceLearner, streams: EpisodeStreams, stream_of_run: np.ndarray,
@@ -111,27 +119,27 @@ def run_on_streams(learner: TraceLearner, streams: EpisodeStreams, stream_of_run
     ``on_episode_end(learner, runs, episode)`` is called after the last transition
     of an episode with the mask of the runs that finished one.
     """
-    # Time-major copies of the streams, so each step gathers its runs from one row.
-    cols = [np.ascontiguousarray(a.T) for a in (streams.s, streams.r, streams.discount, streams.s_next)]
-    first = np.ascontiguousarray(streams.first.T)
-    runs_first = first[:, stream_of_run]
-    every_start, some_start = runs_first.all(axis=1), runs_first.any(axis=1)
-    last = np.ascontiguousarray(streams.last.T) if on_episode_end is not None else None
-    active = np.ascontiguousarray(streams.active.T) if not streams.active.all() else None
     step_sizes = StreamStepSizes(learner, streams, stream_of_run)
+    padded = not streams.active.all()
     with np.errstate(over="ignore", invalid="ignore"):
-        for t in range(streams.n_steps):
-            if every_start[t]:
-                learner.begin_episode()
-            elif some_start[t]:
-                learner.begin_episode(runs_first[t])
-            alpha, beta = step_sizes.at(t)
-            s, r, disc, s_next = (c[t][stream_of_run] for c in cols)
-            learner.step(s, r, disc, s_next, None if active is None else active[t][stream_of_run], alpha, beta)
-            if last is not None:
-                ends = last[t][stream_of_run]
-                if ends.any():
-                    on_episode_end(learner, ends, streams.episode[stream_of_run, t])
+        for t0 in range(0, streams.n_steps, BLOCK):
+            t1 = min(streams.n_steps, t0 + BLOCK)
+            # Time-major blocks of the runs' streams: each step then reads one row.
+            s, r, disc, s_next, first, last, active = (
+                np.ascontiguousarray(a[stream_of_run, t0:t1].T)
+                for a in (streams.s, streams.r, streams.discount, streams.s_next, streams.first, streams.last,
+                          streams.active))
+            every_start, some_start = first.all(axis=1), first.any(axis=1)
+            alpha, beta = step_sizes.block(t0, t1)
+            for i in range(t1 - t0):
+                if every_start[i]:
+                    learner.begin_episode()
+                elif some_start[i]:
+                    learner.begin_episode(first[i])
+                learner.step(s[i], r[i], disc[i], s_next[i], active[i] if padded else None,
+                             alpha[i], None if beta is None else beta[i])
+                if on_episode_end is not None and last[i].any():
+                    on_episode_end(learner, last[i], streams.episode[stream_of_run, t0 + i])
 
 
 def _chunks(n_runs: int, dim: int, expected: bool, itemsize: int) -> list[slice]:

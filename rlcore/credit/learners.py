@@ -143,6 +143,7 @@ class TraceLearner:
         self._scratch = np.zeros((B, d), dtype)
         # Tabular features (one index per state, value 1) skip the feature products.
         self._one_hot = self.features.index.shape[1] == 1 and bool(np.all(self.features.value == 1.0))
+        self._identity = self._one_hot and bool(np.all(self.features.index[:, 0] == np.arange(n_states)))
         self.e = np.zeros((B, d), dtype)
         self.expected = self.algo == "et"
         if self.expected:
@@ -156,7 +157,7 @@ class TraceLearner:
             self._step = np.zeros((B, d), dtype)
         # Episode support (tabular TD, and ET with eta = 0 and the instantaneous target):
         # the states visited in the current episode, where alone the trace is non-zero.
-        self._support_cap = n_states // SUPPORT_RATIO if self._one_hot else 0
+        self._support_cap = n_states // SUPPORT_RATIO if self._identity else 0
         if self.expected and not (self._pure_expected and self.target == "instantaneous"):
             self._support_cap = 0
         if self._support_cap >= 2:
@@ -225,8 +226,6 @@ class TraceLearner:
         steps at once from the episode streams, :class:`rlcore.credit.engine.StreamStepSizes`);
         otherwise :meth:`step_sizes` counts the visit and evaluates them.
         """
-        f, rows = self.features, self.rows
-        idx, val = f.index[s], f.value[s]                      # B x k
         delta = r + discount * self._value(s_next) - self._value(s)
         if alpha is None:
             alpha, beta = self.step_sizes(s)
@@ -234,10 +233,15 @@ class TraceLearner:
             alpha = alpha * active
             beta = None if beta is None else beta * active
         decay = self.lam * self.gamma_prev
-        used = None                        # set when the update is dense
-        if self._support_cap >= 2 and self._support_step(s, delta, alpha, beta, decay):
-            pass
-        elif self.expected:
+        if not (self._support_cap >= 2 and self._support_step(s, delta, alpha, beta, decay)):
+            self._dense_step(s, delta, alpha, beta, decay)
+        self.gamma_prev = np.array(discount, dtype=self.w.dtype)
+        self.delta, self.alpha_used = delta, alpha
+
+    def _dense_step(self, s, delta, alpha, beta, decay) -> None:
+        """Steps 1-4 of the module docstring on the full ``B x d`` arrays."""
+        idx, val = self.features.index[s], self.features.value[s]      # B x k
+        if self.expected:
             if self.target == "instantaneous":
                 self.e *= decay[:, None]
                 self._add_gradient(self.e, idx, val)
@@ -258,11 +262,8 @@ class TraceLearner:
             self.e *= decay[:, None]
             self._add_gradient(self.e, idx, val)
             used = self.e
-        if used is not None:
-            np.multiply(used, (alpha * delta)[:, None], out=self._scratch)
-            self.w += self._scratch
-        self.gamma_prev = np.array(discount, dtype=self.w.dtype)
-        self.delta, self.alpha_used = delta, alpha
+        np.multiply(used, (alpha * delta)[:, None], out=self._scratch)
+        self.w += self._scratch
 
     def _support_step(self, s, delta, alpha, beta, decay) -> bool:
         """The tabular update restricted to the episode's states; False (nothing done
@@ -302,6 +303,8 @@ class TraceLearner:
         return True
 
     def _value(self, s: np.ndarray) -> np.ndarray:
+        if self._identity:
+            return self.w[self.rows, s]
         f = self.features
         idx, val = f.index[s], f.value[s]
         if self._one_hot:
