@@ -1,5 +1,7 @@
 """Studies: the thesis's figures and tables, recomputed, with its claim beside the result."""
 
+import re
+
 import streamlit as st
 
 from pages import _ui
@@ -10,7 +12,18 @@ st.markdown("Each study is a function of `rlcore` that returns the figure's numb
             "written by `python -m rlcore reproduce ID --out DIR`. *Quick* settings finish in seconds; "
             "full settings follow the thesis and can take minutes.")
 
-ids = list(STUDIES)
+
+
+def thesis_order(study_id: str) -> tuple:
+    """fig4.4 < tab4.1 < fig4.6 < ... < fig6.6 < figA.1 < studies of our own design."""
+    found = re.fullmatch(r"(?:fig|tab)([0-9A-Z]+)\.(\d+)", study_id)
+    if not found:
+        return (99, 0, study_id)
+    chapter = int(found[1]) if found[1].isdigit() else 50
+    return (chapter, int(found[2]), study_id)
+
+
+ids = sorted(STUDIES, key=thesis_order)
 study_id = st.selectbox("Study", ids, format_func=lambda i: f"{i} — {STUDIES[i].title}", key="study_id")
 study = STUDIES[study_id]
 left, right = st.columns([2, 1])
