@@ -192,3 +192,10 @@ def multichain_history(m: int, n: int, lam: float, eta: float, alpha, n_episodes
     from rlcore.credit import multichain_history as history
 
     return history(m=m, n=n, lam=lam, eta=eta, alpha=alpha, n_episodes=n_episodes, seeds=range(n_seeds))
+
+
+@st.cache_data(max_entries=16, show_spinner=False)
+def exact_expected_traces(choice: EnvChoice, lam: float) -> np.ndarray:
+    from rlcore.credit import expected_traces
+
+    return expected_traces(load(choice)[0], lam)

@@ -108,9 +108,17 @@ with open_tab:
     state = st.selectbox("State", cells, index=cells.index(default), format_func=lambda s: names[s], key="cr_state",
                          help="z(s): how much credit each state receives when a TD error occurs in s — "
                               "an estimate of the discounted, λ-weighted visits of its predecessors.")
-    z = frames.expected_trace(state)
-    st.plotly_chart(plots.state_map(mdp, z, f"z({names[state]}) after episode {n_episodes}",
-                                    kinds=_ui.kinds(choice), highlight=[state]), key="cr_trace")
+    learned = frames.expected_trace(state)
+    exact = _ui.exact_expected_traces(choice, lam)[state]
+    span = (0.0, float(max(np.max(learned), np.max(exact), 1e-9)))
+    left, right = st.columns(2)
+    with left:
+        st.plotly_chart(plots.state_map(mdp, learned, f"learned z({names[state]}) after episode {n_episodes}",
+                                        kinds=_ui.kinds(choice), highlight=[state], zrange=span), key="cr_trace")
+    with right:
+        st.plotly_chart(plots.state_map(mdp, exact, f"exact z({names[state]}) = E[e_t | S_t = s]",
+                                        kinds=_ui.kinds(choice), highlight=[state], zrange=span),
+                        key="cr_trace_exact")
 
 with chain_tab:
     c1, c2, c3 = st.columns(3)

@@ -5,13 +5,19 @@ and thesis references.
 """
 
 from .approximation import Fit, least_squares_fit, mse_by_dimension
+from .credit import (
+    ControlConfig, ControlResult, EpisodeStreams, Frames, PredictionResult, QLearner, Schedule,
+    SparseFeatures, TraceConfig, TraceLearner, animation_frames, constant, et, expected_traces,
+    expected_visits, multichain_features, multichain_history, per_episode, per_visit, run_control,
+    run_prediction, sample_streams, sparse_from_dense, tabular_features, td, td_fixed_point,
+)
 from .environments import (
     MAZE_PRESETS, PRESETS, graph_mdp, load_env, load_maze, low_stretch_tree, multichain_mdp,
     open_grid_maze, open_world_mdp, three_room_maze, torus_mdp, tree_mdp,
 )
 from .errors import InputError
 from .graphs import estimated_graph, ground_truth_graph, laplacian, smoothness
-from .maze import MAX_CELLS, GridDynamics, Maze, cell_kinds, doorway_cells, maze_to_mdp, parse_maze, room_labels
+from .maze import DOORWAY, MAX_CELLS, GridDynamics, Maze, cell_kinds, doorway_cells, maze_to_mdp, parse_maze, room_labels
 from .mdp import FiniteMDP, from_dense
 from .representations import REGISTRY, FeatureSpec, Method, Param, compute_features, get_method
 from .representations.graphwave import characteristic_function, graphwave_embedding
