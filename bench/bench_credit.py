@@ -18,15 +18,19 @@ Usage: python bench/bench_credit.py [--jobs 2]
 from __future__ import annotations
 
 import argparse
+import sys
 import time
+from pathlib import Path
 
 import numpy as np
 
-from rlcore.credit import TraceLearner, animation_frames, et, per_visit, run_prediction, sample_streams, td
-from rlcore.credit.engine import seed_generators
-from rlcore.environments import multichain_mdp, open_world_mdp
-from rlcore.studies.credit import EXPONENTS, LAMBDAS, multichain_sweep
-from rlcore.sweep import run_sweep
+sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
+
+from rlcore.credit import TraceLearner, animation_frames, et, per_visit, run_prediction, sample_streams, td  # noqa: E402
+from rlcore.credit.engine import seed_generators  # noqa: E402
+from rlcore.environments import multichain_mdp, open_world_mdp  # noqa: E402
+from rlcore.studies.credit import EXPONENTS, LAMBDAS, multichain_sweep  # noqa: E402
+from rlcore.sweep import run_sweep  # noqa: E402
 
 MS = (1, 2, 4, 8, 16, 32, 64, 128)
 SEEDS = list(range(10))
