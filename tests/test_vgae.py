@@ -72,3 +72,15 @@ def test_bad_input():
     for bad in ({"lr": 0}, {"epochs": 0}, {"hidden": 0}):
         with pytest.raises(InputError):
             FeatureSpec.of("vgae", 4, **bad)
+
+
+def test_large_graphs_are_refused_with_a_clear_message():
+    import pytest
+
+    import rlcore
+    from rlcore.representations.vgae import MAX_STATES
+
+    mdp = rlcore.load_env("three-room")
+    assert mdp.n_states > MAX_STATES
+    with pytest.raises(rlcore.InputError, match="at most 1000 states"):
+        rlcore.compute_features(mdp, rlcore.FeatureSpec.of("vgae", 8))

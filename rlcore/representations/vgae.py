@@ -33,11 +33,16 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.sparse as sp
 
+from ..errors import InputError
 from ..mdp import FiniteMDP
 from .common import GRAPH_PARAMS, state_graph
 from .registry import Method, Param, register
 
 PARAM_NAMES = ("W0", "W_mu", "W_sigma")
+
+#: The dense decoder costs O(N^2 d) per epoch: 1,000 states train in about 15 s here
+#: (1,600 in 30 s, the 4,514-state three-room in minutes), so larger graphs are refused.
+MAX_STATES = 1_000
 
 
 @dataclass(frozen=True, eq=False)
@@ -133,6 +138,9 @@ def train_vgae(W: sp.spmatrix, dim: int, rng: np.random.Generator, hidden: int =
 
 def vgae_features(mdp: FiniteMDP, dim: int, rng: np.random.Generator, params: dict) -> np.ndarray:
     """``mu`` of a VGAE trained on the ground-truth or estimated state graph."""
+    if mdp.n_states > MAX_STATES:
+        raise InputError(f"VGAE's dense decoder handles at most {MAX_STATES} states; this environment has "
+                         f"{mdp.n_states}.")
     W = state_graph(mdp, params, rng)
     return train_vgae(W, dim, rng, params["hidden"], params["epochs"], params["lr"])[0]
 
