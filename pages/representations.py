@@ -95,33 +95,47 @@ if phi is None:
 curve_tab, pca_tab, gallery_tab = st.tabs(["MSE vs dimension", "2-D PCA of the features", "Basis functions"])
 
 with curve_tab:
-    chosen = st.multiselect("Representations on the plot", methods, default=[spec.method],
+    chosen = st.multiselect("Representations on the plot", [m for m in methods if m != "onehot"],
+                            default=[spec.method] if spec.method != "onehot" else ["pvf"],
                             format_func=lambda n: rlcore.REGISTRY[n].label, key="curve_methods",
-                            help="Each at its default hyperparameters (the first uses the settings above).")
+                            help="Each at its default hyperparameters (the one chosen above with its settings).")
     top = min([rlcore.REGISTRY[m].max_dim(mdp, dict(FeatureSpec.of(m, 1).params)) for m in chosen] + [MAX_APP_DIM // 2])
     dims = np.unique(np.linspace(1, top, min(CURVE_POINTS, top)).round().astype(int))
-    series = {}
+    bases = [spec if name == spec.method else FeatureSpec.of(name, 1) for name in chosen]
+    # Nested bases (PVFs) need one build for the whole curve and are drawn at once; the
+    # others train once per dimension, so they wait for the button.
+    slow = [b for b in bases if not rlcore.REGISTRY[b.method].nested]
+    curve_key = (choice, target, tuple(bases), tuple(dims))
+    asked = st.session_state.setdefault("curves_asked", set())
+    if slow and curve_key not in asked:
+        if st.button(f"Compute the curves ({len(slow) * len(dims)} trainings)", key="curve_go"):
+            asked.add(curve_key)
+    series, skipped = {}, []
     progress = st.progress(0.0, text="Computing curves…")
-    steps = max(1, len(chosen))
-    for i, name in enumerate(chosen):
-        base = spec if name == spec.method else FeatureSpec.of(name, 1)
-        try:
-            if rlcore.REGISTRY[name].nested:
-                full = _ui.features(choice, FeatureSpec(name, int(dims[-1]), base.seed, base.params))
-                series[rlcore.REGISTRY[name].label] = rlcore.mse_by_dimension(full, V, dims)
-            elif name == "onehot":
-                continue
-            else:
-                mses = []
-                for j, d in enumerate(dims):
-                    mses.append(rlcore.least_squares_fit(
-                        _ui.features(choice, FeatureSpec(name, int(d), base.seed, base.params)), V).mse)
-                    progress.progress((i + (j + 1) / len(dims)) / steps, text=f"{name}: d = {d}")
-                series[rlcore.REGISTRY[name].label] = np.array(mses)
-        except InputError as err:
-            st.warning(f"{name}: {err}")
-        progress.progress((i + 1) / steps, text="Curves ready")
+    for i, base in enumerate(bases):
+        method = rlcore.REGISTRY[base.method]
+        if not method.nested and curve_key not in asked:
+            continue
+        if method.nested:
+            try:
+                full = _ui.features(choice, FeatureSpec(base.method, int(dims[-1]), base.seed, base.params))
+                series[method.label] = rlcore.mse_by_dimension(full, V, dims)
+            except InputError as err:
+                skipped.append(f"{base.method}: {err}")
+            continue
+        mses = []
+        for j, d in enumerate(dims):
+            progress.progress((i + j / len(dims)) / len(bases), text=f"{base.method}: d = {d}")
+            try:
+                phi = _ui.features(choice, FeatureSpec(base.method, int(d), base.seed, base.params))
+                mses.append(rlcore.least_squares_fit(phi, V).mse)
+            except InputError as err:  # e.g. a Krylov space shorter than d: a gap in the curve
+                mses.append(np.nan)
+                skipped.append(f"{base.method} at d = {d}: {err}")
+        series[method.label] = np.array(mses)
     progress.empty()
+    for note in skipped:
+        st.caption(note)
     if series:
         st.plotly_chart(plots.curves(dims, series, "MSE of the least-squares fit", "dimension d", "MSE",
                                      log_y=True), key="rep_curve")

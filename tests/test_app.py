@@ -132,3 +132,17 @@ def test_credit_page_reports_a_zero_step_size_as_an_error():
     at.run()
     assert not at.exception
     assert any("positive" in e.value for e in at.error)
+
+
+def test_mse_curves_of_several_methods_on_one_plot():
+    at = fresh("two-room-small")
+    at.switch_page("pages/representations.py")
+    at.run()
+    at.multiselect(key="curve_methods").set_value(["pvf", "random", "krylov"])
+    at.run()
+    assert not at.exception
+    at.button(key="curve_go").click()
+    at.run()
+    assert not at.exception and not at.error
+    curve = [c for c in at.get("plotly_chart") if "MSE of the least-squares fit" in c.proto.spec]
+    assert curve and all(name in curve[0].proto.spec for name in ("Proto-value functions", "Random", "Krylov"))
