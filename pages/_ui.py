@@ -105,24 +105,28 @@ def environment_sidebar() -> None:
     for key in [k for k in st.session_state if str(k).startswith(("env_", "maze_text_"))]:
         st.session_state[key] = st.session_state[key]
     linked = st.query_params.get("env")
-    if "env_preset" not in st.session_state:
-        st.session_state["env_preset"] = linked if linked in presets else "four-room"
+    # Defaults live in the session state (not in value=), so that writing the state
+    # back above never conflicts with a widget default.
+    st.session_state.setdefault("env_preset", linked if linked in presets else "four-room")
+    st.session_state.setdefault("env_own_gamma", True)
+    st.session_state.setdefault("env_gamma", 0.9)
     with st.sidebar:
         st.header("Environment")
         source = st.radio("Source", ["Preset", "Draw / edit", "Upload"], horizontal=True, key="env_source",
                           help="A preset of the thesis, a maze you type, or a maze file (# . ~ G X S).")
         preset = st.selectbox("Preset", presets, key="env_preset",
                               format_func=lambda n: f"{n} — {rlcore.PRESETS[n].description}")
-        own_gamma = st.checkbox("Environment's own discount", value=True, key="env_own_gamma",
+        own_gamma = st.checkbox("Environment's own discount", key="env_own_gamma",
                                 help="0.9 for mazes and graphs (§4.3.1, §5.1); 1 for the open world and multi-chain (§6.4).")
         gamma = None
         if not own_gamma:
-            gamma = st.number_input("Discount γ", min_value=0.0, max_value=1.0, value=0.9, step=0.05,
+            gamma = st.number_input("Discount γ", min_value=0.0, max_value=1.0, step=0.05,
                                     key="env_gamma", help="Must be in (0, 1].")
         choice = EnvChoice(preset, gamma=gamma)
         if source == "Draw / edit":
             start = rlcore.PRESETS[preset].maze().text if rlcore.PRESETS[preset].maze else BLANK_MAZE
-            text = st.text_area("Maze (one character per cell)", value=start, height=260, key=f"maze_text_{preset}",
+            st.session_state.setdefault(f"maze_text_{preset}", start)
+            text = st.text_area("Maze (one character per cell)", height=260, key=f"maze_text_{preset}",
                                 help="# wall, . free, ~ difficult access (entered w.p. 0.2), G goal (+100, "
                                      "terminal), X danger (-10), S start. Rows of equal length.")
             choice = EnvChoice(None, text=text, name="drawn maze", gamma=gamma)

@@ -19,6 +19,13 @@ choice, mdp = _ui.current_env()
 st.title(f"Representations — {choice.label}")
 methods = sorted(rlcore.REGISTRY)
 
+# A shared link (?env=...&method=...&dim=...) opens the page on the same features.
+linked_method, linked_dim = st.query_params.get("method"), st.query_params.get("dim")
+if linked_method in methods and "rep0_method" not in st.session_state:
+    st.session_state["rep0_method"] = linked_method
+    if linked_dim and linked_dim.isdigit():
+        st.session_state[f"rep0_{linked_method}_dim"] = int(linked_dim)
+
 
 def method_controls(key: str, default: str) -> FeatureSpec | None:
     """Widgets for one representation; the spec, or None after showing an error."""
@@ -91,6 +98,7 @@ spec = specs[0]
 phi = None if spec is None else build(spec)
 if phi is None:
     st.stop()
+st.query_params.update(method=spec.method, dim=str(spec.dim))
 
 curve_tab, pca_tab, gallery_tab = st.tabs(["MSE vs dimension", "2-D PCA of the features", "Basis functions"])
 

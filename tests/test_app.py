@@ -146,3 +146,16 @@ def test_mse_curves_of_several_methods_on_one_plot():
     assert not at.exception and not at.error
     curve = [c for c in at.get("plotly_chart") if "MSE of the least-squares fit" in c.proto.spec]
     assert curve and all(name in curve[0].proto.spec for name in ("Proto-value functions", "Random", "Krylov"))
+
+
+def test_a_shared_link_opens_the_same_features():
+    at = AppTest.from_file(APP, default_timeout=120)
+    at.query_params.update(env="two-room", method="random", dim="7")
+    at.run()
+    at.switch_page("pages/representations.py")
+    at.run()
+    assert not at.exception and not at.error
+    assert at.title[0].value == "Representations — two-room"
+    assert at.selectbox(key="rep0_method").value == "random"
+    assert at.slider(key="rep0_random_dim").value == 7
+
