@@ -117,6 +117,11 @@ class FiniteMDP:
             out = out + sp.diags(pi[:, a]) @ p
         return sp.csr_matrix(out)
 
+    def continuing_matrix(self, pi: np.ndarray) -> sp.csr_matrix:
+        """``M_pi = P_pi diag(1 - terminal)``: the transitions that carry value onward,
+        so that ``V_pi = r_pi + gamma M_pi V_pi`` (module docstring)."""
+        return sp.csr_matrix(self.policy_matrix(pi) @ sp.diags(self.continuation))
+
     def policy_reward(self, pi: np.ndarray) -> np.ndarray:
         """``r_pi[s] = sum_a pi[s, a] R[s, a]``."""
         return np.sum(np.asarray(pi, dtype=float) * self.R, axis=1)

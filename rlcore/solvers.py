@@ -22,20 +22,16 @@ import scipy.sparse.linalg as spla
 from .mdp import FiniteMDP
 
 
-def _discounted_policy_matrix(mdp: FiniteMDP, pi: np.ndarray) -> sp.csr_matrix:
-    return sp.csr_matrix(mdp.policy_matrix(pi) @ sp.diags(mdp.continuation))
-
-
 def policy_evaluation(mdp: FiniteMDP, pi: np.ndarray) -> np.ndarray:
     """Exact ``V_pi`` by a sparse solve of ``(I - gamma M_pi) V = r_pi`` (eq. 2.14)."""
-    A = sp.identity(mdp.n_states, format="csc") - mdp.gamma * _discounted_policy_matrix(mdp, pi)
+    A = sp.identity(mdp.n_states, format="csc") - mdp.gamma * mdp.continuing_matrix(pi)
     return np.asarray(spla.spsolve(sp.csc_matrix(A), mdp.policy_reward(pi)), dtype=float).ravel()
 
 
 def iterative_policy_evaluation(mdp: FiniteMDP, pi: np.ndarray, tol: float = 1e-10,
                                 max_iter: int = 100_000) -> np.ndarray:
     """``V <- r_pi + gamma M_pi V`` from ``V = 0`` until ``max |dV| < tol`` (eq. 2.13)."""
-    M = _discounted_policy_matrix(mdp, pi)
+    M = mdp.continuing_matrix(pi)
     r = mdp.policy_reward(pi)
     V = np.zeros(mdp.n_states)
     for _ in range(max_iter):
@@ -111,5 +107,5 @@ def state_values(mdp: FiniteMDP, policy: str) -> np.ndarray:
 def successor_representation(mdp: FiniteMDP, pi: np.ndarray | None = None) -> np.ndarray:
     """Dense ``Psi = (I - gamma M_pi)^-1`` (eq. 5.13); ``pi`` defaults to the random policy."""
     pi = mdp.uniform_policy() if pi is None else pi
-    M = _discounted_policy_matrix(mdp, pi).toarray()
+    M = mdp.continuing_matrix(pi).toarray()
     return np.linalg.solve(np.eye(mdp.n_states) - mdp.gamma * M, np.eye(mdp.n_states))

@@ -23,14 +23,10 @@ from ..errors import InputError
 from ..mdp import FiniteMDP
 
 
-def _continuing_matrix(mdp: FiniteMDP, policy: np.ndarray) -> np.ndarray:
-    return mdp.policy_matrix(policy).toarray() * mdp.continuation[None, :]
-
-
 def expected_visits(mdp: FiniteMDP, policy: np.ndarray | None = None) -> np.ndarray:
     """``d(s)``: expected number of visits to ``s`` per episode under ``policy``."""
     pi = mdp.uniform_policy() if policy is None else policy
-    M = _continuing_matrix(mdp, pi)
+    M = mdp.continuing_matrix(pi).toarray()
     try:
         return np.linalg.solve((np.eye(mdp.n_states) - M).T, mdp.start_distribution())
     except np.linalg.LinAlgError:
@@ -43,7 +39,7 @@ def expected_traces(mdp: FiniteMDP, lam: float, policy: np.ndarray | None = None
     pi = mdp.uniform_policy() if policy is None else policy
     X = np.eye(mdp.n_states) if features is None else np.asarray(features, dtype=float)
     d = expected_visits(mdp, pi)
-    N = np.linalg.inv(np.eye(mdp.n_states) - mdp.gamma * lam * _continuing_matrix(mdp, pi))
+    N = np.linalg.inv(np.eye(mdp.n_states) - mdp.gamma * lam * mdp.continuing_matrix(pi).toarray())
     weighted = (X * d[:, None]).T @ N                            # d x S: sum_s' d(s') x(s') N[s', s]
     with np.errstate(divide="ignore", invalid="ignore"):
         Z = np.where(d[None, :] > 0, weighted / d[None, :], 0.0)
@@ -55,7 +51,7 @@ def td_fixed_point(mdp: FiniteMDP, features: np.ndarray, lam: float,
     """Weights ``w`` of the linear TD(lambda) fixed point (see the module docstring)."""
     pi = mdp.uniform_policy() if policy is None else policy
     X = np.asarray(features, dtype=float)
-    M = _continuing_matrix(mdp, pi)
+    M = mdp.continuing_matrix(pi).toarray()
     I = np.eye(mdp.n_states)
     d = expected_visits(mdp, pi)
     DN = d[:, None] * np.linalg.inv(I - mdp.gamma * lam * M)

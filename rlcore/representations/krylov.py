@@ -48,7 +48,7 @@ def reward_and_transitions(mdp: FiniteMDP) -> tuple[np.ndarray, sp.csr_matrix]:
     r = mdp.policy_reward(pi)
     if not np.any(r):
         raise InputError("Krylov and BEBF bases need a reward: this environment's random policy earns none.")
-    return r, sp.csr_matrix(mdp.policy_matrix(pi) @ sp.diags(mdp.continuation))
+    return r, mdp.continuing_matrix(pi)
 
 
 def _orthogonalise(v: np.ndarray, basis: list[np.ndarray]) -> np.ndarray:

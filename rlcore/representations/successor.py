@@ -54,7 +54,7 @@ DENSE_LIMIT = 2000
 def discounted_transitions(mdp: FiniteMDP, pi: np.ndarray | None = None) -> sp.csr_matrix:
     """``gamma M_pi = gamma P_pi diag(1 - terminal)``: ``Psi = (I - gamma M_pi)^-1``."""
     pi = mdp.uniform_policy() if pi is None else pi
-    return sp.csr_matrix(mdp.gamma * mdp.policy_matrix(pi) @ sp.diags(mdp.continuation))
+    return mdp.gamma * mdp.continuing_matrix(pi)
 
 
 def td_discounted_transitions(n_states: int, samples: Transitions) -> sp.csr_matrix:
