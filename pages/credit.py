@@ -104,8 +104,14 @@ with open_tab:
     st.subheader("The expected trace of a state (eq. 6.6)")
     names = mdp.state_names()
     cells = [s for s in range(mdp.n_states) if not mdp.terminal[s]]
-    default = cells[-1]
-    state = st.selectbox("State", cells, index=cells.index(default), format_func=lambda s: names[s], key="cr_state",
+    clicked = (st.session_state.get("cr_trace") or {}).get("selection", {}).get("points", [])
+    clicked = [int(p["customdata"]) for p in clicked if p.get("customdata") in cells]
+    if clicked and clicked != st.session_state.get("cr_last_click"):  # a new click on the map picks the state
+        st.session_state["cr_state"] = clicked[0]
+        st.session_state["cr_last_click"] = clicked
+    st.session_state.setdefault("cr_state", cells[-1])
+    state = st.selectbox("State (or click a cell of the left map)", cells, format_func=lambda s: names[s],
+                         key="cr_state",
                          help="z(s): how much credit each state receives when a TD error occurs in s — "
                               "an estimate of the discounted, λ-weighted visits of its predecessors.")
     learned = frames.expected_trace(state)
@@ -114,7 +120,8 @@ with open_tab:
     left, right = st.columns(2)
     with left:
         st.plotly_chart(plots.state_map(mdp, learned, f"learned z({names[state]}) after episode {n_episodes}",
-                                        kinds=_ui.kinds(choice), highlight=[state], zrange=span), key="cr_trace")
+                                        kinds=_ui.kinds(choice), highlight=[state], zrange=span, clickable=True),
+                        key="cr_trace", on_select="rerun", selection_mode="points")
     with right:
         st.plotly_chart(plots.state_map(mdp, exact, f"exact z({names[state]}) = E[e_t | S_t = s]",
                                         kinds=_ui.kinds(choice), highlight=[state], zrange=span),

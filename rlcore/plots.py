@@ -73,8 +73,13 @@ def _policy_arrows(mdp: FiniteMDP, policy: np.ndarray) -> go.Scatter:
 def grid_traces(mdp: FiniteMDP, per_state: np.ndarray, *, kinds: np.ndarray | None = None,
                 policy: np.ndarray | None = None, colourscale: str = COLOURSCALE,
                 zmid: float | None = None, showscale: bool = True, zrange=None,
-                highlight: list[int] | None = None, colorbar_x: float | None = None) -> list:
-    """The traces of one grid panel: walls, the value heatmap, marks, arrows, highlights."""
+                highlight: list[int] | None = None, colorbar_x: float | None = None,
+                clickable: bool = False) -> list:
+    """The traces of one grid panel: walls, the value heatmap, marks, arrows, highlights.
+
+    ``clickable`` adds a nearly transparent marker on every cell, carrying its state in
+    ``customdata``: heatmaps report no point selections, markers do.
+    """
     h, w = mdp.grid_shape
     grid = grid_of(mdp, per_state)
     labels = np.full((h, w), "", dtype=object)
@@ -93,6 +98,11 @@ def grid_traces(mdp: FiniteMDP, per_state: np.ndarray, *, kinds: np.ndarray | No
     traces += _cell_marks(mdp, kinds)
     if policy is not None and mdp.action_deltas:
         traces.append(_policy_arrows(mdp, policy))
+    if clickable:
+        cells = np.flatnonzero(mdp.coords[:, 0] >= 0)
+        traces.append(go.Scatter(x=mdp.coords[cells, 1], y=mdp.coords[cells, 0], mode="markers",
+                                 customdata=cells, marker=dict(symbol="square", size=18, opacity=0.01),
+                                 hoverinfo="none", showlegend=False, name="cells"))
     if highlight:
         idx = [s for s in highlight if mdp.coords[s, 0] >= 0]
         traces.append(go.Scatter(x=mdp.coords[idx, 1], y=mdp.coords[idx, 0], mode="markers",

@@ -68,3 +68,20 @@ def test_maze_page_shows_the_value_heatmap(server, tmp_path):
         page.screenshot(path=str(tmp_path / "maze.png"))
         browser.close()
     assert n_cells == 104  # the four-room's accessible cells, one heatmap cell each
+
+
+def test_clicking_a_cell_shows_its_expected_trace(server):
+    with sync_playwright() as p:
+        browser = p.chromium.launch(executable_path=CHROMIUM, args=FLAGS)
+        page = browser.new_page(viewport={"width": 1500, "height": 2600})
+        page.goto(server, timeout=60_000)
+        page.get_by_text("Credit assignment").first.click()
+        page.get_by_text("The expected trace of a state").wait_for(timeout=60_000)
+        page.wait_for_function("() => document.querySelectorAll('.js-plotly-plot').length >= 3", timeout=60_000)
+        page.wait_for_timeout(1000)
+        learned = page.locator(".js-plotly-plot").nth(1)   # after the animation: learned z(s)
+        area = learned.locator(".nsewdrag").first.bounding_box()
+        # The open world's top-left cell, state (0,0), where every episode starts.
+        page.mouse.click(area["x"] + area["width"] * 0.05, area["y"] + area["height"] * 0.05)
+        page.get_by_text("learned z((0,0))").wait_for(timeout=60_000)
+        browser.close()
