@@ -23,6 +23,13 @@ def free_port() -> int:
         return s.getsockname()[1]
 
 
+def open_page(page, title: str) -> None:
+    """Click the sidebar's navigation link (the home page's text names the pages too)."""
+    link = page.locator("[data-testid='stSidebarNav'] a", has_text=title)
+    link.wait_for(timeout=60_000)
+    link.click()
+
+
 @pytest.fixture(scope="module")
 def server():
     port = free_port()
@@ -53,7 +60,7 @@ def test_maze_page_shows_the_value_heatmap(server, tmp_path):
         browser = p.chromium.launch(executable_path=CHROMIUM, args=FLAGS)
         page = browser.new_page(viewport={"width": 1400, "height": 1000})
         page.goto(server, timeout=60_000)
-        page.get_by_text("Maze & values").first.click()
+        open_page(page, "Maze & values")
         page.wait_for_selector(".js-plotly-plot", timeout=60_000)
         page.wait_for_function(
             "() => [...document.querySelectorAll('.js-plotly-plot')]"
@@ -75,7 +82,7 @@ def test_clicking_a_cell_shows_its_expected_trace(server):
         browser = p.chromium.launch(executable_path=CHROMIUM, args=FLAGS)
         page = browser.new_page(viewport={"width": 1500, "height": 2600})
         page.goto(server, timeout=60_000)
-        page.get_by_text("Credit assignment").first.click()
+        open_page(page, "Credit assignment")
         page.get_by_text("The expected trace of a state").wait_for(timeout=60_000)
         page.wait_for_function("() => document.querySelectorAll('.js-plotly-plot').length >= 3", timeout=60_000)
         page.wait_for_timeout(1000)
