@@ -47,7 +47,8 @@ def method_controls(key: str, default: str) -> FeatureSpec | None:
         st.caption(f"One-hot features have {dim} dimensions, one per state.")
     else:
         dim = st.slider("Dimension d", min_value=method.min_dim, max_value=max(top, method.min_dim),
-                        value=min(10, top), key=f"{key}_{name}_dim", help=f"At most {top} here.")
+                        value=min(10, top), step=method.dim_step, key=f"{key}_{name}_dim",
+                        help=f"At most {top} here.")
     try:
         return FeatureSpec.of(name, dim, seed, **params)
     except InputError as err:
@@ -107,9 +108,10 @@ with curve_tab:
                             default=[spec.method] if spec.method != "onehot" else ["pvf"],
                             format_func=lambda n: rlcore.REGISTRY[n].label, key="curve_methods",
                             help="Each at its default hyperparameters (the one chosen above with its settings).")
-    top = min([rlcore.REGISTRY[m].max_dim(mdp, dict(FeatureSpec.of(m, 1).params)) for m in chosen] + [MAX_APP_DIM // 2])
-    dims = np.unique(np.linspace(1, top, min(CURVE_POINTS, top)).round().astype(int))
-    bases = [spec if name == spec.method else FeatureSpec.of(name, 1) for name in chosen]
+    top = min([rlcore.REGISTRY[m].max_dim(mdp, rlcore.REGISTRY[m].defaults()) for m in chosen] + [MAX_APP_DIM // 2])
+    step = max(rlcore.REGISTRY[m].dim_step for m in chosen) if chosen else 1
+    dims = np.unique(np.linspace(step, top, min(CURVE_POINTS, top)) // step * step).astype(int)
+    bases = [spec if name == spec.method else FeatureSpec.of(name, rlcore.REGISTRY[name].min_dim) for name in chosen]
     # Nested bases (PVFs) need one build for the whole curve and are drawn at once; the
     # others train once per dimension, so they wait for the button.
     slow = [b for b in bases if not rlcore.REGISTRY[b.method].nested]

@@ -138,14 +138,15 @@ def test_mse_curves_of_several_methods_on_one_plot():
     at = fresh("two-room-small")
     at.switch_page("pages/representations.py")
     at.run()
-    at.multiselect(key="curve_methods").set_value(["pvf", "random", "krylov"])
+    at.multiselect(key="curve_methods").set_value(["pvf", "random", "krylov", "graphwave"])
     at.run()
     assert not at.exception
     at.button(key="curve_go").click()
     at.run()
     assert not at.exception and not at.error
     curve = [c for c in at.get("plotly_chart") if "MSE of the least-squares fit" in c.proto.spec]
-    assert curve and all(name in curve[0].proto.spec for name in ("Proto-value functions", "Random", "Krylov"))
+    assert curve and all(name in curve[0].proto.spec for name in ("Proto-value functions", "Random", "Krylov",
+                                                                  "GraphWave"))
 
 
 def test_a_shared_link_opens_the_same_features():

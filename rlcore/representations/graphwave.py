@@ -176,4 +176,5 @@ GRAPHWAVE = register(Method(
     ) + GRAPH_PARAMS,
     max_dim=lambda mdp, params: 2 * mdp.n_states,
     min_dim=2,
+    dim_step=2,
 ))

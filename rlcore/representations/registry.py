@@ -58,6 +58,7 @@ class Param:
 class Method:
     """A registered representation; ``max_dim(mdp, params)`` bounds the dimension.
 
+    ``dim_step`` is the spacing of valid dimensions (GraphWave's come in pairs);
     ``nested`` says that the first ``d`` columns of the features at dimension ``D > d``
     are the features at dimension ``d`` (PVFs), so a curve over ``d`` needs one build.
     """
@@ -69,6 +70,7 @@ class Method:
     params: tuple[Param, ...] = ()
     max_dim: Callable[[FiniteMDP, dict], int] = lambda mdp, params: mdp.n_states
     min_dim: int = 1
+    dim_step: int = 1
     nested: bool = False
 
     def defaults(self) -> dict:
