@@ -8,16 +8,15 @@ whatever modules that package holds.
 from __future__ import annotations
 
 import argparse
-import importlib
 import json
 import os
-import pkgutil
 import sys
 
 import numpy as np
 
 from . import commands
 from .errors import InputError
+from .plugins import import_submodules
 
 
 class _Parser(argparse.ArgumentParser):
@@ -27,16 +26,10 @@ class _Parser(argparse.ArgumentParser):
         raise InputError(f"{self.prog}: {message}")
 
 
-def _command_modules():
-    for info in sorted(pkgutil.iter_modules(commands.__path__), key=lambda m: m.name):
-        if not info.name.startswith("_"):
-            yield importlib.import_module(f"{commands.__name__}.{info.name}")
-
-
 def build_parser() -> argparse.ArgumentParser:
     parser = _Parser(prog="python -m rlcore", description="Reproduce the thesis's computations as JSON.")
     sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
-    for module in _command_modules():
+    for module in import_submodules(commands.__name__, commands.__path__):
         p = sub.add_parser(module.NAME, help=module.HELP, description=module.HELP)
         module.add_arguments(p)
         p.set_defaults(run=module.run)

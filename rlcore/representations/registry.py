@@ -19,6 +19,7 @@ import numpy as np
 
 from ..errors import InputError
 from ..mdp import FiniteMDP
+from ..plugins import Registry
 
 
 @dataclass(frozen=True)
@@ -83,22 +84,16 @@ class Method:
         raise KeyError(name)
 
 
-REGISTRY: dict[str, Method] = {}
+REGISTRY: Registry = Registry("method")
 
 
 def register(method: Method) -> Method:
     """Add ``method`` to the registry (module import time)."""
-    if method.name in REGISTRY:
-        raise ValueError(f"representation {method.name!r} registered twice")
-    REGISTRY[method.name] = method
-    return method
+    return REGISTRY.add(method.name, method)
 
 
 def get_method(name: str) -> Method:
-    try:
-        return REGISTRY[name]
-    except KeyError:
-        raise InputError(f"Unknown method {name!r}; choose one of {', '.join(sorted(REGISTRY))}.") from None
+    return REGISTRY.lookup(name)
 
 
 @dataclass(frozen=True)

@@ -9,12 +9,10 @@ that data: computation and plotting are separate, and the app and the CLI
 
 from __future__ import annotations
 
-import importlib
-import pkgutil
 from dataclasses import dataclass
 from typing import Any, Callable
 
-from ..errors import InputError
+from ..plugins import Registry, import_submodules
 
 
 @dataclass(frozen=True)
@@ -29,22 +27,15 @@ class Study:
     summary: Callable[[dict[str, Any]], str] = lambda data: ""
 
 
-STUDIES: dict[str, Study] = {}
+STUDIES: Registry = Registry("study", "`reproduce --list` lists them")
 
 
 def register_study(study: Study) -> Study:
-    if study.id in STUDIES:
-        raise ValueError(f"study {study.id!r} registered twice")
-    STUDIES[study.id] = study
-    return study
+    return STUDIES.add(study.id, study)
 
 
 def get_study(study_id: str) -> Study:
-    try:
-        return STUDIES[study_id]
-    except KeyError:
-        raise InputError(f"Unknown study {study_id!r}; `reproduce --list` lists them.") from None
+    return STUDIES.lookup(study_id)
 
 
-for _info in sorted(pkgutil.iter_modules(__path__), key=lambda m: m.name):
-    importlib.import_module(f"{__name__}.{_info.name}")
+import_submodules(__name__, __path__)
