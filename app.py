@@ -28,12 +28,14 @@ def home():
         "- **Credit assignment**: TD(0), TD(λ) and expected traces ET(λ) learning from the same episodes, "
         "animated side by side, and the multi-chain of Chapter 6.\n"
         "- **Studies**: the thesis's figures and tables recomputed, its claim beside the measured result.\n\n"
-        "Pick an environment in the sidebar: a preset of the thesis, a maze you type, or a maze file."
+        "Pick an environment in the sidebar: a preset of the thesis, a maze you type, or a maze file; "
+        "or follow the **Guided tour**, six steps through the thesis for a class."
     )
 
 
 PAGES = [
     st.Page(home, title="About", icon="🏠", default=True),
+    st.Page("pages/tour.py", title="Guided tour", icon="🎓"),
     st.Page("pages/maze.py", title="Maze & values", icon="🗺️"),
     st.Page("pages/representations.py", title="Representations", icon="🧩"),
     st.Page("pages/credit.py", title="Credit assignment", icon="⏳"),

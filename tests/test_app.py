@@ -8,7 +8,7 @@ from streamlit.testing.v1 import AppTest
 import rlcore
 
 APP = str(Path(__file__).resolve().parent.parent / "app.py")
-PAGES = ["pages/maze.py", "pages/representations.py", "pages/credit.py", "pages/studies.py"]
+PAGES = ["pages/maze.py", "pages/representations.py", "pages/credit.py", "pages/studies.py", "pages/tour.py"]
 PLOT_PAGES = PAGES[:3]
 ENV_PAGES = PAGES[:2]  # pages that draw the sidebar environment
 
@@ -160,3 +160,20 @@ def test_a_shared_link_opens_the_same_features():
     assert at.selectbox(key="rep0_method").value == "random"
     assert at.slider(key="rep0_random_dim").value == 7
 
+
+def test_the_guided_tour_opens_each_step_on_its_settings():
+    from pages.tour import STEPS
+
+    for k, step in enumerate(STEPS):
+        at = fresh()
+        at.switch_page("pages/tour.py")
+        at.run()
+        assert not at.exception
+        at.button(key=f"tour_{k}").click()
+        at.run()
+        assert not at.exception and not at.error, step["title"]
+        for key, value in step["state"].items():
+            assert at.session_state[key] == value, (step["title"], key)
+        titles = {"pages/maze.py": "Maze & values", "pages/representations.py": "Representations",
+                  "pages/credit.py": "Credit assignment", "pages/studies.py": "Studies"}
+        assert at.title[0].value.startswith(titles[step["page"]])
