@@ -71,6 +71,8 @@ compare = st.toggle("Compare two representations side by side", key="rep_compare
 V = _ui.values(choice, target)
 kinds = _ui.kinds(choice)
 
+if compare:  # the target once, above the two representations
+    st.plotly_chart(plots.state_map(mdp, V, f"true V ({target} policy)", kinds=kinds, height=330), key="rep_true")
 columns = st.columns(2) if compare else [st.container()]
 specs = []
 for k, col in enumerate(columns):
