@@ -5,7 +5,7 @@ import streamlit as st
 
 from pages import _ui
 from rlcore import InputError, multichain_mdp, plots
-from rlcore.credit import constant, per_episode, per_visit
+from rlcore.credit import constant, per_episode, per_visit, rmse
 
 #: Frames sent to the browser for one animation: keeps the page light and the play smooth.
 MAX_FRAMES = 600
@@ -96,8 +96,8 @@ with open_tab:
     st.caption("▶ plays in the browser; drag the slider to step. ★ marks a frame where a reward arrived; "
                "the pink line is the current episode's trajectory.")
 
-    err = {label: float(np.sqrt(np.mean((frames.values[-1, k] - frames.true_values)[~mdp.terminal] ** 2)))
-           for k, label in enumerate(frames.labels)}
+    final = rmse(frames.values[-1].astype(float), frames.true_values, mdp.terminal)
+    err = dict(zip(frames.labels, final))
     st.markdown("**RMSE against the true values after the last episode:** " +
                 " · ".join(f"{k} {v:.3g}" for k, v in err.items()))
 

@@ -52,6 +52,7 @@ from dataclasses import dataclass
 
 import numpy as np
 import scipy.sparse as sp
+from scipy.special import expit
 
 from ..mdp import FiniteMDP
 from ..sampling import random_walks
@@ -147,10 +148,6 @@ def _scatter(index: np.ndarray, coefficient: np.ndarray, rows: np.ndarray, size:
     return m @ rows
 
 
-def _sigmoid(x: np.ndarray) -> np.ndarray:
-    return 0.5 * (1.0 + np.tanh(0.5 * x))
-
-
 def sample_pairs(corpus: Corpus, weights: np.ndarray, samples: int,
                  rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """``(centre tokens, context tokens, offsets)``: ``samples`` offsets per position, ``P(k) ∝ w_k``."""
@@ -196,7 +193,7 @@ def train_state2vec(corpus: Corpus, dim: int, rng: np.random.Generator, discount
             contexts = np.concatenate([v[:, None], neg], axis=1)          # B x (1 + negative)
             wu, cc = W_in[u], W_out[contexts]
             # d/dx log sigma(x) for the true successor, d/dx log sigma(-x) for the negatives.
-            g = -_sigmoid(np.einsum("bkd,bd->bk", cc, wu))
+            g = -expit(np.einsum("bkd,bd->bk", cc, wu))
             g[:, 0] += 1.0
             grad_in = np.einsum("bk,bkd->bd", g, cc)
             W_out += _scatter(contexts, step * g, wu, V)

@@ -32,6 +32,7 @@ from dataclasses import dataclass
 
 import numpy as np
 import scipy.sparse as sp
+from scipy.special import expit
 
 from ..errors import InputError
 from ..mdp import FiniteMDP
@@ -81,10 +82,6 @@ def _softplus(x: np.ndarray) -> np.ndarray:
     return np.logaddexp(0.0, x)
 
 
-def _sigmoid(x: np.ndarray) -> np.ndarray:
-    return 0.5 * (1.0 + np.tanh(0.5 * x))
-
-
 def encode(problem: VGAEProblem, params: dict) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """``(pre-activation of layer 1, A_hat H, mu, log sigma)``."""
     pre = problem.A_hat @ params["W0"]
@@ -103,7 +100,7 @@ def loss_and_gradients(problem: VGAEProblem, params: dict, eps: np.ndarray) -> t
     bce = pw * y * _softplus(-logits) + (1.0 - y) * _softplus(logits)
     recon = problem.norm * bce.mean()
     kl = (0.5 / n) * np.mean(np.sum(1.0 + 2.0 * log_sigma - mu ** 2 - sigma ** 2, axis=1))
-    p = _sigmoid(logits)
+    p = expit(logits)
     G = problem.norm / (n * n) * (pw * y * (p - 1.0) + (1.0 - y) * p)
     dZ = (G + G.T) @ Z
     d_mu = dZ + mu / (n * n)
