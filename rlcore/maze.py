@@ -146,7 +146,7 @@ def maze_to_mdp(maze: Maze, dynamics: GridDynamics = GridDynamics()) -> FiniteMD
     index = {cell: i for i, cell in enumerate(cells)}
     n = len(cells)
     h, w = maze.shape
-    kind = np.array([maze.rows[r][c] for r, c in cells])
+    kind = cell_kinds(maze)
     terminal = kind == GOAL
     enter_reward = np.where(kind == GOAL, dynamics.goal_reward,
                             np.where(kind == DANGER, dynamics.danger_reward, 0.0))

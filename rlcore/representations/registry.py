@@ -77,12 +77,6 @@ class Method:
     def defaults(self) -> dict:
         return {p.name: p.default for p in self.params}
 
-    def param(self, name: str) -> Param:
-        for p in self.params:
-            if p.name == name:
-                return p
-        raise KeyError(name)
-
 
 REGISTRY: Registry = Registry("method")
 
