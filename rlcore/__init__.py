@@ -11,6 +11,12 @@ from .credit import (
     expected_visits, multichain_features, multichain_history, per_episode, per_visit, run_control,
     run_prediction, sample_streams, sparse_from_dense, tabular_features, td, td_fixed_point,
 )
+from .control import (
+    GRPIConfig, GRPIResult, LSPIResult, SampleTable, StepsReport, accessible_states, as_policy_matrix,
+    average_return, block_features, collect, expected_return, expected_steps, greedy_actions, grpi,
+    intended_moves, linear_q_learning, lspi, lstd, lstdq, node2vec_samples, optimal_actions, q_values,
+    rollout_returns, rollout_steps, state_action_features, states_seen, steps_to_goal, tabular_q_learning,
+)
 from .environments import (
     MAZE_PRESETS, PRESETS, graph_mdp, load_env, load_maze, low_stretch_tree, multichain_mdp,
     open_grid_maze, open_world_mdp, three_room_maze, torus_mdp, tree_mdp,
@@ -23,7 +29,7 @@ from .representations import REGISTRY, FeatureSpec, Method, Param, compute_featu
 from .representations.graphwave import characteristic_function, graphwave_embedding
 from .representations.krylov import bellman_error_basis, krylov_basis
 from .representations.pvf import fix_signs, smallest_eigenpairs
-from .representations.state2vec import corpus_from_walks, expected_loss, state_action_embeddings, train_state2vec
+from .representations.state2vec import corpus_from_transitions, corpus_from_walks, expected_loss, state_action_embeddings, train_state2vec
 from .representations.successor import successor_matrix
 from .representations.vgae import loss_and_gradients, train_vgae
 from .skipgram import skipgram_embedding

@@ -4,7 +4,9 @@ Graph-based methods (PVFs, node2vec, ...) run either on the ground-truth graph o
 the MDP or on the graph estimated from samples (thesis Alg. 1 in §4.3: sample
 collection, then ``embed(D, d)``).  The sample set is ``n_walks`` random walks of
 ``walk_steps`` steps under the random policy (§4.3.1: 100 walks of length 100), drawn
-with the method's Generator so the whole pipeline follows the spec's seed.
+with the method's Generator so the whole pipeline follows the spec's seed, unless a
+sample set ``data`` is given: then the graph is estimated from exactly those samples
+(GRPI's ``embed(D, d)``).
 """
 
 from __future__ import annotations
@@ -14,7 +16,7 @@ import scipy.sparse as sp
 
 from ..graphs import estimated_graph, ground_truth_graph
 from ..mdp import FiniteMDP
-from ..sampling import random_walks
+from ..sampling import Transitions, random_walks
 from .registry import Param
 
 GRAPH_PARAMS = (
@@ -26,9 +28,12 @@ GRAPH_PARAMS = (
 )
 
 
-def state_graph(mdp: FiniteMDP, params: dict, rng: np.random.Generator) -> sp.csr_matrix:
-    """The adjacency of the ground-truth or the estimated graph, as ``params['graph']`` says."""
+def state_graph(mdp: FiniteMDP, params: dict, rng: np.random.Generator,
+                data: Transitions | None = None) -> sp.csr_matrix:
+    """The adjacency of the ground-truth or the estimated graph, as ``params['graph']`` says;
+    the estimate joins the consecutive states of ``data`` when given, else of
+    ``sample_walks`` fresh random walks of ``sample_steps`` steps."""
     if params["graph"] == "true":
         return ground_truth_graph(mdp)
-    samples = random_walks(mdp, params["sample_walks"], params["sample_steps"], rng)
+    samples = data if data is not None else random_walks(mdp, params["sample_walks"], params["sample_steps"], rng)
     return estimated_graph(mdp.n_states, samples)

@@ -49,6 +49,7 @@ from scipy.special import ive
 from ..errors import InputError
 from ..graphs import laplacian
 from ..mdp import FiniteMDP
+from ..sampling import Transitions
 from .common import GRAPH_PARAMS, state_graph
 from .registry import Method, Param, register
 
@@ -158,9 +159,10 @@ def graphwave_embedding(W: sp.spmatrix, dim: int, scale: float = 0.0, t_max: flo
     return np.hstack([phi.real, phi.imag])
 
 
-def graphwave_features(mdp: FiniteMDP, dim: int, rng: np.random.Generator, params: dict) -> np.ndarray:
+def graphwave_features(mdp: FiniteMDP, dim: int, rng: np.random.Generator, params: dict,
+                       data: Transitions | None = None) -> np.ndarray:
     """GraphWave on the ground-truth or estimated state graph."""
-    return graphwave_embedding(state_graph(mdp, params, rng), dim, params["scale"], params["t_max"])
+    return graphwave_embedding(state_graph(mdp, params, rng, data), dim, params["scale"], params["t_max"])
 
 
 GRAPHWAVE = register(Method(
@@ -168,6 +170,7 @@ GRAPHWAVE = register(Method(
     label="GraphWave",
     description="Characteristic functions of heat-kernel wavelets, [Re, Im] at d/2 points (§4.1.3.3).",
     build=graphwave_features,
+    uses_data=True,
     params=(
         Param("scale", 0.0, "GraphWave heat-kernel scale s; 0 = automatic from the Laplacian's "
               "spectrum (midpoint of the paper's [s_min, s_max]).", float, low=0.0),

@@ -21,6 +21,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..mdp import FiniteMDP
+from ..sampling import Transitions
 from ..skipgram import skipgram_embedding
 from ..walks import node2vec_walks
 from .common import GRAPH_PARAMS, state_graph
@@ -42,9 +43,10 @@ SKIPGRAM_PARAMS = (
 )
 
 
-def node2vec_features(mdp: FiniteMDP, dim: int, rng: np.random.Generator, params: dict) -> np.ndarray:
+def node2vec_features(mdp: FiniteMDP, dim: int, rng: np.random.Generator, params: dict,
+                      data: Transitions | None = None) -> np.ndarray:
     """Skip-gram embeddings of eq.-4.5 walks on the state graph; zero rows for isolated states."""
-    W = state_graph(mdp, params, rng)
+    W = state_graph(mdp, params, rng, data)
     connected = np.flatnonzero(np.diff(W.tocsr().indptr) > 0)
     walks = node2vec_walks(W, params["num_walks"], params["walk_length"], params["p"], params["q"],
                            rng, starts=connected)
@@ -58,5 +60,6 @@ NODE2VEC = register(Method(
     description="Skip-gram embeddings of second-order biased random walks with return p and "
                 "in-out q (§4.1.3.1, eq. 4.5).",
     build=node2vec_features,
+    uses_data=True,
     params=WALK_PARAMS + SKIPGRAM_PARAMS + GRAPH_PARAMS,
 ))

@@ -20,6 +20,7 @@ import scipy.sparse.linalg as spla
 
 from ..graphs import laplacian
 from ..mdp import FiniteMDP
+from ..sampling import Transitions
 from .common import GRAPH_PARAMS, state_graph
 from .registry import Method, Param, register
 
@@ -51,9 +52,10 @@ def smallest_eigenpairs(L: sp.spmatrix, k: int) -> tuple[np.ndarray, np.ndarray]
     return vals, fix_signs(vecs)
 
 
-def pvf_features(mdp: FiniteMDP, dim: int, rng: np.random.Generator, params: dict) -> np.ndarray:
+def pvf_features(mdp: FiniteMDP, dim: int, rng: np.random.Generator, params: dict,
+                 data: Transitions | None = None) -> np.ndarray:
     """PVFs of the ground-truth or estimated graph (combinatorial or normalised Laplacian)."""
-    W = state_graph(mdp, params, rng)
+    W = state_graph(mdp, params, rng, data)
     return smallest_eigenpairs(laplacian(W, params["laplacian"] == "normalized"), dim)[1]
 
 
@@ -62,6 +64,7 @@ PVF = register(Method(
     label="Proto-value functions",
     description="The d smoothest eigenvectors of the graph Laplacian (§3.3.1, §4.1.2).",
     build=pvf_features,
+    uses_data=True,
     nested=True,
     params=(Param("laplacian", "combinatorial", "Laplacian: 'combinatorial' L = D - W or "
                   "'normalized' I - D^-1/2 W D^-1/2 (eq. 3.10).", str,

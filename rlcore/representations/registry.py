@@ -1,7 +1,9 @@
 """The representation interface: a registry of feature constructors and their specs.
 
 A method maps ``(mdp, dim, rng, params) -> features``, an ``S x dim`` array with one
-row per state.  Each method declares its hyperparameters once, as :class:`Param`
+row per state.  A method learned from samples (``uses_data``) also accepts
+``data=``: a :class:`~rlcore.sampling.Transitions` set ``D`` to learn from (GRPI's
+``embed(D, d)``, thesis Alg. 1 in §4.3) instead of the samples it would draw itself.  Each method declares its hyperparameters once, as :class:`Param`
 records with defaults, bounds and help text: the CLI builds its flags from them, the
 app its widgets, and the tests their default settings, so defaults live in one place.
 
@@ -20,6 +22,7 @@ import numpy as np
 from ..errors import InputError
 from ..mdp import FiniteMDP
 from ..plugins import Registry
+from ..sampling import Transitions
 
 
 @dataclass(frozen=True)
@@ -62,6 +65,7 @@ class Method:
     ``dim_step`` is the spacing of valid dimensions (GraphWave's come in pairs);
     ``nested`` says that the first ``d`` columns of the features at dimension ``D > d``
     are the features at dimension ``d`` (PVFs), so a curve over ``d`` needs one build.
+    ``uses_data`` says that ``build`` takes ``data=`` (a sample set to learn from).
     """
 
     name: str
@@ -73,6 +77,7 @@ class Method:
     min_dim: int = 1
     dim_step: int = 1
     nested: bool = False
+    uses_data: bool = False
 
     def defaults(self) -> dict:
         return {p.name: p.default for p in self.params}
@@ -138,11 +143,20 @@ def check_dimension(mdp: FiniteMDP, spec: FeatureSpec) -> None:
         )
 
 
-def compute_features(mdp: FiniteMDP, spec: FeatureSpec) -> np.ndarray:
-    """The ``S x dim`` features of ``spec`` on ``mdp``; same spec, same numbers."""
+def compute_features(mdp: FiniteMDP, spec: FeatureSpec, data: "Transitions | None" = None) -> np.ndarray:
+    """The ``S x dim`` features of ``spec`` on ``mdp``; same spec (and data), same numbers.
+
+    With ``data`` (a :class:`~rlcore.sampling.Transitions` set ``D``), methods that learn
+    from samples (``uses_data``) learn from exactly those samples: the estimated graph
+    of ``D`` (``graph = "estimated"``), state2vec's trajectories, the SR's estimate.
+    Methods that use no samples (one-hot, random, the ground-truth graph's PVFs, ...)
+    ignore it.
+    """
     check_dimension(mdp, spec)
     rng = np.random.default_rng(spec.seed)
-    features = np.asarray(get_method(spec.method).build(mdp, spec.dim, rng, spec.kwargs), dtype=float)
+    method = get_method(spec.method)
+    extra = {"data": data} if data is not None and method.uses_data else {}
+    features = np.asarray(method.build(mdp, spec.dim, rng, spec.kwargs, **extra), dtype=float)
     if features.shape != (mdp.n_states, spec.dim):
         raise RuntimeError(f"{spec.method} returned shape {features.shape}, expected {(mdp.n_states, spec.dim)}")
     return features

@@ -36,7 +36,8 @@ weigh offset ``k`` by ``(H - k + 1) / H``.)  :func:`expected_loss` evaluates ``-
 that the offsets follow ``w_k / Z`` and that ``-J`` falls over training.
 
 **Trajectories.**  ``num_walks`` walks of ``walk_length`` steps of the random policy
-(§5.4: 300 walks of 100 steps, gamma 0.8), cut where they enter a terminal state:
+(§5.4: 300 walks of 100 steps, gamma 0.8), or the walks of a given sample set ``data``
+(GRPI's ``embed(D, d)``), cut where they enter a terminal state:
 the terminal state ends its trajectory, paired with an action drawn from the policy,
 and the restarted walk is a new trajectory (no neighbours across the reset).
 
@@ -55,7 +56,7 @@ import scipy.sparse as sp
 from scipy.special import expit
 
 from ..mdp import FiniteMDP
-from ..sampling import random_walks
+from ..sampling import Transitions, random_walks
 from .registry import Method, Param, register
 
 #: Pairs per SGD step (their gradients are summed, Hogwild-style, as one update).
@@ -84,7 +85,15 @@ def corpus_from_walks(mdp: FiniteMDP, n_walks: int, walk_length: int, rng: np.ra
                       policy: np.ndarray | None = None) -> Corpus:
     """Random-policy walks cut into trajectories at terminal states (module docstring)."""
     pi = mdp.uniform_policy() if policy is None else np.asarray(policy, float)
-    data = random_walks(mdp, n_walks, walk_length, rng, pi)
+    return corpus_from_transitions(mdp, random_walks(mdp, n_walks, walk_length, rng, pi), rng, pi)
+
+
+def corpus_from_transitions(mdp: FiniteMDP, data: Transitions, rng: np.random.Generator,
+                            policy: np.ndarray | None = None) -> Corpus:
+    """The trajectories of a sample set: ``data`` cut at terminal states and where its
+    ``episode`` changes; a terminal state closes its trajectory with an action drawn
+    from ``policy`` (default the random policy), as in the module docstring."""
+    pi = mdp.uniform_policy() if policy is None else np.asarray(policy, float)
     A = mdp.n_actions
     into_terminal = np.flatnonzero(mdp.terminal[data.s_next])
     last_actions = np.array([rng.choice(A, p=pi[s]) for s in data.s_next[into_terminal]], dtype=np.int64)
@@ -213,21 +222,28 @@ def state_features_from_pairs(Phi: np.ndarray, corpus: Corpus, policy: np.ndarra
     return np.einsum("sa,sad->sd", w, Phi.reshape(S, A, -1))
 
 
-def _train(mdp: FiniteMDP, dim: int, rng: np.random.Generator, params: dict) -> tuple[np.ndarray, Corpus]:
-    corpus = corpus_from_walks(mdp, params["num_walks"], params["walk_length"], rng)
+def _train(mdp: FiniteMDP, dim: int, rng: np.random.Generator, params: dict,
+           data: Transitions | None = None) -> tuple[np.ndarray, Corpus]:
+    if data is None:
+        corpus = corpus_from_walks(mdp, params["num_walks"], params["walk_length"], rng)
+    else:
+        corpus = corpus_from_transitions(mdp, data, rng)
     Phi = train_state2vec(corpus, dim, rng, params["discount"], params["horizon"], params["weighting"],
                           params["negative"], params["samples"], params["epochs"], params["lr"])[0]
     return Phi, corpus
 
 
-def state_action_embeddings(mdp: FiniteMDP, dim: int, rng: np.random.Generator, params: dict) -> np.ndarray:
-    """``Phi(s, a)`` as an ``(S * A) x dim`` array, row ``s * A + a`` (for LSPI, eq. 5.12)."""
-    return _train(mdp, dim, rng, params)[0]
+def state_action_embeddings(mdp: FiniteMDP, dim: int, rng: np.random.Generator, params: dict,
+                            data: Transitions | None = None) -> np.ndarray:
+    """``Phi(s, a)`` as an ``(S * A) x dim`` array, row ``s * A + a`` (for LSPI, eq. 5.12);
+    trained on the trajectories of ``data`` when given, else on fresh random walks."""
+    return _train(mdp, dim, rng, params, data)[0]
 
 
-def state2vec_features(mdp: FiniteMDP, dim: int, rng: np.random.Generator, params: dict) -> np.ndarray:
+def state2vec_features(mdp: FiniteMDP, dim: int, rng: np.random.Generator, params: dict,
+                       data: Transitions | None = None) -> np.ndarray:
     """State features: the policy-weighted mean of the state-action embeddings."""
-    Phi, corpus = _train(mdp, dim, rng, params)
+    Phi, corpus = _train(mdp, dim, rng, params, data)
     return state_features_from_pairs(Phi, corpus, mdp.uniform_policy())
 
 
@@ -237,6 +253,7 @@ STATE2VEC = register(Method(
     description="State-action embeddings from random-policy trajectories, every successor a "
                 "neighbour discounted by gamma^(j-i) (§5.3); states average their actions.",
     build=state2vec_features,
+    uses_data=True,
     params=(
         Param("num_walks", 300, "Number of random walks sampled (state2vec §5.4: 300).", int, low=1),
         Param("walk_length", 100, "Steps per random walk (state2vec §5.4: 100).", int, low=1),

@@ -37,6 +37,7 @@ from scipy.sparse.csgraph import shortest_path
 
 from ..errors import InputError
 from ..mdp import FiniteMDP
+from ..sampling import Transitions
 from ..skipgram import skipgram_embedding
 from .common import GRAPH_PARAMS, state_graph
 from .registry import Method, Param, register
@@ -158,9 +159,10 @@ def multilayer_walks(f: np.ndarray, num_walks: int, walk_length: int, stay: floa
     return walks
 
 
-def struc2vec_features(mdp: FiniteMDP, dim: int, rng: np.random.Generator, params: dict) -> np.ndarray:
+def struc2vec_features(mdp: FiniteMDP, dim: int, rng: np.random.Generator, params: dict,
+                       data: Transitions | None = None) -> np.ndarray:
     """Skip-gram embeddings of multilayer structural walks; zero rows for isolated states."""
-    W = sp.csr_matrix(state_graph(mdp, params, rng))
+    W = sp.csr_matrix(state_graph(mdp, params, rng, data))
     connected = np.flatnonzero(np.diff(((W + W.T) > 0).tocsr().indptr) > 0)
     if connected.size > MAX_STATES:
         raise InputError(f"struc2vec compares every pair of states and handles at most {MAX_STATES} "
@@ -181,6 +183,7 @@ STRUC2VEC = register(Method(
     description="Skip-gram embeddings of walks on a multilayer graph of structural (degree-sequence "
                 "DTW) similarity (§4.1.3.2, eq. 4.6).",
     build=struc2vec_features,
+    uses_data=True,
     params=(
         Param("layers", 6, "Deepest ring compared, K (OPT3 of struc2vec; capped by the graph's diameter).",
               int, low=0),

@@ -13,6 +13,7 @@ ends the sum), so that ``V_pi = Psi r_pi``.  ``Psi`` is either
   ``G_t = e_(s_t) + discount_t G_(t+1)`` averaged over the visits of each state; a walk's
   tail is truncated at its last step, so late visits undercount (bias ``<= gamma^(steps left)``).
 
+Given a sample set ``data`` (GRPI's ``embed(D, d)``), the estimates use those samples.
 States never visited get the row ``e_s`` (nothing is known past themselves).
 
 Reduction to ``d`` dimensions (``reduction``):
@@ -123,9 +124,19 @@ def _inverse_operator(A: sp.spmatrix) -> spla.LinearOperator:
     return spla.LinearOperator((n, n), matvec=lu.solve, rmatvec=lambda x: lu.solve(x, trans="T"), dtype=float)
 
 
+def _walk_shape(data: Transitions) -> tuple[int, int]:
+    """``(walks, steps)`` of a sample set made of walks of equal length (as Monte Carlo needs)."""
+    counts = np.bincount(data.episode)
+    if counts.size == 0 or np.any(counts != counts[0]) or np.any(np.diff(data.episode) < 0):
+        raise InputError("The Monte-Carlo SR needs walks of equal length listed walk by walk; "
+                         "use estimate 'td' for these samples.")
+    return counts.size, int(counts[0])
+
+
 def successor_matrix(mdp: FiniteMDP, estimate: str, rng: np.random.Generator, n_walks: int = 100,
-                     steps: int = 100) -> np.ndarray | spla.LinearOperator:
-    """``Psi`` of the random policy: dense when small, an operator ``x -> Psi x`` when large."""
+                     steps: int = 100, data: Transitions | None = None) -> np.ndarray | spla.LinearOperator:
+    """``Psi`` of the random policy: dense when small, an operator ``x -> Psi x`` when large.
+    The estimates use the samples ``data`` when given, else ``n_walks`` fresh walks of ``steps``."""
     n = mdp.n_states
     if estimate == "exact" and n <= DENSE_LIMIT:
         return successor_representation(mdp)
@@ -134,7 +145,12 @@ def successor_matrix(mdp: FiniteMDP, estimate: str, rng: np.random.Generator, n_
     if estimate == "mc" and n > DENSE_LIMIT:
         raise InputError(f"The Monte-Carlo SR is dense: at most {DENSE_LIMIT} states; this environment "
                          f"has {n} (use estimate 'td').")
-    samples = random_walks(mdp, n_walks, steps, rng)
+    if data is None:
+        samples = random_walks(mdp, n_walks, steps, rng)
+    else:
+        samples = data
+        if estimate == "mc":
+            n_walks, steps = _walk_shape(data)
     if estimate == "mc":
         return monte_carlo_sr(n, samples, n_walks, steps)
     A = sp.identity(n, format="csc") - td_discounted_transitions(n, samples)
@@ -143,9 +159,10 @@ def successor_matrix(mdp: FiniteMDP, estimate: str, rng: np.random.Generator, n_
     return _inverse_operator(A)
 
 
-def sr_features(mdp: FiniteMDP, dim: int, rng: np.random.Generator, params: dict) -> np.ndarray:
+def sr_features(mdp: FiniteMDP, dim: int, rng: np.random.Generator, params: dict,
+                data: Transitions | None = None) -> np.ndarray:
     """The ``d``-dimensional reduction of the (exact or estimated) SR (module docstring)."""
-    Psi = successor_matrix(mdp, params["estimate"], rng, params["sample_walks"], params["sample_steps"])
+    Psi = successor_matrix(mdp, params["estimate"], rng, params["sample_walks"], params["sample_steps"], data)
     if not isinstance(Psi, np.ndarray) and dim >= mdp.n_states - 1:
         Psi = Psi @ np.eye(mdp.n_states)  # ARPACK needs d < S - 1; form Psi column by column
     reduce = _top_singular_vectors if params["reduction"] == "svd" else _top_eigenvectors
@@ -158,6 +175,7 @@ SR = register(Method(
     description="The SR of the random policy (eq. 5.13), exact or estimated from walks, reduced to "
                 "its top-d singular or eigen vectors.",
     build=sr_features,
+    uses_data=True,
     params=(
         Param("estimate", "exact", "SR: 'exact' from the model, 'td' (batch TD(0) fixed point on "
               "sampled walks) or 'mc' (every-visit Monte Carlo on sampled walks).", str,

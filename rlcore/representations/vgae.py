@@ -36,6 +36,7 @@ from scipy.special import expit
 
 from ..errors import InputError
 from ..mdp import FiniteMDP
+from ..sampling import Transitions
 from .common import GRAPH_PARAMS, state_graph
 from .registry import Method, Param, register
 
@@ -133,12 +134,13 @@ def train_vgae(W: sp.spmatrix, dim: int, rng: np.random.Generator, hidden: int =
     return encode(problem, params)[2], history
 
 
-def vgae_features(mdp: FiniteMDP, dim: int, rng: np.random.Generator, params: dict) -> np.ndarray:
+def vgae_features(mdp: FiniteMDP, dim: int, rng: np.random.Generator, params: dict,
+                  data: Transitions | None = None) -> np.ndarray:
     """``mu`` of a VGAE trained on the ground-truth or estimated state graph."""
     if mdp.n_states > MAX_STATES:
         raise InputError(f"VGAE's dense decoder handles at most {MAX_STATES} states; this environment has "
                          f"{mdp.n_states}.")
-    W = state_graph(mdp, params, rng)
+    W = state_graph(mdp, params, rng, data)
     return train_vgae(W, dim, rng, params["hidden"], params["epochs"], params["lr"])[0]
 
 
@@ -147,6 +149,7 @@ VGAE = register(Method(
     label="Variational graph auto-encoder",
     description="Means of a two-layer GCN encoder trained on the ELBO with an inner-product decoder (§4.1.3.4).",
     build=vgae_features,
+    uses_data=True,
     params=(
         Param("hidden", 32, "Hidden units of the first GCN layer (VGAE; paper: 32).", int, low=1),
         Param("epochs", 200, "Training epochs (full passes over the data).", int, low=1),
