@@ -40,25 +40,32 @@ def _flag(name: str) -> str:
     return "--" + name.replace("_", "-")
 
 
-def add_feature_arguments(p: argparse.ArgumentParser) -> None:
+def add_feature_arguments(p: argparse.ArgumentParser, omit: tuple[str, ...] = (),
+                          rename: dict[str, str] | None = None) -> None:
+    """``--method``, ``--dim``, ``--seed`` and one flag per hyperparameter of any method;
+    hyperparameters in ``omit`` get no flag, those in ``rename`` the flag of their new name
+    (for a command whose own flags already use the name)."""
+    rename = rename or {}
     p.add_argument("--method", required=True, help=f"one of {', '.join(sorted(REGISTRY))}")
     p.add_argument("--dim", type=int, required=True, help="number of features d")
     p.add_argument("--seed", type=int, default=0, help="seed of the method's random generator")
-    seen = set()
+    seen = set(omit)
     for method in REGISTRY.values():
         for param in method.params:
             if param.name in seen:
                 continue
             seen.add(param.name)
-            p.add_argument(_flag(param.name), dest=f"hp_{param.name}", default=None,
-                           help=f"[{method.name}] {param.help} (default {param.default})")
+            p.add_argument(_flag(rename.get(param.name, param.name)), dest=f"hp_{param.name}", default=None,
+                           help=f"[{method.name}] {param.help} (default {param.default})".replace("%", "%%"))
 
 
-def feature_spec(args) -> FeatureSpec:
+def feature_spec(args, rename: dict[str, str] | None = None) -> FeatureSpec:
+    """The :class:`FeatureSpec` of the parsed flags (``rename`` as given to :func:`add_feature_arguments`)."""
+    rename = rename or {}
     method = get_method(args.method)
     names = {p.name for p in method.params}
     given = {k[3:]: v for k, v in vars(args).items() if k.startswith("hp_") and v is not None}
     for name in given:
         if name not in names:
-            raise InputError(f"{_flag(name)} does not apply to {args.method}.")
+            raise InputError(f"{_flag(rename.get(name, name))} does not apply to {args.method}.")
     return FeatureSpec.of(args.method, args.dim, args.seed, **given)

@@ -45,7 +45,7 @@ HORIZON = 100
 MAX_HORIZON = 100_000
 
 
-def _check_horizon(horizon: int) -> int:
+def check_horizon(horizon: int) -> int:
     if isinstance(horizon, bool) or int(horizon) != horizon or not 1 <= horizon <= MAX_HORIZON:
         raise InputError(f"The horizon must be a whole number from 1 to {MAX_HORIZON}, got {horizon}.")
     return int(horizon)
@@ -71,7 +71,7 @@ def optimal_actions(mdp: FiniteMDP) -> np.ndarray:
 def expected_steps(mdp: FiniteMDP, policy: np.ndarray, horizon: int = HORIZON) -> np.ndarray:
     """``E[min(T, horizon)]`` from every state (0 at terminal states; module docstring)."""
     _check_goal(mdp)
-    horizon = _check_horizon(horizon)
+    horizon = check_horizon(horizon)
     M = mdp.continuing_matrix(as_policy_matrix(policy, mdp.n_states, mdp.n_actions))
     h = np.zeros(mdp.n_states)
     for _ in range(horizon):
@@ -82,7 +82,7 @@ def expected_steps(mdp: FiniteMDP, policy: np.ndarray, horizon: int = HORIZON) -
 
 def expected_return(mdp: FiniteMDP, policy: np.ndarray, horizon: int = HORIZON) -> np.ndarray:
     """``E[sum of rewards over at most horizon steps]`` from every state (module docstring)."""
-    horizon = _check_horizon(horizon)
+    horizon = check_horizon(horizon)
     pi = as_policy_matrix(policy, mdp.n_states, mdp.n_actions)
     M, r = mdp.continuing_matrix(pi), mdp.policy_reward(pi)
     g = np.zeros(mdp.n_states)
@@ -119,7 +119,7 @@ def rollout_steps(mdp: FiniteMDP, policy: np.ndarray, rng: np.random.Generator, 
     """Steps to the goal of one rollout from each start (default: every accessible state),
     ``horizon`` for a rollout that does not arrive (§4.3.1 step 4)."""
     _check_goal(mdp)
-    horizon = _check_horizon(horizon)
+    horizon = check_horizon(horizon)
     starts = accessible_states(mdp) if starts is None else starts
     return _rollouts(mdp, policy, starts, horizon, rng)[0]
 
@@ -127,7 +127,7 @@ def rollout_steps(mdp: FiniteMDP, policy: np.ndarray, rng: np.random.Generator, 
 def rollout_returns(mdp: FiniteMDP, policy: np.ndarray, rng: np.random.Generator, n_episodes: int,
                     horizon: int = HORIZON) -> np.ndarray:
     """Undiscounted cumulative reward of ``n_episodes`` rollouts from the start distribution (§5.4)."""
-    horizon = _check_horizon(horizon)
+    horizon = check_horizon(horizon)
     if int(n_episodes) != n_episodes or n_episodes < 1:
         raise InputError(f"n_episodes must be a whole number of at least 1, got {n_episodes}.")
     starts = _draw(_cumulative(mdp.start_distribution()), int(n_episodes), rng)
@@ -151,7 +151,7 @@ def steps_to_goal(mdp: FiniteMDP, policy: np.ndarray, rng: np.random.Generator,
                   horizon: int = HORIZON) -> StepsReport:
     """The :class:`StepsReport` of ``policy`` on ``mdp``."""
     _check_goal(mdp)
-    horizon = _check_horizon(horizon)
+    horizon = check_horizon(horizon)
     starts = accessible_states(mdp)
     steps, _, arrived = _rollouts(mdp, policy, starts, horizon, rng)
     exact = expected_steps(mdp, policy, horizon)[starts].mean()

@@ -21,9 +21,10 @@ the collection, the embedding and the learner, so two configurations that differ
 
 When the samples never reach the goal and carry no reward, LSPI has nothing to learn
 (``b = 0``, so ``theta = 0`` and the greedy policy is action 0 everywhere): the result says
-so (``reward_samples = 0``) and the CLI refuses it.  A dimension larger than the number of
-distinct states (state-action pairs, for state2vec's embeddings) in ``D`` is refused: the
-features of the states LSPI sees span at most that many directions.
+so (``reward_samples = 0``) and the CLI refuses it.  For a representation learned from
+``D``, a dimension larger than the number of distinct states (state-action pairs, for
+state2vec's embeddings) in ``D`` is refused: the features of the states LSPI sees span at
+most that many directions.  Fixed bases (one-hot, random, Krylov) are not checked.
 """
 
 from __future__ import annotations
@@ -179,7 +180,7 @@ def _check_dimension(config: GRPIConfig, data: Transitions, n_actions: int) -> N
     else:
         seen, unit = states_seen(data).size, "states"
     if config.dim > seen:
-        raise InputError(f"d = {config.dim} is larger than the {seen} {unit} the samples visited: "
+        raise InputError(f"d = {config.dim} is larger than the number of {unit} the samples visited ({seen}): "
                          f"use d <= {seen} or collect more samples.")
 
 
@@ -200,7 +201,7 @@ def grpi(mdp: FiniteMDP, config: GRPIConfig, rng: np.random.Generator, features:
     A = mdp.n_actions
     if features is None:
         report(0.1, f"Learning {config.method} features")
-        if config.embed_on == "samples":
+        if config.embed_on == "samples" and get_method(config.method).uses_data:
             _check_dimension(config, data, A)
         spec = config.feature_spec(int(embed_rng.integers(2**63 - 1)))
         features = state_action_features(mdp, spec, data if config.embed_on == "samples" else None,
