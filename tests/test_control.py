@@ -257,3 +257,13 @@ def test_config_is_hashable_and_defaults_are_the_thesis(small):
 def test_a_dimension_beyond_the_states_seen_is_a_clear_error(small):
     with pytest.raises(InputError, match="states the samples visited"):
         grpi(small, GRPIConfig.of("node2vec", 20, num_walks=1, walk_length=3), np.random.default_rng(0))
+
+
+def test_a_transition_into_a_terminal_state_does_not_bootstrap():
+    # One feature, constant 1 everywhere (the terminal state shares it): s0 -> terminal with reward 1,
+    # ten times.  Discount 0 on termination gives theta = 1; bootstrapping with gamma would give 10.
+    data = rlcore.Transitions(s=np.zeros(10, int), a=np.zeros(10, int), r=np.ones(10), s_next=np.ones(10, int),
+                              discount=np.zeros(10), episode=np.arange(10))
+    np.testing.assert_allclose(lstd(np.ones((2, 1)), data, epsilon=0.0), [1.0])
+    theta = lstdq(np.ones((2, 1)), SampleTable.of(data, 1), np.zeros(2, int), epsilon=0.0)
+    np.testing.assert_allclose(theta, [1.0])
