@@ -1,4 +1,8 @@
-"""Representations: features of the chosen environment and how well they fit its values."""
+"""Representations: features of the chosen environment and how well they fit its values.
+
+Every widget's key starts with ``repr_`` (``repr_<k>_...`` for the k-th representation),
+so the app's session-state and link mechanism keeps this page's settings.
+"""
 
 import numpy as np
 import streamlit as st
@@ -19,18 +23,24 @@ choice, mdp = _ui.current_env()
 st.title(f"Representations — {choice.label}")
 methods = sorted(rlcore.REGISTRY)
 
+
+def label(name: str) -> str:
+    return rlcore.REGISTRY[name].label
+
+
 # A shared link (?env=...&method=...&dim=...) opens the page on the same features.
 linked_method, linked_dim = st.query_params.get("method"), st.query_params.get("dim")
-if linked_method in methods and "rep0_method" not in st.session_state:
-    st.session_state["rep0_method"] = linked_method
+if linked_method in methods and "repr_0_method" not in st.session_state:
+    st.session_state["repr_0_method"] = linked_method
     if linked_dim and linked_dim.isdigit():
-        st.session_state[f"rep0_{linked_method}_dim"] = int(linked_dim)
+        st.session_state[f"repr_0_{linked_method}_dim"] = int(linked_dim)
 
 
-def method_controls(key: str, default: str) -> FeatureSpec | None:
-    """Widgets for one representation; the spec, or None after showing an error."""
+def method_controls(k: int, default: str) -> FeatureSpec | None:
+    """Widgets for the k-th representation; the spec, or None after showing an error."""
+    key = f"repr_{k}"
     name = st.selectbox("Representation", methods, index=methods.index(default), key=f"{key}_method",
-                        format_func=lambda n: rlcore.REGISTRY[n].label)
+                        format_func=label)
     method = rlcore.REGISTRY[name]
     st.caption(method.description)
     with st.expander("Hyperparameters", expanded=False):
@@ -65,62 +75,76 @@ def build(spec: FeatureSpec) -> np.ndarray | None:
         return None
 
 
-target = st.radio("Fit the values of", ["random", "optimal"], horizontal=True, key="rep_policy",
-                  help="Least squares (eq. 4.10) against the exact value function of this policy.")
-compare = st.toggle("Compare two representations side by side", key="rep_compare")
+policy_col, scale_col, compare_col = st.columns([1, 1.3, 1.2])
+with policy_col:
+    target = st.radio("Fit the values of", ["random", "optimal"], horizontal=True, key="repr_policy",
+                      help="Least squares (eq. 4.10) against the exact value function of this policy.")
+with scale_col:
+    value_scale = st.radio("Value colour scale", list(plots.VALUE_SCALES), index=1, horizontal=True,
+                           key="repr_value_scale",
+                           help="log: symmetric log, four decades below the largest value, so the random "
+                                "policy's diffusion away from the goal shows; quantile: colour by rank. "
+                                "Errors stay on a linear scale centred at 0.")
+with compare_col:
+    compare = st.toggle("Compare two representations", key="repr_compare",
+                        help="Side by side in every tab: fit, MSE curves, PCA and basis functions.")
 V = _ui.values(choice, target)
 kinds = _ui.kinds(choice)
+n_columns = 2 if compare else 1
+map_height = 270 if compare else 310
 
 if compare:  # the target once, above the two representations
-    st.plotly_chart(plots.state_map(mdp, V, f"true V ({target} policy)", kinds=kinds, height=330), key="rep_true")
-columns = st.columns(2) if compare else [st.container()]
-specs = []
-for k, col in enumerate(columns):
+    _, mid, _ = st.columns([1, 2, 1])
+    with mid:
+        st.plotly_chart(plots.state_map(mdp, V, f"true V ({target} policy)", kinds=kinds, height=330,
+                                        scale=value_scale), key="repr_chart_true")
+
+shown = []  # (column index, spec, features, fit) of each representation that could be built
+for k, col in enumerate(st.columns(n_columns) if compare else [st.container()]):
     with col:
-        spec = method_controls(f"rep{k}", "pvf" if k == 0 else "random")
-        specs.append(spec)
+        spec = method_controls(k, "pvf" if k == 0 else "node2vec")
         phi = None if spec is None else build(spec)
         if phi is None:
             continue
         fit = rlcore.least_squares_fit(phi, V)
-        st.metric("MSE of the least-squares fit", f"{fit.mse:.4g}")
-        error = fit.fitted - V
-        span = float(np.max(np.abs(error))) or 1.0
-        vrange = (float(min(V.min(), fit.fitted.min())), float(max(V.max(), fit.fitted.max())))
-        panels = [("fitted V", dict(per_state=fit.fitted, zrange=vrange)),
-                  ("error (fitted − true)", dict(per_state=error, colourscale=plots.DIVERGING, zmid=0.0,
-                                                 zrange=(-span, span)))]
+        shown.append((k, spec, phi, fit))
+        st.metric(f"MSE of the least-squares fit ({label(spec.method)}, d = {spec.dim})", f"{fit.mse:.4g}")
+        both = np.r_[V, fit.fitted]  # true and fitted V on one scale
+        panels = [("fitted V", dict(per_state=fit.fitted, scale=value_scale, reference=both)),
+                  ("error = fitted − true", dict(per_state=fit.fitted - V, scale="diverging"))]
         if not compare:
-            panels.insert(0, ("true V", dict(per_state=V, zrange=vrange)))
+            panels.insert(0, ("true V", dict(per_state=V, scale=value_scale, reference=both)))
         for j, (sub, (title, kw)) in enumerate(zip(st.columns(len(panels)), panels)):
             with sub:
-                st.plotly_chart(plots.state_map(mdp, title=title, kinds=kinds, height=330, **kw),
-                                key=f"rep_fit_{k}_{j}")
+                st.plotly_chart(plots.state_map(mdp, title=title, kinds=kinds, height=map_height, **kw),
+                                key=f"repr_chart_fit_{k}_{j}")
 
-spec = specs[0]
-phi = None if spec is None else build(spec)
-if phi is None:
+if not shown:
     st.stop()
-st.query_params.update(method=spec.method, dim=str(spec.dim))
+st.query_params.update(method=shown[0][1].method, dim=str(shown[0][1].dim))
+names_shown = list(dict.fromkeys(spec.method for _, spec, _, _ in shown))
 
 curve_tab, pca_tab, gallery_tab = st.tabs(["MSE vs dimension", "2-D PCA of the features", "Basis functions"])
 
 with curve_tab:
-    chosen = st.multiselect("Representations on the plot", [m for m in methods if m != "onehot"],
-                            default=[spec.method] if spec.method != "onehot" else ["pvf"],
-                            format_func=lambda n: rlcore.REGISTRY[n].label, key="curve_methods",
-                            help="Each at its default hyperparameters (the one chosen above with its settings).")
+    offered = [m for m in methods if m != "onehot"]
+    chosen = st.multiselect("Representations on the plot", offered,
+                            default=[m for m in names_shown if m != "onehot"] or ["pvf"],
+                            format_func=label, key="repr_curve_methods",
+                            help="Each at the settings chosen above if it is shown there, "
+                                 "at its defaults otherwise.")
     top = min([rlcore.REGISTRY[m].max_dim(mdp, rlcore.REGISTRY[m].defaults()) for m in chosen] + [MAX_APP_DIM // 2])
     step = max(rlcore.REGISTRY[m].dim_step for m in chosen) if chosen else 1
     dims = np.unique(np.linspace(step, top, min(CURVE_POINTS, top)) // step * step).astype(int)
-    bases = [spec if name == spec.method else FeatureSpec.of(name, rlcore.REGISTRY[name].min_dim) for name in chosen]
+    above = {spec.method: spec for _, spec, _, _ in reversed(shown)}  # the left one wins a tie
+    bases = [above.get(name, FeatureSpec.of(name, rlcore.REGISTRY[name].min_dim)) for name in chosen]
     # Nested bases (PVFs) need one build for the whole curve and are drawn at once; the
     # others train once per dimension, so they wait for the button.
     slow = [b for b in bases if not rlcore.REGISTRY[b.method].nested]
     curve_key = (choice, target, tuple(bases), tuple(dims))
     asked = st.session_state.setdefault("curves_asked", set())
     if slow and curve_key not in asked:
-        if st.button(f"Compute the curves ({len(slow) * len(dims)} trainings)", key="curve_go"):
+        if st.button(f"Compute the curves ({len(slow) * len(dims)} trainings)", key="repr_curve_go"):
             asked.add(curve_key)
     series, skipped = {}, []
     progress = st.progress(0.0, text="Computing curves…")
@@ -139,8 +163,8 @@ with curve_tab:
         for j, d in enumerate(dims):
             progress.progress((i + j / len(dims)) / len(bases), text=f"{base.method}: d = {d}")
             try:
-                phi = _ui.features(choice, FeatureSpec(base.method, int(d), base.seed, base.params))
-                mses.append(rlcore.least_squares_fit(phi, V).mse)
+                feats = _ui.features(choice, FeatureSpec(base.method, int(d), base.seed, base.params))
+                mses.append(rlcore.least_squares_fit(feats, V).mse)
             except InputError as err:  # e.g. a Krylov space shorter than d: a gap in the curve
                 mses.append(np.nan)
                 skipped.append(f"{base.method} at d = {d}: {err}")
@@ -149,36 +173,51 @@ with curve_tab:
     for note in skipped:
         st.caption(note)
     if series:
-        st.plotly_chart(plots.curves(dims, series, "MSE of the least-squares fit", "dimension d", "MSE",
-                                     log_y=True), key="rep_curve")
+        colours = {label(name): plots.method_colour(name) for name in chosen}
+        current = [(label(spec.method), spec.dim, fit.mse) for _, spec, _, fit in shown
+                   if label(spec.method) in series]
+        st.plotly_chart(plots.mse_curves(dims, series, mdp.n_states, colours=colours, current=current),
+                        key="repr_chart_curve")
+        st.caption("Diamonds and dotted lines: the representations and dimensions chosen above. An exact fit "
+                   "(MSE at round-off, as at d = |S|) is an open triangle on the bottom of the axis.")
 
 with pca_tab:
-    if phi.shape[1] < 2:
-        st.info("PCA needs at least two dimensions.")
-    else:
-        points = PCA(n_components=2).fit_transform(phi)
-        maze = _ui.load(choice)[1]
-        colour_by = st.radio("Colour by", ["value", "room"] if maze is not None else ["value"], horizontal=True,
-                             key="pca_colour")
-        colour = room_labels(maze) if colour_by == "room" else V
-        picked = st.session_state.get("pca_pick")
-        highlight = []
-        if picked and picked.get("selection", {}).get("points"):
-            highlight = [int(p["customdata"]) for p in picked["selection"]["points"] if "customdata" in p]
-        left, right = st.columns(2)
-        with left:
-            fig = plots.embedding_scatter(points, colour, mdp.state_names(), f"PCA of {spec.method} (d = {spec.dim})",
-                                          categorical=colour_by == "room", highlight=highlight)
-            st.plotly_chart(fig, key="pca_pick", on_select="rerun", selection_mode=("points", "box", "lasso"))
-            st.caption("Click or box-select points to highlight their cells on the map.")
-        with right:
-            st.plotly_chart(plots.state_map(mdp, V, "selected states", kinds=kinds, highlight=highlight),
-                            key="pca_map")
+    maze = _ui.load(choice)[1]
+    colour_by = st.radio("Colour by", ["value", "room"] if maze is not None else ["value"], horizontal=True,
+                         key="repr_pca_colour")
+    colour = room_labels(maze) if colour_by == "room" else V
+    highlight = sorted({int(p["customdata"]) for k, *_ in shown
+                        for p in ((st.session_state.get(f"repr_pca_pick_{k}") or {}).get("selection", {})
+                                  .get("points", [])) if "customdata" in p})
+    scatter_cols = st.columns(len(shown) + (0 if compare else 1))
+    for col, (k, spec, phi, _) in zip(scatter_cols, shown):
+        with col:
+            if phi.shape[1] < 2:
+                st.info(f"PCA of {label(spec.method)} needs at least two dimensions.")
+                continue
+            points = PCA(n_components=2).fit_transform(phi)
+            fig = plots.embedding_scatter(points, colour, mdp.state_names(),
+                                          f"PCA of {label(spec.method)} (d = {spec.dim})",
+                                          categorical=colour_by == "room", highlight=highlight, scale=value_scale,
+                                          height=400)
+            st.plotly_chart(fig, key=f"repr_pca_pick_{k}", on_select="rerun", selection_mode=("points", "box", "lasso"))
+    st.caption("Click or box-select points to highlight their cells on the map.")
+    map_col = st.columns([1, 2, 1])[1] if compare else scatter_cols[-1]
+    with map_col:
+        st.plotly_chart(plots.state_map(mdp, V, "selected states", kinds=kinds, highlight=highlight,
+                                        scale=value_scale, height=400 if not compare else 330),
+                        key="repr_chart_pca_map")
 
 with gallery_tab:
-    k = min(GALLERY, phi.shape[1])
-    panels = [(f"feature {j + 1}", phi[:, j]) for j in range(k)]
-    st.plotly_chart(plots.state_maps(mdp, panels, cols=4, colourscale=plots.DIVERGING, kinds=kinds),
-                    key="rep_gallery")
-    if spec.method == "pvf":
-        st.caption("Feature 1 is constant (eigenvalue 0): the Laplacian's rows sum to zero (Fig 4.4).")
+    for k, spec, phi, _ in shown:
+        n = min(GALLERY, phi.shape[1])
+        rows = -(-n // 4)
+        panels = [(f"feature {j + 1}", phi[:, j]) for j in range(n)]
+        st.plotly_chart(plots.state_maps(mdp, panels, cols=4, scale="diverging", kinds=kinds, colourbars=False,
+                                         title=f"{label(spec.method)} (d = {spec.dim}): the first {n} features",
+                                         height=80 + 190 * rows),
+                        key=f"repr_chart_gallery_{k}")
+    st.caption("Each feature on its own diverging scale: red positive, blue negative, white 0; "
+               "a constant feature is one colour.")
+    if "pvf" in names_shown:
+        st.caption("PVF feature 1 is constant (eigenvalue 0): the Laplacian's rows sum to zero (Fig 4.4).")

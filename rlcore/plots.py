@@ -4,6 +4,18 @@ Every function takes data (arrays and an MDP for geometry) and returns a
 ``plotly.graph_objects.Figure``; none computes anything of the thesis.  Grid
 environments (``mdp.grid_shape``) are drawn as heatmaps with walls in dark grey and
 special cells marked; graph environments (``mdp.positions``) as node-link scatters.
+
+Colour conventions, the same on every page:
+
+* a quantity that is constant to ``CONSTANT_TOL`` is drawn in one colour (round-off
+  of 1e-16 is not stretched over the whole scale);
+* signed quantities (errors, basis functions) on a diverging scale centred at 0
+  (``scale="diverging"``), values on ``"linear"``, ``"log"`` (symmetric log) or
+  ``"quantile"`` (``VALUE_SCALES``): the random policy's value spans four decades;
+* lines: one fixed colour per registered method (``method_colour``), other series a
+  colour-blind-safe palette, then dashes (``line_style``);
+* log axes labelled as powers of ten; plotly's toolbar gets a row of its own above
+  the title (``_finish``), so it never covers it.
 """
 
 from __future__ import annotations
@@ -18,9 +30,123 @@ from .mdp import FiniteMDP
 WALL_COLOUR = "#3b3b3b"
 COLOURSCALE = "Viridis"
 DIVERGING = "RdBu_r"
-#: Fixed colours for series that must look the same across panels of one figure
-#: (plotly's default colourway would give each panel's traces new colours).
-PALETTE = ("#1f77b4", "#d62728", "#2ca02c", "#9467bd", "#ff7f0e", "#8c564b", "#e377c2", "#17becf")
+#: Colour-blind-safe qualitative palette (Okabe & Ito 2008), its yellow replaced by
+#: grey, which reads better as a line on white.  Fixed colours also keep a series the
+#: same across panels of one figure (plotly's colourway would give each panel new ones).
+PALETTE = ("#0072B2", "#D55E00", "#009E73", "#E69F00", "#CC79A7", "#56B4E9", "#000000", "#999999")
+#: After the palette's colours, the dashes: ``len(PALETTE) * len(DASHES)`` distinct lines.
+DASHES = ("solid", "dash", "dot", "dashdot")
+#: One colour per registered representation method, the same on every plot.  Okabe-Ito
+#: first (the most compared pair, PVF and node2vec, opposite: blue and vermillion), then
+#: three of Paul Tol's colour-blind-safe "muted" colours.
+METHOD_COLOURS = {
+    "pvf": "#0072B2", "node2vec": "#D55E00", "krylov": "#009E73", "graphwave": "#E69F00",
+    "sr": "#CC79A7", "bebf": "#56B4E9", "onehot": "#000000", "random": "#999999",
+    "state2vec": "#882255", "struc2vec": "#999933", "vgae": "#332288",
+}
+#: Spread below which a quantity counts as constant, relative to max(1, its magnitude).
+CONSTANT_TOL = 1e-9
+#: Named colour scales for values; ``"diverging"`` is for signed quantities.
+VALUE_SCALES = ("linear", "log", "quantile")
+#: Decades the symmetric-log scale shows below the largest magnitude (linear below that).
+LOG_DECADES = 4
+#: An MSE this far below the largest on a curve is an exact fit up to round-off.
+EXACT_FIT_REL = 1e-12
+#: Pixels kept free above a figure's title for plotly's toolbar (one row of buttons).
+TOOLBAR_PX = 30
+TITLE_PX = 26
+#: Toolbar buttons that matter little here; fewer buttons keep the toolbar on one row
+#: over a narrow column.
+TOOLBAR_REMOVE = ("zoomIn2d", "zoomOut2d", "autoScale2d", "lasso2d", "select2d")
+#: Cell marks: symbol, colour, name; drawn over the policy arrows.
+MARK_STYLE = {"G": ("star", "#ffd700", "goal"), "X": ("x", "#ff3030", "danger"),
+              "S": ("circle-open", "#ffffff", "start"), "~": ("square-open", "#9fd3ff", "difficult access")}
+
+
+def method_colour(name: str) -> str:
+    """The fixed colour of a registered method (grey-blue for an unregistered name)."""
+    return METHOD_COLOURS.get(name, "#5f7f9f")
+
+
+def line_style(k: int) -> dict:
+    """Colour and dash of the ``k``-th of many lines: the palette's colours, then dashes."""
+    return dict(color=PALETTE[k % len(PALETTE)], dash=DASHES[(k // len(PALETTE)) % len(DASHES)])
+
+
+def _plain(x: float) -> str:
+    """A tick label as a plain number: 0.001, 45, 1e-05 (never plotly's 1m or 10μ)."""
+    return f"{x:.3g}"
+
+
+def _finite(a) -> np.ndarray:
+    a = np.asarray(a, dtype=float).ravel()
+    return a[np.isfinite(a)]
+
+
+def is_constant(values, tol: float = CONSTANT_TOL) -> bool:
+    """Whether the finite entries of ``values`` agree to ``tol * max(1, max |v|)``."""
+    v = _finite(values)
+    return v.size == 0 or float(v.max() - v.min()) <= tol * max(1.0, float(np.abs(v).max()))
+
+
+def _symlog(x, c: float):
+    """Symmetric log, sign(x) log10(1 + |x|/c): logarithmic above ``c``, linear below."""
+    x = np.asarray(x, dtype=float)
+    return np.sign(x) * np.log10(1.0 + np.abs(x) / c)
+
+
+def colour_mapping(values, *, scale: str = "linear", reference=None, zrange=None) -> dict:
+    """How ``values`` are coloured: ``z`` (what the colour scale sees), ``zmin``, ``zmax``
+    and the colourbar's ``tickvals`` / ``ticktext`` (in the values' own units).
+
+    ``reference`` (default ``values``) sets the range, so panels that pass the same
+    reference (true and fitted V) share one scale; ``zrange`` fixes a linear range.
+    A constant quantity (``is_constant``) is drawn in one colour: ``z`` is its mean and
+    the range is widened around it.  ``"diverging"`` is symmetric about 0.
+    """
+    if scale not in VALUE_SCALES + ("diverging",):
+        raise ValueError(f"unknown colour scale {scale!r}; one of {VALUE_SCALES + ('diverging',)}")
+    values = np.asarray(values, dtype=float)
+    if is_constant(values):
+        finite = _finite(values)
+        values = np.where(np.isfinite(values), finite.mean() if finite.size else 0.0, np.nan)
+    ref = _finite(values if reference is None else reference)
+    ref = ref if ref.size else np.zeros(1)
+    lo, hi = (float(ref.min()), float(ref.max())) if zrange is None else map(float, zrange)
+    big = max(abs(lo), abs(hi))
+    out = dict(z=values, tickvals=None, ticktext=None)
+    if scale == "diverging":
+        m = big if big > CONSTANT_TOL else 1.0
+        return out | dict(zmin=-m, zmax=m)
+    if scale == "linear" or is_constant([lo, hi]):
+        if hi - lo <= CONSTANT_TOL * max(1.0, big):
+            pad = 0.5 * max(1.0, big)
+            lo, hi = (lo + hi) / 2 - pad, (lo + hi) / 2 + pad
+        return out | dict(zmin=lo, zmax=hi)
+    if scale == "log":
+        c = big * 10.0 ** -LOG_DECADES
+        powers = 10.0 ** np.arange(np.ceil(np.log10(c)), np.floor(np.log10(big)) + 1)
+        ticks = np.r_[-powers[::-1], [0.0], powers]
+        ticks = ticks[(ticks >= lo) & (ticks <= hi)]
+        return dict(z=_symlog(values, c), zmin=float(_symlog(lo, c)), zmax=float(_symlog(hi, c)),
+                    tickvals=_symlog(ticks, c).tolist(), ticktext=[_plain(t) for t in ticks])
+    # quantile: the mid-rank of each value among the reference values, in [0, 1]
+    u, counts = np.unique(ref, return_counts=True)
+    ranks = (np.cumsum(counts) - 0.5 * counts - 0.5) / (ref.size - 1)
+    qs = np.array([0.0, 0.25, 0.5, 0.75, 1.0])
+    return dict(z=np.interp(values, u, ranks), zmin=0.0, zmax=1.0, tickvals=qs.tolist(),
+                ticktext=[_plain(t) for t in np.interp(qs, ranks, u)])
+
+
+def _colourbar(mapping: dict, below: bool, x: float | None = None, length: float = 0.9,
+               y: float | None = None) -> dict:
+    bar = dict(thickness=12, outlinewidth=0, tickvals=mapping["tickvals"], ticktext=mapping["ticktext"])
+    if below:
+        bar |= dict(orientation="h", len=length, x=0.5 if x is None else x, xanchor="center",
+                    y=-0.02 if y is None else y, yanchor="top", yref="paper")
+    else:
+        bar |= dict(len=length) if x is None else dict(len=length, x=x)
+    return bar
 
 
 def grid_of(mdp: FiniteMDP, per_state: np.ndarray) -> np.ndarray:
@@ -34,70 +160,102 @@ def grid_of(mdp: FiniteMDP, per_state: np.ndarray) -> np.ndarray:
     return grid
 
 
+def _mark_px(mdp: FiniteMDP) -> float:
+    """Marker size (px) for a panel about 300 px across: most of a cell, at most 16 px."""
+    return float(np.clip(0.7 * 300 / max(mdp.grid_shape), 6, 16))
+
+
 def _cell_marks(mdp: FiniteMDP, kinds: np.ndarray | None) -> list[go.Scatter]:
     """Markers for goal (G), danger (X), start (S) and difficult (~) cells."""
     if kinds is None:
         return []
-    style = {"G": ("star", "#ffd700", "goal"), "X": ("x", "#ff3030", "danger"),
-             "S": ("circle-open", "#ffffff", "start"), "~": ("square-open", "#9fd3ff", "difficult access")}
+    size = _mark_px(mdp)
     traces = []
-    for ch, (symbol, colour, name) in style.items():
+    for ch, (symbol, colour, name) in MARK_STYLE.items():
         idx = np.flatnonzero(kinds == ch)
         if idx.size:
             traces.append(go.Scatter(
                 x=mdp.coords[idx, 1], y=mdp.coords[idx, 0], mode="markers", name=name,
-                marker=dict(symbol=symbol, size=12 if ch != "~" else 16, color=colour,
-                            line=dict(width=2, color=colour)),
+                marker=dict(symbol=symbol, size=size * (1.3 if ch == "~" else 1.0), color=colour,
+                            line=dict(width=2, color=colour if ch != "G" else "#5a4a00")),
                 hoverinfo="skip", showlegend=False))
     return traces
 
 
-def _policy_arrows(mdp: FiniteMDP, policy: np.ndarray) -> go.Scatter:
-    """One short segment per non-terminal cell in the direction of its greedy action."""
+def arrow_segments(mdp: FiniteMDP, policy: np.ndarray, kinds: np.ndarray | None = None):
+    """x, y of one arrow per non-terminal cell in the direction of its greedy action.
+
+    On a marked cell (S, X, ~, G) the arrow is shorter and pushed to the cell's edge,
+    so the mark at the centre stays visible.
+    """
     xs, ys = [], []
     best = np.argmax(policy, axis=1)
     for s, (r, c) in enumerate(mdp.coords):
         if r < 0 or mdp.terminal[s]:
             continue
         dr, dc = mdp.action_deltas[best[s]]
-        xs += [c - 0.3 * dc, c + 0.3 * dc, None]
-        ys += [r - 0.3 * dr, r + 0.3 * dr, None]
-        xs += [c + 0.3 * dc, c + 0.15 * dc - 0.12 * dr, None]
-        ys += [r + 0.3 * dr, r + 0.15 * dr + 0.12 * dc, None]
-        xs += [c + 0.3 * dc, c + 0.15 * dc + 0.12 * dr, None]
-        ys += [r + 0.3 * dr, r + 0.15 * dr - 0.12 * dc, None]
-    return go.Scatter(x=xs, y=ys, mode="lines", line=dict(color="white", width=2),
-                      hoverinfo="skip", showlegend=False, name="greedy policy")
+        marked = kinds is not None and kinds[s] in MARK_STYLE
+        back, tip, head = (0.22, 0.48, 0.1) if marked else (-0.3, 0.3, 0.12)
+        tx, ty = c + tip * dc, r + tip * dr
+        bx, by = c + (tip - 0.15) * dc, r + (tip - 0.15) * dr
+        xs += [c + back * dc, tx, None, tx, bx - head * dr, None, tx, bx + head * dr, None]
+        ys += [r + back * dr, ty, None, ty, by + head * dc, None, ty, by - head * dc, None]
+    return xs, ys
+
+
+def _policy_arrows(mdp: FiniteMDP, policy: np.ndarray, kinds: np.ndarray | None) -> list[go.Scatter]:
+    """White arrows with a dark outline, readable on every colour of the scale."""
+    xs, ys = arrow_segments(mdp, policy, kinds)
+    width = float(np.clip(_mark_px(mdp) / 6, 1.2, 2.5))
+    return [go.Scatter(x=xs, y=ys, mode="lines", line=dict(color=colour, width=w), hoverinfo="skip",
+                       showlegend=False, name=name)
+            for colour, w, name in (("rgba(0,0,0,0.55)", width + 2, "policy outline"),
+                                    ("white", width, "greedy policy"))]
+
+
+def _resolve_scale(scale: str | None, colourscale: str | None, zmid: float | None) -> tuple[str, str]:
+    """The named scale and its plotly colour scale; ``zmid`` or DIVERGING mean diverging."""
+    if scale is None:
+        scale = "diverging" if zmid is not None or colourscale == DIVERGING else "linear"
+    if colourscale is None:
+        colourscale = DIVERGING if scale == "diverging" else COLOURSCALE
+    return scale, colourscale
 
 
 def grid_traces(mdp: FiniteMDP, per_state: np.ndarray, *, kinds: np.ndarray | None = None,
-                policy: np.ndarray | None = None, colourscale: str = COLOURSCALE,
+                policy: np.ndarray | None = None, colourscale: str | None = None,
                 zmid: float | None = None, showscale: bool = True, zrange=None,
                 highlight: list[int] | None = None, colorbar_x: float | None = None,
-                clickable: bool = False) -> list:
-    """The traces of one grid panel: walls, the value heatmap, marks, arrows, highlights.
+                clickable: bool = False, scale: str | None = None, reference=None,
+                colourbar_below: bool = False, colourbar: dict | None = None) -> list:
+    """The traces of one grid panel: walls, the value heatmap, arrows, marks, highlights.
 
-    ``clickable`` adds a nearly transparent marker on every cell, carrying its state in
-    ``customdata``: heatmaps report no point selections, markers do.
+    ``scale`` / ``reference`` / ``zrange`` as in ``colour_mapping`` (``zmid`` or the
+    DIVERGING colour scale imply ``scale="diverging"``).  ``clickable`` adds a nearly
+    transparent marker on every cell, carrying its state in ``customdata``: heatmaps
+    report no point selections, markers do.
     """
+    scale, colourscale = _resolve_scale(scale, colourscale, zmid)
     h, w = mdp.grid_shape
-    grid = grid_of(mdp, per_state)
+    raw = np.asarray(per_state, dtype=float)
+    mapping = colour_mapping(raw, scale=scale, reference=reference, zrange=zrange)
+    plain = scale in ("linear", "diverging")  # z is the value itself: hover shows z
     labels = np.full((h, w), "", dtype=object)
     for s, (r, c) in enumerate(mdp.coords):
         if r >= 0:
-            labels[r, c] = f"state {s} {mdp.labels[s] if mdp.labels else ''}"
-    walls = np.where(np.isnan(grid), 1.0, np.nan)
+            labels[r, c] = f"state {s} {mdp.labels[s] if mdp.labels else ''}" + ("" if plain else f"<br>{raw[s]:.4g}")
+    walls = np.where(np.isnan(grid_of(mdp, raw)), 1.0, np.nan)
     traces = [go.Heatmap(z=walls, colorscale=[[0, WALL_COLOUR], [1, WALL_COLOUR]], showscale=False,
                          hoverinfo="skip", name="walls")]
-    zmin, zmax = (None, None) if zrange is None else zrange
-    colorbar = dict(len=0.9) if colorbar_x is None else dict(len=0.9, x=colorbar_x)
-    traces.append(go.Heatmap(z=grid, colorscale=colourscale, zmid=zmid, zmin=zmin, zmax=zmax,
-                             showscale=showscale, colorbar=colorbar, customdata=labels,
-                             hovertemplate="%{customdata}<br>row %{y}, col %{x}<br>%{z:.4g}<extra></extra>",
+    bar = _colourbar(mapping, colourbar_below, colorbar_x) | (colourbar or {})
+    traces.append(go.Heatmap(z=grid_of(mdp, mapping["z"]), colorscale=colourscale, zmin=mapping["zmin"],
+                             zmax=mapping["zmax"], showscale=showscale, colorbar=bar, customdata=labels,
+                             hovertemplate="%{customdata}<br>row %{y}, col %{x}"
+                                           + ("<br>%{z:.4g}" if plain else "") + "<extra></extra>",
                              name="value"))
-    traces += _cell_marks(mdp, kinds)
     if policy is not None and mdp.action_deltas:
-        traces.append(_policy_arrows(mdp, policy))
+        traces += _policy_arrows(mdp, policy, kinds)
+    traces += _cell_marks(mdp, kinds)
     if clickable:
         cells = np.flatnonzero(mdp.coords[:, 0] >= 0)
         traces.append(go.Scatter(x=mdp.coords[cells, 1], y=mdp.coords[cells, 0], mode="markers",
@@ -106,15 +264,21 @@ def grid_traces(mdp: FiniteMDP, per_state: np.ndarray, *, kinds: np.ndarray | No
     if highlight:
         idx = [s for s in highlight if mdp.coords[s, 0] >= 0]
         traces.append(go.Scatter(x=mdp.coords[idx, 1], y=mdp.coords[idx, 0], mode="markers",
-                                 marker=dict(symbol="square-open", size=22, color="#ff00ff", line=dict(width=3)),
+                                 marker=dict(symbol="square-open", size=_mark_px(mdp) + 6, color="#ff00ff",
+                                             line=dict(width=3)),
                                  hoverinfo="skip", showlegend=False, name="selected"))
     return traces
 
 
-def graph_traces(mdp: FiniteMDP, per_state: np.ndarray, *, colourscale: str = COLOURSCALE,
+def graph_traces(mdp: FiniteMDP, per_state: np.ndarray, *, colourscale: str | None = None,
                  zmid: float | None = None, showscale: bool = True, zrange=None,
-                 highlight: list[int] | None = None, colorbar_x: float | None = None) -> list:
+                 highlight: list[int] | None = None, colorbar_x: float | None = None,
+                 scale: str | None = None, reference=None, colourbar_below: bool = False,
+                 colourbar: dict | None = None) -> list:
     """Node-link traces for a graph environment drawn at ``mdp.positions``."""
+    scale, colourscale = _resolve_scale(scale, colourscale, zmid)
+    raw = np.asarray(per_state, dtype=float)
+    mapping = colour_mapping(raw, scale=scale, reference=reference, zrange=zrange)
     pos = mdp.positions
     moves = sum(p for p in mdp.P)
     edges = sp.triu(moves + moves.T, k=1).tocoo()
@@ -122,16 +286,15 @@ def graph_traces(mdp: FiniteMDP, per_state: np.ndarray, *, colourscale: str = CO
     for i, j in zip(edges.row, edges.col):
         xs += [pos[i, 0], pos[j, 0], None]
         ys += [pos[i, 1], pos[j, 1], None]
-    zmin, zmax = (None, None) if zrange is None else zrange
-    colorbar = dict(len=0.9) if colorbar_x is None else dict(len=0.9, x=colorbar_x)
+    bar = _colourbar(mapping, colourbar_below, colorbar_x) | (colourbar or {})
     traces = [
         go.Scatter(x=xs, y=ys, mode="lines", line=dict(color="#bbbbbb", width=1), hoverinfo="skip",
                    showlegend=False),
-        go.Scatter(x=pos[:, 0], y=pos[:, 1], mode="markers", text=mdp.state_names(),
-                   marker=dict(size=11, color=np.asarray(per_state, float), colorscale=colourscale,
-                               cmid=zmid, cmin=zmin, cmax=zmax, showscale=showscale, colorbar=colorbar,
+        go.Scatter(x=pos[:, 0], y=pos[:, 1], mode="markers", text=mdp.state_names(), customdata=raw,
+                   marker=dict(size=11, color=mapping["z"], colorscale=colourscale, cmin=mapping["zmin"],
+                               cmax=mapping["zmax"], showscale=showscale, colorbar=bar,
                                line=dict(width=0.5, color="#333")),
-                   hovertemplate="%{text}<br>%{marker.color:.4g}<extra></extra>", showlegend=False),
+                   hovertemplate="%{text}<br>%{customdata:.4g}<extra></extra>", showlegend=False, name="value"),
     ]
     if highlight:
         traces.append(go.Scatter(x=pos[highlight, 0], y=pos[highlight, 1], mode="markers",
@@ -146,6 +309,7 @@ def state_traces(mdp: FiniteMDP, per_state: np.ndarray, **kwargs) -> list:
         return grid_traces(mdp, per_state, **kwargs)
     kwargs.pop("kinds", None)
     kwargs.pop("policy", None)
+    kwargs.pop("clickable", None)
     return graph_traces(mdp, per_state, **kwargs)
 
 
@@ -154,17 +318,35 @@ def _style_axes(fig: go.Figure, mdp: FiniteMDP, n_panels: int, rows: int = 1) ->
     for k in range(1, n_panels + 1):
         suffix = "" if k == 1 else str(k)
         fig.layout[f"xaxis{suffix}"].update(showgrid=False, zeroline=False, showticklabels=False,
-                                            constrain="domain")
-        fig.layout[f"yaxis{suffix}"].update(showgrid=False, zeroline=False, showticklabels=False,
+                                            ticks="", constrain="domain")
+        fig.layout[f"yaxis{suffix}"].update(showgrid=False, zeroline=False, showticklabels=False, ticks="",
                                             autorange="reversed" if grid else True,
                                             scaleanchor=f"x{suffix}", constrain="domain")
 
 
+def _finish(fig: go.Figure, title: str, height: int, *, extra_top: int = 0, bottom: int = 10,
+            keep_select: bool = False, **layout) -> go.Figure:
+    """The layout every figure shares: the toolbar on a row of its own above the title.
+
+    ``extra_top`` makes room for subplot titles under the main title; ``keep_select``
+    keeps the box / lasso selection buttons (for scatters that select points).
+    """
+    remove = [b for b in TOOLBAR_REMOVE if not (keep_select and b in ("lasso2d", "select2d"))]
+    fig.update_layout(
+        height=height, plot_bgcolor="white",
+        margin=dict(l=10, r=10, t=TOOLBAR_PX + (TITLE_PX if title else 0) + extra_top, b=bottom),
+        title=dict(text=title, x=0.0, xref="paper", xanchor="left", y=1 - TOOLBAR_PX / height,
+                   yref="container", yanchor="top", font=dict(size=16)),
+        modebar=dict(remove=remove), **layout)
+    return fig
+
+
 def state_map(mdp: FiniteMDP, per_state: np.ndarray, title: str = "", height: int = 420, **kwargs) -> go.Figure:
-    """One panel of a per-state quantity (value, feature, error)."""
+    """One panel of a per-state quantity (value, feature, error), its colourbar below."""
+    kwargs.setdefault("colourbar_below", True)
     fig = go.Figure(state_traces(mdp, per_state, **kwargs))
-    fig.update_layout(title=title, height=height, margin=dict(l=10, r=10, t=40, b=10),
-                      plot_bgcolor="white")
+    below = kwargs["colourbar_below"] and kwargs.get("showscale", True)
+    _finish(fig, title, height, bottom=50 if below else 10)
     _style_axes(fig, mdp, 1)
     return fig
 
@@ -176,81 +358,148 @@ def state_maps(mdp: FiniteMDP, panels: list[tuple[str, np.ndarray]], cols: int |
 
     ``title`` is one title over the whole gallery; ``colourbars=False`` draws none (for
     panels on their own scales, such as signed eigenvectors where the pattern matters).
+    With ``shared_scale`` one colourbar under the figure serves every panel; otherwise
+    each panel of a single row has its own under it.
     """
     n = len(panels)
     cols = cols or n
     rows = -(-n // cols)
     fig = make_subplots(rows=rows, cols=cols, subplot_titles=[t for t, _ in panels],
-                        horizontal_spacing=0.03, vertical_spacing=0.06)
-    zrange = None
-    if shared_scale:
-        allv = np.concatenate([np.asarray(v, float) for _, v in panels])
-        zrange = (float(np.nanmin(allv)), float(np.nanmax(allv)))
+                        horizontal_spacing=0.03, vertical_spacing=0.1 if rows > 1 else 0.06)
+    if shared_scale and kwargs.get("reference") is None:
+        kwargs["reference"] = np.concatenate([np.asarray(v, float) for _, v in panels])
     for k, (_, values) in enumerate(panels):
         r, c = divmod(k, cols)
-        show = colourbars and ((not shared_scale and rows == 1) or k == n - 1)
-        cb_x = (c + 1) / cols - 0.01 if show and not shared_scale else None
-        for trace in state_traces(mdp, values, showscale=show, zrange=zrange, colorbar_x=cb_x, **kwargs):
+        show = colourbars and ((not shared_scale and rows == 1) or (shared_scale and k == n - 1))
+        bar = dict(x=0.5, len=0.6) if shared_scale else dict(x=(c + 0.5) / cols, len=0.9 / cols)
+        for trace in state_traces(mdp, values, showscale=show, colourbar_below=True, colourbar=bar, **kwargs):
             fig.add_trace(trace, row=r + 1, col=c + 1)
-    fig.update_layout(height=height or 320 * rows, margin=dict(l=10, r=10, t=80 if title else 40, b=10),
-                      plot_bgcolor="white")
-    if title:
-        fig.update_layout(title=title)
+    bottom = 50 if colourbars else 10
+    _finish(fig, title, height or 320 * rows, extra_top=22, bottom=bottom)
     _style_axes(fig, mdp, rows * cols, rows)
     return fig
 
 
 def curves(x, series: dict[str, np.ndarray], title: str, xlabel: str, ylabel: str,
            log_y: bool = False, errors: dict[str, np.ndarray] | None = None,
-           log_x: bool = False, palette: tuple[str, ...] | None = None) -> go.Figure:
+           log_x: bool = False, palette: tuple[str, ...] | None = None,
+           colours: dict[str, str] | None = None, height: int = 380) -> go.Figure:
     """Line plot of named series over a shared x (optionally with error bars).
 
-    ``palette`` fixes the colour of the k-th series (cycling), so the traces keep their
-    colours when moved into panels of another figure."""
+    The k-th series takes ``line_style(k)`` (palette colours, then dashes: distinct for
+    32 lines), or the k-th colour of ``palette``, or ``colours[name]``: fixed colours keep
+    traces the same when moved into panels of another figure.  Log axes are labelled
+    as powers of ten.
+    """
     fig = go.Figure()
     for k, (name, y) in enumerate(series.items()):
         err = None if errors is None or name not in errors else dict(type="data", array=np.asarray(errors[name]))
-        line = None if palette is None else dict(color=palette[k % len(palette)])
+        line = line_style(k) if palette is None else dict(color=palette[k % len(palette)])
+        if colours and name in colours:
+            line = dict(color=colours[name])
         fig.add_trace(go.Scatter(x=list(x), y=np.asarray(y, float), mode="lines+markers", name=name,
-                                 error_y=err, line=line))
-    fig.update_layout(title=title, xaxis_title=xlabel, yaxis_title=ylabel, height=380,
-                      margin=dict(l=10, r=10, t=40, b=10))
+                                 error_y=err, line=line, marker=dict(size=6)))
+    _finish(fig, title, height, xaxis_title=xlabel, yaxis_title=ylabel)
+    _log_axes(fig, log_x, log_y)
+    return fig
+
+
+def _log_axes(fig: go.Figure, log_x: bool, log_y: bool) -> None:
+    """Log axes with ticks as powers of ten (plotly's default SI prefixes read 1m, 10μ)."""
     if log_y:
-        fig.update_yaxes(type="log")
+        fig.update_yaxes(type="log", exponentformat="power", showexponent="all")
     if log_x:
-        fig.update_xaxes(type="log")
+        fig.update_xaxes(type="log", exponentformat="power", showexponent="all")
+
+
+def mse_curves(dims, series: dict[str, np.ndarray], n_states: int, *, colours: dict[str, str] | None = None,
+               current: list[tuple[str, int, float]] | None = None,
+               title: str = "MSE of the least-squares fit") -> go.Figure:
+    """MSE against the dimension d on a log axis, with the current d of each series marked.
+
+    Exact fits (MSE below ``EXACT_FIT_REL`` times the largest, e.g. round-off of 1e-27 at
+    d = |S|) would squash the useful range of a log axis into a line: they are left out of
+    the lines and drawn as open triangles on the axis floor, labelled "exact fit".  A
+    dashed line marks d = |S| when it is on the plot.  Each ``(name, d, mse)`` of ``current``
+    puts a dotted vertical line and a diamond, in the series' colour, at the settings
+    chosen above (two representations of one method may both be marked).
+    """
+    dims = np.asarray(dims, dtype=int)
+    current = current or []
+    everything = np.concatenate([_finite(y) for y in series.values()] + [_finite([m]) for *_, m in current]
+                                + [np.zeros(0)])
+    positive = everything[everything > 0]
+    top = float(positive.max()) if positive.size else 1.0
+    exact = EXACT_FIT_REL * top
+    useful = everything[everything > exact]
+    floor = float(useful.min()) / 3 if useful.size else top / 10
+    fig = go.Figure()
+    for k, (name, y) in enumerate(series.items()):
+        y = np.asarray(y, dtype=float)
+        line = dict(color=colours[name]) if colours and name in colours else line_style(k)
+        is_exact = np.isfinite(y) & (y <= exact)
+        fig.add_trace(go.Scatter(x=dims, y=np.where(is_exact, np.nan, y), mode="lines+markers", name=name,
+                                 line=line, marker=dict(size=6), legendgroup=name,
+                                 hovertemplate="d = %{x}<br>MSE %{y:.3g}<extra>" + name + "</extra>"))
+        if is_exact.any():
+            fig.add_trace(go.Scatter(x=dims[is_exact], y=np.full(int(is_exact.sum()), floor), mode="markers",
+                                     marker=dict(symbol="triangle-down-open", size=11, color=line["color"],
+                                                 line=dict(width=2)),
+                                     name=f"{name}: exact fit", legendgroup=name, showlegend=False,
+                                     hovertemplate="d = %{x}: exact fit (MSE ≈ 0, round-off)<extra></extra>"))
+    for k, (name, d, mse) in enumerate(current):
+        colour = colours[name] if colours and name in colours else line_style(k)["color"]
+        fig.add_vline(x=d, line=dict(color=colour, width=2, dash="dot"))
+        fig.add_trace(go.Scatter(x=[d], y=[mse if mse > exact else floor], mode="markers",
+                                 marker=dict(symbol="diamond", size=14, color=colour, line=dict(width=1.5, color="white")),
+                                 name=f"{name}: d = {d} (above)", legendgroup=name,
+                                 hovertemplate=f"current d = {d}<br>MSE {mse:.3g}<extra>{name}</extra>"))
+    if dims.size and dims.min() <= n_states <= dims.max():
+        fig.add_vline(x=n_states, line=dict(color="#555", width=1, dash="dash"),
+                      annotation=dict(text=f"d = |S| = {n_states}: exact fit", font=dict(size=12)),
+                      annotation_position="top left")
+    _finish(fig, title, 400, xaxis_title="dimension d", yaxis_title="MSE",
+            legend=dict(orientation="h", x=0, y=-0.2, yanchor="top"))
+    _log_axes(fig, False, True)
+    fig.update_yaxes(range=[np.log10(floor) - 0.3, np.log10(top) + 0.3])
     return fig
 
 
 def embedding_scatter(points: np.ndarray, colour, names: list[str], title: str,
                       categorical: bool = False, highlight: list[int] | None = None,
-                      palette: tuple[str, ...] | None = None) -> go.Figure:
+                      palette: tuple[str, ...] | None = None, scale: str = "linear",
+                      height: int = 420) -> go.Figure:
     """2-D scatter of an embedding (PCA) coloured by value or by a category (rooms).
 
     ``palette`` fixes the colour of the k-th category in first-seen order (cycling), so
-    several scatters of the same categories share their colours."""
+    several scatters of the same categories share their colours; values are coloured on
+    the named ``scale`` (``VALUE_SCALES``)."""
     fig = go.Figure()
+    palette = palette or PALETTE
     if categorical:
         colour = np.asarray(colour)
         for k, cat in enumerate(dict.fromkeys(colour.tolist())):
             idx = np.flatnonzero(colour == cat)
-            marker = dict(size=9) if palette is None else dict(size=9, color=palette[k % len(palette)])
             fig.add_trace(go.Scatter(x=points[idx, 0], y=points[idx, 1], mode="markers", name=str(cat),
                                      text=[names[i] for i in idx], customdata=idx,
                                      hovertemplate="%{text}<extra>%{fullData.name}</extra>",
-                                     marker=marker))
+                                     marker=dict(size=9, color=palette[k % len(palette)])))
     else:
-        fig.add_trace(go.Scatter(x=points[:, 0], y=points[:, 1], mode="markers", text=names,
+        raw = np.asarray(colour, float)
+        mapping = colour_mapping(raw, scale=scale)
+        fig.add_trace(go.Scatter(x=points[:, 0], y=points[:, 1], mode="markers",
+                                 text=[f"{n}<br>{v:.4g}" for n, v in zip(names, raw)],
                                  customdata=np.arange(len(names)),
-                                 marker=dict(size=9, color=np.asarray(colour, float), colorscale=COLOURSCALE,
-                                             showscale=True), showlegend=False,
-                                 hovertemplate="%{text}<br>%{marker.color:.4g}<extra></extra>"))
+                                 marker=dict(size=9, color=mapping["z"], colorscale=COLOURSCALE,
+                                             cmin=mapping["zmin"], cmax=mapping["zmax"], showscale=True,
+                                             colorbar=_colourbar(mapping, False)),
+                                 showlegend=False,
+                                 hovertemplate="%{text}<extra></extra>"))
     if highlight:
         fig.add_trace(go.Scatter(x=points[highlight, 0], y=points[highlight, 1], mode="markers",
                                  marker=dict(symbol="circle-open", size=18, color="#ff00ff", line=dict(width=3)),
                                  hoverinfo="skip", showlegend=False))
-    fig.update_layout(title=title, xaxis_title="PC 1", yaxis_title="PC 2", height=420,
-                      margin=dict(l=10, r=10, t=40, b=10))
+    _finish(fig, title, height, keep_select=True, xaxis_title="PC 1", yaxis_title="PC 2")
     return fig
 
 

@@ -54,7 +54,7 @@ def test_dimension_slider_changes_the_fit():
     at.switch_page("pages/representations.py")
     at.run()
     first = at.metric[0].value
-    at.slider(key="rep0_pvf_dim").set_value(40)
+    at.slider(key="repr_0_pvf_dim").set_value(40)
     at.run()
     assert not at.exception
     mdp = rlcore.load_env("four-room")
@@ -93,7 +93,7 @@ def test_compare_mode_and_other_methods():
     at = fresh("two-room-small")
     at.switch_page("pages/representations.py")
     at.run()
-    at.toggle(key="rep_compare").set_value(True)
+    at.toggle(key="repr_compare").set_value(True)
     at.run()
     assert not at.exception and not at.error
     assert len(at.metric) == 2
@@ -138,10 +138,10 @@ def test_mse_curves_of_several_methods_on_one_plot():
     at = fresh("two-room-small")
     at.switch_page("pages/representations.py")
     at.run()
-    at.multiselect(key="curve_methods").set_value(["pvf", "random", "krylov", "graphwave"])
+    at.multiselect(key="repr_curve_methods").set_value(["pvf", "random", "krylov", "graphwave"])
     at.run()
     assert not at.exception
-    at.button(key="curve_go").click()
+    at.button(key="repr_curve_go").click()
     at.run()
     assert not at.exception and not at.error
     curve = [c for c in at.get("plotly_chart") if "MSE of the least-squares fit" in c.proto.spec]
@@ -157,8 +157,8 @@ def test_a_shared_link_opens_the_same_features():
     at.run()
     assert not at.exception and not at.error
     assert at.title[0].value == "Representations — two-room"
-    assert at.selectbox(key="rep0_method").value == "random"
-    assert at.slider(key="rep0_random_dim").value == 7
+    assert at.selectbox(key="repr_0_method").value == "random"
+    assert at.slider(key="repr_0_random_dim").value == 7
 
 
 def test_the_guided_tour_opens_each_step_on_its_settings():
