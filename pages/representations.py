@@ -86,7 +86,7 @@ with scale_col:
                                 "policy's diffusion away from the goal shows; quantile: colour by rank. "
                                 "Errors stay on a linear scale centred at 0.")
 with compare_col:
-    compare = st.toggle("Compare two representations", key="repr_compare",
+    compare = st.toggle("Compare two methods", key="repr_compare",
                         help="Side by side in every tab: fit, MSE curves, PCA and basis functions.")
 V = _ui.values(choice, target)
 kinds = _ui.kinds(choice)
@@ -109,11 +109,11 @@ for k, col in enumerate(st.columns(n_columns) if compare else [st.container()]):
         fit = rlcore.least_squares_fit(phi, V)
         shown.append((k, spec, phi, fit))
         st.metric(f"MSE of the least-squares fit ({label(spec.method)}, d = {spec.dim})", f"{fit.mse:.4g}")
-        both = np.r_[V, fit.fitted]  # true and fitted V on one scale
-        panels = [("fitted V", dict(per_state=fit.fitted, scale=value_scale, reference=both)),
+        # true and fitted V on the true values' scale (a fit's overshoot saturates; its size is in the error map)
+        panels = [("fitted V", dict(per_state=fit.fitted, scale=value_scale, reference=V)),
                   ("error = fitted − true", dict(per_state=fit.fitted - V, scale="diverging"))]
         if not compare:
-            panels.insert(0, ("true V", dict(per_state=V, scale=value_scale, reference=both)))
+            panels.insert(0, ("true V", dict(per_state=V, scale=value_scale)))
         for j, (sub, (title, kw)) in enumerate(zip(st.columns(len(panels)), panels)):
             with sub:
                 st.plotly_chart(plots.state_map(mdp, title=title, kinds=kinds, height=map_height, **kw),

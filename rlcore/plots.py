@@ -126,8 +126,12 @@ def colour_mapping(values, *, scale: str = "linear", reference=None, zrange=None
     if scale == "log":
         c = big * 10.0 ** -LOG_DECADES
         powers = 10.0 ** np.arange(np.ceil(np.log10(c)), np.floor(np.log10(big)) + 1)
+        powers = powers[::-1][::int(np.ceil(powers.size / 4))][::-1]  # at most 4 decades labelled
         ticks = np.r_[-powers[::-1], [0.0], powers]
         ticks = ticks[(ticks >= lo) & (ticks <= hi)]
+        if lo < 0 < hi:  # the smaller side (a fit's overshoot, say): its largest tick only
+            minor = ticks < 0 if -lo < hi else ticks > 0
+            ticks = ticks[~minor | (np.abs(ticks) == np.abs(ticks[minor]).max(initial=0))]
         return dict(z=_symlog(values, c), zmin=float(_symlog(lo, c)), zmax=float(_symlog(hi, c)),
                     tickvals=_symlog(ticks, c).tolist(), ticktext=[_plain(t) for t in ticks])
     # quantile: the mid-rank of each value among the reference values, in [0, 1]
@@ -140,7 +144,8 @@ def colour_mapping(values, *, scale: str = "linear", reference=None, zrange=None
 
 def _colourbar(mapping: dict, below: bool, x: float | None = None, length: float = 0.9,
                y: float | None = None) -> dict:
-    bar = dict(thickness=12, outlinewidth=0, tickvals=mapping["tickvals"], ticktext=mapping["ticktext"])
+    bar = dict(thickness=12, outlinewidth=0, tickvals=mapping["tickvals"], ticktext=mapping["ticktext"],
+               tickfont=dict(size=11))
     if below:
         bar |= dict(orientation="h", len=length, x=0.5 if x is None else x, xanchor="center",
                     y=-0.02 if y is None else y, yanchor="top", yref="paper")
@@ -452,7 +457,7 @@ def mse_curves(dims, series: dict[str, np.ndarray], n_states: int, *, colours: d
         fig.add_vline(x=d, line=dict(color=colour, width=2, dash="dot"))
         fig.add_trace(go.Scatter(x=[d], y=[mse if mse > exact else floor], mode="markers",
                                  marker=dict(symbol="diamond", size=14, color=colour, line=dict(width=1.5, color="white")),
-                                 name=f"{name}: d = {d} (above)", legendgroup=name,
+                                 name=f"{name}: current d = {d}", legendgroup=name,
                                  hovertemplate=f"current d = {d}<br>MSE {mse:.3g}<extra>{name}</extra>"))
     if dims.size and dims.min() <= n_states <= dims.max():
         fig.add_vline(x=n_states, line=dict(color="#555", width=1, dash="dash"),

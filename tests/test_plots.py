@@ -1,0 +1,164 @@
+"""Figures: colour scales, method colours, log axes and markers, checked on the figure objects."""
+
+import numpy as np
+import pytest
+
+import rlcore
+from rlcore import plots
+from rlcore.maze import cell_kinds
+
+
+def value_heatmap(traces):
+    return next(t for t in traces if t.name == "value")
+
+
+def finite(z):
+    z = np.asarray(z, dtype=float).ravel()
+    return z[np.isfinite(z)]
+
+
+@pytest.fixture(scope="module")
+def small():
+    return rlcore.load_env("two-room-small")
+
+
+@pytest.fixture(scope="module")
+def pvf(small):
+    return rlcore.compute_features(small, rlcore.FeatureSpec.of("pvf", small.n_states))
+
+
+def test_the_constant_pvf_is_one_colour_however_its_round_off_falls(small, pvf):
+    # The first PVF is constant in exact arithmetic; add round-off of 1e-16 so the test
+    # does not depend on the eigensolver's luck.
+    rng = np.random.default_rng(0)
+    first = pvf[:, 0] + 1e-16 * rng.standard_normal(small.n_states)
+    assert np.ptp(first) > 0
+    for scale in ("diverging", "linear", "log", "quantile"):
+        heat = value_heatmap(plots.grid_traces(small, first, scale=scale))
+        z = finite(heat.z)
+        assert np.all(z == z[0]), scale
+        assert heat.zmin < heat.zmax, scale
+    # ... while a varying feature keeps its variation, and the gallery draws the first panel flat too
+    assert np.ptp(finite(value_heatmap(plots.grid_traces(small, pvf[:, 1], scale="diverging")).z)) > 0
+    gallery = plots.state_maps(small, [("f1", first), ("f2", pvf[:, 1])], scale="diverging")
+    heats = [t for t in gallery.data if t.name == "value"]
+    assert np.ptp(finite(heats[0].z)) == 0 and np.ptp(finite(heats[1].z)) > 0
+
+
+def test_an_all_zero_error_is_drawn_at_the_scale_centre(small):
+    heat = value_heatmap(plots.grid_traces(small, np.full(small.n_states, 3e-17), scale="diverging"))
+    assert heat.zmin == -heat.zmax and heat.zmax > 0
+    assert np.allclose(finite(heat.z), 3e-17)
+
+
+@pytest.mark.parametrize("kwargs", [dict(scale="diverging"), dict(zmid=0.0), dict(colourscale=plots.DIVERGING)])
+def test_diverging_scales_are_symmetric_about_zero(small, kwargs):
+    error = np.linspace(-1.0, 3.0, small.n_states)  # lopsided: a stretched min..max would put 0 off-centre
+    heat = value_heatmap(plots.grid_traces(small, error, **kwargs))
+    assert heat.zmin == -3.0 and heat.zmax == 3.0
+    assert heat.colorscale == value_heatmap(plots.grid_traces(small, error, scale="diverging")).colorscale
+    graph = rlcore.load_env("tree")
+    marker = plots.graph_traces(graph, np.linspace(-1.0, 3.0, graph.n_states), **kwargs)[1].marker
+    assert marker.cmin == -3.0 and marker.cmax == 3.0
+
+
+def test_log_and_quantile_scales_spread_the_random_policys_values():
+    mdp = rlcore.load_env("four-room")
+    v = rlcore.random_policy_values(mdp)
+
+    def position(scale):  # where each state's colour falls on the scale, 0..1
+        m = plots.colour_mapping(v, scale=scale)
+        return (np.asarray(m["z"]) - m["zmin"]) / (m["zmax"] - m["zmin"]), m
+
+    linear, _ = position("linear")
+    log, m_log = position("log")
+    quantile, m_q = position("quantile")
+    assert np.median(linear) < 0.01  # nearly every cell at the dark end: the reported bug
+    assert np.median(log) > 0.2 and np.median(quantile) == pytest.approx(0.5, abs=0.02)
+    order = np.argsort(v, kind="stable")
+    assert np.all(np.diff(log[order]) >= 0) and np.all(np.diff(quantile[order]) >= 0)  # order kept
+    # the colourbars are labelled in the values' own units
+    ticks = np.array([float(t) for t in m_log["ticktext"]])
+    c = np.abs(v).max() * 10.0 ** -plots.LOG_DECADES
+    assert np.allclose(m_log["tickvals"], np.sign(ticks) * np.log10(1 + np.abs(ticks) / c))
+    assert float(m_q["ticktext"][2]) == pytest.approx(np.median(v), rel=1e-2)
+
+
+def test_every_registered_method_has_its_own_colour():
+    colours = [plots.method_colour(name) for name in rlcore.REGISTRY]
+    assert len(set(colours)) == len(colours)
+    assert plots.method_colour("pvf") != plots.method_colour("node2vec")
+    assert all(name in plots.METHOD_COLOURS for name in rlcore.REGISTRY)
+
+
+def test_sixteen_lines_get_sixteen_styles():
+    series = {f"line {k}": np.arange(5.0) + k for k in range(16)}
+    fig = plots.curves(np.arange(5), series, "t", "x", "y")
+    styles = {(t.line.color, t.line.dash) for t in fig.data}
+    assert len(styles) == 16
+    assert {plots.line_style(k)["color"] for k in range(8)} == set(plots.PALETTE)
+
+
+def test_log_axes_are_labelled_in_plain_powers_of_ten():
+    fig = plots.curves([1, 2, 3], {"a": [1e-3, 1e-2, 1e-1]}, "t", "x", "y", log_y=True, log_x=True)
+    assert fig.layout.yaxis.type == "log" and fig.layout.yaxis.exponentformat in ("power", "e")
+    assert fig.layout.xaxis.exponentformat in ("power", "e")
+
+
+def test_mse_curve_leaves_the_exact_fit_off_its_line_and_marks_it(small, pvf):
+    v = rlcore.random_policy_values(small)
+    dims = np.array([2, 5, 10, 20, small.n_states])
+    mses = rlcore.mse_by_dimension(pvf, v, dims)
+    assert mses[-1] < 1e-20 < mses[-2]  # the exact fit at d = |S|: round-off
+    fig = plots.mse_curves(dims, {"PVF": mses}, small.n_states, colours={"PVF": plots.method_colour("pvf")})
+    line = next(t for t in fig.data if t.name == "PVF")
+    assert np.isnan(line.y[-1]) and np.allclose(line.y[:-1], mses[:-1])
+    assert line.line.color == plots.method_colour("pvf")
+    exact = [t for t in fig.data if "exact" in t.name]
+    assert exact and list(exact[0].x) == [small.n_states]
+    low, high = fig.layout.yaxis.range
+    assert np.log10(mses[:-1].min()) - 1 < low < np.log10(mses[:-1].min())  # the axis floor is the useful range
+    assert any(s.x0 == s.x1 == small.n_states for s in fig.layout.shapes)
+    assert fig.layout.yaxis.exponentformat in ("power", "e")
+
+
+def test_mse_curve_marks_the_current_dimension_of_each_representation(small, pvf):
+    v = rlcore.random_policy_values(small)
+    dims = np.array([2, 5, 10, 20])
+    mses = rlcore.mse_by_dimension(pvf, v, dims)
+    now = rlcore.least_squares_fit(pvf[:, :7], v).mse
+    fig = plots.mse_curves(dims, {"PVF": mses, "node2vec": mses * 2}, small.n_states,
+                           current=[("PVF", 7, now), ("node2vec", 12, 2 * now)],
+                           colours={"PVF": "#0072B2", "node2vec": "#D55E00"})
+    assert [s.x0 for s in fig.layout.shapes if s.x0 == s.x1] == [7, 12]
+    marks = [t for t in fig.data if "current d" in t.name]
+    assert [(t.x[0], t.y[0], t.marker.color) for t in marks] == [(7, now, "#0072B2"), (12, 2 * now, "#D55E00")]
+
+
+def test_policy_arrows_leave_the_marked_cells_centres_free_and_lie_under_the_marks():
+    maze = rlcore.parse_maze("#######\n#S..~.#\n#.X.~.#\n#....G#\n#######", "marks")
+    mdp, kinds = rlcore.maze_to_mdp(maze, rlcore.GridDynamics()), cell_kinds(maze)
+    policy = rlcore.greedy_policy(mdp, rlcore.optimal_values(mdp))
+    xs, ys = plots.arrow_segments(mdp, policy, kinds)
+    points = np.array([(x, y) for x, y in zip(xs, ys) if x is not None])
+    marked = [s for s in range(mdp.n_states) if kinds[s] in plots.MARK_STYLE and not mdp.terminal[s]]
+    assert {"S", "~", "X"} <= {kinds[s] for s in marked}
+    centres = np.array([(mdp.coords[s, 1], mdp.coords[s, 0]) for s in marked], dtype=float)
+    dist = np.linalg.norm(points[:, None, :] - centres[None, :, :], axis=2)
+    assert dist.min() >= 0.2
+    names = [t.name for t in plots.grid_traces(mdp, rlcore.optimal_values(mdp), kinds=kinds, policy=policy)]
+    assert max(names.index("greedy policy"), names.index("policy outline")) < names.index("start")
+
+
+def test_the_toolbar_has_a_row_above_every_title(small, pvf):
+    v = rlcore.random_policy_values(small)
+    figures = [plots.state_map(small, v, "fitted V", height=300),
+               plots.state_maps(small, [("a", v), ("b", v)], title="gallery", height=400),
+               plots.curves([1, 2], {"a": [1, 2]}, "curve", "x", "y"),
+               plots.mse_curves([1, 2], {"a": [1.0, 0.5]}, 26, title="mse"),
+               plots.embedding_scatter(pvf[:, 1:3], v, small.state_names(), "pca")]
+    for fig in figures:
+        height = fig.layout.height
+        assert fig.layout.title.yref == "container" and fig.layout.title.yanchor == "top"
+        assert (1 - fig.layout.title.y) * height >= plots.TOOLBAR_PX - 1e-9
+        assert fig.layout.margin.t >= plots.TOOLBAR_PX + plots.TITLE_PX
