@@ -127,12 +127,13 @@ names_shown = list(dict.fromkeys(spec.method for _, spec, _, _ in shown))
 curve_tab, pca_tab, gallery_tab = st.tabs(["MSE vs dimension", "2-D PCA of the features", "Basis functions"])
 
 with curve_tab:
-    offered = [m for m in methods if m != "onehot"]
-    chosen = st.multiselect("Representations on the plot", offered,
-                            default=[m for m in names_shown if m != "onehot"] or ["pvf"],
+    others = st.multiselect("More representations on the plot", [m for m in methods if m != "onehot"],
                             format_func=label, key="repr_curve_methods",
-                            help="Each at the settings chosen above if it is shown there, "
-                                 "at its defaults otherwise.")
+                            help="At their default settings; the representations above are always on the "
+                                 "plot, at the settings chosen there.")
+    chosen = list(dict.fromkeys([m for m in names_shown if m != "onehot"] + others))
+    if not chosen:
+        st.info("One-hot features fit every value function exactly: add representations to see their curves.")
     top = min([rlcore.REGISTRY[m].max_dim(mdp, rlcore.REGISTRY[m].defaults()) for m in chosen] + [MAX_APP_DIM // 2])
     step = max(rlcore.REGISTRY[m].dim_step for m in chosen) if chosen else 1
     dims = np.unique(np.linspace(step, top, min(CURVE_POINTS, top)) // step * step).astype(int)
@@ -144,8 +145,8 @@ with curve_tab:
     curve_key = (choice, target, tuple(bases), tuple(dims))
     asked = st.session_state.setdefault("curves_asked", set())
     if slow and curve_key not in asked:
-        if st.button(f"Compute the curves ({len(slow) * len(dims)} trainings)", key="repr_curve_go"):
-            asked.add(curve_key)
+        st.button(f"Compute the curves ({len(slow) * len(dims)} trainings)", key="repr_curve_go",
+                  on_click=asked.add, args=(curve_key,))
     series, skipped = {}, []
     progress = st.progress(0.0, text="Computing curves…")
     for i, base in enumerate(bases):

@@ -126,7 +126,7 @@ def colour_mapping(values, *, scale: str = "linear", reference=None, zrange=None
     if scale == "log":
         c = big * 10.0 ** -LOG_DECADES
         powers = 10.0 ** np.arange(np.ceil(np.log10(c)), np.floor(np.log10(big)) + 1)
-        powers = powers[::-1][::int(np.ceil(powers.size / 4))][::-1]  # at most 4 decades labelled
+        powers = powers[::-1][::int(np.ceil(powers.size / 3))][::-1]  # at most 3 decades labelled
         ticks = np.r_[-powers[::-1], [0.0], powers]
         ticks = ticks[(ticks >= lo) & (ticks <= hi)]
         if lo < 0 < hi:  # the smaller side (a fit's overshoot, say): its largest tick only
@@ -147,7 +147,7 @@ def _colourbar(mapping: dict, below: bool, x: float | None = None, length: float
     bar = dict(thickness=12, outlinewidth=0, tickvals=mapping["tickvals"], ticktext=mapping["ticktext"],
                tickfont=dict(size=11))
     if below:
-        bar |= dict(orientation="h", len=length, x=0.5 if x is None else x, xanchor="center",
+        bar |= dict(orientation="h", len=length, tickangle=0, x=0.5 if x is None else x, xanchor="center",
                     y=-0.02 if y is None else y, yanchor="top", yref="paper")
     else:
         bar |= dict(len=length) if x is None else dict(len=length, x=x)
@@ -165,24 +165,30 @@ def grid_of(mdp: FiniteMDP, per_state: np.ndarray) -> np.ndarray:
     return grid
 
 
-def _mark_px(mdp: FiniteMDP) -> float:
-    """Marker size (px) for a panel about 300 px across: most of a cell, at most 16 px."""
-    return float(np.clip(0.7 * 300 / max(mdp.grid_shape), 6, 16))
+def _cell_px(mdp: FiniteMDP) -> float:
+    """A cell's width (px) on a panel about 300 px across, the size marks are drawn for."""
+    return float(np.clip(300 / max(mdp.grid_shape), 6, 40))
+
+
+#: A mark's size as a fraction of its cell (the goal, which has no arrow, is larger) and
+#: where an arrow on a marked cell starts: beyond the mark's radius.
+MARK_FRACTION = {"G": 0.75, "X": 0.4, "S": 0.4, "~": 0.4}
+MARKED_ARROW_START = 0.25
 
 
 def _cell_marks(mdp: FiniteMDP, kinds: np.ndarray | None) -> list[go.Scatter]:
     """Markers for goal (G), danger (X), start (S) and difficult (~) cells."""
     if kinds is None:
         return []
-    size = _mark_px(mdp)
+    cell = _cell_px(mdp)
     traces = []
     for ch, (symbol, colour, name) in MARK_STYLE.items():
         idx = np.flatnonzero(kinds == ch)
         if idx.size:
             traces.append(go.Scatter(
                 x=mdp.coords[idx, 1], y=mdp.coords[idx, 0], mode="markers", name=name,
-                marker=dict(symbol=symbol, size=size * (1.3 if ch == "~" else 1.0), color=colour,
-                            line=dict(width=2, color=colour if ch != "G" else "#5a4a00")),
+                marker=dict(symbol=symbol, size=max(MARK_FRACTION[ch] * cell, 5), color=colour,
+                            line=dict(width=1.5 if ch != "G" else 1, color=colour if ch != "G" else "#5a4a00")),
                 hoverinfo="skip", showlegend=False))
     return traces
 
@@ -190,8 +196,8 @@ def _cell_marks(mdp: FiniteMDP, kinds: np.ndarray | None) -> list[go.Scatter]:
 def arrow_segments(mdp: FiniteMDP, policy: np.ndarray, kinds: np.ndarray | None = None):
     """x, y of one arrow per non-terminal cell in the direction of its greedy action.
 
-    On a marked cell (S, X, ~, G) the arrow is shorter and pushed to the cell's edge,
-    so the mark at the centre stays visible.
+    On a marked cell (S, X, ~, G) the arrow is shorter and starts beyond the mark's
+    radius (``MARKED_ARROW_START`` of a cell), so the mark at the centre stays visible.
     """
     xs, ys = [], []
     best = np.argmax(policy, axis=1)
@@ -200,9 +206,9 @@ def arrow_segments(mdp: FiniteMDP, policy: np.ndarray, kinds: np.ndarray | None 
             continue
         dr, dc = mdp.action_deltas[best[s]]
         marked = kinds is not None and kinds[s] in MARK_STYLE
-        back, tip, head = (0.22, 0.48, 0.1) if marked else (-0.3, 0.3, 0.12)
+        back, tip, head = (MARKED_ARROW_START, 0.52, 0.14) if marked else (-0.3, 0.3, 0.12)
         tx, ty = c + tip * dc, r + tip * dr
-        bx, by = c + (tip - 0.15) * dc, r + (tip - 0.15) * dr
+        bx, by = c + (tip - 0.14) * dc, r + (tip - 0.14) * dr
         xs += [c + back * dc, tx, None, tx, bx - head * dr, None, tx, bx + head * dr, None]
         ys += [r + back * dr, ty, None, ty, by + head * dc, None, ty, by - head * dc, None]
     return xs, ys
@@ -211,7 +217,7 @@ def arrow_segments(mdp: FiniteMDP, policy: np.ndarray, kinds: np.ndarray | None 
 def _policy_arrows(mdp: FiniteMDP, policy: np.ndarray, kinds: np.ndarray | None) -> list[go.Scatter]:
     """White arrows with a dark outline, readable on every colour of the scale."""
     xs, ys = arrow_segments(mdp, policy, kinds)
-    width = float(np.clip(_mark_px(mdp) / 6, 1.2, 2.5))
+    width = float(np.clip(_cell_px(mdp) / 10, 1.2, 2.5))
     return [go.Scatter(x=xs, y=ys, mode="lines", line=dict(color=colour, width=w), hoverinfo="skip",
                        showlegend=False, name=name)
             for colour, w, name in (("rgba(0,0,0,0.55)", width + 2, "policy outline"),
@@ -269,7 +275,7 @@ def grid_traces(mdp: FiniteMDP, per_state: np.ndarray, *, kinds: np.ndarray | No
     if highlight:
         idx = [s for s in highlight if mdp.coords[s, 0] >= 0]
         traces.append(go.Scatter(x=mdp.coords[idx, 1], y=mdp.coords[idx, 0], mode="markers",
-                                 marker=dict(symbol="square-open", size=_mark_px(mdp) + 6, color="#ff00ff",
+                                 marker=dict(symbol="square-open", size=0.9 * _cell_px(mdp) + 4, color="#ff00ff",
                                              line=dict(width=3)),
                                  hoverinfo="skip", showlegend=False, name="selected"))
     return traces

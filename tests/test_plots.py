@@ -145,7 +145,7 @@ def test_policy_arrows_leave_the_marked_cells_centres_free_and_lie_under_the_mar
     assert {"S", "~", "X"} <= {kinds[s] for s in marked}
     centres = np.array([(mdp.coords[s, 1], mdp.coords[s, 0]) for s in marked], dtype=float)
     dist = np.linalg.norm(points[:, None, :] - centres[None, :, :], axis=2)
-    assert dist.min() >= 0.2
+    assert dist.min() >= plots.MARKED_ARROW_START - 1e-9 > max(plots.MARK_FRACTION[k] for k in "SX~") / 2
     names = [t.name for t in plots.grid_traces(mdp, rlcore.optimal_values(mdp), kinds=kinds, policy=policy)]
     assert max(names.index("greedy policy"), names.index("policy outline")) < names.index("start")
 
