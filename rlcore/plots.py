@@ -52,6 +52,8 @@ VALUE_SCALES = ("linear", "log", "quantile")
 LOG_DECADES = 4
 #: An MSE this far below the largest on a curve is an exact fit up to round-off.
 EXACT_FIT_REL = 1e-12
+#: Above this many points a curve is a line without markers, its errors a band.
+DENSE_POINTS = 40
 #: Pixels kept free above a figure's title for plotly's toolbar (one row of buttons).
 TOOLBAR_PX = 30
 TITLE_PX = 26
@@ -71,6 +73,12 @@ def method_colour(name: str) -> str:
 def line_style(k: int) -> dict:
     """Colour and dash of the ``k``-th of many lines: the palette's colours, then dashes."""
     return dict(color=PALETTE[k % len(PALETTE)], dash=DASHES[(k // len(PALETTE)) % len(DASHES)])
+
+
+def _rgba(colour: str, alpha: float) -> str:
+    """``#rrggbb`` as a plotly ``rgba(...)`` string with the given opacity."""
+    r, g, b = (int(colour[i:i + 2], 16) for i in (1, 3, 5))
+    return f"rgba({r},{g},{b},{alpha})"
 
 
 def _plain(x: float) -> str:
@@ -397,19 +405,30 @@ def curves(x, series: dict[str, np.ndarray], title: str, xlabel: str, ylabel: st
            colours: dict[str, str] | None = None, height: int = 380) -> go.Figure:
     """Line plot of named series over a shared x (optionally with error bars).
 
+    Over ``DENSE_POINTS`` points the markers go and error bars become a shaded band
+    (on a log axis stopping a decade below the curve).
     The k-th series takes ``line_style(k)`` (palette colours, then dashes: distinct for
     32 lines), or the k-th colour of ``palette``, or ``colours[name]``: fixed colours keep
     traces the same when moved into panels of another figure.  Log axes are labelled
     as powers of ten.
     """
     fig = go.Figure()
+    x = list(x)
+    dense = len(x) > DENSE_POINTS
     for k, (name, y) in enumerate(series.items()):
-        err = None if errors is None or name not in errors else dict(type="data", array=np.asarray(errors[name]))
+        y = np.asarray(y, float)
         line = line_style(k) if palette is None else dict(color=palette[k % len(palette)])
         if colours and name in colours:
             line = dict(color=colours[name])
-        fig.add_trace(go.Scatter(x=list(x), y=np.asarray(y, float), mode="lines+markers", name=name,
-                                 error_y=err, line=line, marker=dict(size=6)))
+        err = None if errors is None or name not in errors else np.asarray(errors[name], float)
+        if err is not None and dense:  # a band: hundreds of error bars merge into a blot
+            low = np.maximum(y - err, y / 10) if log_y else y - err  # a log axis has no 0
+            fig.add_trace(go.Scatter(x=x + x[::-1], y=np.r_[y + err, low[::-1]], fill="toself",
+                                     fillcolor=_rgba(line["color"], 0.2), line=dict(width=0), hoverinfo="skip",
+                                     showlegend=False, legendgroup=name, name=f"{name} ± s.e."))
+        fig.add_trace(go.Scatter(x=x, y=y, mode="lines" if dense else "lines+markers", name=name, legendgroup=name,
+                                 error_y=None if err is None or dense else dict(type="data", array=err),
+                                 line=line, marker=dict(size=6)))
     _finish(fig, title, height, xaxis_title=xlabel, yaxis_title=ylabel)
     _log_axes(fig, log_x, log_y)
     return fig

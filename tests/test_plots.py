@@ -162,3 +162,15 @@ def test_the_toolbar_has_a_row_above_every_title(small, pvf):
         assert fig.layout.title.yref == "container" and fig.layout.title.yanchor == "top"
         assert (1 - fig.layout.title.y) * height >= plots.TOOLBAR_PX - 1e-9
         assert fig.layout.margin.t >= plots.TOOLBAR_PX + plots.TITLE_PX
+
+
+def test_long_curves_draw_their_errors_as_a_band_that_a_log_axis_can_show():
+    x = np.arange(1, 201)
+    y, err = 1.0 / x, 2.0 / x  # errors larger than the values: y - err < 0
+    fig = plots.curves(x, {"TD": y}, "t", "episode", "RMSE", log_y=True, errors={"TD": err})
+    band, line = fig.data
+    assert band.fill == "toself" and line.mode == "lines" and line.error_y.array is None
+    assert np.all(np.asarray(band.y) > 0)
+    assert np.allclose(band.y[:200], y + err)
+    short = plots.curves(x[:5], {"TD": y[:5]}, "t", "x", "y", errors={"TD": err[:5]})
+    assert len(short.data) == 1 and np.allclose(short.data[0].error_y.array, err[:5])
