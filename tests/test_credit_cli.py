@@ -56,3 +56,18 @@ def test_diverging_run_says_so(capsys):
                  "--episodes", "50", "--seeds", "1"])
     assert code == 2
     assert "diverged" in capsys.readouterr().err
+
+
+def test_step_size_reading_flag_selects_the_learner_reading(capsys):
+    """--step-size per-weight gives the per-weight learner's numbers, the default the per-step one's."""
+    from rlcore.credit import per_visit, run_prediction, td
+    base = ["credit", "--env", "multichain", "--m", "4", "--n", "3", "--algo", "td", "--lam", "0.9",
+            "--step-exponent", "0.8", "--episodes", "100", "--seeds", "2"]
+    out = {}
+    for reading in ("per-step", "per-weight"):
+        assert main(base + ["--step-size", reading]) == 0
+        out[reading] = json.loads(capsys.readouterr().out)["rmse_per_seed"]
+        ref = run_prediction(multichain_mdp(4, 3), [td(0.9, per_visit(0.8), step_size=reading)], [0, 1], 100)
+        np.testing.assert_allclose(out[reading], ref.rmse, rtol=1e-12)
+    assert not np.allclose(out["per-step"], out["per-weight"])
+    assert main(base + ["--step-size", "per-state"]) == 2

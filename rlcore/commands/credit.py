@@ -6,6 +6,8 @@ its standard error) and the mean final values.  Step sizes:
 ``alpha = --alpha * count^-(--step-exponent)``, ``count`` = the visit count
 ``n_t(S_t)`` (``--schedule visits``, the default, as in Fig 6.4), the episode number
 (``episode``) or 1 (``constant``); beta follows alpha unless ``--beta`` sets its scale.
+``--step-size per-step`` (default: one ``alpha_t = n_t(S_t)^-d`` for the whole update,
+the Fig 6.6 caption) or ``per-weight`` (``alpha_i = n_t(i)^-d`` for each weight).
 Values that blow up (non-finite or beyond 1e6) stop the command with an error
 instead of printing NaN.
 """
@@ -13,6 +15,7 @@ instead of printing NaN.
 import numpy as np
 
 from ..credit import et, multichain_features, run_prediction, sparse_from_dense, td
+from ..credit.learners import STEP_SIZES
 from ..credit.schedules import KINDS, Schedule
 from ..environments import load_env, multichain_mdp, open_world_mdp
 from ..errors import InputError
@@ -35,6 +38,9 @@ def add_arguments(p):
     p.add_argument("--eta", type=float, default=None, help="ET only: mixture parameter eta in [0, 1] (default 0)")
     p.add_argument("--schedule", choices=KINDS, default="visits", help="step-size schedule (default visits)")
     p.add_argument("--step-exponent", type=float, default=0.5, help="exponent d of the schedule (default 0.5)")
+    p.add_argument("--step-size", choices=STEP_SIZES, default="per-step",
+                   help="reading of a visit-count step size: one alpha_t = n_t(S_t)^-d per step (default, "
+                        "the Fig 6.6 caption) or alpha_i = n_t(i)^-d per weight")
     p.add_argument("--alpha", type=float, default=1.0, help="scale of the value step size (default 1)")
     p.add_argument("--beta", type=float, default=None, help="scale of the expected-trace step size (default: alpha's)")
     p.add_argument("--trace", choices=("accumulating", "replacing"), default="accumulating")
@@ -76,7 +82,7 @@ def run(args):
     mdp = _environment(args)
     alpha = Schedule(args.schedule, args.alpha, args.step_exponent)
     beta = None if args.beta is None else Schedule(args.schedule, args.beta, args.step_exponent)
-    kwargs = dict(trace=args.trace)
+    kwargs = dict(trace=args.trace, step_size=args.step_size)
     if args.algo == "td":
         config = td(args.lam, alpha, **kwargs)
     else:

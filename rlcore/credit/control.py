@@ -19,6 +19,14 @@
    ``e^w``: the expected trace is learned for the value weights), then
    ``y = (1 - eta) z_Theta(S, A) + eta e`` (line 22) with the updated ``Theta``.
 
+Step sizes (the thesis's Atari runs use a constant alpha; a decaying one is an option):
+``alpha_t = alpha * n^-alpha_exponent`` with two readings of the count ``n``, as for
+prediction (:mod:`rlcore.credit.learners`): ``"per-step"`` (default, one scalar per step)
+counts the visits ``n_t(S_t, A_t)`` of the pair being updated, the visit included;
+``"per-weight"`` gives weight ``(a, j)`` its own ``n_t(a, j)``, the number of steps with
+``A = a`` and feature ``j`` active (tabular: the visits of ``(s, a)``).  With the default
+``alpha_exponent = 0`` (constant steps) the readings coincide.  ``beta`` stays constant.
+
 With eta = 1 QET(lambda) is Q(lambda).  The thesis's "transform" (ADAM on deep
 networks) is plain SGD here: ``Delta w`` is scaled by a constant ``alpha`` and the
 expected trace by ``beta`` (the thesis's beta = 0.1).  A terminating transition
@@ -35,21 +43,31 @@ import numpy as np
 from ..errors import InputError
 from ..mdp import FiniteMDP
 from .features import SparseFeatures, tabular_features
-from .learners import DIVERGENCE_LIMIT, _unit_interval
+from .learners import DIVERGENCE_LIMIT, STEP_SIZES, _unit_interval
 from ..sampling import TransitionTable
 
 
 @dataclass(frozen=True)
 class ControlConfig:
-    """One control learner: ``eta = 1`` is Q(lambda), ``eta = 0`` QET(lambda)."""
+    """One control learner: ``eta = 1`` is Q(lambda), ``eta = 0`` QET(lambda).
+
+    ``alpha_exponent`` and ``step_size``: the value step size ``alpha * n^-alpha_exponent``
+    and the reading of its count (module docstring); constant by default.
+    """
 
     lam: float = 0.95
     eta: float = 0.0
     alpha: float = 0.1
     beta: float = 0.1
     epsilon: float = 0.1
+    alpha_exponent: float = 0.0
+    step_size: str = "per-step"
 
     def __post_init__(self):
+        if self.step_size not in STEP_SIZES:
+            raise InputError(f"The step-size reading must be one of {', '.join(STEP_SIZES)}; got {self.step_size!r}.")
+        if not np.isfinite(self.alpha_exponent) or self.alpha_exponent < 0:
+            raise InputError(f"The step-size exponent must be non-negative; got {self.alpha_exponent}.")
         object.__setattr__(self, "lam", _unit_interval("lambda", self.lam))
         object.__setattr__(self, "eta", _unit_interval("eta", self.eta))
         object.__setattr__(self, "epsilon", _unit_interval("epsilon", self.epsilon))
@@ -111,6 +129,12 @@ class QLearner:
         arr = lambda name: np.array([getattr(c, name) for c in configs], float)
         self.lam, self.eta, self.alpha, self.beta, self.epsilon = (arr(k) for k in ("lam", "eta", "alpha", "beta", "epsilon"))
         self.expected = bool(np.any(self.eta < 1.0))
+        self.alpha_exponent = arr("alpha_exponent")
+        self.per_weight = np.array([c.step_size == "per-weight" for c in configs])
+        self.decaying = bool(np.any(self.alpha_exponent > 0))
+        if self.decaying:
+            self.pair_visits = np.zeros((B, mdp.n_states * A))      # n_t(s, a), per-step reading
+            self.weight_visits = np.zeros((B, A * d))               # n_t(a, j), per-weight reading
         self.w = np.zeros((B, A * d))            # block a holds w_a
         self.e = np.zeros((B, A * d))
         self.y = np.zeros((B, A * d))
@@ -138,6 +162,20 @@ class QLearner:
         explore = np.minimum((u_action * self.n_actions).astype(int), self.n_actions - 1)
         return np.where(u_explore < self.epsilon, explore, greedy)
 
+    def _step_sizes(self, s, a, col, val) -> np.ndarray:
+        """``alpha`` per run (``B``), or per run and weight (``B x |A| d``) when a run reads it per weight."""
+        if not self.decaying:
+            return self.alpha
+        rows = self.rows
+        pair = s * self.n_actions + a
+        self.pair_visits[rows, pair] += 1.0
+        self.weight_visits[rows[:, None], col] += val != 0
+        per_step = self.alpha * self.pair_visits[rows, pair] ** -self.alpha_exponent
+        if not self.per_weight.any():
+            return per_step
+        own = self.alpha[:, None] * np.maximum(self.weight_visits, 1.0) ** -self.alpha_exponent[:, None]
+        return np.where(self.per_weight[:, None], own, per_step[:, None])
+
     def update(self, s, a, r, discount, s_next, gamma_prev, v, active=None) -> np.ndarray:
         """Steps 2-5 of the module docstring for one transition per run; returns ``V'``.
 
@@ -152,9 +190,15 @@ class QLearner:
         source = self.y if self.expected else self.e
         self.e = decay * source
         self.e[rows[:, None], col] += val
-        alpha = self.alpha if active is None else self.alpha * active
-        dw = (alpha * delta)[:, None] * self.e
-        dw[rows[:, None], col] += (alpha * (v - q_sa))[:, None] * val
+        alpha = self._step_sizes(s, a, col, val)
+        if active is not None:
+            alpha = alpha * (active[:, None] if alpha.ndim == 2 else active)
+        if alpha.ndim == 1:
+            dw = (alpha * delta)[:, None] * self.e
+            dw[rows[:, None], col] += (alpha * (v - q_sa))[:, None] * val
+        else:                                                # one step size per weight
+            dw = delta[:, None] * alpha * self.e
+            dw[rows[:, None], col] += alpha[rows[:, None], col] * (v - q_sa)[:, None] * val
         self.w += dw
         if self.expected:
             at = (rows * self.n_actions + a)[:, None] * d + idx     # B x k rows of Theta_A

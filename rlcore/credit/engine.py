@@ -2,7 +2,7 @@
 
 ``run_prediction(mdp, configs, seeds, n_episodes)`` runs every configuration on the
 episodes of every seed (``len(configs) * len(seeds)`` runs, config-major).  Runs of
-the same kind (algorithm, trace, target) advance together in one batched learner,
+the same kind (algorithm, trace, target, step-size reading) advance together in one batched learner,
 one transition per step for all of them, so the cost of a sweep is the number of
 steps of its longest seed times a few numpy operations on ``B x d`` arrays - the
 update equations are those of :mod:`rlcore.credit.learners`, not a second copy.
@@ -23,7 +23,7 @@ from ..errors import InputError
 from ..mdp import FiniteMDP
 from ..solvers import policy_evaluation
 from .features import SparseFeatures
-from .learners import DIVERGENCE_LIMIT, TraceConfig, TraceLearner
+from .learners import DIVERGENCE_LIMIT, TraceConfig, TraceLearner, batch_kind
 from .trajectories import EpisodeStreams, sample_streams
 
 #: Largest expected-trace array of one batch, in bytes; larger sweeps run in chunks.
@@ -160,9 +160,9 @@ def _run_batches(run_configs: list[TraceConfig], stream_of_run: np.ndarray, stre
                          "use a smaller environment or linear features.")
     groups: dict[tuple, list[int]] = {}
     for r, c in enumerate(run_configs):
-        groups.setdefault((c.algo, c.trace, c.target), []).append(r)
+        groups.setdefault(batch_kind(c), []).append(r)
     values = np.zeros((len(run_configs), n_states))
-    for (algo, _, _), members in groups.items():
+    for (algo, *_), members in groups.items():
         # Runs sharing a stream side by side: they visit the same states, so their
         # expected-trace rows are neighbours in memory.
         runs = np.array(members)[np.argsort(stream_of_run[members], kind="stable")]

@@ -33,6 +33,24 @@ resets every trace):
 
 Step sizes follow :mod:`rlcore.credit.schedules`; visit counts ``n_t(s)`` are kept
 per state (also with features), the visit counted before the step.
+
+Two readings of the step size (``step_size``, :data:`STEP_SIZES`), which differ only
+for visit-count schedules (with a constant or per-episode schedule the count is the
+same for every weight, and the readings coincide):
+
+* ``"per-step"`` (default): one scalar ``alpha_t = n_t(S_t)^-d`` per step, applied to
+  the whole update ``Delta w = alpha_t delta_t y_t``.  This is the thesis's text: the
+  caption of Fig 6.6 and §6.4.2 write ``alpha_t = 1/sqrt(n_t(S_t))``, a function of
+  ``t`` and ``S_t`` alone, and Proposition 2's ``w_{t+1} = w_t + alpha_t delta_t z_t``
+  has a scalar ``alpha_t``.
+* ``"per-weight"``: weight ``i`` has its own step size ``alpha_i = n_t(i)^-d``,
+  ``Delta w_i = alpha_i delta_t y_t[i]``, with ``n_t(i)`` the number of steps so far
+  (the current one included) at which feature ``i`` was active, ``x_i(S_k) != 0``.
+  Tabular features: ``n_t(i)`` is the visit count of state ``i``, so each state's value
+  is averaged over its own visits, the classical stochastic-approximation schedule.
+  With linear features it is the feature's activation count (a bias feature counts
+  every step).  A weight never active yet has ``alpha_i = scale`` (its trace entry is
+  zero anyway).  ``beta`` is unchanged: ``n_t(S_t)^-d`` for the update of ``z(S_t)``.
 """
 
 from __future__ import annotations
@@ -48,6 +66,8 @@ from .schedules import Schedule, ScheduleArrays, per_episode, resolve_beta
 ALGOS = ("td", "et")
 TRACES = ("accumulating", "replacing")
 TARGETS = ("instantaneous", "mixture")
+#: Readings of a visit-count step size (module docstring): one scalar per step, or one per weight.
+STEP_SIZES = ("per-step", "per-weight")
 
 #: Tabular traces are updated on the states of the current episode only while an
 #: episode has visited at most ``n_states / SUPPORT_RATIO`` of them (then densely):
@@ -70,7 +90,8 @@ def _unit_interval(name: str, value: float) -> float:
 class TraceConfig:
     """One prediction learner: ``algo="td"`` for TD(lambda), ``"et"`` for ET(lambda, eta).
 
-    ``beta`` (the expected-trace step size) follows ``alpha`` unless given.
+    ``beta`` (the expected-trace step size) follows ``alpha`` unless given;
+    ``step_size`` is the reading of a visit-count ``alpha`` (module docstring).
     """
 
     algo: str = "et"
@@ -80,6 +101,7 @@ class TraceConfig:
     beta: Schedule | None = None
     trace: str = "accumulating"
     target: str = "instantaneous"
+    step_size: str = "per-step"
 
     def __post_init__(self):
         if self.algo not in ALGOS:
@@ -88,6 +110,8 @@ class TraceConfig:
             raise InputError(f"The trace must be one of {', '.join(TRACES)}; got {self.trace!r}.")
         if self.target not in TARGETS:
             raise InputError(f"The trace target must be one of {', '.join(TARGETS)}; got {self.target!r}.")
+        if self.step_size not in STEP_SIZES:
+            raise InputError(f"The step-size reading must be one of {', '.join(STEP_SIZES)}; got {self.step_size!r}.")
         object.__setattr__(self, "lam", _unit_interval("lambda", self.lam))
         object.__setattr__(self, "eta", _unit_interval("eta", self.eta))
 
@@ -102,6 +126,11 @@ class TraceConfig:
         return f"ET({self.lam:g})" if self.eta == 0 else f"ET({self.lam:g}, {self.eta:g})"
 
 
+def batch_kind(config: TraceConfig) -> tuple:
+    """What runs of one :class:`TraceLearner` batch share."""
+    return config.algo, config.trace, config.target, config.step_size
+
+
 def td(lam: float, alpha: Schedule, **kwargs) -> TraceConfig:
     return TraceConfig("td", lam, 1.0, alpha, **kwargs)
 
@@ -111,7 +140,7 @@ def et(lam: float, alpha: Schedule, eta: float = 0.0, **kwargs) -> TraceConfig:
 
 
 class TraceLearner:
-    """``B`` runs of one algorithm (the same ``algo``, ``trace`` and ``target``), stepped together.
+    """``B`` runs of one algorithm (the same ``algo``, ``trace``, ``target`` and ``step_size``), stepped together.
 
     Exposes ``w`` (``B x d`` weights), :meth:`values` (``B x S``), :meth:`trace`
     (the trace that multiplies ``alpha delta`` in the last update), :meth:`expected_trace`,
@@ -124,11 +153,12 @@ class TraceLearner:
         keep about 6 significant digits, far below the errors being measured)."""
         if not configs:
             raise InputError("Give at least one learner configuration.")
-        kinds = {(c.algo, c.trace, c.target) for c in configs}
+        kinds = {batch_kind(c) for c in configs}
         if len(kinds) != 1:
-            raise ValueError("a TraceLearner batch needs one algo, trace and target; group the configs")
+            raise ValueError("a TraceLearner batch needs one algo, trace, target and step-size reading; "
+                             "group the configs")
         self.configs = list(configs)
-        self.algo, self.trace_kind, self.target = kinds.pop()
+        self.algo, self.trace_kind, self.target, self.step_size = kinds.pop()
         self.features = tabular_features(n_states) if features is None else features
         if self.features.n_states != n_states:
             raise InputError(f"The features have {self.features.n_states} rows but the MDP has {n_states} states.")
@@ -164,6 +194,12 @@ class TraceLearner:
             self._support = np.zeros((B, self._support_cap), dtype=int)
             self._support_len = np.zeros(B, dtype=int)
             self._support_full = np.zeros(B, dtype=bool)
+        if self.step_size == "per-weight":
+            # alpha_i per weight, refreshed where a feature is active (its count changed);
+            # runs whose schedule does not count visits use the step's scalar everywhere.
+            self.weight_visits = np.zeros((B, d))
+            self.weight_alpha = np.repeat(self.alpha.scale.astype(dtype)[:, None], d, axis=1)
+            self._counts_visits = self.alpha.code == 2
         self.visits = np.zeros((B, n_states))
         self.episode = np.zeros(B)
         self.gamma_prev = np.zeros(B, dtype)
@@ -233,10 +269,43 @@ class TraceLearner:
             alpha = alpha * active
             beta = None if beta is None else beta * active
         decay = self.lam * self.gamma_prev
+        if self.step_size == "per-weight":
+            self._count_weights(s, alpha)
         if not (self._support_cap >= 2 and self._support_step(s, delta, alpha, beta, decay)):
             self._dense_step(s, delta, alpha, beta, decay)
         self.gamma_prev = np.array(discount, dtype=self.w.dtype)
         self.delta, self.alpha_used = delta, alpha
+
+    def _count_weights(self, s, alpha) -> None:
+        """Per-weight reading: count the active features of ``S_t`` and refresh their ``alpha_i``.
+
+        ``alpha`` (the step's scalar, zero on padded steps) is used as it is by runs whose
+        schedule does not count visits, where every weight has the same step size.
+        """
+        idx, val = self.features.index[s], self.features.value[s]
+        rows = self.rows[:, None]
+        active = val != 0
+        self.weight_visits[rows, idx] += active
+        count = np.maximum(self.weight_visits[rows, idx], 1.0)
+        own = self.alpha.scale[:, None] * count ** -self.alpha.exponent[:, None]
+        self.weight_alpha[rows, idx] = np.where(active, own, self.weight_alpha[rows, idx])
+        if not self._counts_visits.all():
+            uniform = ~self._counts_visits
+            self.weight_alpha[uniform] = alpha[uniform, None]
+        self._padded = alpha == 0
+
+    def _apply(self, used: np.ndarray, coef: np.ndarray) -> None:
+        """``w += coef * used`` (per-step, ``coef = alpha delta``) or ``w += delta alpha_i used_i``
+        (per-weight, ``coef = delta`` with padded steps zeroed)."""
+        np.multiply(used, coef[:, None], out=self._scratch)
+        if self.step_size == "per-weight":
+            self._scratch *= self.weight_alpha
+        self.w += self._scratch
+
+    def _coef(self, alpha, delta) -> np.ndarray:
+        if self.step_size == "per-weight":
+            return np.where(self._padded, 0.0, delta).astype(self.w.dtype)
+        return alpha * delta
 
     def _dense_step(self, s, delta, alpha, beta, decay) -> None:
         """Steps 1-4 of the module docstring on the full ``B x d`` arrays."""
@@ -262,8 +331,7 @@ class TraceLearner:
             self.e *= decay[:, None]
             self._add_gradient(self.e, idx, val)
             used = self.e
-        np.multiply(used, (alpha * delta)[:, None], out=self._scratch)
-        self.w += self._scratch
+        self._apply(used, self._coef(alpha, delta))
 
     def _support_step(self, s, delta, alpha, beta, decay) -> bool:
         """The tabular update restricted to the episode's states; False (nothing done
@@ -288,9 +356,12 @@ class TraceLearner:
             self.e[rows, s] += 1.0
         else:
             self.e[rows, s] = 1.0
-        coef = (alpha * delta)[:, None]
+        coef = self._coef(alpha, delta)[:, None]
         if not self.expected:
-            self.w[where] += coef * self.e[where]
+            step = coef * self.e[where]
+            if self.step_size == "per-weight":
+                step *= self.weight_alpha[where]
+            self.w[where] += step
             return True
         at = s * self.n_runs + rows
         column = self.y
@@ -298,8 +369,7 @@ class TraceLearner:
         column *= (1.0 - beta)[:, None]
         column[where] += beta[:, None] * self.e[where]
         self._theta_rows[at] = column
-        np.multiply(column, coef, out=self._scratch)
-        self.w += self._scratch
+        self._apply(column, coef[:, 0])
         return True
 
     def _value(self, s: np.ndarray) -> np.ndarray:
