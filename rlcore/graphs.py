@@ -10,7 +10,11 @@
   terminal state) count once: ``w_ij = max(...)`` when one direction is 0.
 * Estimated graph ``G^``: states joined by a unit edge when a sampled transition
   went from one to the other (Alg. 1); self-transitions add nothing; states never
-  visited stay isolated (a zero row of the Laplacian).
+  visited stay isolated (a zero row of the Laplacian).  ``chain_episodes`` (option)
+  reads the samples as one sequence, episodes one after another, so the last state of
+  each episode is also joined to the first state of the next: spurious edges that no
+  transition made (Alg. 1 speaks of "sample transitions", hence the default False,
+  each episode on its own; chaining is one way the thesis's Table 4.1 gap could arise).
 * Laplacians: combinatorial ``L = D - W`` and normalised
   ``L_n = I - D^-1/2 W D^-1/2`` (isolated nodes get ``L_n[i, i] = 0``).
 * Smoothness ``V^T L V = sum_{(i,j)} w_ij (V_i - V_j)^2`` (§4.2, Table 4.1).
@@ -40,9 +44,19 @@ def ground_truth_graph(mdp: FiniteMDP) -> sp.csr_matrix:
     return W
 
 
-def estimated_graph(n_states: int, transitions: Transitions) -> sp.csr_matrix:
-    """Unit-weight adjacency joining consecutive distinct states of the samples (Alg. 1)."""
+def episode_boundaries(transitions: Transitions) -> tuple[np.ndarray, np.ndarray]:
+    """``(end, start)``: the last state of each episode and the first state of the next one."""
+    change = np.flatnonzero(transitions.episode[1:] != transitions.episode[:-1])
+    return transitions.s_next[change], transitions.s[change + 1]
+
+
+def estimated_graph(n_states: int, transitions: Transitions, chain_episodes: bool = False) -> sp.csr_matrix:
+    """Unit-weight adjacency joining consecutive distinct states of the samples (Alg. 1);
+    with ``chain_episodes`` also each episode's last state and the next episode's first."""
     s, t = transitions.s, transitions.s_next
+    if chain_episodes:
+        end, start = episode_boundaries(transitions)
+        s, t = np.r_[s, end], np.r_[t, start]
     keep = s != t
     A = sp.coo_matrix((np.ones(int(keep.sum())), (s[keep], t[keep])), shape=(n_states, n_states))
     A = sp.csr_matrix(A + A.T)

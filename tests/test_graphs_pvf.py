@@ -146,3 +146,21 @@ def test_dimension_above_states_is_an_error():
 def test_specs_hash_equal_with_defaults_filled():
     assert FeatureSpec.of("pvf", 5) == FeatureSpec.of("pvf", 5, laplacian="combinatorial")
     assert hash(FeatureSpec.of("pvf", 5)) == hash(FeatureSpec.of("pvf", 5, graph="true"))
+
+
+def test_chaining_episodes_adds_exactly_the_boundary_edges():
+    """Episodes 0-1-2 | 5-4 | 2-3 (hand-made): chaining adds 2-5 and 4-2, nothing else."""
+    from rlcore.graphs import estimated_graph
+    from rlcore.sampling import Transitions
+    s = np.array([0, 1, 5, 2])
+    t = np.array([1, 2, 4, 3])
+    ep = np.array([0, 0, 1, 2])
+    tr = Transitions(s, np.zeros(4, int), np.zeros(4), t, np.ones(4), ep)
+    apart = estimated_graph(6, tr).toarray()
+    chained = estimated_graph(6, tr, chain_episodes=True).toarray()
+    added = {tuple(sorted(e)) for e in zip(*np.nonzero(chained - apart))}
+    assert added == {(2, 5), (2, 4)}
+    assert set(np.unique(chained)) == {0.0, 1.0} and np.array_equal(chained, chained.T)
+    # An episode that ends where the next one starts adds no edge (no self-loops).
+    same = Transitions(np.array([0, 1]), np.zeros(2, int), np.zeros(2), np.array([1, 0]), np.ones(2), np.array([0, 1]))
+    np.testing.assert_array_equal(estimated_graph(2, same, True).toarray(), estimated_graph(2, same).toarray())

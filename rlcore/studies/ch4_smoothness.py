@@ -12,6 +12,13 @@ function ``V*`` (policy iteration, gamma 0.9, goal +100), and two state graphs:
   thesis gives no cap; 100, the walk length of §4.3.1, is used), consecutive distinct
   states joined by a unit edge.
 
+Two readings of the estimated graph (``chain_episodes``): each episode on its own
+(default: Alg. 1 joins "temporally consecutive states" of sample transitions), or the
+episodes chained into one sequence, which adds a spurious edge from each episode's last
+state to the next one's first (:func:`rlcore.graphs.estimated_graph`).  The thesis does
+not say which value function the table uses; ``V*`` is the default, and the table is
+also reported for the random policy's values.
+
 Table 4.1 reports the smoothness ``V*^T L V* = sum_(i,j) w_ij (V*_i - V*_j)^2`` on
 both.  That number scales with the edge weights, and ``G^`` has unit weights where
 ``G`` has 0.9 and 0.2, so the study also reports the scale-free Rayleigh quotient
@@ -39,12 +46,16 @@ from ..maze import GridDynamics, maze_to_mdp
 from ..plots import PALETTE, curves
 from ..representations.pvf import smallest_eigenpairs
 from ..sampling import episodes
-from ..solvers import optimal_values
+from ..solvers import optimal_values, random_policy_values
 from ..sweep import run_sweep
 from . import Study, register_study
 from ._common import cached_env, one_blas_thread, run_seeds, spread
 
 THESIS_TABLE = {"estimated": 14831.72, "true": 5705.65}
+#: An MSE below this fraction of mean(V*^2) is a negligible error: near d = |S| both fits are exact to
+#: six digits (measured at d = 115-117 of 117: 1e-13 to 1.6e-4 against mean V*^2 = 1244), and which is
+#: smaller says nothing about the graphs (fig4.6 does not count such d).
+NEGLIGIBLE = 1e-6
 
 
 def normalised_smoothness(V: np.ndarray, L: sp.spmatrix) -> float:
@@ -53,21 +64,26 @@ def normalised_smoothness(V: np.ndarray, L: sp.spmatrix) -> float:
     return float(smoothness(V, L) / (V @ V) / mean_eig)
 
 
-def sampled_graph(env: str, seed: int, n_episodes: int, max_steps: int) -> sp.csr_matrix:
+def sampled_graph(env: str, seed: int, n_episodes: int, max_steps: int,
+                  chain_episodes: bool = False) -> sp.csr_matrix:
     """``G^`` of Alg. 1 from ``n_episodes`` random-policy episodes (see module docstring)."""
     mdp = cached_env(env)
     samples = episodes(mdp, n_episodes, max_steps, np.random.default_rng(seed))
-    return estimated_graph(mdp.n_states, samples)
+    return estimated_graph(mdp.n_states, samples, chain_episodes)
 
 
 def smoothness_run(env: str, seed: int, n_episodes: int, max_steps: int) -> dict:
-    """One estimated graph: its smoothness of ``V*`` and coverage."""
+    """One estimated graph: its smoothness of ``V*`` and coverage; the chained reading
+    (same episodes) and the random policy's values alongside."""
     mdp = cached_env(env)
-    V = optimal_values(mdp)
+    V, V_random = optimal_values(mdp), random_policy_values(mdp)
     W = sampled_graph(env, seed, n_episodes, max_steps)
     L = laplacian(W)
+    L_chained = laplacian(sampled_graph(env, seed, n_episodes, max_steps, chain_episodes=True))
     degree = np.asarray(W.sum(axis=1)).ravel()
     return {"seed": seed, "smoothness": smoothness(V, L), "normalised": normalised_smoothness(V, L),
+            "chained": smoothness(V, L_chained), "random_policy": smoothness(V_random, L),
+            "random_policy_chained": smoothness(V_random, L_chained),
             "unvisited_states": int((degree == 0).sum()), "edges": int(W.nnz // 2)}
 
 
@@ -85,6 +101,11 @@ def run_table(quick: bool = False, seed: int = 0, env: str = "difficult-rooms", 
                                       for s in run_seeds(seed, n_runs)])
     est = spread([r["smoothness"] for r in runs])
     true = smoothness(V, L_true)
+    true_random = smoothness(random_policy_values(mdp), L_true)
+    readings = {f"{values}, {graph}": spread([r[key] / ref for r in runs])
+                for values, ref, keys in (("V*", true, ("smoothness", "chained")),
+                                          ("V random", true_random, ("random_policy", "random_policy_chained")))
+                for graph, key in zip(("episodes apart", "episodes chained"), keys)}
     return {
         "env": env, "n_states": mdp.n_states,
         "settings": {"n_episodes": n_episodes, "max_steps": max_steps, "n_runs": n_runs, "seed": seed,
@@ -96,7 +117,7 @@ def run_table(quick: bool = False, seed: int = 0, env: str = "difficult-rooms", 
         "normalised": {"true": normalised_smoothness(V, L_true),
                        "estimated": spread([r["normalised"] for r in runs]),
                        "complete_unit_graph": normalised_smoothness(V, L_unit)},
-        "runs": runs,
+        "runs": runs, "ratio_by_reading": readings, "true_random_policy": true_random,
         "thesis": dict(THESIS_TABLE, ratio=THESIS_TABLE["estimated"] / THESIS_TABLE["true"]),
     }
 
@@ -115,6 +136,10 @@ def table_figure(data: dict) -> go.Figure:
         header=dict(values=["graph", "V*ᵀ L V* (measured)", "normalised", "thesis (its own maze)"]),
         cells=dict(values=[list(col) for col in zip(*rows)]),
     ))
+    if "ratio_by_reading" in data:
+        readings = "; ".join(f"{k} {v['mean']:.2f}" for k, v in data["ratio_by_reading"].items())
+        fig.add_annotation(text=f"ratio G^ / G by reading: {readings}", showarrow=False, x=0.5, y=-0.05,
+                           xref="paper", yref="paper")
     fig.update_layout(title=f"Table 4.1 on {data['env']}: {data['settings']['n_runs']} estimated graphs of "
                             f"{data['settings']['n_episodes']} episodes; ratio {data['ratio']:.2f} "
                             f"(thesis {data['thesis']['ratio']:.2f})")
@@ -125,7 +150,8 @@ def table_summary(data: dict) -> str:
     est = data["estimated"]
     return (f"V*ᵀLV*: estimated {est['mean']:.0f} ± {est['std']:.0f} vs ground truth {data['true']:.0f} "
             f"(ratio {data['ratio']:.2f}; thesis {data['thesis']['ratio']:.2f} on its maze); normalised "
-            f"{data['normalised']['estimated']['mean']:.4f} vs {data['normalised']['true']:.4f}")
+            f"{data['normalised']['estimated']['mean']:.4f} vs {data['normalised']['true']:.4f}; ratio by reading: "
+            + "; ".join(f"{k} {v['mean']:.2f} ± {v['std']:.2f}" for k, v in data["ratio_by_reading"].items()))
 
 
 def orthonormal_mse(U: np.ndarray, V: np.ndarray, dims) -> list[float]:
@@ -168,13 +194,17 @@ def run_pvf_mse(quick: bool = False, seed: int = 0, env: str = "difficult-rooms"
     comb_true = np.array(true["combinatorial"])
     comb_est = np.array(estimated["combinatorial"]["mean"])
     inner = (np.array(dims) > 1) & (np.array(dims) < mdp.n_states)
+    # Where both errors are negligible (d near |S|) the comparison means nothing.
+    negligible = NEGLIGIBLE * float(V @ V) / mdp.n_states
+    exact = (comb_true < negligible) & (comb_est < negligible)
     return {
         "env": env, "n_states": mdp.n_states, "dims": dims,
         "settings": {"n_episodes": n_episodes, "max_steps": max_steps, "n_runs": n_runs, "seed": seed,
                      "values": "optimal (policy iteration)", "gamma": mdp.gamma},
         "true": true, "estimated": estimated,
         "fraction_of_dims_estimated_worse": float(np.mean(comb_est[inner] > comb_true[inner])),
-        "dims_estimated_worse": [d for d, e, t in zip(dims, comb_est, comb_true) if e > t],
+        "dims_estimated_worse": [d for d, e, t, x in zip(dims, comb_est, comb_true, exact) if e > t and not x],
+        "dims_both_exact": [d for d, x in zip(dims, exact) if x], "negligible_threshold": negligible,
         "mean_mse_true": float(comb_true[inner].mean()), "mean_mse_estimated": float(comb_est[inner].mean()),
     }
 
@@ -194,7 +224,8 @@ def pvf_mse_summary(data: dict) -> str:
     low = [d for d in worse if d <= 25]
     return (f"mean MSE over d: ground truth {data['mean_mse_true']:.1f} vs estimated "
             f"{data['mean_mse_estimated']:.1f}; estimated worse at {len(worse)} of {len(data['dims'])} d, "
-            f"{len(low)} of them d <= 25 (combinatorial L)")
+            f"{len(low)} of them d <= 25 (combinatorial L; d where both errors are negligible, "
+            f"{len(data.get('dims_both_exact', []))} of them, not counted)")
 
 
 register_study(Study(

@@ -14,6 +14,7 @@ import numpy as np
 import plotly.graph_objects as go
 from plotly.subplots import make_subplots
 
+from ..credit.learners import STEP_SIZES
 from ..credit import (
     ControlConfig, animation_frames, constant, et, multichain_features, per_episode, per_visit,
     run_control, run_prediction, sparse_from_dense, td,
@@ -27,7 +28,12 @@ from ._common import run_seeds
 LAMBDAS = (0.0, 0.5, 0.8, 0.9, 0.95, 1.0)
 EXPONENTS = (0.5, 0.8, 0.9, 1.0)
 LINEAR_ALPHAS = (0.01, 0.03, 0.1)
-COLORS = {"TD": "#1f77b4", "ET": "#ff7f0e", "TD(0)": "#2ca02c"}
+COLORS = {"TD": "#1f77b4", "ET": "#ff7f0e", "TD(0)": "#2ca02c", "ET, beta = 1/n": "#d62728"}
+#: Line style of each step-size reading (Fig 6.4-6.6 show both).
+DASHES = {"per-step": "solid", "per-weight": "dash"}
+#: Seeds of the full multi-chain runs (the thesis uses 10; 30 make the standard errors
+#: small next to the differences between the readings).
+MULTICHAIN_SEEDS = 30
 
 
 def _stderr(x: np.ndarray, axis: int) -> np.ndarray:
@@ -127,18 +133,25 @@ def _fig62_run(quick: bool, seed: int) -> dict:
     points = ([int(rewarded[1]) + 1] if rewarded.size >= 2 else []) + [e for e in (100, 1000, 10_000) if e <= n_episodes]
     snapshots = [{"episode": e, "rewards": int(np.sum(rewarded < e)),
                   "maps": [ow["grid"](v).tolist() for v in frames.values[e - 1]]} for e in points]
-    n_seeds = 3 if quick else 10
+    n_seeds = 3 if quick else 30
     seeds = run_seeds(seed, n_seeds)
     alpha = per_episode()
-    configs = [td(0.0, alpha), td(0.9, alpha), et(0.9, alpha)]
+    # Two readings of ET's beta: the text's alpha = beta = 1/sqrt(k) (the default), and
+    # beta = n_t(s)^-1, which makes z(s) the empirical mean of Proposition 2.
+    configs = [td(0.0, alpha), td(0.9, alpha), et(0.9, alpha), et(0.9, alpha, beta=per_visit(1.0))]
     res = run_prediction(ow["mdp"], configs, seeds, n_episodes, record_curves=True)
     curves = res.by_config(res.curves)
-    checkpoints = [e for e in (10, 30, 100, 300, 1000, 3000, 10_000) if e <= n_episodes]
+    at = np.array([e for e in (10, 30, 100, 300, 1000, 3000, 10_000) if e <= n_episodes]) - 1
+    # Paired (same episodes) ET - TD(0.9) under each beta.
+    paired = [curves[i][:, at] - curves[1][:, at] for i in (2, 3)]
     return {
-        "labels": frames.labels, "snapshots": snapshots, "true_map": ow["grid"](frames.true_values).tolist(),
-        "checkpoints": checkpoints,
-        "rmse": curves.mean(axis=1)[:, np.array(checkpoints) - 1].tolist(),
-        "stderr": _stderr(curves, 1)[:, np.array(checkpoints) - 1].tolist(),
+        "labels": frames.labels, "curve_labels": [c.label for c in configs[:3]] + ["ET(0.9), beta = 1/n"],
+        "snapshots": snapshots, "true_map": ow["grid"](frames.true_values).tolist(),
+        "checkpoints": (at + 1).tolist(),
+        "rmse": curves.mean(axis=1)[:, at].tolist(),
+        "stderr": _stderr(curves, 1)[:, at].tolist(),
+        "et_minus_td_paired": [d.mean(axis=0).tolist() for d in paired],
+        "et_minus_td_paired_stderr": [_stderr(d, 0).tolist() for d in paired],
         "n_seeds": n_seeds, "n_episodes": n_episodes,
     }
 
@@ -152,8 +165,8 @@ def _fig62_figure(data: dict):
     zmax = float(np.max(data["true_map"])) * 1.2
     for i, s in enumerate(snaps):
         _heatmap_row(fig, s["maps"], data["labels"], i + 1, zmax)
-    colors = [COLORS["TD(0)"], COLORS["TD"], COLORS["ET"]]
-    for label, mean, err, color in zip(data["labels"], data["rmse"], data["stderr"], colors):
+    colors = [COLORS["TD(0)"], COLORS["TD"], COLORS["ET"], COLORS["ET, beta = 1/n"]]
+    for label, mean, err, color in zip(data.get("curve_labels", data["labels"]), data["rmse"], data["stderr"], colors):
         fig.add_trace(go.Scatter(x=data["checkpoints"], y=mean, error_y=dict(array=err), name=label,
                                  line=dict(color=color)), row=rows, col=1)
     fig.update_xaxes(type="log", title="episodes", row=rows, col=1)
@@ -163,36 +176,53 @@ def _fig62_figure(data: dict):
 
 def _fig62_summary(data: dict) -> str:
     last = [r[-1] for r in data["rmse"]]
+    wins = [sum(d < 0 for d in diff) for diff in data["et_minus_td_paired"]]
+    n = len(data["checkpoints"])
     return (f"RMSE after {data['checkpoints'][-1]} episodes ({data['n_seeds']} seeds): "
-            + ", ".join(f"{l} {v:.4f}" for l, v in zip(data["labels"], last)))
+            + ", ".join(f"{l} {v:.4f}" for l, v in zip(data["curve_labels"], last))
+            + f"; ET(0.9) below TD(0.9) (paired) at {wins[0]}/{n} checkpoints with beta = 1/sqrt(k), "
+            f"{wins[1]}/{n} with beta = 1/n")
 
 
 # -- Fig 6.4 and 6.6: tabular multi-chain -------------------------------------------
 
-def multichain_sweep(m: int, n: int, seeds: list, n_episodes: int, lambdas=LAMBDAS, exponents=EXPONENTS) -> dict:
+def multichain_sweep(m: int, n: int, seeds: list, n_episodes: int, lambdas=LAMBDAS, exponents=EXPONENTS,
+                     step_size: str = "per-step") -> dict:
     """RMSE after ``n_episodes`` of TD(lambda) and ET(lambda) for every (lambda, d), per seed.
 
-    Step sizes ``alpha = beta = n_t(S_t)^-d`` (Fig 6.6's caption).  Returns
-    ``rmse[learner][lambda][d][seed]`` (learner 0 = TD, 1 = ET) and the diverged count.
+    Step sizes ``alpha = beta = n_t(S_t)^-d`` (Fig 6.6's caption), ``alpha`` read
+    ``step_size`` (per step, or ``n_t(i)^-d`` per weight: :mod:`rlcore.credit.learners`).
+    Returns ``rmse[learner][lambda][d][seed]`` (learner 0 = TD, 1 = ET) and the diverged count.
     Runs in float32 (values below 10, errors above 1e-3: rounding is 4 orders smaller).
     """
     mdp = multichain_mdp(m, n)
-    configs = [make(lam, per_visit(d)) for make in (td, et) for lam in lambdas for d in exponents]
+    configs = [make(lam, per_visit(d), step_size=step_size) for make in (td, et) for lam in lambdas for d in exponents]
     res = run_prediction(mdp, configs, seeds, n_episodes, dtype=np.float32)
     r = np.where(res.diverged, np.inf, res.rmse).reshape(2, len(lambdas), len(exponents), len(seeds))
-    return {"m": m, "rmse": r.tolist(), "diverged": int(res.diverged.sum())}
+    return {"m": m, "step_size": step_size, "rmse": r.tolist(), "diverged": int(res.diverged.sum())}
 
 
 def _multichain_settings(quick: bool):
     if quick:
         return (1, 4, 16, 64), 5, 1024
-    return (1, 2, 4, 8, 16, 32, 64, 128), 10, 1024
+    return (1, 2, 4, 8, 16, 32, 64, 128), MULTICHAIN_SEEDS, 1024
 
 
 def _fig64_run(quick: bool, seed: int) -> dict:
+    """Both step-size readings on the same episodes (seeds), each analysed as the thesis does."""
     ms, n_seeds, n_episodes = _multichain_settings(quick)
     seeds = run_seeds(seed, n_seeds)
-    results = run_sweep(multichain_sweep, [dict(m=m, n=4, seeds=seeds, n_episodes=n_episodes) for m in ms])
+    results = run_sweep(multichain_sweep, [dict(m=m, n=4, seeds=seeds, n_episodes=n_episodes, step_size=reading)
+                                           for reading in STEP_SIZES for m in ms])
+    by_reading = {reading: _fig64_analysis(results[i * len(ms):(i + 1) * len(ms)])
+                  for i, reading in enumerate(STEP_SIZES)}
+    return {"ms": list(ms), "n": 4, "n_seeds": n_seeds, "n_episodes": n_episodes, "lambdas": list(LAMBDAS),
+            "exponents": list(EXPONENTS), "readings": list(STEP_SIZES), "by_reading": by_reading,
+            "diverged": sum(o["diverged"] for o in results)}
+
+
+def _fig64_analysis(results: list) -> dict:
+    """Best (lambda, d) per learner and m, the paired ET - TD at the best settings, RMSE vs lambda."""
     best_mean, best_err, vs_lambda, vs_lambda_err, best_setting, paired = [], [], {}, {}, [], []
     for out in results:
         r = np.array(out["rmse"])                       # 2 x L x D x seeds
@@ -209,66 +239,92 @@ def _fig64_run(quick: bool, seed: int) -> dict:
         d_best = np.argmin(mean, axis=2)                # best exponent per lambda
         vs_lambda[out["m"]] = np.take_along_axis(mean, d_best[..., None], 2)[..., 0].tolist()
         vs_lambda_err[out["m"]] = np.take_along_axis(err, d_best[..., None], 2)[..., 0].tolist()
-    return {"ms": list(ms), "n": 4, "n_seeds": n_seeds, "n_episodes": n_episodes, "lambdas": list(LAMBDAS),
-            "exponents": list(EXPONENTS), "best": best_mean, "best_stderr": best_err, "best_setting": best_setting,
+    return {"best": best_mean, "best_stderr": best_err, "best_setting": best_setting,
             "vs_lambda": {str(k): v for k, v in vs_lambda.items()},
             "vs_lambda_stderr": {str(k): v for k, v in vs_lambda_err.items()},
             "et_minus_td_paired": paired, "diverged": sum(o["diverged"] for o in results)}
 
 
 def _fig64_figure(data: dict):
-    shown = [m for m in (8, 32, 128) if str(m) in data["vs_lambda"]] or [int(k) for k in data["vs_lambda"]][-3:]
+    """TD (blue) and ET (orange); per-step reading solid, per-weight dashed."""
+    first = data["by_reading"][data["readings"][0]]["vs_lambda"]
+    shown = [m for m in (8, 32, 128) if str(m) in first] or [int(k) for k in first][-3:]
     fig = make_subplots(rows=1, cols=1 + len(shown),
                         subplot_titles=["RMSE vs m (best lambda, d)"] + [f"m = {m}" for m in shown])
-    best, err = np.array(data["best"]), np.array(data["best_stderr"])
-    for j, name in enumerate(("TD", "ET")):
-        fig.add_trace(go.Scatter(x=data["ms"], y=best[:, j], error_y=dict(array=err[:, j]), name=f"{name}(lambda)",
-                                 line=dict(color=COLORS[name])), row=1, col=1)
-        for c, m in enumerate(shown):
-            fig.add_trace(go.Scatter(x=data["lambdas"], y=data["vs_lambda"][str(m)][j],
-                                     error_y=dict(array=data["vs_lambda_stderr"][str(m)][j]),
-                                     line=dict(color=COLORS[name]), showlegend=False), row=1, col=c + 2)
-            fig.update_xaxes(title="lambda", row=1, col=c + 2)
+    for reading in data["readings"]:
+        out = data["by_reading"][reading]
+        best, err = np.array(out["best"]), np.array(out["best_stderr"])
+        for j, name in enumerate(("TD", "ET")):
+            line = dict(color=COLORS[name], dash=DASHES[reading])
+            fig.add_trace(go.Scatter(x=data["ms"], y=best[:, j], error_y=dict(array=err[:, j]),
+                                     name=f"{name}(lambda), {reading}", line=line), row=1, col=1)
+            for c, m in enumerate(shown):
+                fig.add_trace(go.Scatter(x=data["lambdas"], y=out["vs_lambda"][str(m)][j],
+                                         error_y=dict(array=out["vs_lambda_stderr"][str(m)][j]),
+                                         line=line, showlegend=False), row=1, col=c + 2)
+                fig.update_xaxes(title="lambda", row=1, col=c + 2)
     fig.update_xaxes(type="log", title="m (chains)", row=1, col=1)
     fig.update_yaxes(title="RMSE after %d episodes" % data["n_episodes"], row=1, col=1)
-    fig.update_layout(title="Multi-chain (n = 4): TD(lambda) (blue) vs ET(lambda) (orange)")
+    fig.update_layout(title="Multi-chain (n = 4): TD(lambda) (blue) vs ET(lambda) (orange); "
+                            "step sizes per step (solid) or per weight (dashed)")
     return fig
 
 
 def _fig64_summary(data: dict) -> str:
-    parts = [f"m={m}: TD {b[0]:.4f}, ET {b[1]:.4f}" for m, b in zip(data["ms"], data["best"])]
-    wins = sum(b[1] < b[0] for b in data["best"])
-    paired = "; ".join(f"m={m}: {d[0]:+.4f} +- {d[1]:.4f}" for m, d in zip(data["ms"], data["et_minus_td_paired"]))
-    return (f"best RMSE ({data['n_seeds']} seeds) " + "; ".join(parts) + f"; ET lower at {wins}/{len(data['ms'])} m"
-            + f"; paired ET - TD: {paired}")
+    texts = []
+    for reading in data["readings"]:
+        out = data["by_reading"][reading]
+        parts = [f"m={m}: TD {b[0]:.4f}, ET {b[1]:.4f}" for m, b in zip(data["ms"], out["best"])]
+        wins = sum(b[1] < b[0] for b in out["best"])
+        paired = "; ".join(f"m={m}: {d[0]:+.4f} +- {d[1]:.4f}" for m, d in zip(data["ms"], out["et_minus_td_paired"]))
+        texts.append(f"{reading}: best RMSE " + "; ".join(parts) + f"; ET lower at {wins}/{len(data['ms'])} m"
+                     + f"; paired ET - TD: {paired}")
+    return f"({data['n_seeds']} seeds, the same episodes under both readings) " + " | ".join(texts)
 
 
 def _fig66_run(quick: bool, seed: int) -> dict:
-    n_seeds = 5 if quick else 10
-    out = multichain_sweep(32, 4, run_seeds(seed, n_seeds), 1024)
-    r = np.array(out["rmse"])
+    n_seeds = 5 if quick else MULTICHAIN_SEEDS
+    seeds = run_seeds(seed, n_seeds)
+    outs = run_sweep(multichain_sweep, [dict(m=32, n=4, seeds=seeds, n_episodes=1024, step_size=reading)
+                                        for reading in STEP_SIZES])
+    r = {o["step_size"]: np.array(o["rmse"]) for o in outs}
     return {"m": 32, "n_seeds": n_seeds, "lambdas": list(LAMBDAS), "exponents": list(EXPONENTS),
-            "rmse": r.mean(axis=3).tolist(), "stderr": _stderr(r, 3).tolist(), "diverged": out["diverged"]}
+            "readings": list(STEP_SIZES),
+            "rmse": {k: v.mean(axis=3).tolist() for k, v in r.items()},
+            "stderr": {k: _stderr(v, 3).tolist() for k, v in r.items()},
+            "diverged": sum(o["diverged"] for o in outs)}
 
 
 def _fig66_figure(data: dict):
-    fig = make_subplots(rows=1, cols=2, subplot_titles=["TD(lambda)", "ET(lambda)"], shared_yaxes=True)
-    r = np.array(data["rmse"])
-    for j, name in enumerate(("TD", "ET")):
-        for i, d in enumerate(data["exponents"]):
-            fig.add_trace(go.Scatter(x=data["lambdas"], y=r[j, :, i], error_y=dict(array=np.array(data["stderr"])[j, :, i]),
-                                     name=f"alpha = n^-{d:g}", legendgroup=str(d), showlegend=j == 0),
-                          row=1, col=j + 1)
-        fig.update_xaxes(title="lambda", row=1, col=j + 1)
-    fig.update_yaxes(title="RMSE after 1024 episodes", row=1, col=1)
-    fig.update_layout(title="Multi-chain m = 32: step-size and lambda sensitivity")
+    """One row per step-size reading, TD(lambda) left and ET(lambda) right, a line per d."""
+    readings = data["readings"]
+    fig = make_subplots(rows=len(readings), cols=2, shared_yaxes=True,
+                        subplot_titles=[f"{name}(lambda), step sizes {reading}" for reading in readings
+                                        for name in ("TD", "ET")])
+    palette = ("#1f77b4", "#ff7f0e", "#2ca02c", "#d62728")
+    for row, reading in enumerate(readings, start=1):
+        r, e = np.array(data["rmse"][reading]), np.array(data["stderr"][reading])
+        for j in range(2):
+            for i, d in enumerate(data["exponents"]):
+                fig.add_trace(go.Scatter(x=data["lambdas"], y=r[j, :, i], error_y=dict(array=e[j, :, i]),
+                                         name=f"alpha = n^-{d:g}", legendgroup=str(d), line=dict(color=palette[i]),
+                                         showlegend=j == 0 and row == 1), row=row, col=j + 1)
+            fig.update_xaxes(title="lambda", row=row, col=j + 1)
+        fig.update_yaxes(title="RMSE after 1024 episodes", row=row, col=1)
+    fig.update_layout(height=380 * len(readings), title="Multi-chain m = 32: step-size and lambda sensitivity")
     return fig
 
 
 def _fig66_summary(data: dict) -> str:
-    r = np.array(data["rmse"])
-    return (f"m=32 RMSE range over (lambda, d): TD {r[0].min():.4f}-{r[0].max():.4f}, "
-            f"ET {r[1].min():.4f}-{r[1].max():.4f}; ET below TD in {int((r[1] < r[0]).sum())}/{r[0].size} settings")
+    texts = []
+    for reading in data["readings"]:
+        r = np.array(data["rmse"][reading])
+        lam9 = data["lambdas"].index(0.9)
+        texts.append(f"{reading}: RMSE range over (lambda, d) TD {r[0].min():.4f}-{r[0].max():.4f}, "
+                     f"ET {r[1].min():.4f}-{r[1].max():.4f}; ET below TD in {int((r[1] < r[0]).sum())}/{r[0].size} "
+                     f"settings; lambda 0.9 over d {', '.join(f'{x:g}' for x in data['exponents'])}: "
+                     f"TD {' '.join(f'{x:.3f}' for x in r[0, lam9])}, ET {' '.join(f'{x:.3f}' for x in r[1, lam9])}")
+    return f"m=32, {data['n_seeds']} seeds: " + " | ".join(texts)
 
 
 # -- Fig 6.5: linear multi-chain ----------------------------------------------------
