@@ -108,3 +108,26 @@ def test_isolated_states_get_zero_rows_and_large_graphs_are_refused():
     assert 0 < zero.sum() < mdp.n_states - 1
     with pytest.raises(InputError):
         compute_features(load_env("three-room"), FeatureSpec.of("struc2vec", 4))
+
+
+def test_plain_sequence_dtw_by_hand_and_against_compressed():
+    """[1, 2, 4] vs [2, 2], cost max/min - 1: costs rows (1, 1), (0, 0), (1, 1); the cheapest warping
+    path 1 -> 0 -> 1 (matching 2 with both 2s) gives 2.  OPT1 compresses [2, 2] to (2, x2):
+    costs 2, 0, 2 along one column, 4.  With c = 0.5: 2/3 + 0 + 0.8 = 1.4667."""
+    from rlcore.representations.struc2vec import plain_rings
+    plain = lambda *seqs: pad([[(d, 1) for d in s] for s in seqs], max(map(len, seqs)))
+    a, b = plain([1, 2, 4]), plain([2, 2])
+    assert dtw_compressed(*a, *b)[0] == 2.0
+    assert dtw_compressed(*pad([[(1, 1), (2, 1), (4, 1)]], 3), *pad([[(2, 2)]], 1))[0] == 4.0
+    np.testing.assert_allclose(dtw_compressed(*a, *b, cost_offset=0.5)[0], 2 / 3 + 0.8)
+    # plain_rings builds the sorted, padded sequences: star 0-(1, 2, 3) with a tail 3-4.
+    g = nx.Graph([(0, 1), (0, 2), (0, 3), (3, 4)])
+    hops = nx.floyd_warshall_numpy(g, nodelist=range(5))
+    deg, cnt, length = plain_rings(hops, np.array([3, 1, 1, 2, 1]), 1)
+    np.testing.assert_array_equal(deg[0], [1, 1, 2]) and np.testing.assert_array_equal(length, [3, 1, 1, 2, 1])
+    np.testing.assert_array_equal(deg[3], [1, 3, 0]) and np.testing.assert_array_equal(cnt[3], [1, 1, 0])
+    # In a graph: f_1(0, 3) plain = DTW([1, 1, 2], [1, 3]) = 0 + 0 + (3/2 - 1) = 0.5 (+ f_0 = 3/2 - 1).
+    f = structural_distances(nx.to_scipy_sparse_array(g, nodelist=range(5)), 1, "plain")
+    assert f[1, 0, 3] == 0.5 + 0.5
+    with pytest.raises(InputError, match="distance"):
+        structural_distances(nx.to_scipy_sparse_array(g), 1, "opt2")

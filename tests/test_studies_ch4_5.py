@@ -265,3 +265,29 @@ def test_table_4_1_thesis_weights_by_hand(quick):
     V = rlcore.optimal_values(rlcore.load_env("difficult-rooms"))
     by_hand = sum((0.2 if w == 0.2 else 1.0) * (V[i] - V[j]) ** 2 for i, j, w in maze_edges("difficult-rooms"))
     assert data["true_with_thesis_weights"] == pytest.approx(by_hand, rel=1e-9)
+
+
+def test_fig_5_1_readings_run_the_stated_settings_on_the_same_seeds(quick):
+    from rlcore.studies.ch5_node2vec_q import node2vec_mse
+    data = quick("fig5.1")
+    seed = run_seeds(0, data["settings"]["n_runs"])[0]
+    one = data["readings"]["1 epoch, four-room d = 84"]["envs"]["four-room"]
+    assert one["dim"] == 84
+    assert one["mse"][0][0] == node2vec_mse("four-room", data["q_values"][0], seed, {"epochs": 1}, dim=84)
+    # Tree and torus keep d = |S|/2 under every reading.
+    assert data["readings"]["1 epoch, four-room d = 84"]["envs"]["tree"]["dim"] == 32
+
+
+def test_table_4_1_chained_episodes_by_hand(quick):
+    """The chained reading adds the edges from each episode's last state to the next one's first."""
+    data = quick("tab4.1")
+    mdp = rlcore.load_env("difficult-rooms")
+    V = rlcore.optimal_values(mdp)
+    seed = data["runs"][0]["seed"]
+    samples = rlcore.episodes(mdp, 100, 100, np.random.default_rng(seed))
+    pairs = {tuple(sorted(p)) for p in zip(samples.s, samples.s_next) if p[0] != p[1]}
+    ends = np.flatnonzero(np.diff(samples.episode))
+    pairs |= {tuple(sorted(p)) for p in zip(samples.s_next[ends], samples.s[ends + 1]) if p[0] != p[1]}
+    assert data["runs"][0]["chained"] == pytest.approx(sum((V[i] - V[j]) ** 2 for i, j in pairs), rel=1e-9)
+    ratio = data["ratio_by_reading"]["V*, episodes apart"]["mean"]
+    assert ratio == pytest.approx(np.mean([r["smoothness"] for r in data["runs"]]) / data["true"])

@@ -84,3 +84,24 @@ def test_large_graphs_are_refused_with_a_clear_message():
     assert mdp.n_states > MAX_STATES
     with pytest.raises(rlcore.InputError, match="at most 1000 states"):
         rlcore.compute_features(mdp, rlcore.FeatureSpec.of("vgae", 8))
+
+
+def test_unweighted_adjacency_is_binary_and_weighted_keeps_the_weights():
+    """Path 0 -0.9- 1 -0.2- 2: unweighted A_hat from A = [[0,1,0],[1,0,1],[0,1,0]] (by hand:
+    degrees of A + I are 2, 3, 2, so A_hat[0, 1] = 1/sqrt(6)); weighted keeps 0.9 and 0.2."""
+    W = sp.csr_matrix(np.array([[0, 0.9, 0], [0.9, 0, 0.2], [0, 0.2, 0]]))
+    A = vgae.propagation_adjacency(W, "unweighted")
+    assert set(np.unique(A.toarray())) == {0.0, 1.0}
+    np.testing.assert_array_equal(A.toarray(), [[0, 1, 0], [1, 0, 1], [0, 1, 0]])
+    np.testing.assert_allclose(vgae.vgae_problem(W).A_hat.toarray()[0, 1], 1 / np.sqrt(6))
+    np.testing.assert_array_equal(vgae.propagation_adjacency(W, "weighted").toarray(), W.toarray())
+    weighted = vgae.vgae_problem(W, "weighted").A_hat.toarray()
+    np.testing.assert_allclose(weighted[0, 1], 0.9 / np.sqrt(1.9 * 2.1))
+    # The reconstruction target is the binary edge set under both readings.
+    np.testing.assert_array_equal(vgae.vgae_problem(W, "weighted").target, vgae.vgae_problem(W).target)
+    mdp = rlcore.load_env("obstacle-room")
+    a = compute_features(mdp, FeatureSpec.of("vgae", 4, epochs=5))
+    b = compute_features(mdp, FeatureSpec.of("vgae", 4, epochs=5, adjacency="weighted"))
+    assert not np.allclose(a, b)
+    with pytest.raises(InputError, match="adjacency"):
+        FeatureSpec.of("vgae", 4, adjacency="binary")

@@ -9,8 +9,15 @@ coefficients of column ``u``,
 
     phi_u(t) = (1/N) sum_m exp(i t Psi_mu),
 
-sampled at ``n = d/2`` evenly spaced points and stacked as
-``f(u) = [Re phi_u(t_1..t_n), Im phi_u(t_1..t_n)]``.  The imaginary part is
+sampled at ``n`` evenly spaced points and stacked as
+``f(u) = [Re phi_u(t_1..t_n), Im phi_u(t_1..t_n)]``: ``2n`` features.
+
+Two readings of the dimension ``d``: the method's ``d`` is the number of *features*
+(``n = d/2`` points, :func:`graphwave_embedding`), so that ``d`` means the same for
+every method (a basis of ``d`` functions for LSPI); the thesis (§4.1.3.3, "sampled at
+``d`` evenly spaced points") counts *points*, ``2d`` features, so its ``d = 70`` is 140
+features here.  :func:`graphwave_points` takes the point count; the Fig 4.9 study
+reports both readings.  The imaginary part is
 ``(1/N) sum_m sin(t Psi_mu)``, with ``t`` inside the sine as the formula says (the public
 reference code drops it there).  Because ``phi_u`` only depends on the multiset of
 coefficients ``{Psi_mu}_m``, nodes related by a graph automorphism get identical
@@ -142,12 +149,19 @@ def _chebyshev_heat_blocks(L: sp.spmatrix, scale: float, lam_max: float):
 
 
 def graphwave_embedding(W: sp.spmatrix, dim: int, scale: float = 0.0, t_max: float = 100.0) -> np.ndarray:
-    """GraphWave features ``[Re phi, Im phi]`` (``N x dim``) of the graph with adjacency ``W``."""
+    """GraphWave features ``[Re phi, Im phi]`` (``N x dim``, ``dim / 2`` points) of the graph with adjacency ``W``."""
     if dim % 2:
         raise InputError(f"GraphWave features come in (Re, Im) pairs, so the dimension must be even; got {dim}.")
+    return graphwave_points(W, dim // 2, scale, t_max)
+
+
+def graphwave_points(W: sp.spmatrix, n_points: int, scale: float = 0.0, t_max: float = 100.0) -> np.ndarray:
+    """GraphWave features sampled at ``n_points`` points: ``N x 2 n_points`` (the thesis's reading of d)."""
+    if n_points < 1:
+        raise InputError(f"GraphWave needs at least one sample point; got {n_points}.")
     L = laplacian(W)
     s = auto_scale(L) if scale == 0.0 else float(scale)
-    t = sample_points(dim // 2, t_max)
+    t = sample_points(n_points, t_max)
     n = L.shape[0]
     phi = np.empty((n, t.shape[0]), dtype=complex)
     if n <= DENSE_LIMIT:

@@ -5,9 +5,20 @@
    ordered sequence of their degrees (numbers of neighbours).
 2. Structural distance (eq. 4.6): ``f_k(u, v) = f_{k-1}(u, v) + DTW(s(R_k(u)), s(R_k(v)))``
    with ``f_{-1} = 0`` (the thesis's ``w_0 = 0``), defined while both rings are non-empty.
-   DTW uses the element cost ``max(a, b) / min(a, b) - 1``.  OPT1 of the paper: each
-   degree sequence is compressed to ``(degree, count)`` pairs and the cost of matching two
-   pairs is ``(max(a, b) / min(a, b) - 1) * max(count_a, count_b)``; identical rings give 0.
+   DTW uses the element cost ``(max(a, b) + c) / (min(a, b) + c) - 1`` (``cost_offset`` c:
+   0 in the paper's formula, 0.5 in its reference code, the default).  Two readings of
+   the sequences (``distance``):
+
+   * ``"plain"`` (default): DTW on the ordered degree sequences themselves, element by
+     element, as eq. 4.6's text says ("the ordered degree sequences ... computed via
+     dynamic time warping") and as the reference code runs by default (OPT1 = False);
+   * ``"compressed"``: OPT1 of the paper: each sequence compressed to ``(degree, count)``
+     pairs, the cost of matching two pairs the element cost times
+     ``max(count_a, count_b)``.  A speed-up, not the same distance: on four-room's
+     ground-truth graph 24,157 of the 37,492 finite ``f_k(u, v)`` (``u < v``, ``k = 0..6``)
+     differ (none at ``k = 0``, 2,288 of 5,356 at ``k = 1``), by up to 13.3 (``c = 0``).
+
+   Identical rings give 0 under both.
 3. Multilayer graph: layer ``k`` joins every pair with ``f_k`` defined by an edge of weight
    ``exp(-f_k(u, v))``; ``u_k`` links up to ``u_{k+1}`` with weight ``log(Gamma_k(u) + e)``,
    ``Gamma_k(u)`` the number of ``u``'s layer-``k`` edges heavier than the layer's mean
@@ -56,20 +67,35 @@ def compressed_rings(hops: np.ndarray, degree: np.ndarray, k: int) -> tuple[np.n
     return values.astype(float), (hops == k).astype(float) @ onehot
 
 
+def plain_rings(hops: np.ndarray, degree: np.ndarray, k: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The ordered degree sequence of ring ``k`` of every state, padded with zeros:
+    ``(degrees, counts = 1, lengths)`` in the layout :func:`dtw_compressed` reads."""
+    ring = hops == k
+    length = ring.sum(axis=1)
+    width = max(int(length.max()), 1)
+    # Ring members first, sorted by degree; padding (degree 0) after them.
+    keyed = np.where(ring, degree[None, :], np.inf)
+    deg = np.sort(keyed, axis=1)[:, :width]
+    present = np.isfinite(deg)
+    return np.where(present, deg, 0.0), present.astype(float), length
+
+
 def dtw_compressed(deg_a: np.ndarray, cnt_a: np.ndarray, len_a: np.ndarray,
-                   deg_b: np.ndarray, cnt_b: np.ndarray, len_b: np.ndarray) -> np.ndarray:
+                   deg_b: np.ndarray, cnt_b: np.ndarray, len_b: np.ndarray, cost_offset: float = 0.0) -> np.ndarray:
     """DTW distances of many pairs of compressed sequences at once.
 
     Row ``i`` of ``deg_a`` / ``cnt_a`` holds sequence ``a_i`` padded to a common width, of true
     length ``len_a[i] >= 1`` (same for ``b``).  ``D[i, j] = c(i, j) + min(D[i-1, j], D[i, j-1],
-    D[i-1, j-1])`` with ``c = (max/min - 1) * max(count)``; the answer is ``D[len_a - 1, len_b - 1]``
-    (padding never feeds a cell the answer depends on).
+    D[i-1, j-1])`` with ``c = ((max + o)/(min + o) - 1) * max(count)`` (``o = cost_offset``); the
+    answer is ``D[len_a - 1, len_b - 1]`` (padding never feeds a cell the answer depends on).
+    Plain sequences are the case ``count = 1`` (:func:`plain_rings`).
     """
     P, Ma = deg_a.shape
     Mb = deg_b.shape[1]
     big, small = np.maximum(deg_a[:, :, None], deg_b[:, None, :]), np.minimum(deg_a[:, :, None], deg_b[:, None, :])
     with np.errstate(divide="ignore", invalid="ignore"):
-        cost = np.where(small > 0, big / small - 1.0, 0.0) * np.maximum(cnt_a[:, :, None], cnt_b[:, None, :])
+        cost = np.where(small > 0, (big + cost_offset) / (small + cost_offset) - 1.0, 0.0) \
+            * np.maximum(cnt_a[:, :, None], cnt_b[:, None, :])
     D = np.empty((P, Ma, Mb))
     D[:, 0, 0] = cost[:, 0, 0]
     for j in range(1, Mb):
@@ -92,8 +118,18 @@ def _packed(values: np.ndarray, counts: np.ndarray) -> tuple[np.ndarray, np.ndar
     return deg[:, :width], cnt[:, :width], length
 
 
-def structural_distances(adjacency: sp.spmatrix, layers: int) -> np.ndarray:
-    """``f_k(u, v)`` for ``k = 0..K``: array ``(K + 1) x n x n``, ``inf`` where undefined (and on the diagonal)."""
+DISTANCES = ("plain", "compressed")
+
+
+def structural_distances(adjacency: sp.spmatrix, layers: int, distance: str = "compressed",
+                         cost_offset: float = 0.0) -> np.ndarray:
+    """``f_k(u, v)`` for ``k = 0..K``: array ``(K + 1) x n x n``, ``inf`` where undefined (and on the diagonal).
+
+    ``distance``: DTW on the ``"plain"`` ordered degree sequences or on their OPT1
+    ``"compressed"`` form (module docstring); ``cost_offset`` the element cost's ``c``.
+    """
+    if distance not in DISTANCES:
+        raise InputError(f"The struc2vec distance must be one of {', '.join(DISTANCES)}; got {distance!r}.")
     B = sp.csr_matrix(adjacency, dtype=float)
     B = ((B + B.T) > 0).astype(float)
     B.setdiag(0.0)
@@ -109,10 +145,15 @@ def structural_distances(adjacency: sp.spmatrix, layers: int) -> np.ndarray:
     for k in range(K + 1):
         alive = np.minimum(eccentricity[i], eccentricity[j]) >= k
         i, j, total = i[alive], j[alive], total[alive]
-        deg, cnt, length = _packed(*compressed_rings(hops, degree, k))
-        for lo in range(0, i.size, PAIR_CHUNK):
-            a, b = i[lo:lo + PAIR_CHUNK], j[lo:lo + PAIR_CHUNK]
-            total[lo:lo + a.size] += dtw_compressed(deg[a], cnt[a], length[a], deg[b], cnt[b], length[b])
+        if distance == "plain":
+            deg, cnt, length = plain_rings(hops, degree, k)
+        else:
+            deg, cnt, length = _packed(*compressed_rings(hops, degree, k))
+        chunk = max(1, PAIR_CHUNK * 16 // max(deg.shape[1] ** 2, 16))       # DTW tables of bounded size
+        for lo in range(0, i.size, chunk):
+            a, b = i[lo:lo + chunk], j[lo:lo + chunk]
+            total[lo:lo + a.size] += dtw_compressed(deg[a], cnt[a], length[a], deg[b], cnt[b], length[b],
+                                                    cost_offset)
         f[k, i, j] = f[k, j, i] = total
     return f
 
@@ -170,7 +211,7 @@ def struc2vec_features(mdp: FiniteMDP, dim: int, rng: np.random.Generator, param
     features = np.zeros((mdp.n_states, dim))
     if connected.size < 2:
         return features
-    f = structural_distances(W[connected][:, connected], params["layers"])
+    f = structural_distances(W[connected][:, connected], params["layers"], params["distance"], params["cost_offset"])
     walks = multilayer_walks(f, params["num_walks"], params["walk_length"], params["stay"], rng)
     features[connected] = skipgram_embedding(walks, connected.size, dim, params["window"],
                                              params["epochs"], params["negative"], rng)
@@ -185,6 +226,10 @@ STRUC2VEC = register(Method(
     build=struc2vec_features,
     uses_data=True,
     params=(
+        Param("distance", "plain", "DTW on the plain ordered degree sequences (eq. 4.6's text, the reference "
+              "code's default) or on OPT1's compressed (degree, count) pairs.", str, choices=DISTANCES),
+        Param("cost_offset", 0.5, "c in the DTW element cost (max + c) / (min + c) - 1 (reference code: 0.5; "
+              "the paper's formula: 0).", float, low=0.0),
         Param("layers", 6, "Deepest ring compared, K (OPT3 of struc2vec; capped by the graph's diameter).",
               int, low=0),
         Param("stay", 0.3, "Probability that a walk step moves inside its layer rather than "

@@ -17,10 +17,12 @@ with positive weight ``pos_weight = (N^2 - E) / E`` on the edges (``E = sum A``)
 checked against finite differences in the tests); parameters follow Adam; weights
 start Glorot-uniform; the features are ``mu`` after training.
 
-Choices where the thesis is silent: the GCN propagates with the state graph's
-weights (transition probabilities on the ground-truth graph, 1 on the estimated one)
-while the reconstruction target is the unweighted edge set ``A > 0`` plus self-loops,
-as in the paper; hidden size 32, 200 epochs, learning rate 0.01 (the paper's
+The adjacency the GCN propagates with (``adjacency``): ``"unweighted"`` (default), the
+binary ``A = [W > 0]``, as §4.1.3.4 ("an undirected and unweighted graph") and the
+VGAE paper state; or ``"weighted"``, the state graph's weights (transition
+probabilities on the ground-truth graph: 0.9, 0.2 into difficult cells; 1 on the
+estimated one).  The reconstruction target is the unweighted edge set ``A > 0`` plus
+self-loops under both, as in the paper.  Choices where the thesis is silent: hidden size 32, 200 epochs, learning rate 0.01 (the paper's
 defaults); dimension ``d`` = the latent size (the paper's 16).  The decoder is dense,
 ``O(N^2 d)`` per epoch, as in the paper.  Isolated states (unvisited in an estimated
 graph) only see themselves through ``A + I``; they get a ``mu`` of their own.
@@ -64,14 +66,26 @@ def gcn_propagation(W: sp.spmatrix) -> sp.csr_matrix:
     return sp.csr_matrix(sp.diags(inv_sqrt) @ A @ sp.diags(inv_sqrt))
 
 
-def vgae_problem(W: sp.spmatrix) -> VGAEProblem:
+ADJACENCIES = ("unweighted", "weighted")
+
+
+def propagation_adjacency(W: sp.spmatrix, adjacency: str = "unweighted") -> sp.csr_matrix:
+    """The adjacency the GCN uses: binary ``[W > 0]`` (``"unweighted"``) or ``W`` itself."""
+    if adjacency not in ADJACENCIES:
+        raise InputError(f"The VGAE adjacency must be one of {', '.join(ADJACENCIES)}; got {adjacency!r}.")
+    W = sp.csr_matrix(W, dtype=float)
+    return (W > 0).astype(float).tocsr() if adjacency == "unweighted" else W
+
+
+def vgae_problem(W: sp.spmatrix, adjacency: str = "unweighted") -> VGAEProblem:
     """The VGAE's fixed data for the graph ``W`` (see module docstring)."""
     n = W.shape[0]
     edges = (sp.csr_matrix(W) > 0).astype(float)
     E = float(edges.sum())
     target = edges.toarray() + np.eye(n)
     pos_weight = (n * n - E) / E if E > 0 else 1.0
-    return VGAEProblem(gcn_propagation(W), target, pos_weight, n * n / (2.0 * (n * n - E)))
+    A_hat = gcn_propagation(propagation_adjacency(W, adjacency))
+    return VGAEProblem(A_hat, target, pos_weight, n * n / (2.0 * (n * n - E)))
 
 
 def glorot(rng: np.random.Generator, fan_in: int, fan_out: int) -> np.ndarray:
@@ -113,9 +127,9 @@ def loss_and_gradients(problem: VGAEProblem, params: dict, eps: np.ndarray) -> t
 
 
 def train_vgae(W: sp.spmatrix, dim: int, rng: np.random.Generator, hidden: int = 32,
-               epochs: int = 200, lr: float = 0.01) -> tuple[np.ndarray, list[float]]:
+               epochs: int = 200, lr: float = 0.01, adjacency: str = "unweighted") -> tuple[np.ndarray, list[float]]:
     """Train the VGAE on ``W`` with Adam; returns ``(mu, loss per epoch)``."""
-    problem = vgae_problem(W)
+    problem = vgae_problem(W, adjacency)
     n = W.shape[0]
     params = {"W0": glorot(rng, n, hidden), "W_mu": glorot(rng, hidden, dim), "W_sigma": glorot(rng, hidden, dim)}
     m = {k: np.zeros_like(v) for k, v in params.items()}
@@ -141,7 +155,7 @@ def vgae_features(mdp: FiniteMDP, dim: int, rng: np.random.Generator, params: di
         raise InputError(f"VGAE's dense decoder handles at most {MAX_STATES} states; this environment has "
                          f"{mdp.n_states}.")
     W = state_graph(mdp, params, rng, data)
-    return train_vgae(W, dim, rng, params["hidden"], params["epochs"], params["lr"])[0]
+    return train_vgae(W, dim, rng, params["hidden"], params["epochs"], params["lr"], params["adjacency"])[0]
 
 
 VGAE = register(Method(
@@ -151,6 +165,8 @@ VGAE = register(Method(
     build=vgae_features,
     uses_data=True,
     params=(
+        Param("adjacency", "unweighted", "Adjacency of the GCN: unweighted (binary, §4.1.3.4 and the VGAE "
+              "paper) or the state graph's weights.", str, choices=ADJACENCIES),
         Param("hidden", 32, "Hidden units of the first GCN layer (VGAE; paper: 32).", int, low=1),
         Param("epochs", 200, "Training epochs (full passes over the data).", int, low=1),
         Param("lr", 0.01, "Learning rate (VGAE: Adam, paper 0.01).", float, low=0.0, low_open=True),

@@ -4,6 +4,8 @@ The thesis fits the two-room's values with GRPI (LSPI) on GraphWave features of
 dimension 70 and finds that geometrically similar states (the corners) get similar
 values, because GraphWave embeds structure, not position.  Here:
 
+* two readings of the thesis's ``d = 70``: 70 features (35 sample points, the method's
+  ``d``; the value map) and 70 sample points (140 features, §4.1.3.3's wording);
 * value map: least squares (eq. 4.10) of the optimal ``V*`` of the 10x10 two-room on
   GraphWave features of the ground-truth graph, ``d = 70`` as the thesis (capped at
   what GraphWave gives, ``2 |S|``); LSPI is left out so the map shows what the features
@@ -33,6 +35,7 @@ from ..graphs import ground_truth_graph
 from ..maze import Maze, WALL
 from ..plots import PALETTE, curves, state_traces
 from ..representations import REGISTRY, FeatureSpec
+from ..representations.graphwave import graphwave_points
 from ..solvers import optimal_values
 from . import Study, register_study
 from ._common import cached_env, features, one_blas_thread, run_seeds
@@ -100,6 +103,10 @@ def run_graphwave(quick: bool = False, seed: int = 0, env: str = "two-room",
     F = features(env, FeatureSpec.of("graphwave", dim))
     fit = least_squares_fit(F, V)
     corners = corner_cells(load_maze(env))
+    by_points = graphwave_points(ground_truth_graph(mdp), THESIS_DIM)
+    points_reading = {"features": int(by_points.shape[1]), "mse": least_squares_fit(by_points, V).mse,
+                      "feature_rank": int(np.linalg.matrix_rank(by_points)),
+                      "corner_distance_ratio": _mean_pairwise(by_points[corners]) / _mean_pairwise(by_points)}
     return {
         "env": env, "n_states": mdp.n_states, "dim": dim, "thesis_dim": THESIS_DIM,
         "settings": {"graph": "true", "values": "optimal (policy iteration)", "fit": "least squares (eq. 4.10)",
@@ -112,6 +119,7 @@ def run_graphwave(quick: bool = False, seed: int = 0, env: str = "two-room",
         "corner_true_values": V[corners].tolist(), "corner_fitted_values": fit.fitted[corners].tolist(),
         "corner_distance_ratio": _mean_pairwise(F[corners]) / _mean_pairwise(F),
         "symmetry": [symmetry_check(e, dim) for e in dict.fromkeys((env, symmetric_env))],
+        "thesis_d_as_points": points_reading,
     }
 
 
@@ -146,7 +154,10 @@ def graphwave_summary(data: dict) -> str:
     return (f"d={data['dims'][k]}: MSE GraphWave {m['graphwave'][k]:.1f} vs PVF {m['pvf'][k]:.2g} vs random "
             f"{m['random'][k]:.2g}; d={data['dim']}: GraphWave {data['mse']:.1f} (feature rank "
             f"{data['feature_rank']}); corner distance ratio "
-            f"{data['corner_distance_ratio']:.2f}; {sym}")
+            f"{data['corner_distance_ratio']:.2f}; {sym}; reading d = {data['thesis_dim']} as sample points "
+            f"({data['thesis_d_as_points']['features']} features): MSE {data['thesis_d_as_points']['mse']:.1f}, "
+            f"rank {data['thesis_d_as_points']['feature_rank']}, corner distance ratio "
+            f"{data['thesis_d_as_points']['corner_distance_ratio']:.2f}")
 
 
 register_study(Study(
