@@ -197,6 +197,7 @@ class TraceLearner:
         if self.step_size == "per-weight":
             # alpha_i per weight, refreshed where a feature is active (its count changed);
             # runs whose schedule does not count visits use the step's scalar everywhere.
+            # Feature activation counts (tabular features need none: they are the visits).
             self.weight_visits = np.zeros((B, d))
             self.weight_alpha = np.repeat(self.alpha.scale.astype(dtype)[:, None], d, axis=1)
             self._counts_visits = self.alpha.code == 2
@@ -282,13 +283,18 @@ class TraceLearner:
         ``alpha`` (the step's scalar, zero on padded steps) is used as it is by runs whose
         schedule does not count visits, where every weight has the same step size.
         """
-        idx, val = self.features.index[s], self.features.value[s]
-        rows = self.rows[:, None]
-        active = val != 0
-        self.weight_visits[rows, idx] += active
-        count = np.maximum(self.weight_visits[rows, idx], 1.0)
-        own = self.alpha.scale[:, None] * count ** -self.alpha.exponent[:, None]
-        self.weight_alpha[rows, idx] = np.where(active, own, self.weight_alpha[rows, idx])
+        if self._identity:
+            # Tabular: weight S_t's count is n_t(S_t) (``visits``, or the sweep's precomputed
+            # counts), so its alpha_i is the step's alpha_t.
+            self.weight_alpha[self.rows, s] = alpha
+        else:
+            idx, val = self.features.index[s], self.features.value[s]
+            rows = self.rows[:, None]
+            active = val != 0
+            self.weight_visits[rows, idx] += active
+            count = np.maximum(self.weight_visits[rows, idx], 1.0)
+            own = self.alpha.scale[:, None] * count ** -self.alpha.exponent[:, None]
+            self.weight_alpha[rows, idx] = np.where(active, own, self.weight_alpha[rows, idx])
         if not self._counts_visits.all():
             uniform = ~self._counts_visits
             self.weight_alpha[uniform] = alpha[uniform, None]

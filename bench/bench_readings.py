@@ -1,0 +1,89 @@
+"""Benchmark of the Fig 6.4 sweep under both step-size readings (per-step, per-weight), printed.
+
+The full sweep (8 m x 4 d x 6 lambda x 10 seeds x 2 learners x 1024 episodes = 3840 runs
+per reading) on pre-sampled episodes, vectorised in one process (float32, as the study),
+once per reading; then a lean hand-written per-weight loop (1-D arrays, Python scalars,
+``alpha_i = n(i)^-d`` per weight) timed on one TD and one ET run per m and extrapolated
+linearly to 3840 runs.  Wall and CPU seconds are printed: the machine is shared.
+
+Usage: python bench/bench_readings.py
+"""
+
+from __future__ import annotations
+
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
+
+from rlcore.credit import et, per_visit, run_prediction, sample_streams, td  # noqa: E402
+from rlcore.credit.engine import seed_generators  # noqa: E402
+from rlcore.credit.learners import STEP_SIZES  # noqa: E402
+from rlcore.environments import multichain_mdp  # noqa: E402
+from rlcore.studies.credit import EXPONENTS, LAMBDAS  # noqa: E402
+
+MS = (1, 2, 4, 8, 16, 32, 64, 128)
+SEEDS = list(range(10))
+EPISODES = 1024
+
+
+def lean_per_weight(n_states: int, streams, seed_index: int, lam: float, d: float, expected: bool) -> float:
+    """Seconds for one run of tabular TD / ET with per-weight alpha_i = n(i)^-d and beta = n(S_t)^-d."""
+    s_, r_, g_, s2_, first = (getattr(streams, k)[seed_index].tolist()
+                              for k in ("s", "r", "discount", "s_next", "first"))
+    V, e = np.zeros(n_states), np.zeros(n_states)
+    n = [0] * n_states
+    alpha = np.ones(n_states)
+    theta = np.zeros((n_states, n_states)) if expected else None
+    gamma_prev = 0.0
+    start = time.perf_counter()
+    for t in range(len(s_)):
+        s, s2 = s_[t], s2_[t]
+        if first[t]:
+            gamma_prev = 0.0
+        n[s] += 1
+        step = n[s] ** -d
+        alpha[s] = step
+        delta = r_[t] + g_[t] * V[s2] - V[s]
+        e *= lam * gamma_prev
+        e[s] += 1.0
+        if expected:
+            z = theta[s]
+            z += step * (e - z)
+            V += delta * (alpha * z)
+        else:
+            V += delta * (alpha * e)
+        gamma_prev = g_[t]
+    return time.perf_counter() - start
+
+
+def main():
+    streams = {m: sample_streams(multichain_mdp(m, 4), EPISODES, seed_generators(SEEDS)) for m in MS}
+    n_runs = 2 * len(LAMBDAS) * len(EXPONENTS) * len(SEEDS)
+    print(f"Fig 6.4 sweep per reading: {len(MS) * n_runs} runs x {EPISODES} episodes (float32, one process)")
+    wall = {}
+    for reading in STEP_SIZES:
+        cfgs = [make(lam, per_visit(d), step_size=reading) for make in (td, et) for lam in LAMBDAS for d in EXPONENTS]
+        start, cpu = time.perf_counter(), time.process_time()
+        for m in MS:
+            run_prediction(multichain_mdp(m, 4), cfgs, SEEDS, EPISODES, streams=streams[m], dtype=np.float32)
+        wall[reading] = time.perf_counter() - start
+        print(f"  {reading}: {wall[reading]:.2f} s wall, {time.process_time() - cpu:.2f} s CPU")
+    print(f"  both readings: {sum(wall.values()):.2f} s; per-weight / per-step: "
+          f"{wall['per-weight'] / wall['per-step']:.2f}")
+    measured, total = 0.0, 0.0
+    for m in MS:
+        mdp = multichain_mdp(m, 4)
+        lean = [lean_per_weight(mdp.n_states, streams[m], 0, 0.9, 0.8, expected) for expected in (False, True)]
+        measured += sum(lean)
+        total += sum(lean) * n_runs / 2
+    print(f"  lean hand-written per-weight loop: measured {2 * len(MS)} runs in {measured:.2f} s; "
+          f"extrapolated to {len(MS) * n_runs} runs: {total:.1f} s; vectorised per-weight is "
+          f"{total / wall['per-weight']:.1f}x faster")
+
+
+if __name__ == "__main__":
+    main()
