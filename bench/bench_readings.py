@@ -30,8 +30,8 @@ SEEDS = list(range(10))
 EPISODES = 1024
 
 
-def lean_per_weight(n_states: int, streams, seed_index: int, lam: float, d: float, expected: bool) -> float:
-    """Seconds for one run of tabular TD / ET with per-weight alpha_i = n(i)^-d and beta = n(S_t)^-d."""
+def lean_per_weight(n_states: int, streams, seed_index: int, lam: float, d: float, expected: bool) -> tuple:
+    """(wall, CPU) seconds for one run of tabular TD / ET with per-weight alpha_i = n(i)^-d and beta = n(S_t)^-d."""
     s_, r_, g_, s2_, first = (getattr(streams, k)[seed_index].tolist()
                               for k in ("s", "r", "discount", "s_next", "first"))
     V, e = np.zeros(n_states), np.zeros(n_states)
@@ -39,7 +39,7 @@ def lean_per_weight(n_states: int, streams, seed_index: int, lam: float, d: floa
     alpha = np.ones(n_states)
     theta = np.zeros((n_states, n_states)) if expected else None
     gamma_prev = 0.0
-    start = time.perf_counter()
+    start, cpu = time.perf_counter(), time.process_time()
     for t in range(len(s_)):
         s, s2 = s_[t], s2_[t]
         if first[t]:
@@ -57,32 +57,33 @@ def lean_per_weight(n_states: int, streams, seed_index: int, lam: float, d: floa
         else:
             V += delta * (alpha * e)
         gamma_prev = g_[t]
-    return time.perf_counter() - start
+    return time.perf_counter() - start, time.process_time() - cpu
 
 
 def main():
     streams = {m: sample_streams(multichain_mdp(m, 4), EPISODES, seed_generators(SEEDS)) for m in MS}
     n_runs = 2 * len(LAMBDAS) * len(EXPONENTS) * len(SEEDS)
     print(f"Fig 6.4 sweep per reading: {len(MS) * n_runs} runs x {EPISODES} episodes (float32, one process)")
-    wall = {}
+    wall, cpu_s = {}, {}
     for reading in STEP_SIZES:
         cfgs = [make(lam, per_visit(d), step_size=reading) for make in (td, et) for lam in LAMBDAS for d in EXPONENTS]
         start, cpu = time.perf_counter(), time.process_time()
         for m in MS:
             run_prediction(multichain_mdp(m, 4), cfgs, SEEDS, EPISODES, streams=streams[m], dtype=np.float32)
-        wall[reading] = time.perf_counter() - start
-        print(f"  {reading}: {wall[reading]:.2f} s wall, {time.process_time() - cpu:.2f} s CPU")
-    print(f"  both readings: {sum(wall.values()):.2f} s; per-weight / per-step: "
-          f"{wall['per-weight'] / wall['per-step']:.2f}")
-    measured, total = 0.0, 0.0
+        wall[reading], cpu_s[reading] = time.perf_counter() - start, time.process_time() - cpu
+        print(f"  {reading}: {wall[reading]:.2f} s wall, {cpu_s[reading]:.2f} s CPU")
+    print(f"  both readings: {sum(wall.values()):.2f} s wall, {sum(cpu_s.values()):.2f} s CPU; per-weight / "
+          f"per-step: {wall['per-weight'] / wall['per-step']:.2f} wall, {cpu_s['per-weight'] / cpu_s['per-step']:.2f} CPU")
+    measured = np.zeros(2)
     for m in MS:
         mdp = multichain_mdp(m, 4)
-        lean = [lean_per_weight(mdp.n_states, streams[m], 0, 0.9, 0.8, expected) for expected in (False, True)]
-        measured += sum(lean)
-        total += sum(lean) * n_runs / 2
-    print(f"  lean hand-written per-weight loop: measured {2 * len(MS)} runs in {measured:.2f} s; "
-          f"extrapolated to {len(MS) * n_runs} runs: {total:.1f} s; vectorised per-weight is "
-          f"{total / wall['per-weight']:.1f}x faster")
+        for expected in (False, True):
+            measured += lean_per_weight(mdp.n_states, streams[m], 0, 0.9, 0.8, expected)
+    total = measured * n_runs / 2
+    print(f"  lean hand-written per-weight loop: measured {2 * len(MS)} runs in {measured[0]:.2f} s wall, "
+          f"{measured[1]:.2f} s CPU; extrapolated to {len(MS) * n_runs} runs: {total[0]:.1f} s wall, "
+          f"{total[1]:.1f} s CPU; vectorised per-weight is {total[0] / wall['per-weight']:.1f}x faster (wall), "
+          f"{total[1] / cpu_s['per-weight']:.1f}x (CPU)")
 
 
 if __name__ == "__main__":
