@@ -1,14 +1,14 @@
 """Entry point: `streamlit run app.py`.
 
-The sidebar environment picker lives here so that it renders on every page and keeps
-its state when the user moves between pages.
+Every run: restore the view state (and, on a session's first run, read the link), draw
+the sidebar environment picker, run the page, then mirror the view in the URL.
 """
 
 import streamlit as st
 
 from pages import _ui
 
-st.set_page_config(page_title="Data-efficient RL, explored", page_icon="🧭", layout="wide")
+st.set_page_config(page_title="Data-efficient RL, explored", page_icon=":material/explore:", layout="wide")
 
 
 def home():
@@ -23,24 +23,47 @@ def home():
     )
     st.markdown(
         "- **Maze & values**: the exact value function of the random and the optimal policy, with the greedy policy.\n"
+        "- **Maze editor**: draw a maze with the mouse (walls, goal, danger, difficult cells, start) and see how "
+        "each change moves the values; every page then uses it.\n"
         "- **Representations**: pick a representation and a dimension; compare the fitted and the true values, "
         "the error against the dimension, a 2-D PCA of the features and the basis functions themselves.\n"
         "- **Credit assignment**: TD(0), TD(λ) and expected traces ET(λ) learning from the same episodes, "
         "animated side by side, and the multi-chain of Chapter 6.\n"
         "- **Studies**: the thesis's figures and tables recomputed, its claim beside the measured result.\n\n"
-        "Pick an environment in the sidebar: a preset of the thesis, a maze you type, or a maze file; "
-        "or follow the **Guided tour**, six steps through the thesis for a class."
+        "Pick an environment in the sidebar: a preset of the thesis, a maze you draw or paste, or a maze file; "
+        "or follow the **Guided tour**, six steps through the thesis for a class. "
+        "*Share this view* in the sidebar gives a link to exactly what you see, also as a lecture view "
+        "without controls."
     )
 
 
 PAGES = [
-    st.Page(home, title="About", icon="🏠", default=True),
-    st.Page("pages/tour.py", title="Guided tour", icon="🎓"),
-    st.Page("pages/maze.py", title="Maze & values", icon="🗺️"),
-    st.Page("pages/representations.py", title="Representations", icon="🧩"),
-    st.Page("pages/credit.py", title="Credit assignment", icon="⏳"),
-    st.Page("pages/studies.py", title="Studies", icon="📊"),
+    st.Page(home, title="About", icon=":material/home:", default=True),
+    st.Page("pages/tour.py", title="Guided tour", icon=":material/school:"),
+    st.Page("pages/maze.py", title="Maze & values", icon=":material/grid_on:"),
+    st.Page("pages/editor.py", title="Maze editor", icon=":material/edit_square:"),
+    st.Page("pages/representations.py", title="Representations", icon=":material/extension:"),
+    st.Page("pages/credit.py", title="Credit assignment", icon=":material/hourglass_top:"),
+    st.Page("pages/studies.py", title="Studies", icon=":material/bar_chart:"),
 ]
 
-_ui.environment_sidebar()
-st.navigation(PAGES).run()
+_ui.restore_state()
+lecture = _ui.lecture_mode()
+with _ui.link_guard():
+    _ui.mono_style()
+    if lecture:
+        _ui.lecture_style()
+    _ui.environment_sidebar()
+    page = st.navigation(PAGES, position="hidden" if lecture else "sidebar")
+    _ui.show_link_notice()
+    with st.sidebar:
+        share = st.expander("Share this view", icon=":material/link:").empty()
+    with share.container():
+        _ui.share_links(page.url_path)
+    try:
+        page.run()
+    finally:
+        _ui.check_link_values(page.url_path)
+    with share.container():
+        _ui.share_links(page.url_path)
+    _ui.write_link(page.url_path)

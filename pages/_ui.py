@@ -8,15 +8,41 @@ Streamlit's cache keys are exact and a rerun with the same inputs costs nothing.
 
 from __future__ import annotations
 
+import contextlib
+import json
+import math
+import re
 from dataclasses import dataclass
+from urllib.parse import urlencode
 
 import numpy as np
 import streamlit as st
+from streamlit.runtime.pages_manager import PagesManager
 from threadpoolctl import threadpool_limits
 
 import rlcore
 from rlcore import FeatureSpec, InputError
 from rlcore.maze import cell_kinds
+from rlcore.maze_edit import grid_rows, pack_maze, unpack_maze
+
+
+def _leave_legacy_multipage_mode() -> None:
+    """Hand a deep link's first run over to app.py.
+
+    With a ``pages/`` folder beside app.py, Streamlit (1.68) starts in its legacy
+    multipage mode: until some run calls ``st.navigation`` it serves ``pages/*.py``
+    directly, so a deep link (``/representations?env=two-room``) as the first request
+    after a restart runs the page without app.py (no sidebar, no link state, a
+    navigation of every file).  Every page imports this module, so the first such run
+    lands here: switch the flag ``st.navigation`` would switch and rerun, which runs
+    app.py on the same URL.
+    """
+    if PagesManager.uses_pages_directory and st.runtime.exists():
+        PagesManager.uses_pages_directory = False
+        st.rerun()
+
+
+_leave_legacy_multipage_mode()
 
 # The app solves many small dense problems (eigendecompositions, least squares); with
 # several sessions on a 2-core server a multi-threaded BLAS spends more time
@@ -97,23 +123,20 @@ def current_env() -> tuple[EnvChoice, rlcore.FiniteMDP]:
 def environment_sidebar() -> None:
     """The sidebar picker shared by every page (rendered by app.py on each run).
 
-    The preset name goes into the URL (``?env=four-room``) so a link reopens it.
+    Its state goes into the link like every other page's (see :func:`restore_state`):
+    a preset as ``env=four-room``, a drawn or uploaded maze as ``maze=<packed text>``.
     """
     presets = list(rlcore.PRESETS)
-    # Streamlit drops the state of widgets it did not draw in the previous run, which
-    # would reset the picker on a page switch; writing each value back keeps it.
-    for key in [k for k in st.session_state if str(k).startswith(("env_", "maze_text_"))]:
-        st.session_state[key] = st.session_state[key]
-    linked = st.query_params.get("env")
     # Defaults live in the session state (not in value=), so that writing the state
-    # back above never conflicts with a widget default.
-    st.session_state.setdefault("env_preset", linked if linked in presets else "four-room")
+    # back (restore_state) never conflicts with a widget default.
+    st.session_state.setdefault("env_preset", "four-room")
     st.session_state.setdefault("env_own_gamma", True)
     st.session_state.setdefault("env_gamma", 0.9)
     with st.sidebar:
         st.header("Environment")
-        source = st.radio("Source", ["Preset", "Draw / edit", "Upload"], horizontal=True, key="env_source",
-                          help="A preset of the thesis, a maze you type, or a maze file (# . ~ G X S).")
+        source = st.radio("Source", SOURCES, horizontal=True, key="env_source",
+                          help="A preset of the thesis, a maze you draw (Maze editor) or type, or a maze file "
+                               "(# . ~ G X S).")
         preset = st.selectbox("Preset", presets, key="env_preset",
                               format_func=lambda n: f"{n} — {rlcore.PRESETS[n].description}")
         own_gamma = st.checkbox("Environment's own discount", key="env_own_gamma",
@@ -124,11 +147,12 @@ def environment_sidebar() -> None:
                                     key="env_gamma", help="Must be in (0, 1].")
         choice = EnvChoice(preset, gamma=gamma)
         if source == "Draw / edit":
-            start = rlcore.PRESETS[preset].maze().text if rlcore.PRESETS[preset].maze else BLANK_MAZE
-            st.session_state.setdefault(f"maze_text_{preset}", start)
-            text = st.text_area("Maze (one character per cell)", height=260, key=f"maze_text_{preset}",
-                                help="# wall, . free, ~ difficult access (entered w.p. 0.2), G goal (+100, "
-                                     "terminal), X danger (-10), S start. Rows of equal length.")
+            st.page_link("pages/editor.py", label="Open the maze editor", icon=":material/edit_square:")
+            key = draft_key(preset)
+            st.session_state.setdefault(key, preset_text(preset))
+            text = st.text_area("Maze (one character per cell)", height=260, key=key,
+                                help="Paste or type a maze: # wall, . free, ~ difficult access (entered w.p. 0.2), "
+                                     "G goal (+100, terminal), X danger (-10), S start. Rows of equal length.")
             choice = EnvChoice(None, text=text, name="drawn maze", gamma=gamma)
         elif source == "Upload":
             upload = st.file_uploader("Maze file (.txt)", type=["txt"], key="maze_upload")
@@ -149,9 +173,333 @@ def environment_sidebar() -> None:
             except InputError as err:
                 st.error(str(err))
         st.caption(f"Mazes up to {rlcore.MAX_CELLS:,} cells.")
-    if choice.preset is not None:
-        st.query_params["env"] = choice.preset
     st.session_state["env_choice"] = choice
+
+
+SOURCES = ["Preset", "Draw / edit", "Upload"]
+
+
+def draft_key(preset: str) -> str:
+    """Session key of the drawn maze that started from ``preset`` (the sidebar's text box)."""
+    return f"maze_text_{preset}"
+
+
+def preset_text(preset: str) -> str:
+    """The maze text of a preset; a blank room for graph environments."""
+    maze = rlcore.PRESETS[preset].maze if preset in rlcore.PRESETS else None
+    return maze().text if maze is not None else BLANK_MAZE
+
+
+# --- Links: the whole view in the URL ---------------------------------------------------
+#
+# Every session-state key named "<page prefix>_<name>" is the state of a view: kept across
+# page changes (restore_state) and mirrored in the link (write_link, read_link).  Pages only
+# need keyed widgets with these prefixes:
+#   env_ (sidebar), maze_ (Maze & values), edit_ (Maze editor), rep_/rep0_/repr_/pca_/curve_
+#   (Representations), cr_/mc_ (Credit assignment), study_/st_ (Studies), ctl_ (Control).
+LINK_KEY = re.compile(r"(env|maze|edit|repr?\d*|pca|curve|cr|mc|study|st|ctl)_[A-Za-z0-9_.-]{1,60}")
+#: Each page's prefixes (by its URL path): the keys its link carries, beside the env_ ones.
+PAGE_PREFIXES = {"maze": ("maze",), "editor": ("edit",), "representations": ("rep", "repr", "pca", "curve"),
+                 "credit": ("cr", "mc"), "studies": ("study", "st"), "control": ("ctl",)}
+#: Keys with a prefix that are not view state: buttons (Streamlit refuses to set them),
+#: the sidebar's drafts and its uploader (the link carries the maze itself), the
+#: sidebar's source and preset (carried by env= / maze=), a click's memory.
+NOT_LINKED = re.compile(r".*_(go|run|btn)|maze_text_.*|maze_upload|env_source|env_preset|cr_last_click")
+#: Keys never written back (Streamlit refuses to set a button's or an uploader's state).
+NOT_SETTABLE = re.compile(r".*_(go|run|btn)|maze_upload")
+#: Query parameters that are not session keys.
+LINK_PARAMS = {"env", "maze", "lecture", "method", "dim"}
+#: Parameters Streamlit itself may add to a URL.
+STREAMLIT_PARAMS = {"embed", "embed_options"}
+MAX_LINK_PARAMS = 80
+MAX_VALUE_CHARS = 200
+MAX_LIST_ITEMS = 32
+_INT = re.compile(r"-?[0-9]{1,15}")
+_FLOAT = re.compile(r"-?(?:[0-9]{1,15}\.[0-9]{0,17}|\.[0-9]{1,17}|[0-9]{1,15}(?:\.[0-9]{0,17})?e-?[0-9]{1,3})")
+
+
+def is_view_state(key, value) -> bool:
+    """True for a session entry that is part of a view: a prefixed key with a plain value."""
+    if not isinstance(key, str) or not LINK_KEY.fullmatch(key) or NOT_LINKED.fullmatch(key):
+        return False
+    return encode_value(value) is not None
+
+
+def encode_value(value) -> str | None:
+    """A widget value as link text (None when it has no link form).
+
+    ``true``/``false``, integers, floats with a point or exponent, JSON lists of those
+    and strings; a string that would read as something else gets a leading ``'``.
+    """
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, (int, np.integer)):
+        return str(int(value))
+    if isinstance(value, (float, np.floating)):
+        return repr(float(value)) if math.isfinite(value) else None
+    if isinstance(value, str):
+        if len(value) > MAX_VALUE_CHARS or not value.isprintable():
+            return None
+        plain = not (value in ("true", "false") or _INT.fullmatch(value) or _FLOAT.fullmatch(value)
+                     or value[:1] in ("'", "[") or _number_like(value))
+        return value if plain else "'" + value
+    if isinstance(value, (list, tuple)) and len(value) <= MAX_LIST_ITEMS:
+        items = [v.item() if isinstance(v, np.generic) else v for v in value]
+        if all(isinstance(v, (bool, int, float, str)) and (not isinstance(v, float) or math.isfinite(v))
+               for v in items):
+            text = json.dumps(items, separators=(",", ":"), ensure_ascii=False)
+            return text if len(text) <= MAX_VALUE_CHARS else None
+    return None
+
+
+def decode_value(text: str):
+    """The value of :func:`encode_value`'s text; :class:`InputError` for anything else."""
+    if len(text) > MAX_VALUE_CHARS:
+        raise InputError(f"a value of {len(text):,} characters (at most {MAX_VALUE_CHARS})")
+    if not text.isprintable():
+        raise InputError("a value with control characters")
+    if text in ("true", "false"):
+        return text == "true"
+    if _INT.fullmatch(text):
+        return int(text)
+    if _FLOAT.fullmatch(text):
+        value = float(text)
+        if not math.isfinite(value):
+            raise InputError(f"a number out of range ({text})")
+        return value
+    if text.startswith("'"):
+        return text[1:]
+    if text.startswith("["):
+        def refuse(name):
+            raise ValueError(name)
+        try:
+            items = json.loads(text, parse_constant=refuse)
+        except ValueError:
+            raise InputError(f"a list that is not JSON ({text[:40]})") from None
+        if not isinstance(items, list) or len(items) > MAX_LIST_ITEMS or not all(
+                isinstance(v, (bool, int, str)) or isinstance(v, float) and math.isfinite(v) for v in items):
+            raise InputError(f"a list of other things than numbers and words ({text[:40]})")
+        return items
+    if _number_like(text):
+        raise InputError(f"a malformed number ({text[:20]})")
+    return text
+
+
+def _number_like(text: str) -> bool:
+    """Digits and signs only (``10**5000``, ``²``, ``1e99999``) but not a number we read."""
+    return any(ch.isdigit() for ch in text) and re.fullmatch(r"[^A-Za-df-z]+", text) is not None
+
+
+def _same(a, b) -> bool:
+    """Equal as link values: a range slider gives a tuple where the link has a list, and
+    a number input may hold 3.0 where the link says 3; a bool is never a number here."""
+    if isinstance(a, (list, tuple)) and isinstance(b, (list, tuple)):
+        return len(a) == len(b) and all(_same(x, y) for x, y in zip(a, b))
+    if isinstance(a, bool) or isinstance(b, bool):
+        return type(a) is type(b) and a == b
+    if isinstance(a, (int, float, np.number)) and isinstance(b, (int, float, np.number)):
+        return a == b
+    return type(a) is type(b) and a == b
+
+
+@dataclass(frozen=True)
+class LinkState:
+    """What a link asks for: session values, lecture mode, and why it was refused."""
+
+    values: dict
+    lecture: bool = False
+    problems: tuple = ()
+
+
+def read_link(params: dict) -> LinkState:
+    """Parse query parameters into session values; nothing is used when anything is wrong.
+
+    Pure (no Streamlit): every value is parsed as data (never evaluated, never a path),
+    each bounded in size; a maze is unpacked within :data:`rlcore.MAX_CELLS`.
+    """
+    problems, values = [], {}
+    params = {k: v for k, v in params.items() if k not in STREAMLIT_PARAMS}
+    if len(params) > MAX_LINK_PARAMS:
+        return LinkState({}, problems=(f"{len(params)} settings (at most {MAX_LINK_PARAMS})",))
+    lecture = params.get("lecture") in ("1", "true")
+    if "lecture" in params and not lecture and params["lecture"] not in ("0", "false"):
+        problems.append("lecture must be 1 or 0")
+    env = params.get("env")
+    preset = "four-room"
+    if env is not None:
+        if env in rlcore.PRESETS:
+            preset = env
+            values.update(env_source="Preset", env_preset=env)
+        else:
+            problems.append(f"unknown environment {env[:40]!r}")
+    if "maze" in params:
+        try:
+            text = unpack_maze(params["maze"])
+            grid_rows(text)
+        except InputError as err:
+            problems.append(str(err).rstrip("."))
+        else:
+            values.update(env_source="Draw / edit", env_preset=preset, **{draft_key(preset): text})
+    method, dim = params.get("method"), params.get("dim")
+    if method is not None and method not in rlcore.REGISTRY:
+        problems.append(f"unknown method {method[:40]!r}")
+    elif method is not None:
+        values["rep0_method"] = method
+    if dim is not None:
+        if re.fullmatch(r"[0-9]{1,6}", dim):
+            values[f"rep0_{method or 'pvf'}_dim"] = int(dim)
+        else:
+            problems.append(f"dim must be a whole number, not {dim[:20]!r}")
+    for key, text in params.items():
+        if key in LINK_PARAMS:
+            continue
+        if not LINK_KEY.fullmatch(key) or NOT_LINKED.fullmatch(key):
+            problems.append(f"unknown setting {key[:40]!r}")
+            continue
+        try:
+            values[key] = decode_value(text)
+        except InputError as err:
+            problems.append(f"{key}: {err}")
+    if problems:
+        return LinkState({}, problems=tuple(problems))
+    return LinkState(values, lecture=lecture)
+
+
+def restore_state() -> None:
+    """Start of every run: keep the view state, and read the link on a session's first run.
+
+    Streamlit drops the state of widgets it did not draw in the previous run, which
+    would reset a page's settings on a page switch; writing each value back keeps them.
+    """
+    ss = st.session_state
+    for key in [k for k in ss if isinstance(k, str) and LINK_KEY.fullmatch(k) and not NOT_SETTABLE.fullmatch(k)
+                and encode_value(ss[k]) is not None]:
+        ss[key] = ss[key]
+    linked = ss.get("_link_values", {})
+    for key in [k for k, v in linked.items() if not _same(ss.get(k), v)]:
+        linked.pop(key)  # the user has changed it since: no longer the link's
+    if "_link_read" in ss:
+        return
+    ss["_link_read"] = True
+    link = read_link(st.query_params.to_dict())
+    if link.problems:
+        ss["_link_notice"] = ("The link could not be opened (" + "; ".join(link.problems[:4]) +
+                              "), so this is the default view.")
+        st.query_params.clear()
+        return
+    ss.update(link.values)
+    ss["_lecture"] = link.lecture
+    ss["_link_values"] = dict(link.values)
+    ss["_link_unchecked"] = set(link.values)
+
+
+def lecture_mode() -> bool:
+    """True when the link asked for a lecture view: no controls, the view locked."""
+    return bool(st.session_state.get("_lecture"))
+
+
+def reject_link(reason: str) -> None:
+    """Drop everything a link set, say why, and rerun on the default view."""
+    ss = st.session_state
+    for key in list(ss.get("_link_values", {})):
+        ss.pop(key, None)
+    ss["_link_values"], ss["_lecture"] = {}, False
+    ss["_link_notice"] = f"The link could not be opened ({reason}), so this is the default view."
+    st.query_params.clear()
+    st.rerun()
+
+
+@contextlib.contextmanager
+def link_guard():
+    """Run the sidebar and a page; if a value from the link breaks a widget, reject the link.
+
+    A widget refuses some values by raising (a slider below its minimum) and others by
+    falling back to its default (an option it does not have): both end on the default
+    view with a notice instead of a traceback.
+    """
+    try:
+        yield
+    except Exception as err:  # noqa: BLE001 - re-raised unless a link value can be the cause
+        if not st.session_state.get("_link_values"):
+            raise
+        reject_link(f"{type(err).__name__}: {str(err)[:120]}")
+
+
+def check_link_values(url_path: str) -> None:
+    """End of a run: each link value of this page must have survived its widget."""
+    ss = st.session_state
+    unchecked = ss.get("_link_unchecked", set())
+    prefixes = ("env",) + PAGE_PREFIXES.get(url_path, ())
+    for key in [k for k in unchecked if _key_prefix(k) in prefixes or k.startswith("maze_text_")]:
+        unchecked.discard(key)
+        wanted = ss.get("_link_values", {}).get(key)
+        if key in ss.get("_link_values", {}) and not _same(ss.get(key), wanted):
+            reject_link(f"{key} = {encode_value(wanted)} is not a setting of its control")
+
+
+def _key_prefix(key: str) -> str:
+    found = re.match(r"[a-z]+", key)
+    return found[0] if found else ""
+
+
+def link_params(url_path: str, lecture: bool = False) -> dict:
+    """The query parameters of the current view of page ``url_path``."""
+    ss = st.session_state
+    params = {"lecture": "1"} if lecture else {}
+    choice = ss.get("env_choice") or EnvChoice("four-room")
+    if choice.preset is not None:
+        params["env"] = choice.preset
+    else:
+        params["maze"] = pack_maze(choice.text or "")
+    prefixes = ("env",) + PAGE_PREFIXES.get(url_path, ())
+    for key in sorted(k for k in ss if isinstance(k, str)):
+        if _key_prefix(key) in prefixes and is_view_state(key, ss[key]):
+            params[key] = encode_value(ss[key])
+    return params
+
+
+def write_link(url_path: str) -> None:
+    """Mirror the view in the browser's URL (only when it changed)."""
+    params = link_params(url_path, lecture_mode())
+    if st.query_params.to_dict() != params:
+        st.query_params.from_dict(params)
+
+
+def share_links(url_path: str) -> None:
+    """The link to this view, to copy: as it is, and as a lecture view."""
+    base = (st.context.url or "").rstrip("/")
+    path = f"{base}/{url_path}" if url_path else f"{base}/"
+    st.caption("Link to this view (copy with the icon on the right):")
+    st.code(f"{path}?{urlencode(link_params(url_path))}", language=None, wrap_lines=True)
+    st.caption("Lecture view: the same figures, controls hidden, view locked:")
+    st.code(f"{path}?{urlencode(link_params(url_path, lecture=True))}", language=None, wrap_lines=True)
+
+
+#: Streamlit's widget elements, hidden in a lecture view.
+_WIDGETS = ("stSlider", "stSelectbox", "stRadio", "stCheckbox", "stNumberInput", "stMultiSelect",
+            "stTextArea", "stTextInput", "stButton", "stDownloadButton", "stFileUploader", "stSelectSlider",
+            "stExpander", "stPageLink", "stToggle", "stColorPicker", "stDateInput", "stTimeInput",
+            "stSegmentedControl", "stPills", "stFormSubmitButton", "stForm")
+
+
+def lecture_style() -> None:
+    """Hide the sidebar and every widget: students see the figures the link shows."""
+    hidden = ", ".join([f"div.stElementContainer:has(.{w})" for w in _WIDGETS] +
+                       ["section[data-testid='stSidebar']", "[data-testid='stSidebarCollapsedControl']",
+                        "[data-testid='stExpandSidebarButton']", "div[data-testid='stToolbar']"])
+    st.markdown(f"<style>{hidden} {{display: none !important;}}</style>", unsafe_allow_html=True)
+
+
+def mono_style() -> None:
+    """Mazes in text boxes line up only in a monospaced font."""
+    st.markdown("<style>.stTextArea textarea {font-family: 'DejaVu Sans Mono', Menlo, Consolas, monospace;"
+                " line-height: 1.2;}</style>", unsafe_allow_html=True)
+
+
+def show_link_notice() -> None:
+    notice = st.session_state.pop("_link_notice", None)
+    if notice:
+        st.warning(notice, icon=":material/link_off:")
 
 
 def param_widgets(method: rlcore.Method, key: str) -> dict:

@@ -1,0 +1,231 @@
+"""Maze editor: click or drag on the grid to draw; every page then uses the edited maze."""
+
+import functools
+
+import numpy as np
+import plotly.graph_objects as go
+import streamlit as st
+
+import rlcore
+from pages import _ui
+from rlcore import InputError, plots
+from rlcore.maze_edit import changed_cells, grid_rows, paint, resize, value_change
+
+#: The palette: cell character, label, colour on the grid.
+KINDS = {"#": ("wall", "#3b3b3b"), ".": ("free", "#f4f4f4"), "~": ("difficult access", "#9fd3ff"),
+         "G": ("goal", "#ffd700"), "X": ("danger", "#ff5a5a"), "S": ("start", "#7bd389")}
+CODES = {ch: i for i, ch in enumerate(KINDS)}
+UNDO_DEPTH = 50
+
+
+def editor_figure(rows: list[str]) -> go.Figure:
+    """The maze as coloured cells, with an invisible marker per cell for clicks and boxes
+    (plotly heatmaps report no selections; markers do)."""
+    h, w = len(rows), len(rows[0])
+    z = np.array([[CODES[ch] for ch in row] for row in rows])
+    n = len(KINDS)
+    scale = [[edge / n, colour] for k, (_, colour) in enumerate(KINDS.values()) for edge in (k, k + 1)]
+    text = [[ch if ch in "GXS~" else "" for ch in row] for row in rows]
+    rr, cc = np.divmod(np.arange(h * w), w)
+    fig = go.Figure([
+        go.Heatmap(z=z, zmin=-0.5, zmax=n - 0.5, colorscale=scale, showscale=False, text=text,
+                   texttemplate="%{text}", textfont=dict(size=14 if max(h, w) <= 30 else 8),
+                   xgap=1, ygap=1, hoverinfo="skip", name="cells"),
+        go.Scatter(x=cc, y=rr, mode="markers", marker=dict(symbol="square", size=4, opacity=0.0),
+                   hovertemplate="row %{y}, col %{x}<extra></extra>", showlegend=False, name="click"),
+    ])
+    side = min(640, max(320, 28 * max(h, w)))
+    fig.update_layout(height=side if h >= w else max(240, int(side * h / w) + 40), dragmode="select",
+                      clickmode="event+select", hovermode="closest", margin=dict(l=10, r=10, t=10, b=10),
+                      plot_bgcolor="white")
+    fig.update_xaxes(visible=False, range=[-0.5, w - 0.5], constrain="domain")
+    fig.update_yaxes(visible=False, range=[h - 0.5, -0.5], scaleanchor="x", constrain="domain")
+    return fig
+
+
+def current_text() -> str:
+    """The maze being edited: the sidebar's, or its preset's layout."""
+    choice = st.session_state.get("env_choice") or _ui.EnvChoice("four-room")
+    if choice.preset is None:
+        return choice.text or ""
+    return _ui.preset_text(choice.preset)
+
+
+def set_maze(text: str, record: bool = True) -> None:
+    """Make ``text`` the sidebar's drawn maze (callbacks only: before the widgets exist)."""
+    ss = st.session_state
+    before = current_text()
+    if record:
+        ss.setdefault("editor_undo", []).append(before)
+        del ss["editor_undo"][:-UNDO_DEPTH]
+        ss["editor_redo"] = []
+    ss["editor_before"], ss["editor_after"] = before, text
+    ss["env_source"] = "Draw / edit"
+    ss[_ui.draft_key(ss.get("env_preset", "four-room"))] = text
+    ss["editor_chart"] = ss.get("editor_chart", 0) + 1  # a fresh chart: no stale selection
+
+
+def on_select(chart_key: str) -> None:
+    """Paint the clicked or boxed cells with the palette's kind."""
+    selection = (st.session_state.get(chart_key) or {}).get("selection", {})
+    cells = [(int(round(p["y"])), int(round(p["x"]))) for p in selection.get("points", [])
+             if p.get("curve_number") == 1]
+    if not cells:
+        return
+    kind = st.session_state.get("edit_kind", "#")
+    try:
+        text = paint(current_text(), cells, kind)
+    except InputError as err:
+        st.session_state["editor_error"] = str(err)
+        return
+    if text != current_text():
+        set_maze(text)
+
+
+def undo() -> None:
+    ss = st.session_state
+    if ss.get("editor_undo"):
+        ss.setdefault("editor_redo", []).append(current_text())
+        set_maze(ss["editor_undo"].pop(), record=False)
+
+
+def redo() -> None:
+    ss = st.session_state
+    if ss.get("editor_redo"):
+        ss.setdefault("editor_undo", []).append(current_text())
+        set_maze(ss["editor_redo"].pop(), record=False)
+
+
+def load_preset() -> None:
+    name = st.session_state.get("edit_start", "four-room")
+    st.session_state["env_preset"] = name
+    set_maze(_ui.preset_text(name) if name != "blank" else _ui.BLANK_MAZE)
+
+
+def do_resize() -> None:
+    ss = st.session_state
+    try:
+        set_maze(resize(current_text(), int(ss["edit_rows"]), int(ss["edit_cols"])))
+    except InputError as err:
+        ss["editor_error"] = str(err)
+
+
+def upload() -> None:
+    ss = st.session_state
+    file = ss.get("edit_upload")
+    if file is None:
+        return
+    raw = file.getvalue()
+    if len(raw) > _ui.MAX_UPLOAD_BYTES:
+        ss["editor_error"] = f"The file is larger than {_ui.MAX_UPLOAD_BYTES // 1000} kB."
+        return
+    try:
+        set_maze("\n".join(grid_rows(raw.decode("utf-8", errors="replace"))))
+    except InputError as err:
+        ss["editor_error"] = str(err)
+
+
+st.title("Maze editor")
+lecture = _ui.lecture_mode()
+text = current_text()
+try:
+    rows = grid_rows(text)
+except InputError as err:
+    st.error(f"{err} Fix the text in the sidebar or start from a preset below.")
+    rows = None
+
+ss = st.session_state
+if rows is not None and ss.get("editor_shape") != (len(rows), len(rows[0])):
+    ss["editor_shape"] = ss["edit_rows"], ss["edit_cols"] = len(rows), len(rows[0])
+ss.setdefault("edit_kind", "#")
+ss.setdefault("edit_start", "four-room")
+ss.setdefault("edit_policy", "random")
+
+st.markdown("Pick a kind of cell, then **click** a cell or **drag a box** over several to paint them. "
+            "Every page uses the maze drawn here; the text box in the sidebar takes a pasted maze.")
+st.radio("Paint", list(KINDS), key="edit_kind", horizontal=True,
+         format_func=lambda ch: f"{ch}  {KINDS[ch][0]}",
+         help="A maze has one start at most: painting S moves it. G is terminal (+100), X costs 10.")
+tools = st.columns([2, 1, 1, 1, 1, 1, 1])
+with tools[0]:
+    st.selectbox("Start from", ["blank"] + list(rlcore.MAZE_PRESETS), key="edit_start",
+                 label_visibility="collapsed", help="A preset maze of the thesis, or a blank room.")
+with tools[1]:
+    st.button("Load", key="edit_load_go", on_click=load_preset, width="stretch",
+              help="Replace the maze by the chosen preset (undo brings it back).")
+with tools[2]:
+    st.button("Undo", key="edit_undo_go", on_click=undo, disabled=not ss.get("editor_undo"),
+              icon=":material/undo:", width="stretch")
+with tools[3]:
+    st.button("Redo", key="edit_redo_go", on_click=redo, disabled=not ss.get("editor_redo"),
+              icon=":material/redo:", width="stretch")
+with tools[4]:
+    st.number_input("rows", min_value=1, max_value=rlcore.MAX_CELLS, step=1, key="edit_rows",
+                    label_visibility="collapsed", help="Rows")
+with tools[5]:
+    st.number_input("cols", min_value=1, max_value=rlcore.MAX_CELLS, step=1, key="edit_cols",
+                    label_visibility="collapsed", help="Columns")
+with tools[6]:
+    st.button("Resize", key="edit_resize_go", on_click=do_resize, disabled=rows is None, width="stretch",
+              help=f"Rows x columns (at most {rlcore.MAX_CELLS:,} cells); cells are added or cut at the bottom and "
+                   "right, and a surrounding wall stays around the maze.")
+
+error = ss.pop("editor_error", None)
+if error:
+    st.error(error)
+if rows is None:
+    st.stop()
+
+chart_key = f"edit_grid_{ss.get('editor_chart', 0)}"
+left, right = st.columns([3, 2])
+with left:
+    h, w = len(rows), len(rows[0])
+    st.caption(f"{h} x {w} cells · {sum(row.count('#') for row in rows)} walls")
+    if lecture:
+        st.plotly_chart(editor_figure(rows), key=chart_key)
+    else:
+        st.plotly_chart(editor_figure(rows), key=chart_key, on_select=functools.partial(on_select, chart_key),
+                        selection_mode=("points", "box"), config={"displayModeBar": False})
+    down, up = st.columns(2)
+    with down:
+        st.download_button("Download maze file", "\n".join(rows) + "\n", file_name="maze.txt",
+                           key="edit_download_go", icon=":material/download:")
+    with up:
+        st.file_uploader("Upload a maze file", type=["txt"], key="edit_upload", on_change=upload,
+                         label_visibility="collapsed")
+
+with right:
+    policy = st.radio("Values of", ["random", "optimal"], key="edit_policy", horizontal=True,
+                      help="The exact value function of the random policy or the optimal one.")
+    choice = ss.get("env_choice")
+    try:
+        maze = rlcore.parse_maze(text, "drawn maze")
+        mdp, _ = _ui.load(choice)
+    except InputError as err:
+        st.error(str(err))
+        st.stop()
+    v = _ui.values(choice, policy)
+    st.plotly_chart(plots.state_map(mdp, v, f"{'V*' if policy == 'optimal' else 'V'} of this maze",
+                                    kinds=_ui.kinds(choice), height=330), key="edit_values")
+    before, after = ss.get("editor_before"), ss.get("editor_after")
+    if before is not None and after == text and before != text:
+        changes = changed_cells(before, text)
+        listed = ", ".join(f"({r},{c}) {a}→{b}" for r, c, a, b in changes[:8])
+        more = f" and {len(changes) - 8} more" if len(changes) > 8 else ""
+        try:
+            old = rlcore.parse_maze(before, "before")
+            old_choice = _ui.EnvChoice(None, text=before, name="drawn maze", gamma=choice.gamma)
+            delta = value_change(old, _ui.values(old_choice, policy), maze, v)
+        except InputError:
+            st.caption(f"Last change: {listed}{more}. The maze before it was not a valid environment.")
+        else:
+            span = float(np.nanmax(np.abs(delta))) if np.isfinite(delta).any() else 0.0
+            moved = [s for s, cell in enumerate(maze.cells()) if cell in {(r, c) for r, c, _, _ in changes}]
+            st.plotly_chart(plots.state_map(mdp, delta, "change of the values since the last edit",
+                                            kinds=_ui.kinds(choice), colourscale=plots.DIVERGING, zmid=0.0,
+                                            zrange=(-span or -1.0, span or 1.0), highlight=moved, height=330),
+                            key="edit_delta")
+            st.caption(f"Last change: {listed}{more}. Largest change of a value: {span:.3g} "
+                       "(cells that were walls before have no change to show).")
+    else:
+        st.caption("Draw something: the change of the values since the last edit appears here.")

@@ -1,0 +1,134 @@
+"""Editing mazes as text, and packing a maze into a link.
+
+Pure functions on the maze format of :mod:`rlcore.maze` (one character per cell, rows
+of equal length), used by the app's maze editor and its shareable links.  None of them
+validates the maze as an environment: :func:`rlcore.parse_maze` does that.
+"""
+
+from __future__ import annotations
+
+import base64
+import binascii
+import zlib
+
+import numpy as np
+
+from .errors import InputError
+from .maze import CELL_CHARS, MAX_CELLS, START, WALL, Maze
+
+#: Longest packed maze accepted from a link (characters of base64url).  A maze of
+#: MAX_CELLS cells packs to a few kB at most; anything longer is not one of ours.
+MAX_PACKED_CHARS = 20_000
+
+
+def grid_rows(text: str, max_cells: int = MAX_CELLS) -> list[str]:
+    """The rows of a maze text: rectangular, known characters, at most ``max_cells``.
+
+    Laxer than :func:`rlcore.parse_maze` (no goal or free cell needed): an editor
+    shows a half-drawn maze.  Raises :class:`InputError` otherwise.
+    """
+    lines = [line.rstrip("\r") for line in text.strip("\n").split("\n")]
+    lines = [line for line in lines if line.strip() != ""]
+    if not lines:
+        raise InputError("The maze is empty.")
+    if any(len(line) != len(lines[0]) for line in lines):
+        raise InputError("The rows of the maze have different lengths.")
+    bad = sorted(set("".join(lines)) - CELL_CHARS)
+    if bad:
+        raise InputError(f"The maze has unknown character {bad[0]!r}; use # . ~ G X S.")
+    if len(lines) * len(lines[0]) > max_cells:
+        raise InputError(f"The maze has {len(lines) * len(lines[0])} cells; the limit is {max_cells}.")
+    return lines
+
+
+def paint(text: str, cells, kind: str) -> str:
+    """``text`` with every ``(row, col)`` of ``cells`` set to the character ``kind``.
+
+    A maze has at most one start, so painting ``S`` moves the start: earlier ``S``
+    cells become free.  Cells outside the grid are ignored.
+    """
+    if kind not in CELL_CHARS:
+        raise InputError(f"Unknown cell kind {kind!r}; use # . ~ G X S.")
+    grid = [list(row) for row in grid_rows(text)]
+    h, w = len(grid), len(grid[0])
+    inside = [(int(r), int(c)) for r, c in cells if 0 <= int(r) < h and 0 <= int(c) < w]
+    if kind == START and inside:
+        grid = [["." if ch == START else ch for ch in row] for row in grid]
+        inside = inside[-1:]
+    for r, c in inside:
+        grid[r][c] = kind
+    return "\n".join("".join(row) for row in grid)
+
+
+def resize(text: str, rows: int, cols: int, max_cells: int = MAX_CELLS) -> str:
+    """The maze grown or cut to ``rows`` x ``cols`` at the bottom and the right.
+
+    New cells are free.  A maze enclosed by a ring of walls stays enclosed: its
+    interior is resized and the ring redrawn around it.
+    """
+    if rows < 1 or cols < 1:
+        raise InputError("A maze needs at least one row and one column.")
+    if rows * cols > max_cells:
+        raise InputError(f"{rows} x {cols} = {rows * cols} cells; the limit is {max_cells}.")
+    old = grid_rows(text, max_cells=max_cells)
+    h, w = len(old), len(old[0])
+    walled = h >= 3 and w >= 3 and set(old[0] + old[-1] + "".join(r[0] + r[-1] for r in old)) == {WALL}
+    if walled and rows >= 3 and cols >= 3:
+        inner = [row[1:-1] for row in old[1:-1]]
+        body = [(inner[r] if r < len(inner) else "").ljust(cols - 2, ".")[: cols - 2] for r in range(rows - 2)]
+        return "\n".join([WALL * cols] + [WALL + row + WALL for row in body] + [WALL * cols])
+    return "\n".join((old[r] if r < h else "").ljust(cols, ".")[:cols] for r in range(rows))
+
+
+def changed_cells(before: str, after: str) -> list[tuple[int, int, str, str]]:
+    """``(row, col, old, new)`` for each cell that differs (cells outside one grid count as walls)."""
+    a, b = grid_rows(before), grid_rows(after)
+    h, w = max(len(a), len(b)), max(len(a[0]), len(b[0]))
+
+    def at(g, r, c):
+        return g[r][c] if r < len(g) and c < len(g[0]) else WALL
+
+    return [(r, c, at(a, r, c), at(b, r, c)) for r in range(h) for c in range(w) if at(a, r, c) != at(b, r, c)]
+
+
+def value_change(before: Maze, v_before: np.ndarray, after: Maze, v_after: np.ndarray) -> np.ndarray:
+    """Per state of ``after``: ``V_after(s) - V_before(s)`` on the same cell; NaN where
+    the cell was not a state before (it was a wall or outside the grid)."""
+    old = {cell: i for i, cell in enumerate(before.cells())}
+    v_before = np.asarray(v_before, float)
+    return np.array([v_after[s] - v_before[old[cell]] if cell in old else np.nan
+                     for s, cell in enumerate(after.cells())])
+
+
+def pack_maze(text: str) -> str:
+    """A maze text as a compact link-safe token: zlib, then unpadded base64url."""
+    return base64.urlsafe_b64encode(zlib.compress(text.encode("ascii"), 9)).rstrip(b"=").decode("ascii")
+
+
+def unpack_maze(token: str, max_cells: int = MAX_CELLS) -> str:
+    """The maze text of :func:`pack_maze`'s token; :class:`InputError` for anything else.
+
+    Bounded both ways: a token over :data:`MAX_PACKED_CHARS` is refused before decoding,
+    and decompression stops past the largest text a maze of ``max_cells`` can have (so a
+    small "zip bomb" cannot expand in memory).
+    """
+    if len(token) > MAX_PACKED_CHARS:
+        raise InputError(f"The maze in the link is {len(token):,} characters long; at most "
+                         f"{MAX_PACKED_CHARS:,} are accepted.")
+    if not token or any(ch not in _B64URL for ch in token):
+        raise InputError("The maze in the link is not base64url text.")
+    try:
+        packed = base64.urlsafe_b64decode(token + "=" * (-len(token) % 4))
+        limit = 2 * max_cells + 2  # every cell and a newline after each
+        inflater = zlib.decompressobj()
+        raw = inflater.decompress(packed, limit)
+        if inflater.unconsumed_tail or not inflater.eof:
+            raise InputError("The maze in the link is too large or cut short.")
+        return raw.decode("ascii")
+    except (binascii.Error, zlib.error, UnicodeDecodeError, ValueError) as err:
+        if isinstance(err, InputError):
+            raise
+        raise InputError("The maze in the link cannot be decoded.") from err
+
+
+_B64URL = frozenset("ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789-_")
