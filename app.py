@@ -53,8 +53,8 @@ with _ui.link_guard():
     _ui.mono_style()
     if lecture:
         _ui.lecture_style()
-    _ui.environment_sidebar()
     page = st.navigation(PAGES, position="hidden" if lecture else "sidebar")
+    _ui.environment_sidebar()
     _ui.show_link_notice()
     with st.sidebar:
         share = st.expander("Share this view", icon=":material/link:").empty()
