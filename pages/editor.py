@@ -7,7 +7,7 @@ import plotly.graph_objects as go
 import streamlit as st
 
 import rlcore
-from pages import _ui
+from pages import _editing, _ui
 from rlcore import InputError, plots
 from rlcore.maze_edit import changed_cells, grid_rows, paint, resize, value_change
 
@@ -15,7 +15,6 @@ from rlcore.maze_edit import changed_cells, grid_rows, paint, resize, value_chan
 KINDS = {"#": ("wall", "#3b3b3b"), ".": ("free", "#f4f4f4"), "~": ("difficult access", "#9fd3ff"),
          "G": ("goal", "#ffd700"), "X": ("danger", "#ff5a5a"), "S": ("start", "#7bd389")}
 CODES = {ch: i for i, ch in enumerate(KINDS)}
-UNDO_DEPTH = 50
 
 
 def editor_figure(rows: list[str]) -> go.Figure:
@@ -43,69 +42,26 @@ def editor_figure(rows: list[str]) -> go.Figure:
     return fig
 
 
-def current_text() -> str:
-    """The maze being edited: the sidebar's, or its preset's layout."""
-    choice = st.session_state.get("env_choice") or _ui.EnvChoice("four-room")
-    if choice.preset is None:
-        return choice.text or ""
-    return _ui.preset_text(choice.preset)
-
-
-def set_maze(text: str, record: bool = True) -> None:
-    """Make ``text`` the sidebar's drawn maze (callbacks only: before the widgets exist)."""
-    ss = st.session_state
-    before = current_text()
-    if record:
-        ss.setdefault("editor_undo", []).append(before)
-        del ss["editor_undo"][:-UNDO_DEPTH]
-        ss["editor_redo"] = []
-    ss["editor_before"], ss["editor_after"] = before, text
-    ss["env_source"] = "Draw / edit"
-    ss[_ui.draft_key(ss.get("env_preset", "four-room"))] = text
-    ss["editor_chart"] = ss.get("editor_chart", 0) + 1  # a fresh chart: no stale selection
-
-
 def on_select(chart_key: str) -> None:
     """Paint the clicked or boxed cells with the palette's kind."""
-    selection = (st.session_state.get(chart_key) or {}).get("selection", {})
-    cells = [(int(round(p["y"])), int(round(p["x"]))) for p in selection.get("points", [])
-             if p.get("curve_number") == 1]
-    if not cells:
-        return
-    kind = st.session_state.get("edit_kind", "#")
-    try:
-        text = paint(current_text(), cells, kind)
-    except InputError as err:
-        st.session_state["editor_error"] = str(err)
-        return
-    if text != current_text():
-        set_maze(text)
-
-
-def undo() -> None:
-    ss = st.session_state
-    if ss.get("editor_undo"):
-        ss.setdefault("editor_redo", []).append(current_text())
-        set_maze(ss["editor_undo"].pop(), record=False)
-
-
-def redo() -> None:
-    ss = st.session_state
-    if ss.get("editor_redo"):
-        ss.setdefault("editor_undo", []).append(current_text())
-        set_maze(ss["editor_redo"].pop(), record=False)
+    cells = _editing.cells_from_selection((st.session_state.get(chart_key) or {}).get("selection"))
+    if cells:
+        try:
+            _editing.click(st.session_state, cells, st.session_state.get("edit_kind", "#"))
+        except InputError as err:
+            st.session_state["editor_error"] = str(err)
 
 
 def load_preset() -> None:
     name = st.session_state.get("edit_start", "four-room")
     st.session_state["env_preset"] = name
-    set_maze(_ui.preset_text(name) if name != "blank" else _ui.BLANK_MAZE)
+    _editing.set_maze(st.session_state, _ui.preset_text(name) if name != "blank" else _ui.BLANK_MAZE)
 
 
 def do_resize() -> None:
     ss = st.session_state
     try:
-        set_maze(resize(current_text(), int(ss["edit_rows"]), int(ss["edit_cols"])))
+        _editing.set_maze(ss, resize(_editing.current_text(ss), int(ss["edit_rows"]), int(ss["edit_cols"])))
     except InputError as err:
         ss["editor_error"] = str(err)
 
@@ -120,14 +76,14 @@ def upload() -> None:
         ss["editor_error"] = f"The file is larger than {_ui.MAX_UPLOAD_BYTES // 1000} kB."
         return
     try:
-        set_maze("\n".join(grid_rows(raw.decode("utf-8", errors="replace"))))
+        _editing.set_maze(ss, "\n".join(grid_rows(raw.decode("utf-8", errors="replace"))))
     except InputError as err:
         ss["editor_error"] = str(err)
 
 
 st.title("Maze editor")
 lecture = _ui.lecture_mode()
-text = current_text()
+text = _editing.current_text(st.session_state)
 try:
     rows = grid_rows(text)
 except InputError as err:
@@ -154,10 +110,10 @@ with tools[1]:
     st.button("Load", key="edit_load_go", on_click=load_preset, width="stretch",
               help="Replace the maze by the chosen preset (undo brings it back).")
 with tools[2]:
-    st.button("Undo", key="edit_undo_go", on_click=undo, disabled=not ss.get("editor_undo"),
+    st.button("Undo", key="edit_undo_go", on_click=_editing.undo, args=(ss,), disabled=not ss.get("editor_undo"),
               icon=":material/undo:", width="stretch")
 with tools[3]:
-    st.button("Redo", key="edit_redo_go", on_click=redo, disabled=not ss.get("editor_redo"),
+    st.button("Redo", key="edit_redo_go", on_click=_editing.redo, args=(ss,), disabled=not ss.get("editor_redo"),
               icon=":material/redo:", width="stretch")
 with tools[4]:
     st.number_input("rows", min_value=1, max_value=rlcore.MAX_CELLS, step=1, key="edit_rows",

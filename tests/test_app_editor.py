@@ -1,0 +1,124 @@
+"""The maze editor: its edits (as a click leaves them) reach every page; the edit functions."""
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+from streamlit.testing.v1 import AppTest
+
+import rlcore
+from pages import _editing
+from rlcore import InputError
+from rlcore.maze_edit import changed_cells, grid_rows, paint, resize, value_change
+
+APP = str(Path(__file__).resolve().parent.parent / "app.py")
+PAGES = ["pages/maze.py", "pages/representations.py", "pages/credit.py", "pages/studies.py", "pages/tour.py"]
+TWO = rlcore.PRESETS["two-room-small"].maze().text
+
+
+def editor(preset: str = "two-room-small") -> AppTest:
+    at = AppTest.from_file(APP, default_timeout=120)
+    at.query_params["env"] = preset
+    at.run()
+    at.switch_page("pages/editor.py")
+    at.run()
+    assert not at.exception and not at.error
+    return at
+
+
+def test_paint_sets_cells_and_keeps_one_start():
+    text = paint(TWO, [(1, 1), (2, 2)], "#")
+    rows = grid_rows(text)
+    assert rows[1][1] == rows[2][2] == "#"
+    assert [(r, c) for r, c, _, _ in changed_cells(TWO, text)] == [(1, 1), (2, 2)]
+    once = paint(TWO, [(1, 1)], "S")
+    twice = paint(once, [(2, 2)], "S")
+    assert sum(row.count("S") for row in grid_rows(twice)) == 1 and grid_rows(twice)[2][2] == "S"
+    with pytest.raises(InputError):
+        paint(TWO, [(1, 1)], "?")
+
+
+def test_resize_keeps_the_surrounding_wall():
+    grown = grid_rows(resize(TWO, 9, 12))
+    assert len(grown) == 9 and all(len(r) == 12 for r in grown)
+    assert set(grown[0] + grown[-1] + "".join(r[0] + r[-1] for r in grown)) == {"#"}
+    assert rlcore.parse_maze("\n".join(grown))  # still a valid maze: the goal and its room kept
+    with pytest.raises(InputError):
+        resize(TWO, 200, 200)
+
+
+def test_value_change_is_zero_when_nothing_changed_and_nan_on_new_cells():
+    maze = rlcore.parse_maze(TWO)
+    v = rlcore.random_policy_values(rlcore.maze_to_mdp(maze))
+    assert np.allclose(value_change(maze, v, maze, v), 0.0)
+    wall = next((r, c) for r, row in enumerate(maze.rows[1:-1], 1) for c, ch in enumerate(row) if ch == "#")
+    opened = rlcore.parse_maze(paint(TWO, [wall], "."))
+    v2 = rlcore.random_policy_values(rlcore.maze_to_mdp(opened))
+    delta = value_change(maze, v, opened, v2)
+    assert np.isnan(delta[opened.cells().index(wall)]) and np.isfinite(delta).sum() == len(maze.cells())
+
+
+def test_the_editor_page_runs_on_every_maze_preset_and_on_a_graph():
+    for preset in list(rlcore.MAZE_PRESETS) + ["tree"]:
+        at = editor(preset)
+        assert at.get("plotly_chart"), preset
+
+
+def test_a_click_edit_reaches_every_page():
+    at = editor()
+    v_before = rlcore.random_policy_values(rlcore.load_env("two-room-small"))
+    # What the chart's on_select callback does with a click on cell (1, 2).
+    selection = {"points": [{"x": 2, "y": 1, "curve_number": 1, "point_index": 10}], "box": [], "lasso": []}
+    cells = _editing.cells_from_selection(selection)
+    assert cells == [(1, 2)]
+    at.session_state["edit_kind"] = "X"
+    assert _editing.click(at.session_state, cells, "X")
+    at.run()
+    assert not at.exception and not at.error
+    edited = paint(TWO, [(1, 2)], "X")
+    assert at.session_state["env_choice"].text == edited
+    assert any("(1,2) .→X" in c.value for c in at.caption)  # the change is listed under its map
+    mdp = rlcore.maze_to_mdp(rlcore.parse_maze(edited))
+    v = rlcore.random_policy_values(mdp)
+    assert v.min() < v_before.min()  # a danger cell lowers the values around it
+    for page in PAGES:
+        at.switch_page(page)
+        at.run()
+        assert not at.exception and not at.error, page
+        assert at.session_state["env_choice"].text == edited, page
+    at.switch_page("pages/maze.py")
+    at.run()
+    assert at.title[0].value == "Maze & values — drawn maze"
+    assert f"min {v.min():.3g}" in " ".join(c.value for c in at.caption)
+
+
+def test_undo_and_redo():
+    at = editor()
+    _editing.click(at.session_state, [(1, 1)], "#")
+    at.run()
+    _editing.click(at.session_state, [(1, 2)], "#")
+    at.run()
+    assert grid_rows(at.session_state["env_choice"].text)[1][:3] == "###"
+    at.button(key="edit_undo_go").click().run()
+    assert grid_rows(at.session_state["env_choice"].text)[1][2] != "#"
+    at.button(key="edit_undo_go").click().run()
+    assert at.session_state["env_choice"].text == TWO
+    at.button(key="edit_redo_go").click().run()
+    assert grid_rows(at.session_state["env_choice"].text)[1][1] == "#"
+    assert not at.exception
+
+
+def test_resize_and_load_buttons_and_an_invalid_drawing_is_an_error():
+    at = editor()
+    at.number_input(key="edit_cols").set_value(12)
+    at.button(key="edit_resize_go").click().run()
+    assert not at.exception
+    assert grid_rows(at.session_state["env_choice"].text)[0] == "#" * 12
+    goal = next((r, c) for r, row in enumerate(grid_rows(TWO)) for c, ch in enumerate(row) if ch == "G")
+    _editing.click(at.session_state, [(goal[0], goal[1])], ".")  # no goal left
+    at.run()
+    assert not at.exception and any("no goal" in e.value for e in at.error)
+    at.selectbox(key="edit_start").set_value("four-room")
+    at.button(key="edit_load_go").click().run()
+    assert not at.exception and not at.error
+    assert at.session_state["env_choice"].text == rlcore.PRESETS["four-room"].maze().text
