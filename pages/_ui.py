@@ -487,13 +487,13 @@ def lecture_style() -> None:
     hidden = ", ".join([f"div.stElementContainer:has(.{w})" for w in _WIDGETS] +
                        ["section[data-testid='stSidebar']", "[data-testid='stSidebarCollapsedControl']",
                         "[data-testid='stExpandSidebarButton']", "div[data-testid='stToolbar']"])
-    st.markdown(f"<style>{hidden} {{display: none !important;}}</style>", unsafe_allow_html=True)
+    st.html(f"<style>{hidden} {{display: none !important;}}</style>")
 
 
 def mono_style() -> None:
     """Mazes in text boxes line up only in a monospaced font."""
-    st.markdown("<style>.stTextArea textarea {font-family: 'DejaVu Sans Mono', Menlo, Consolas, monospace;"
-                " line-height: 1.2;}</style>", unsafe_allow_html=True)
+    st.html("<style>.stTextArea textarea {font-family: 'DejaVu Sans Mono', Menlo, Consolas, monospace;"
+                " line-height: 1.2;}</style>")
 
 
 def show_link_notice() -> None:

@@ -11,6 +11,7 @@ from pages import _editing
 from rlcore import InputError
 from rlcore.maze_edit import changed_cells, grid_rows, paint, resize, value_change
 
+pytestmark = pytest.mark.usefixtures("app_py_runs_first")
 APP = str(Path(__file__).resolve().parent.parent / "app.py")
 PAGES = ["pages/maze.py", "pages/representations.py", "pages/credit.py", "pages/studies.py", "pages/tour.py"]
 TWO = rlcore.PRESETS["two-room-small"].maze().text

@@ -10,6 +10,7 @@ from pages import _ui
 from rlcore import InputError
 from rlcore.maze_edit import MAX_PACKED_CHARS, pack_maze, unpack_maze
 
+pytestmark = pytest.mark.usefixtures("app_py_runs_first")
 APP = str(Path(__file__).resolve().parent.parent / "app.py")
 DRAWN = "#######\n#..#..#\n#.~#X.#\n#.....#\n#S...G#\n#######"
 
@@ -142,7 +143,7 @@ def test_lecture_link_hides_the_controls_and_the_share_control_writes_both_links
     assert any("lecture=1" in link for link in links) and any("lecture" not in link for link in links)
     lecture = opened({"lecture": "1", "env": "two-room", "maze_arrows": "false"}, "pages/maze.py")
     assert lecture.session_state["_lecture"] is True
-    styles = " ".join(m.value for m in lecture.markdown)
+    styles = " ".join(h.proto.body for h in lecture.get("html"))
     assert "stSidebar" in styles and "display: none" in styles
     assert lecture.toggle(key="maze_arrows").value is False
     assert dict(lecture.query_params).get("lecture") == "1"
