@@ -17,9 +17,11 @@ KINDS = {"#": ("wall", "#3b3b3b"), ".": ("free", "#f4f4f4"), "~": ("difficult ac
 CODES = {ch: i for i, ch in enumerate(KINDS)}
 
 
-def editor_figure(rows: list[str]) -> go.Figure:
+def editor_figure(rows: list[str], box: bool = False) -> go.Figure:
     """The maze as coloured cells, with an invisible marker per cell for clicks and boxes
-    (plotly heatmaps report no selections; markers do)."""
+    (plotly heatmaps report no selections; markers do).  ``box``: a drag selects a box
+    of cells; otherwise a drag does nothing, so that a click selects one cell (in plotly's
+    box mode a click only clears the selection)."""
     h, w = len(rows), len(rows[0])
     z = np.array([[CODES[ch] for ch in row] for row in rows])
     n = len(KINDS)
@@ -30,13 +32,12 @@ def editor_figure(rows: list[str]) -> go.Figure:
         go.Heatmap(z=z, zmin=-0.5, zmax=n - 0.5, colorscale=scale, showscale=False, text=text,
                    texttemplate="%{text}", textfont=dict(size=14 if max(h, w) <= 30 else 8),
                    xgap=1, ygap=1, hoverinfo="skip", name="cells"),
-        go.Scatter(x=cc, y=rr, mode="markers", marker=dict(symbol="square", size=4, opacity=0.0),
+        go.Scatter(x=cc, y=rr, mode="markers", marker=dict(symbol="square", size=6, opacity=0.01),
                    hovertemplate="row %{y}, col %{x}<extra></extra>", showlegend=False, name="click"),
     ])
     side = min(640, max(320, 28 * max(h, w)))
-    fig.update_layout(height=side if h >= w else max(240, int(side * h / w) + 40), dragmode="select",
-                      clickmode="event+select", hovermode="closest", margin=dict(l=10, r=10, t=10, b=10),
-                      plot_bgcolor="white")
+    fig.update_layout(height=side if h >= w else max(240, int(side * h / w) + 40), dragmode="select" if box else False,
+                      hovermode="closest", margin=dict(l=10, r=10, t=10, b=10), plot_bgcolor="white")
     fig.update_xaxes(visible=False, range=[-0.5, w - 0.5], constrain="domain")
     fig.update_yaxes(visible=False, range=[h - 0.5, -0.5], scaleanchor="x", constrain="domain")
     return fig
@@ -97,11 +98,17 @@ ss.setdefault("edit_kind", "#")
 ss.setdefault("edit_start", "four-room")
 ss.setdefault("edit_policy", "random")
 
-st.markdown("Pick a kind of cell, then **click** a cell or **drag a box** over several to paint them. "
+st.markdown("Pick a kind of cell, then **click** a cell, or choose *drag a box* and drag over several, to paint. "
             "Every page uses the maze drawn here; the text box in the sidebar takes a pasted maze.")
-st.radio("Paint", list(KINDS), key="edit_kind", horizontal=True,
-         format_func=lambda ch: f"{ch}  {KINDS[ch][0]}",
-         help="A maze has one start at most: painting S moves it. G is terminal (+100), X costs 10.")
+paint_col, mouse_col = st.columns([3, 1])
+with paint_col:
+    st.radio("Paint", list(KINDS), key="edit_kind", horizontal=True,
+             format_func=lambda ch: f"{ch}  {KINDS[ch][0]}",
+             help="A maze has one start at most: painting S moves it. G is terminal (+100), X costs 10.")
+with mouse_col:
+    ss.setdefault("edit_mouse", "click a cell")
+    st.radio("Mouse", ["click a cell", "drag a box"], key="edit_mouse", horizontal=True,
+             help="Click: one cell per click. Box: drag over a rectangle of cells to paint them all.")
 tools = st.columns([2, 1, 1, 1, 1, 1, 1])
 with tools[0]:
     st.selectbox("Start from", ["blank"] + list(rlcore.MAZE_PRESETS), key="edit_start",
@@ -140,8 +147,8 @@ with left:
     if lecture:
         st.plotly_chart(editor_figure(rows), key=chart_key)
     else:
-        st.plotly_chart(editor_figure(rows), key=chart_key, on_select=functools.partial(on_select, chart_key),
-                        selection_mode=("points", "box"), config={"displayModeBar": False})
+        st.plotly_chart(editor_figure(rows, box=ss["edit_mouse"] == "drag a box"), key=chart_key, on_select=functools.partial(on_select, chart_key),
+                        selection_mode=("points", "box"))
     down, up = st.columns(2)
     with down:
         st.download_button("Download maze file", "\n".join(rows) + "\n", file_name="maze.txt",
