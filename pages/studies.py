@@ -37,7 +37,11 @@ with left:
 
 key = (study_id, quick, seed)
 done = st.session_state.setdefault("study_results", {})
-if run or key in done:
+# A link (or a lecture view) to a shown study shows it again; only quick settings run
+# unasked, since full ones can take minutes.
+linked = st.session_state.get("study_shown", False) and quick
+if run or key in done or linked:
+    st.session_state["study_shown"] = True
     with st.spinner(f"Running {study_id}…"):
         data = _ui.study_data(study_id, quick, seed)
     done[key] = True

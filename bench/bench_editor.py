@@ -1,0 +1,103 @@
+"""Maze editor: time of one click, on the server (AppTest rerun) and in Chromium (click to
+redrawn value map).  Run from the repository root: python bench/bench_editor.py"""
+
+import os
+import shutil
+import socket
+import subprocess
+import sys
+import time
+import urllib.request
+from pathlib import Path
+from statistics import median
+
+ROOT = Path(__file__).resolve().parent.parent
+sys.path.insert(0, str(ROOT))
+
+
+def server_side(preset: str, clicks: int = 6) -> list[float]:
+    from streamlit.runtime.pages_manager import PagesManager
+    from streamlit.testing.v1 import AppTest
+
+    from pages import _editing
+
+    init = PagesManager.__init__
+
+    def __init__(self, *a, **k):  # run app.py first, as the server does (tests/conftest.py)
+        init(self, *a, **k)
+        PagesManager.uses_pages_directory = False
+
+    PagesManager.__init__ = __init__
+    at = AppTest.from_file(str(ROOT / "app.py"), default_timeout=120)
+    at.query_params["env"] = preset
+    at.run()
+    at.switch_page("pages/editor.py")
+    at.run()
+    times = []
+    for i in range(clicks):
+        _editing.click(at.session_state, [(2, 2 + i % 3)], "#" if i % 2 == 0 else ".")
+        start = time.perf_counter()
+        at.run()
+        times.append(time.perf_counter() - start)
+    return times
+
+
+def browser(preset: str, shape: tuple[int, int], clicks: int = 6) -> list[float]:
+    from playwright.sync_api import sync_playwright
+
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        port = s.getsockname()[1]
+    proc = subprocess.Popen([sys.executable, "-m", "streamlit", "run", "app.py", "--server.headless", "true",
+                             "--server.port", str(port), "--server.address", "127.0.0.1",
+                             "--browser.gatherUsageStats", "false"], cwd=ROOT,
+                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    url = f"http://127.0.0.1:{port}"
+    try:
+        for _ in range(120):
+            try:
+                urllib.request.urlopen(f"{url}/_stcore/health", timeout=2)
+                break
+            except OSError:
+                time.sleep(0.5)
+        with sync_playwright() as p:
+            b = p.chromium.launch(executable_path=shutil.which("chromium"),
+                                  args=["--headless", "--no-sandbox", "--disable-gpu"])
+            page = b.new_page(viewport={"width": 1280, "height": 720})
+            page.goto(f"{url}/editor?env={preset}", timeout=120_000)
+            page.wait_for_function("() => [...document.querySelectorAll('.js-plotly-plot')]"
+                                   ".filter(e => e._fullData).length >= 2", timeout=120_000)
+            page.wait_for_timeout(2000)
+            h, w = shape
+            times = []
+            for i in range(clicks):
+                r, c, kind = 2, 2 + i % 3, "#" if i % 2 == 0 else "."
+                if i % 2:
+                    page.get_by_text(". free").click()
+                else:
+                    page.get_by_text("# wall").click()
+                page.wait_for_timeout(1500)
+                box = page.locator(".js-plotly-plot").first.locator(".nsewdrag").first.bounding_box()
+                start = time.perf_counter()
+                page.mouse.click(box["x"] + (c + 0.5) / w * box["width"], box["y"] + (r + 0.5) / h * box["height"])
+                page.get_by_text(f"({r},{c}) {'.' if kind == '#' else '#'}→{kind}").first.wait_for(timeout=60_000)
+                page.wait_for_function("() => [...document.querySelectorAll('.js-plotly-plot')]"
+                                       ".filter(e => e._fullData).length >= 3", timeout=60_000)
+                times.append(time.perf_counter() - start)
+                page.wait_for_timeout(1000)
+            b.close()
+        return times
+    finally:
+        proc.terminate()
+        proc.wait(timeout=20)
+
+
+if __name__ == "__main__":
+    print(f"load average {os.getloadavg()[0]:.1f} on {os.cpu_count()} cores")
+    for preset in ("two-room-small", "four-room", "three-room"):
+        t = server_side(preset)
+        print(f"server rerun after a click, {preset}: median {median(t) * 1000:.0f} ms, max {max(t) * 1000:.0f} ms")
+    for preset, shape in (("two-room-small", (7, 8)), ("four-room", (13, 13))):
+        t = browser(preset, shape)
+        print(f"Chromium, click to redrawn maps, {preset}: median {median(t) * 1000:.0f} ms, "
+              f"max {max(t) * 1000:.0f} ms (first {t[0] * 1000:.0f} ms)")
