@@ -35,7 +35,7 @@ def server_side(preset: str, clicks: int = 6) -> list[float]:
     at.run()
     times = []
     for i in range(clicks):
-        _editing.click(at.session_state, [(2, 2 + i % 3)], "#" if i % 2 == 0 else ".")
+        _editing.click(at.session_state, [(2, 2 + (i // 2) % 2)], "#" if i % 2 == 0 else ".")
         start = time.perf_counter()
         at.run()
         times.append(time.perf_counter() - start)
@@ -71,7 +71,7 @@ def browser(preset: str, shape: tuple[int, int], clicks: int = 6) -> list[float]
             h, w = shape
             times = []
             for i in range(clicks):
-                r, c, kind = 2, 2 + i % 3, "#" if i % 2 == 0 else "."
+                r, c, kind = 2, 2 + (i // 2) % 2, "#" if i % 2 == 0 else "."
                 if i % 2:
                     page.get_by_text(". free").click()
                 else:
