@@ -344,10 +344,10 @@ def read_link(params: dict) -> LinkState:
     if method is not None and method not in rlcore.REGISTRY:
         problems.append(f"unknown method {method[:40]!r}")
     elif method is not None:
-        values["rep0_method"] = method
+        values["repr_0_method"] = method
     if dim is not None:
         if re.fullmatch(r"[0-9]{1,6}", dim):
-            values[f"rep0_{method or 'pvf'}_dim"] = int(dim)
+            values[f"repr_0_{method or 'pvf'}_dim"] = int(dim)
         else:
             problems.append(f"dim must be a whole number, not {dim[:20]!r}")
     for key, text in params.items():

@@ -12,18 +12,18 @@ STEPS = [
          text="Proto-value functions are the smoothest eigenvectors of the graph Laplacian (§4.1.2). Open "
               "*Basis functions*: feature 2 splits the rooms, the next ones halve each room (Fig 4.4).",
          page="pages/representations.py",
-         state={"env_preset": "two-room-small", "rep0_method": "pvf", "rep0_pvf_dim": 8}),
+         state={"env_preset": "two-room-small", "repr_0_method": "pvf", "repr_0_pvf_dim": 8}),
     dict(title="3. How many features does a value function need?",
          text="Move the dimension slider on the four-room: the least-squares error (eq. 4.10) falls as PVFs are "
               "added, and the error map shows where a few smooth features cannot follow the value function.",
          page="pages/representations.py",
-         state={"env_preset": "four-room", "rep0_method": "pvf", "rep0_pvf_dim": 10}),
+         state={"env_preset": "four-room", "repr_0_method": "pvf", "repr_0_pvf_dim": 10}),
     dict(title="4. Learning the representation from walks",
          text="node2vec learns features from biased random walks (§4.1.3.1): compare it with PVFs at the same "
               "dimension, then look at its 2-D PCA coloured by room (Fig 5.2).",
          page="pages/representations.py",
-         state={"env_preset": "four-room", "rep_compare": True, "rep0_method": "pvf", "rep0_pvf_dim": 20,
-                "rep1_method": "node2vec", "rep1_node2vec_dim": 20}),
+         state={"env_preset": "four-room", "repr_compare": True, "repr_0_method": "pvf", "repr_0_pvf_dim": 20,
+                "repr_1_method": "node2vec", "repr_1_node2vec_dim": 20}),
     dict(title="5. Credit assignment with expected traces",
          text="Press play: TD(0) updates one state, TD(λ) the rewarded trajectory, and ET(λ) also states of "
               "earlier episodes that tend to lead there (Fig 6.1). Click a cell to see its expected trace.",

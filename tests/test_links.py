@@ -56,9 +56,9 @@ def test_a_drawn_maze_and_the_page_settings_round_trip_to_the_same_numbers():
     at.session_state["env_source"] = "Draw / edit"
     at.session_state["maze_text_four-room"] = DRAWN
     at.run()
-    at.selectbox(key="rep0_method").set_value("random").run()
-    at.slider(key="rep0_random_dim").set_value(5).run()
-    at.radio(key="rep_policy").set_value("optimal").run()
+    at.selectbox(key="repr_0_method").set_value("random").run()
+    at.slider(key="repr_0_random_dim").set_value(5).run()
+    at.radio(key="repr_policy").set_value("optimal").run()
     assert not at.exception and not at.error
     params = dict(at.query_params)
     assert "maze" in params and "env" not in params
@@ -68,8 +68,8 @@ def test_a_drawn_maze_and_the_page_settings_round_trip_to_the_same_numbers():
     assert not again.error
     assert again.title[0].value == "Representations — drawn maze"
     assert again.session_state["env_choice"].text == DRAWN
-    assert again.selectbox(key="rep0_method").value == "random"
-    assert again.slider(key="rep0_random_dim").value == 5
+    assert again.selectbox(key="repr_0_method").value == "random"
+    assert again.slider(key="repr_0_random_dim").value == 5
     assert again.metric[0].value == mse
     # and the number is rlcore's, not a stored one
     mdp = rlcore.maze_to_mdp(rlcore.parse_maze(DRAWN))
@@ -79,15 +79,15 @@ def test_a_drawn_maze_and_the_page_settings_round_trip_to_the_same_numbers():
 
 def test_page_settings_survive_a_visit_to_another_page():
     at = opened({"env": "four-room"}, "pages/representations.py")
-    at.selectbox(key="rep0_method").set_value("node2vec").run()
-    at.slider(key="rep0_node2vec_dim").set_value(16).run()
+    at.selectbox(key="repr_0_method").set_value("node2vec").run()
+    at.slider(key="repr_0_node2vec_dim").set_value(16).run()
     at.switch_page("pages/maze.py")
     at.run()
     at.switch_page("pages/representations.py")
     at.run()
     assert not at.exception
-    assert at.selectbox(key="rep0_method").value == "node2vec"
-    assert at.slider(key="rep0_node2vec_dim").value == 16
+    assert at.selectbox(key="repr_0_method").value == "node2vec"
+    assert at.slider(key="repr_0_node2vec_dim").value == 16
 
 
 def test_credit_settings_round_trip():
@@ -105,9 +105,9 @@ def test_credit_settings_round_trip():
     {"env": "four-room", "dim": "0"},
     {"env": "four-room", "dim": "1" + "0" * 5000},
     {"env": "four-room", "dim": "²"},
-    {"env": "four-room", "rep0_pvf_dim": "0"},
-    {"env": "four-room", "rep0_pvf_dim": "100000"},
-    {"env": "four-room", "rep0_method": "no-such-method"},
+    {"env": "four-room", "repr_0_pvf_dim": "0"},
+    {"env": "four-room", "repr_0_pvf_dim": "100000"},
+    {"env": "four-room", "repr_0_method": "no-such-method"},
     {"env": "nowhere"},
     {"env": "four-room", "evil": "1"},
     {"__class__": "x"},
@@ -116,7 +116,7 @@ def test_credit_settings_round_trip():
     {"maze": pack_maze("#" * 20_000)},
     {"maze": pack_maze("ab\ncd")},
     {"env_gamma": "abc", "env_own_gamma": "false"},
-    {"rep_compare": "[1,2,3]"},
+    {"repr_compare": "[1,2,3]"},
     {"cr_lam": "1e999"},
     {"lecture": "yes"},
 ])
@@ -125,8 +125,8 @@ def test_a_hostile_link_opens_the_default_view_with_a_notice(params):
     assert not at.exception
     assert any("could not be opened" in n for n in at.notices), (params, at.notices)
     assert at.title[0].value == "Representations — four-room"
-    assert at.selectbox(key="rep0_method").value == "pvf"
-    assert at.slider(key="rep0_pvf_dim").value == 10
+    assert at.selectbox(key="repr_0_method").value == "pvf"
+    assert at.slider(key="repr_0_pvf_dim").value == 10
     assert "maze" not in dict(at.query_params)
 
 
@@ -134,7 +134,7 @@ def test_the_old_short_link_still_opens():
     at = opened({"env": "two-room", "method": "random", "dim": "7"}, "pages/representations.py")
     assert not at.notices
     assert at.title[0].value == "Representations — two-room"
-    assert at.slider(key="rep0_random_dim").value == 7
+    assert at.slider(key="repr_0_random_dim").value == 7
 
 
 def test_lecture_link_hides_the_controls_and_the_share_control_writes_both_links():
