@@ -10,15 +10,22 @@ st.title(f"Maze & values — {choice.label}")
 st.caption(f"{mdp.n_states} states, {mdp.n_actions} actions, γ = {mdp.gamma:g}. "
            "Values are exact (sparse linear solve for the random policy, policy iteration for the optimal one).")
 
-arrows = st.toggle("Greedy-policy arrows", value=True, key="maze_arrows",
-                   help="The greedy action of each cell with respect to the value function shown.")
+st.session_state.setdefault("maze_value_scale", "log")
+arrows_col, scale_col = st.columns([1, 2])
+with arrows_col:
+    arrows = st.toggle("Greedy-policy arrows", value=True, key="maze_arrows",
+                       help="The greedy action of each cell with respect to the value function shown.")
+with scale_col:
+    scale = st.radio("Colour scale", list(plots.VALUE_SCALES), horizontal=True, key="maze_value_scale",
+                     help="log: symmetric log, four decades below the largest value, so the random policy's "
+                          "diffusion away from the goal shows; quantile: colour by rank.")
 kinds = _ui.kinds(choice)
 left, right = st.columns(2)
 for column, policy, title in ((left, "random", "Random policy V"), (right, "optimal", "Optimal V*")):
     with column:
         v = _ui.values(choice, policy)
         pi = _ui.greedy(choice, policy) if arrows else None
-        st.plotly_chart(plots.state_map(mdp, v, title, kinds=kinds, policy=pi), key=f"maze_{policy}")
+        st.plotly_chart(plots.state_map(mdp, v, title, kinds=kinds, policy=pi, scale=scale), key=f"maze_{policy}")
         st.caption(f"min {v.min():.3g}, max {v.max():.3g}, mean {v.mean():.3g}")
 
 if mdp.grid_shape is not None and kinds is not None:
