@@ -183,23 +183,31 @@ def study_data(study_id: str, quick: bool, seed: int) -> dict:
     return get_study(study_id).run(quick=quick, seed=seed)
 
 
-@st.cache_data(max_entries=16, show_spinner=False)
-def credit_frames(choice: EnvChoice, n_episodes: int, seed: int, lam: float, eta: float, alpha, beta):
+@st.cache_resource(max_entries=6, show_spinner=False)
+def credit_frames(choice: EnvChoice, n_episodes: int, seed: int, lam: float, eta: float, alpha, beta,
+                  view: str = "episodes", window: tuple[int, int] | None = None, stride: int | None = None):
+    """The credit page's frames (:func:`rlcore.credit.animation_frames`), read-only.
+
+    A resource cache (no copy per rerun): an entry is at most a few MB of frames plus, in the
+    episodes view, ET's final ``S x S`` float32 traces (at most 96 MB), so 6 entries stay
+    under 600 MB; each computation is refused up front over its time and memory budget.
+    """
     from rlcore.credit import animation_frames
 
     return animation_frames(load(choice)[0], n_episodes=n_episodes, seed=seed, lam=lam, eta=eta,
-                            alpha=alpha, beta=beta)
+                            alpha=alpha, beta=beta, view=view, window=window, stride=stride)
 
 
-@st.cache_data(max_entries=16, show_spinner=False)
+@st.cache_data(max_entries=8, show_spinner=False)
 def multichain_history(m: int, n: int, lam: float, eta: float, alpha, n_episodes: int, n_seeds: int) -> dict:
     from rlcore.credit import multichain_history as history
 
     return history(m=m, n=n, lam=lam, eta=eta, alpha=alpha, n_episodes=n_episodes, seeds=range(n_seeds))
 
 
-@st.cache_data(max_entries=16, show_spinner=False)
-def exact_expected_traces(choice: EnvChoice, lam: float) -> np.ndarray:
-    from rlcore.credit import expected_traces
+@st.cache_resource(max_entries=8, show_spinner=False)
+def exact_expected_traces(choice: EnvChoice, lam: float):
+    """``state -> z(state)`` of eq. 6.6 (a sparse LU factor kept per environment and lambda)."""
+    from rlcore.credit import exact_expected_trace
 
-    return expected_traces(load(choice)[0], lam)
+    return exact_expected_trace(load(choice)[0], lam)

@@ -5,10 +5,7 @@ import streamlit as st
 
 from pages import _ui
 from rlcore import InputError, multichain_mdp, plots
-from rlcore.credit import constant, per_episode, per_visit, rmse
-
-#: Frames sent to the browser for one animation: keeps the page light and the play smooth.
-MAX_FRAMES = 600
+from rlcore.credit import animation, constant, per_episode, per_visit, rmse
 
 st.title("Credit assignment: TD(λ) versus expected traces")
 st.markdown(
@@ -44,13 +41,31 @@ def _schedule(prefix: str, label: str, default: int):
 
 open_tab, chain_tab = st.tabs(["Open world and mazes (Fig 6.1-6.2)", "Multi-chain (Fig 6.3-6.6)"])
 
+#: Frames per second of the animation's play button.
+SPEEDS = [1, 2, 4, 8, 16, 32]
+STRIDES = ["auto", 1, 2, 5, 10, 20, 50, 100]
+#: Plotly's toolbar would cover the panels' titles; the animation needs none of it.
+NO_TOOLBAR = {"displayModeBar": False}
+
+
+def default_window(first_rewarded: int | None, n_episodes: int) -> tuple[int, int]:
+    """Episodes (1-based) around the first reward: where learning starts (Fig 6.1)."""
+    first = 1 if first_rewarded is None else first_rewarded + 1
+    return max(1, first - 1), min(n_episodes, first + 1)
+
+
 with open_tab:
     c1, c2, c3 = st.columns(3)
     with c1:
         where = st.radio("Environment", ["open world (Fig 6.1)", "the sidebar's environment"], key="cr_env",
                          help="The open world: the agent moves right or down at random; the bottom-right cell "
                               "ends the episode with +1 w.p. 0.2.")
-        n_episodes = int(st.number_input("episodes", min_value=1, max_value=2000, value=100, step=10, key="cr_n"))
+        open_world = where.startswith("open")
+        # Maze episodes of the random walk are ~50x longer than the open world's: fewer by default.
+        n_episodes = int(st.number_input("episodes", min_value=1, max_value=2000, value=100 if open_world else 20,
+                                         step=10, key="cr_n" if open_world else "cr_n_env",
+                                         help=f"Learning is limited to about {animation.LEARN_SECONDS:g} s per "
+                                              "run; the page says how many episodes fit."))
         seed = int(st.number_input("seed", min_value=0, value=0, step=1, key="cr_seed"))
     with c2:
         lam = st.slider("λ", 0.0, 1.0, 0.9, 0.05, key="cr_lam")
@@ -60,44 +75,75 @@ with open_tab:
         beta_same = st.checkbox("β follows α", value=True, key="cr_beta_same")
         beta = None if beta_same else schedule_controls("cr_beta", "β")
 
-    choice = _ui.EnvChoice("open-world") if where.startswith("open") else _ui.current_env()[0]
+    choice = _ui.EnvChoice("open-world") if open_world else _ui.current_env()[0]
     mdp = _ui.load(choice)[0]
     if mdp.grid_shape is None:
         st.info("Animations draw grid environments; for the multi-chain use the next tab.")
         st.stop()
     try:
         with st.spinner("Running the three learners…"):
-            frames = _ui.credit_frames(choice, n_episodes, seed, lam, eta, alpha, beta)
+            summary = _ui.credit_frames(choice, n_episodes, seed, lam, eta, alpha, beta)
     except InputError as err:
         _ui.show_error(err)
 
-    rewards = frames.reward_frames
-    st.caption(f"{len(frames.state)} transitions; {len(rewards)} non-zero rewards, the first in episode "
-               f"{int(frames.episode[rewards[0]]) + 1 if len(rewards) else '—'}.")
-    view = st.radio("Frames", ["every step of a window of episodes", "one frame per episode"], horizontal=True,
-                    key="cr_view")
-    if view.startswith("every"):
-        first_rewarded = int(frames.episode[rewards[0]]) if len(rewards) else 0
-        lo, hi = st.slider("episodes shown", 1, n_episodes, (1, min(n_episodes, max(first_rewarded + 2, 10))),
-                           key="cr_window")
-        idx = np.flatnonzero((frames.episode >= lo - 1) & (frames.episode <= hi - 1))
+    rewarded = summary.reward_episodes
+    first_rewarded = int(rewarded[0]) if rewarded.size else None
+    if first_rewarded is None:
+        st.warning(f"No reward occurred in these {n_episodes} episodes ({summary.n_transitions:,} transitions): "
+                   "every learner's values are still 0. Add episodes or change the seed.")
     else:
-        idx = np.flatnonzero(np.r_[frames.episode[1:] != frames.episode[:-1], True])
-    if len(idx) > MAX_FRAMES:
-        st.warning(f"Showing the first {MAX_FRAMES} of {len(idx)} frames: narrow the window to see the rest.")
-        idx = idx[:MAX_FRAMES]
-    labels = [f"ep {int(frames.episode[f]) + 1} · t {int(frames.step[f])}" for f in idx]
-    marked = np.flatnonzero(np.isin(idx, rewards))
-    paths = [frames.trajectory(int(f)) for f in idx]
-    fig = plots.animated_state_maps(mdp, frames.values[idx], frames.labels, labels, paths=paths, marked=marked,
-                                    zrange=(0.0, max(float(np.max(frames.values[idx])), 1e-9)),
-                                    kinds=_ui.kinds(choice))
-    st.plotly_chart(fig, key="cr_anim")
-    st.caption("▶ plays in the browser; drag the slider to step. ★ marks a frame where a reward arrived; "
-               "the pink line is the current episode's trajectory.")
+        st.caption(f"{summary.n_transitions:,} transitions; {summary.n_rewards} non-zero rewards, the first in "
+                   f"episode {first_rewarded + 1}.")
 
-    final = rmse(frames.values[-1].astype(float), frames.true_values, mdp.terminal)
-    err = dict(zip(frames.labels, final))
+    v1, v2, v3 = st.columns([2, 2, 1])
+    with v1:
+        view = st.radio("Frames", ["every step of a window of episodes", "one frame per episode (its end)"],
+                        key="cr_view", help="Steps: how each reward spreads. Episodes: how the values converge.")
+    steps_view = view.startswith("every")
+    with v2:
+        # The window follows the first reward whenever the episodes change (a new seed, environment or count).
+        episodes_key = (choice, n_episodes, seed)
+        if st.session_state.get("cr_window_for") != episodes_key:
+            st.session_state["cr_window"] = default_window(first_rewarded, n_episodes)
+            st.session_state["cr_window_for"] = episodes_key
+        lo, hi = st.slider("episodes shown", 1, max(n_episodes, 2), key="cr_window", disabled=not steps_view)
+        stride = st.select_slider("one frame every … steps", STRIDES, value="auto", key="cr_stride",
+                                  disabled=not steps_view,
+                                  help="Rewards and episode ends always get a frame; 'auto' shows every step "
+                                       f"when the window has at most {animation.MAX_FRAMES} of them.")
+    with v3:
+        fps = st.select_slider("speed (frames/s)", SPEEDS, value=8, key="cr_speed")
+    if steps_view:
+        try:
+            frames = _ui.credit_frames(choice, n_episodes, seed, lam, eta, alpha, beta, view="steps",
+                                       window=(min(lo, n_episodes) - 1, min(hi, n_episodes) - 1),
+                                       stride=None if stride == "auto" else int(stride))
+        except InputError as err:
+            _ui.show_error(err)
+        labels = [f"ep {int(e) + 1} · t {int(t)}" for e, t in zip(frames.episode, frames.step)]
+        paths = [frames.trajectory(f) for f in range(len(labels))]
+    else:
+        frames, paths = summary, None
+        labels = [f"episode {int(e) + 1}" for e in frames.episode]
+    if frames.stride > 1:
+        st.caption(f"One frame every {frames.stride} {'steps' if steps_view else 'episodes'} "
+                   f"({len(labels)} frames; at most {animation.frame_cap(int(np.prod(mdp.grid_shape)))} here)"
+                   + (", plus every reward and episode end." if steps_view else "."))
+    top = float(np.max(frames.values))
+    bottom = min(0.0, float(np.min(frames.values)))
+    if first_rewarded is not None and top == bottom == 0.0:
+        st.info(f"No reward in these frames yet, so every value is 0: the first reward arrives in episode "
+                f"{first_rewarded + 1}.")
+    fig = plots.animated_state_maps(mdp, frames.values, frames.labels, labels, paths=paths,
+                                    marked=np.flatnonzero(frames.marked), zrange=(bottom, top),
+                                    duration_ms=int(1000 / fps), kinds=_ui.kinds(choice))
+    st.plotly_chart(fig, key="cr_anim", config=NO_TOOLBAR)
+    st.caption("⏮ ◀ ▶ ❚❚ ▶ and the slider run in the browser. ★ marks a frame where a reward arrived"
+               + ("; the pink line is the current episode's recent path." if steps_view else
+                  " (since the previous frame).") + " One colour scale for the three learners.")
+
+    final = rmse(summary.final_values.astype(float), summary.true_values, mdp.terminal)
+    err = dict(zip(summary.labels, final))
     st.markdown("**RMSE against the true values after the last episode:** " +
                 " · ".join(f"{k} {v:.3g}" for k, v in err.items()))
 
@@ -109,23 +155,36 @@ with open_tab:
     if clicked and clicked != st.session_state.get("cr_last_click"):  # a new click on the map picks the state
         st.session_state["cr_state"] = clicked[0]
         st.session_state["cr_last_click"] = clicked
-    st.session_state.setdefault("cr_state", cells[-1])
+    if st.session_state.get("cr_state") not in cells:
+        st.session_state["cr_state"] = cells[-1]
     state = st.selectbox("State (or click a cell of the left map)", cells, format_func=lambda s: names[s],
                          key="cr_state",
                          help="z(s): how much credit each state receives when a TD error occurs in s — "
                               "an estimate of the discounted, λ-weighted visits of its predecessors.")
-    learned = frames.expected_trace(state)
-    exact = _ui.exact_expected_traces(choice, lam)[state]
-    span = (0.0, float(max(np.max(learned), np.max(exact), 1e-9)))
+    learned = summary.expected_traces[state] if summary.expected_traces is not None else None
+    try:
+        exact = _ui.exact_expected_traces(choice, lam)(state)
+    except InputError as err:
+        exact, exact_error = None, str(err)
+    shown = [z for z in (learned, exact) if z is not None]
+    span = (0.0, max([float(np.max(z)) for z in shown] + [1.0 if not shown else 0.0]))
     left, right = st.columns(2)
     with left:
-        st.plotly_chart(plots.state_map(mdp, learned, f"learned z({names[state]}) after episode {n_episodes}",
-                                        kinds=_ui.kinds(choice), highlight=[state], zrange=span, clickable=True),
-                        key="cr_trace", on_select="rerun", selection_mode="points")
+        if learned is None:
+            st.info(f"ET's learned traces ({mdp.n_states:,} × {mdp.n_states:,}) are not kept for environments this "
+                    "large.")
+        else:
+            st.plotly_chart(plots.state_map(mdp, learned, f"learned z({names[state]}) after episode {n_episodes}",
+                                            kinds=_ui.kinds(choice), highlight=[state], zrange=span,
+                                            clickable=True),
+                            key="cr_trace", on_select="rerun", selection_mode="points", config=NO_TOOLBAR)
     with right:
-        st.plotly_chart(plots.state_map(mdp, exact, f"exact z({names[state]}) = E[e_t | S_t = s]",
-                                        kinds=_ui.kinds(choice), highlight=[state], zrange=span),
-                        key="cr_trace_exact")
+        if exact is None:
+            st.info(exact_error)
+        else:
+            st.plotly_chart(plots.state_map(mdp, exact, f"exact z({names[state]}) = E[e_t | S_t = s]",
+                                            kinds=_ui.kinds(choice), highlight=[state], zrange=span),
+                            key="cr_trace_exact", config=NO_TOOLBAR)
 
 with chain_tab:
     c1, c2, c3 = st.columns(3)

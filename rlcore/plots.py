@@ -256,25 +256,37 @@ def embedding_scatter(points: np.ndarray, colour, names: list[str], title: str,
 
 def animated_state_maps(mdp: FiniteMDP, values: np.ndarray, titles: list[str], frame_labels: list[str],
                         paths: list[np.ndarray] | None = None, marked: np.ndarray | None = None,
-                        zrange=None, duration_ms: int = 120, kinds: np.ndarray | None = None) -> go.Figure:
+                        zrange=None, duration_ms: int = 120, kinds: np.ndarray | None = None,
+                        height: int = 520) -> go.Figure:
     """Panels of per-state values (``values[f, panel, s]``) animated client-side by plotly.
 
     ``paths[f]`` (states) is drawn as a line over every panel in frame ``f``;
-    ``marked[f]`` puts a ★ in the slider label of frames where a reward arrived.
-    Play / pause buttons and a frame slider run in the browser, without a server round trip.
+    ``marked[f]`` puts a ★ in the slider label of frames where a reward arrived.  One colour
+    scale for every panel and frame (``zrange``, default the values' range; ``(v, v + 1)``
+    when they are all ``v``).  The controls run in the browser, without a server round trip:
+    play (``duration_ms`` per frame), pause, reset, one frame back / forward, and the slider.
+    Plotly has no relative "next frame", so each frame's layout carries the buttons whose
+    targets are its neighbours: showing frame ``f`` (by any control) re-aims them.
     """
     n_frames, n_panels, _ = values.shape
     if zrange is None:
         zrange = (float(np.nanmin(values)), float(np.nanmax(values)))
-    if zrange[0] == zrange[1]:
-        zrange = (zrange[0] - 1e-9, zrange[1] + 1e-9)
+    if not zrange[1] > zrange[0]:
+        zrange = (zrange[0], zrange[0] + 1.0)
     fig = make_subplots(rows=1, cols=n_panels, subplot_titles=titles, horizontal_spacing=0.03)
+    cells = np.flatnonzero(mdp.coords[:, 0] >= 0)
+    rows, cols = mdp.coords[cells, 0], mdp.coords[cells, 1]
+
+    def grids(f):
+        out = np.full((n_panels, *mdp.grid_shape), np.nan, dtype=np.float32)
+        out[:, rows, cols] = values[f][:, cells]
+        return out
 
     def path_xy(f):
         if paths is None:
-            return [], []
-        cells = [s for s in paths[f] if mdp.coords[s, 0] >= 0]
-        return mdp.coords[cells, 1].tolist(), mdp.coords[cells, 0].tolist()
+            return np.zeros(0), np.zeros(0)
+        on_grid = [s for s in paths[f] if mdp.coords[s, 0] >= 0]
+        return mdp.coords[on_grid, 1], mdp.coords[on_grid, 0]
 
     for p in range(n_panels):
         for trace in grid_traces(mdp, values[0, p], kinds=kinds, zrange=zrange, showscale=p == n_panels - 1):
@@ -286,28 +298,43 @@ def animated_state_maps(mdp: FiniteMDP, values: np.ndarray, titles: list[str], f
     per_panel = len(fig.data) // n_panels
     value_idx = [p * per_panel + 1 for p in range(n_panels)]
     path_idx = [p * per_panel + per_panel - 1 for p in range(n_panels)]
+
+    def show(f):
+        return [[str(f)], dict(mode="immediate", frame=dict(duration=0, redraw=True), transition=dict(duration=0))]
+
+    def controls(f):
+        button = dict(type="buttons", direction="left", x=0.0, y=-0.02, xanchor="left", yanchor="top",
+                      pad=dict(t=0, r=4), showactive=False)
+        return [dict(button, buttons=[
+            dict(label="⏮ reset", method="animate", args=show(0)),
+            dict(label="◀ back", method="animate", args=show(max(f - 1, 0))),
+            dict(label="▶ play", method="animate",
+                 args=[None, dict(frame=dict(duration=duration_ms, redraw=True), transition=dict(duration=0),
+                                  fromcurrent=True, mode="immediate")]),
+            dict(label="❚❚ pause", method="animate",
+                 args=[[None], dict(mode="immediate", frame=dict(duration=0, redraw=False),
+                                    transition=dict(duration=0))]),
+            dict(label="forward ▶", method="animate", args=show(min(f + 1, n_frames - 1))),
+        ])]
+
     frames = []
     for f in range(n_frames):
+        z = grids(f)
         x, y = path_xy(f)
-        data = [go.Heatmap(z=grid_of(mdp, values[f, p])) for p in range(n_panels)]
-        data += [go.Scatter(x=x, y=y) for _ in range(n_panels)]
-        frames.append(go.Frame(data=data, traces=value_idx + path_idx, name=str(f)))
+        data = [go.Heatmap(z=z[p]) for p in range(n_panels)] + [go.Scatter(x=x, y=y) for _ in range(n_panels)]
+        frames.append(go.Frame(data=data, traces=value_idx + path_idx, name=str(f),
+                               layout=dict(updatemenus=controls(f))))
     fig.frames = frames
     star = set(np.asarray(marked if marked is not None else [], dtype=int).tolist())
-    steps = [dict(method="animate", label=("★ " if f in star else "") + frame_labels[f],
-                  args=[[str(f)], dict(mode="immediate", frame=dict(duration=0, redraw=True),
-                                       transition=dict(duration=0))]) for f in range(n_frames)]
+    steps = [dict(method="animate", label=("★ " if f in star else "") + frame_labels[f], args=show(f))
+             for f in range(n_frames)]
     fig.update_layout(
-        height=430, margin=dict(l=10, r=10, t=40, b=10), plot_bgcolor="white",
-        updatemenus=[dict(type="buttons", direction="left", x=0.0, y=-0.08, xanchor="left", yanchor="top",
-                          buttons=[dict(label="▶ play", method="animate",
-                                        args=[None, dict(frame=dict(duration=duration_ms, redraw=True),
-                                                         transition=dict(duration=0), fromcurrent=True)]),
-                                   dict(label="❚❚ pause", method="animate",
-                                        args=[[None], dict(mode="immediate", frame=dict(duration=0, redraw=False),
-                                                           transition=dict(duration=0))])])],
-        sliders=[dict(active=0, steps=steps, x=0.15, y=-0.05, len=0.85, currentvalue=dict(prefix=""),
-                      pad=dict(t=10))],
+        height=height, margin=dict(l=10, r=10, t=60, b=130), plot_bgcolor="white",
+        updatemenus=controls(0),
+        sliders=[dict(active=0, steps=steps, x=0.0, y=-0.12, len=1.0, xanchor="left", yanchor="top",
+                      currentvalue=dict(prefix="frame: ", xanchor="left", font=dict(size=14)),
+                      pad=dict(t=30, b=0), ticklen=0, minorticklen=0, tickcolor="rgba(0,0,0,0)",
+                      font=dict(color="rgba(0,0,0,0)"))],
     )
     _style_axes(fig, mdp, n_panels)
     return fig
