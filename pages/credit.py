@@ -136,9 +136,11 @@ with open_tab:
                 f"{first_rewarded + 1}.")
     fig = plots.animated_state_maps(mdp, frames.values, frames.labels, labels, paths=paths,
                                     marked=np.flatnonzero(frames.marked), zrange=(bottom, top),
-                                    duration_ms=int(1000 / fps), kinds=_ui.kinds(choice))
+                                    duration_ms=int(1000 / fps), kinds=_ui.kinds(choice),
+                                    start=int(np.argmax(frames.marked)))      # the first reward's frame
     st.plotly_chart(fig, key="cr_anim", config=NO_TOOLBAR)
-    st.caption("⏮ ◀ ▶ ❚❚ ▶ and the slider run in the browser. ★ marks a frame where a reward arrived"
+    st.caption("The animation opens on the first reward's frame; |◀ reset goes to the first frame. The "
+               "buttons and the slider run in the browser. ★ marks a frame where a reward arrived"
                + ("; the pink line is the current episode's recent path." if steps_view else
                   " (since the previous frame).") + " One colour scale for the three learners.")
 

@@ -8,6 +8,8 @@ special cells marked; graph environments (``mdp.positions``) as node-link scatte
 
 from __future__ import annotations
 
+import base64
+
 import numpy as np
 import plotly.graph_objects as go
 import scipy.sparse as sp
@@ -257,7 +259,7 @@ def embedding_scatter(points: np.ndarray, colour, names: list[str], title: str,
 def animated_state_maps(mdp: FiniteMDP, values: np.ndarray, titles: list[str], frame_labels: list[str],
                         paths: list[np.ndarray] | None = None, marked: np.ndarray | None = None,
                         zrange=None, duration_ms: int = 120, kinds: np.ndarray | None = None,
-                        height: int = 520) -> go.Figure:
+                        height: int = 520, start: int = 0) -> go.Figure:
     """Panels of per-state values (``values[f, panel, s]``) animated client-side by plotly.
 
     ``paths[f]`` (states) is drawn as a line over every panel in frame ``f``;
@@ -266,7 +268,8 @@ def animated_state_maps(mdp: FiniteMDP, values: np.ndarray, titles: list[str], f
     when they are all ``v``).  The controls run in the browser, without a server round trip:
     play (``duration_ms`` per frame), pause, reset, one frame back / forward, and the slider.
     Plotly has no relative "next frame", so each frame's layout carries the buttons whose
-    targets are its neighbours: showing frame ``f`` (by any control) re-aims them.
+    targets are its neighbours: showing frame ``f`` (by any control) re-aims them.  The figure
+    opens on frame ``start``; reset goes to frame 0.
     """
     n_frames, n_panels, _ = values.shape
     if zrange is None:
@@ -289,9 +292,9 @@ def animated_state_maps(mdp: FiniteMDP, values: np.ndarray, titles: list[str], f
         return mdp.coords[on_grid, 1], mdp.coords[on_grid, 0]
 
     for p in range(n_panels):
-        for trace in grid_traces(mdp, values[0, p], kinds=kinds, zrange=zrange, showscale=p == n_panels - 1):
+        for trace in grid_traces(mdp, values[start, p], kinds=kinds, zrange=zrange, showscale=p == n_panels - 1):
             fig.add_trace(trace, row=1, col=p + 1)
-        x, y = path_xy(0)
+        x, y = path_xy(start)
         fig.add_trace(go.Scatter(x=x, y=y, mode="lines+markers", line=dict(color="#ff4fd8", width=3),
                                  marker=dict(size=5), hoverinfo="skip", showlegend=False, name="trajectory"),
                       row=1, col=p + 1)
@@ -302,39 +305,75 @@ def animated_state_maps(mdp: FiniteMDP, values: np.ndarray, titles: list[str], f
     def show(f):
         return [[str(f)], dict(mode="immediate", frame=dict(duration=0, redraw=True), transition=dict(duration=0))]
 
-    def controls(f):
+    def play_from(f, opening):
+        # "fromcurrent" needs a frame shown by an animation; the opening frame is not, so
+        # the opening layout lists the frames after it (every frame's layout plays on).
+        return [str(g) for g in range(f + 1, n_frames)] if opening and start > 0 else None
+
+    def controls(f, opening=False):
         button = dict(type="buttons", direction="left", x=0.0, y=-0.02, xanchor="left", yanchor="top",
                       pad=dict(t=0, r=4), showactive=False)
         return [dict(button, buttons=[
-            dict(label="⏮ reset", method="animate", args=show(0)),
-            dict(label="◀ back", method="animate", args=show(max(f - 1, 0))),
+            dict(label="|◀ reset", method="animate", args=show(0)),
+            dict(label="◀ step", method="animate", args=show(max(f - 1, 0))),
             dict(label="▶ play", method="animate",
-                 args=[None, dict(frame=dict(duration=duration_ms, redraw=True), transition=dict(duration=0),
-                                  fromcurrent=True, mode="immediate")]),
+                 args=[play_from(f, opening), dict(frame=dict(duration=duration_ms, redraw=True),
+                                                   transition=dict(duration=0), fromcurrent=True, mode="immediate")]),
             dict(label="❚❚ pause", method="animate",
                  args=[[None], dict(mode="immediate", frame=dict(duration=0, redraw=False),
                                     transition=dict(duration=0))]),
-            dict(label="forward ▶", method="animate", args=show(min(f + 1, n_frames - 1))),
+            dict(label="step ▶", method="animate", args=show(min(f + 1, n_frames - 1))),
         ])]
 
+    # Frames as plain dicts of float32 arrays, base64-encoded as plotly's own validation would
+    # (plotly.js typed arrays): validating hundreds of frames would take seconds, and JSON-encoding
+    # raw arrays as lists as long.
     frames = []
     for f in range(n_frames):
         z = grids(f)
         x, y = path_xy(f)
-        data = [go.Heatmap(z=z[p]) for p in range(n_panels)] + [go.Scatter(x=x, y=y) for _ in range(n_panels)]
-        frames.append(go.Frame(data=data, traces=value_idx + path_idx, name=str(f),
-                               layout=dict(updatemenus=controls(f))))
-    fig.frames = frames
+        data = [dict(type="heatmap", z=typed_array(z[p])) for p in range(n_panels)]
+        xy = dict(x=typed_array(x.astype(np.int32)), y=typed_array(y.astype(np.int32)))
+        data += [dict(type="scatter", **xy) for _ in range(n_panels)]
+        frames.append(dict(data=data, traces=value_idx + path_idx, name=str(f),
+                           layout=dict(updatemenus=controls(f))))
     star = set(np.asarray(marked if marked is not None else [], dtype=int).tolist())
     steps = [dict(method="animate", label=("★ " if f in star else "") + frame_labels[f], args=show(f))
              for f in range(n_frames)]
     fig.update_layout(
         height=height, margin=dict(l=10, r=10, t=60, b=130), plot_bgcolor="white",
-        updatemenus=controls(0),
-        sliders=[dict(active=0, steps=steps, x=0.0, y=-0.12, len=1.0, xanchor="left", yanchor="top",
-                      currentvalue=dict(prefix="frame: ", xanchor="left", font=dict(size=14)),
+        updatemenus=controls(start, opening=True),
+        sliders=[dict(active=start, steps=steps, x=0.0, y=-0.12, len=1.0, xanchor="left", yanchor="top",
+                      currentvalue=dict(prefix="frame: ", xanchor="left", font=dict(size=14, color="#262730")),
                       pad=dict(t=30, b=0), ticklen=0, minorticklen=0, tickcolor="rgba(0,0,0,0)",
                       font=dict(color="rgba(0,0,0,0)"))],
     )
     _style_axes(fig, mdp, n_panels)
-    return fig
+    return FramedFigure(fig, frames)
+
+
+class FramedFigure(go.Figure):
+    """A figure whose animation frames are kept as plain, unvalidated dicts.
+
+    ``to_dict`` (what ``plotly.io.to_json`` and ``st.plotly_chart`` read) adds them to the
+    validated data and layout; ``fig.frames`` stays empty.
+    """
+
+    def __init__(self, figure: go.Figure, frames: list[dict]):
+        super().__init__(figure.to_dict(), _validate=False)      # validated once already
+        self._raw_frames = frames
+
+    def to_dict(self) -> dict:
+        out = super().to_dict()
+        out["frames"] = self._raw_frames
+        return out
+
+
+def typed_array(array: np.ndarray) -> dict:
+    """A float32 / int32 array as a plotly.js typed-array spec (base64), as plotly encodes validated arrays."""
+    array = np.ascontiguousarray(array)
+    code = {np.dtype(np.float32): "f4", np.dtype(np.int32): "i4", np.dtype(np.float64): "f8"}[array.dtype]
+    spec = {"dtype": code, "bdata": base64.b64encode(array.tobytes()).decode("ascii")}
+    if array.ndim > 1:
+        spec["shape"] = ", ".join(str(n) for n in array.shape)
+    return spec
