@@ -183,14 +183,14 @@ def study_data(study_id: str, quick: bool, seed: int) -> dict:
     return get_study(study_id).run(quick=quick, seed=seed)
 
 
-@st.cache_resource(max_entries=6, show_spinner=False)
+@st.cache_resource(max_entries=12, show_spinner=False)
 def credit_frames(choice: EnvChoice, n_episodes: int, seed: int, lam: float, eta: float, alpha, beta,
                   view: str = "episodes", window: tuple[int, int] | None = None, stride: int | None = None):
     """The credit page's frames (:func:`rlcore.credit.animation_frames`), read-only.
 
-    A resource cache (no copy per rerun): an entry is at most a few MB of frames plus, in the
-    episodes view, ET's final ``S x S`` float32 traces (at most 96 MB), so 6 entries stay
-    under 600 MB; each computation is refused up front over its time and memory budget.
+    A resource cache (no copy per rerun): an entry is at most 6 MB of frames plus, in the
+    episodes view, ET's final traces on the visited states (at most 32 MB), so 12 entries stay
+    under 460 MB; each computation is refused up front over its time and memory budget.
     """
     from rlcore.credit import animation_frames
 

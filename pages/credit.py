@@ -61,9 +61,13 @@ with open_tab:
                          help="The open world: the agent moves right or down at random; the bottom-right cell "
                               "ends the episode with +1 w.p. 0.2.")
         open_world = where.startswith("open")
-        # Maze episodes of the random walk are ~50x longer than the open world's: fewer by default.
-        n_episodes = int(st.number_input("episodes", min_value=1, max_value=2000, value=100 if open_world else 20,
-                                         step=10, key="cr_n" if open_world else "cr_n_env",
+        choice = _ui.EnvChoice("open-world") if open_world else _ui.current_env()[0]
+        mdp = _ui.load(choice)[0]
+        # Random-walk episodes in a maze are ~50x longer than in the open world: fewer by default.
+        st.session_state.setdefault("cr_n", 100)
+        st.session_state.setdefault("cr_n_env", 20 if mdp.n_states <= 1000 else 10)
+        n_episodes = int(st.number_input("episodes", min_value=1, max_value=2000, step=10,
+                                         key="cr_n" if open_world else "cr_n_env",
                                          help=f"Learning is limited to about {animation.LEARN_SECONDS:g} s per "
                                               "run; the page says how many episodes fit."))
         seed = int(st.number_input("seed", min_value=0, value=0, step=1, key="cr_seed"))
@@ -75,8 +79,6 @@ with open_tab:
         beta_same = st.checkbox("β follows α", value=True, key="cr_beta_same")
         beta = None if beta_same else schedule_controls("cr_beta", "β")
 
-    choice = _ui.EnvChoice("open-world") if open_world else _ui.current_env()[0]
-    mdp = _ui.load(choice)[0]
     if mdp.grid_shape is None:
         st.info("Animations draw grid environments; for the multi-chain use the next tab.")
         st.stop()
@@ -163,7 +165,7 @@ with open_tab:
                          key="cr_state",
                          help="z(s): how much credit each state receives when a TD error occurs in s — "
                               "an estimate of the discounted, λ-weighted visits of its predecessors.")
-    learned = summary.expected_traces[state] if summary.expected_traces is not None else None
+    learned = summary.expected_trace(state) if summary.expected_traces is not None else None
     try:
         exact = _ui.exact_expected_traces(choice, lam)(state)
     except InputError as err:
@@ -173,8 +175,8 @@ with open_tab:
     left, right = st.columns(2)
     with left:
         if learned is None:
-            st.info(f"ET's learned traces ({mdp.n_states:,} × {mdp.n_states:,}) are not kept for environments this "
-                    "large.")
+            st.info(f"ET's learned traces are kept up to {animation.KEEP_TRACES_BYTES // 2**20} MB; these episodes "
+                    "visit too many states for that: use fewer episodes to see them.")
         else:
             st.plotly_chart(plots.state_map(mdp, learned, f"learned z({names[state]}) after episode {n_episodes}",
                                             kinds=_ui.kinds(choice), highlight=[state], zrange=span,

@@ -31,19 +31,22 @@ def test_step_frames_follow_the_episodes_and_mark_rewards():
     assert frames.episode[first] == frames.reward_episodes[0]
 
 
-def test_one_batch_equals_the_separate_td_and_et_learners():
+@pytest.mark.parametrize("mdp, n", [(open_world_mdp(size=5), 40), (multichain_mdp(8, 4), 2)])
+def test_one_batch_equals_the_separate_td_and_et_learners(mdp, n):
     """TD(0) and TD(lambda) run as ET(., eta = 1) in the small-problem batch: the same values as
     plain TD learners (eq. 6.3 with eta = 1 gives y_t = e_t) and a separate ET learner."""
-    mdp = open_world_mdp(size=5)
-    frames = animation_frames(mdp, 40, seed=1, lam=0.8, eta=0.3)
-    streams = animation.sample_episodes(mdp, 40, 1)
+    frames = animation_frames(mdp, n, seed=1, lam=0.8, eta=0.3)
+    streams = animation.sample_episodes(mdp, n, 1)
     tds = TraceLearner([td(0.0, per_episode()), td(0.8, per_episode())], mdp.n_states)
     ets = TraceLearner([et(0.8, per_episode(), 0.3)], mdp.n_states)
     for learner in (tds, ets):
         run_on_streams(learner, streams, np.zeros(learner.n_runs, dtype=int))
     np.testing.assert_allclose(frames.final_values, np.r_[tds.values(), ets.values()], atol=1e-6)
     np.testing.assert_allclose(frames.values[-1], frames.final_values)
-    np.testing.assert_allclose(frames.expected_traces, ets.expected_trace_matrix(0), atol=1e-6)
+    theta = ets.expected_trace_matrix(0)
+    for state in range(mdp.n_states):                       # the kept block, and zeros elsewhere
+        np.testing.assert_allclose(frames.expected_trace(state), theta[state], atol=1e-6)
+    assert frames.trace_states.size == np.unique(np.r_[streams.s[0], streams.s_next[0]]).size
 
 
 def test_episode_frames_are_the_values_at_episode_ends():

@@ -45,8 +45,8 @@ LEARN_SECONDS = 4.0
 STEP_COST = (60e-6, 25e-9)
 #: Largest memory one run may allocate (learners, episodes, frames).
 MEMORY_BYTES = 1024 * 2**20
-#: ET's final expected traces (``S x S`` float32) are kept for the page up to this size.
-KEEP_TRACES_BYTES = 96 * 2**20
+#: ET's final expected traces are kept for the page (float32, on the visited states) up to this size.
+KEEP_TRACES_BYTES = 32 * 2**20
 #: Frames of one animation, and float32 values in them (``frames x 3 x cells``, sent to the browser).
 MAX_FRAMES = 600
 MAX_FRAME_VALUES = 1_500_000
@@ -70,7 +70,9 @@ class Frames:
     True when a reward arrived since the previous frame; ``paths[f]`` the last
     :data:`TAIL` states of the trajectory (-1 padded; steps view only).  The summary
     (``final_values``, ``expected_traces`` row ``s`` = ET's ``z(s)``) is there when the run
-    learned all its episodes and it fits in :data:`KEEP_TRACES_BYTES`.
+    learned all its episodes and it fits in :data:`KEEP_TRACES_BYTES`: ``z`` is zero outside the
+    visited states (``Theta`` starts at 0 and only visited rows and trace entries change), so
+    only the block of ``trace_states`` is kept.
     """
 
     labels: list
@@ -89,6 +91,7 @@ class Frames:
     true_values: np.ndarray
     final_values: np.ndarray | None = None
     expected_traces: np.ndarray | None = None
+    trace_states: np.ndarray | None = None
 
     @property
     def n_rewards(self) -> int:
@@ -97,7 +100,8 @@ class Frames:
     @property
     def nbytes(self) -> int:
         arrays = [self.values, self.t, self.episode, self.step, self.reward, self.marked, self.paths,
-                  self.reward_episodes, self.true_values, self.final_values, self.expected_traces]
+                  self.reward_episodes, self.true_values, self.final_values, self.expected_traces,
+                  self.trace_states]
         return int(sum(a.nbytes for a in arrays if a is not None))
 
     def trajectory(self, frame: int) -> np.ndarray:
@@ -111,7 +115,11 @@ class Frames:
         """ET's learned ``z(state)`` after the last episode."""
         if self.expected_traces is None:
             raise ValueError("the expected traces were not kept for this run")
-        return self.expected_traces[state]
+        z = np.zeros(self.true_values.size, dtype=np.float32)
+        row = int(np.searchsorted(self.trace_states, state))
+        if row < self.trace_states.size and self.trace_states[row] == state:
+            z[self.trace_states] = self.expected_traces[row]
+        return z
 
 
 def sample_episodes(mdp: FiniteMDP, n_episodes: int, seed: int, policy: np.ndarray | None = None,
@@ -288,16 +296,20 @@ def animation_frames(mdp: FiniteMDP, n_episodes: int = 100, seed: int = 0, lam: 
             lo = max(int(start[tf]), int(tf) - TAIL + 2)
             tail = np.append(streams.s[0, lo:tf + 1], streams.s_next[0, tf])
             paths[f, :tail.size] = tail
-    final = traces = None
+    final = traces = visited = None
     if to_end:
         final = np.concatenate([learner.values() for learner, _ in batches]).astype(np.float32)
-        if S * S * 4 <= KEEP_TRACES_BYTES:
-            traces = np.array(et_learner.expected_trace_matrix(et_run), dtype=np.float32)   # row s = z(s)
+        visited = np.unique(np.r_[streams.s[0, :N], streams.s_next[0, :N]])
+        if visited.size ** 2 * 4 <= KEEP_TRACES_BYTES:
+            theta = et_learner.expected_trace_matrix(et_run)                                # row s = z(s)
+            traces = theta[np.ix_(visited, visited)].astype(np.float32)
+        else:
+            visited = None
     return Frames(
         labels=labels, view=view, stride=stride, values=values, t=t, episode=ep[t], step=t - start[t],
         reward=reward[t], marked=marked, paths=paths, n_episodes=n_episodes, n_transitions=N,
         reward_episodes=ep[reward != 0], true_values=policy_evaluation(mdp, pi), final_values=final,
-        expected_traces=traces,
+        expected_traces=traces, trace_states=visited,
     )
 
 
