@@ -139,3 +139,41 @@ def test_multichain_history_shapes_and_final_rmse():
 def test_multichain_over_budget_is_refused():
     with pytest.raises(InputError, match="budget"):
         multichain_history(m=128, n=32, n_episodes=2048, seeds=range(20))
+
+
+def test_the_credit_page_on_the_largest_inputs_stays_within_its_memory_budget():
+    """AppTest on a drawn maze of MAX_CELLS cells: 2,000 episodes are refused up front; a few
+    are drawn; the traced peak of both stays under the page's memory budget (not a timed test)."""
+    import tracemalloc
+    from pathlib import Path
+
+    from streamlit.testing.v1 import AppTest
+
+    side = int(np.sqrt(rlcore.MAX_CELLS))
+    rows = ["#" * side] + ["#" + "." * (side - 2) + "#"] * (side - 3) + ["#" + "." * (side - 3) + "G#", "#" * side]
+    at = AppTest.from_file(str(Path(__file__).resolve().parent.parent / "app.py"), default_timeout=300)
+    at.run()
+    at.sidebar.radio(key="env_source").set_value("Draw / edit")
+    at.run()
+    at.sidebar.text_area(key="maze_text_four-room").set_value("\n".join(rows))
+    at.run()
+    at.switch_page("pages/credit.py")
+    at.run()
+    at.radio(key="cr_env").set_value("the sidebar's environment")
+    at.run()
+    tracemalloc.start()
+    try:
+        at.number_input(key="cr_n_env").set_value(2000)
+        at.run()
+        assert not at.exception and any("budget" in e.value for e in at.error)
+        refused_peak = tracemalloc.get_traced_memory()[1]
+        tracemalloc.reset_peak()
+        at.number_input(key="cr_n_env").set_value(2)
+        at.run()
+        drawn_peak = tracemalloc.get_traced_memory()[1]
+    finally:
+        tracemalloc.stop()
+    assert not at.exception and not at.error
+    assert at.get("plotly_chart")
+    assert refused_peak < 400 * 2**20                      # sampling only: the refusal comes before learning
+    assert drawn_peak < animation.MEMORY_BYTES

@@ -1,0 +1,62 @@
+"""The credit animation in headless Chromium: on a drawn 12x12 maze, played from before the first
+reward, it shows non-zero values; the step buttons move one frame and reset goes to the first; at
+1280x720 the buttons cover neither the frame label nor the slider."""
+
+from playwright.sync_api import sync_playwright
+
+from test_browser import CHROMIUM, FLAGS, open_page, server  # noqa: F401  (server is a fixture)
+
+MAZE_12 = "\n".join(["############"] + ["#..........#"] * 9 + ["#.........G#", "############"])
+
+ANIMATION = "[...document.querySelectorAll('.js-plotly-plot')].find(el => (el.layout.sliders || []).length)"
+MAX_VALUE = (f"() => {{ const el = {ANIMATION}; if (!el) return null;"
+             " const maps = el._fullData.filter(t => t.name === 'value');"
+             " if (maps.length !== 3 || maps[0].z.length !== 12) return null;"
+             " return Math.max(...maps.flatMap(t => Array.from(t.z, r => Array.from(r)).flat())"
+             ".filter(v => v !== null && !Number.isNaN(v))); }")
+ACTIVE = f"() => {{ const el = {ANIMATION}; return el._fullLayout.sliders[0].active; }}"
+
+
+def overlap(a, b) -> bool:
+    return not (a["x"] + a["width"] <= b["x"] or b["x"] + b["width"] <= a["x"] or
+                a["y"] + a["height"] <= b["y"] or b["y"] + b["height"] <= a["y"])
+
+
+def test_playing_the_credit_animation_on_a_drawn_maze_shows_non_zero_values(server, tmp_path):  # noqa: F811
+    with sync_playwright() as p:
+        browser = p.chromium.launch(executable_path=CHROMIUM, args=FLAGS)
+        page = browser.new_page(viewport={"width": 1280, "height": 720})
+        page.goto(server, timeout=60_000)
+        open_page(page, "Credit assignment")
+        page.get_by_text("The expected trace of a state").wait_for(timeout=90_000)
+        page.locator("[data-testid=stSidebar] label", has_text="Draw / edit").click()
+        area = page.locator("[data-testid=stSidebar] textarea")
+        area.wait_for(timeout=60_000)
+        area.fill(MAZE_12)
+        area.press("Control+Enter")
+        page.locator("label", has_text="the sidebar's environment").click()
+        page.wait_for_function(f"() => ({MAX_VALUE})() !== null", timeout=90_000)   # the 12x12 maps are drawn
+        buttons = page.locator(".updatemenu-button")
+        opening = page.evaluate(ACTIVE)                      # the animation opens on the first reward's frame
+        assert opening > 3 and page.evaluate(MAX_VALUE) > 0
+        for k in range(1, 4):
+            buttons.filter(has_text="◀ step").first.click()
+            page.wait_for_function(f"() => ({ACTIVE})() === {opening - k}", timeout=10_000)
+        assert page.evaluate(MAX_VALUE) == 0                 # three frames before the first reward
+        buttons.filter(has_text="step ▶").first.click()
+        page.wait_for_function(f"() => ({ACTIVE})() === {opening - 2}", timeout=10_000)
+        buttons.filter(has_text="play").first.click()
+        page.wait_for_function(f"() => ({MAX_VALUE})() > 0", timeout=60_000)       # the reward arrives
+        buttons.filter(has_text="pause").first.click()
+        assert page.evaluate(ACTIVE) >= opening and page.evaluate(MAX_VALUE) > 0
+        buttons.filter(has_text="reset").first.click()
+        page.wait_for_function(f"() => ({ACTIVE})() === 0", timeout=10_000)
+        label = page.locator(".slider-group > .slider-label").first   # the current value
+        assert "frame: " in label.text_content()
+        page.locator(".slider-rail-rect").first.scroll_into_view_if_needed()
+        boxes = [b.bounding_box() for b in buttons.all()]
+        for other in (label, page.locator(".slider-rail-rect").first, page.locator(".slider-grip-rect").first):
+            assert not any(overlap(b, other.bounding_box()) for b in boxes)
+        page.screenshot(path=str(tmp_path / "credit_maze.png"))
+        page.screenshot(path="/tmp/anim/shots/browser_test.png")
+        browser.close()
