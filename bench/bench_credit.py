@@ -10,9 +10,10 @@
    configuration on one seed, all 1024 episodes - and extrapolate linearly to the 480
    runs per m; the output says so.  All use the same pre-sampled episodes (sampling
    is timed separately).  Wall and CPU seconds are printed: the machine is shared.
-2. Animation frames for 100 open-world episodes (TD(0) | TD(0.9) | ET(0.9)).
+2. The credit page's runs on the open world, every maze preset and a drawn 12x12 maze
+   (``--animation`` runs only these).
 
-Usage: python bench/bench_credit.py [--jobs 2]
+Usage: python bench/bench_credit.py [--jobs 2] [--animation]
 """
 
 from __future__ import annotations
@@ -28,6 +29,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 
 from rlcore.credit import TraceLearner, animation_frames, et, per_visit, run_prediction, sample_streams, td  # noqa: E402
 from rlcore.credit.engine import seed_generators  # noqa: E402
+from rlcore import PRESETS, GridDynamics, load_env, maze_to_mdp, parse_maze  # noqa: E402
 from rlcore.environments import multichain_mdp, open_world_mdp  # noqa: E402
 from rlcore.studies.credit import EXPONENTS, LAMBDAS, multichain_sweep  # noqa: E402
 from rlcore.sweep import run_sweep  # noqa: E402
@@ -86,7 +88,11 @@ def lean_loop(n_states: int, streams, seed_index: int, lam: float, d: float, exp
 def main():
     parser = argparse.ArgumentParser()
     parser.add_argument("--jobs", type=int, default=2, help="workers for the run_sweep variant (default 2)")
+    parser.add_argument("--animation", action="store_true", help="only the credit page's runs")
     args = parser.parse_args()
+    if args.animation:
+        animation_bench()
+        return
     cfgs = configs()
     runs_per_m = len(cfgs) * len(SEEDS)
     print(f"Fig 6.4 sweep: {len(MS)} m x {len(EXPONENTS)} d x {len(LAMBDAS)} lambda x {len(SEEDS)} seeds "
@@ -131,13 +137,35 @@ def main():
     print(f"  speed-up, run_sweep variant: {plain_total / swept:.0f}x vs the TraceLearner loop, "
           f"{lean_total / swept:.0f}x vs the lean loop")
 
-    mdp = open_world_mdp()
-    animation_frames(mdp, 5, 0)                             # warm-up (imports, caches)
-    start = time.perf_counter()
-    frames = animation_frames(mdp, 100, 0)
-    print(f"Open-world animation frames, 100 episodes ({frames.values.shape[0]} frames x 3 learners): "
-          f"{time.perf_counter() - start:.3f} s")
+    animation_bench()
 
+
+def animation_bench():
+    """The credit page's computations (rlcore side): per environment, the summary run (values at
+    episode ends, learning every episode) and the window run (every step of the episodes around
+    the first reward), with the frames' bytes and the budget's estimate beside the measured time."""
+    from rlcore.credit import animation
+
+    maze_12 = "\n".join(["############"] + ["#..........#"] * 9 + ["#.........G#", "############"])
+    envs = {"open-world": (open_world_mdp(), 100)}
+    envs.update({name: (load_env(name), 20 if load_env(name).n_states <= 1000 else 10)
+                 for name, preset in PRESETS.items() if preset.maze is not None})
+    envs["drawn 12x12"] = (maze_to_mdp(parse_maze(maze_12), GridDynamics()), 20)
+    animation_frames(open_world_mdp(), 5, 0)                             # warm-up (imports, caches)
+    print("Credit page runs (TD(0) | TD(0.9) | ET(0.9), page defaults):")
+    for name, (mdp, n) in envs.items():
+        start = time.perf_counter()
+        summary = animation_frames(mdp, n, 0)
+        summary_s = time.perf_counter() - start
+        first = int(summary.reward_episodes[0]) if summary.n_rewards else 0
+        start = time.perf_counter()
+        window = animation_frames(mdp, n, 0, view="steps", window=(max(0, first - 1), min(n - 1, first + 1)))
+        window_s = time.perf_counter() - start
+        estimate = animation.learning_seconds(mdp.n_states, summary.n_transitions)
+        print(f"  {name:<16} {mdp.n_states:>5} states, {n:>3} episodes, {summary.n_transitions:>6} transitions: "
+              f"summary {summary_s:5.2f} s (estimated {estimate:4.2f} s, {summary.nbytes / 2**20:5.1f} MB), "
+              f"window {window_s:5.2f} s ({len(window.t)} frames, stride {window.stride}, "
+              f"{window.nbytes / 2**20:4.1f} MB)", flush=True)
 
 if __name__ == "__main__":
     main()

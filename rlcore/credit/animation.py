@@ -41,8 +41,9 @@ from .trajectories import EpisodeStreams, sample_streams
 #: Budgets of one run (one interaction of the credit page); see :func:`check_budget`.
 LEARN_SECONDS = 4.0
 #: Measured cost of one transition for the three learners, ``a + b * S`` seconds
-#: (bench/bench_credit.py, 2-core machine: ~55 us on 100 states, ~150 us on 4,514).
-STEP_COST = (60e-6, 25e-9)
+#: (bench/bench_credit.py on the 2-core machine, lightly loaded: ~55 us on 100 states, ~150-240 us on
+#: 4,514; the budget leaves a factor 2 for a busy machine).
+STEP_COST = (60e-6, 40e-9)
 #: Largest memory one run may allocate (learners, episodes, frames).
 MEMORY_BYTES = 1024 * 2**20
 #: ET's final expected traces are kept for the page (float32, on the visited states) up to this size.
@@ -386,7 +387,7 @@ def multichain_history(m: int = 8, n: int = 4, lam: float = 0.9, alpha: Schedule
 
 #: Measured cost of one multi-chain transition of a batch of B runs on S states (seconds),
 #: ``a + b * B * S`` per learner, for :func:`multichain_cost`.
-CHAIN_STEP_COST = (50e-6, 1.5e-9)
+CHAIN_STEP_COST = (150e-6, 5e-9)
 
 
 def multichain_cost(m: int, n: int, n_episodes: int, n_seeds: int) -> tuple[float, int]:
