@@ -103,11 +103,16 @@ with open_tab:
                         key="cr_view", help="Steps: how each reward spreads. Episodes: how the values converge.")
     steps_view = view.startswith("every")
     with v2:
-        # The window follows the first reward whenever the episodes change (a new seed, environment or count).
+        # The window follows the first reward whenever the episodes change (a new seed, environment or
+        # count); a session's first run keeps a valid window it was given (e.g. restored from a link).
         episodes_key = (choice, n_episodes, seed)
-        if st.session_state.get("cr_window_for") != episodes_key:
-            st.session_state["cr_window"] = default_window(first_rewarded, n_episodes)
-            st.session_state["cr_window_for"] = episodes_key
+        given = st.session_state.get("cr_window")
+        keep = ("credit_window_for" not in st.session_state and isinstance(given, (tuple, list)) and len(given) == 2
+                and 1 <= given[0] <= given[1] <= n_episodes)
+        if st.session_state.get("credit_window_for") != episodes_key:
+            if not keep:
+                st.session_state["cr_window"] = default_window(first_rewarded, n_episodes)
+            st.session_state["credit_window_for"] = episodes_key
         lo, hi = st.slider("episodes shown", 1, max(n_episodes, 2), key="cr_window", disabled=not steps_view)
         stride = st.select_slider("one frame every … steps", STRIDES, value="auto", key="cr_stride",
                                   disabled=not steps_view,
@@ -156,9 +161,9 @@ with open_tab:
     cells = [s for s in range(mdp.n_states) if not mdp.terminal[s]]
     clicked = (st.session_state.get("cr_trace") or {}).get("selection", {}).get("points", [])
     clicked = [int(p["customdata"]) for p in clicked if p.get("customdata") in cells]
-    if clicked and clicked != st.session_state.get("cr_last_click"):  # a new click on the map picks the state
+    if clicked and clicked != st.session_state.get("credit_last_click"):  # a new click on the map picks the state
         st.session_state["cr_state"] = clicked[0]
-        st.session_state["cr_last_click"] = clicked
+        st.session_state["credit_last_click"] = clicked
     if st.session_state.get("cr_state") not in cells:
         st.session_state["cr_state"] = cells[-1]
     state = st.selectbox("State (or click a cell of the left map)", cells, format_func=lambda s: names[s],
