@@ -64,8 +64,8 @@ with open_tab:
         choice = _ui.EnvChoice("open-world") if open_world else _ui.current_env()[0]
         mdp = _ui.load(choice)[0]
         # Random-walk episodes in a maze are ~50x longer than in the open world: fewer by default.
-        st.session_state.setdefault("cr_n", 100)
-        st.session_state.setdefault("cr_n_env", 20 if mdp.n_states <= 1000 else 10)
+        default = ("cr_n", 100) if open_world else ("cr_n_env", 20 if mdp.n_states <= 1000 else 10)
+        st.session_state.setdefault(*default)
         n_episodes = int(st.number_input("episodes", min_value=1, max_value=2000, step=10,
                                          key="cr_n" if open_world else "cr_n_env",
                                          help=f"Learning is limited to about {animation.LEARN_SECONDS:g} s per "
