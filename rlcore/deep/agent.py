@@ -87,7 +87,8 @@ def update(cfg: DeepConfig, features: Callable, learner: Learner, lr, obs, actio
     if expected:
         e_head = trace["head"]
         z = jnp.einsum("j,jbk->bk", x, theta[action])
-        step = jnp.zeros_like(theta).at[action].set(jnp.einsum("j,bk->jbk", x, e_head - z))
+        chosen = jax.nn.one_hot(action, theta.shape[0], dtype=theta.dtype)   # a mask, not a scatter (vmap)
+        step = jnp.einsum("a,j,bk->ajbk", chosen, x, e_head - z)
         step, theta_opt = _transform(cfg.expected_transform, cfg).update(step, theta_opt)
         theta = theta + cfg.beta * step
         z = jnp.einsum("j,jbk->bk", x, theta[action])

@@ -38,11 +38,22 @@ def init_params(key, obs_shape: tuple[int, int, int], n_actions: int) -> dict:
     return {"torso": torso, "head": _uniform(k3, (n_actions, HIDDEN + 1), HIDDEN + 1)}
 
 
+def _patches(frames: jax.Array) -> jax.Array:
+    """``B x H' x W' x (KERNEL * KERNEL * k)``: the valid 3 x 3 windows (im2col, HWIO order).
+
+    The convolution is computed as this matrix times the filters: under ``vmap`` over
+    seeds a matmul stays a batched matmul, where XLA's CPU convolution with per-seed
+    filters becomes a grouped convolution many times slower."""
+    _, h, w, _ = frames.shape
+    oh, ow = h - KERNEL + 1, w - KERNEL + 1
+    windows = [frames[:, i:i + oh, j:j + ow, :] for i in range(KERNEL) for j in range(KERNEL)]
+    return jnp.concatenate(windows, axis=-1)
+
+
 def features(torso: dict, frames: jax.Array) -> jax.Array:
     """``x_xi(s)`` for a batch of ``10 x 10 x k`` frames: ``B x (HIDDEN + 1)``, last entry 1."""
-    h = jax.lax.conv_general_dilated(frames.astype(jnp.float32), torso["conv_w"], (1, 1), "VALID",
-                                     dimension_numbers=("NHWC", "HWIO", "NHWC"))
-    h = jax.nn.relu(h + torso["conv_b"]).reshape(frames.shape[0], -1)
+    h = jax.nn.relu(_patches(frames.astype(jnp.float32)) @ torso["conv_w"].reshape(-1, CONV_FILTERS)
+                    + torso["conv_b"]).reshape(frames.shape[0], -1)
     h = jax.nn.relu(h @ torso["dense_w"] + torso["dense_b"])
     return jnp.concatenate([h, jnp.ones((h.shape[0], 1), h.dtype)], axis=1)
 

@@ -1,0 +1,153 @@
+"""Fig 6.7 and 6.8 on MinAtar: online deep Q(lambda) against QET(lambda) (§6.4.4-6.5).
+
+fig6.7: both algorithms at several ADAM step sizes on Breakout and Space Invaders, the
+mean return per episode over seeds with its standard error against frames.  fig6.8:
+the learning curves at the step size with the highest final QET(lambda) score of each
+game (the thesis's selection rule for Fig 6.8), on the same games (the other MinAtar
+games are not implemented here).  Every seed gives both algorithms the same initial
+network and game keys (paired).  The verdict compares the area under the curve (mean
+return over the whole run) and the final-window return, paired by seed.
+
+A full run (``quick=False``) also stores its data, small, in ``assets/deep/ID.json``,
+which the app's Deep traces page shows.  Needs the deep stack (requirements-deep.txt).
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+import plotly.graph_objects as go
+from plotly.subplots import make_subplots
+
+from ..deep.config import algo_config, require_jax
+from . import Study, register_study
+
+DATA_DIR = Path(__file__).resolve().parents[2] / "assets" / "deep"
+GAMES = ("breakout", "space_invaders")
+COLORS = {"Q(0.95)": "#1f77b4", "QET(0.95)": "#ff7f0e"}
+# quick: minutes on two cores; full: what the stored curves were made with (REPRODUCTION-deep.md)
+SETTINGS = {
+    True: {"frames": 20_000, "seeds": 2, "lrs": (1e-3,), "bin": 1_000, "window": 5},
+    False: {"frames": 100_000, "seeds": 4, "lrs": (3e-4, 1e-3), "bin": 2_000, "window": 5},
+}
+
+
+def _paired(a: np.ndarray, b: np.ndarray) -> dict:
+    """Mean of b - a over seeds and its standard error (NaN seeds dropped)."""
+    d = (b - a)[np.isfinite(b - a)]
+    se = float(d.std(ddof=1) / np.sqrt(d.size)) if d.size > 1 else float("nan")
+    return {"diff": float(d.mean()) if d.size else float("nan"), "stderr": se, "n": int(d.size)}
+
+
+def run_curves(games, lrs, seeds, frames: int, bin_frames: int, window: int, progress=None) -> dict:
+    """Both algorithms on every game: per game, algo and lr the mean curve, its s.e. and paired verdicts."""
+    require_jax()
+    from ..deep.runner import train
+
+    out = {"frames_per_run": frames, "seeds": list(seeds), "lrs": list(lrs), "bin_frames": bin_frames,
+           "window": window, "games": {}}
+    jobs = [(g, a) for g in games for a in ("q", "qet")]
+    for i, (game, algo) in enumerate(jobs):
+        cfg = algo_config(algo, game)
+        step = None if progress is None else (lambda done, total, i=i: progress((i + done / total) / len(jobs)))
+        curves = train(cfg, lrs, seeds, frames, bin_frames=bin_frames, progress=step)
+        per_seed = curves.mean_return(window)                     # S x K x points
+        entry = out["games"].setdefault(game, {"frames": curves.frames(window).tolist(), "algos": {}})
+        with np.errstate(invalid="ignore"):
+            entry["algos"][cfg.label] = {
+                "mean": np.nanmean(per_seed, axis=0).tolist(),
+                "stderr": (np.nanstd(per_seed, axis=0, ddof=1) / np.sqrt(len(seeds))).tolist()
+                if len(seeds) > 1 else np.zeros(per_seed.shape[1:]).tolist(),
+                "auc": np.nanmean(per_seed, axis=2).tolist(),       # S x K: mean return over the run
+                "final": per_seed[:, :, -1].tolist(),              # S x K: the last window
+            }
+    for game, entry in out["games"].items():
+        q, qet = (np.asarray(entry["algos"][k]["auc"], float) for k in ("Q(0.95)", "QET(0.95)"))
+        qf, qetf = (np.asarray(entry["algos"][k]["final"], float) for k in ("Q(0.95)", "QET(0.95)"))
+        entry["verdict"] = [{"lr": lr, "auc": _paired(q[:, k], qet[:, k]), "final": _paired(qf[:, k], qetf[:, k])}
+                            for k, lr in enumerate(lrs)]
+        best = int(np.nanargmax(np.nanmean(qetf, axis=0)))
+        entry["best_lr"] = lrs[best]
+    return out
+
+
+def _run(quick: bool, seed: int, study_id: str) -> dict:
+    s = SETTINGS[quick]
+    data = run_curves(GAMES, s["lrs"], range(seed, seed + s["seeds"]), s["frames"], s["bin"], s["window"])
+    data["quick"] = quick
+    if not quick:
+        DATA_DIR.mkdir(parents=True, exist_ok=True)
+        (DATA_DIR / f"{study_id}.json").write_text(json.dumps(_rounded(data)))
+    return data
+
+
+def _rounded(obj):
+    if isinstance(obj, float):
+        return None if not np.isfinite(obj) else round(obj, 4)
+    if isinstance(obj, dict):
+        return {k: _rounded(v) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [_rounded(v) for v in obj]
+    return obj
+
+
+def load_stored(study_id: str = "fig6.7") -> dict | None:
+    """The data of the last full run, or None if none is stored."""
+    path = DATA_DIR / f"{study_id}.json"
+    return json.loads(path.read_text()) if path.exists() else None
+
+
+def _band(fig, x, mean, err, name, color, row, col, show):
+    mean, err = np.asarray(mean, float), np.asarray(err, float)
+    ok = np.isfinite(mean)
+    x, mean, err = np.asarray(x)[ok], mean[ok], np.nan_to_num(err[ok])
+    fig.add_trace(go.Scatter(x=np.concatenate([x, x[::-1]]), y=np.concatenate([mean + err, (mean - err)[::-1]]),
+                             fill="toself", fillcolor=color, opacity=0.2, line=dict(width=0), hoverinfo="skip",
+                             showlegend=False), row=row, col=col)
+    fig.add_trace(go.Scatter(x=x, y=mean, name=name, line=dict(color=color), legendgroup=name, showlegend=show),
+                  row=row, col=col)
+
+
+def curves_figure(data: dict, best_only: bool = False):
+    """One panel per game and step size (or per game at its best step size): mean +- s.e."""
+    games = list(data["games"])
+    lrs = data["lrs"]
+    panels = [(g, data["games"][g]["best_lr"]) for g in games] if best_only else [(g, lr) for g in games for lr in lrs]
+    cols = len(panels) if best_only else len(lrs)
+    rows = 1 if best_only else len(games)
+    fig = make_subplots(rows=rows, cols=cols, subplot_titles=[f"{g.replace('_', ' ')}, lr = {lr:g}" for g, lr in panels])
+    for i, (game, lr) in enumerate(panels):
+        row, col = (1, i + 1) if best_only else (i // len(lrs) + 1, i % len(lrs) + 1)
+        entry = data["games"][game]
+        k = lrs.index(lr)
+        for label, color in COLORS.items():
+            a = entry["algos"][label]
+            _band(fig, entry["frames"], np.asarray(a["mean"], float)[k], np.asarray(a["stderr"], float)[k],
+                  label, color, row, col, i == 0)
+        fig.update_xaxes(title_text="frames", row=row, col=col)
+        fig.update_yaxes(title_text="return per episode", row=row, col=col)
+    fig.update_layout(height=320 * rows, margin=dict(t=40, b=40))
+    return fig
+
+
+def summary(data: dict) -> str:
+    parts = []
+    for game, entry in data["games"].items():
+        for v in entry["verdict"]:
+            a, f = v["auc"], v["final"]
+            parts.append(f"{game} lr={v['lr']:g}: QET - Q mean return {a['diff']:+.2f} +- {a['stderr']:.2f}, "
+                         f"final {f['diff']:+.2f} +- {f['stderr']:.2f} (n={a['n']})")
+    return "; ".join(parts)
+
+
+register_study(Study(
+    "fig6.7", "Deep Q(lambda) vs QET(lambda) on MinAtar, several step sizes",
+    "Expected traces on the head of a deep network speed up online Q(lambda) for various step sizes (Fig 6.7).",
+    lambda quick=False, seed=0: _run(quick, seed, "fig6.7"), curves_figure, summary))
+
+register_study(Study(
+    "fig6.8", "Deep Q(lambda) vs QET(lambda) on MinAtar at the best step size per game",
+    "At the step size with the best final QET(lambda) score, QET(lambda) learns faster or more stably (Fig 6.8).",
+    lambda quick=False, seed=0: _run(quick, seed, "fig6.8"), lambda d: curves_figure(d, best_only=True), summary))
