@@ -8,7 +8,7 @@ games are not implemented here).  Every seed gives both algorithms the same init
 network and game keys (paired).  The verdict compares the area under the curve (mean
 return over the whole run) and the final-window return, paired by seed.
 
-A full run (``quick=False``) also stores its data, small, in ``assets/deep/ID.json``,
+A full run (``quick=False``) also stores its data, small, in ``assets/deep/curves.json``,
 which the app's Deep traces page shows.  Needs the deep stack (requirements-deep.txt).
 """
 
@@ -27,11 +27,13 @@ from . import Study, register_study
 DATA_DIR = Path(__file__).resolve().parents[2] / "assets" / "deep"
 GAMES = ("breakout", "space_invaders")
 COLORS = {"Q(0.95)": "#1f77b4", "QET(0.95)": "#ff7f0e"}
-# quick: minutes on two cores; full: what the stored curves were made with (REPRODUCTION-deep.md)
+# quick: a few minutes on two cores; full: what the stored curves were made with, the
+# most this shared 2-core machine affords in about 15 minutes (REPRODUCTION-deep.md)
 SETTINGS = {
-    True: {"frames": 20_000, "seeds": 2, "lrs": (1e-3,), "bin": 1_000, "window": 5},
-    False: {"frames": 100_000, "seeds": 4, "lrs": (3e-4, 1e-3), "bin": 2_000, "window": 5},
+    True: {"frames": 4_000, "seeds": 2, "lrs": (1e-3,), "bin": 500, "window": 2},
+    False: {"frames": 6_000, "seeds": 2, "lrs": (3e-4, 1e-3), "bin": 500, "window": 3},
 }
+STORED = "curves.json"      # one full run serves both figures: fig6.8 selects from fig6.7's data
 
 
 def _paired(a: np.ndarray, b: np.ndarray) -> dict:
@@ -73,13 +75,13 @@ def run_curves(games, lrs, seeds, frames: int, bin_frames: int, window: int, pro
     return out
 
 
-def _run(quick: bool, seed: int, study_id: str) -> dict:
+def _run(quick: bool, seed: int, progress=None) -> dict:
     s = SETTINGS[quick]
-    data = run_curves(GAMES, s["lrs"], range(seed, seed + s["seeds"]), s["frames"], s["bin"], s["window"])
+    data = run_curves(GAMES, s["lrs"], range(seed, seed + s["seeds"]), s["frames"], s["bin"], s["window"], progress)
     data["quick"] = quick
     if not quick:
         DATA_DIR.mkdir(parents=True, exist_ok=True)
-        (DATA_DIR / f"{study_id}.json").write_text(json.dumps(_rounded(data)))
+        (DATA_DIR / STORED).write_text(json.dumps(_rounded(data)))
     return data
 
 
@@ -93,9 +95,9 @@ def _rounded(obj):
     return obj
 
 
-def load_stored(study_id: str = "fig6.7") -> dict | None:
+def load_stored() -> dict | None:
     """The data of the last full run, or None if none is stored."""
-    path = DATA_DIR / f"{study_id}.json"
+    path = DATA_DIR / STORED
     return json.loads(path.read_text()) if path.exists() else None
 
 
@@ -145,9 +147,9 @@ def summary(data: dict) -> str:
 register_study(Study(
     "fig6.7", "Deep Q(lambda) vs QET(lambda) on MinAtar, several step sizes",
     "Expected traces on the head of a deep network speed up online Q(lambda) for various step sizes (Fig 6.7).",
-    lambda quick=False, seed=0: _run(quick, seed, "fig6.7"), curves_figure, summary))
+    lambda quick=False, seed=0: _run(quick, seed), curves_figure, summary))
 
 register_study(Study(
     "fig6.8", "Deep Q(lambda) vs QET(lambda) on MinAtar at the best step size per game",
     "At the step size with the best final QET(lambda) score, QET(lambda) learns faster or more stably (Fig 6.8).",
-    lambda quick=False, seed=0: _run(quick, seed, "fig6.8"), lambda d: curves_figure(d, best_only=True), summary))
+    lambda quick=False, seed=0: _run(quick, seed), lambda d: curves_figure(d, best_only=True), summary))

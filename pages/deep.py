@@ -1,0 +1,89 @@
+"""Deep traces: online Q(lambda) vs QET(lambda) on MinAtar games (thesis §6.4.4-6.5, Fig 6.7-6.8)."""
+
+import numpy as np
+import streamlit as st
+
+from rlcore import InputError
+from rlcore.deep.config import GAME_NAMES, INSTALL_HINT, require_jax
+from rlcore.deep.render import frame_rgb
+from rlcore.studies.ch6_deep import SETTINGS, curves_figure, load_stored, run_curves, summary
+
+MAX_FRAMES = 20_000
+
+st.title("Deep traces")
+st.markdown(
+    "A small DQN-style network (one conv layer, one dense layer, a linear head) learns **online** from a "
+    "single stream of experience, no replay. **Q(λ)** keeps accumulating traces for all weights (Alg. 3); "
+    "**QET(λ)** learns an *expected* trace z(s, a) = Θₐ x(s) for the head only, the 'predecessor feature "
+    "trick' (Alg. 4). Updates are ADAM-ified, λ = 0.95, β = 0.1. The thesis ran Atari for 100M frames on "
+    "TPUs; here the games are their 10×10 MinAtar versions on two CPU cores, so runs are far shorter.")
+
+try:
+    require_jax()
+    have_jax = True
+except InputError:
+    have_jax = False
+    st.info(f"Running the agents needs JAX, which is not installed here: `{INSTALL_HINT}`. "
+            "The stored curves below need nothing extra.")
+
+if have_jax:
+    from rlcore.deep import minatar
+
+    @st.cache_data(show_spinner=False)
+    def _first_frames(game: str, n: int = 12, seed: int = 0):
+        import jax
+        g = minatar.GAMES[game]
+        key = jax.random.PRNGKey(seed)
+        state = minatar.env_reset(g, key)
+        rng = np.random.default_rng(seed)
+        for _ in range(n):
+            key, k = jax.random.split(key)
+            state, frame, _, _ = minatar.env_step(g, k, state, int(rng.integers(g.n_actions)))
+        return np.asarray(frame), g.channels
+
+    st.subheader("What the agent sees")
+    cols = st.columns(len(GAME_NAMES))
+    for col, game in zip(cols, GAME_NAMES):
+        frame, channels = _first_frames(game)
+        col.image(frame_rgb(frame), caption=f"{game.replace('_', ' ')}: 10×10×{frame.shape[2]} frame", width=240)
+        col.caption("Channels (colours in order): " + ", ".join(channels))
+
+st.subheader("Stored curves of the last full run")
+stored = load_stored()
+if stored is None:
+    st.warning("No stored run: `python -m rlcore reproduce fig6.7` writes assets/deep/curves.json.")
+else:
+    st.caption(f"{stored['frames_per_run']:,} frames per run, seeds {stored['seeds']}, step sizes "
+               f"{', '.join(f'{x:g}' for x in stored['lrs'])}; mean ± standard error over seeds, "
+               f"return per episode in windows of {stored['bin_frames'] * stored['window']:,} frames.")
+    st.plotly_chart(curves_figure(stored), width="stretch")
+    st.markdown("**At the best step size per game (Fig 6.8's selection)**")
+    st.plotly_chart(curves_figure(stored, best_only=True), width="stretch")
+    st.caption("Paired by seed: " + summary(stored))
+
+st.subheader("Start a short run")
+if not have_jax:
+    st.caption(f"Needs JAX: `{INSTALL_HINT}`.")
+else:
+    with st.form("deep_run"):
+        c1, c2, c3, c4 = st.columns(4)
+        game = c1.selectbox("Game", GAME_NAMES, format_func=lambda g: g.replace("_", " "))
+        frames = c2.number_input("Frames per run", 1_000, MAX_FRAMES, SETTINGS[True]["frames"], step=1_000)
+        seeds = c3.number_input("Seeds", 1, 4, SETTINGS[True]["seeds"])
+        lr = c4.select_slider("ADAM step size", [1e-4, 3e-4, 1e-3, 3e-3], value=1e-3)
+        go = st.form_submit_button("Run Q(λ) and QET(λ)")
+    if go:
+        bin_frames = 500
+        if frames % bin_frames:
+            st.error(f"Frames per run must be a multiple of {bin_frames}.")
+        else:
+            bar = st.progress(0.0, text="compiling and running (the first run compiles for ~30 s)")
+            try:
+                data = run_curves([game], [lr], range(int(seeds)), int(frames), bin_frames, 2,
+                                  progress=lambda f: bar.progress(min(f, 1.0), text=f"{100 * f:.0f}%"))
+            except InputError as err:
+                st.error(str(err))
+            else:
+                bar.empty()
+                st.plotly_chart(curves_figure(data), width="stretch")
+                st.caption(summary(data))

@@ -1,0 +1,74 @@
+"""The deep runner and CLI: reproducibility, checkpoints, learning, messages without JAX."""
+
+import json
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from rlcore.cli import main
+from rlcore.deep.config import DeepConfig, algo_config
+from rlcore.errors import InputError
+
+jax = pytest.importorskip("jax")
+from rlcore.deep import runner  # noqa: E402
+
+
+def test_same_key_same_curve_and_resume_from_checkpoint(tmp_path):
+    cfg = algo_config("qet", "breakout")
+    a = runner.train(cfg, [1e-3], [0, 1], 600, bin_frames=100, chunk_bins=3)
+    b = runner.train(cfg, [1e-3], [0, 1], 600, bin_frames=100, chunk_bins=3)
+    np.testing.assert_array_equal(a.returns, b.returns)
+    assert a.episodes.sum() > 0 and a.returns.shape == (2, 1, 6)
+    assert not np.array_equal(a.returns[0], a.returns[1])          # seeds differ
+    # stop after 3 bins, resume from the checkpoint: the same curve, bit for bit
+    path = tmp_path / "run.ckpt"
+    runner.train(cfg, [1e-3], [0, 1], 300, bin_frames=100, chunk_bins=3, checkpoint=path)
+    c = runner.train(cfg, [1e-3], [0, 1], 600, bin_frames=100, chunk_bins=3, checkpoint=path)
+    np.testing.assert_array_equal(a.returns, c.returns)
+    with pytest.raises(InputError, match="other settings"):
+        runner.train(cfg, [3e-4], [0, 1], 600, bin_frames=100, checkpoint=path)
+
+
+def test_bad_settings_are_input_errors():
+    with pytest.raises(InputError):
+        DeepConfig(game="pong")
+    with pytest.raises(InputError):
+        algo_config("sarsa")
+    with pytest.raises(InputError):
+        runner.train(algo_config("q"), [2.0], [0], 100, bin_frames=100)
+    with pytest.raises(InputError):
+        runner.train(algo_config("q"), [1e-3], [0], 150, bin_frames=100)
+
+
+def test_cli_prints_curves(capsys):
+    assert main(["deep", "--algo", "qet", "--frames", "300", "--seeds", "2", "--bin", "100", "--lr", "1e-3"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert out["algo"] == "QET(0.95)" and out["frames"] == [100, 200, 300]
+    assert len(out["mean"]) == 1 and len(out["per_seed"]) == 2
+    assert main(["deep", "--algo", "q", "--frames", "0"]) == 2
+    assert "at least 1" in capsys.readouterr().err
+
+
+def test_cli_without_jax_gives_the_install_command(tmp_path):
+    """A fake ``jax`` that fails to import stands in for a machine without the deep stack."""
+    (tmp_path / "jax").mkdir()
+    (tmp_path / "jax" / "__init__.py").write_text("raise ImportError('no jax here')\n")
+    code = ("import sys; sys.path.insert(0, %r); import rlcore, rlcore.studies; from rlcore.cli import main; "
+            "sys.exit(main(['deep', '--algo', 'q']))" % str(tmp_path))
+    proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=".")
+    assert proc.returncode == 2, proc.stderr
+    assert "pip install -r requirements-deep.txt" in proc.stderr and "Traceback" not in proc.stderr
+
+
+@pytest.mark.slow
+def test_short_run_beats_a_random_policy_on_breakout():
+    """40k frames of QET(lambda) and Q(lambda) at lr 1e-3, 2 seeds: the last 10k frames'
+    return per episode beats a random policy's (about 0.5 on MinAtar Breakout)."""
+    random_returns = np.concatenate([runner.random_policy_returns("breakout", s, 20_000) for s in range(2)])
+    for algo in ("q", "qet"):
+        curves = runner.train(algo_config(algo, "breakout"), [1e-3], [0, 1], 40_000, bin_frames=10_000)
+        late = curves.mean_return()[:, 0, -1]
+        assert np.all(late > random_returns.mean() + 3 * random_returns.std() / np.sqrt(random_returns.size)), \
+            (algo, late, random_returns.mean())
