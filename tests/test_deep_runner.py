@@ -72,3 +72,16 @@ def test_short_run_beats_a_random_policy_on_breakout():
         late = curves.mean_return()[:, 0, -1]
         assert np.all(late > random_returns.mean() + 3 * random_returns.std() / np.sqrt(random_returns.size)), \
             (algo, late, random_returns.mean())
+
+
+def test_binned_curve_by_hand():
+    c = runner.Curves(np.array([[[3.0, 0.0, 4.0, 2.0]]]), np.array([[[2.0, 0.0, 1.0, 1.0]]]), bin_frames=10)
+    np.testing.assert_allclose(c.mean_return(1)[0, 0], [1.5, np.nan, 4.0, 2.0])
+    np.testing.assert_allclose(c.mean_return(2)[0, 0], [1.5, 3.0])
+    np.testing.assert_array_equal(c.frames(2), [20, 40])
+
+
+def test_paired_verdict_by_hand():
+    from rlcore.studies.ch6_deep import _paired
+    v = _paired(np.array([1.0, 2.0, 3.0]), np.array([2.0, 4.0, 3.0]))
+    assert v["diff"] == pytest.approx(1.0) and v["stderr"] == pytest.approx(np.std([1, 2, 0], ddof=1) / np.sqrt(3))
