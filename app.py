@@ -45,6 +45,7 @@ PAGES = [
     st.Page("pages/representations.py", title="Representations", icon=":material/extension:"),
     st.Page("pages/credit.py", title="Credit assignment", icon=":material/hourglass_top:"),
     st.Page("pages/studies.py", title="Studies", icon=":material/bar_chart:"),
+    st.Page("pages/deep.py", title="Deep traces", icon=":material/neurology:"),
 ]
 
 _ui.restore_state()
