@@ -6,6 +6,7 @@ import streamlit as st
 
 from pages import _ui
 from rlcore.studies import STUDIES
+from rlcore.studies.verdicts import describe, study_verdicts
 
 st.title("Studies: the thesis's figures, recomputed")
 st.markdown("Each study is a function of `rlcore` that returns the figure's numbers; the same data is "
@@ -34,6 +35,10 @@ with right:
     run = st.button("Run the study", type="primary", key="study_run")
 with left:
     st.markdown(f"**The thesis:** {study.claim}")
+    verdict = study_verdicts().get(study_id)
+    if verdict is not None:
+        # Written from full runs in REPRODUCTION.md; one line per reading of an unstated setting.
+        st.markdown("**Verdict (full runs, REPRODUCTION.md):**\n\n" + describe(verdict))
 
 key = (study_id, quick, seed)
 done = st.session_state.setdefault("study_results", {})
