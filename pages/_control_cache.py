@@ -1,0 +1,243 @@
+"""Cached wrappers of the Control page: GRPI (thesis Alg. 1, §4.3), its evaluation
+(§4.3.1 step 4), the Fig 4.8 sweep and the multi-task runs of §5.4.
+
+As in :mod:`pages._ui`, every cached function takes only hashable arguments (an
+:class:`~pages._ui.EnvChoice`, a :class:`~rlcore.GRPIConfig`, a seed, a start state, a
+maze layout and its tasks), so a rerun with the same inputs costs nothing.  The
+estimate :func:`estimate_seconds` lets the page refuse, before it starts, a run that
+would hold the server longer than :data:`BUDGET_SECONDS` without progress.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, replace
+
+import numpy as np
+import streamlit as st
+
+from pages import _ui
+from rlcore import FiniteMDP, InputError, TransitionTable
+from rlcore.control import HORIZON, GRPIConfig, StepsReport, expected_steps, grpi, optimal_actions, steps_to_goal
+from rlcore.control.features import resolve_construction
+
+#: Longest a single computation may hold the server without reporting progress (seconds).
+BUDGET_SECONDS = 10.0
+
+
+def unusable(mdp: FiniteMDP) -> str | None:
+    """Why GRPI's steps to the goal cannot be shown on ``mdp`` (None when they can)."""
+    if mdp.grid_shape is None or not mdp.action_deltas:
+        return ("GRPI is shown on mazes: this environment is a graph without a grid, so there is no map to "
+                "draw a policy on. Pick a maze preset or draw a maze in the sidebar.")
+    if not mdp.terminal.any():
+        return "This environment has no goal cell (G): steps to the goal are undefined. Add a G to the maze."
+    return None
+
+
+# ---- the cost model (calibrated on four-room / two-room / three-room, one BLAS thread,
+# a loaded 2-core server; deliberately on the high side) ----------------------------
+
+def _dense(S: int) -> float:
+    """A dense eigendecomposition of the S x S Laplacian (used up to 1,500 states)."""
+    return 2e-9 * min(S, 1500) ** 3
+
+
+def _embedding_seconds(method: str, S: int, n: int, dim: int, params: dict) -> float:
+    """Seconds to learn ``method``'s features on ``S`` states from ``n`` samples."""
+    if method in ("onehot", "random"):
+        return 0.0
+    if method in ("krylov", "bebf"):
+        return 1e-4 * S * dim
+    if method == "pvf":
+        return _dense(S) + 2e-4 * S
+    if method == "sr":
+        return _dense(S) + 3e-4 * S
+    if method == "graphwave":  # dense below 1,500 states, a Chebyshev expansion (S^2 terms) above
+        return 0.05 + _dense(S) + (1.5e-5 * S * S if S > 1500 else 0.0)
+    if method == "node2vec":   # gensim's skip-gram over S x num_walks walks of walk_length
+        return 1.0 + 1e-5 * S * params["num_walks"] * params["walk_length"] * params["epochs"]
+    if method == "state2vec":  # skip-gram on the samples' state-action pairs
+        return 1.5 + 1.5e-4 * n * params["samples"] * params["epochs"] / 25
+    if method == "struc2vec":  # structural distances between every pair of states, per layer
+        return 2.0 + 2.5e-4 * S * S * params["layers"] / 6
+    if method == "vgae":       # dense S x S decoder, every epoch
+        return 0.3 + 5e-7 * S * S * params["epochs"]
+    return 1e-3 * S * dim      # a method registered later: a generous guess
+
+
+def estimate_seconds(mdp: FiniteMDP, config: GRPIConfig, n_samples: int | None = None,
+                     embedding: bool = True) -> float:
+    """A rough upper estimate of one GRPI run plus its evaluation on this server.
+
+    Collection and the sample table grow with ``N x T``; LSPI's ``max_iterations``
+    LSTDQ solves cost ``rows x k^2 + k^3`` (``k = A d`` for block features, ``d`` for
+    state2vec's, ``rows`` the distinct transitions); the evaluation is ``3 x 100``
+    sparse products; the embedding is per method.  ``n_samples`` overrides the samples
+    the embedding learns from (the multi-task exploration walks); ``embedding=False``
+    leaves it out (features given, as for each task of §5.4).
+    """
+    S, A = mdp.n_states, mdp.n_actions
+    n = config.num_walks * config.walk_length
+    k = config.dim if resolve_construction(config.method, config.construction) == "embedding" else A * config.dim
+    if config.method == "onehot":
+        k = A * S
+    rows = min(n, 3 * S * A)
+    lspi = config.max_iterations * (rows * k * k + k ** 3) / 5e9
+    params = {**_method_defaults(config.method), **config.kwargs}
+    embed = _embedding_seconds(config.method, S, n if n_samples is None else n_samples, config.dim, params) \
+        if embedding else 0.0
+    return 0.1 + 1.2e-5 * n + lspi + 1e-6 * S * A * 300 + embed
+
+
+def _method_defaults(method: str) -> dict:
+    from rlcore import get_method
+
+    return get_method(method).defaults()
+
+
+def check_budget(seconds: float, what: str) -> None:
+    """InputError when ``seconds`` exceeds the budget, naming what to reduce."""
+    if seconds > BUDGET_SECONDS:
+        raise InputError(f"This {what} would take about {seconds:.0f} s, more than the page's "
+                         f"{BUDGET_SECONDS:.0f} s limit: reduce N x T, d or the method's walk settings, "
+                         f"or run it from the command line (python -m rlcore grpi).")
+
+
+# ---- one GRPI run -------------------------------------------------------------------
+
+@dataclass(frozen=True, eq=False)
+class Learned:
+    """What the page shows of one GRPI run: the greedy ``policy``, ``q`` (``S x A``), the
+    :class:`~rlcore.control.StepsReport`, the exact expected steps from every state under
+    the learned (``expected``) and the optimal (``optimal_expected``) policy, how often
+    each state appears in ``D`` (``visits``, as ``s`` or ``s'``), and LSPI's bookkeeping."""
+
+    policy: np.ndarray
+    q: np.ndarray
+    report: StepsReport
+    expected: np.ndarray
+    optimal_policy: np.ndarray
+    optimal_expected: np.ndarray
+    visits: np.ndarray
+    n_samples: int
+    goal_entries: int
+    reward_samples: int
+    iterations: int
+    converged: bool
+
+    @property
+    def values(self) -> np.ndarray:
+        return self.q.max(axis=1)
+
+
+def run_grpi(mdp: FiniteMDP, config: GRPIConfig, seed: int, progress=None) -> Learned:
+    """GRPI then §4.3.1's evaluation, with one Generator as the CLI's ``grpi`` command:
+    ``rng = default_rng(seed)``, ``grpi(mdp, config, rng)``, ``steps_to_goal(..., rng)``."""
+    if mdp.terminal.all() or not mdp.terminal.any():
+        raise InputError("The maze needs a goal cell and at least one other cell.")
+    rng = np.random.default_rng(seed)
+    result = grpi(mdp, config, rng, progress=progress)
+    goal_entries = int(np.count_nonzero(mdp.terminal[result.data.s_next]))
+    if goal_entries == 0:
+        raise InputError(f"The {config.num_walks} walks of {config.walk_length} steps never reached the goal, so "
+                         "the samples say nothing about where it is: collect more (raise N or T).")
+    report = steps_to_goal(mdp, result.policy, rng)
+    best = optimal_actions(mdp)
+    visits = np.bincount(result.data.s, minlength=mdp.n_states) + np.bincount(result.data.s_next,
+                                                                                minlength=mdp.n_states)
+    return Learned(result.policy, result.q, report, expected_steps(mdp, result.policy), best,
+                   expected_steps(mdp, best), visits, len(result.data), goal_entries, result.reward_samples,
+                   result.iterations, result.converged)
+
+
+@st.cache_data(max_entries=64, show_spinner=False)
+def learn(choice: _ui.EnvChoice, config: GRPIConfig, seed: int) -> Learned:
+    """:func:`run_grpi` on the chosen environment, with a progress bar while it runs."""
+    mdp = _ui.load(choice)[0]
+    # Created inside the cached function, so a cache hit replays it and its final
+    # empty() together: nothing is left on screen either way.
+    bar = st.empty()
+    try:
+        return run_grpi(mdp, config, seed, progress=lambda f, msg: bar.progress(min(max(f, 0.0), 1.0), text=msg))
+    finally:
+        bar.empty()
+
+
+@st.cache_data(max_entries=256, show_spinner=False)
+def rollout_path(choice: _ui.EnvChoice, config: GRPIConfig, seed: int, start: int,
+                 horizon: int = HORIZON) -> np.ndarray:
+    """One rollout of the learned greedy policy from ``start``: the states visited, start
+    first, at most ``horizon`` steps, stopped on entering the goal; seeded by
+    ``(seed, start)``.  The dynamics are the MDP's (a move fails w.p. 0.1)."""
+    mdp = _ui.load(choice)[0]
+    policy = learn(choice, config, seed).policy
+    table = TransitionTable.of(mdp)
+    rng = np.random.default_rng([seed, start])
+    path = [int(start)]
+    state = np.array([start])
+    while len(path) <= horizon and not mdp.terminal[state[0]]:
+        u = rng.random(2)
+        state, _, _ = table.step(state, policy[state], u[:1], u[1:])
+        path.append(int(state[0]))
+    return np.array(path)
+
+
+# ---- Fig 4.8: a sweep over d ------------------------------------------------------
+
+@st.cache_data(max_entries=4096, show_spinner=False)
+def exact_steps(choice: _ui.EnvChoice, config: GRPIConfig, seed: int) -> float:
+    """The learned policy's exact average steps to the goal (§4.3.1 step 4), or NaN when
+    this run cannot be learned (an InputError: d above the states seen, no goal reached)."""
+    try:
+        return float(run_grpi(_ui.load(choice)[0], config, seed).report.exact_avg_steps)
+    except InputError:
+        return float("nan")
+
+
+def sweep_point(choice: _ui.EnvChoice, config: GRPIConfig, seed: int) -> float:
+    """The task :func:`rlcore.run_sweep` evaluates: one run of one method at one ``d``."""
+    return exact_steps(choice, config, seed)
+
+
+@st.cache_data(max_entries=64, show_spinner=False)
+def optimal_steps(choice: _ui.EnvChoice) -> float:
+    mdp = _ui.load(choice)[0]
+    live = ~mdp.terminal
+    return float(expected_steps(mdp, optimal_actions(mdp))[live].mean())
+
+
+def sweep_configs(methods: list[str], dims: list[int], runs: int, base: GRPIConfig, seed: int) -> list[dict]:
+    """Every (method, d, run) of the sweep as keyword arguments of :func:`sweep_point`
+    minus the environment; run ``r`` has seed ``seed + r`` for every method and ``d``
+    (paired runs: the same first walks)."""
+    return [dict(config=replace(base, method=m, dim=d, params=()), seed=seed + r)
+            for m in methods for d in dims for r in range(runs)]
+
+
+# ---- §5.4: several tasks, one representation ----------------------------------------
+
+@st.cache_data(max_entries=16, show_spinner=False)
+def shared_task_features(layout, config: GRPIConfig, n_walks: int, walk_length: int, seed: int) -> np.ndarray:
+    """The representation learned once on the exploration MDP of ``layout``, with the
+    Generator :func:`rlcore.control.multitask.run_tasks` would use for it (its first spawn)."""
+    from rlcore.control.multitask import exploration_mdp, shared_features
+
+    explore_rng = np.random.default_rng(seed).spawn(1)[0]
+    return shared_features(exploration_mdp(layout), config.feature_spec(), explore_rng, n_walks, walk_length,
+                           config.construction)
+
+
+@st.cache_data(max_entries=16, show_spinner=False)
+def run_tasks(layout, tasks: tuple, config: GRPIConfig, n_walks: int, walk_length: int, seed: int):
+    """GRPI on every task with the shared features: :func:`rlcore.control.multitask.run_tasks`."""
+    from rlcore.control.multitask import run_tasks as run
+
+    bar = st.empty()
+    try:
+        bar.progress(0.05, text=f"Learning {config.method} on {n_walks} exploration walks of {walk_length} steps")
+        features = shared_task_features(layout, config, n_walks, walk_length, seed)
+        bar.progress(0.7, text=f"LSPI on each of the {len(tasks)} tasks")
+        return run(layout, tasks, config, np.random.default_rng(seed), n_walks=n_walks, walk_length=walk_length,
+                   features=features)
+    finally:
+        bar.empty()

@@ -1,0 +1,320 @@
+"""Control: GRPI (thesis Alg. 1, §4.3) learns a policy from samples and a learned representation.
+
+Three tabs: one GRPI run on the sidebar's maze (policy, values, steps to the goal, sample
+coverage, a rollout from a clicked cell); Fig 4.8's steps-to-goal against d (a small
+sweep through rlcore.run_sweep, in chunks a rerun can stop); and §5.4's several tasks
+sharing one representation.
+"""
+
+from __future__ import annotations
+
+import warnings
+from dataclasses import replace
+
+import numpy as np
+import streamlit as st
+
+import rlcore
+from pages import _control_cache as cc
+from pages import _ui
+from rlcore import GRPIConfig, InputError, plots, plots_control
+from rlcore.control import HORIZON, as_policy_matrix
+
+#: Hyperparameters GRPI sets itself: the graph (its own widget) and the samples it learns from (D).
+GRPI_SET = ("graph", "sample_walks", "sample_steps")
+#: Largest d offered: keeps LSPI's k = 4 d system small (README, "Size limits").
+MAX_APP_DIM = 200
+DEFAULT = GRPIConfig()
+FIG_DIMS = (5, 10, 20, 30, 40, 50, 60, 70, 80, 100)
+#: The Fig 4.8 tab refuses sweeps estimated above this (they run in chunks with progress).
+MAX_SWEEP_SECONDS = 240.0
+
+choice, mdp = _ui.current_env()
+st.title(f"Control with learned representations — {choice.label}")
+st.markdown(
+    "**GRPI** (Alg. 1 of the thesis, §4.3) learns to reach the goal without knowing the maze: it "
+    "**collects** N random walks of T steps, **learns a representation** φ of dimension d from them, "
+    "runs **LSPI** to fit Q(s, a) = φ(s, a)·θ, and acts greedily. The learned policy is then compared "
+    "with the optimal one, computed from the true model."
+)
+problem = cc.unusable(mdp)
+if problem:
+    st.error(problem)
+    st.stop()
+kinds = _ui.kinds(choice)
+methods = sorted(rlcore.REGISTRY)
+live = np.flatnonzero(~mdp.terminal)
+names = mdp.state_names()
+
+
+def grpi_method(name: str) -> rlcore.Method:
+    """The registry's method with only the hyperparameters a GRPI run lets the user set."""
+    method = rlcore.REGISTRY[name]
+    return replace(method, params=tuple(p for p in method.params if p.name not in GRPI_SET))
+
+
+def dimension_widget(name: str, key: str, default: int, params: dict) -> int:
+    method = rlcore.REGISTRY[name]
+    if name == "onehot":
+        st.caption(f"One-hot features have d = {mdp.n_states}, one per state (tabular LSPI).")
+        return mdp.n_states
+    try:
+        top = min(method.max_dim(mdp, params), MAX_APP_DIM)
+    except InputError:
+        top = MAX_APP_DIM
+    top = max(top, method.min_dim)
+    value = min(max(default - default % method.dim_step, method.min_dim), top)
+    return int(st.slider("Dimension d", min_value=method.min_dim, max_value=top, value=value,
+                         step=method.dim_step, key=f"{key}_{name}_dim",
+                         help="Features per state (state2vec: per state-action pair). LSPI fits 4 d weights."))
+
+
+def samples_widgets(key: str, walks: int, length: int) -> tuple[int, int]:
+    n = int(st.number_input("N walks", min_value=1, max_value=10_000, value=walks, step=10, key=f"{key}_walks",
+                            help="Walks of the random policy collected (§4.3.1: 100)."))
+    t = int(st.number_input("T steps per walk", min_value=1, max_value=10_000, value=length, step=10,
+                            key=f"{key}_length", help="Steps per walk (§4.3.1: 100)."))
+    return n, t
+
+
+def selected_state(chart_key: str, last_key: str, allowed) -> int | None:
+    """The state of a new click on a clickable map (None if nothing new was clicked)."""
+    points = (st.session_state.get(chart_key) or {}).get("selection", {}).get("points", [])
+    clicked = [int(p["customdata"]) for p in points if p.get("customdata") is not None]
+    if not clicked:
+        st.session_state[last_key] = None
+        return None
+    if clicked == st.session_state.get(last_key):
+        return None
+    st.session_state[last_key] = clicked
+    return clicked[0] if clicked[0] in allowed else None
+
+
+learn_tab, fig_tab, task_tab = st.tabs(["Learn a policy (Alg. 1)", "Steps vs d (Fig 4.8)",
+                                        "Several tasks, one representation (§5.4)"])
+
+# ---------------------------------------------------------------- one GRPI run
+with learn_tab:
+    c1, c2, c3, c4 = st.columns([1.3, 1.2, 1, 1])
+    with c1:
+        name = st.selectbox("Representation", methods, index=methods.index(DEFAULT.method), key="ctl_method",
+                            format_func=lambda n: rlcore.REGISTRY[n].label)
+        st.caption(rlcore.REGISTRY[name].description)
+    with c4:
+        with st.popover("More settings", use_container_width=True):
+            graph = st.radio("State graph", ["estimated", "true"], key="ctl_graph", horizontal=True,
+                             help="Estimated: the graph of the collected samples (Alg. 1). True: the maze's.")
+            on_goal = st.radio("At the goal", ["reset", "stop"], key="ctl_on_goal", horizontal=True,
+                               help="reset: restart from a random cell and go on (§4.3.1); stop: end the walk.")
+            st.markdown(f"**{rlcore.REGISTRY[name].label} hyperparameters**")
+            params = _ui.param_widgets(grpi_method(name), "ctl")
+    with c2:
+        dim = dimension_widget(name, "ctl", DEFAULT.dim, params)
+        seed = int(st.number_input("Seed", min_value=0, value=0, step=1, key="ctl_seed",
+                                   help="Same seed, same walks, features and rollouts."))
+    with c3:
+        n_walks, length = samples_widgets("ctl", DEFAULT.num_walks, DEFAULT.walk_length)
+    with c4:
+        learn_clicked = st.button("Learn", type="primary", key="ctl_learn", use_container_width=True)
+
+    config = None
+    try:
+        config = GRPIConfig.of(name, dim, params, graph=graph, num_walks=n_walks, walk_length=length,
+                               on_goal=on_goal)
+        estimate = cc.estimate_seconds(mdp, config)
+        with c4:
+            st.caption(f"{n_walks * length:,} samples · about {estimate:.1f} s")
+        if learn_clicked:
+            cc.check_budget(estimate, "GRPI run")
+            st.session_state["control_learned"] = (choice, config, seed)
+    except InputError as err:
+        st.error(str(err))
+        if learn_clicked:
+            st.session_state.pop("control_learned", None)
+
+    learned_key = st.session_state.get("control_learned")
+    if learned_key is not None and learned_key[0] != choice:  # the sidebar's maze changed
+        learned_key = None
+    learned = None
+    if learned_key is None:
+        st.info("Choose a representation, d and the sample budget, then press **Learn**. Below: what the "
+                "learner should find, the optimal policy and its values V*.")
+        st.plotly_chart(plots.state_map(mdp, _ui.values(choice, "optimal"), "optimal policy over V*", kinds=kinds,
+                                        policy=_ui.greedy(choice, "optimal")), key="control_preview")
+    else:
+        try:
+            learned = cc.learn(*learned_key)
+        except InputError as err:
+            st.session_state.pop("control_learned", None)
+            st.error(str(err))
+    if learned is not None:
+        shown = learned_key[1]
+        if config is not None and (shown, learned_key[2]) != (config, seed):
+            st.info("The settings above changed since the last **Learn**: the results below are still those of "
+                    f"{rlcore.REGISTRY[shown.method].label}, d = {shown.dim}, {shown.num_walks} × "
+                    f"{shown.walk_length} samples, seed {learned_key[2]}.")
+        report = learned.report
+        m1, m2, m3, m4 = st.columns(4)
+        m1.metric("Learned policy: exact steps", f"{report.exact_avg_steps:.1f}",
+                  delta=f"{report.exact_avg_steps - report.optimal_avg_steps:+.1f} vs optimal", delta_color="inverse")
+        m2.metric("Optimal policy: exact steps", f"{report.optimal_avg_steps:.1f}")
+        m3.metric("Learned: sampled steps", f"{report.avg_steps:.1f}",
+                  help="One rollout from every non-goal cell, averaged (the thesis's figure).")
+        m4.metric("Rollouts that arrived", f"{100 * report.success:.0f} %")
+        st.caption(
+            f"**Steps to the goal** are averaged over every non-goal start cell, each walk cut at {HORIZON} steps "
+            f"(a policy that never arrives counts {HORIZON}): *exact* is the expected figure computed from the "
+            "true model, *sampled* is one actual rollout from each cell, so it scatters around the exact one. "
+            f"LSPI: {learned.iterations} iterations, {'converged' if learned.converged else 'stopped at the cap'}."
+        )
+        st.session_state.setdefault("ctl_start", int(live[np.argmax(learned.optimal_expected[live])]))
+        new = selected_state("ctl_policy_map", "control_last_click", set(live.tolist()))
+        if new is not None:
+            st.session_state["ctl_start"] = new
+        if st.session_state["ctl_start"] not in set(live.tolist()):
+            st.session_state["ctl_start"] = int(live[0])
+        start = st.session_state["ctl_start"]
+        left, right = st.columns(2)
+        with left:
+            st.plotly_chart(plots.state_map(
+                mdp, learned.values, f"learned greedy policy over max_a Q (d = {shown.dim})", kinds=kinds,
+                policy=as_policy_matrix(learned.policy, mdp.n_states, mdp.n_actions), clickable=True,
+                highlight=[start]), key="ctl_policy_map", on_select="rerun", selection_mode="points")
+        with right:
+            st.plotly_chart(plots.state_map(
+                mdp, _ui.values(choice, "optimal"), "optimal policy over V* (from the true model)", kinds=kinds,
+                policy=as_policy_matrix(learned.optimal_policy, mdp.n_states, mdp.n_actions)),
+                key="control_optimal_map")
+        st.caption("Click a cell of the left map to start the rollout below there. The colours are on their own "
+                   "scales: LSPI's Q fits the samples, not V*, so compare the shapes, not the numbers.")
+        left, right = st.columns(2)
+        with left:
+            st.plotly_chart(plots_control.steps_bars(report.exact_avg_steps, report.avg_steps,
+                                                     report.optimal_avg_steps, HORIZON),
+                            key="control_steps_bars")
+        with right:
+            st.plotly_chart(plots.state_map(mdp, learned.expected, "expected steps to the goal from each cell "
+                                            "(learned policy)", kinds=kinds, colourscale="Magma_r",
+                                            zrange=(0.0, float(HORIZON))), key="control_steps_map")
+        left, right = st.columns(2)
+        with left:
+            seen = int(np.count_nonzero(learned.visits[live] > 0))
+            st.plotly_chart(plots_control.coverage_map(
+                mdp, learned.visits, f"sample coverage: {seen} of {live.size} cells visited", kinds=kinds),
+                key="control_coverage")
+            st.caption(f"{learned.n_samples:,} transitions (N × T = {shown.num_walks} × {shown.walk_length}); "
+                       f"the goal was entered {learned.goal_entries} times. Colour: how often a cell occurs in the "
+                       "samples (as s or s′). LSPI knows nothing about cells crossed out.")
+        with right:
+            path = cc.rollout_path(*learned_key, start)
+            arrived = bool(mdp.terminal[path[-1]])
+            steps = len(path) - 1
+            verdict = f"reached the goal in {steps} steps" if arrived else f"did not arrive within {HORIZON} steps"
+            st.plotly_chart(plots_control.rollout_animation(
+                mdp, learned.values, as_policy_matrix(learned.policy, mdp.n_states, mdp.n_actions), path,
+                f"rollout from {names[start]}: {verdict}", kinds=kinds), key="control_rollout")
+            st.caption(f"Press ▶ play. The optimal policy needs {learned.optimal_expected[start]:.1f} steps from "
+                       f"{names[start]} on average; a move fails (the agent stays) with probability 0.1.")
+
+# ---------------------------------------------------------------- Fig 4.8
+with fig_tab:
+    st.markdown("Fig 4.8 of the thesis: the average steps to the goal of GRPI's policy as d grows, for several "
+                "representations (mean ± standard error over runs; run r uses seed + r for every method and d, "
+                "so the curves are paired). Each run is the **exact** expected figure of §4.3.1's evaluation.")
+    f1, f2, f3 = st.columns([2, 2, 1])
+    with f1:
+        fig_methods = st.multiselect("Representations", methods, default=["pvf", "random"], key="ctl_fig_methods",
+                                     format_func=lambda n: rlcore.REGISTRY[n].label)
+        fig_dims = st.multiselect("Dimensions d", FIG_DIMS, default=[10, 20, 30, 50], key="ctl_fig_dims")
+    with f2:
+        fig_runs = int(st.number_input("Runs per point", min_value=1, max_value=20, value=3, key="ctl_fig_runs",
+                                       help="§4.3.1 averages 20 runs; a few are enough to see the trend here."))
+        fig_walks, fig_length = samples_widgets("ctl_fig", DEFAULT.num_walks, DEFAULT.walk_length)
+    with f3:
+        fig_seed = int(st.number_input("First seed", min_value=0, value=0, key="ctl_fig_seed"))
+        run_sweep_clicked = st.button("Run sweep", type="primary", key="ctl_fig_run", use_container_width=True)
+        stop_clicked = st.button("Stop", key="ctl_fig_stop", use_container_width=True,
+                                 help="Stops after the current run; the finished points stay.")
+    sweep_spec = (choice, tuple(fig_methods), tuple(sorted(fig_dims)), fig_runs, fig_walks, fig_length, fig_seed)
+    job = st.session_state.get("control_sweep")
+    if run_sweep_clicked:
+        try:
+            if not fig_methods or not fig_dims:
+                raise InputError("Choose at least one representation and one dimension.")
+            base = GRPIConfig(num_walks=fig_walks, walk_length=fig_length)
+            configs = cc.sweep_configs(list(fig_methods), sorted(fig_dims), fig_runs, base, fig_seed)
+            each = [cc.estimate_seconds(mdp, c["config"]) for c in configs]
+            cc.check_budget(max(each), "sweep's slowest run")
+            if sum(each) > MAX_SWEEP_SECONDS:
+                raise InputError(f"This sweep would take about {sum(each):.0f} s in all (over the page's "
+                                 f"{MAX_SWEEP_SECONDS:.0f} s): fewer runs, dimensions or representations.")
+            job = {"spec": sweep_spec, "configs": configs, "results": [None] * len(configs), "stopped": False}
+            st.session_state["control_sweep"] = job
+        except InputError as err:
+            st.error(str(err))
+    if stop_clicked and job is not None:
+        job["stopped"] = True
+    sweep_bar = st.empty()
+    sweep_chart = st.empty()
+    sweep_note = st.empty()
+
+
+def draw_sweep(job: dict, final_key: str) -> None:
+    """The Fig 4.8 figure of the runs finished so far."""
+    methods_, dims_, runs_ = job["spec"][1], job["spec"][2], job["spec"][3]
+    values = np.array([np.nan if v is None else v for v in job["results"]]).reshape(len(methods_), len(dims_), runs_)
+    means, errors = {}, {}
+    for k, m in enumerate(methods_):
+        label = rlcore.REGISTRY[m].label
+        counts = np.sum(~np.isnan(values[k]), axis=1)
+        with warnings.catch_warnings():  # a point with no finished run is a gap (NaN), not a warning
+            warnings.simplefilter("ignore", RuntimeWarning)
+            means[label] = np.nanmean(values[k], axis=1)
+            spread = np.nanstd(values[k], axis=1, ddof=1)
+        errors[label] = np.where(counts > 1, spread / np.sqrt(np.maximum(counts, 1)), 0.0)
+    done = sum(v is not None for v in job["results"])
+    title = f"Average steps to the goal vs d on {job['spec'][0].label} ({done} of {len(job['results'])} runs)"
+    sweep_chart.plotly_chart(plots_control.steps_vs_dim(list(dims_), means, errors, cc.optimal_steps(job["spec"][0]),
+                                                        HORIZON, title), key=final_key)
+    failed = [f"{rlcore.REGISTRY[c['config'].method].label} d = {c['config'].dim}"
+              for c, v in zip(job["configs"], job["results"]) if v is not None and np.isnan(v)]
+    notes = []
+    if failed:
+        notes.append("Not learnable (gaps): " + ", ".join(sorted(set(failed))) +
+                     " — d above the states the samples visited, or no sample reached the goal.")
+    if job["stopped"] and done < len(job["results"]):
+        notes.append(f"Stopped after {done} of {len(job['results'])} runs: press **Run sweep** to start again "
+                     "(finished runs come back at once from the cache).")
+    sweep_note.caption(" ".join(notes))
+
+
+with fig_tab:
+    if job is not None and job["spec"] == sweep_spec:
+        draw_sweep(job, "control_sweep_chart")
+    elif job is not None:
+        st.info("The settings changed since the last sweep: press **Run sweep** to compute these.")
+    else:
+        st.info("Choose representations and dimensions and press **Run sweep**; each run takes well under a "
+                "second for PVFs on the small mazes, a few seconds for node2vec.")
+
+# ---------------------------------------------------------------- §5.4 multi-task
+with task_tab:
+    st.info("Coming next.")
+
+# ---------------------------------------------------------------- the sweep runs last
+# After every tab has drawn, so the page is usable while it runs; a rerun (any click,
+# Stop included) interrupts it at the next progress update and the finished runs stay.
+if job is not None and job["spec"] == sweep_spec and not job["stopped"] and None in job["results"]:
+    pending = [i for i, v in enumerate(job["results"]) if v is None]
+    total = len(job["results"])
+    for chunk_start in range(0, len(pending), fig_runs):
+        chunk = pending[chunk_start:chunk_start + fig_runs]
+        done_before = total - len(pending) + chunk_start
+        sweep_bar.progress(done_before / total, text=f"Run {done_before + 1} of {total}")
+        results = rlcore.run_sweep(
+            cc.sweep_point, [dict(choice=choice, **job["configs"][i]) for i in chunk],
+            progress=lambda k, n, b=done_before: sweep_bar.progress((b + k) / total, text=f"Run {b + k} of {total}"))
+        for i, value in zip(chunk, results):
+            job["results"][i] = value
+        draw_sweep(job, f"control_sweep_chart_{chunk_start}")
+    sweep_bar.empty()

@@ -1,0 +1,96 @@
+"""Plotly figures of the control page: steps to the goal, sample coverage, a rollout (§4.3.1, §5.4).
+
+Like :mod:`rlcore.plots`, every function takes data and returns a figure; none computes
+anything of the thesis.  Grid environments only (``mdp.grid_shape``): GRPI's pages draw
+mazes.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import plotly.graph_objects as go
+
+from .mdp import FiniteMDP
+from .plots import PALETTE, curves, state_map
+
+LEARNED_COLOUR = PALETTE[0]
+OPTIMAL_COLOUR = PALETTE[2]
+CAP_COLOUR = "#888888"
+AGENT_COLOUR = "#ff4fd8"
+
+
+def steps_bars(learned_exact: float, learned_sampled: float, optimal_exact: float, horizon: int,
+               title: str = "Average steps to the goal") -> go.Figure:
+    """Bars of the learned policy's exact and sampled average steps next to the optimal
+    policy's exact figure, with the rollout cap ``horizon`` as a dashed line."""
+    names = ["learned (exact)", "learned (sampled)", "optimal (exact)"]
+    values = [learned_exact, learned_sampled, optimal_exact]
+    colours = [LEARNED_COLOUR, "#9ec5e8", OPTIMAL_COLOUR]
+    fig = go.Figure(go.Bar(x=names, y=values, marker_color=colours, text=[f"{v:.1f}" for v in values],
+                           textposition="outside", hovertemplate="%{x}: %{y:.2f} steps<extra></extra>",
+                           name="steps"))
+    fig.add_hline(y=horizon, line=dict(color=CAP_COLOUR, dash="dash"),
+                  annotation_text=f"cap: {horizon} steps (never arrives)", annotation_position="top left")
+    fig.update_layout(title=title, yaxis_title="steps", yaxis_range=[0, horizon * 1.15], height=380,
+                      margin=dict(l=10, r=10, t=40, b=10), showlegend=False)
+    return fig
+
+
+def steps_vs_dim(dims, means: dict[str, np.ndarray], errors: dict[str, np.ndarray], optimal: float,
+                 horizon: int, title: str) -> go.Figure:
+    """Fig 4.8: average steps to the goal against ``d``, one curve per method (mean ± s.e.),
+    the optimal policy's figure as a dashed line and the cap ``horizon`` dotted."""
+    fig = curves(dims, means, title, "dimension d", "average steps to the goal", errors=errors, palette=PALETTE)
+    fig.add_hline(y=optimal, line=dict(color="black", dash="dash"),
+                  annotation_text=f"optimal policy: {optimal:.1f}", annotation_position="bottom right")
+    fig.add_hline(y=horizon, line=dict(color=CAP_COLOUR, dash="dot"),
+                  annotation_text=f"cap {horizon}", annotation_position="top right")
+    fig.update_layout(yaxis_range=[0, horizon * 1.08], height=420)
+    return fig
+
+
+def coverage_map(mdp: FiniteMDP, visits: np.ndarray, title: str, kinds: np.ndarray | None = None,
+                 height: int = 420) -> go.Figure:
+    """How often the samples visited each cell (``visits`` per state, as ``s`` or ``s'``);
+    cells never visited are crossed out in grey."""
+    fig = state_map(mdp, np.asarray(visits, float), title, height=height, kinds=kinds, colourscale="Blues")
+    unseen = np.flatnonzero((np.asarray(visits) == 0) & (mdp.coords[:, 0] >= 0))
+    if unseen.size:
+        fig.add_trace(go.Scatter(x=mdp.coords[unseen, 1], y=mdp.coords[unseen, 0], mode="markers",
+                                 marker=dict(symbol="x-thin", size=12, line=dict(width=2, color="#d62728")),
+                                 name="never visited", hoverinfo="skip", showlegend=True))
+        fig.update_layout(legend=dict(orientation="h", y=-0.02, yanchor="top"))
+    return fig
+
+
+def rollout_animation(mdp: FiniteMDP, values: np.ndarray, policy: np.ndarray, path: np.ndarray, title: str,
+                      kinds: np.ndarray | None = None, duration_ms: int = 200, height: int = 460) -> go.Figure:
+    """One rollout ``path`` (states, start first) animated over the value map with the
+    arrows of ``policy`` (``S x A``, as :func:`rlcore.plots.state_map`): frame ``t`` shows the agent after ``t`` steps and the trail so far.
+    Play / pause and the slider run in the browser."""
+    fig = state_map(mdp, values, title, height=height, kinds=kinds, policy=policy)
+    xs, ys = mdp.coords[path, 1].astype(float), mdp.coords[path, 0].astype(float)
+    fig.add_trace(go.Scatter(x=xs[:1], y=ys[:1], mode="lines", line=dict(color=AGENT_COLOUR, width=3),
+                             hoverinfo="skip", showlegend=False, name="trail"))
+    fig.add_trace(go.Scatter(x=xs[:1], y=ys[:1], mode="markers",
+                             marker=dict(size=18, color=AGENT_COLOUR, line=dict(width=2, color="white")),
+                             hoverinfo="skip", showlegend=False, name="agent"))
+    trail, agent = len(fig.data) - 2, len(fig.data) - 1
+    # A failed move repeats a cell of the path: the agent stays put for that frame.
+    fig.frames = [go.Frame(data=[go.Scatter(x=xs[: t + 1], y=ys[: t + 1]), go.Scatter(x=xs[t:t + 1], y=ys[t:t + 1])],
+                           traces=[trail, agent], name=str(t)) for t in range(len(path))]
+    steps = [dict(method="animate", label=str(t),
+                  args=[[str(t)], dict(mode="immediate", frame=dict(duration=0, redraw=False),
+                                       transition=dict(duration=0))]) for t in range(len(path))]
+    fig.update_layout(
+        updatemenus=[dict(type="buttons", direction="left", x=0.0, y=-0.02, xanchor="left", yanchor="top",
+                          buttons=[dict(label="▶ play", method="animate",
+                                        args=[None, dict(frame=dict(duration=duration_ms, redraw=False),
+                                                         transition=dict(duration=0), fromcurrent=True)]),
+                                   dict(label="❚❚ pause", method="animate",
+                                        args=[[None], dict(mode="immediate", frame=dict(duration=0, redraw=False),
+                                                           transition=dict(duration=0))])])],
+        sliders=[dict(active=0, steps=steps, x=0.2, y=-0.02, len=0.8, currentvalue=dict(prefix="step "),
+                      pad=dict(t=10))],
+    )
+    return fig
