@@ -30,7 +30,7 @@ FIG_DIMS = (5, 10, 20, 30, 40, 50, 60, 70, 80, 100)
 MAX_SWEEP_SECONDS = 240.0
 
 choice, mdp = _ui.current_env()
-st.title(f"Control with learned representations — {choice.label}")
+st.title(f"Control with GRPI — {choice.label}")
 st.markdown(
     "**GRPI** (Alg. 1 of the thesis, §4.3) learns to reach the goal without knowing the maze: it "
     "**collects** N random walks of T steps, **learns a representation** φ of dimension d from them, "
@@ -194,7 +194,7 @@ with learn_tab:
                             key="control_steps_bars")
         with right:
             st.plotly_chart(plots.state_map(mdp, learned.expected, "expected steps to the goal from each cell "
-                                            "(learned policy)", kinds=kinds, colourscale="Magma_r",
+                                            "(learned policy)", kinds=kinds, colourscale="YlOrRd",
                                             zrange=(0.0, float(HORIZON))), key="control_steps_map")
         left, right = st.columns(2)
         with left:
@@ -233,8 +233,8 @@ with fig_tab:
     with f3:
         fig_seed = int(st.number_input("First seed", min_value=0, value=0, key="ctl_fig_seed"))
         run_sweep_clicked = st.button("Run sweep", type="primary", key="ctl_fig_run", use_container_width=True)
-        stop_clicked = st.button("Stop", key="ctl_fig_stop", use_container_width=True,
-                                 help="Stops after the current run; the finished points stay.")
+        stop_clicked = st.button("Cancel sweep", key="ctl_fig_stop", use_container_width=True,
+                                 help="Cancels after the current run; the finished points stay.")
     sweep_spec = (choice, tuple(fig_methods), tuple(sorted(fig_dims)), fig_runs, fig_walks, fig_length, fig_seed)
     job = st.session_state.get("control_sweep")
     if run_sweep_clicked:
@@ -283,7 +283,7 @@ def draw_sweep(job: dict, final_key: str) -> None:
         notes.append("Not learnable (gaps): " + ", ".join(sorted(set(failed))) +
                      " — d above the states the samples visited, or no sample reached the goal.")
     if job["stopped"] and done < len(job["results"]):
-        notes.append(f"Stopped after {done} of {len(job['results'])} runs: press **Run sweep** to start again "
+        notes.append(f"Cancelled after {done} of {len(job['results'])} runs: press **Run sweep** to start again "
                      "(finished runs come back at once from the cache).")
     sweep_note.caption(" ".join(notes))
 

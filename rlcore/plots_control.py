@@ -27,11 +27,11 @@ def steps_bars(learned_exact: float, learned_sampled: float, optimal_exact: floa
     values = [learned_exact, learned_sampled, optimal_exact]
     colours = [LEARNED_COLOUR, "#9ec5e8", OPTIMAL_COLOUR]
     fig = go.Figure(go.Bar(x=names, y=values, marker_color=colours, text=[f"{v:.1f}" for v in values],
-                           textposition="outside", hovertemplate="%{x}: %{y:.2f} steps<extra></extra>",
-                           name="steps"))
+                           textposition="inside", insidetextanchor="end", textfont=dict(size=15),
+                           hovertemplate="%{x}: %{y:.2f} steps<extra></extra>", name="steps"))
     fig.add_hline(y=horizon, line=dict(color=CAP_COLOUR, dash="dash"),
-                  annotation_text=f"cap: {horizon} steps (never arrives)", annotation_position="top left")
-    fig.update_layout(title=title, yaxis_title="steps", yaxis_range=[0, horizon * 1.15], height=380,
+                  annotation_text=f"cap: {horizon} steps = never arrives", annotation_position="top right")
+    fig.update_layout(title=title, yaxis_title="steps", yaxis_range=[0, horizon * 1.12], height=380,
                       margin=dict(l=10, r=10, t=40, b=10), showlegend=False)
     return fig
 
