@@ -17,6 +17,10 @@ from .control import (
     intended_moves, linear_q_learning, lspi, lstd, lstdq, node2vec_samples, optimal_actions, q_values,
     rollout_returns, rollout_steps, state_action_features, states_seen, steps_to_goal, tabular_q_learning,
 )
+from .control.multitask import (
+    FOUR_ROOM_TASKS, MultiTaskResult, Task, TaskOutcome, exploration_mdp, four_room, run_tasks, section54_config,
+    shared_features, task_maze, task_mdps,
+)
 from .environments import (
     MAZE_PRESETS, PRESETS, graph_mdp, load_env, load_maze, low_stretch_tree, multichain_mdp,
     open_grid_maze, open_world_mdp, three_room_maze, torus_mdp, tree_mdp,
