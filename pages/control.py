@@ -19,6 +19,11 @@ from pages import _control_cache as cc
 from pages import _ui
 from rlcore import GRPIConfig, InputError, plots, plots_control
 from rlcore.control import HORIZON, as_policy_matrix
+from rlcore.control.multitask import (
+    EXPLORATION_LENGTH, EXPLORATION_WALKS, FOUR_ROOM_TASKS, Task, neutral_layout, section54_config, task_maze,
+)
+from rlcore.environments import load_maze
+from rlcore.maze import cell_kinds
 
 #: Hyperparameters GRPI sets itself: the graph (its own widget) and the samples it learns from (D).
 GRPI_SET = ("graph", "sample_walks", "sample_steps")
@@ -28,6 +33,7 @@ DEFAULT = GRPIConfig()
 FIG_DIMS = (5, 10, 20, 30, 40, 50, 60, 70, 80, 100)
 #: The Fig 4.8 tab refuses sweeps estimated above this (they run in chunks with progress).
 MAX_SWEEP_SECONDS = 240.0
+MAX_TASKS = 6
 
 choice, mdp = _ui.current_env()
 st.title(f"Control with GRPI — {choice.label}")
@@ -88,6 +94,141 @@ def selected_state(chart_key: str, last_key: str, allowed) -> int | None:
         return None
     st.session_state[last_key] = clicked
     return clicked[0] if clicked[0] in allowed else None
+
+
+# §5.4's tasks: edited in the session state, one dict per task.
+TOOLS = ("goal (+100, ends the episode)", "danger (-10)", "clear")
+KIND_COLOURS = [[0.0, "#e4572e"], [0.5, "#f4f4f4"], [1.0, "#2ca02c"]]
+
+
+def default_tasks(maze) -> list[dict]:
+    """§5.4's four-room tasks on the four-room layout, else one task with the maze's own G and X cells."""
+    if neutral_layout(maze) == neutral_layout(load_maze("four-room")):
+        return [dict(name=t.name, goals=list(t.goals), dangers=list(t.dangers)) for t in FOUR_ROOM_TASKS]
+    kind = cell_kinds(maze)
+    cells = [tuple(int(x) for x in rc) for rc in mdp.coords]
+    return [dict(name="a", goals=[c for c, k in zip(cells, kind) if k == "G"],
+                 dangers=[c for c, k in zip(cells, kind) if k == "X"])]
+
+
+def task_map_values(task: dict) -> np.ndarray:
+    """+1 on the task's goals, -1 on its danger cells, 0 elsewhere (the editor's colours)."""
+    cell = {tuple(int(x) for x in rc): s for s, rc in enumerate(mdp.coords)}
+    values = np.zeros(mdp.n_states)
+    values[[cell[c] for c in task["goals"] if c in cell]] = 1.0
+    values[[cell[c] for c in task["dangers"] if c in cell]] = -1.0
+    return values
+
+
+def multitask_tab(maze) -> None:
+    layout = neutral_layout(maze)
+    edit = st.session_state.get("control_tasks")
+    if edit is None or edit["layout"] != layout:
+        edit = {"layout": layout, "tasks": default_tasks(maze)}
+        st.session_state["control_tasks"] = edit
+    tasks = edit["tasks"]
+    st.markdown(
+        "§5.4: the agent learns the maze's geometry **once**, from reward-free exploration (walks that ignore "
+        "every goal and danger cell), as a state2vec representation; each **task** (its own goal and danger "
+        "cells on the same maze) then only runs LSPI on a few episodes of its own, reusing those features.")
+    left, right = st.columns([1, 1.3])
+    with left:
+        st.markdown("**Tasks** — pick a task and a tool, then click cells of the map.")
+        k = st.radio("Task", list(range(len(tasks))), format_func=lambda i: f"task {tasks[i]['name']}",
+                     horizontal=True, key="ctl_mt_task")
+        k = min(k, len(tasks) - 1)
+        tool = st.radio("Tool", TOOLS, horizontal=True, key="ctl_mt_tool")
+        b1, b2, b3 = st.columns(3)
+        if b1.button("Add task", key="ctl_mt_add", use_container_width=True, disabled=len(tasks) >= MAX_TASKS):
+            used = {t["name"] for t in tasks}
+            tasks.append(dict(name=next(c for c in "abcdefgh" if c not in used), goals=[], dangers=[]))
+            st.rerun()
+        if b2.button("Remove task", key="ctl_mt_remove", use_container_width=True, disabled=len(tasks) <= 1):
+            tasks.pop(k)
+            st.rerun()
+        if b3.button("Reset tasks", key="ctl_mt_reset", use_container_width=True):
+            edit["tasks"] = default_tasks(maze)
+            st.rerun()
+        new = selected_state("ctl_mt_map", "control_mt_last_click", set(range(mdp.n_states)))
+        task = tasks[k]
+        if new is not None:
+            cell = tuple(int(x) for x in mdp.coords[new])
+            was_goal, was_danger = cell in task["goals"], cell in task["dangers"]
+            task["goals"] = [c for c in task["goals"] if c != cell]
+            task["dangers"] = [c for c in task["dangers"] if c != cell]
+            if tool == TOOLS[0] and not was_goal:
+                task["goals"].append(cell)
+            elif tool == TOOLS[1] and not was_danger:
+                task["dangers"].append(cell)
+        st.plotly_chart(plots.state_map(mdp, task_map_values(task), f"task {task['name']}: green goal, red danger",
+                                        colourscale=KIND_COLOURS, zrange=(-1.0, 1.0), showscale=False,
+                                        clickable=True, height=380),
+                        key="ctl_mt_map", on_select="rerun", selection_mode="points")
+        st.caption("Clicking a cell with the tool it already has clears it. " + " · ".join(
+            f"task {t['name']}: {len(t['goals'])} goal(s), {len(t['dangers'])} danger cell(s)" for t in tasks))
+    with right:
+        st.markdown("**Representation and samples**")
+        r1, r2 = st.columns(2)
+        with r1:
+            mt_name = st.selectbox("Representation", methods, index=methods.index("state2vec"), key="ctl_mt_method",
+                                   format_func=lambda n: rlcore.REGISTRY[n].label,
+                                   help="§5.4 uses state2vec (state-action embeddings, eq. 5.12).")
+            with st.popover("Hyperparameters", use_container_width=True):
+                mt_params = _ui.param_widgets(grpi_method(mt_name), "ctl_mt")
+            mt_dim = dimension_widget(mt_name, "ctl_mt", 100, mt_params)
+            mt_seed = int(st.number_input("Seed", min_value=0, value=0, key="ctl_mt_seed"))
+        with r2:
+            explore_walks = int(st.number_input("Exploration walks", min_value=1, max_value=5000,
+                                                value=EXPLORATION_WALKS, key="ctl_mt_explore_walks",
+                                                help="Reward-free random walks the representation learns from (§5.4: 300)."))
+            explore_length = int(st.number_input("Exploration walk length", min_value=1, max_value=5000,
+                                                 value=EXPLORATION_LENGTH, key="ctl_mt_explore_length",
+                                                 help="§5.4: 100."))
+            task_walks, task_length = samples_widgets("ctl_mt", 50, 200)
+        st.caption("Per task: N episodes of the random policy of at most T steps, ending at the goal (§5.4: 50 × 200).")
+        mt_clicked = st.button("Learn every task", type="primary", key="ctl_mt_learn", use_container_width=True)
+    if mt_clicked:
+        try:
+            frozen = tuple(Task(t["name"], tuple(t["goals"]), tuple(t["dangers"])) for t in tasks)
+            config = section54_config(mt_name, mt_dim, mt_params, num_walks=task_walks, walk_length=task_length)
+            explore = replace(config, num_walks=explore_walks, walk_length=explore_length)
+            cc.check_budget(cc.estimate_seconds(mdp, explore), "representation")
+            cc.check_budget(len(frozen) * cc.estimate_seconds(mdp, config, embedding=False), "set of tasks")
+            st.session_state["control_mt_learned"] = (layout, frozen, config, explore_walks, explore_length, mt_seed)
+        except InputError as err:
+            st.error(str(err))
+    learned_tasks = st.session_state.get("control_mt_learned")
+    if learned_tasks is None or learned_tasks[0] != layout:
+        st.info("Place the goals and dangers, then press **Learn every task**.")
+        return
+    try:
+        result = cc.run_tasks(*learned_tasks)
+    except InputError as err:
+        st.session_state.pop("control_mt_learned", None)
+        st.error(str(err))
+        return
+    shown = learned_tasks[2]
+    st.markdown(f"**{rlcore.REGISTRY[shown.method].label}, d = {shown.dim}**, learned once from "
+                f"{learned_tasks[3]} × {learned_tasks[4]} exploration steps and shared by the "
+                f"{len(result.outcomes)} tasks; each task's LSPI saw its own {shown.num_walks} episodes.")
+    outcomes = result.outcomes
+    st.plotly_chart(plots_control.task_returns([f"task {o.task.name}" for o in outcomes],
+                                               [o.average_return for o in outcomes],
+                                               [o.optimal_return for o in outcomes]), key="control_mt_returns")
+    st.caption("Average cumulative reward: the expected sum of rewards of the greedy policy over at most "
+               f"{HORIZON} steps from a random start cell, computed exactly from the task's model.")
+    never = [o.task.name for o in outcomes if not o.mdp.terminal[o.result.data.s_next].any()]
+    if never:
+        st.warning(f"No episode of task(s) {', '.join(never)} reached a goal: LSPI had no reward to learn from "
+                   "there; collect more episodes (N, T).")
+    columns = st.columns(2)
+    for j, o in enumerate(outcomes):
+        with columns[j % 2]:
+            st.plotly_chart(plots.state_map(
+                o.mdp, o.q.max(axis=1), f"task {o.task.name}: reward {o.average_return:.1f} "
+                f"(optimal {o.optimal_return:.1f})", kinds=cell_kinds(task_maze(layout, o.task)),
+                policy=as_policy_matrix(o.policy, o.mdp.n_states, o.mdp.n_actions), height=380),
+                key=f"control_mt_policy_{j}")
 
 
 learn_tab, fig_tab, task_tab = st.tabs(["Learn a policy (Alg. 1)", "Steps vs d (Fig 4.8)",
@@ -299,7 +440,11 @@ with fig_tab:
 
 # ---------------------------------------------------------------- §5.4 multi-task
 with task_tab:
-    st.info("Coming next.")
+    maze = _ui.load(choice)[1]
+    if maze is None:
+        st.info("The multi-task tab places goals and danger cells on a maze: pick a maze preset or draw one.")
+    else:
+        multitask_tab(maze)
 
 # ---------------------------------------------------------------- the sweep runs last
 # After every tab has drawn, so the page is usable while it runs; a rerun (any click,

@@ -94,3 +94,21 @@ def rollout_animation(mdp: FiniteMDP, values: np.ndarray, policy: np.ndarray, pa
                       pad=dict(t=10))],
     )
     return fig
+
+
+def task_returns(names: list[str], learned: list[float], optimal: list[float],
+                 title: str = "Average cumulative reward per task") -> go.Figure:
+    """§5.4's figure for each task: the learned greedy policy's average cumulative reward
+    next to the optimal policy's, as grouped bars."""
+    fig = go.Figure([
+        go.Bar(x=names, y=learned, name="learned (shared representation)", marker_color=LEARNED_COLOUR,
+               text=[f"{v:.1f}" for v in learned], textposition="outside"),
+        go.Bar(x=names, y=optimal, name="optimal", marker_color=OPTIMAL_COLOUR,
+               text=[f"{v:.1f}" for v in optimal], textposition="outside"),
+    ])
+    top = max([*learned, *optimal, 1.0])
+    low = min([*learned, *optimal, 0.0])
+    fig.update_layout(title=title, barmode="group", yaxis_title="reward over ≤ 100 steps", height=360,
+                      yaxis_range=[low * 1.15, top * 1.18], margin=dict(l=10, r=10, t=40, b=10),
+                      legend=dict(orientation="h", y=1.0, yanchor="bottom", x=1.0, xanchor="right"))
+    return fig
