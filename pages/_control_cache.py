@@ -17,7 +17,7 @@ import streamlit as st
 
 from pages import _ui
 from rlcore import FiniteMDP, InputError, TransitionTable
-from rlcore.control import HORIZON, GRPIConfig, StepsReport, expected_steps, grpi, optimal_actions, steps_to_goal
+from rlcore.control import HORIZON, GRPIConfig, StepsReport, expected_steps, grpi, steps_to_goal
 from rlcore.control.features import resolve_construction
 
 #: Longest a single computation may hold the server without reporting progress (seconds).
@@ -36,6 +36,14 @@ def unusable(mdp: FiniteMDP) -> str | None:
 
 # ---- the cost model (calibrated on four-room / two-room / three-room, one BLAS thread,
 # a loaded 2-core server; deliberately on the high side) ----------------------------
+
+def solve_seconds(mdp: FiniteMDP) -> float:
+    """The exact optimal policy (policy iteration, :func:`rlcore.optimal_values`) that the
+    page compares against: about 36 s on the 4,514-state three-room here, under a second
+    on open grids of 1,800 cells; quadratic in the states from the three-room, so on the
+    high side for open mazes."""
+    return 1.8e-6 * mdp.n_states ** 2
+
 
 def _dense(S: int) -> float:
     """A dense eigendecomposition of the S x S Laplacian (used up to 1,500 states)."""
@@ -72,7 +80,8 @@ def estimate_seconds(mdp: FiniteMDP, config: GRPIConfig, n_samples: int | None =
     Collection and the sample table grow with ``N x T``; LSPI's ``max_iterations``
     LSTDQ solves cost ``rows x k^2 + k^3`` (``k = A d`` for block features, ``d`` for
     state2vec's, ``rows`` the distinct transitions); the evaluation is ``3 x 100``
-    sparse products; the embedding is per method.  ``n_samples`` overrides the samples
+    sparse products plus :func:`solve_seconds` (``steps_to_goal`` solves the MDP for the
+    optimal figure); the embedding is per method.  ``n_samples`` overrides the samples
     the embedding learns from (the multi-task exploration walks); ``embedding=False``
     leaves it out (features given, as for each task of §5.4).
     """
@@ -86,7 +95,7 @@ def estimate_seconds(mdp: FiniteMDP, config: GRPIConfig, n_samples: int | None =
     params = {**_method_defaults(config.method), **config.kwargs}
     embed = _embedding_seconds(config.method, S, n if n_samples is None else n_samples, config.dim, params) \
         if embedding else 0.0
-    return 0.1 + 1.2e-5 * n + lspi + 1e-6 * S * A * 300 + embed
+    return 0.1 + 1.2e-5 * n + lspi + 1e-6 * S * A * 300 + solve_seconds(mdp) + embed
 
 
 def _method_defaults(method: str) -> dict:
@@ -130,24 +139,36 @@ class Learned:
         return self.q.max(axis=1)
 
 
-def run_grpi(mdp: FiniteMDP, config: GRPIConfig, seed: int, progress=None) -> Learned:
-    """GRPI then §4.3.1's evaluation, with one Generator as the CLI's ``grpi`` command:
-    ``rng = default_rng(seed)``, ``grpi(mdp, config, rng)``, ``steps_to_goal(..., rng)``."""
+def learn_policy(mdp: FiniteMDP, config: GRPIConfig, rng: np.random.Generator, progress=None):
+    """``grpi(mdp, config, rng)``, refused (InputError) when no sample reached the goal."""
     if mdp.terminal.all() or not mdp.terminal.any():
         raise InputError("The maze needs a goal cell and at least one other cell.")
-    rng = np.random.default_rng(seed)
     result = grpi(mdp, config, rng, progress=progress)
-    goal_entries = int(np.count_nonzero(mdp.terminal[result.data.s_next]))
-    if goal_entries == 0:
+    if not mdp.terminal[result.data.s_next].any():
         raise InputError(f"The {config.num_walks} walks of {config.walk_length} steps never reached the goal, so "
                          "the samples say nothing about where it is: collect more (raise N or T).")
+    return result
+
+
+def run_grpi(mdp: FiniteMDP, config: GRPIConfig, seed: int, optimal_policy: np.ndarray, progress=None) -> Learned:
+    """GRPI then §4.3.1's evaluation, with one Generator as the CLI's ``grpi`` command:
+    ``rng = default_rng(seed)``, ``grpi(mdp, config, rng)``, ``steps_to_goal(..., rng)``.
+    ``optimal_policy`` (one action per state, :func:`rlcore.control.optimal_actions`) is
+    drawn and evaluated beside the learned one."""
+    rng = np.random.default_rng(seed)
+    result = learn_policy(mdp, config, rng, progress)
     report = steps_to_goal(mdp, result.policy, rng)
-    best = optimal_actions(mdp)
     visits = np.bincount(result.data.s, minlength=mdp.n_states) + np.bincount(result.data.s_next,
                                                                                 minlength=mdp.n_states)
-    return Learned(result.policy, result.q, report, expected_steps(mdp, result.policy), best,
-                   expected_steps(mdp, best), visits, len(result.data), goal_entries, result.reward_samples,
+    return Learned(result.policy, result.q, report, expected_steps(mdp, result.policy), optimal_policy,
+                   expected_steps(mdp, optimal_policy), visits, len(result.data),
+                   int(np.count_nonzero(mdp.terminal[result.data.s_next])), result.reward_samples,
                    result.iterations, result.converged)
+
+
+def optimal_policy(choice: _ui.EnvChoice) -> np.ndarray:
+    """:func:`rlcore.control.optimal_actions` from the app's cached greedy policy of ``V*``."""
+    return np.argmax(_ui.greedy(choice, "optimal"), axis=1)
 
 
 @st.cache_data(max_entries=64, show_spinner=False)
@@ -158,7 +179,8 @@ def learn(choice: _ui.EnvChoice, config: GRPIConfig, seed: int) -> Learned:
     # empty() together: nothing is left on screen either way.
     bar = st.empty()
     try:
-        return run_grpi(mdp, config, seed, progress=lambda f, msg: bar.progress(min(max(f, 0.0), 1.0), text=msg))
+        return run_grpi(mdp, config, seed, optimal_policy(choice),
+                        progress=lambda f, msg: bar.progress(min(max(f, 0.0), 1.0), text=msg))
     finally:
         bar.empty()
 
@@ -188,8 +210,10 @@ def rollout_path(choice: _ui.EnvChoice, config: GRPIConfig, seed: int, start: in
 def exact_steps(choice: _ui.EnvChoice, config: GRPIConfig, seed: int) -> float:
     """The learned policy's exact average steps to the goal (§4.3.1 step 4), or NaN when
     this run cannot be learned (an InputError: d above the states seen, no goal reached)."""
+    mdp = _ui.load(choice)[0]
     try:
-        return float(run_grpi(_ui.load(choice)[0], config, seed).report.exact_avg_steps)
+        policy = learn_policy(mdp, config, np.random.default_rng(seed)).policy
+        return float(expected_steps(mdp, policy)[~mdp.terminal].mean())
     except InputError:
         return float("nan")
 
@@ -202,8 +226,7 @@ def sweep_point(choice: _ui.EnvChoice, config: GRPIConfig, seed: int) -> float:
 @st.cache_data(max_entries=64, show_spinner=False)
 def optimal_steps(choice: _ui.EnvChoice) -> float:
     mdp = _ui.load(choice)[0]
-    live = ~mdp.terminal
-    return float(expected_steps(mdp, optimal_actions(mdp))[live].mean())
+    return float(expected_steps(mdp, optimal_policy(choice))[~mdp.terminal].mean())
 
 
 def sweep_configs(methods: list[str], dims: list[int], runs: int, base: GRPIConfig, seed: int) -> list[dict]:

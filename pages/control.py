@@ -44,6 +44,11 @@ st.markdown(
     "with the optimal one, computed from the true model."
 )
 problem = cc.unusable(mdp)
+if problem is None and 2 * cc.solve_seconds(mdp) > cc.BUDGET_SECONDS:
+    problem = (f"{choice.label} has {mdp.n_states:,} states: the exact optimal policy this page compares against "
+               f"would take about {2 * cc.solve_seconds(mdp):.0f} s to compute here, over the page's "
+               f"{cc.BUDGET_SECONDS:.0f} s limit. The Control page takes mazes up to about 1,600 cells; run larger "
+               "ones from the command line (python -m rlcore grpi --maze ...).")
 if problem:
     st.error(problem)
     st.stop()

@@ -75,6 +75,12 @@ def test_graph_presets_get_a_clear_message(preset):
     assert any("maze" in e.value for e in at.error)
 
 
+def test_a_maze_too_large_to_solve_on_the_page_is_refused_up_front():
+    at = page(EnvChoice("three-room"))  # 4,514 states: V* alone takes over half a minute
+    assert any("1,600 cells" in e.value for e in at.error)
+    assert not at.get("plotly_chart")
+
+
 def test_learn_shows_rlcore_grpi_for_the_same_config_and_seed():
     at = page(EnvChoice("two-room"))
     set_method(at, "pvf", dim=20, walks=60, length=100, seed=3)

@@ -1,0 +1,156 @@
+"""The Control page's speed: the cost estimate against measured GRPI runs, and the page in Chromium.
+
+Targets (issue 7): GRPI with PVFs on four-room (d = 30, 100 x 100) well under 1 s; the
+page's first visit under 3 s and cached interactions under 1 s (four-room, PVF); no
+interaction over ~10 s without progress, which the page enforces with
+``pages._control_cache.estimate_seconds`` (it refuses runs estimated over 10 s), so the
+estimate must not be far below the measured time.
+
+    /work/.venv/bin/python bench/bench_control_page.py [--browser] [--repeat 3]
+
+Prints, per environment and method, the estimate, the best and median measured time of
+``run_grpi`` (GRPI + evaluation, one BLAS thread) and their ratio; with ``--browser``, the
+wall time of each interaction of a lecturer's visit in headless Chromium at 1280 x 720.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import shutil
+import socket
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+import urllib.request
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent.parent
+sys.path.insert(0, str(ROOT))
+
+import numpy as np  # noqa: E402
+from threadpoolctl import threadpool_limits  # noqa: E402
+
+import rlcore  # noqa: E402
+from pages._control_cache import estimate_seconds, run_grpi  # noqa: E402
+from rlcore.control import GRPIConfig, grpi, optimal_actions  # noqa: E402
+
+CASES = [("four-room", m, 30, 100, 100) for m in ("pvf", "random", "sr", "graphwave", "node2vec", "state2vec", "vgae")]
+CASES += [("four-room", "pvf", 30, 400, 1000), ("four-room", "state2vec", 30, 200, 200),
+          ("four-room", "onehot", None, 100, 100), ("two-room", "struc2vec", 30, 100, 100),
+          ("difficult-rooms", "pvf", 30, 100, 100)]
+
+
+def estimates(repeat: int) -> None:
+    # Warm up imports (gensim) outside the timings.
+    mdp = rlcore.load_env("two-room-small")
+    grpi(mdp, GRPIConfig.of("node2vec", 10, num_walks=5, walk_length=20), np.random.default_rng(9))
+    print(f"{'env':11s} {'method':10s} {'d':>4s} {'N x T':>9s} {'estimate':>9s} {'best':>7s} {'median':>7s} ratio")
+    for env, method, dim, n, t in CASES:
+        mdp = rlcore.load_env(env)
+        config = GRPIConfig.of(method, dim or mdp.n_states, num_walks=n, walk_length=t)
+        guess = estimate_seconds(mdp, config)
+        best = optimal_actions(mdp)  # cached by the page
+        times = []
+        for seed in range(repeat):
+            start = time.perf_counter()
+            try:
+                run_grpi(mdp, config, seed, best)
+            except rlcore.InputError as err:
+                print(f"{env:11s} {method:10s} refused by rlcore: {err}")
+                break
+            times.append(time.perf_counter() - start)
+        if times:
+            print(f"{env:11s} {method:10s} {config.dim:4d} {n * t:9,d} {guess:8.2f}s {min(times):6.2f}s "
+                  f"{statistics.median(times):6.2f}s {guess / statistics.median(times):5.1f}")
+
+
+LAUNCHER = """
+import sys
+sys.path.insert(0, {root!r})
+import streamlit as st
+from pages import _ui
+st.set_page_config(layout="wide")
+_ui.environment_sidebar()
+st.navigation([st.Page({page!r}, title="Control", default=True)]).run()
+"""
+
+
+def browser() -> None:
+    from playwright.sync_api import sync_playwright
+
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        port = s.getsockname()[1]
+    launcher = Path(tempfile.mkdtemp()) / "control_app.py"
+    launcher.write_text(LAUNCHER.format(root=str(ROOT), page=str(ROOT / "pages" / "control.py")))
+    proc = subprocess.Popen([sys.executable, "-m", "streamlit", "run", str(launcher), "--server.headless", "true",
+                             "--server.port", str(port), "--browser.gatherUsageStats", "false"],
+                            cwd=ROOT, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    url = f"http://127.0.0.1:{port}"
+    try:
+        for _ in range(120):
+            try:
+                urllib.request.urlopen(f"{url}/_stcore/health", timeout=2)
+                break
+            except OSError:
+                time.sleep(0.5)
+        with sync_playwright() as p:
+            b = p.chromium.launch(executable_path=shutil.which("chromium"),
+                                  args=["--headless", "--no-sandbox", "--disable-gpu", "--disable-background-networking"])
+            page = b.new_page(viewport={"width": 1280, "height": 720})
+
+            def idle(start: float) -> float:
+                time.sleep(0.15)  # the status widget appears a moment after a click
+                while page.locator("[data-testid=stStatusWidget]").count():
+                    time.sleep(0.03)
+                return time.time() - start
+
+            def arrows(title: str) -> str:
+                return ("() => [...document.querySelectorAll('.js-plotly-plot')].some(el => "
+                        f"(el.layout.title.text || '').includes('{title}') && "
+                        "(el.data || []).some(t => t.name === 'greedy policy'))")
+
+            start = time.time()
+            page.goto(url)
+            page.wait_for_function(arrows("optimal policy"), timeout=60_000)
+            print(f"first visit (optimal policy drawn): {time.time() - start:.2f} s (idle {idle(start):.2f} s)")
+            for label in ("Learn (PVF, d = 30, 100 x 100)", "Learn again (cached)"):
+                start = time.time()
+                page.get_by_role("button", name="Learn", exact=True).click()
+                page.wait_for_function(arrows("learned greedy policy"), timeout=60_000)
+                print(f"{label}: {idle(start):.2f} s")
+            plot = page.locator(".js-plotly-plot").nth(0)
+            plot.scroll_into_view_if_needed()
+            area = plot.locator(".nsewdrag").first.bounding_box()
+            start = time.time()
+            page.mouse.click(area["x"] + area["width"] * 0.85, area["y"] + area["height"] * 0.15)
+            page.get_by_text("rollout from (1,11)").wait_for(timeout=60_000)
+            print(f"click a cell -> new rollout: {idle(start):.2f} s")
+            start = time.time()
+            page.get_by_role("tab", name="Steps vs d (Fig 4.8)").click()
+            page.get_by_role("button", name="Run sweep").click()
+            page.get_by_text("(24 of 24 runs)").wait_for(timeout=120_000)
+            print(f"Fig 4.8 sweep, PVF + random x 4 d x 3 runs: {idle(start):.2f} s")
+            b.close()
+    finally:
+        proc.terminate()
+        proc.wait(timeout=20)
+
+
+def main() -> None:
+    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p.add_argument("--repeat", type=int, default=3)
+    p.add_argument("--browser", action="store_true", help="also time the page in headless Chromium")
+    args = p.parse_args()
+    print(f"load average {os.getloadavg()[0]:.1f} on {os.cpu_count()} cores")
+    with threadpool_limits(1, user_api="blas"):
+        estimates(args.repeat)
+    if args.browser:
+        browser()
+
+
+if __name__ == "__main__":
+    main()
