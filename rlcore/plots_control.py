@@ -66,8 +66,9 @@ def coverage_map(mdp: FiniteMDP, visits: np.ndarray, title: str, kinds: np.ndarr
 def rollout_animation(mdp: FiniteMDP, values: np.ndarray, policy: np.ndarray, path: np.ndarray, title: str,
                       kinds: np.ndarray | None = None, duration_ms: int = 200, height: int = 460) -> go.Figure:
     """One rollout ``path`` (states, start first) animated over the value map with the
-    arrows of ``policy`` (``S x A``, as :func:`rlcore.plots.state_map`): frame ``t`` shows the agent after ``t`` steps and the trail so far.
-    Play / pause and the slider run in the browser."""
+    arrows of ``policy`` (``S x A``, as :func:`rlcore.plots.state_map`): frame ``t`` shows
+    the agent after ``t`` steps and the trail so far.  Play / pause and the slider run in
+    the browser."""
     fig = state_map(mdp, values, title, height=height, kinds=kinds, policy=policy)
     xs, ys = mdp.coords[path, 1].astype(float), mdp.coords[path, 0].astype(float)
     fig.add_trace(go.Scatter(x=xs[:1], y=ys[:1], mode="lines", line=dict(color=AGENT_COLOUR, width=3),
@@ -76,24 +77,25 @@ def rollout_animation(mdp: FiniteMDP, values: np.ndarray, policy: np.ndarray, pa
                              marker=dict(size=18, color=AGENT_COLOUR, line=dict(width=2, color="white")),
                              hoverinfo="skip", showlegend=False, name="agent"))
     trail, agent = len(fig.data) - 2, len(fig.data) - 1
-    # A failed move repeats a cell of the path: the agent stays put for that frame.
-    fig.frames = [go.Frame(data=[go.Scatter(x=xs[: t + 1], y=ys[: t + 1]), go.Scatter(x=xs[t:t + 1], y=ys[t:t + 1])],
-                           traces=[trail, agent], name=str(t)) for t in range(len(path))]
+    # A failed move repeats a cell of the path: the agent stays put for that frame.  Frames
+    # as plain dicts given to the constructor: plotly validates them ten times faster so.
+    frames = [dict(data=[dict(type="scatter", x=xs[: t + 1], y=ys[: t + 1]),
+                         dict(type="scatter", x=xs[t:t + 1], y=ys[t:t + 1])], traces=[trail, agent], name=str(t))
+              for t in range(len(path))]
     steps = [dict(method="animate", label=str(t),
                   args=[[str(t)], dict(mode="immediate", frame=dict(duration=0, redraw=False),
                                        transition=dict(duration=0))]) for t in range(len(path))]
-    fig.update_layout(
+    play = dict(label="▶ play", method="animate",
+                args=[None, dict(frame=dict(duration=duration_ms, redraw=False), transition=dict(duration=0),
+                                 fromcurrent=True)])
+    pause = dict(label="❚❚ pause", method="animate",
+                 args=[[None], dict(mode="immediate", frame=dict(duration=0, redraw=False), transition=dict(duration=0))])
+    layout = fig.layout.to_plotly_json() | dict(
         updatemenus=[dict(type="buttons", direction="left", x=0.0, y=-0.02, xanchor="left", yanchor="top",
-                          buttons=[dict(label="▶ play", method="animate",
-                                        args=[None, dict(frame=dict(duration=duration_ms, redraw=False),
-                                                         transition=dict(duration=0), fromcurrent=True)]),
-                                   dict(label="❚❚ pause", method="animate",
-                                        args=[[None], dict(mode="immediate", frame=dict(duration=0, redraw=False),
-                                                           transition=dict(duration=0))])])],
+                          buttons=[play, pause])],
         sliders=[dict(active=0, steps=steps, x=0.2, y=-0.02, len=0.8, currentvalue=dict(prefix="step "),
-                      pad=dict(t=10))],
-    )
-    return fig
+                      pad=dict(t=10))])
+    return go.Figure(data=fig.data, layout=layout, frames=frames)
 
 
 def task_returns(names: list[str], learned: list[float], optimal: list[float],
