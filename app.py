@@ -27,11 +27,15 @@ def home():
         "each change moves the values; every page then uses it.\n"
         "- **Representations**: pick a representation and a dimension; compare the fitted and the true values, "
         "the error against the dimension, a 2-D PCA of the features and the basis functions themselves.\n"
+        "- **Control (GRPI)**: learn a policy from a few random walks (Alg. 1: samples, then a representation, "
+        "then LSPI), its steps to the goal beside the optimal policy's; Fig 4.8 on a small scale; several tasks "
+        "sharing one state2vec representation (§5.4).\n"
         "- **Credit assignment**: TD(0), TD(λ) and expected traces ET(λ) learning from the same episodes, "
         "animated side by side, and the multi-chain of Chapter 6.\n"
-        "- **Studies**: the thesis's figures and tables recomputed, its claim beside the measured result.\n\n"
+        "- **Studies**: the thesis's figures and tables recomputed, its claim beside the measured result.\n"
+        "- **Deep traces**: online Q(λ) against QET(λ) on MinAtar games (needs the optional JAX stack).\n\n"
         "Pick an environment in the sidebar: a preset of the thesis, a maze you draw or paste, or a maze file; "
-        "or follow the **Guided tour**, six steps through the thesis for a class. "
+        "or follow the **Guided tour**, one walkthrough per chapter for a class. "
         "*Share this view* in the sidebar gives a link to exactly what you see, also as a lecture view "
         "without controls."
     )
@@ -43,6 +47,7 @@ PAGES = [
     st.Page("pages/maze.py", title="Maze & values", icon=":material/grid_on:"),
     st.Page("pages/editor.py", title="Maze editor", icon=":material/edit_square:"),
     st.Page("pages/representations.py", title="Representations", icon=":material/extension:"),
+    st.Page("pages/control.py", title="Control (GRPI)", icon=":material/route:"),
     st.Page("pages/credit.py", title="Credit assignment", icon=":material/hourglass_top:"),
     st.Page("pages/studies.py", title="Studies", icon=":material/bar_chart:"),
     st.Page("pages/deep.py", title="Deep traces", icon=":material/neurology:"),
