@@ -18,8 +18,8 @@ from .control import (
     rollout_returns, rollout_steps, state_action_features, states_seen, steps_to_goal, tabular_q_learning,
 )
 from .control.multitask import (
-    FOUR_ROOM_TASKS, MultiTaskResult, Task, TaskOutcome, exploration_mdp, four_room, run_tasks, section54_config,
-    shared_features, task_maze, task_mdps,
+    FOUR_ROOM_TASKS, MultiTaskResult, Task, TaskOutcome, exploration_mdp, four_room, optimal_return, run_tasks,
+    section54_config, shared_features, task_maze, task_mdp, task_mdps,
 )
 from .environments import (
     MAZE_PRESETS, PRESETS, graph_mdp, load_env, load_maze, low_stretch_tree, multichain_mdp,

@@ -42,6 +42,7 @@ same exploratory walks and the same per-task samples (paired).
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import lru_cache
 from typing import Any
 
 import numpy as np
@@ -117,9 +118,23 @@ def exploration_mdp(maze: Maze, dynamics: GridDynamics = GridDynamics()) -> Fini
     return maze_to_mdp(neutral_layout(maze), dynamics)
 
 
+@lru_cache(maxsize=64)
+def task_mdp(maze: Maze, task: Task, dynamics: GridDynamics = GridDynamics()) -> FiniteMDP:
+    """Task ``task``'s MDP, with the state indexing of ``maze`` (non-wall cells, row-major);
+    cached (all three arguments are frozen)."""
+    return maze_to_mdp(task_maze(maze, task), dynamics)
+
+
 def task_mdps(maze: Maze, tasks: tuple[Task, ...], dynamics: GridDynamics = GridDynamics()) -> list[FiniteMDP]:
-    """One MDP per task, all with the state indexing of ``maze`` (non-wall cells, row-major)."""
-    return [maze_to_mdp(task_maze(maze, task), dynamics) for task in tasks]
+    """One MDP per task, all with the same state indexing."""
+    return [task_mdp(maze, task, dynamics) for task in tasks]
+
+
+@lru_cache(maxsize=64)
+def optimal_return(maze: Maze, task: Task, dynamics: GridDynamics = GridDynamics(), horizon: int = HORIZON) -> float:
+    """The optimal policy's exact average cumulative reward on a task (cached: a reference line)."""
+    mdp = task_mdp(maze, task, dynamics)
+    return average_return(mdp, optimal_actions(mdp), horizon)
 
 
 def four_room() -> tuple[Maze, tuple[Task, ...]]:
@@ -208,5 +223,5 @@ def run_tasks(maze: Maze, tasks: tuple[Task, ...], config: GRPIConfig, rng: np.r
     for task, mdp, task_rng in zip(tasks, mdps, task_rngs):
         result = grpi(mdp, config, task_rng, features=features)
         outcomes.append(TaskOutcome(task, mdp, result, average_return(mdp, result.policy, horizon),
-                                    average_return(mdp, optimal_actions(mdp), horizon)))
+                                    optimal_return(maze, task, dynamics, horizon)))
     return MultiTaskResult(features, tuple(outcomes))

@@ -65,6 +65,8 @@ N_RUNS, QUICK_RUNS = 20, 2
 PQ_PAIRS = ((1.0, 4.0), (1.0, 1.0), (4.0, 1.0), (1.0, 0.25), (0.25, 4.0))
 QUICK_PQ = ((1.0, 4.0), (1.0, 0.25))
 PQ_DIMS = (10, 20, 30, 40, 50)
+#: ``quick``: struc2vec with 2 walks per state instead of 10 (its skip-gram dominates a run).
+QUICK_PARAMS = {"struc2vec": {"num_walks": 2}}
 #: The reference row's method (at ``d = |S|``: tabular LSPI on the same ``D``).
 ONEHOT = "onehot"
 
@@ -165,6 +167,9 @@ def good_from(dims: list[int], curve: list[dict], optimal: float, tolerance: flo
     return good
 
 
+#: The default of every reading (the keyword defaults of :func:`grpi_steps`).
+DEFAULT_READING = {"laplacian": "combinatorial", "graph": "estimated", "sampling": "auto", "epsilon": 0.01,
+                   "max_iterations": 20, "graph_nodes": "accessible"}
 #: "Good" in the verdicts: within this many steps of the optimal policy's average.
 GOOD_TOLERANCE = 2.0
 
@@ -178,7 +183,9 @@ def run_fig48(quick: bool = False, seed: int = 0, n_runs: int | None = None, met
     dims = list(dims or (QUICK_DIMS if quick else DIMS))
     seeds = run_seeds(seed, n_runs)
     configs = grid(env=envs, method=methods, dim=dims, seed=seeds)
-    results = run_sweep(grpi_steps, [dict(c, **reading) for c in configs], n_jobs=n_jobs)
+    quick_params = QUICK_PARAMS if quick else {}
+    results = run_sweep(grpi_steps, [dict(c, params=quick_params.get(c["method"]), **reading) for c in configs],
+                        n_jobs=n_jobs)
     out = {}
     for env in envs:
         refs = _references(env, seeds, n_jobs, **reading)
@@ -191,10 +198,8 @@ def run_fig48(quick: bool = False, seed: int = 0, n_runs: int | None = None, met
                     "good_from": {m: good_from(dims, curves[m], refs["optimal"], GOOD_TOLERANCE) for m in methods}}
     return {"dims": dims, "methods": list(methods), "envs": out, "seeds": seeds,
             "settings": {"n_runs": n_runs, "seed": seed, "num_walks": 100, "walk_length": 100, "on_goal": "reset",
-                         "node2vec": {"p": 1.0, "q": 4.0}, "horizon": 100, "good_tolerance": GOOD_TOLERANCE,
-                         "reading": {k: v for k, v in dict(laplacian="combinatorial", graph="estimated",
-                                                           sampling="auto", epsilon=0.01, max_iterations=20,
-                                                           graph_nodes="accessible", **reading).items()}}}
+                         "node2vec": {"p": 1.0, "q": 4.0}, "horizon": 100, "quick_params": quick_params, "good_tolerance": GOOD_TOLERANCE,
+                         "reading": {**DEFAULT_READING, **reading}}}
 
 
 #: The readings run both ways, as (name, methods it affects, {parameter: non-default value}).
