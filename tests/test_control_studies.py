@@ -136,3 +136,12 @@ def test_fig5x_quick_data_is_well_formed_and_reproducible():
         for x, point in enumerate(diff):
             assert point["mean"] == pytest.approx(d58["curves"]["state2vec"][x]["mean"] - d58["curves"][arm][x]["mean"])
     assert get_study("fig5.8").figure(d58).data
+
+
+def test_lspi_readings_share_one_representation_and_the_default_matches_a_plain_run():
+    readings = {"default": {}, "eps 0.1": {"epsilon": 0.1}}
+    both = ch5_multitask.multitask_returns("state2vec", 8, seed=2, n_walks=10, params={"epochs": 1}, tasks=("a",),
+                                           lspi_readings=readings)
+    plain = ch5_multitask.multitask_returns("state2vec", 8, seed=2, n_walks=10, params={"epochs": 1}, tasks=("a",))
+    assert both["default"] == plain
+    assert set(both) == set(readings)

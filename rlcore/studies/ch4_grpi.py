@@ -207,18 +207,22 @@ READINGS = (
     ("normalised Laplacian", ("pvf",), {"laplacian": "normalized"}),
     ("all cells (walls as isolated nodes)", ("pvf",), {"graph_nodes": "all cells"}),
     ("all cells, normalised Laplacian", ("pvf",), {"graph_nodes": "all cells", "laplacian": "normalized"}),
-    ("true graph", ("pvf", "node2vec", "vgae"), {"graph": "true"}),
+    ("true graph", ("pvf", "node2vec"), {"graph": "true"}),
     ("random-policy samples for node2vec", ("node2vec",), {"sampling": "random"}),
-    ("LSPI eps = 0.1", ("pvf", "node2vec", "vgae"), {"epsilon": 0.1}),
-    ("LSPI cap 100 iterations", ("pvf", "node2vec", "vgae"), {"max_iterations": 100}),
+    ("LSPI eps = 0.1", ("pvf", "node2vec"), {"epsilon": 0.1}),
+    ("LSPI cap 100 iterations", ("pvf", "node2vec"), {"max_iterations": 100}),
 )
+
+
+#: Runs per reading (the first 10 of Fig 4.8's 20: ``run_seeds`` makes them a prefix).
+READING_RUNS = 10
 
 
 def run_readings(quick: bool = False, seed: int = 0, n_runs: int | None = None, n_jobs: int = -1) -> dict:
     """Each reading of :data:`READINGS` on the methods it affects, next to the default."""
-    n_runs = n_runs or (QUICK_RUNS if quick else N_RUNS)
+    n_runs = n_runs or (QUICK_RUNS if quick else READING_RUNS)
     dims = QUICK_DIMS if quick else DIMS
-    base = run_fig48(quick, seed, n_runs, methods=("pvf", "node2vec", "vgae"), dims=dims, n_jobs=n_jobs)
+    base = run_fig48(quick, seed, n_runs, methods=("pvf", "node2vec"), dims=dims, n_jobs=n_jobs)
     variants = {}
     for name, methods, reading in READINGS[:2] if quick else READINGS:
         variants[name] = {"reading": reading,

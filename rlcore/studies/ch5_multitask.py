@@ -25,7 +25,8 @@ from the same exploratory walks (node2vec from the graph they trace, with its ow
   ``"node2vec, d / 4 per action"`` gives node2vec the same number of weights.
 
 Readings (named parameters of :func:`multitask_returns`): LSPI's ``epsilon`` (0.01 or
-the thesis group's 0.1) and ``max_iterations`` (20 or 100), run both ways in Fig 5.7.
+the thesis group's 0.1) and ``max_iterations`` (20 or 100), run both ways in Fig 5.7 on
+the same representation and samples of each run.
 """
 
 from __future__ import annotations
@@ -54,17 +55,29 @@ LSPI_READINGS = {"default (eps 0.01, cap 20)": {}, "eps 0.1": {"epsilon": 0.1}, 
 
 
 def multitask_returns(method: str, dim: int, seed: int, n_walks: int = 300, params: dict | None = None,
-                      tasks: tuple = TASKS, epsilon: float = 0.01, max_iterations: int = 20) -> dict:
+                      tasks: tuple = TASKS, epsilon: float = 0.01, max_iterations: int = 20,
+                      lspi_readings: dict | None = None) -> dict:
     """One run: the representation from ``n_walks`` exploratory walks, LSPI per task;
-    ``{task: {"return", "optimal", "iterations", "converged"}}``."""
+    ``{task: {"return", "optimal", "iterations", "converged"}}``.
+
+    With ``lspi_readings`` (``{name: {"epsilon": ..., "max_iterations": ...}}``) every
+    reading reuses the one representation and the same per-task samples:
+    ``{name: {task: ...}}``.
+    """
     maze, all_tasks = four_room()
     chosen = tuple(t for t in all_tasks if t.name in tasks)
     graph = {"graph": "estimated"} if method == "node2vec" else {}
-    config = section54_config(method, dim, params, epsilon=epsilon, max_iterations=max_iterations, **graph)
-    result = run_tasks(maze, chosen, config, np.random.default_rng(seed), n_walks=n_walks)
-    return {o.task.name: {"return": o.average_return, "optimal": o.optimal_return,
-                          "iterations": o.result.iterations, "converged": o.result.converged}
-            for o in result.outcomes}
+    readings = lspi_readings or {"": {"epsilon": epsilon, "max_iterations": max_iterations}}
+    out, features = {}, None
+    for name, reading in readings.items():
+        config = section54_config(method, dim, params, **{"epsilon": epsilon, "max_iterations": max_iterations,
+                                                          **reading, **graph})
+        result = run_tasks(maze, chosen, config, np.random.default_rng(seed), n_walks=n_walks, features=features)
+        features = result.features
+        out[name] = {o.task.name: {"return": o.average_return, "optimal": o.optimal_return,
+                                   "iterations": o.result.iterations, "converged": o.result.converged}
+                     for o in result.outcomes}
+    return out if lspi_readings else out[""]
 
 
 def _stats(values) -> dict:
@@ -116,11 +129,13 @@ def run_fig57(quick: bool = False, seed: int = 0, n_runs: int | None = None, n_j
     n_runs = n_runs or (QUICK_RUNS if quick else N_RUNS)
     dims = list(QUICK_DIMS if quick else DIMS)
     seeds = run_seeds(seed, n_runs)
+    chosen = dict(list(LSPI_READINGS.items())[:1] if quick else LSPI_READINGS)
+    runs = _sweep("dim", dims, dict(method="state2vec", params=_quick_params("state2vec", quick),
+                                    lspi_readings=chosen), seeds, n_jobs)
     readings = {}
-    for name, reading in (list(LSPI_READINGS.items())[:1] if quick else LSPI_READINGS.items()):
-        runs = _sweep("dim", dims, dict(method="state2vec", params=_quick_params("state2vec", quick), **reading),
-                      seeds, n_jobs)
-        curves = {t: _curve(runs, t) for t in TASKS}
+    for name, reading in chosen.items():
+        at = [[r[name] for r in runs_at] for runs_at in runs]
+        curves = {t: _curve(at, t) for t in TASKS}
         readings[name] = {"reading": reading, "curves": curves,
                           "max_reward_from": {t: _first_good(dims, c) for t, c in curves.items()}}
     return {"dims": dims, "readings": readings, "seeds": seeds,
