@@ -279,7 +279,8 @@ def _reference_lines(fig, x, data, row, col, show):
 
 def fig48_figure(data: dict) -> go.Figure:
     envs = list(data["envs"])
-    titles = [f"{e}: {k}" for e in envs for k in ("exact expected steps", "sampled rollouts")]
+    titles = [f"{e} ({data['envs'][e]['n_states']} states; larger d undefined): {k}" for e in envs
+              for k in ("exact expected steps", "sampled rollouts")]
     fig = make_subplots(rows=len(envs), cols=2, subplot_titles=titles, shared_yaxes=True)
     for i, env in enumerate(envs, start=1):
         d = data["envs"][env]
