@@ -181,7 +181,7 @@ def _optimal(fig, x, curve, row, col, show):
 
 def _task_panels(x, curves_by_name: dict, xlabel: str, title: str) -> go.Figure:
     fig = make_subplots(rows=1, cols=len(TASKS), shared_yaxes=True, subplot_titles=[
-        f"task ({t.name}): {t.description}"[:48] for t in FOUR_ROOM_TASKS])
+        f"task ({t.name}): goal {t.goals[0]}, {len(t.dangers)} danger" for t in FOUR_ROOM_TASKS])
     for j, task in enumerate(TASKS, start=1):
         for k, (name, curves) in enumerate(curves_by_name.items()):
             _line(fig, x, curves[task], name, PALETTE[k % len(PALETTE)], 1, j, show=j == 1, dash=None if k == 0 else "dash")
