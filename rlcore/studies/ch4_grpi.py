@@ -175,10 +175,11 @@ GOOD_TOLERANCE = 2.0
 
 
 def run_fig48(quick: bool = False, seed: int = 0, n_runs: int | None = None, methods: tuple | None = None,
-              dims: tuple | None = None, envs: tuple = ENVS, n_jobs: int = -1, **reading) -> dict:
+              dims: tuple | None = None, envs: tuple = ENVS, n_jobs: int | None = None, **reading) -> dict:
     """Fig 4.8: every method x d x environment x run through ``run_sweep`` (``reading``: the
     named readings of :func:`grpi_steps`)."""
     n_runs = n_runs or (QUICK_RUNS if quick else N_RUNS)
+    n_jobs = n_jobs or (1 if quick else -1)   # quick: no worker start-up
     methods = tuple(methods or METHODS)
     dims = list(dims or (QUICK_DIMS if quick else DIMS))
     seeds = run_seeds(seed, n_runs)
@@ -218,9 +219,10 @@ READINGS = (
 READING_RUNS = 10
 
 
-def run_readings(quick: bool = False, seed: int = 0, n_runs: int | None = None, n_jobs: int = -1) -> dict:
+def run_readings(quick: bool = False, seed: int = 0, n_runs: int | None = None, n_jobs: int | None = None) -> dict:
     """Each reading of :data:`READINGS` on the methods it affects, next to the default."""
     n_runs = n_runs or (QUICK_RUNS if quick else READING_RUNS)
+    n_jobs = n_jobs or (1 if quick else -1)
     dims = QUICK_DIMS if quick else DIMS
     base = run_fig48(quick, seed, n_runs, methods=("pvf", "node2vec"), dims=dims, n_jobs=n_jobs)
     variants = {}
@@ -232,9 +234,10 @@ def run_readings(quick: bool = False, seed: int = 0, n_runs: int | None = None, 
 
 
 def run_pq(quick: bool = False, seed: int = 0, n_runs: int | None = None, env: str = "two-room",
-           pairs: tuple | None = None, n_jobs: int = -1) -> dict:
+           pairs: tuple | None = None, n_jobs: int | None = None) -> dict:
     """Fig 4.10: node2vec with several ``(p, q)``, collection by the biased walk and by the random policy."""
     n_runs = n_runs or (QUICK_RUNS if quick else N_RUNS)
+    n_jobs = n_jobs or (1 if quick else -1)   # quick: no worker start-up
     pairs = tuple(pairs or (QUICK_PQ if quick else PQ_PAIRS))
     dims = list(QUICK_DIMS if quick else PQ_DIMS)
     seeds = run_seeds(seed, n_runs)

@@ -111,8 +111,9 @@ def _quick_params(method: str, quick: bool) -> dict:
     return dict(QUICK_EPOCHS[method]) if quick else {}
 
 
-def run_fig56(quick: bool = False, seed: int = 0, n_runs: int | None = None, n_jobs: int = -1) -> dict:
+def run_fig56(quick: bool = False, seed: int = 0, n_runs: int | None = None, n_jobs: int | None = None) -> dict:
     n_runs = n_runs or (QUICK_RUNS if quick else N_RUNS)
+    n_jobs = n_jobs or (1 if quick else -1)   # quick: no worker start-up
     walks = list(QUICK_WALKS if quick else WALKS)
     seeds = run_seeds(seed, n_runs)
     dim = 25 if quick else 100
@@ -125,8 +126,9 @@ def run_fig56(quick: bool = False, seed: int = 0, n_runs: int | None = None, n_j
                          "lspi_samples": "50 episodes <= 200 steps", "horizon": 100, "good_gap": GOOD_GAP}}
 
 
-def run_fig57(quick: bool = False, seed: int = 0, n_runs: int | None = None, n_jobs: int = -1) -> dict:
+def run_fig57(quick: bool = False, seed: int = 0, n_runs: int | None = None, n_jobs: int | None = None) -> dict:
     n_runs = n_runs or (QUICK_RUNS if quick else N_RUNS)
+    n_jobs = n_jobs or (1 if quick else -1)   # quick: no worker start-up
     dims = list(QUICK_DIMS if quick else DIMS)
     seeds = run_seeds(seed, n_runs)
     chosen = dict(list(LSPI_READINGS.items())[:1] if quick else LSPI_READINGS)
@@ -143,8 +145,9 @@ def run_fig57(quick: bool = False, seed: int = 0, n_runs: int | None = None, n_j
                          "state2vec_discount": 0.8, "horizon": 100, "good_gap": GOOD_GAP}}
 
 
-def run_fig58(quick: bool = False, seed: int = 0, n_runs: int | None = None, n_jobs: int = -1) -> dict:
+def run_fig58(quick: bool = False, seed: int = 0, n_runs: int | None = None, n_jobs: int | None = None) -> dict:
     n_runs = n_runs or (QUICK_RUNS if quick else N_RUNS)
+    n_jobs = n_jobs or (1 if quick else -1)   # quick: no worker start-up
     dims = list(QUICK_DIMS if quick else COMPARE_DIMS)
     seeds = run_seeds(seed, n_runs)
     arms = {"state2vec": ("state2vec", dims), "node2vec": ("node2vec", dims),
