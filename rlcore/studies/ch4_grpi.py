@@ -65,6 +65,8 @@ N_RUNS, QUICK_RUNS = 20, 2
 PQ_PAIRS = ((1.0, 4.0), (1.0, 1.0), (4.0, 1.0), (1.0, 0.25), (0.25, 4.0))
 QUICK_PQ = ((1.0, 4.0), (1.0, 0.25))
 PQ_DIMS = (10, 20, 30, 40, 50)
+#: ``quick``: struc2vec with 2 walks per state instead of 10 (its skip-gram dominates a run).
+QUICK_PARAMS = {"struc2vec": {"num_walks": 2}}
 #: The reference row's method (at ``d = |S|``: tabular LSPI on the same ``D``).
 ONEHOT = "onehot"
 
@@ -165,20 +167,26 @@ def good_from(dims: list[int], curve: list[dict], optimal: float, tolerance: flo
     return good
 
 
+#: The default of every reading (the keyword defaults of :func:`grpi_steps`).
+DEFAULT_READING = {"laplacian": "combinatorial", "graph": "estimated", "sampling": "auto", "epsilon": 0.01,
+                   "max_iterations": 20, "graph_nodes": "accessible"}
 #: "Good" in the verdicts: within this many steps of the optimal policy's average.
 GOOD_TOLERANCE = 2.0
 
 
 def run_fig48(quick: bool = False, seed: int = 0, n_runs: int | None = None, methods: tuple | None = None,
-              dims: tuple | None = None, envs: tuple = ENVS, n_jobs: int = -1, **reading) -> dict:
+              dims: tuple | None = None, envs: tuple = ENVS, n_jobs: int | None = None, **reading) -> dict:
     """Fig 4.8: every method x d x environment x run through ``run_sweep`` (``reading``: the
     named readings of :func:`grpi_steps`)."""
     n_runs = n_runs or (QUICK_RUNS if quick else N_RUNS)
+    n_jobs = n_jobs or (1 if quick else -1)   # quick: no worker start-up
     methods = tuple(methods or METHODS)
     dims = list(dims or (QUICK_DIMS if quick else DIMS))
     seeds = run_seeds(seed, n_runs)
     configs = grid(env=envs, method=methods, dim=dims, seed=seeds)
-    results = run_sweep(grpi_steps, [dict(c, **reading) for c in configs], n_jobs=n_jobs)
+    quick_params = QUICK_PARAMS if quick else {}
+    results = run_sweep(grpi_steps, [dict(c, params=quick_params.get(c["method"]), **reading) for c in configs],
+                        n_jobs=n_jobs)
     out = {}
     for env in envs:
         refs = _references(env, seeds, n_jobs, **reading)
@@ -191,10 +199,8 @@ def run_fig48(quick: bool = False, seed: int = 0, n_runs: int | None = None, met
                     "good_from": {m: good_from(dims, curves[m], refs["optimal"], GOOD_TOLERANCE) for m in methods}}
     return {"dims": dims, "methods": list(methods), "envs": out, "seeds": seeds,
             "settings": {"n_runs": n_runs, "seed": seed, "num_walks": 100, "walk_length": 100, "on_goal": "reset",
-                         "node2vec": {"p": 1.0, "q": 4.0}, "horizon": 100, "good_tolerance": GOOD_TOLERANCE,
-                         "reading": {k: v for k, v in dict(laplacian="combinatorial", graph="estimated",
-                                                           sampling="auto", epsilon=0.01, max_iterations=20,
-                                                           graph_nodes="accessible", **reading).items()}}}
+                         "node2vec": {"p": 1.0, "q": 4.0}, "horizon": 100, "quick_params": quick_params, "good_tolerance": GOOD_TOLERANCE,
+                         "reading": {**DEFAULT_READING, **reading}}}
 
 
 #: The readings run both ways, as (name, methods it affects, {parameter: non-default value}).
@@ -202,18 +208,23 @@ READINGS = (
     ("normalised Laplacian", ("pvf",), {"laplacian": "normalized"}),
     ("all cells (walls as isolated nodes)", ("pvf",), {"graph_nodes": "all cells"}),
     ("all cells, normalised Laplacian", ("pvf",), {"graph_nodes": "all cells", "laplacian": "normalized"}),
-    ("true graph", ("pvf", "node2vec", "vgae"), {"graph": "true"}),
+    ("true graph", ("pvf", "node2vec"), {"graph": "true"}),
     ("random-policy samples for node2vec", ("node2vec",), {"sampling": "random"}),
-    ("LSPI eps = 0.1", ("pvf", "node2vec", "vgae"), {"epsilon": 0.1}),
-    ("LSPI cap 100 iterations", ("pvf", "node2vec", "vgae"), {"max_iterations": 100}),
+    ("LSPI eps = 0.1", ("pvf", "node2vec"), {"epsilon": 0.1}),
+    ("LSPI cap 100 iterations", ("pvf", "node2vec"), {"max_iterations": 100}),
 )
 
 
-def run_readings(quick: bool = False, seed: int = 0, n_runs: int | None = None, n_jobs: int = -1) -> dict:
+#: Runs per reading (the first 10 of Fig 4.8's 20: ``run_seeds`` makes them a prefix).
+READING_RUNS = 10
+
+
+def run_readings(quick: bool = False, seed: int = 0, n_runs: int | None = None, n_jobs: int | None = None) -> dict:
     """Each reading of :data:`READINGS` on the methods it affects, next to the default."""
-    n_runs = n_runs or (QUICK_RUNS if quick else N_RUNS)
+    n_runs = n_runs or (QUICK_RUNS if quick else READING_RUNS)
+    n_jobs = n_jobs or (1 if quick else -1)
     dims = QUICK_DIMS if quick else DIMS
-    base = run_fig48(quick, seed, n_runs, methods=("pvf", "node2vec", "vgae"), dims=dims, n_jobs=n_jobs)
+    base = run_fig48(quick, seed, n_runs, methods=("pvf", "node2vec"), dims=dims, n_jobs=n_jobs)
     variants = {}
     for name, methods, reading in READINGS[:2] if quick else READINGS:
         variants[name] = {"reading": reading,
@@ -223,9 +234,10 @@ def run_readings(quick: bool = False, seed: int = 0, n_runs: int | None = None, 
 
 
 def run_pq(quick: bool = False, seed: int = 0, n_runs: int | None = None, env: str = "two-room",
-           pairs: tuple | None = None, n_jobs: int = -1) -> dict:
+           pairs: tuple | None = None, n_jobs: int | None = None) -> dict:
     """Fig 4.10: node2vec with several ``(p, q)``, collection by the biased walk and by the random policy."""
     n_runs = n_runs or (QUICK_RUNS if quick else N_RUNS)
+    n_jobs = n_jobs or (1 if quick else -1)   # quick: no worker start-up
     pairs = tuple(pairs or (QUICK_PQ if quick else PQ_PAIRS))
     dims = list(QUICK_DIMS if quick else PQ_DIMS)
     seeds = run_seeds(seed, n_runs)
@@ -270,7 +282,8 @@ def _reference_lines(fig, x, data, row, col, show):
 
 def fig48_figure(data: dict) -> go.Figure:
     envs = list(data["envs"])
-    titles = [f"{e}: {k}" for e in envs for k in ("exact expected steps", "sampled rollouts")]
+    titles = [f"{e} ({data['envs'][e]['n_states']} states; larger d undefined): {k}" for e in envs
+              for k in ("exact expected steps", "sampled rollouts")]
     fig = make_subplots(rows=len(envs), cols=2, subplot_titles=titles, shared_yaxes=True)
     for i, env in enumerate(envs, start=1):
         d = data["envs"][env]
