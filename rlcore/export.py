@@ -1,0 +1,446 @@
+"""Exports for slides and handouts: figures as PNG / SVG, their data as CSV, the credit
+animation as a GIF, and a view's settings as a JSON document.
+
+Static images are drawn by plotly.js itself in the system's Chromium, driven by kaleido
+(>= 1.0, through choreographer): the same renderer as ``fig.to_image``, pointed at an
+installed browser (:func:`chromium_path`) and never downloading one.  It works offline:
+plotly.js comes from the plotly package and MathJax is off (no figure here uses LaTeX).
+One browser is kept open per process (:func:`figure_image`), so only the first export pays
+for Chromium's start.
+
+The GIF does not go through the browser: each frame's value maps are coloured with numpy
+(the figures' Viridis scale, the same walls) and written by Pillow, a few milliseconds per
+frame.
+
+No Streamlit here: the app (pages/_export.py) and the CLI (``python -m rlcore export``) both
+call these functions.
+"""
+
+from __future__ import annotations
+
+import asyncio
+import atexit
+import csv
+import io
+import json
+import math
+import os
+import shutil
+import threading
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import plotly.graph_objects as go
+
+from .errors import InputError
+
+#: Presentation size of an exported figure (pixels, 16:9) and the largest accepted.
+PRESENTATION = (1600, 900)
+MAX_SIDE = 4000
+MAX_SCALE = 4.0
+FORMATS = ("png", "svg")
+#: Seconds one figure may take to render (a cold start of Chromium included).
+RENDER_TIMEOUT = 90.0
+#: Where Chromium is looked for, after the ``RLCORE_CHROMIUM`` and ``BROWSER_PATH`` variables.
+CHROMIUM_CANDIDATES = ("chromium", "chromium-browser", "/usr/bin/chromium", "google-chrome", "chrome")
+
+
+def chromium_path() -> str | None:
+    """The installed Chromium to render with (``RLCORE_CHROMIUM``, ``BROWSER_PATH``, then the
+    usual names on ``PATH``), or None.  Never a browser of kaleido's own download."""
+    for name in (os.environ.get("RLCORE_CHROMIUM"), os.environ.get("BROWSER_PATH"), *CHROMIUM_CANDIDATES):
+        if not name:
+            continue
+        found = shutil.which(name)
+        if found and Path(found).is_file():
+            return found
+    return None
+
+
+class _Renderer:
+    """One kaleido browser on its own event-loop thread, shared by every caller of the process.
+
+    kaleido's own sync server hands results back through one queue, so two threads (two
+    Streamlit sessions) could swap them, and it waits forever if the browser dies; here calls
+    are serialised by a lock, each waits at most ``timeout``, and a failure closes the browser
+    so the next call starts a fresh one.
+    """
+
+    def __init__(self):
+        self._lock = threading.Lock()
+        self._loop = None
+        self._kaleido = None
+
+    def _start(self) -> None:
+        import kaleido  # imported here: the CSV, GIF and settings exports need no browser
+
+        path = chromium_path()
+        if path is None:
+            raise InputError("Image export needs Chromium (e.g. `apt-get install chromium`), or its path in "
+                             "RLCORE_CHROMIUM; none was found.")
+        self._loop = asyncio.new_event_loop()
+        threading.Thread(target=self._loop.run_forever, daemon=True, name="kaleido").start()
+
+        async def open_browser():
+            k = kaleido.Kaleido(path=path, mathjax=False, timeout=RENDER_TIMEOUT)
+            await k.open()
+            return k
+
+        self._kaleido = asyncio.run_coroutine_threadsafe(open_browser(), self._loop).result(RENDER_TIMEOUT)
+
+    def close(self) -> None:
+        with self._lock:
+            self._close()
+
+    def _close(self) -> None:
+        if self._kaleido is not None:
+            try:
+                asyncio.run_coroutine_threadsafe(self._kaleido.close(), self._loop).result(20)
+            except Exception:  # noqa: BLE001 - the browser may be gone already
+                pass
+        if self._loop is not None:
+            self._loop.call_soon_threadsafe(self._loop.stop)
+        self._loop = self._kaleido = None
+
+    def render(self, fig_dict: dict, opts: dict, timeout: float) -> bytes:
+        with self._lock:
+            try:
+                if self._kaleido is None:
+                    self._start()
+                job = asyncio.run_coroutine_threadsafe(self._kaleido.calc_fig(fig_dict, opts=opts), self._loop)
+                return job.result(timeout)
+            except InputError:
+                raise
+            except Exception as err:  # noqa: BLE001 - any browser failure: say so, start afresh next time
+                self._close()
+                raise InputError(f"Chromium could not draw the figure ({type(err).__name__}: "
+                                 f"{str(err)[:160]}).") from None
+
+
+_RENDERER = _Renderer()
+atexit.register(_RENDERER.close)
+
+
+def image_size(width: int | None = None, height: int | None = None, scale: float = 1.0) -> tuple[int, int, float]:
+    """``(width, height, scale)`` checked: sides in [50, MAX_SIDE] px, scale in (0, MAX_SCALE]."""
+    width, height = int(width or PRESENTATION[0]), int(height or PRESENTATION[1])
+    if not (50 <= width <= MAX_SIDE and 50 <= height <= MAX_SIDE):
+        raise InputError(f"An image is 50 to {MAX_SIDE} pixels a side, not {width} x {height}.")
+    if not (isinstance(scale, (int, float)) and 0 < scale <= MAX_SCALE):
+        raise InputError(f"The scale must be in (0, {MAX_SCALE:g}], not {scale}.")
+    return width, height, float(scale)
+
+
+def figure_image(fig: go.Figure, format: str = "png", width: int | None = None, height: int | None = None,
+                 scale: float = 1.0, timeout: float = RENDER_TIMEOUT) -> bytes:
+    """The figure drawn by plotly.js in Chromium: PNG or SVG bytes.
+
+    The layout is drawn at ``width x height`` CSS pixels (default :data:`PRESENTATION`); a PNG
+    has ``scale`` times as many pixels a side (``scale=2`` for a sharp 3200 x 1800 slide), an
+    SVG is vector and ``scale`` only sets its nominal size.  An animated figure is drawn at the
+    frame it opens on.  :class:`InputError` when no Chromium is installed or it fails.
+    """
+    if format not in FORMATS:
+        raise InputError(f"Unknown image format {format!r}; one of {', '.join(FORMATS)}.")
+    width, height, scale = image_size(width, height, scale)
+    fig_dict = fig.to_dict()
+    fig_dict.pop("frames", None)            # a still: the frame shown, not the animation
+    layout = fig_dict.setdefault("layout", {})
+    layout.pop("height", None)              # the app's panel height would override the slide's
+    layout.pop("width", None)
+    opts = dict(format=format, width=width, height=height, scale=scale)
+    return _RENDERER.render(fig_dict, opts, timeout)
+
+
+# --- Data as CSV -------------------------------------------------------------------------
+
+CSV_COLUMNS = ("trace", "name", "type", "i", "j", "x", "y", "z")
+
+
+def _array(value) -> np.ndarray | None:
+    """A trace's array (numpy, list, or plotly.js typed-array dict) as numpy; None if absent."""
+    if value is None:
+        return None
+    if isinstance(value, dict) and "bdata" in value:
+        import base64
+
+        flat = np.frombuffer(base64.b64decode(value["bdata"]), dtype=np.dtype(value["dtype"]))
+        shape = value.get("shape")
+        return flat.reshape([int(n) for n in str(shape).split(",")]) if shape else flat
+    return np.asarray(value, dtype=object if isinstance(value, (list, tuple)) else None)
+
+
+def _cell(value) -> str:
+    """A CSV field: numbers in full precision (``repr``), missing / NaN as empty."""
+    if value is None:
+        return ""
+    if isinstance(value, (float, np.floating)):
+        return repr(float(value)) if math.isfinite(value) else ""
+    if isinstance(value, (np.integer,)):
+        return str(int(value))
+    return str(value)
+
+
+def figure_rows(fig: go.Figure) -> list[tuple]:
+    """One row per data point of every trace, columns :data:`CSV_COLUMNS`.
+
+    A trace with ``z`` (a heatmap) gives a row per cell ``z[i][j]`` with its ``x[j]`` and
+    ``y[i]`` (the indices when the trace has no x / y); a trace with only ``x`` / ``y``
+    (lines, markers) a row per point ``i``.  Numbers are the ones drawn: on a log or
+    quantile colour scale a heatmap's ``z`` is the coloured quantity, not the value.
+    """
+    rows = []
+    for k, trace in enumerate(fig.data):
+        x, y, z = (_array(getattr(trace, a, None)) for a in ("x", "y", "z"))
+        name, kind = trace.name or "", trace.type
+        if z is not None and z.ndim == 2:
+            for i in range(z.shape[0]):
+                for j in range(z.shape[1]):
+                    rows.append((k, name, kind, i, j, x[j] if x is not None else j,
+                                 y[i] if y is not None else i, z[i, j]))
+        elif x is not None or y is not None:
+            n = len(x) if x is not None else len(y)
+            for i in range(n):
+                rows.append((k, name, kind, i, "", x[i] if x is not None else i,
+                             y[i] if y is not None else "", z[i] if z is not None else ""))
+    return rows
+
+
+def table_csv(columns: dict) -> str:
+    """Equal-length columns (name -> sequence) as CSV text, numbers in full precision."""
+    names = list(columns)
+    arrays = [np.asarray(columns[n]) for n in names]
+    if len({len(a) for a in arrays}) > 1:
+        raise ValueError("columns of different lengths")
+    out = io.StringIO()
+    writer = csv.writer(out, lineterminator="\n")
+    writer.writerow(names)
+    for row in zip(*arrays):
+        writer.writerow([_cell(v.item() if isinstance(v, np.generic) else v) for v in row])
+    return out.getvalue()
+
+
+def figure_csv(fig: go.Figure) -> str:
+    """The figure's data (:func:`figure_rows`) as CSV text with a header row."""
+    out = io.StringIO()
+    writer = csv.writer(out, lineterminator="\n")
+    writer.writerow(CSV_COLUMNS)
+    for row in figure_rows(fig):
+        writer.writerow([_cell(v.item() if isinstance(v, np.generic) else v) for v in row])
+    return out.getvalue()
+
+
+# --- The credit animation as a GIF ---------------------------------------------------------
+
+WALL_RGB = (0x3B, 0x3B, 0x3B)
+TEXT_RGB = (38, 39, 48)
+MAX_GIF_FRAMES = 600
+#: Largest GIF (pixels a frame x frames) drawn, about 60 MB of frames in memory.
+MAX_GIF_PIXELS = 60_000_000
+#: GIF palette: the colour scale's steps, then white, wall grey and the text colour.
+N_LEVELS = 252
+WHITE, WALL, TEXT = N_LEVELS, N_LEVELS + 1, N_LEVELS + 2
+
+
+def _viridis_lut(n: int = N_LEVELS) -> np.ndarray:
+    """Plotly's Viridis scale (the figures' :data:`rlcore.plots.COLOURSCALE`) as an ``n x 3`` uint8 table."""
+    from plotly.colors import sequential
+
+    stops = np.array([[int(c[i:i + 2], 16) for i in (1, 3, 5)] for c in sequential.Viridis], dtype=float)
+    at = np.linspace(0.0, 1.0, len(stops))
+    u = np.linspace(0.0, 1.0, n)
+    return np.stack([np.interp(u, at, stops[:, ch]) for ch in range(3)], axis=1).round().astype(np.uint8)
+
+
+def gif_palette() -> np.ndarray:
+    """The ``256 x 3`` palette of :func:`value_frames`' indices."""
+    palette = np.zeros((256, 3), dtype=np.uint8)
+    palette[:N_LEVELS] = _viridis_lut()
+    palette[[WHITE, WALL, TEXT]] = [(255, 255, 255), WALL_RGB, TEXT_RGB]
+    return palette
+
+
+def value_frames(grid_shape: tuple[int, int], coords: np.ndarray, values: np.ndarray, zrange=None,
+                 cell_px: int = 12, gap_px: int = 8) -> np.ndarray:
+    """Palette images ``(frames, H, W)`` (uint8 indices into :func:`gif_palette`) of per-state
+    values ``values[f, panel, s]``, the panels side by side.
+
+    Linear colour: level ``round((v - lo) / (hi - lo) * (N_LEVELS - 1))`` of Viridis, one range
+    for every panel and frame (``zrange``, default the values' range, as in
+    :func:`rlcore.plots.animated_state_maps`); walls and non-cell states are wall grey, the gaps
+    white.  Each cell is ``cell_px`` pixels square.
+    """
+    values = np.asarray(values, dtype=float)
+    n_frames, n_panels, _ = values.shape
+    lo, hi = zrange if zrange is not None else (float(np.nanmin(values)), float(np.nanmax(values)))
+    if not hi > lo:
+        hi = lo + 1.0
+    h, w = grid_shape
+    cells = np.flatnonzero(coords[:, 0] >= 0)
+    rows, cols = coords[cells, 0], coords[cells, 1]
+    u = np.clip((values[:, :, cells] - lo) / (hi - lo), 0.0, 1.0)
+    grids = np.full((n_frames, n_panels, h, w), WALL, dtype=np.uint8)
+    grids[:, :, rows, cols] = np.nan_to_num(u * (N_LEVELS - 1), nan=0.0).round().astype(np.uint8)
+    grids = grids.repeat(cell_px, axis=2).repeat(cell_px, axis=3)
+    panel_w = w * cell_px
+    out = np.full((n_frames, h * cell_px, n_panels * panel_w + (n_panels - 1) * gap_px), WHITE, dtype=np.uint8)
+    for p in range(n_panels):
+        x0 = p * (panel_w + gap_px)
+        out[:, :, x0:x0 + panel_w] = grids[:, p]
+    return out
+
+
+def animation_gif(frames, grid_shape: tuple[int, int], coords: np.ndarray, labels: list[str] | None = None,
+                  fps: float = 8.0, zrange=None, cell_px: int | None = None) -> bytes:
+    """The credit animation (``frames`` of :func:`rlcore.credit.animation_frames`) as GIF bytes.
+
+    One GIF frame per animation frame: the learners' value maps side by side (:func:`value_frames`),
+    their names above, ``labels[f]`` (e.g. ``"ep 3 · t 12"``) and the colour scale with its range
+    below; ``fps`` frames a second, looping.  Cells default to about 240 pixels a panel side.
+    """
+    from PIL import Image, ImageDraw
+
+    values = np.asarray(frames.values)
+    n_frames, n_panels, _ = values.shape
+    if n_frames > MAX_GIF_FRAMES:
+        raise InputError(f"A GIF of {n_frames} frames; at most {MAX_GIF_FRAMES} (choose a larger stride).")
+    if not 0.5 <= fps <= 50:
+        raise InputError(f"A GIF plays at 0.5 to 50 frames a second, not {fps}.")
+    cell_px = int(cell_px or max(2, min(24, 240 // max(grid_shape))))
+    if n_frames * n_panels * np.prod(grid_shape) * cell_px ** 2 > MAX_GIF_PIXELS:
+        raise InputError("This animation is too large for a GIF; use fewer frames or a smaller maze.")
+    if zrange is None:
+        zrange = (float(np.nanmin(values)), float(np.nanmax(values)))
+    maps = value_frames(grid_shape, coords, values, zrange=zrange, cell_px=cell_px)
+    top, bottom = 22, 24
+    _, h, w = maps.shape
+    panel_w = (w - (n_panels - 1) * 8) // n_panels
+    canvas = np.full((h + top + bottom, max(w, 360), ), WHITE, dtype=np.uint8)
+    # the colour scale: a bar from lo to hi at the bottom right, its ends labelled
+    bar_x0, bar_w = canvas.shape[1] - 150, 100
+    canvas[top + h + 8:top + h + 16, bar_x0:bar_x0 + bar_w] = np.linspace(0, N_LEVELS - 1, bar_w).round()
+    base = Image.fromarray(canvas, mode="P")
+    draw = ImageDraw.Draw(base)
+    for p, name in enumerate(frames.labels):
+        draw.text((p * (panel_w + 8) + 4, 5), str(name), fill=TEXT)
+    draw.text((bar_x0 - 6, top + h + 6), f"{zrange[0]:.3g}", fill=TEXT, anchor="ra")
+    draw.text((bar_x0 + bar_w + 6, top + h + 6), f"{zrange[1]:.3g}", fill=TEXT)
+    base = np.asarray(base)
+    palette = gif_palette().ravel().tolist()
+    images = []
+    for f in range(n_frames):
+        page = base.copy()
+        page[top:top + h, :w] = maps[f]
+        image = Image.fromarray(page, mode="P")
+        if labels is not None:
+            ImageDraw.Draw(image).text((4, top + h + 6), str(labels[f]), fill=TEXT)
+        image.putpalette(palette)
+        images.append(image)
+    out = io.BytesIO()
+    images[0].save(out, format="GIF", save_all=True, append_images=images[1:], loop=0,
+                   duration=max(20, int(round(1000 / fps))), disposal=1, optimize=False)
+    return out.getvalue()
+
+
+def frames_csv(frames, state_names: list[str], labels: list[str] | None = None) -> str:
+    """The animation's data: one row per frame and state, a value column per learner."""
+    values = np.asarray(frames.values, dtype=float)
+    n_frames, n_panels, n_states = values.shape
+    columns = {"frame": np.repeat(np.arange(n_frames), n_states),
+               "episode": np.repeat(np.asarray(frames.episode) + 1, n_states),
+               "step": np.repeat(np.asarray(frames.step), n_states),
+               "state": np.tile(np.arange(n_states), n_frames),
+               "state_name": np.tile(np.asarray(state_names, dtype=object), n_frames)}
+    if labels is not None:
+        columns["label"] = np.repeat(np.asarray(labels, dtype=object), n_states)
+    for p, name in enumerate(frames.labels):
+        columns[str(name)] = values[:, p, :].ravel()
+    columns["true"] = np.tile(np.asarray(frames.true_values, dtype=float), n_frames)
+    return table_csv(columns)
+
+
+# --- A view's settings as JSON -----------------------------------------------------------
+
+SETTINGS_KIND = "rlcore view settings"
+SETTINGS_VERSION = 1
+MAX_SETTINGS_BYTES = 64_000
+#: The app's pages (their URL paths) whose settings a file may carry.
+PAGES = ("maze", "editor", "representations", "credit", "studies", "control", "tour", "")
+
+
+@dataclass(frozen=True)
+class ViewSettings:
+    """One page's view: its session settings (plain JSON values, keyed as the app's widgets),
+    and the environment: a preset name or the text of a maze."""
+
+    page: str
+    settings: dict
+    env: str | None = None
+    maze: str | None = None
+
+    def to_json(self) -> str:
+        doc = {"kind": SETTINGS_KIND, "version": SETTINGS_VERSION, "page": self.page}
+        doc |= {"env": self.env} if self.maze is None else {"maze": self.maze.split("\n")}
+        doc["settings"] = dict(sorted(self.settings.items()))
+        return json.dumps(doc, indent=2, ensure_ascii=False) + "\n"
+
+
+def _plain_json(value) -> bool:
+    if isinstance(value, (bool, int, str)):
+        return True
+    if isinstance(value, float):
+        return math.isfinite(value)
+    return isinstance(value, list) and all(isinstance(v, (bool, int, str)) or isinstance(v, float)
+                                           and math.isfinite(v) for v in value)
+
+
+def read_settings(text: str | bytes) -> ViewSettings:
+    """Parse a settings file (:meth:`ViewSettings.to_json`); :class:`InputError` for anything else.
+
+    Only the document's shape is checked here (JSON, kind, version, page, an environment,
+    plain values); what each value may be is checked by whoever applies it: the app through
+    its link mechanism (pages/_ui.py ``read_link``, the widgets), the CLI by the view it draws.
+    """
+    if isinstance(text, bytes):
+        if len(text) > MAX_SETTINGS_BYTES:
+            raise InputError(f"The settings file is larger than {MAX_SETTINGS_BYTES // 1000} kB.")
+        text = text.decode("utf-8", errors="replace")
+    if len(text) > MAX_SETTINGS_BYTES:
+        raise InputError(f"The settings file is larger than {MAX_SETTINGS_BYTES // 1000} kB.")
+
+    def refuse(name):
+        raise ValueError(f"{name} is not a number")
+
+    try:
+        doc = json.loads(text, parse_constant=refuse)
+    except (ValueError, RecursionError) as err:
+        raise InputError(f"The settings file is not JSON ({str(err)[:80]}).") from None
+    if not isinstance(doc, dict) or doc.get("kind") != SETTINGS_KIND:
+        raise InputError(f"Not a settings file: a JSON object with \"kind\": \"{SETTINGS_KIND}\" is expected.")
+    if doc.get("version") != SETTINGS_VERSION:
+        raise InputError(f"Settings of version {str(doc.get('version'))[:20]}; this app reads version "
+                         f"{SETTINGS_VERSION}.")
+    unknown = sorted(set(doc) - {"kind", "version", "page", "env", "maze", "settings"})
+    if unknown:
+        raise InputError(f"Unknown entries in the settings file: {', '.join(unknown)[:80]}.")
+    page = doc.get("page")
+    if page not in PAGES:
+        raise InputError(f"Unknown page {str(page)[:40]!r} in the settings file.")
+    settings = doc.get("settings", {})
+    if not isinstance(settings, dict) or not all(isinstance(k, str) for k in settings):
+        raise InputError("\"settings\" must be an object of names and values.")
+    bad = [k for k, v in settings.items() if not _plain_json(v)]
+    if bad:
+        raise InputError(f"Settings that are not plain values: {', '.join(bad)[:80]}.")
+    env, maze = doc.get("env"), doc.get("maze")
+    if (env is None) == (maze is None):
+        raise InputError("The settings file needs either \"env\" (a preset) or \"maze\" (its rows).")
+    if env is not None and not isinstance(env, str):
+        raise InputError("\"env\" must be a preset's name.")
+    if maze is not None:
+        if isinstance(maze, list) and all(isinstance(r, str) for r in maze):
+            maze = "\n".join(maze)
+        if not isinstance(maze, str):
+            raise InputError("\"maze\" must be the maze's rows (a list of strings).")
+    return ViewSettings(page, settings, env=env, maze=maze)
