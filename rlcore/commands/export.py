@@ -1,0 +1,126 @@
+"""``export``: recompute a view of the app from its settings file and write a figure.
+
+A lecturer downloads a view's settings in the app (the export menu under a figure,
+"Settings (JSON)"), then makes the slide without the app::
+
+    python -m rlcore export --settings view.json --out values.png            # 1600 x 900
+    python -m rlcore export --settings view.json --out values.svg --figure maze_optimal
+    python -m rlcore export --settings study.json --out fig4.6.png --scale 2  # 3200 x 1800
+    python -m rlcore export --settings view.json --out values.csv             # the figure's data
+
+The figure is recomputed, not copied: the same functions as the page, on the settings' maze.
+Views of the Maze & values page (figures ``maze_random`` and ``maze_optimal``, as in the app)
+and of the Studies page (``study``) can be exported; other pages' settings are refused with a
+message.  Output format from the file's extension: .png, .svg, .csv.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from ..environments import PRESETS, load_env
+from ..errors import InputError
+from ..export import FORMATS, figure_csv, figure_image, read_settings
+
+NAME = "export"
+HELP = "recompute a view from the app's settings file (JSON) and write its figure as PNG, SVG or CSV"
+#: The page's figures (their keys in the app) that the CLI can recompute.
+FIGURES = {"maze": ("maze_random", "maze_optimal"), "studies": ("study",)}
+
+
+def add_arguments(p):
+    p.add_argument("--settings", required=True, help="a settings file downloaded from the app (JSON)")
+    p.add_argument("--out", required=True, help="the file to write: .png, .svg or .csv")
+    p.add_argument("--figure", default=None,
+                   help="which figure of the view: maze_random or maze_optimal (Maze & values; "
+                        "default the first), study (Studies)")
+    p.add_argument("--width", type=int, default=None, help="image width in pixels (default 1600)")
+    p.add_argument("--height", type=int, default=None, help="image height in pixels (default 900)")
+    p.add_argument("--scale", type=float, default=1.0, help="pixels per layout pixel of a PNG (2 for a sharp slide)")
+
+
+def _setting(settings: dict, key: str, default, kind, allowed=None):
+    value = settings.get(key, default)
+    if kind is float and isinstance(value, int) and not isinstance(value, bool):
+        value = float(value)
+    if not isinstance(value, kind) or (kind is int and isinstance(value, bool)):
+        raise InputError(f"{key} must be {kind.__name__}, not {value!r:.40}.")
+    if allowed is not None and value not in allowed:
+        raise InputError(f"{key} must be one of {', '.join(map(str, allowed))}, not {value!r:.40}.")
+    return value
+
+
+def _environment(view):
+    """``(mdp, maze or None)`` of the settings' environment and discount (the sidebar's)."""
+    from .. import maze as maze_module
+
+    gamma = None
+    if not _setting(view.settings, "env_own_gamma", True, bool):
+        gamma = _setting(view.settings, "env_gamma", 0.9, float)
+        if not 0.0 < gamma <= 1.0:
+            raise InputError(f"env_gamma must be in (0, 1], not {gamma}.")
+    if view.maze is not None:
+        maze = maze_module.parse_maze(view.maze, "maze")
+        dyn = maze_module.GridDynamics() if gamma is None else maze_module.GridDynamics(gamma=gamma)
+        return maze_module.maze_to_mdp(maze, dyn), maze
+    if view.env not in PRESETS:
+        raise InputError(f"Unknown environment {view.env[:40]!r}; one of {', '.join(PRESETS)}.")
+    preset = PRESETS[view.env]
+    return load_env(view.env, gamma), (preset.maze() if preset.maze is not None else None)
+
+
+def view_figure(view, figure: str | None = None):
+    """``(key, figure)``: the plotly figure ``figure`` (a key of :data:`FIGURES`) of the view."""
+    from .. import plots
+
+    keys = FIGURES.get(view.page)
+    if keys is None:
+        raise InputError(f"The CLI exports views of the {' and '.join(FIGURES)} pages; these settings are of "
+                         f"the {view.page or 'home'} page (use the export menu in the app).")
+    key = figure or keys[0]
+    if key not in keys:
+        raise InputError(f"The {view.page} view has the figures {', '.join(keys)}, not {key!r:.40}.")
+    s = view.settings
+    if view.page == "studies":
+        from ..studies import STUDIES
+
+        study_id = _setting(s, "study_id", sorted(STUDIES)[0], str, list(STUDIES))
+        quick = _setting(s, "study_quick", True, bool)
+        seed = _setting(s, "study_seed", 0, int)
+        if seed < 0:
+            raise InputError(f"study_seed must be at least 0, not {seed}.")
+        study = STUDIES[study_id]
+        return key, study.figure(study.run(quick=quick, seed=seed))
+    from ..maze import cell_kinds
+    from ..solvers import greedy_policy, state_values
+
+    mdp, maze = _environment(view)
+    arrows = _setting(s, "maze_arrows", True, bool)
+    scale = _setting(s, "maze_value_scale", "log", str, plots.VALUE_SCALES)
+    policy = key.removeprefix("maze_")
+    v = state_values(mdp, policy)
+    title = {"random": "Random policy V", "optimal": "Optimal V*"}[policy]
+    kinds = cell_kinds(maze) if maze is not None else None
+    return key, plots.state_map(mdp, v, title, kinds=kinds, scale=scale,
+                                policy=greedy_policy(mdp, v) if arrows else None)
+
+
+def run(args):
+    path = Path(args.settings)
+    try:
+        raw = path.read_bytes()
+    except OSError as err:
+        raise InputError(f"Cannot read the settings file {args.settings}: {err.strerror}.") from None
+    view = read_settings(raw)
+    out = Path(args.out)
+    fmt = out.suffix.lower().lstrip(".")
+    if fmt not in FORMATS + ("csv",):
+        raise InputError(f"--out must end in .png, .svg or .csv, not {out.name!r}.")
+    key, fig = view_figure(view, args.figure)
+    data = (figure_csv(fig).encode("utf-8") if fmt == "csv" else
+            figure_image(fig, fmt, width=args.width, height=args.height, scale=args.scale))
+    try:
+        out.write_bytes(data)
+    except OSError as err:
+        raise InputError(f"Cannot write {args.out}: {err.strerror}.") from None
+    return {"out": str(out), "page": view.page, "figure": key, "format": fmt, "bytes": len(data)}
