@@ -2,7 +2,7 @@
 
 import streamlit as st
 
-from pages import _ui
+from pages import _export, _ui
 from rlcore import plots
 
 choice, mdp = _ui.current_env()
@@ -25,7 +25,8 @@ for column, policy, title in ((left, "random", "Random policy V"), (right, "opti
     with column:
         v = _ui.values(choice, policy)
         pi = _ui.greedy(choice, policy) if arrows else None
-        st.plotly_chart(plots.state_map(mdp, v, title, kinds=kinds, policy=pi, scale=scale), key=f"maze_{policy}")
+        _export.chart(plots.state_map(mdp, v, title, kinds=kinds, policy=pi, scale=scale), key=f"maze_{policy}",
+                      data={"state": mdp.state_names(), "value": v})
         st.caption(f"min {v.min():.3g}, max {v.max():.3g}, mean {v.mean():.3g}")
 
 if mdp.grid_shape is not None and kinds is not None:

@@ -9,7 +9,7 @@ import streamlit as st
 from sklearn.decomposition import PCA
 
 import rlcore
-from pages import _ui
+from pages import _export, _ui
 from rlcore import FeatureSpec, InputError, plots
 from rlcore.maze import room_labels
 
@@ -96,8 +96,8 @@ map_height = 270 if compare else 310
 if compare:  # the target once, above the two representations
     _, mid, _ = st.columns([1, 2, 1])
     with mid:
-        st.plotly_chart(plots.state_map(mdp, V, f"true V ({target} policy)", kinds=kinds, height=330,
-                                        scale=value_scale), key="repr_chart_true")
+        _export.chart(plots.state_map(mdp, V, f"true V ({target} policy)", kinds=kinds, height=330,
+                                      scale=value_scale), key="repr_chart_true")
 
 shown = []  # (column index, spec, features, fit) of each representation that could be built
 for k, col in enumerate(st.columns(n_columns) if compare else [st.container()]):
@@ -116,8 +116,8 @@ for k, col in enumerate(st.columns(n_columns) if compare else [st.container()]):
             panels.insert(0, ("true V", dict(per_state=V, scale=value_scale)))
         for j, (sub, (title, kw)) in enumerate(zip(st.columns(len(panels)), panels)):
             with sub:
-                st.plotly_chart(plots.state_map(mdp, title=title, kinds=kinds, height=map_height, **kw),
-                                key=f"repr_chart_fit_{k}_{j}")
+                _export.chart(plots.state_map(mdp, title=title, kinds=kinds, height=map_height, **kw),
+                              key=f"repr_chart_fit_{k}_{j}")
 
 if not shown:
     st.stop()
@@ -177,8 +177,8 @@ with curve_tab:
         colours = {label(name): plots.method_colour(name) for name in chosen}
         current = [(label(spec.method), spec.dim, fit.mse) for _, spec, _, fit in shown
                    if label(spec.method) in series]
-        st.plotly_chart(plots.mse_curves(dims, series, mdp.n_states, colours=colours, current=current),
-                        key="repr_chart_curve")
+        _export.chart(plots.mse_curves(dims, series, mdp.n_states, colours=colours, current=current),
+                      key="repr_chart_curve")
         st.caption("Diamonds and dotted lines: the representations and dimensions chosen above. An exact fit "
                    "(MSE at round-off, as at d = |S|) is an open triangle on the bottom of the axis.")
 
@@ -201,23 +201,23 @@ with pca_tab:
                                           f"PCA of {label(spec.method)} (d = {spec.dim})",
                                           categorical=colour_by == "room", highlight=highlight, scale=value_scale,
                                           height=400)
-            st.plotly_chart(fig, key=f"repr_pca_pick_{k}", on_select="rerun", selection_mode=("points", "box", "lasso"))
+            _export.chart(fig, key=f"repr_pca_pick_{k}", on_select="rerun", selection_mode=("points", "box", "lasso"))
     st.caption("Click or box-select points to highlight their cells on the map.")
     map_col = st.columns([1, 2, 1])[1] if compare else scatter_cols[-1]
     with map_col:
-        st.plotly_chart(plots.state_map(mdp, V, "selected states", kinds=kinds, highlight=highlight,
-                                        scale=value_scale, height=400 if not compare else 330),
-                        key="repr_chart_pca_map")
+        _export.chart(plots.state_map(mdp, V, "selected states", kinds=kinds, highlight=highlight,
+                                      scale=value_scale, height=400 if not compare else 330),
+                      key="repr_chart_pca_map")
 
 with gallery_tab:
     for k, spec, phi, _ in shown:
         n = min(GALLERY, phi.shape[1])
         rows = -(-n // 4)
         panels = [(f"feature {j + 1}", phi[:, j]) for j in range(n)]
-        st.plotly_chart(plots.state_maps(mdp, panels, cols=4, scale="diverging", kinds=kinds, colourbars=False,
-                                         title=f"{label(spec.method)} (d = {spec.dim}): the first {n} features",
-                                         height=80 + 190 * rows),
-                        key=f"repr_chart_gallery_{k}")
+        _export.chart(plots.state_maps(mdp, panels, cols=4, scale="diverging", kinds=kinds, colourbars=False,
+                                       title=f"{label(spec.method)} (d = {spec.dim}): the first {n} features",
+                                       height=80 + 190 * rows),
+                      key=f"repr_chart_gallery_{k}")
     st.caption("Each feature on its own diverging scale: red positive, blue negative, white 0; "
                "a constant feature is one colour.")
     if "pvf" in names_shown:

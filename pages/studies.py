@@ -4,7 +4,7 @@ import re
 
 import streamlit as st
 
-from pages import _ui
+from pages import _export, _ui
 from rlcore.studies import STUDIES
 
 st.title("Studies: the thesis's figures, recomputed")
@@ -47,7 +47,7 @@ if run or key in done or linked:
     done[key] = True
     with left:
         st.markdown(f"**Measured here:** {study.summary(data)}")
-    st.plotly_chart(study.figure(data), key=f"study_fig_{study_id}")
+    _export.chart(study.figure(data), key=f"study_fig_{study_id}")
     with st.expander("The numbers (JSON)"):
         st.json(data, expanded=False)
 else:

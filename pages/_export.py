@@ -1,0 +1,151 @@
+"""A figure with its export menu: PNG and SVG for slides, its data as CSV, the view's settings.
+
+Pages call :func:`chart` instead of ``st.plotly_chart``.  Under the figure, a compact
+"Export" popover offers:
+
+* PNG / SVG at a slide's size (1600 x 900, or twice as sharp), drawn by plotly.js in the
+  system's Chromium (:func:`rlcore.export.figure_image`).  Each is made on the click
+  (Streamlit's deferred download data, so a rerun costs nothing) and kept in a small cache
+  keyed by the figure's JSON, bounded in bytes;
+* the figure's data as CSV (its traces' x / y / z, or the table the page passes);
+* the page's settings as JSON (the link's keys, :func:`pages._ui.link_params`, plus the maze),
+  and an upload that restores such a file through the link's own checks (:func:`apply_settings`).
+  The same file drives ``python -m rlcore export --settings view.json --out fig.png``.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import threading
+from collections import OrderedDict
+
+import streamlit as st
+
+import rlcore
+from pages import _ui
+from rlcore import InputError, export
+
+#: Bytes of rendered images kept (all sessions of the server together).
+CACHE_BYTES = 64 * 2**20
+SIZES = {"slide 1600×900": 1.0, "sharp slide 3200×1800": 2.0}
+_cache: OrderedDict = OrderedDict()
+_cache_lock = threading.Lock()
+#: A chart key's page, from its prefix (keys are the pages' own: maze_..., repr_..., cr_...).
+_PAGE_OF_PREFIX = {p: page for page, prefixes in _ui.PAGE_PREFIXES.items() for p in prefixes}
+
+
+def _cached_image(fig, fmt: str, scale: float) -> bytes:
+    """The figure's image, from the cache when the same figure was drawn before."""
+    digest = hashlib.sha256(f"{fmt} {scale} ".encode() + fig.to_json().encode()).hexdigest()
+    with _cache_lock:
+        if digest in _cache:
+            _cache.move_to_end(digest)
+            return _cache[digest]
+    data = export.figure_image(fig, fmt, scale=scale)
+    with _cache_lock:
+        _cache[digest] = data
+        while sum(len(v) for v in _cache.values()) > CACHE_BYTES and len(_cache) > 1:
+            _cache.popitem(last=False)
+    return data
+
+
+def _deferred(make):
+    """Download data made on the click; a failure downloads a text file that says why
+    (the callable runs outside the script, where ``st.error`` would not show)."""
+    def data():
+        try:
+            return make()
+        except InputError as err:
+            return f"The export failed: {err}\n".encode()
+    return data
+
+
+def page_of(key: str) -> str:
+    """The URL path of the page a widget key belongs to (``maze_random`` -> ``maze``)."""
+    return _PAGE_OF_PREFIX.get(_ui._key_prefix(key), "")
+
+
+def view_settings(page: str) -> export.ViewSettings:
+    """The current view of ``page`` as a settings document: the link's values, decoded."""
+    params = _ui.link_params(page)
+    settings = {k: _ui.decode_value(v) for k, v in params.items() if k not in _ui.LINK_PARAMS}
+    maze = rlcore.unpack_maze(params["maze"]) if "maze" in params else None
+    return export.ViewSettings(page, settings, env=params.get("env"), maze=maze)
+
+
+def settings_params(view: export.ViewSettings) -> dict:
+    """A settings document as a link's query parameters (the same encoding, the same checks)."""
+    params = {"env": view.env} if view.env is not None else {"maze": rlcore.pack_maze(view.maze)}
+    for key, value in view.settings.items():
+        text = _ui.encode_value(value)
+        if text is None:
+            raise InputError(f"{key[:40]}: a value with no link form")
+        params[key] = text
+    return params
+
+
+def apply_settings(upload_key: str) -> None:
+    """Uploader callback: restore a settings file as a link would be restored, or say why not.
+
+    Nothing changes unless every value passes :func:`pages._ui.read_link`; the widgets then
+    check them as they check a link's (:func:`pages._ui.check_link_values`).
+    """
+    ss = st.session_state
+    upload = ss.get(upload_key)
+    if upload is None:
+        return
+    try:
+        view = export.read_settings(upload.getvalue())
+        link = _ui.read_link(settings_params(view))
+        problems = link.problems
+    except InputError as err:
+        problems = (str(err).rstrip("."),)
+    if problems:
+        ss["_link_notice"] = ("The settings file could not be opened (" + "; ".join(problems[:4]) +
+                              "), so the view is unchanged.")
+        return
+    ss.update(link.values)
+    ss["_link_values"] = dict(link.values)
+    ss["_link_unchecked"] = set(link.values)
+    ss["_export_open_page"] = view.page
+
+
+def _open_uploaded_page() -> None:
+    page = st.session_state.pop("_export_open_page", None)
+    if page and page in _ui.PAGE_PREFIXES:
+        st.switch_page(f"pages/{page}.py")
+
+
+def chart(fig, key: str, data: dict | None = None, **plotly_chart_kwargs):
+    """``st.plotly_chart(fig, key=key, ...)`` with an export menu under it; returns its value.
+
+    ``data`` (column name -> equal-length sequence) is the CSV offered instead of the
+    traces' arrays: e.g. a map's values themselves where the colours are on a log scale.
+    """
+    _open_uploaded_page()
+    event = st.plotly_chart(fig, key=key, **plotly_chart_kwargs)
+    if _ui.lecture_mode():
+        return event
+    page = page_of(key)
+    with st.popover("Export", icon=":material/download:", key=f"_export_{key}"):
+        size = st.radio("Size", list(SIZES), horizontal=True, key=f"_export_size_{key}",
+                        help="The figure is redrawn at a slide's size (16:9); SVG is vector.")
+        scale = SIZES[size]
+        png, svg = st.columns(2)
+        png.download_button("PNG", _deferred(lambda: _cached_image(fig, "png", scale)), file_name=f"{key}.png",
+                            mime="image/png", on_click="ignore", key=f"_export_png_{key}", icon=":material/image:")
+        svg.download_button("SVG", _deferred(lambda: _cached_image(fig, "svg", scale)), file_name=f"{key}.svg",
+                            mime="image/svg+xml", on_click="ignore", key=f"_export_svg_{key}",
+                            icon=":material/draw:")
+        csv_data = (lambda: export.table_csv(data)) if data is not None else (lambda: export.figure_csv(fig))
+        st.download_button("Data (CSV)", _deferred(lambda: csv_data().encode()), file_name=f"{key}.csv",
+                           mime="text/csv", on_click="ignore", key=f"_export_csv_{key}", icon=":material/table:")
+        st.download_button("Settings (JSON)", view_settings(page).to_json(), file_name=f"{page or 'view'}.json",
+                           mime="application/json", on_click="ignore", key=f"_export_json_{key}",
+                           icon=":material/tune:",
+                           help="This view's settings and maze: upload them here later, or make the figure "
+                                "without the app: python -m rlcore export --settings FILE --out fig.png")
+        upload_key = f"_export_upload_{key}"
+        st.file_uploader("Upload settings (JSON)", type=["json"], key=upload_key, on_change=apply_settings,
+                         args=(upload_key,), max_upload_size=1)
+    return event
