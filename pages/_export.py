@@ -66,8 +66,12 @@ def page_of(key: str) -> str:
 
 
 def view_settings(page: str) -> export.ViewSettings:
-    """The current view of ``page`` as a settings document: the link's values, decoded."""
-    params = _ui.link_params(page)
+    """The current view of ``page`` as a settings document (:func:`settings_of_params`)."""
+    return settings_of_params(page, _ui.link_params(page))
+
+
+def settings_of_params(page: str, params: dict) -> export.ViewSettings:
+    """A link's query parameters (:func:`pages._ui.link_params`) as a settings document, decoded."""
     settings = {k: _ui.decode_value(v) for k, v in params.items() if k not in _ui.LINK_PARAMS}
     maze = rlcore.unpack_maze(params["maze"]) if "maze" in params else None
     return export.ViewSettings(page, settings, env=params.get("env"), maze=maze)
@@ -149,3 +153,25 @@ def chart(fig, key: str, data: dict | None = None, **plotly_chart_kwargs):
         st.file_uploader("Upload settings (JSON)", type=["json"], key=upload_key, on_change=apply_settings,
                          args=(upload_key,), max_upload_size=1)
     return event
+
+
+def animation_exports(frames, mdp: rlcore.FiniteMDP, labels: list[str], fps: float, zrange, key: str) -> None:
+    """An "Export animation" popover: the frames as a GIF (:func:`rlcore.export.animation_gif`)
+    and their values as CSV, both made on the click."""
+    if _ui.lecture_mode():
+        return
+    with st.popover("Export animation", icon=":material/download:", key=f"_export_{key}"):
+        gif, csv_col = st.columns(2)
+        gif.download_button(
+            "GIF", _deferred(lambda: export.animation_gif(frames, mdp.grid_shape, mdp.coords, labels=labels, fps=fps,
+                                                          zrange=zrange)),
+            file_name=f"{key}.gif", mime="image/gif", on_click="ignore", key=f"_export_gif_{key}",
+            icon=":material/animated_images:", help=f"{len(labels)} frames at {fps:g} frames/s, looping.")
+        csv_col.download_button(
+            "Data (CSV)", _deferred(lambda: export.frames_csv(frames, mdp.state_names(), labels).encode()),
+            file_name=f"{key}.csv", mime="text/csv", on_click="ignore", key=f"_export_csv_{key}",
+            icon=":material/table:", help="One row per frame and state: each learner's value and the true value.")
+        page = page_of(key)
+        st.download_button("Settings (JSON)", view_settings(page).to_json(), file_name=f"{page}.json",
+                           mime="application/json", on_click="ignore", key=f"_export_json_{key}",
+                           icon=":material/tune:")

@@ -3,7 +3,7 @@
 import numpy as np
 import streamlit as st
 
-from pages import _ui
+from pages import _export, _ui
 from rlcore import InputError, multichain_mdp, plots
 from rlcore.credit import animation, constant, per_episode, per_visit, rmse
 
@@ -146,6 +146,7 @@ with open_tab:
                                     duration_ms=int(1000 / fps), kinds=_ui.kinds(choice),
                                     start=int(np.argmax(frames.marked)))      # the first reward's frame
     st.plotly_chart(fig, key="cr_anim", config=NO_TOOLBAR)
+    _export.animation_exports(frames, mdp, labels, fps, (bottom, top), key="cr_anim")
     st.caption("The animation opens on the first reward's frame; |◀ reset goes to the first frame. The "
                "buttons and the slider run in the browser. ★ marks a frame where a reward arrived"
                + ("; the pink line is the current episode's recent path." if steps_view else
@@ -183,17 +184,17 @@ with open_tab:
             st.info(f"ET's learned traces are kept up to {animation.KEEP_TRACES_BYTES // 2**20} MB; these episodes "
                     "visit too many states for that: use fewer episodes to see them.")
         else:
-            st.plotly_chart(plots.state_map(mdp, learned, f"learned z({names[state]}) after episode {n_episodes}",
-                                            kinds=_ui.kinds(choice), highlight=[state], zrange=span,
-                                            clickable=True),
-                            key="cr_trace", on_select="rerun", selection_mode="points", config=NO_TOOLBAR)
+            _export.chart(plots.state_map(mdp, learned, f"learned z({names[state]}) after episode {n_episodes}",
+                                          kinds=_ui.kinds(choice), highlight=[state], zrange=span,
+                                          clickable=True),
+                          key="cr_trace", on_select="rerun", selection_mode="points", config=NO_TOOLBAR)
     with right:
         if exact is None:
             st.info(exact_error)
         else:
-            st.plotly_chart(plots.state_map(mdp, exact, f"exact z({names[state]}) = E[e_t | S_t = s]",
-                                            kinds=_ui.kinds(choice), highlight=[state], zrange=span),
-                            key="cr_trace_exact", config=NO_TOOLBAR)
+            _export.chart(plots.state_map(mdp, exact, f"exact z({names[state]}) = E[e_t | S_t = s]",
+                                          kinds=_ui.kinds(choice), highlight=[state], zrange=span),
+                          key="cr_trace_exact", config=NO_TOOLBAR)
 
 with chain_tab:
     c1, c2, c3 = st.columns(3)
@@ -216,18 +217,18 @@ with chain_tab:
     left, right = st.columns(2)
     for col, k in ((left, 0), (right, 1)):
         with col:
-            st.plotly_chart(plots.state_map(chain_mdp, hist["values"][k][-1],
-                                            f"{hist['labels'][k]}: values after {mc_episodes} episodes",
-                                            zrange=(float(np.min(hist["true_values"])),
-                                                    float(np.max(hist["true_values"])))), key=f"mc_graph_{k}")
+            _export.chart(plots.state_map(chain_mdp, hist["values"][k][-1],
+                                          f"{hist['labels'][k]}: values after {mc_episodes} episodes",
+                                          zrange=(float(np.min(hist["true_values"])),
+                                                  float(np.max(hist["true_values"])))), key=f"mc_graph_{k}")
     episodes = np.arange(1, mc_episodes + 1)
-    st.plotly_chart(plots.curves(episodes, {lab: hist["rmse"][k] for k, lab in enumerate(hist["labels"])},
-                                 f"RMSE over non-terminal states (mean of {mc_seeds} seeds)", "episode", "RMSE",
-                                 log_y=True, errors={lab: hist["stderr"][k] for k, lab in enumerate(hist["labels"])}),
-                    key="mc_rmse")
+    _export.chart(plots.curves(episodes, {lab: hist["rmse"][k] for k, lab in enumerate(hist["labels"])},
+                               f"RMSE over non-terminal states (mean of {mc_seeds} seeds)", "episode", "RMSE",
+                               log_y=True, errors={lab: hist["stderr"][k] for k, lab in enumerate(hist["labels"])}),
+                  key="mc_rmse")
     first_states = [1 + i * n for i in range(m)]
     shown = first_states[: min(m, 8)]
     series = {f"{hist['labels'][k]} chain {i}": hist["values"][k][:, s]
               for k in range(2) for i, s in enumerate(shown)}
-    st.plotly_chart(plots.curves(episodes, series, "Value of the first state of each chain over episodes "
-                                 f"(true {hist['true_values'][shown[0]]:.3g})", "episode", "V"), key="mc_chains")
+    _export.chart(plots.curves(episodes, series, "Value of the first state of each chain over episodes "
+                               f"(true {hist['true_values'][shown[0]]:.3g})", "episode", "V"), key="mc_chains")

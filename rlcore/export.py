@@ -297,7 +297,7 @@ def animation_gif(frames, grid_shape: tuple[int, int], coords: np.ndarray, label
 
     One GIF frame per animation frame: the learners' value maps side by side (:func:`value_frames`),
     their names above, ``labels[f]`` (e.g. ``"ep 3 · t 12"``) and the colour scale with its range
-    below; ``fps`` frames a second, looping.  Cells default to about 240 pixels a panel side.
+    below; ``fps`` frames a second (GIF delays are whole centiseconds), looping.  Cells default to about 240 pixels a panel side.
     """
     from PIL import Image, ImageDraw
 

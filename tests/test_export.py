@@ -1,0 +1,248 @@
+"""Exports: PNG / SVG drawn by the system's Chromium, CSV of a figure's data, the credit GIF,
+and view settings as JSON through the app's link mechanism and the CLI."""
+
+import csv
+import io
+import json
+import math
+import xml.etree.ElementTree as ET
+from pathlib import Path
+
+import numpy as np
+import pytest
+from PIL import Image
+from streamlit.testing.v1 import AppTest
+
+import rlcore
+from rlcore import export, plots
+from rlcore.cli import main
+
+APP = str(Path(__file__).resolve().parent.parent / "app.py")
+needs_chromium = pytest.mark.skipif(export.chromium_path() is None, reason="no Chromium installed")
+
+
+@pytest.fixture(scope="module")
+def four_room():
+    mdp = rlcore.load_env("four-room")
+    v = rlcore.state_values(mdp, "random")
+    kinds = rlcore.cell_kinds(rlcore.PRESETS["four-room"].maze())
+    return mdp, v, plots.state_map(mdp, v, "Random policy V", kinds=kinds, scale="log")
+
+
+@needs_chromium
+def test_png_has_the_requested_size_and_is_not_blank(four_room):
+    png = export.figure_image(four_room[2], "png")
+    image = np.asarray(Image.open(io.BytesIO(png)).convert("RGB"))
+    assert image.shape == (900, 1600, 3)
+    assert image.std() > 20                       # a heatmap, not a white page
+    wall = np.all(image == [0x3B, 0x3B, 0x3B], axis=-1).mean()
+    assert 0.05 < wall < 0.6                      # the maze's walls are drawn in their grey
+    sharp = export.figure_image(four_room[2], "png", width=400, height=300, scale=2)
+    assert Image.open(io.BytesIO(sharp)).size == (800, 600)
+
+
+@needs_chromium
+def test_svg_is_xml_with_the_title(four_room):
+    svg = export.figure_image(four_room[2], "svg")
+    root = ET.fromstring(svg)
+    assert root.tag.endswith("svg")
+    texts = [t.text for t in root.iter() if t.tag.endswith("text") and t.text]
+    assert "Random policy V" in texts
+
+
+def test_bad_image_requests_are_input_errors(four_room):
+    with pytest.raises(rlcore.InputError):
+        export.figure_image(four_room[2], "jpeg")
+    with pytest.raises(rlcore.InputError):
+        export.figure_image(four_room[2], "png", width=10)
+    with pytest.raises(rlcore.InputError):
+        export.figure_image(four_room[2], "png", scale=0)
+
+
+def _read_csv(text):
+    rows = list(csv.DictReader(io.StringIO(text)))
+    assert list(rows[0]) == list(export.CSV_COLUMNS)
+    return rows
+
+
+def test_csv_round_trips_a_heatmaps_z_and_a_curves_x_y(four_room):
+    mdp, v, fig = four_room
+    rows = [r for r in _read_csv(export.figure_csv(fig)) if r["name"] == "value"]
+    z = np.asarray(fig.data[[t.name for t in fig.data].index("value")].z, dtype=float)
+    back = np.full(z.shape, np.nan)
+    for r in rows:
+        back[int(r["i"]), int(r["j"])] = float(r["z"]) if r["z"] else np.nan
+        assert (int(r["x"]), int(r["y"])) == (int(r["j"]), int(r["i"]))
+    assert len(rows) == z.size
+    np.testing.assert_array_equal(np.isnan(back), np.isnan(z))
+    np.testing.assert_array_equal(back[~np.isnan(z)], z[~np.isnan(z)])   # full precision, exactly
+
+    x = np.array([1, 2, 4, 8])
+    curve = plots.curves(x, {"a": np.array([0.5, 0.25, 1 / 3, np.nan])}, "t", "d", "MSE")
+    rows = [r for r in _read_csv(export.figure_csv(curve)) if r["name"] == "a"]
+    assert [int(r["x"]) for r in rows] == x.tolist()
+    assert [float(r["y"]) if r["y"] else None for r in rows] == [0.5, 0.25, 1 / 3, None]
+
+
+def test_table_csv_keeps_the_values_not_the_colours(four_room):
+    mdp, v, _ = four_room
+    rows = list(csv.DictReader(io.StringIO(export.table_csv({"state": mdp.state_names(), "value": v}))))
+    assert [r["state"] for r in rows] == mdp.state_names()
+    assert [float(r["value"]) for r in rows] == v.tolist()
+
+
+@pytest.fixture(scope="module")
+def credit_frames():
+    mdp = rlcore.load_env("open-world")
+    first = int(rlcore.animation_frames(mdp, n_episodes=30, seed=0).reward_episodes[0])   # learning starts
+    return mdp, rlcore.animation_frames(mdp, n_episodes=30, seed=0, view="steps", window=(first, first + 1))
+
+
+def test_gif_has_a_frame_per_animation_frame_coloured_by_value(credit_frames):
+    mdp, frames = credit_frames
+    n = frames.values.shape[0]
+    labels = [f"ep {int(e) + 1} · t {int(t)}" for e, t in zip(frames.episode, frames.step)]
+    lo, hi = 0.0, float(frames.values.max())
+    assert hi > 0
+    gif = Image.open(io.BytesIO(export.animation_gif(frames, mdp.grid_shape, mdp.coords, labels=labels,
+                                                     zrange=(lo, hi), cell_px=10, fps=10)))
+    assert gif.n_frames == n
+    assert gif.info["duration"] == 100                       # 10 frames a second
+    images = []
+    for f in range(n):
+        gif.seek(f)
+        images.append(np.asarray(gif.convert("RGB")))
+    assert all(not np.array_equal(images[f], images[f + 1]) for f in range(n - 1) if
+               not np.array_equal(frames.values[f], frames.values[f + 1]))
+    assert not np.array_equal(images[0], images[-1])
+    # the centre of state s's cell in panel p of frame f has Viridis's colour of its value
+    lut = export.gif_palette()
+    h, w = mdp.grid_shape
+    f, top, panel_w = n - 1, 22, w * 10 + 8
+    for p in range(3):
+        for s in np.flatnonzero(mdp.coords[:, 0] >= 0)[::7]:
+            r, c = mdp.coords[s]
+            level = round((float(frames.values[f, p, s]) - lo) / (hi - lo) * (export.N_LEVELS - 1))
+            pixel = images[f][top + r * 10 + 5, p * panel_w + c * 10 + 5]
+            assert tuple(pixel) == tuple(lut[level])
+
+
+def test_frames_csv_has_every_learners_value(credit_frames):
+    mdp, frames = credit_frames
+    rows = list(csv.DictReader(io.StringIO(export.frames_csv(frames, mdp.state_names()))))
+    n_frames, _, n_states = frames.values.shape
+    assert len(rows) == n_frames * n_states
+    last = rows[-1]
+    assert int(last["frame"]) == n_frames - 1 and int(last["state"]) == n_states - 1
+    for k, name in enumerate(frames.labels):
+        assert float(last[name]) == float(frames.values[-1, k, -1])
+
+
+def test_gif_refuses_too_many_frames(credit_frames):
+    mdp, frames = credit_frames
+
+    class Many:
+        values = np.zeros((export.MAX_GIF_FRAMES + 1, 3, mdp.n_states))
+        labels = frames.labels
+
+    with pytest.raises(rlcore.InputError):
+        export.animation_gif(Many, mdp.grid_shape, mdp.coords)
+
+
+# --- settings ---------------------------------------------------------------------------
+
+DRAWN = "#######\n#..#..#\n#.~#X.#\n#.....#\n#S...G#\n#######"
+
+
+def test_settings_json_round_trips_through_the_apps_link_mechanism(app_py_runs_first):
+    from pages import _export, _ui
+
+    at = AppTest.from_file(APP, default_timeout=120)
+    at.query_params.update({"maze": rlcore.pack_maze(DRAWN), "maze_value_scale": "quantile", "maze_arrows": "false",
+                            "env_own_gamma": "false", "env_gamma": "0.8"})
+    at.run()
+    at.switch_page("pages/maze.py")
+    at.run()
+    assert not at.exception and not at.warning
+    params = {k: v for k, v in at.query_params.items()}      # the view, as the page's link
+    params = {k: v[0] if isinstance(v, list) else v for k, v in params.items()}
+    view = _export.settings_of_params("maze", params)
+    assert view.maze == DRAWN and view.settings["maze_value_scale"] == "quantile"
+    assert view.settings["maze_arrows"] is False and view.settings["env_gamma"] == 0.8
+    back = export.read_settings(view.to_json().encode())
+    assert back == view
+    again = _export.settings_params(back)
+    assert again == params
+    link = _ui.read_link(again)
+    assert not link.problems
+    for key in ("maze_value_scale", "maze_arrows", "env_gamma", "env_own_gamma"):
+        assert link.values[key] == at.session_state[key]
+
+
+def test_bad_settings_are_refused_like_a_bad_link():
+    from pages import _export, _ui
+
+    good = export.ViewSettings("maze", {"maze_value_scale": "log"}, env="two-room")
+    assert not _ui.read_link(_export.settings_params(good)).problems
+    for bad in (export.ViewSettings("maze", {"no_such_key": 1}, env="two-room"),
+                export.ViewSettings("maze", {}, env="no-such-maze"),
+                export.ViewSettings("maze", {"maze_value_scale": "x" * 300}, env="two-room"),
+                export.ViewSettings("maze", {}, maze="#G#\n#.")):
+        try:
+            problems = _ui.read_link(_export.settings_params(bad)).problems
+        except rlcore.InputError:
+            problems = ("refused",)
+        assert problems, bad
+    for text in ("{bad", "[]", '{"kind": "x"}', json.dumps({"kind": export.SETTINGS_KIND, "version": 1,
+                                                            "page": "maze", "settings": {}}),
+                 json.dumps({"kind": export.SETTINGS_KIND, "version": 1, "page": "maze", "env": "four-room",
+                             "settings": {"maze_arrows": {"nested": 1}}}),
+                 '{"kind": "rlcore view settings", "version": 1, "page": "maze", "env": "x", "settings": {"a": NaN}}'):
+        with pytest.raises(rlcore.InputError):
+            export.read_settings(text)
+
+
+def _settings_file(tmp_path, page="maze", **settings):
+    path = tmp_path / "view.json"
+    path.write_text(export.ViewSettings(page, settings, env="two-room").to_json())
+    return path
+
+
+def test_cli_recomputes_the_view_from_its_settings(tmp_path, capsys, four_room):
+    path = tmp_path / "view.json"
+    path.write_text(export.ViewSettings("maze", {"maze_value_scale": "log", "maze_arrows": False},
+                                        env="four-room").to_json())
+    out = tmp_path / "v.csv"
+    assert main(["export", "--settings", str(path), "--out", str(out)]) == 0
+    assert json.loads(capsys.readouterr().out)["figure"] == "maze_random"
+    assert out.read_text() == export.figure_csv(four_room[2])   # the same figure as the page draws
+
+
+@needs_chromium
+def test_cli_writes_a_png(tmp_path, capsys):
+    out = tmp_path / "v.png"
+    path = _settings_file(tmp_path, maze_value_scale="linear")
+    assert main(["export", "--settings", str(path), "--out", str(out), "--figure", "maze_optimal",
+                 "--width", "800", "--height", "450"]) == 0
+    assert Image.open(out).size == (800, 450)
+
+
+@pytest.mark.parametrize("content, extra", [
+    ("{not json", []),
+    (None, ["--figure", "nope"]),
+    ("credit", []),
+    ('{"kind": "rlcore view settings", "version": 1, "page": "maze", "env": "two-room", '
+     '"settings": {"maze_value_scale": "loud"}}', []),
+])
+def test_cli_bad_settings_exit_2_with_one_line(tmp_path, capsys, content, extra):
+    if content is None:
+        path = _settings_file(tmp_path)
+    elif content == "credit":
+        path = _settings_file(tmp_path, page="credit", cr_lam=0.5)
+    else:
+        path = tmp_path / "bad.json"
+        path.write_text(content)
+    assert main(["export", "--settings", str(path), "--out", str(tmp_path / "x.png"), *extra]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("error: ") and err.count("\n") == 1
+    assert not (tmp_path / "x.png").exists()
