@@ -182,29 +182,41 @@ def _cell(value) -> str:
     return str(value)
 
 
-def figure_rows(fig: go.Figure) -> list[tuple]:
-    """One row per data point of every trace, columns :data:`CSV_COLUMNS`.
+def _texts(values) -> list[str]:
+    """A column of CSV fields (:func:`_cell`), formatted a column at a time."""
+    arr = np.asarray(values)
+    if arr.dtype.kind == "f":
+        return ["" if v != v or v in (math.inf, -math.inf) else repr(v) for v in arr.astype(float).tolist()]
+    if arr.dtype.kind in "iub":
+        return [str(v) for v in arr.tolist()]
+    return [_cell(v) for v in arr.tolist()]
+
+
+def figure_columns(fig: go.Figure) -> list[dict]:
+    """Per trace, its data points as columns :data:`CSV_COLUMNS` (lists of CSV fields).
 
     A trace with ``z`` (a heatmap) gives a row per cell ``z[i][j]`` with its ``x[j]`` and
     ``y[i]`` (the indices when the trace has no x / y); a trace with only ``x`` / ``y``
     (lines, markers) a row per point ``i``.  Numbers are the ones drawn: on a log or
     quantile colour scale a heatmap's ``z`` is the coloured quantity, not the value.
     """
-    rows = []
+    out = []
     for k, trace in enumerate(fig.data):
         x, y, z = (_array(getattr(trace, a, None)) for a in ("x", "y", "z"))
-        name, kind = trace.name or "", trace.type
         if z is not None and z.ndim == 2:
-            for i in range(z.shape[0]):
-                for j in range(z.shape[1]):
-                    rows.append((k, name, kind, i, j, x[j] if x is not None else j,
-                                 y[i] if y is not None else i, z[i, j]))
+            i, j = np.indices(z.shape).reshape(2, -1)
+            cols = dict(i=_texts(i), j=_texts(j), x=_texts(x[j] if x is not None else j),
+                        y=_texts(y[i] if y is not None else i), z=_texts(z.ravel()))
         elif x is not None or y is not None:
             n = len(x) if x is not None else len(y)
-            for i in range(n):
-                rows.append((k, name, kind, i, "", x[i] if x is not None else i,
-                             y[i] if y is not None else "", z[i] if z is not None else ""))
-    return rows
+            blank = [""] * n
+            cols = dict(i=_texts(np.arange(n)), j=blank, x=_texts(x if x is not None else np.arange(n)),
+                        y=_texts(y) if y is not None else blank, z=_texts(z) if z is not None else blank)
+        else:
+            continue
+        n = len(cols["i"])
+        out.append(dict(trace=[str(k)] * n, name=[trace.name or ""] * n, type=[trace.type] * n, **cols))
+    return out
 
 
 def table_csv(columns: dict) -> str:
@@ -222,12 +234,12 @@ def table_csv(columns: dict) -> str:
 
 
 def figure_csv(fig: go.Figure) -> str:
-    """The figure's data (:func:`figure_rows`) as CSV text with a header row."""
+    """The figure's data (:func:`figure_columns`) as CSV text with a header row."""
     out = io.StringIO()
     writer = csv.writer(out, lineterminator="\n")
     writer.writerow(CSV_COLUMNS)
-    for row in figure_rows(fig):
-        writer.writerow([_cell(v.item() if isinstance(v, np.generic) else v) for v in row])
+    for cols in figure_columns(fig):
+        writer.writerows(zip(*(cols[c] for c in CSV_COLUMNS)))
     return out.getvalue()
 
 
@@ -297,7 +309,8 @@ def animation_gif(frames, grid_shape: tuple[int, int], coords: np.ndarray, label
 
     One GIF frame per animation frame: the learners' value maps side by side (:func:`value_frames`),
     their names above, ``labels[f]`` (e.g. ``"ep 3 · t 12"``) and the colour scale with its range
-    below; ``fps`` frames a second (GIF delays are whole centiseconds), looping.  Cells default to about 240 pixels a panel side.
+    below; ``fps`` frames a second (GIF delays are whole centiseconds), looping.  Cells default to
+    about 240 pixels a panel side, fewer for long animations (:data:`MAX_GIF_PIXELS`).
     """
     from PIL import Image, ImageDraw
 
@@ -307,9 +320,12 @@ def animation_gif(frames, grid_shape: tuple[int, int], coords: np.ndarray, label
         raise InputError(f"A GIF of {n_frames} frames; at most {MAX_GIF_FRAMES} (choose a larger stride).")
     if not 0.5 <= fps <= 50:
         raise InputError(f"A GIF plays at 0.5 to 50 frames a second, not {fps}.")
-    cell_px = int(cell_px or max(2, min(24, 240 // max(grid_shape))))
-    if n_frames * n_panels * np.prod(grid_shape) * cell_px ** 2 > MAX_GIF_PIXELS:
+    cells = n_frames * n_panels * int(np.prod(grid_shape))
+    if cell_px is None:  # about 240 px a panel, smaller when the frames would exceed MAX_GIF_PIXELS
+        cell_px = max(2, min(24, 240 // max(grid_shape), math.isqrt(MAX_GIF_PIXELS // max(cells, 1))))
+    if cells * int(cell_px) ** 2 > MAX_GIF_PIXELS:
         raise InputError("This animation is too large for a GIF; use fewer frames or a smaller maze.")
+    cell_px = int(cell_px)
     if zrange is None:
         zrange = (float(np.nanmin(values)), float(np.nanmax(values)))
     maps = value_frames(grid_shape, coords, values, zrange=zrange, cell_px=cell_px)
