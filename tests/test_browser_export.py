@@ -29,9 +29,18 @@ def test_maze_page_downloads_a_png_and_the_settings(server, tmp_path):  # noqa: 
         with page.expect_download(timeout=30_000) as download:
             menu.get_by_role("button", name="Settings (JSON)").click()
         settings = json.loads(download.value.path().read_text())
+        # Upload another view's settings: the sidebar and the page's controls follow them.
+        other = dict(settings, env="two-room", settings=dict(settings["settings"], maze_value_scale="linear"))
+        upload = tmp_path / "other.json"
+        upload.write_text(json.dumps(other))
+        menu.locator("input[type='file']").set_input_files(str(upload))
+        page.get_by_text("Maze & values — two-room").wait_for(timeout=60_000)
+        page.wait_for_timeout(1000)
+        linear = page.get_by_role("radio", name="linear", exact=True).first.is_checked()
         browser.close()
     assert png.name == "maze_random.png"
     image = np.asarray(Image.open(io.BytesIO(png.read_bytes())).convert("RGB"))
     assert image.shape == (900, 1600, 3) and image.std() > 20
     assert settings["page"] == "maze" and settings["env"] == "four-room"
     assert settings["settings"]["maze_value_scale"] == "log"
+    assert linear
