@@ -9,20 +9,34 @@ and arrays the size of the learner's state).  Compile time is excluded (each pro
 runs once before it is timed).  The machine is shared, so figures are noisy: each is
 the best of ``--repeats`` runs.
 
-    python bench/bench_deep.py [--frames 5000] [--repeats 3]
+``--against REV`` times the rlcore of git revision ``REV`` (e.g. the commit before the
+fused update) on the same settings, each old figure measured right after the new one in
+a subprocess (same machine load), and prints the speed-ups.
+
+    python bench/bench_deep.py [--frames 2000] [--repeats 2] [--against b0c0ab5]
 """
 
 from __future__ import annotations
 
 import argparse
+import json
+import os
+import subprocess
+import sys
+import tempfile
 import time
+from pathlib import Path
 
-import jax
-import jax.numpy as jnp
-import numpy as np
+ROOT = Path(__file__).resolve().parent.parent
+# the --against subprocess imports the old rlcore from the tree given after --tree
+sys.path.insert(0, sys.argv[sys.argv.index("--tree") + 1] if "--tree" in sys.argv else str(ROOT))
 
-from rlcore.deep import agent, network, runner
-from rlcore.deep.config import algo_config
+import jax  # noqa: E402
+import jax.numpy as jnp  # noqa: E402
+import numpy as np  # noqa: E402
+
+from rlcore.deep import runner  # noqa: E402
+from rlcore.deep.config import algo_config  # noqa: E402
 
 
 def best_time(fn, repeats: int) -> float:
@@ -81,18 +95,48 @@ def copy_bandwidth(n_bytes: int, repeats: int = 5) -> float:
     return 2 * n_bytes * loops / best_time(run, repeats) / 1e9
 
 
+def old_tree(rev: str) -> str:
+    """rlcore of git revision ``rev`` extracted into a temporary directory (for PYTHONPATH)."""
+    out = tempfile.mkdtemp(prefix="rlcore-old-")
+    archive = subprocess.run(["git", "-C", str(ROOT), "archive", rev, "rlcore"], check=True, capture_output=True)
+    subprocess.run(["tar", "-x", "-C", out], input=archive.stdout, check=True)
+    return out
+
+
+def old_rate(tree: str, algo: str, n_seeds: int, frames: int, repeats: int) -> float:
+    """:func:`scan_rate` of the old rlcore, in a subprocess whose ``rlcore`` is ``tree``'s."""
+    proc = subprocess.run([sys.executable, __file__, "--tree", tree, "--one", algo, str(n_seeds), "--frames",
+                           str(frames), "--repeats", str(repeats)], capture_output=True, text=True, check=True)
+    return json.loads(proc.stdout.splitlines()[-1])["rate"]
+
+
 def main(argv=None):
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    p.add_argument("--frames", type=int, default=5000, help="frames per timed run (default 5000)")
-    p.add_argument("--loop-frames", type=int, default=1000, help="frames of the Python-loop run (default 1000)")
-    p.add_argument("--repeats", type=int, default=3)
+    p.add_argument("--frames", type=int, default=2000, help="frames per timed run (default 2000)")
+    p.add_argument("--loop-frames", type=int, default=500, help="frames of the Python-loop run (default 500)")
+    p.add_argument("--repeats", type=int, default=2)
+    p.add_argument("--against", metavar="REV", default=None, help="also time the rlcore of this git revision")
+    p.add_argument("--one", nargs=2, metavar=("ALGO", "SEEDS"), help=argparse.SUPPRESS)
+    p.add_argument("--tree", help=argparse.SUPPRESS)
     args = p.parse_args(argv)
-    print(f"jax {jax.__version__} on {jax.devices()[0].platform}, {args.frames} frames per run, best of {args.repeats}")
+    if args.one:                                  # the subprocess of --against
+        rate = scan_rate(algo_config(args.one[0], "breakout"), int(args.one[1]), args.frames, args.repeats)
+        print(json.dumps({"rate": rate}))
+        return
+    tree = old_tree(args.against) if args.against else None
+    print(f"jax {jax.__version__} on {jax.devices()[0].platform}, {args.frames} frames per run, best of {args.repeats}"
+          f", load average {os.getloadavg()[0]:.1f}")
     for algo in ("q", "qet"):
         cfg = algo_config(algo, "breakout")
         b = state_bytes(cfg)
         one = scan_rate(cfg, 1, args.frames, args.repeats)
+        if tree:
+            old = old_rate(tree, algo, 1, args.frames, args.repeats)
+            print(f"{cfg.label:9s} 1 seed: {args.against} {old:8.0f} steps/s, now {one:8.0f} ({one / old:4.1f}x)")
         ten = scan_rate(cfg, 10, args.frames, args.repeats)
+        if tree:
+            old = old_rate(tree, algo, 10, max(100, args.frames // 10), 1)
+            print(f"{cfg.label:9s} 10 seeds: {args.against} {old:8.0f} steps/s, now {ten:8.0f} ({ten / old:4.1f}x)")
         loop = loop_rate(cfg, args.loop_frames, args.repeats)
         print(f"{cfg.label:9s} scan 1 seed {one:8.0f} steps/s | scan 10 seeds {ten:8.0f} steps/s summed | "
               f"python loop {loop:6.0f} steps/s (scan/loop {one / loop:4.1f}x)")

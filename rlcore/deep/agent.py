@@ -61,23 +61,34 @@ def init_learner(cfg: DeepConfig, params: dict, expected: bool | None = None) ->
                    _transform(cfg.expected_transform, cfg).init(theta))
 
 
-def update(cfg: DeepConfig, features: Callable, learner: Learner, lr, obs, action, reward, discount,
+def transform_update(kind: str, cfg: DeepConfig, updates, state):
+    """``optax.scale_by_adam`` (or the identity) written out: ``(transformed updates, state)``.
+
+    ``mu = b1 mu + (1 - b1) u``, ``nu = b2 nu + (1 - b2) u^2``, ``u' = mu_hat / (sqrt(nu_hat) + eps)``
+    with ``mu_hat = mu / (1 - b1^t)``, ``nu_hat = nu / (1 - b2^t)``, the same operations in the
+    same order as optax (tested to float32 rounding), so that XLA fuses the moments, the
+    trace and the weights of each parameter into one pass over memory."""
+    if kind != "adam":
+        return updates, state
+    count = state.count + 1
+    c1, c2 = 1 - cfg.b1 ** count.astype(jnp.float32), 1 - cfg.b2 ** count.astype(jnp.float32)
+    mu = jax.tree.map(lambda u, m: (1 - cfg.b1) * u + cfg.b1 * m, updates, state.mu)
+    nu = jax.tree.map(lambda u, n: (1 - cfg.b2) * (u * u) + cfg.b2 * n, updates, state.nu)
+    out = jax.tree.map(lambda m, n: (m / c1) / (jnp.sqrt(n / c2) + cfg.adam_eps), mu, nu)
+    return out, state._replace(count=count, mu=mu, nu=nu)
+
+
+def update(cfg: DeepConfig, model: Callable, learner: Learner, lr, obs, action, reward, discount,
            obs_next, gamma_prev, v, expected: bool | None = None):
     """Steps 1-5 of the module docstring; returns ``(learner, Q(S', .))``.
 
-    ``features(torso, batch)`` gives ``x(s)`` for a batch of observations; ``expected``
-    (default ``cfg.eta < 1``) turns the expected-trace path on."""
+    ``model(params, obs, obs_next, action)`` gives ``(Q for [S, S'], x(S), grad Q(S, A))``
+    (:func:`rlcore.deep.network.q_and_grad`, or :func:`~rlcore.deep.network.autodiff_model`
+    of any features); ``expected`` (default ``cfg.eta < 1``) turns the expected-trace path on."""
     expected = cfg.expected if expected is None else expected
     params = learner.params
-    batch = jnp.stack([obs, obs_next])
-
-    def q_sa(p):
-        x = features(p["torso"], batch)
-        q = x @ p["head"].T
-        return q[0, action], (q, x[0])
-
-    q_taken, grad_fn, (q, x) = jax.vjp(q_sa, params, has_aux=True)
-    grad = grad_fn(jnp.ones_like(q_taken))[0]
+    q, x, grad = model(params, obs, obs_next, action)
+    q_taken = jnp.take(q[0], action)
     q_next = q[1]
     delta = reward + discount * jnp.max(q_next) - v
     decay = cfg.lam * gamma_prev
@@ -86,14 +97,13 @@ def update(cfg: DeepConfig, features: Callable, learner: Learner, lr, obs, actio
     theta, theta_opt = learner.theta, learner.theta_opt
     if expected:
         e_head = trace["head"]
-        z = jnp.einsum("j,jbk->bk", x, theta[action])
         chosen = jax.nn.one_hot(action, theta.shape[0], dtype=theta.dtype)   # a mask, not a scatter (vmap)
-        step = jnp.einsum("a,j,bk->ajbk", chosen, x, e_head - z)
-        step, theta_opt = _transform(cfg.expected_transform, cfg).update(step, theta_opt)
+        z_of = lambda th: jnp.einsum("j,jbk->bk", x, th[action])
+        step = jnp.einsum("a,j,bk->ajbk", chosen, x, e_head - z_of(theta))
+        step, theta_opt = transform_update(cfg.expected_transform, cfg, step, theta_opt)
         theta = theta + cfg.beta * step
-        z = jnp.einsum("j,jbk->bk", x, theta[action])
-        trace = {**trace, "head": (1.0 - cfg.eta) * z + cfg.eta * e_head}
-    step, opt = _transform(cfg.transform, cfg).update(delta_w, learner.opt)
+        trace = {**trace, "head": (1.0 - cfg.eta) * z_of(theta) + cfg.eta * e_head}
+    step, opt = transform_update(cfg.transform, cfg, delta_w, learner.opt)
     params = jax.tree.map(lambda p, u: p + lr * u, params, step)
     return Learner(params, trace, opt, theta, theta_opt), q_next
 

@@ -58,6 +58,49 @@ def features(torso: dict, frames: jax.Array) -> jax.Array:
     return jnp.concatenate([h, jnp.ones((h.shape[0], 1), h.dtype)], axis=1)
 
 
+def q_and_grad(params: dict, obs: jax.Array, obs_next: jax.Array, action) -> tuple:
+    """``(Q(S, .), Q(S', .))`` as ``2 x |A|``, ``x_xi(S)`` and ``grad_(w, xi) Q(S, A)``, by hand.
+
+    One forward pass over the batch ``[S, S']`` and the backward pass of ``Q(S, A)``
+    written out (the chain rule through head, dense and conv layers), so that every
+    gradient comes out in its parameter's own layout: the dense layer's is the outer
+    product ``flat(conv(S)) g_h^T``, which XLA fuses into the trace and ADAM update
+    instead of materialising a transposed matmul output per consumer.  Equal to
+    :func:`autodiff_model` of :func:`features` (tests/test_deep_agent.py); relu' (0) = 0
+    as in ``jax.nn.relu``."""
+    torso, head = params["torso"], params["head"]
+    patches = _patches(jnp.stack([obs, obs_next]).astype(jnp.float32))            # 2 x 8 x 8 x 9k
+    conv_w = torso["conv_w"].reshape(-1, CONV_FILTERS)
+    pre = patches @ conv_w + torso["conv_b"]
+    flat = jax.nn.relu(pre).reshape(2, -1)
+    hidden = jax.nn.relu(flat @ torso["dense_w"] + torso["dense_b"])
+    x = jnp.concatenate([hidden, jnp.ones((2, 1), hidden.dtype)], axis=1)
+    q = x @ head.T
+    chosen = jax.nn.one_hot(action, head.shape[0], dtype=head.dtype)                # a mask, not a scatter (vmap)
+    g_hidden = (chosen @ head)[:HIDDEN] * (hidden[0] > 0)
+    g_conv = (torso["dense_w"] @ g_hidden).reshape(pre.shape[1:]) * (pre[0] > 0)
+    grad = {"head": jnp.outer(chosen, x[0]), "torso": {
+        "conv_w": (patches[0].reshape(-1, conv_w.shape[0]).T @ g_conv.reshape(-1, CONV_FILTERS)).reshape(
+            torso["conv_w"].shape),
+        "conv_b": g_conv.sum(axis=(0, 1)),
+        "dense_w": jnp.outer(flat[0], g_hidden),
+        "dense_b": g_hidden,
+    }}
+    return q, x[0], grad
+
+
+def autodiff_model(features):
+    """The same triple as :func:`q_and_grad` for any ``features(torso, batch)``, by ``jax.vjp``."""
+    def model(params, obs, obs_next, action):
+        def q_sa(p):
+            x = features(p["torso"], jnp.stack([obs, obs_next]))
+            q = x @ p["head"].T
+            return q[0, action], (q, x[0])
+        q_taken, grad_fn, (q, x) = jax.vjp(q_sa, params, has_aux=True)
+        return q, x, grad_fn(jnp.ones_like(q_taken))[0]
+    return model
+
+
 def one_hot_features(n_states: int):
     """The tabular special case: no torso, ``x(s)`` the indicator of state ``s`` (for tests)."""
     return lambda torso, states: jax.nn.one_hot(states, n_states, dtype=jnp.float32)

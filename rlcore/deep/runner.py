@@ -84,7 +84,7 @@ def step(cfg: DeepConfig, lr, carry: Carry, _=None):
     key, k_env, k_act = jax.random.split(carry.key, 3)
     env, obs_next, reward, terminal = minatar.env_step(game, k_env, carry.env, carry.action, cfg.sticky)
     discount = jnp.where(terminal, 0.0, cfg.gamma)
-    learner, q_next = agent.update(cfg, network.features, carry.learner, lr, carry.obs, carry.action, reward,
+    learner, q_next = agent.update(cfg, network.q_and_grad, carry.learner, lr, carry.obs, carry.action, reward,
                                    discount, obs_next, carry.gamma_prev, carry.v)
     epsilon = agent.next_epsilon(cfg, carry.epsilon)
     action = agent.epsilon_greedy(k_act, q_next, epsilon)
