@@ -5,6 +5,7 @@ import pytest
 
 jax = pytest.importorskip("jax")
 import jax.numpy as jnp  # noqa: E402
+import optax  # noqa: E402
 
 from rlcore.credit import ControlConfig  # noqa: E402
 from rlcore.credit.control import QLearner  # noqa: E402
@@ -42,7 +43,7 @@ def test_tabular_special_case_matches_rlcore_credit(eta):
     cfg = DeepConfig(eta=eta, lam=lam, beta=beta, gamma=0.9, transform="sgd", expected_transform="sgd")
     params = {"torso": {}, "head": jnp.zeros((A, S), jnp.float32)}
     learner = agent.init_learner(cfg, params, expected=True)
-    step = jax.jit(lambda l, *t: agent.update(cfg, network.one_hot_features(S), l, alpha, *t, expected=True))
+    step = jax.jit(lambda l, *t: agent.update(cfg, network.autodiff_model(network.one_hot_features(S)), l, alpha, *t, expected=True))
     v, gamma_prev = 0.0, 0.0
     for t, (s, a, r, disc, s2) in enumerate(_stream(mdp, 400, seed=1)):
         v_ref = ref.update(np.array([s]), np.array([a]), np.array([r]), np.array([disc]), np.array([s2]),
@@ -69,13 +70,47 @@ def _minatar_transitions(game, n, seed):
         obs = obs2
 
 
+@pytest.mark.parametrize("game", [minatar.BREAKOUT, minatar.SPACE_INVADERS])
+def test_gradient_by_hand_is_autodiff(game):
+    """network.q_and_grad (the chain rule written out) against jax.vjp of network.features."""
+    params = network.init_params(jax.random.PRNGKey(1), game.obs_shape, game.n_actions)
+    params["torso"] = {**params["torso"], "conv_b": jnp.full(16, 0.05), "dense_b": jnp.full(128, 0.02)}
+    by_hand, auto = jax.jit(network.q_and_grad), jax.jit(network.autodiff_model(network.features))
+    checked = 0
+    for obs, a, _, _, obs2 in _minatar_transitions(game, 12, seed=4):
+        (q1, x1, g1), (q2, x2, g2) = by_hand(params, obs, obs2, a), auto(params, obs, obs2, a)
+        np.testing.assert_allclose(np.asarray(q1), np.asarray(q2), rtol=1e-5, atol=1e-6)
+        np.testing.assert_allclose(np.asarray(x1), np.asarray(x2), rtol=1e-5, atol=1e-6)
+        for u, w in zip(jax.tree.leaves(g1), jax.tree.leaves(g2)):
+            np.testing.assert_allclose(np.asarray(u), np.asarray(w), rtol=1e-5, atol=1e-6)
+        checked += int(np.abs(np.asarray(g1["torso"]["conv_w"])).max() > 0)
+    assert checked >= 10                      # the torso's gradient was not trivially zero
+
+
+def test_adam_written_out_is_optax():
+    cfg = DeepConfig()
+    tree = {"a": jnp.zeros((5, 3)), "b": jnp.zeros(4)}
+    tx = optax.scale_by_adam(cfg.b1, cfg.b2, cfg.adam_eps)
+    ours = theirs = tx.init(tree)
+    rng = np.random.default_rng(0)
+    for _ in range(30):
+        u = jax.tree.map(lambda x: jnp.asarray(rng.normal(size=x.shape) * 10 ** rng.uniform(-4, 1), jnp.float32), tree)
+        out1, ours = agent.transform_update("adam", cfg, u, ours)
+        out2, theirs = tx.update(u, theirs)
+        for x, y in zip(jax.tree.leaves(out1), jax.tree.leaves(out2)):
+            np.testing.assert_allclose(np.asarray(x), np.asarray(y), rtol=2e-6, atol=1e-7)
+    assert int(ours.count) == 30
+    same, _ = agent.transform_update("sgd", cfg, tree, optax.EmptyState())
+    assert same is tree
+
+
 def test_qet_with_eta_one_is_q_lambda_update_for_update():
     game = minatar.BREAKOUT
     params = network.init_params(jax.random.PRNGKey(0), game.obs_shape, game.n_actions)
     cfg = DeepConfig(eta=1.0)
     q_path = agent.init_learner(cfg, params, expected=False)
     qet_path = agent.init_learner(cfg, params, expected=True)
-    run = {flag: jax.jit(lambda l, *t, flag=flag: agent.update(cfg, network.features, l, 1e-3, *t, expected=flag))
+    run = {flag: jax.jit(lambda l, *t, flag=flag: agent.update(cfg, network.q_and_grad, l, 1e-3, *t, expected=flag))
            for flag in (False, True)}
     v = gamma_prev = 0.0
     for obs, a, r, disc, obs2 in _minatar_transitions(game, 60, seed=2):
@@ -98,7 +133,7 @@ def test_qet_differs_from_q_lambda_with_eta_zero():
     gamma_prev = 0.0
     for obs, a, r, disc, obs2 in _minatar_transitions(game, 30, seed=2):
         for eta in learners:
-            learners[eta], q_next = agent.update(DeepConfig(eta=eta), network.features, learners[eta], 1e-3,
+            learners[eta], q_next = agent.update(DeepConfig(eta=eta), network.q_and_grad, learners[eta], 1e-3,
                                                  obs, a, r, disc, obs2, gamma_prev, v[eta])
             v[eta] = float(q_next.max())
         gamma_prev = disc
