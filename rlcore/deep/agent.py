@@ -24,7 +24,13 @@ two algorithms are one function; ``expected=False`` skips ``Theta`` altogether.
 
 One forward pass per step: ``S`` and ``S'`` go through the network as a batch of two
 with the current weights (Alg. 3 lines 9 and 11-12 use the same ``w``), and one
-backward pass gives ``grad Q(S, A)``.
+backward pass gives ``grad Q(S, A)`` (written out in rlcore.deep.network.q_and_grad).
+The trace, ``Delta``, ADAM's moments and the weights of each parameter are plain
+elementwise expressions (:func:`transform_update`), which XLA fuses into a few passes
+over memory; through ``optax`` and ``jax.vjp`` the same step took several times longer
+(bench/bench_deep.py).  Under the ``adam`` reading Θ's full ADAM state is needed: the
+moments of every entry decay each step and its transformed update is non-zero, so all
+of Θ moves even though only the block Θ_A gets a new step.
 """
 
 from __future__ import annotations
