@@ -6,6 +6,8 @@ import streamlit as st
 from pages import _ui
 from rlcore import InputError, multichain_mdp, plots
 from rlcore.credit import constant, per_episode, per_visit, rmse
+from pages import _tour_banner
+_tour_banner.show("pages/credit.py")
 
 #: Frames sent to the browser for one animation: keeps the page light and the play smooth.
 MAX_FRAMES = 600

@@ -10,6 +10,8 @@ import rlcore
 from pages import _editing, _ui
 from rlcore import InputError, plots
 from rlcore.maze_edit import changed_cells, grid_rows, paint, resize, value_change
+from pages import _tour_banner
+_tour_banner.show("pages/editor.py")
 
 #: The palette: cell character, label, colour on the grid.
 KINDS = {"#": ("wall", "#3b3b3b"), ".": ("free", "#f4f4f4"), "~": ("difficult access", "#9fd3ff"),

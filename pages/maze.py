@@ -4,6 +4,8 @@ import streamlit as st
 
 from pages import _ui
 from rlcore import plots
+from pages import _tour_banner
+_tour_banner.show("pages/maze.py")
 
 choice, mdp = _ui.current_env()
 st.title(f"Maze & values — {choice.label}")

@@ -12,6 +12,8 @@ import rlcore
 from pages import _ui
 from rlcore import FeatureSpec, InputError, plots
 from rlcore.maze import room_labels
+from pages import _tour_banner
+_tour_banner.show("pages/representations.py")
 
 GALLERY = 8
 CURVE_POINTS = 10

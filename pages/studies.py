@@ -6,6 +6,8 @@ import streamlit as st
 
 from pages import _ui
 from rlcore.studies import STUDIES
+from pages import _tour_banner
+_tour_banner.show("pages/studies.py")
 
 st.title("Studies: the thesis's figures, recomputed")
 st.markdown("Each study is a function of `rlcore` that returns the figure's numbers; the same data is "

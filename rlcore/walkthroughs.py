@@ -369,9 +369,27 @@ def grpi_answer() -> Answer:
 MAZE, REPR, CREDIT_PAGE, STUDIES, CONTROL_PAGE = ("pages/maze.py", "pages/representations.py", "pages/credit.py",
                                                   "pages/studies.py", "pages/control.py")
 _REPR_BASE = {"repr_compare": False, "repr_policy": "random"}
+
+
+def method_state(prefix: str, method: str, dim: int, skip: tuple = (), seed: bool = True) -> dict:
+    """Widget settings of ``method`` at ``dim`` with every hyperparameter at its default and seed 0, so
+    a setting left over from an earlier step (or the user) cannot change what the answer computes."""
+    state = {f"{prefix}_method": method, f"{prefix}_{method}_dim": dim}
+    if seed:
+        state[f"{prefix}_{method}_seed"] = 0
+    state.update({f"{prefix}_{method}_{p.name}": p.default for p in REGISTRY[method].params if p.name not in skip})
+    return state
+
+
+def _repr(first: tuple, second: tuple | None = None, **extra) -> dict:
+    """The Representations page on ``first = (method, dim)`` (and ``second``, compared)."""
+    state = {**_REPR_BASE, "repr_compare": second is not None, **method_state("repr_0", *first), **extra}
+    if second is not None:
+        state.update(method_state("repr_1", *second))
+    return state
 _CREDIT_STATE = {"cr_env": "open world (Fig 6.1)", "cr_n": CREDIT["n_episodes"], "cr_seed": CREDIT["seed"],
                  "cr_lam": CREDIT["lam"], "cr_eta": CREDIT["eta"], "cr_alpha_kind": "1/√k per episode (thesis §6.4.1)",
-                 "cr_beta_same": True}
+                 "cr_beta_same": True, "cr_view": "every step of a window of episodes", "cr_window": (1, 10)}
 BANDS = ("less than 2×", "2× to 10×", "more than 10×")
 
 CHAPTERS = {c.key: c for c in (
@@ -387,7 +405,7 @@ CHAPTERS = {c.key: c for c in (
              "Proto-value functions are the smoothest eigenvectors of the graph Laplacian (§4.1.2, Fig 4.4). "
              "Open the *Basis functions* tab below: feature 1 is constant, the next ones split the maze "
              "into ever smaller smooth pieces.",
-             REPR, {**_REPR_BASE, "env_preset": "two-room-small", "repr_0_method": "pvf", "repr_0_pvf_dim": 8},
+             REPR, _repr(("pvf", 8), env_preset="two-room-small"),
              ("repr_chart_gallery_0",),
              "Which of the first four PVFs has one sign in one room and the other sign in the other?",
              ("feature 1", "feature 2", "feature 3", "feature 4"), pvf_room_split),
@@ -395,16 +413,15 @@ CHAPTERS = {c.key: c for c in (
              "The least-squares fit (eq. 4.10) of V with d PVFs, on the four-room. The metric gives its MSE, the "
              "error map where a few smooth features cannot follow V; the *MSE vs dimension* tab draws the whole "
              "curve. Move the dimension slider from 10 to 40.",
-             REPR, {**_REPR_BASE, "env_preset": "four-room", "repr_0_method": "pvf", "repr_0_pvf_dim": 10},
+             REPR, _repr(("pvf", 10), env_preset="four-room"),
              ("repr_chart_fit_0_1", "repr_chart_fit_0_2", "repr_chart_curve"),
              "Going from d = 10 to d = 40 PVFs, how many times smaller does the MSE get?", BANDS, pvf_mse_drop),
         Step("The estimated graph",
              "An agent does not know the maze: GRPI (Alg. 1, §4.3) estimates the graph from the samples it "
              "collected, joining consecutive states. Left: PVFs of the true graph; right: PVFs of a graph "
              "estimated from 20 random walks of 100 steps (Hyperparameters: graph = estimated).",
-             REPR, {**_REPR_BASE, "env_preset": "four-room", "repr_compare": True, "repr_0_method": "pvf",
-                    "repr_0_pvf_dim": 20, "repr_1_method": "pvf", "repr_1_pvf_dim": 20,
-                    "repr_1_pvf_graph": "estimated", "repr_1_pvf_sample_walks": 20, "repr_1_pvf_sample_steps": 100},
+             REPR, _repr(("pvf", 20), ("pvf", 20), env_preset="four-room", repr_1_pvf_graph="estimated",
+                         repr_1_pvf_sample_walks=20, repr_1_pvf_sample_steps=100),
              ("repr_chart_true", "repr_chart_fit_0_0", "repr_chart_fit_1_0", "repr_chart_gallery_1"),
              "Which PVFs fit the random policy's V better at d = 20?",
              ("the true graph's", "the estimated graph's", "about the same (within 10 %)"), graph_fit),
@@ -413,17 +430,14 @@ CHAPTERS = {c.key: c for c in (
         Step("node2vec against PVFs",
              "node2vec learns features from biased random walks (§4.1.3.1, p = 1, q = 4) with a skip-gram; "
              "Chapters 4-5 find it ahead of PVFs at low dimension. Left PVFs, right node2vec, both d = 20.",
-             REPR, {**_REPR_BASE, "env_preset": "four-room", "repr_compare": True, "repr_0_method": "pvf",
-                    "repr_0_pvf_dim": 20, "repr_1_method": "node2vec", "repr_1_node2vec_dim": 20},
+             REPR, _repr(("pvf", 20), ("node2vec", 20), env_preset="four-room"),
              ("repr_chart_true", "repr_chart_fit_0_0", "repr_chart_fit_1_0"),
              "Which fits the random policy's V better at d = 20?",
              ("PVFs", "node2vec", "about the same (within 10 %)"), node2vec_vs_pvf),
         Step("What node2vec learned: rooms",
              "Open the *2-D PCA of the features* tab, coloured by room (Fig 5.2): each point is a state's "
              "node2vec embedding projected on its two main axes.",
-             REPR, {**_REPR_BASE, "env_preset": "four-room", "repr_compare": True, "repr_0_method": "pvf",
-                    "repr_0_pvf_dim": 20, "repr_1_method": "node2vec", "repr_1_node2vec_dim": 20,
-                    "repr_pca_colour": "room"},
+             REPR, _repr(("pvf", 20), ("node2vec", 20), env_preset="four-room", repr_pca_colour="room"),
              ("repr_pca_pick_1",),
              "Do the four rooms form separate clusters in node2vec's 2-D PCA?",
              ("yes, clearly (silhouette above 0.5)", "partly (0.25 to 0.5)", "no (below 0.25)"),
@@ -431,16 +445,14 @@ CHAPTERS = {c.key: c for c in (
         Step("state2vec: embeddings of what follows",
              "state2vec (§5.3, eq. 5.9-5.11) embeds states so that a state predicts its discounted successors "
              "along exploratory trajectories, not just its walk neighbours. Left state2vec, right node2vec, d = 20.",
-             REPR, {**_REPR_BASE, "env_preset": "four-room", "repr_compare": True, "repr_0_method": "state2vec",
-                    "repr_0_state2vec_dim": 20, "repr_1_method": "node2vec", "repr_1_node2vec_dim": 20},
+             REPR, _repr(("state2vec", 20), ("node2vec", 20), env_preset="four-room"),
              ("repr_chart_fit_0_0", "repr_chart_fit_1_0"),
              "Which fits the random policy's V better at d = 20?",
              ("state2vec", "node2vec", "about the same (within 10 %)"), state2vec_vs_node2vec),
         Step("The successor representation",
              "The SR Ψ = (I − γP)⁻¹ (eq. 5.13) counts discounted future visits; its leading eigenvectors are "
              "PVFs' (Theorem 1 of the thesis, for a symmetric P). Left SR features, right PVFs, d = 20.",
-             REPR, {**_REPR_BASE, "env_preset": "four-room", "repr_compare": True, "repr_0_method": "sr",
-                    "repr_0_sr_dim": 20, "repr_1_method": "pvf", "repr_1_pvf_dim": 20},
+             REPR, _repr(("sr", 20), ("pvf", 20), env_preset="four-room"),
              ("repr_chart_fit_0_0", "repr_chart_fit_1_0", "repr_chart_gallery_0"),
              "Which fits the random policy's V better at d = 20?",
              ("the SR", "PVFs", "about the same (within 10 %)"), sr_vs_pvf),
@@ -480,8 +492,8 @@ CHAPTERS = {c.key: c for c in (
              "GRPI (Alg. 1, §4.3) collects 100 random walks of 100 steps on the two-room, estimates the graph, "
              "takes d = 20 PVFs of it and runs LSPI. The metrics compare the learned policy's expected steps "
              "to the goal with the optimal policy's; the maps show both policies.",
-             CONTROL_PAGE, {"env_preset": CONTROL["preset"], "ctl_method": CONTROL["method"],
-                            f"ctl_{CONTROL['method']}_dim": CONTROL["dim"], "ctl_walks": CONTROL["walks"],
+             CONTROL_PAGE, {"env_preset": CONTROL["preset"], **method_state("ctl", CONTROL["method"], CONTROL["dim"], GRPI_SET, seed=False),
+                            "ctl_walks": CONTROL["walks"],
                             "ctl_length": CONTROL["length"], "ctl_seed": CONTROL["seed"], "ctl_graph": "estimated",
                             "ctl_on_goal": "reset"},
              ("ctl_policy_map", "control_optimal_map", "control_steps_bars"),

@@ -1,0 +1,119 @@
+"""The guided walkthrough on the page a step opens: its text, question, Reveal, Back and Next.
+
+Each page calls :func:`show` once, near its top.  The walkthroughs themselves (steps,
+settings, questions and the functions that compute their answers) are data in
+:mod:`rlcore.walkthroughs`; this module only draws the current step and moves between
+steps.  Session keys (``tour_*``, outside the link's prefixes, so never in a link):
+``tour_at`` = (chapter key, step index) of the walkthrough in progress, ``tour_goto``
+= the page a button asked for, ``tour_revealed`` = the steps whose answer is shown.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import streamlit as st
+
+from rlcore.walkthroughs import CHAPTERS, Chapter, Step, control_config
+
+ACTIVE, GOTO, REVEALED, PRESS = "tour_at", "tour_goto", "tour_revealed", "tour_press"
+PAGE_TITLES = {"pages/maze.py": "Maze & values", "pages/editor.py": "Maze editor",
+               "pages/representations.py": "Representations", "pages/credit.py": "Credit assignment",
+               "pages/studies.py": "Studies", "pages/control.py": "Control"}
+_ROOT = Path(__file__).resolve().parent.parent
+
+
+def available(step: Step) -> bool:
+    """The step's page is part of this app (the Control page may not be, on older branches)."""
+    return (_ROOT / step.page).exists()
+
+
+def order() -> list[tuple[str, int]]:
+    """(chapter key, step index) of every step whose page exists, in walkthrough order."""
+    return [(c.key, k) for c in CHAPTERS.values() for k, s in enumerate(c.steps) if available(s)]
+
+
+def go(chapter: str, k: int) -> None:
+    """Button callback: set the step's settings (allowed before the rerun) and ask for its page."""
+    step = CHAPTERS[chapter].steps[k]
+    ss = st.session_state
+    ss["env_source"] = "Preset"
+    ss.update(step.state)
+    ss[ACTIVE] = (chapter, k)
+    ss[GOTO] = step.page
+    if step.press:
+        ss[PRESS] = (chapter, k)
+
+
+def end() -> None:
+    st.session_state.pop(ACTIVE, None)
+
+
+def _reveal(where: tuple) -> None:
+    st.session_state.setdefault(REVEALED, set()).add(where)
+
+
+def _press(step: Step) -> None:
+    """Perform the step's page action once on arrival; ``ctl_learn``: the Control page's Learn
+    button, i.e. its ``control_learned`` = (environment, GRPIConfig, seed) at the step's settings."""
+    ss = st.session_state
+    if step.press == "ctl_learn":
+        method = ss["ctl_method"]
+        config = control_config(method, ss[f"ctl_{method}_dim"], ss["ctl_walks"], ss["ctl_length"])
+        ss["control_learned"] = (ss["env_choice"], config, ss["ctl_seed"])
+
+
+def show(page: str) -> None:
+    """Draw the walkthrough's current step at the top of ``page`` (e.g. ``"pages/maze.py"``)."""
+    ss = st.session_state
+    target = ss.pop(GOTO, None)
+    if target is not None and target != page:
+        st.switch_page(target)
+    active = ss.get(ACTIVE)
+    if active is None or active[0] not in CHAPTERS or not 0 <= active[1] < len(CHAPTERS[active[0]].steps):
+        return
+    chapter = CHAPTERS[active[0]]
+    k = active[1]
+    step = chapter.steps[k]
+    if step.page != page:
+        with st.container(border=True):
+            st.caption(f"Guided tour in progress: *{step.title}* ({chapter.title}, step {k + 1}) is on the "
+                       f"{PAGE_TITLES.get(step.page, step.page)} page.")
+            left, right, _ = st.columns([1, 1, 3])
+            left.button("Back to the step", key="tour_return", on_click=go, args=active, icon=":material/school:")
+            right.button("End the tour", key="tour_end_away", on_click=end)
+        return
+    if ss.get(PRESS) == active:
+        ss.pop(PRESS)
+        _press(step)
+    _banner(chapter, k, step)
+
+
+def _banner(chapter: Chapter, k: int, step: Step) -> None:
+    where = (chapter.key, k)
+    with st.expander(f"Guided tour · {chapter.title} · step {k + 1} of {len(chapter.steps)}: **{step.title}**",
+                     expanded=True, icon=":material/school:"):
+        st.markdown(step.text)
+        pick = st.radio(f"**Predict:** {step.question}", step.choices, index=None,
+                        key=f"tour_pick_{chapter.key}_{k}")
+        revealed = where in st.session_state.get(REVEALED, set())
+        if not revealed:
+            st.button("Reveal the answer", key=f"tour_reveal_{chapter.key}_{k}", on_click=_reveal, args=(where,),
+                      type="primary", icon=":material/visibility:")
+        else:
+            with st.spinner("Computing the answer from rlcore…"):
+                answer = step.answer()
+            right = step.choices[answer.correct]
+            verdict = ("" if pick is None else "Your prediction is right: " if pick == right
+                       else f"You predicted *{pick}*; ")
+            st.success(f"{verdict}**{right}**. {answer.text}", icon=":material/lightbulb:")
+            if answer.caveat:
+                st.warning(answer.caveat, icon=":material/report:")
+        steps = order()
+        here = steps.index(where) if where in steps else 0
+        back, nxt, stop, _ = st.columns([1, 1, 1, 2])
+        back.button("← Back", key="tour_back", disabled=here == 0, on_click=go,
+                    args=steps[max(here - 1, 0)], use_container_width=True)
+        nxt.button("Next →", key="tour_next", disabled=here == len(steps) - 1, on_click=go,
+                   args=steps[min(here + 1, len(steps) - 1)], use_container_width=True, type="primary")
+        stop.button("End the tour", key="tour_end", on_click=end, use_container_width=True)
