@@ -90,36 +90,40 @@ def show(page: str) -> None:
 
 
 def _banner(chapter: Chapter, k: int, step: Step) -> None:
-    """Compact, so that the figures the step names stay on a 1280 x 720 screen: the text on the
-    left, the question and the buttons on the right, the answer (once revealed) below both."""
+    """Compact, so that the page's own figures follow close below: the text and Back / Next on
+    the left, the question on the right (a fragment: Reveal reruns only the question, not the page)."""
     where = (chapter.key, k)
-    revealed = where in st.session_state.get(REVEALED, set())
     steps = order()
     here = steps.index(where) if where in steps else 0
-    with st.expander(f"Guided tour · {chapter.title} · step {k + 1} of {len(chapter.steps)}: **{step.title}**",
+    with st.expander(f"Guided tour · {chapter.title.split(':')[0]} · step {k + 1} of {len(chapter.steps)}: **{step.title}**",
                      expanded=True, icon=":material/school:"):
         text_col, ask_col = st.columns([3, 2])
         with text_col:
             st.markdown(step.text)
+            with st.container(horizontal=True):
+                st.button("← Back", key="tour_back", disabled=here == 0, on_click=go, args=steps[max(here - 1, 0)])
+                st.button("Next →", key="tour_next", disabled=here == len(steps) - 1, on_click=go,
+                          args=steps[min(here + 1, len(steps) - 1)], type="primary")
+                st.button("End the tour", key="tour_end", on_click=end, help="The settings of the step stay.")
         with ask_col:
-            pick = st.radio(f"**Predict:** {step.question}", step.choices, index=None,
-                            key=f"tour_pick_{chapter.key}_{k}")
-            reveal, back, nxt, stop = st.columns([1.3, 1, 1, 1])
-            reveal.button("Reveal", key=f"tour_reveal_{chapter.key}_{k}", on_click=_reveal, args=(where,),
-                          type="primary", icon=":material/visibility:", disabled=revealed, use_container_width=True)
-            back.button("Back", key="tour_back", disabled=here == 0, on_click=go, args=steps[max(here - 1, 0)],
-                        icon=":material/arrow_back:", use_container_width=True)
-            nxt.button("Next", key="tour_next", disabled=here == len(steps) - 1, on_click=go,
-                       args=steps[min(here + 1, len(steps) - 1)], icon=":material/arrow_forward:",
-                       use_container_width=True)
-            stop.button("End", key="tour_end", on_click=end, help="End the tour (the settings stay).",
-                        use_container_width=True)
-        if revealed:
-            with st.spinner("Computing the answer from rlcore…"):
-                answer = step.answer()
-            right = step.choices[answer.correct]
-            verdict = ("" if pick is None else "Your prediction is right: " if pick == right
-                       else f"You predicted *{pick}*; the answer is ")
-            st.success(f"{verdict}**{right}**. {answer.text}", icon=":material/lightbulb:")
-            if answer.caveat:
-                st.warning(answer.caveat, icon=":material/report:")
+            _question(chapter.key, k)
+
+
+@st.fragment
+def _question(chapter_key: str, k: int) -> None:
+    """Predict, then Reveal: the answer is computed by the step's function from rlcore."""
+    step = CHAPTERS[chapter_key].steps[k]
+    where = (chapter_key, k)
+    pick = st.radio(f"**Predict:** {step.question}", step.choices, index=None, key=f"tour_pick_{chapter_key}_{k}")
+    if where not in st.session_state.get(REVEALED, set()):
+        st.button("Reveal the answer", key=f"tour_reveal_{chapter_key}_{k}", on_click=_reveal, args=(where,),
+                  icon=":material/visibility:")
+        return
+    with st.spinner("Computing the answer from rlcore…"):
+        answer = step.answer()
+    right = step.choices[answer.correct]
+    verdict = ("" if pick is None else "Your prediction is right: " if pick == right
+               else f"You predicted *{pick}*; the answer is ")
+    st.success(f"{verdict}**{right}**. {answer.text}", icon=":material/lightbulb:")
+    if answer.caveat:
+        st.warning(answer.caveat, icon=":material/report:")
