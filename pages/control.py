@@ -24,6 +24,8 @@ from rlcore.control.multitask import (
 )
 from rlcore.environments import load_maze
 from rlcore.maze import cell_kinds
+from pages import _tour_banner
+_tour_banner.show("pages/control.py")
 
 #: Hyperparameters GRPI sets itself: the graph (its own widget) and the samples it learns from (D).
 GRPI_SET = ("graph", "sample_walks", "sample_steps")
