@@ -6,6 +6,7 @@ import streamlit as st
 
 from pages import _ui
 from rlcore.studies import STUDIES
+from rlcore.studies.verdicts import describe, study_verdicts
 from pages import _tour_banner
 _tour_banner.show("pages/studies.py")
 
@@ -36,6 +37,10 @@ with right:
     run = st.button("Run the study", type="primary", key="study_run")
 with left:
     st.markdown(f"**The thesis:** {study.claim}")
+    verdict = study_verdicts().get(study_id)
+    if verdict is not None:
+        # Written from full runs in REPRODUCTION.md; one line per reading of an unstated setting.
+        st.markdown("**Verdict (full runs, REPRODUCTION.md):**\n\n" + describe(verdict))
 
 key = (study_id, quick, seed)
 done = st.session_state.setdefault("study_results", {})
