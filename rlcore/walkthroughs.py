@@ -21,6 +21,7 @@ import numpy as np
 
 from .approximation import least_squares_fit, mse_by_dimension
 from .credit import animation_frames, expected_traces, multichain_history, per_visit
+from .credit.animation import sample_episodes
 from .credit.engine import rmse
 from .environments import PRESETS, load_env
 from .representations import REGISTRY, FeatureSpec, compute_features
@@ -213,21 +214,41 @@ def pca_rooms(preset: str = "four-room", method: str = "node2vec", dim: int = 20
 CREDIT = dict(n_episodes=100, seed=0, lam=0.9, eta=0.0)
 
 
+#: Episodes (1-based, inclusive) the first step's animation shows step by step; the first reward is among them.
+CREDIT_WINDOW = (1, 10)
+
+
 @functools.lru_cache(maxsize=None)
-def _frames(n_episodes: int, seed: int, lam: float, eta: float, every_step: bool = True):
-    return animation_frames(load_env("open-world"), n_episodes=n_episodes, seed=seed, lam=lam, eta=eta,
-                            every_step=every_step)
+def _frames(n_episodes: int, seed: int, lam: float, eta: float, view: str = "episodes",
+            window: tuple[int, int] | None = None):
+    """The credit page's frames on the open world (``window``: 0-based episodes, steps view)."""
+    return animation_frames(load_env("open-world"), n_episodes=n_episodes, seed=seed, lam=lam, eta=eta, view=view,
+                            window=window)
 
 
-def first_reward_updates(n_episodes: int, seed: int, lam: float, eta: float) -> dict:
-    """At the first rewarded frame: per learner, the cells whose value changed, and how many
-    of them are off the current episode's path."""
-    frames = _frames(n_episodes, seed, lam, eta)
-    f = int(frames.reward_frames[0])
-    before = frames.values[f - 1] if f > 0 and frames.step[f] > 0 else frames.values[max(f - 1, 0)]
-    changed = np.abs(frames.values[f] - before) > 0
-    path = set(frames.trajectory(f).tolist())
-    return {"episode": int(frames.episode[f]) + 1, "path": len(path), **{
+def first_reward_updates(n_episodes: int, seed: int, lam: float, eta: float,
+                         window: tuple[int, int] = CREDIT_WINDOW) -> dict:
+    """At the first reward's frame of the page's steps view on ``window`` (1-based episodes): per
+    learner, the cells whose value changed, and how many of them are off the rewarded episode's path.
+
+    Every value is 0 until the first reward (V starts at 0 and every TD error before it is 0), so
+    the frame before it (or zeros, when the reward is the window's first transition) is the
+    "before"; the path is the rewarded episode's states up to its next state, from the same
+    sampled episodes the learners saw.
+    """
+    frames = _frames(n_episodes, seed, lam, eta, view="steps", window=(window[0] - 1, window[1] - 1))
+    if frames.n_rewards == 0 or not frames.marked.any() or \
+            frames.episode[np.argmax(frames.marked)] != frames.reward_episodes[0]:
+        raise ValueError(f"The first reward is not in episodes {window[0]}..{window[1]}.")
+    f = int(np.argmax(frames.marked))
+    before = frames.values[f - 1] if f > 0 else np.zeros_like(frames.values[f])
+    changed = frames.values[f] != before
+    streams = sample_episodes(load_env("open-world"), n_episodes, seed)
+    episode = frames.episode[f]
+    steps = np.flatnonzero(streams.active[0] & (streams.episode[0] == episode))
+    steps = steps[steps <= frames.t[f]]
+    path = set(np.r_[streams.s[0, steps], streams.s_next[0, steps]].tolist())
+    return {"episode": int(episode) + 1, "path": len(path), **{
         label: (int(changed[k].sum()), int(sum(1 for s in np.flatnonzero(changed[k]) if s not in path)))
         for k, label in enumerate(frames.labels)}}
 
@@ -254,11 +275,11 @@ def et_first_reward() -> Answer:
 def final_errors(n_episodes: int, seed: int, lam: float, eta: float) -> dict:
     """RMSE of TD(0), TD(lambda), ET(lambda) after ``n_episodes``, and of ET's learned z against the exact one."""
     mdp = load_env("open-world")
-    frames = _frames(n_episodes, seed, lam, eta, every_step=False)
-    err = rmse(frames.values[-1].astype(float), frames.true_values, mdp.terminal)
-    live = ~mdp.terminal
+    frames = _frames(n_episodes, seed, lam, eta)
+    err = rmse(frames.final_values.astype(float), frames.true_values, mdp.terminal)
+    live = np.flatnonzero(~mdp.terminal)
     z_exact = expected_traces(mdp, lam)[live]
-    z_learned = frames.expected_traces[-1].astype(float)[live]
+    z_learned = np.array([frames.expected_trace(s) for s in live], dtype=float)      # row s = learned z(s)
     z_err = float(np.linalg.norm(z_learned - z_exact) / np.linalg.norm(z_exact))
     return {"labels": frames.labels, "rmse": [float(e) for e in err], "z_error": z_err}
 
@@ -389,7 +410,8 @@ def _repr(first: tuple, second: tuple | None = None, **extra) -> dict:
     return state
 _CREDIT_STATE = {"cr_env": "open world (Fig 6.1)", "cr_n": CREDIT["n_episodes"], "cr_seed": CREDIT["seed"],
                  "cr_lam": CREDIT["lam"], "cr_eta": CREDIT["eta"], "cr_alpha_kind": "1/√k per episode (thesis §6.4.1)",
-                 "cr_beta_same": True, "cr_view": "every step of a window of episodes", "cr_window": (1, 10)}
+                 "cr_beta_same": True, "cr_view": "every step of a window of episodes", "cr_window": CREDIT_WINDOW,
+                 "cr_stride": "auto"}
 BANDS = ("less than 2×", "2× to 10×", "more than 10×")
 
 CHAPTERS = {c.key: c for c in (
@@ -460,7 +482,8 @@ CHAPTERS = {c.key: c for c in (
     Chapter("ch6", "Chapter 6: TD(λ) against expected traces", (
         Step("The first reward",
              "On the open world (Fig 6.1) TD(0), TD(λ) and ET(λ) learn from the same episodes. The animation "
-             "opens on the episodes around the first reward: drag its slider to the ★ frame.",
+             "shows every step of the first episodes and opens on the first reward's frame (★); drag its slider "
+             "a step back to see the values just before it.",
              CREDIT_PAGE, dict(_CREDIT_STATE), ("cr_anim",),
              "At the first reward, which cells does ET(λ) update?",
              ("only the cell the reward came from", "the cells of the rewarded episode's path",
@@ -468,7 +491,7 @@ CHAPTERS = {c.key: c for c in (
         Step("Who ends closer to the true values?",
              "The same run after its 100 episodes: the line under the animation gives each learner's RMSE "
              "against the true values; *one frame per episode* shows the whole run.",
-             CREDIT_PAGE, {**_CREDIT_STATE, "cr_view": "one frame per episode"}, ("cr_anim",),
+             CREDIT_PAGE, {**_CREDIT_STATE, "cr_view": "one frame per episode (its end)"}, ("cr_anim",),
              f"After {CREDIT['n_episodes']} episodes, which has the lower RMSE?",
              (f"TD({CREDIT['lam']:g})", f"ET({CREDIT['lam']:g})", "about the same (within 5 %)"), td_vs_et_final),
         Step("The expected trace itself",

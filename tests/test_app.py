@@ -175,5 +175,6 @@ def test_the_guided_tour_opens_each_step_on_its_settings():
         for key, value in step["state"].items():
             assert at.session_state[key] == value, (step["title"], key)
         titles = {"pages/maze.py": "Maze & values", "pages/representations.py": "Representations",
-                  "pages/credit.py": "Credit assignment", "pages/studies.py": "Studies"}
+                  "pages/credit.py": "Credit assignment", "pages/studies.py": "Studies",
+                  "pages/control.py": "Control"}
         assert at.title[0].value.startswith(titles[step["page"]])

@@ -96,15 +96,20 @@ def pca_silhouette():
     return 2 - band(silhouette_score(points[keep], labels[keep]), (0.25, 0.5))
 
 
-def open_world_frames(n=100):
-    return rlcore.animation_frames(rlcore.load_env("open-world"), n_episodes=n, seed=0, lam=0.9, eta=0.0)
+def open_world_frames(n=100, **view):
+    return rlcore.animation_frames(rlcore.load_env("open-world"), n_episodes=n, seed=0, lam=0.9, eta=0.0, **view)
 
 
 def et_first_reward():
-    f = open_world_frames()
-    r = int(f.reward_frames[0])
+    """At the first reward's frame of the step's window: ET's changed cells against the drawn path."""
+    lo, hi = wt.CHAPTERS["ch6"].steps[0].state["cr_window"]
+    f = open_world_frames(view="steps", window=(lo - 1, hi - 1))
+    r = int(np.flatnonzero(f.marked)[0])
+    assert f.episode[r] == f.reward_episodes[0] and r > 0 and f.t[r - 1] == f.t[r] - 1
+    path = f.trajectory(r)
+    assert path.size == f.step[r] + 2                           # the whole episode up to its next state
     changed = np.flatnonzero(f.values[r, 2] != f.values[r - 1, 2])
-    off_path = set(changed) - set(f.trajectory(r).tolist())
+    off_path = set(changed) - set(path.tolist())
     return 2 if off_path else (1 if len(changed) > 1 else 0)
 
 
@@ -119,7 +124,9 @@ def trace_error():
     mdp, f = rlcore.load_env("open-world"), open_world_frames()
     live = ~mdp.terminal
     exact = rlcore.expected_traces(mdp, 0.9)[live]
-    return band(np.linalg.norm(f.expected_traces[-1][live] - exact) / np.linalg.norm(exact), (0.1, 0.3))
+    learned = np.zeros((mdp.n_states, mdp.n_states))
+    learned[np.ix_(f.trace_states, f.trace_states)] = f.expected_traces          # zero off the visited states
+    return band(np.linalg.norm(learned[live] - exact) / np.linalg.norm(exact), (0.1, 0.3))
 
 
 def multichain():
