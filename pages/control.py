@@ -16,7 +16,7 @@ import streamlit as st
 
 import rlcore
 from pages import _control_cache as cc
-from pages import _ui
+from pages import _tour_banner, _ui
 from rlcore import GRPIConfig, InputError, plots, plots_control
 from rlcore.control import HORIZON, as_policy_matrix
 from rlcore.control.multitask import (
@@ -24,7 +24,6 @@ from rlcore.control.multitask import (
 )
 from rlcore.environments import load_maze
 from rlcore.maze import cell_kinds
-from pages import _tour_banner
 _tour_banner.show("pages/control.py")
 
 #: Hyperparameters GRPI sets itself: the graph (its own widget) and the samples it learns from (D).

@@ -3,10 +3,10 @@
 import numpy as np
 import streamlit as st
 
-from pages import _export, _ui
+from pages import _export, _tour_banner, _ui
 from rlcore import InputError, multichain_mdp, plots
 from rlcore.credit import animation, constant, per_episode, per_visit, rmse
-from pages import _tour_banner
+
 _tour_banner.show("pages/credit.py")
 
 st.title("Credit assignment: TD(λ) versus expected traces")

@@ -7,10 +7,10 @@ import plotly.graph_objects as go
 import streamlit as st
 
 import rlcore
-from pages import _editing, _ui
+from pages import _editing, _tour_banner, _ui
 from rlcore import InputError, plots
-from rlcore.maze_edit import changed_cells, grid_rows, paint, resize, value_change
-from pages import _tour_banner
+from rlcore.maze_edit import changed_cells, grid_rows, resize, value_change
+
 _tour_banner.show("pages/editor.py")
 
 #: The palette: cell character, label, colour on the grid.

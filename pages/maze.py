@@ -2,9 +2,9 @@
 
 import streamlit as st
 
-from pages import _export, _ui
+from pages import _export, _tour_banner, _ui
 from rlcore import plots
-from pages import _tour_banner
+
 _tour_banner.show("pages/maze.py")
 
 choice, mdp = _ui.current_env()

@@ -9,10 +9,10 @@ import streamlit as st
 from sklearn.decomposition import PCA
 
 import rlcore
-from pages import _export, _ui
+from pages import _export, _tour_banner, _ui
 from rlcore import FeatureSpec, InputError, plots
 from rlcore.maze import room_labels
-from pages import _tour_banner
+
 _tour_banner.show("pages/representations.py")
 
 GALLERY = 8

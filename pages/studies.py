@@ -4,10 +4,10 @@ import re
 
 import streamlit as st
 
-from pages import _export, _ui
+from pages import _export, _tour_banner, _ui
 from rlcore.studies import STUDIES
 from rlcore.studies.verdicts import describe, study_verdicts
-from pages import _tour_banner
+
 _tour_banner.show("pages/studies.py")
 
 st.title("Studies: the thesis's figures, recomputed")

@@ -4,7 +4,6 @@ and view settings as JSON through the app's link mechanism and the CLI."""
 import csv
 import io
 import json
-import math
 import xml.etree.ElementTree as ET
 from pathlib import Path
 

@@ -6,10 +6,10 @@ import pytest
 from rlcore import InputError
 from rlcore.control import average_return, optimal_actions
 from rlcore.control.multitask import (
-    FOUR_ROOM_TASKS, Task, exploration_mdp, four_room, run_tasks, section54_config, shared_features, task_maze,
+    Task, exploration_mdp, four_room, run_tasks, section54_config, shared_features, task_maze,
     task_mdps,
 )
-from rlcore.maze import GOAL, cell_kinds, parse_maze
+from rlcore.maze import cell_kinds, parse_maze
 from rlcore.representations import FeatureSpec
 
 SMALL = parse_maze("""
