@@ -201,12 +201,13 @@ LINK_KEY = re.compile(r"(env|maze|edit|repr?\d*|pca|curve|cr|mc|study|st|ctl)_[A
 #: Each page's prefixes (by its URL path): the keys its link carries, beside the env_ ones.
 PAGE_PREFIXES = {"maze": ("maze",), "editor": ("edit",), "representations": ("rep", "repr", "pca", "curve"),
                  "credit": ("cr", "mc"), "studies": ("study", "st"), "control": ("ctl",)}
-#: Keys with a prefix that are not view state: buttons (Streamlit refuses to set them),
+#: Keys with a prefix that are not view state: buttons and uploaders (keys ending _go, _run,
+#: _btn, _upload; Streamlit refuses to set them; tests/test_widget_keys.py checks every page),
 #: the sidebar's drafts and its uploader (the link carries the maze itself), the
 #: sidebar's source and preset (carried by env= / maze=), a click's memory.
-NOT_LINKED = re.compile(r".*_(go|run|btn)|maze_text_.*|maze_upload|env_source|env_preset|cr_last_click")
+NOT_LINKED = re.compile(r".*_(go|run|btn|upload)|maze_text_.*|env_source|env_preset|cr_last_click")
 #: Keys never written back (Streamlit refuses to set a button's or an uploader's state).
-NOT_SETTABLE = re.compile(r".*_(go|run|btn)|maze_upload")
+NOT_SETTABLE = re.compile(r".*_(go|run|btn|upload)")
 #: Query parameters that are not session keys.
 LINK_PARAMS = {"env", "maze", "lecture", "method", "dim"}
 #: Parameters Streamlit itself may add to a URL.

@@ -145,14 +145,14 @@ def multitask_tab(maze) -> None:
         k = min(k, len(tasks) - 1)
         tool = st.radio("Tool", TOOLS, horizontal=True, key="ctl_mt_tool")
         b1, b2, b3 = st.columns(3)
-        if b1.button("Add task", key="ctl_mt_add", use_container_width=True, disabled=len(tasks) >= MAX_TASKS):
+        if b1.button("Add task", key="ctl_mt_add_go", use_container_width=True, disabled=len(tasks) >= MAX_TASKS):
             used = {t["name"] for t in tasks}
             tasks.append(dict(name=next(c for c in "abcdefgh" if c not in used), goals=[], dangers=[]))
             st.rerun()
-        if b2.button("Remove task", key="ctl_mt_remove", use_container_width=True, disabled=len(tasks) <= 1):
+        if b2.button("Remove task", key="ctl_mt_remove_go", use_container_width=True, disabled=len(tasks) <= 1):
             tasks.pop(k)
             st.rerun()
-        if b3.button("Reset tasks", key="ctl_mt_reset", use_container_width=True):
+        if b3.button("Reset tasks", key="ctl_mt_reset_go", use_container_width=True):
             edit["tasks"] = default_tasks(maze)
             st.rerun()
         new = selected_state("ctl_mt_map", "control_mt_last_click", set(range(mdp.n_states)))
@@ -192,7 +192,7 @@ def multitask_tab(maze) -> None:
                                                  help="§5.4: 100."))
             task_walks, task_length = samples_widgets("ctl_mt", 50, 200)
         st.caption("Per task: N episodes of the random policy of at most T steps, ending at the goal (§5.4: 50 × 200).")
-        mt_clicked = st.button("Learn every task", type="primary", key="ctl_mt_learn", use_container_width=True)
+        mt_clicked = st.button("Learn every task", type="primary", key="ctl_mt_learn_go", use_container_width=True)
     if mt_clicked:
         try:
             frozen = tuple(Task(t["name"], tuple(t["goals"]), tuple(t["dangers"])) for t in tasks)
@@ -262,7 +262,7 @@ with learn_tab:
     with c3:
         n_walks, length = samples_widgets("ctl", DEFAULT.num_walks, DEFAULT.walk_length)
     with c4:
-        learn_clicked = st.button("Learn", type="primary", key="ctl_learn", use_container_width=True)
+        learn_clicked = st.button("Learn", type="primary", key="ctl_learn_go", use_container_width=True)
 
     config = None
     try:
@@ -380,7 +380,7 @@ with fig_tab:
     with f3:
         fig_seed = int(st.number_input("First seed", min_value=0, value=0, key="ctl_fig_seed"))
         run_sweep_clicked = st.button("Run sweep", type="primary", key="ctl_fig_run", use_container_width=True)
-        stop_clicked = st.button("Cancel sweep", key="ctl_fig_stop", use_container_width=True,
+        stop_clicked = st.button("Cancel sweep", key="ctl_fig_stop_go", use_container_width=True,
                                  help="Cancels after the current run; the finished points stay.")
     sweep_spec = (choice, tuple(fig_methods), tuple(sorted(fig_dims)), fig_runs, fig_walks, fig_length, fig_seed)
     job = st.session_state.get("control_sweep")

@@ -63,7 +63,7 @@ def test_the_page_runs_on_maze_presets(preset):
     at = page(EnvChoice(preset))
     assert not at.error
     assert at.get("plotly_chart")  # the optimal policy before anything is learned
-    at.button(key="ctl_learn").click()
+    at.button(key="ctl_learn_go").click()
     at.run()
     assert not at.exception and not at.error, [e.value for e in at.error]
     assert trace(figure(at, "learned greedy policy"), "greedy policy")["x"]  # arrows drawn
@@ -84,7 +84,7 @@ def test_a_maze_too_large_to_solve_on_the_page_is_refused_up_front():
 def test_learn_shows_rlcore_grpi_for_the_same_config_and_seed():
     at = page(EnvChoice("two-room"))
     set_method(at, "pvf", dim=20, walks=60, length=100, seed=3)
-    at.button(key="ctl_learn").click()
+    at.button(key="ctl_learn_go").click()
     at.run()
     assert not at.exception and not at.error
     mdp = rlcore.load_env("two-room")
@@ -106,7 +106,7 @@ def test_learn_shows_rlcore_grpi_for_the_same_config_and_seed():
 def test_a_drawn_maze_learns_and_a_goalless_one_is_an_error():
     at = page(EnvChoice(None, text=DRAWN, name="drawn maze"))
     set_method(at, "onehot", walks=50, length=50)
-    at.button(key="ctl_learn").click()
+    at.button(key="ctl_learn_go").click()
     at.run()
     assert not at.exception and not at.error
     mdp = rlcore.maze_to_mdp(rlcore.parse_maze(DRAWN))
@@ -127,12 +127,12 @@ def test_a_drawn_maze_learns_and_a_goalless_one_is_an_error():
 def test_bad_inputs_are_errors_and_the_page_stays_usable(method, dim, walks, length, message):
     at = page(EnvChoice("two-room-small"))
     set_method(at, method, dim, walks, length)
-    at.button(key="ctl_learn").click()
+    at.button(key="ctl_learn_go").click()
     at.run()
     assert not at.exception
     assert any(message in e.value for e in at.error), [e.value for e in at.error]
     set_method(at, "pvf", 10, 100, 100)  # still usable: a good run afterwards
-    at.button(key="ctl_learn").click()
+    at.button(key="ctl_learn_go").click()
     at.run()
     assert not at.exception and not at.error
     assert at.metric
@@ -169,7 +169,7 @@ def test_cancel_keeps_the_finished_runs_and_computes_no_more():
     at.run()
     job = at.session_state["control_sweep"]
     job["results"][1] = None            # as if a rerun had interrupted the second run
-    at.button(key="ctl_fig_stop").click()
+    at.button(key="ctl_fig_stop_go").click()
     at.run()
     assert not at.exception
     assert at.session_state["control_sweep"]["results"][1] is None
@@ -196,7 +196,7 @@ def test_the_multitask_tab_shares_one_representation_across_tasks():
     at.number_input(key="ctl_mt_explore_walks").set_value(60)
     at.number_input(key="ctl_mt_seed").set_value(2)
     at.run()
-    at.button(key="ctl_mt_learn").click()
+    at.button(key="ctl_mt_learn_go").click()
     at.run()
     assert not at.exception and not at.error, [e.value for e in at.error]
     spec = figure(at, "Average cumulative reward per task")
@@ -212,7 +212,7 @@ def test_the_multitask_tab_shares_one_representation_across_tasks():
 def test_a_task_without_a_goal_is_an_error():
     at = page(EnvChoice("four-room"))
     at.session_state["control_tasks"]["tasks"][0]["goals"] = []
-    at.button(key="ctl_mt_learn").click()
+    at.button(key="ctl_mt_learn_go").click()
     at.run()
     assert not at.exception
     assert any("at least one goal" in e.value for e in at.error)
