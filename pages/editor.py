@@ -171,7 +171,8 @@ with right:
         st.stop()
     v = _ui.values(choice, policy)
     st.plotly_chart(plots.state_map(mdp, v, f"{'V*' if policy == 'optimal' else 'V'} of this maze",
-                                    kinds=_ui.kinds(choice), height=330), key="edit_values")
+                                    kinds=_ui.kinds(choice), height=330,
+                                    scale=st.session_state.get("maze_value_scale", "log")), key="edit_values")
     before, after = ss.get("editor_before"), ss.get("editor_after")
     if before is not None and after == text and before != text:
         changes = changed_cells(before, text)
