@@ -67,7 +67,8 @@ with _ui.link_guard():
     with share.container():
         _ui.share_links(page.url_path)
     try:
-        page.run()
+        with _ui.running_page():
+            page.run()
     finally:
         _ui.check_link_values(page.url_path)
     with share.container():

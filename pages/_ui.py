@@ -12,6 +12,7 @@ import contextlib
 import json
 import math
 import re
+import threading
 from dataclasses import dataclass
 from urllib.parse import urlencode
 
@@ -26,23 +27,35 @@ from rlcore.maze import cell_kinds
 from rlcore.maze_edit import grid_rows, pack_maze, unpack_maze
 
 
-def _leave_legacy_multipage_mode() -> None:
-    """Hand a deep link's first run over to app.py.
+#: Marked by app.py around ``page.run()``: a page run without the mark was not started by app.py.
+_APP_RUN = threading.local()
+
+
+@contextlib.contextmanager
+def running_page():
+    """app.py runs the page inside this, so :func:`require_app` knows the run went through it."""
+    _APP_RUN.active = True
+    try:
+        yield
+    finally:
+        _APP_RUN.active = False
+
+
+def require_app() -> None:
+    """First call of every page: hand a run that did not come through app.py over to it.
 
     With a ``pages/`` folder beside app.py, Streamlit (1.68) starts in its legacy
     multipage mode: until some run calls ``st.navigation`` it serves ``pages/*.py``
     directly, so a deep link (``/representations?env=two-room``) as the first request
     after a restart runs the page without app.py (no sidebar, no link state, a
-    navigation of every file).  Every page imports this module, so the first such run
-    lands here: switch the flag ``st.navigation`` would switch and rerun, which runs
-    app.py on the same URL.
+    navigation of every file).  Several sessions can start that way at once (ten links
+    opened together on a fresh server), so the check is made on every page run, not
+    once per process: switch the flag ``st.navigation`` would switch and rerun, which
+    runs app.py on the same URL.
     """
-    if PagesManager.uses_pages_directory and st.runtime.exists():
+    if st.runtime.exists() and not getattr(_APP_RUN, "active", False):
         PagesManager.uses_pages_directory = False
         st.rerun()
-
-
-_leave_legacy_multipage_mode()
 
 # The app solves many small dense problems (eigendecompositions, least squares); with
 # several sessions on a 2-core server a multi-threaded BLAS spends more time

@@ -24,6 +24,7 @@ from rlcore.control.multitask import (
 )
 from rlcore.environments import load_maze
 from rlcore.maze import cell_kinds
+_ui.require_app()
 _tour_banner.show("pages/control.py")
 
 #: Hyperparameters GRPI sets itself: the graph (its own widget) and the samples it learns from (D).

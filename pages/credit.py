@@ -7,6 +7,7 @@ from pages import _export, _tour_banner, _ui
 from rlcore import InputError, multichain_mdp, plots
 from rlcore.credit import animation, constant, per_episode, per_visit, rmse
 
+_ui.require_app()
 _tour_banner.show("pages/credit.py")
 
 st.title("Credit assignment: TD(λ) versus expected traces")

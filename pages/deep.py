@@ -3,12 +3,13 @@
 import numpy as np
 import streamlit as st
 
-from pages import _tour_banner
+from pages import _tour_banner, _ui
 from rlcore import InputError
 from rlcore.deep.config import GAME_NAMES, INSTALL_HINT, require_jax
 from rlcore.deep.render import frame_rgb
 from rlcore.studies.ch6_deep import SETTINGS, curves_figure, load_stored, run_curves, summary
 
+_ui.require_app()
 _tour_banner.show("pages/deep.py")
 
 MAX_FRAMES = 20_000

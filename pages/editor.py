@@ -11,6 +11,7 @@ from pages import _editing, _tour_banner, _ui
 from rlcore import InputError, plots
 from rlcore.maze_edit import changed_cells, grid_rows, resize, value_change
 
+_ui.require_app()
 _tour_banner.show("pages/editor.py")
 
 #: The palette: cell character, label, colour on the grid.

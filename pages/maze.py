@@ -5,6 +5,7 @@ import streamlit as st
 from pages import _export, _tour_banner, _ui
 from rlcore import plots
 
+_ui.require_app()
 _tour_banner.show("pages/maze.py")
 
 choice, mdp = _ui.current_env()

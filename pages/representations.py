@@ -13,6 +13,7 @@ from pages import _export, _tour_banner, _ui
 from rlcore import FeatureSpec, InputError, plots
 from rlcore.maze import room_labels
 
+_ui.require_app()
 _tour_banner.show("pages/representations.py")
 
 GALLERY = 8

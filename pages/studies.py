@@ -8,6 +8,7 @@ from pages import _export, _tour_banner, _ui
 from rlcore.studies import STUDIES
 from rlcore.studies.verdicts import describe, study_verdicts
 
+_ui.require_app()
 _tour_banner.show("pages/studies.py")
 
 st.title("Studies: the thesis's figures, recomputed")

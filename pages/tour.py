@@ -5,6 +5,7 @@ The steps and the computations that answer their questions are in rlcore.walkthr
 import streamlit as st
 
 from pages import _tour_banner as banner
+from pages import _ui
 from rlcore.walkthroughs import CHAPTERS
 
 #: Every step whose page exists, in order, as (chapter key, index); STEPS: their title, page and settings.
@@ -12,6 +13,7 @@ ORDER = banner.order()
 STEPS = [dict(title=CHAPTERS[c].steps[k].title, text=CHAPTERS[c].steps[k].text, page=CHAPTERS[c].steps[k].page,
               state=CHAPTERS[c].steps[k].state) for c, k in ORDER]
 
+_ui.require_app()
 banner.show("pages/tour.py")
 st.title("Guided tour")
 st.markdown("One walkthrough per chapter of the thesis, for a class. Each step opens a page on the settings "
