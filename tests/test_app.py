@@ -63,7 +63,7 @@ def test_dimension_slider_changes_the_fit():
     assert at.metric[0].value == f"{expected:.4g}" != first
 
 
-def test_a_bad_drawn_maze_is_an_error_not_a_crash():
+def test_a_bad_drawn_maze_is_an_error_not_a_crash(app_py_runs_first):
     at = fresh()
     at.sidebar.radio(key="env_source").set_value("Draw / edit")
     at.run()
@@ -76,8 +76,6 @@ def test_a_bad_drawn_maze_is_an_error_not_a_crash():
         at.run()
         assert not at.exception
         assert any("equal length" in e.value for e in at.error)
-    at.switch_page(APP)
-    at.run()
     at.sidebar.radio(key="env_source").set_value("Draw / edit")
     at.run()
     at.sidebar.text_area(key="maze_text_four-room").set_value("#####\n#..G#\n#####")
