@@ -11,6 +11,14 @@ discounted onward, see :mod:`rlcore.mdp`):
   greedily, stop when the greedy policy is stable;
 * the successor representation (eq. 5.13): ``Psi = (I - gamma M_pi)^-1``, so that
   ``V_pi = Psi r_pi``.
+
+With ``gamma = 1`` these sums are finite only when the episodes end: a policy's values
+need it to be *proper* (from every state a terminal state is reached with probability 1,
+i.e. in the graph of ``P_pi`` every state has a path into a terminal state, the chain
+being finite), and the optimal values need a terminal reachable from every state under
+some policy (a path in the union of the ``P[a]``).  Otherwise ``I - M_pi`` is singular and
+the solvers would return arbitrary numbers, so they raise :class:`~rlcore.errors.InputError`
+(:func:`check_terminal_reachable`).
 """
 
 from __future__ import annotations
@@ -18,12 +26,54 @@ from __future__ import annotations
 import numpy as np
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
+from scipy.sparse.csgraph import breadth_first_order
 
+from .errors import InputError
 from .mdp import FiniteMDP
+
+
+def states_without_terminal(mdp: FiniteMDP, moves: sp.spmatrix) -> np.ndarray:
+    """The states with no path into a terminal state in the graph of ``moves`` (an
+    ``S x S`` matrix, ``s -> s'`` an edge where it is positive): a breadth-first search
+    from the terminal states along reversed edges, through one extra source node."""
+    n = mdp.n_states
+    edges = sp.coo_matrix(moves)
+    keep = edges.data > 0
+    terminals = np.flatnonzero(mdp.terminal)
+    # Reversed edges s' -> s, plus the source n -> every terminal state.
+    rows = np.concatenate([edges.col[keep], np.full(terminals.shape[0], n)])
+    cols = np.concatenate([edges.row[keep], terminals])
+    graph = sp.csr_matrix((np.ones(rows.shape[0]), (rows, cols)), shape=(n + 1, n + 1))
+    reached = np.zeros(n + 1, dtype=bool)
+    reached[breadth_first_order(graph, n, directed=True, return_predecessors=False)] = True
+    return np.flatnonzero(~reached[:n])
+
+
+def _state_name(mdp: FiniteMDP, s: int) -> str:
+    if mdp.coords is not None and mdp.coords[s][0] >= 0:
+        return str(tuple(int(x) for x in mdp.coords[s]))
+    return mdp.state_names()[s]
+
+
+def check_terminal_reachable(mdp: FiniteMDP, pi: np.ndarray | None = None) -> None:
+    """With ``gamma = 1``, raise InputError unless a terminal state is reached from every
+    state: under ``pi`` (a proper policy), or with ``pi = None`` under some policy."""
+    if mdp.gamma < 1.0:
+        return
+    moves = sum(mdp.P) if pi is None else mdp.policy_matrix(pi)
+    stuck = states_without_terminal(mdp, moves)
+    if stuck.size:
+        whose = "under any policy" if pi is None else "under this policy"
+        raise InputError(
+            f"With gamma = 1 the values are infinite or undefined: no terminal state can be reached "
+            f"{whose} from {stuck.size} of {mdp.n_states} states, e.g. {_state_name(mdp, int(stuck[0]))}; "
+            f"use gamma < 1."
+        )
 
 
 def policy_evaluation(mdp: FiniteMDP, pi: np.ndarray) -> np.ndarray:
     """Exact ``V_pi`` by a sparse solve of ``(I - gamma M_pi) V = r_pi`` (eq. 2.14)."""
+    check_terminal_reachable(mdp, pi)
     A = sp.identity(mdp.n_states, format="csc") - mdp.gamma * mdp.continuing_matrix(pi)
     return np.asarray(spla.spsolve(sp.csc_matrix(A), mdp.policy_reward(pi)), dtype=float).ravel()
 
@@ -31,6 +81,7 @@ def policy_evaluation(mdp: FiniteMDP, pi: np.ndarray) -> np.ndarray:
 def iterative_policy_evaluation(mdp: FiniteMDP, pi: np.ndarray, tol: float = 1e-10,
                                 max_iter: int = 100_000) -> np.ndarray:
     """``V <- r_pi + gamma M_pi V`` from ``V = 0`` until ``max |dV| < tol`` (eq. 2.13)."""
+    check_terminal_reachable(mdp, pi)
     M = mdp.continuing_matrix(pi)
     r = mdp.policy_reward(pi)
     V = np.zeros(mdp.n_states)
@@ -58,13 +109,20 @@ def greedy_policy(mdp: FiniteMDP, V: np.ndarray, tol: float = 1e-9) -> np.ndarra
 
 
 def value_iteration(mdp: FiniteMDP, tol: float = 1e-10, max_iter: int = 100_000) -> np.ndarray:
-    """Optimal ``V*`` by ``V <- max_a Q(s, a)`` until ``max |dV| < tol``."""
+    """Optimal ``V*`` by ``V <- max_a Q(s, a)`` until ``max |dV| < tol``.
+
+    With ``gamma = 1`` a terminal must be reachable from every state, and a run that has not
+    converged after ``max_iter`` sweeps (a loop that gains reward forever) raises InputError."""
+    check_terminal_reachable(mdp)
     V = np.zeros(mdp.n_states)
     for _ in range(max_iter):
         new = q_from_v(mdp, V).max(axis=1)
         if np.max(np.abs(new - V)) < tol:
             return new
         V = new
+    if mdp.gamma >= 1.0:
+        raise InputError(f"With gamma = 1 value iteration did not converge in {max_iter} sweeps "
+                         "(the optimal values may be infinite); use gamma < 1.")
     return V
 
 
@@ -107,5 +165,6 @@ def state_values(mdp: FiniteMDP, policy: str) -> np.ndarray:
 def successor_representation(mdp: FiniteMDP, pi: np.ndarray | None = None) -> np.ndarray:
     """Dense ``Psi = (I - gamma M_pi)^-1`` (eq. 5.13); ``pi`` defaults to the random policy."""
     pi = mdp.uniform_policy() if pi is None else pi
+    check_terminal_reachable(mdp, pi)
     M = mdp.continuing_matrix(pi).toarray()
     return np.linalg.solve(np.eye(mdp.n_states) - mdp.gamma * M, np.eye(mdp.n_states))

@@ -23,8 +23,8 @@ GRAPH_PARAMS = (
     Param("graph", "true", "State graph: 'true' (weighted by transition probabilities) or "
           "'estimated' (unit edges between consecutive sampled states, Alg. 1).", str,
           choices=("true", "estimated")),
-    Param("sample_walks", 100, "Random walks collected to estimate the graph (§4.3.1: 100).", int, low=1),
-    Param("sample_steps", 100, "Steps per sampled walk (§4.3.1: 100).", int, low=1),
+    Param("sample_walks", 100, "Random walks collected to estimate the graph (§4.3.1: 100).", int, low=1, high=1000),
+    Param("sample_steps", 100, "Steps per sampled walk (§4.3.1: 100).", int, low=1, high=1000),
 )
 
 

@@ -187,9 +187,10 @@ GRAPHWAVE = register(Method(
     uses_data=True,
     params=(
         Param("scale", 0.0, "GraphWave heat-kernel scale s; 0 = automatic from the Laplacian's "
-              "spectrum (midpoint of the paper's [s_min, s_max]).", float, low=0.0),
+              "spectrum (midpoint of the paper's [s_min, s_max]).", float, low=0.0, high=1e4),
         Param("t_max", 100.0, "GraphWave: the characteristic function is sampled at d/2 evenly "
-              "spaced points in (0, t_max] (paper: [0, 100]).", float, low=0.0, low_open=True),
+              "spaced points in (0, t_max] (paper: [0, 100]).", float, low=0.0, low_open=True,
+              high=1e6),
     ) + GRAPH_PARAMS,
     max_dim=lambda mdp, params: 2 * mdp.n_states,
     min_dim=2,

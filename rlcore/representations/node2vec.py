@@ -32,17 +32,17 @@ from .registry import Method, Param, register
 
 WALK_PARAMS = (
     Param("p", 1.0, "Return parameter p of eq. 4.5: a step back to the previous state weighs 1/p.",
-          float, low=0.0, low_open=True),
+          float, low=1e-3, high=1e3),
     Param("q", 4.0, "In-out parameter q of eq. 4.5: a step away from the previous state weighs 1/q "
-          "(q > 1: local, BFS-like walks; q < 1: DFS-like).", float, low=0.0, low_open=True),
-    Param("num_walks", 10, "Walks started from every state.", int, low=1),
-    Param("walk_length", 10, "States per walk, the start included (§5.1: 10).", int, low=1),
+          "(q > 1: local, BFS-like walks; q < 1: DFS-like).", float, low=1e-3, high=1e3),
+    Param("num_walks", 10, "Walks started from every state.", int, low=1, high=100),
+    Param("walk_length", 10, "States per walk, the start included (§5.1: 10).", int, low=1, high=1000),
 )
 SKIPGRAM_PARAMS = (
     Param("window", 3, "Skip-gram context window: states up to this many steps apart in a walk are "
-          "neighbours (§5.1: 3).", int, low=1),
-    Param("epochs", 10, "Passes of skip-gram over the walks.", int, low=1),
-    Param("negative", 5, "Negative samples per positive pair.", int, low=1),
+          "neighbours (§5.1: 3).", int, low=1, high=50),
+    Param("epochs", 10, "Passes of skip-gram over the walks.", int, low=1, high=100),
+    Param("negative", 5, "Negative samples per positive pair.", int, low=1, high=50),
 )
 
 

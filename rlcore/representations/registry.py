@@ -14,6 +14,7 @@ reported as :class:`~rlcore.errors.InputError`.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 from typing import Any, Callable
 
@@ -27,7 +28,12 @@ from ..sampling import Transitions
 
 @dataclass(frozen=True)
 class Param:
-    """One hyperparameter: type, default, bounds (inclusive unless ``*_open``), help."""
+    """One hyperparameter: type, default, bounds (inclusive unless ``*_open``), help.
+
+    A float must be finite (NaN passes every comparison, so it is refused first); ``high``
+    caps the parameters that scale the work (epochs, walks, ...) so that one request stays
+    within the README's budgets, and the CLI, the app's widgets and the tests share it.
+    """
 
     name: str
     default: Any
@@ -48,6 +54,8 @@ class Param:
             value = self.kind(value)
         except (TypeError, ValueError):
             raise InputError(f"{self.name} must be of type {self.kind.__name__}, got {value!r}.") from None
+        if self.kind is float and not math.isfinite(value):
+            raise InputError(f"{self.name} must be a finite number, got {value}.")
         if self.choices is not None and value not in self.choices:
             raise InputError(f"{self.name} must be one of {', '.join(map(str, self.choices))}; got {value!r}.")
         if self.low is not None and (value <= self.low if self.low_open else value < self.low):
@@ -159,4 +167,9 @@ def compute_features(mdp: FiniteMDP, spec: FeatureSpec, data: "Transitions | Non
     features = np.asarray(method.build(mdp, spec.dim, rng, spec.kwargs, **extra), dtype=float)
     if features.shape != (mdp.n_states, spec.dim):
         raise RuntimeError(f"{spec.method} returned shape {features.shape}, expected {(mdp.n_states, spec.dim)}")
+    bad = ~np.isfinite(features).all(axis=1)
+    if bad.any():
+        raise InputError(f"{method.label} gave non-finite features for {int(bad.sum())} of {mdp.n_states} "
+                         f"states with {dict(spec.params)}; try other hyperparameters (e.g. a smaller "
+                         f"learning rate or scale).")
     return features

@@ -55,12 +55,19 @@ import numpy as np
 import scipy.sparse as sp
 from scipy.special import expit
 
+from ..errors import InputError
 from ..mdp import FiniteMDP
 from ..sampling import Transitions, random_walks
 from .registry import Method, Param, register
 
-#: Pairs per SGD step (their gradients are summed, Hogwild-style, as one update).
+#: Pairs per SGD step (their gradients are summed, Hogwild-style, as one update) ...
 BATCH = 2048
+#: ... and at most this many per token of the vocabulary: a token drawn ``c`` times in one
+#: step moves ``c`` times as far as one SGD step, so on a small vocabulary (a 3 x 3 maze
+#: has 36 tokens, ~57 per batch of 2048) a full batch diverged to NaN.
+BATCH_PER_TOKEN = 8
+#: (a floor that keeps the tiniest vocabularies from taking thousands of tiny steps).
+MIN_BATCH = 256
 #: word2vec's final step size, as a fraction of the initial one.
 MIN_LR_FRACTION = 1e-4
 NOISE_POWER = 0.75
@@ -191,10 +198,11 @@ def train_state2vec(corpus: Corpus, dim: int, rng: np.random.Generator, discount
     epoch_pairs = [sample_pairs(corpus, weights, samples, rng)[:2] for _ in range(epochs)]
     total = sum(u.shape[0] for u, _ in epoch_pairs)
     done = 0
+    batch = min(BATCH, max(MIN_BATCH, BATCH_PER_TOKEN * V))
     for u_all, v_all in epoch_pairs:
         order = rng.permutation(u_all.shape[0])
-        for lo in range(0, order.shape[0], BATCH):
-            pick = order[lo:lo + BATCH]
+        for lo in range(0, order.shape[0], batch):
+            pick = order[lo:lo + batch]
             u, v = u_all[pick], v_all[pick]
             neg = table[rng.integers(0, table.shape[0], size=(pick.shape[0], negative))]
             step = lr * max(MIN_LR_FRACTION, 1.0 - done / total)
@@ -207,6 +215,8 @@ def train_state2vec(corpus: Corpus, dim: int, rng: np.random.Generator, discount
             grad_in = np.einsum("bk,bkd->bd", g, cc)
             W_out += _scatter(contexts, step * g, wu, V)
             W_in += _scatter(u[:, None], np.full((u.shape[0], 1), step), grad_in, V)
+        if not (np.all(np.isfinite(W_in)) and np.all(np.isfinite(W_out))):
+            raise InputError(f"state2vec: the embedding diverged at lr {lr}; try a smaller learning rate.")
         if track_loss:
             losses.append(expected_loss(W_in, W_out, counts, noise, negative))
     return W_in, W_out, losses
@@ -255,19 +265,19 @@ STATE2VEC = register(Method(
     build=state2vec_features,
     uses_data=True,
     params=(
-        Param("num_walks", 300, "Number of random walks sampled (state2vec §5.4: 300).", int, low=1),
-        Param("walk_length", 100, "Steps per random walk (state2vec §5.4: 100).", int, low=1),
+        Param("num_walks", 300, "Number of random walks sampled (state2vec §5.4: 300).", int, low=1, high=3000),
+        Param("walk_length", 100, "Steps per random walk (state2vec §5.4: 100).", int, low=1, high=1000),
         Param("discount", 0.8, "state2vec discount gamma of eq. 5.11 (§5.4: 0.8).", float, low=0.0,
               high=1.0, low_open=True),
         Param("horizon", 20, "state2vec: successors at most this many steps ahead are neighbours "
-              "(gamma^20 = 1% of the weight at gamma 0.8).", int, low=1),
+              "(gamma^20 = 1% of the weight at gamma 0.8).", int, low=1, high=200),
         Param("weighting", "discounted", "state2vec pair weights: 'discounted' (gamma^(j-i)) or "
               "'uniform' (eq. 5.11 read literally: log gamma^(j-i) is a constant).", str,
               choices=("discounted", "uniform")),
-        Param("negative", 5, "Negative samples per positive pair.", int, low=1),
-        Param("samples", 5, "state2vec: successor pairs drawn per trajectory position per epoch.", int, low=1),
-        Param("epochs", 5, "Training epochs (full passes over the data).", int, low=1),
+        Param("negative", 5, "Negative samples per positive pair.", int, low=1, high=50),
+        Param("samples", 5, "state2vec: successor pairs drawn per trajectory position per epoch.", int, low=1, high=50),
+        Param("epochs", 5, "Training epochs (full passes over the data).", int, low=1, high=100),
         Param("lr", 0.025, "Initial learning rate (state2vec: SGD, linearly decayed as word2vec).",
-              float, low=0.0, low_open=True),
+              float, low=0.0, low_open=True, high=1.0),
     ),
 ))

@@ -229,15 +229,16 @@ STRUC2VEC = register(Method(
         Param("distance", "plain", "DTW on the plain ordered degree sequences (eq. 4.6's text, the reference "
               "code's default) or on OPT1's compressed (degree, count) pairs.", str, choices=DISTANCES),
         Param("cost_offset", 0.5, "c in the DTW element cost (max + c) / (min + c) - 1 (reference code: 0.5; "
-              "the paper's formula: 0).", float, low=0.0),
+              "the paper's formula: 0).", float, low=0.0, high=1e6),
         Param("layers", 6, "Deepest ring compared, K (OPT3 of struc2vec; capped by the graph's diameter).",
-              int, low=0),
+              int, low=0, high=50),
         Param("stay", 0.3, "Probability that a walk step moves inside its layer rather than "
-              "switching layer (struc2vec's code: 0.3).", float, low=0.0, low_open=True, high=1.0),
-        Param("num_walks", 10, "Walks started from every state.", int, low=1),
-        Param("walk_length", 80, "States recorded per walk (struc2vec's code: 80).", int, low=1),
-        Param("window", 10, "Skip-gram context window (struc2vec's code: 10).", int, low=1),
-        Param("epochs", 5, "Passes of skip-gram over the walks (struc2vec's code: 5).", int, low=1),
-        Param("negative", 5, "Negative samples per positive pair.", int, low=1),
+              "switching layer (struc2vec's code: 0.3; at least 0.01, since a walk takes about "
+              "walk_length / stay steps).", float, low=0.01, high=1.0),
+        Param("num_walks", 10, "Walks started from every state.", int, low=1, high=100),
+        Param("walk_length", 80, "States recorded per walk (struc2vec's code: 80).", int, low=1, high=1000),
+        Param("window", 10, "Skip-gram context window (struc2vec's code: 10).", int, low=1, high=50),
+        Param("epochs", 5, "Passes of skip-gram over the walks (struc2vec's code: 5).", int, low=1, high=100),
+        Param("negative", 5, "Negative samples per positive pair.", int, low=1, high=50),
     ) + GRAPH_PARAMS,
 ))

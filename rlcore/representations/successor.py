@@ -182,7 +182,7 @@ SR = register(Method(
               choices=("exact", "td", "mc")),
         Param("reduction", "svd", "SR to d dimensions: 'svd' (top-d left singular vectors) or "
               "'eigen' (top-d eigenvectors, Theorem 1).", str, choices=("svd", "eigen")),
-        Param("sample_walks", 100, "Random walks sampled for estimation (graph or SR; §4.3.1: 100).", int, low=1),
-        Param("sample_steps", 100, "Steps per sampled walk (§4.3.1: 100).", int, low=1),
+        Param("sample_walks", 100, "Random walks sampled for estimation (graph or SR; §4.3.1: 100).", int, low=1, high=1000),
+        Param("sample_steps", 100, "Steps per sampled walk (§4.3.1: 100).", int, low=1, high=1000),
     ),
 ))

@@ -145,7 +145,12 @@ def train_vgae(W: sp.spmatrix, dim: int, rng: np.random.Generator, hidden: int =
             m_hat = m[k] / (1 - beta1 ** step)
             v_hat = v[k] / (1 - beta2 ** step)
             params[k] -= lr * m_hat / (np.sqrt(v_hat) + tiny)
-    return encode(problem, params)[2], history
+        if not np.isfinite(loss):
+            raise InputError(f"VGAE: the training diverged at lr {lr}; try a smaller learning rate.")
+    mu = encode(problem, params)[2]
+    if not np.all(np.isfinite(mu)):
+        raise InputError(f"VGAE: the training diverged at lr {lr}; try a smaller learning rate.")
+    return mu, history
 
 
 def vgae_features(mdp: FiniteMDP, dim: int, rng: np.random.Generator, params: dict,
@@ -167,8 +172,9 @@ VGAE = register(Method(
     params=(
         Param("adjacency", "unweighted", "Adjacency of the GCN: unweighted (binary, §4.1.3.4 and the VGAE "
               "paper) or the state graph's weights.", str, choices=ADJACENCIES),
-        Param("hidden", 32, "Hidden units of the first GCN layer (VGAE; paper: 32).", int, low=1),
-        Param("epochs", 200, "Training epochs (full passes over the data).", int, low=1),
-        Param("lr", 0.01, "Learning rate (VGAE: Adam, paper 0.01).", float, low=0.0, low_open=True),
+        Param("hidden", 32, "Hidden units of the first GCN layer (VGAE; paper: 32).", int, low=1, high=512),
+        Param("epochs", 200, "Training epochs (full passes over the data).", int, low=1, high=2000),
+        Param("lr", 0.01, "Learning rate (VGAE: Adam, paper 0.01).", float, low=0.0, low_open=True,
+              high=1.0),
     ) + GRAPH_PARAMS,
 ))
