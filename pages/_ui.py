@@ -53,7 +53,11 @@ def require_app() -> None:
     once per process: switch the flag ``st.navigation`` would switch and rerun, which
     runs app.py on the same URL.
     """
-    if st.runtime.exists() and not getattr(_APP_RUN, "active", False):
+    if st.runtime.exists() and not getattr(_APP_RUN, "active", False) \
+            and not st.session_state.get("_handed_to_app"):
+        # Once per session: a page run on its own on purpose (AppTest of one page file)
+        # must not rerun for ever.
+        st.session_state["_handed_to_app"] = True
         PagesManager.uses_pages_directory = False
         st.rerun()
 
@@ -95,8 +99,17 @@ def load(choice: EnvChoice):
 
 
 @st.cache_data(max_entries=256, show_spinner=False)
-def values(choice: EnvChoice, policy: str) -> np.ndarray:
+def _exact_values(choice: EnvChoice, policy: str) -> np.ndarray:
     return rlcore.state_values(load(choice)[0], policy)
+
+
+def values(choice: EnvChoice, policy: str) -> np.ndarray:
+    """Exact values of ``policy``; a problem the solver refuses (γ = 1 where no terminal can be
+    reached) is shown with st.error and ends the run, on every page alike."""
+    try:
+        return _exact_values(choice, policy)
+    except InputError as err:
+        show_error(err)
 
 
 @st.cache_data(max_entries=64, show_spinner=False)

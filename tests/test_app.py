@@ -176,3 +176,14 @@ def test_the_guided_tour_opens_each_step_on_its_settings():
                   "pages/credit.py": "Credit assignment", "pages/studies.py": "Studies",
                   "pages/control.py": "Control"}
         assert at.title[0].value.startswith(titles[step["page"]])
+
+
+@pytest.mark.parametrize("page", ["pages/maze.py", "pages/representations.py"])
+def test_gamma_one_without_a_reachable_terminal_is_an_error_not_a_traceback(page):
+    from pages._ui import EnvChoice
+
+    at = AppTest.from_file(str(Path(__file__).resolve().parent.parent / page), default_timeout=120)
+    at.session_state["env_choice"] = EnvChoice("torus", gamma=1.0)  # a ring with no terminal state
+    at.run()
+    assert not at.exception
+    assert any("gamma = 1" in e.value and "no terminal state" in e.value for e in at.error)
