@@ -22,7 +22,6 @@ import socket
 import statistics
 import subprocess
 import sys
-import tempfile
 import time
 import urllib.request
 from pathlib import Path
@@ -67,26 +66,14 @@ def estimates(repeat: int) -> None:
                   f"{statistics.median(times):6.2f}s {guess / statistics.median(times):5.1f}")
 
 
-LAUNCHER = """
-import sys
-sys.path.insert(0, {root!r})
-import streamlit as st
-from pages import _ui
-st.set_page_config(layout="wide")
-_ui.environment_sidebar()
-st.navigation([st.Page({page!r}, title="Control", default=True)]).run()
-"""
-
-
 def browser() -> None:
     from playwright.sync_api import sync_playwright
 
     with socket.socket() as s:
         s.bind(("127.0.0.1", 0))
         port = s.getsockname()[1]
-    launcher = Path(tempfile.mkdtemp()) / "control_app.py"
-    launcher.write_text(LAUNCHER.format(root=str(ROOT), page=str(ROOT / "pages" / "control.py")))
-    proc = subprocess.Popen([sys.executable, "-m", "streamlit", "run", str(launcher), "--server.headless", "true",
+    # The real app.py, so the timing includes the view-state mechanism the page runs under.
+    proc = subprocess.Popen([sys.executable, "-m", "streamlit", "run", "app.py", "--server.headless", "true",
                              "--server.port", str(port), "--browser.gatherUsageStats", "false"],
                             cwd=ROOT, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     url = f"http://127.0.0.1:{port}"
@@ -114,7 +101,7 @@ def browser() -> None:
                         "(el.data || []).some(t => t.name === 'greedy policy'))")
 
             start = time.time()
-            page.goto(url)
+            page.goto(f"{url}/control")
             page.wait_for_function(arrows("optimal policy"), timeout=60_000)
             print(f"first visit (optimal policy drawn): {time.time() - start:.2f} s (idle {idle(start):.2f} s)")
             for label in ("Learn (PVF, d = 30, 100 x 100)", "Learn again (cached)"):
