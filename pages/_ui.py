@@ -558,19 +558,31 @@ def study_data(study_id: str, quick: bool, seed: int) -> dict:
     return get_study(study_id).run(quick=quick, seed=seed)
 
 
+@st.cache_resource(max_entries=8, show_spinner=False)
+def credit_views(choice: EnvChoice, n_episodes: int, seed: int, lam: float, eta: float, alpha, beta):
+    """``(episodes, steps, window)`` of :func:`rlcore.credit.animation_views`: what the credit
+    page opens on, both views from one learning pass; read-only.
+
+    A resource cache (no copy per rerun): an entry is at most 12 MB of frames plus ET's final
+    traces on the visited states (at most 32 MB), so 8 entries stay under 360 MB; each
+    computation is refused up front over its time and memory budget.
+    """
+    from rlcore.credit import animation_views
+
+    return animation_views(load(choice)[0], n_episodes=n_episodes, seed=seed, lam=lam, eta=eta,
+                           alpha=alpha, beta=beta)
+
+
 @st.cache_resource(max_entries=12, show_spinner=False)
 def credit_frames(choice: EnvChoice, n_episodes: int, seed: int, lam: float, eta: float, alpha, beta,
-                  view: str = "episodes", window: tuple[int, int] | None = None, stride: int | None = None):
-    """The credit page's frames (:func:`rlcore.credit.animation_frames`), read-only.
-
-    A resource cache (no copy per rerun): an entry is at most 6 MB of frames plus, in the
-    episodes view, ET's final traces on the visited states (at most 32 MB), so 12 entries stay
-    under 460 MB; each computation is refused up front over its time and memory budget.
-    """
+                  window: tuple[int, int], stride: int | None = None):
+    """The steps view of another window or stride than the page opens on
+    (:func:`rlcore.credit.animation_frames`, learning up to the window's end), read-only;
+    at most 6 MB of frames per entry (72 MB in all)."""
     from rlcore.credit import animation_frames
 
     return animation_frames(load(choice)[0], n_episodes=n_episodes, seed=seed, lam=lam, eta=eta,
-                            alpha=alpha, beta=beta, view=view, window=window, stride=stride)
+                            alpha=alpha, beta=beta, view="steps", window=window, stride=stride)
 
 
 @st.cache_data(max_entries=8, show_spinner=False)

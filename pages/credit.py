@@ -51,12 +51,6 @@ STRIDES = ["auto", 1, 2, 5, 10, 20, 50, 100]
 NO_TOOLBAR = {"displayModeBar": False}
 
 
-def default_window(first_rewarded: int | None, n_episodes: int) -> tuple[int, int]:
-    """Episodes (1-based) around the first reward: where learning starts (Fig 6.1)."""
-    first = 1 if first_rewarded is None else first_rewarded + 1
-    return max(1, first - 1), min(n_episodes, first + 1)
-
-
 with open_tab:
     c1, c2, c3 = st.columns(3)
     with c1:
@@ -87,7 +81,7 @@ with open_tab:
         st.stop()
     try:
         with st.spinner("Running the three learners…"):
-            summary = _ui.credit_frames(choice, n_episodes, seed, lam, eta, alpha, beta)
+            summary, opening, opening_window = _ui.credit_views(choice, n_episodes, seed, lam, eta, alpha, beta)
     except InputError as err:
         _ui.show_error(err)
 
@@ -114,7 +108,7 @@ with open_tab:
                 and 1 <= given[0] <= given[1] <= n_episodes)
         if st.session_state.get("credit_window_for") != episodes_key:
             if not keep:
-                st.session_state["cr_window"] = default_window(first_rewarded, n_episodes)
+                st.session_state["cr_window"] = animation.default_window(first_rewarded, n_episodes)
             st.session_state["credit_window_for"] = episodes_key
         lo, hi = st.slider("episodes shown", 1, max(n_episodes, 2), key="cr_window", disabled=not steps_view)
         stride = st.select_slider("one frame every … steps", STRIDES, value="auto", key="cr_stride",
@@ -123,13 +117,16 @@ with open_tab:
                                        f"when the window has at most {animation.MAX_FRAMES} of them.")
     with v3:
         fps = st.select_slider("speed (frames/s)", SPEEDS, value=8, key="cr_speed")
-    if steps_view:
+    if steps_view and (lo, hi) == tuple(opening_window) and stride == "auto":
+        frames = opening                                           # learned with the summary
+    elif steps_view:
         try:
-            frames = _ui.credit_frames(choice, n_episodes, seed, lam, eta, alpha, beta, view="steps",
+            frames = _ui.credit_frames(choice, n_episodes, seed, lam, eta, alpha, beta,
                                        window=(min(lo, n_episodes) - 1, min(hi, n_episodes) - 1),
                                        stride=None if stride == "auto" else int(stride))
         except InputError as err:
             _ui.show_error(err)
+    if steps_view:
         labels = [f"ep {int(e) + 1} · t {int(t)}" for e, t in zip(frames.episode, frames.step)]
         paths = [frames.trajectory(f) for f in range(len(labels))]
     else:

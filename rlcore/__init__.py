@@ -7,8 +7,8 @@ and thesis references.
 from .approximation import Fit, least_squares_fit, mse_by_dimension
 from .credit import (
     ControlConfig, ControlResult, EpisodeStreams, Frames, PredictionResult, QLearner, Schedule,
-    SparseFeatures, TraceConfig, TraceLearner, animation_frames, constant, et, expected_traces,
-    expected_visits, multichain_features, multichain_history, per_episode, per_visit, run_control,
+    SparseFeatures, TraceConfig, TraceLearner, animation_frames, animation_views, constant, et,
+    expected_traces, expected_visits, multichain_features, multichain_history, per_episode, per_visit, run_control,
     run_prediction, sample_streams, sparse_from_dense, tabular_features, td, td_fixed_point,
 )
 from .control import (

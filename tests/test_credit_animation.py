@@ -177,3 +177,42 @@ def test_the_credit_page_on_the_largest_inputs_stays_within_its_memory_budget():
     assert at.get("plotly_chart")
     assert refused_peak < 400 * 2**20                      # sampling only: the refusal comes before learning
     assert drawn_peak < animation.MEMORY_BYTES
+
+
+def test_both_views_from_one_pass_equal_the_views_learned_apart():
+    # animation_views records the opening steps window during the summary's pass: the values at
+    # those transitions must be those of a pass that stops at the window's end.
+    mdp = rlcore.load_env("two-room-small")
+    episodes, steps, window = rlcore.animation_views(mdp, 12, seed=2, lam=0.8, eta=0.2)
+    alone = animation_frames(mdp, 12, seed=2, lam=0.8, eta=0.2)
+    first = int(alone.reward_episodes[0]) if alone.reward_episodes.size else None
+    assert window == rlcore.credit.default_window(first, 12)
+    apart = animation_frames(mdp, 12, seed=2, lam=0.8, eta=0.2, view="steps", window=(window[0] - 1, window[1] - 1))
+    for joint, separate in ((episodes, alone), (steps, apart)):
+        np.testing.assert_array_equal(joint.t, separate.t)
+        np.testing.assert_array_equal(joint.values, separate.values)
+        np.testing.assert_array_equal(joint.marked, separate.marked)
+    np.testing.assert_array_equal(steps.paths, apart.paths)
+    np.testing.assert_array_equal(episodes.final_values, alone.final_values)
+    assert steps.final_values is None and episodes.view == "episodes" and steps.view == "steps"
+
+
+def test_fig61_first_reward_maps_td0_updates_one_state_td_lambda_only_its_path():
+    # With all values 0 before the first reward, TD(0) changes only the state the reward followed
+    # and TD(lambda) only states on the rewarded episode's path (traces are zero elsewhere).
+    from rlcore.studies.credit import _first_reward_maps
+
+    runs = [r for r in (_first_reward_maps(rlcore.open_world_mdp(), s, 60) for s in range(4)) if r is not None]
+    assert runs
+    for r in runs:
+        assert r["updated"][0] == 1 and r["off_trajectory"][0] == 0
+        assert r["off_trajectory"][1] == 0 and 1 <= r["updated"][1] <= r["trajectory_length"]
+
+
+def test_fig62_open_world_maps_have_one_frame_per_episode():
+    from rlcore.studies.credit import _open_world_maps
+
+    ow = _open_world_maps(40, seed=1)
+    frames = ow["frames"]
+    np.testing.assert_array_equal(frames.episode, np.arange(40))
+    np.testing.assert_allclose(frames.values[-1], frames.final_values.reshape(3, -1))

@@ -237,45 +237,92 @@ def _learners(mdp: FiniteMDP, lam: float, eta: float, alpha: Schedule, beta: Sch
     return labels, [(tds, [0, 1]), (ets, [2])], (ets, 0)
 
 
+def default_window(first_rewarded: int | None, n_episodes: int) -> tuple[int, int]:
+    """Episodes (1-based, inclusive) around the first reward, where learning starts (Fig 6.1):
+    the one before it, its own and the one after (episode 1 onwards when nothing was rewarded)."""
+    first = 1 if first_rewarded is None else first_rewarded + 1
+    return max(1, first - 1), min(n_episodes, first + 1)
+
+
 def animation_frames(mdp: FiniteMDP, n_episodes: int = 100, seed: int = 0, lam: float = 0.9,
                      eta: float = 0.0, alpha: Schedule | None = None, beta: Schedule | None = None,
                      policy: np.ndarray | None = None, max_steps: int = 1000, view: str = "episodes",
                      window: tuple[int, int] | None = None, stride: int | None = None,
-                     max_frames: int | None = None) -> Frames:
+                     max_frames: int | None = None, within_budget: bool = True) -> Frames:
     """Frames of TD(0), TD(lambda) and ET(lambda, eta) on ``n_episodes`` episodes of ``mdp``.
 
     Step sizes default to the thesis's ``alpha = beta = 1/sqrt(k)`` (§6.4.1).  ``view``,
     ``window`` and ``stride`` choose the frames (:func:`frame_plan`; ``max_frames``
     defaults to :func:`frame_cap` of the grid).  Raises InputError over budget
-    (:func:`check_budget`) or when the values diverge.
+    (:func:`check_budget`, unless ``within_budget=False``: a study's offline run) or when
+    the values diverge.
     """
-    from ..solvers import policy_evaluation
+    streams, pi, alpha = _episodes(mdp, n_episodes, seed, policy, max_steps, alpha)
+    cap = _cap(mdp, max_frames)
+    t, stride = frame_plan(streams, view, window, stride, cap)
+    return _learn_frames(mdp, streams, pi, n_episodes, lam, eta, alpha, beta, [(view, t, stride)],
+                         within_budget)[0]
 
+
+def animation_views(mdp: FiniteMDP, n_episodes: int = 100, seed: int = 0, lam: float = 0.9,
+                    eta: float = 0.0, alpha: Schedule | None = None, beta: Schedule | None = None,
+                    policy: np.ndarray | None = None, max_steps: int = 1000,
+                    stride: int | None = None, max_frames: int | None = None) -> tuple[Frames, Frames, tuple]:
+    """``(episodes, steps, window)``: both views of :func:`animation_frames` from one learning pass.
+
+    The steps view is that of :func:`default_window` (1-based ``window``, returned), what the
+    credit page opens on; one pass over the episodes records the frames of both, which costs
+    what the episodes view alone costs (the steps window ends before the last episode).
+    """
+    streams, pi, alpha = _episodes(mdp, n_episodes, seed, policy, max_steps, alpha)
+    active = streams.active[0]
+    rewarded = streams.episode[0][active & (streams.r[0] != 0)]
+    window = default_window(int(rewarded[0]) if rewarded.size else None, n_episodes)
+    cap = _cap(mdp, max_frames)
+    plans = [("episodes", *frame_plan(streams, "episodes", None, None, cap)),
+             ("steps", *frame_plan(streams, "steps", (window[0] - 1, window[1] - 1), stride, cap))]
+    episodes, steps = _learn_frames(mdp, streams, pi, n_episodes, lam, eta, alpha, beta, plans, True)
+    return episodes, steps, window
+
+
+def _episodes(mdp, n_episodes, seed, policy, max_steps, alpha):
     if n_episodes < 1:
         raise InputError(f"The number of episodes must be at least 1, got {n_episodes}.")
-    alpha = per_episode() if alpha is None else alpha
     pi = mdp.uniform_policy() if policy is None else policy
     streams = sample_episodes(mdp, n_episodes, seed, pi, max_steps)
+    return streams, pi, per_episode() if alpha is None else alpha
+
+
+def _cap(mdp: FiniteMDP, max_frames: int | None) -> int:
     n_cells = int(np.prod(mdp.grid_shape)) if mdp.grid_shape is not None else mdp.n_states
-    cap = frame_cap(n_cells) if max_frames is None else max_frames
-    t, stride = frame_plan(streams, view, window, stride, cap)
+    return frame_cap(n_cells) if max_frames is None else max_frames
+
+
+def _learn_frames(mdp: FiniteMDP, streams: EpisodeStreams, pi: np.ndarray, n_episodes: int, lam: float,
+                  eta: float, alpha: Schedule, beta: Schedule | None, plans: list, within_budget: bool) -> list:
+    """One learning pass over ``streams`` recording the values at every plan's transitions;
+    ``plans`` are ``(view, t, stride)`` of :func:`frame_plan`.  A :class:`Frames` per plan."""
+    from ..solvers import policy_evaluation
+
     N = int(streams.active[0].sum())
-    to_end = view == "episodes"
-    learn_until = N if to_end else int(t[-1]) + 1
-    check_budget(mdp.n_states, streams, None if to_end else learn_until)
+    to_end = any(view == "episodes" for view, _, _ in plans)
+    learn_until = N if to_end else max(int(t[-1]) for _, t, _ in plans) + 1
+    if within_budget:
+        check_budget(mdp.n_states, streams, None if to_end else learn_until)
     S = mdp.n_states
+    recorded = np.unique(np.concatenate([t for _, t, _ in plans]))
 
     labels, batches, (et_learner, et_run) = _learners(mdp, lam, eta, alpha, beta)
-    values = np.zeros((t.size, 3, S), dtype=np.float32)
+    values = np.zeros((recorded.size, 3, S), dtype=np.float32)
     # run_on_streams calls its hook after each transition flagged `last`; the learners read
     # only `first`, so flagging the frames' transitions makes the hook fire exactly there.
     record = np.zeros((1, learn_until), bool)
-    record[0, t] = True
+    record[0, recorded] = True
     cut = {k: getattr(streams, k)[:, :learn_until] for k in ("s", "r", "s_next", "discount", "first", "active",
                                                              "episode")}
     flagged = replace(streams, last=record, **cut)
     for learner, panels in batches:
-        count = iter(range(t.size))
+        count = iter(range(recorded.size))
 
         def copy_values(lrn, _runs, _episode, panels=panels, count=count):
             values[next(count), panels[0]:panels[-1] + 1] = lrn.values()
@@ -289,14 +336,7 @@ def animation_frames(mdp: FiniteMDP, n_episodes: int = 100, seed: int = 0, lam: 
     first_index = np.flatnonzero(streams.first[0, :N])
     start = first_index[np.searchsorted(first_index, np.arange(N), side="right") - 1]
     rewarded = np.cumsum(reward != 0)
-    marked = np.diff(np.r_[0, rewarded[t]]) > 0 if to_end else reward[t] != 0
-    paths = None
-    if not to_end:
-        paths = np.full((t.size, TAIL), -1, dtype=np.int32)
-        for f, tf in enumerate(t):
-            lo = max(int(start[tf]), int(tf) - TAIL + 2)
-            tail = np.append(streams.s[0, lo:tf + 1], streams.s_next[0, tf])
-            paths[f, :tail.size] = tail
+    true_values = policy_evaluation(mdp, pi)
     final = traces = visited = None
     if to_end:
         final = np.concatenate([learner.values() for learner, _ in batches]).astype(np.float32)
@@ -306,12 +346,24 @@ def animation_frames(mdp: FiniteMDP, n_episodes: int = 100, seed: int = 0, lam: 
             traces = theta[np.ix_(visited, visited)].astype(np.float32)
         else:
             visited = None
-    return Frames(
-        labels=labels, view=view, stride=stride, values=values, t=t, episode=ep[t], step=t - start[t],
-        reward=reward[t], marked=marked, paths=paths, n_episodes=n_episodes, n_transitions=N,
-        reward_episodes=ep[reward != 0], true_values=policy_evaluation(mdp, pi), final_values=final,
-        expected_traces=traces, trace_states=visited,
-    )
+    out = []
+    for view, t, stride in plans:
+        episodes_view = view == "episodes"
+        marked = np.diff(np.r_[0, rewarded[t]]) > 0 if episodes_view else reward[t] != 0
+        paths = None
+        if not episodes_view:
+            paths = np.full((t.size, TAIL), -1, dtype=np.int32)
+            for f, tf in enumerate(t):
+                lo = max(int(start[tf]), int(tf) - TAIL + 2)
+                tail = np.append(streams.s[0, lo:tf + 1], streams.s_next[0, tf])
+                paths[f, :tail.size] = tail
+        summary = dict(final_values=final, expected_traces=traces, trace_states=visited) if episodes_view else {}
+        out.append(Frames(
+            labels=labels, view=view, stride=stride, values=values[np.searchsorted(recorded, t)], t=t,
+            episode=ep[t], step=t - start[t], reward=reward[t], marked=marked, paths=paths,
+            n_episodes=n_episodes, n_transitions=N, reward_episodes=ep[reward != 0], true_values=true_values,
+            **summary))
+    return out
 
 
 def exact_expected_trace(mdp: FiniteMDP, lam: float, policy: np.ndarray | None = None):

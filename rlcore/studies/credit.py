@@ -14,6 +14,7 @@ import numpy as np
 import plotly.graph_objects as go
 from plotly.subplots import make_subplots
 
+from ..credit.animation import sample_episodes
 from ..credit.learners import STEP_SIZES
 from ..credit import (
     ControlConfig, animation_frames, constant, et, multichain_features, per_episode, per_visit,
@@ -49,35 +50,41 @@ def _stderr(x: np.ndarray, axis: int) -> np.ndarray:
 # -- Fig 6.1 and 6.2: the open world ------------------------------------------------
 
 def _open_world_maps(n_episodes: int, seed: int, lam: float = 0.9) -> dict:
-    """Per-episode frames of TD(0), TD(lambda), ET(lambda) on the open world; the rewarded episodes."""
+    """Values of TD(0), TD(lambda), ET(lambda) at the end of every episode on the open world
+    (one frame per episode: ``frames.values[e - 1]`` after episode ``e``); the rewarded episodes."""
     mdp = open_world_mdp()
-    frames = animation_frames(mdp, n_episodes, seed, lam=lam, every_step=False)
-    rewarded = frames.episode[frames.reward > 0]
+    frames = animation_frames(mdp, n_episodes, seed, lam=lam, max_frames=n_episodes, within_budget=False)
     size = mdp.grid_shape[0]
     grid = lambda v: np.asarray(v[: size * size], float).reshape(size, size)
-    return {"frames": frames, "rewarded": rewarded, "grid": grid, "mdp": mdp}
+    return {"frames": frames, "rewarded": frames.reward_episodes, "grid": grid, "mdp": mdp}
 
 
 def _first_reward_maps(mdp, seed: int, n_episodes: int = 200) -> dict | None:
     """Values of TD(0), TD(0.9), ET(0.9) just after the first positive reward of one seed."""
-    frames = animation_frames(mdp, n_episodes, seed, lam=0.9)
-    positive = frames.reward_frames[frames.reward[frames.reward_frames] > 0]
+    streams = sample_episodes(mdp, n_episodes, seed)
+    active = streams.active[0]
+    positive = np.flatnonzero(active & (streams.r[0] > 0))
     if positive.size == 0:
         return None
-    f = int(positive[0])
-    values = frames.values[f]
+    t = int(positive[0])
+    episode = int(streams.episode[0, t])
+    frames = animation_frames(mdp, n_episodes, seed, lam=0.9, view="steps", window=(episode, episode), stride=1,
+                              max_frames=int(active.sum()), within_budget=False)
+    values = frames.values[int(np.searchsorted(frames.t, t))]
+    this_episode = np.flatnonzero(active & (streams.episode[0] == episode))
     on_path = np.zeros(mdp.n_states, bool)
-    on_path[frames.trajectory(f)] = True
+    on_path[streams.s[0, this_episode[0]:t + 1].astype(int)] = True
+    on_path[int(streams.s_next[0, t])] = True
     cells = mdp.n_states - 1                                   # the end state is not a cell
     updated = (np.abs(values) > 1e-12)[:, :cells]
     size = mdp.grid_shape[0]
     return {
-        "episode": int(frames.episode[f]) + 1, "labels": frames.labels,
+        "episode": episode + 1, "labels": frames.labels,
         "maps": [v[:cells].reshape(size, size).tolist() for v in values],
         "updated": updated.sum(axis=1).tolist(),
         "off_trajectory": (updated & ~on_path[:cells]).sum(axis=1).tolist(),
         "trajectory_length": int(on_path[:cells].sum()),
-        "visited_before": int(np.unique(frames.state[frames.episode < frames.episode[f]]).size),
+        "visited_before": int(np.unique(streams.s[0, :this_episode[0]]).size),
     }
 
 
