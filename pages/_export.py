@@ -28,6 +28,8 @@ from rlcore import InputError, export
 #: Bytes of rendered images kept (all sessions of the server together).
 CACHE_BYTES = 64 * 2**20
 SIZES = {"slide 1600×900": 1.0, "sharp slide 3200×1800": 2.0}
+DRAWN_ON_CLICK = ("Drawn when you click, by plotly in the system's Chromium: about a second, a few seconds "
+                  "on the largest mazes (the button spins meanwhile).")
 _cache: OrderedDict = OrderedDict()
 _cache_lock = threading.Lock()
 #: A chart key's page, from its prefix (keys are the pages' own: maze_..., repr_..., cr_...).
@@ -137,10 +139,11 @@ def chart(fig, key: str, data: dict | None = None, **plotly_chart_kwargs):
         scale = SIZES[size]
         png, svg = st.columns(2)
         png.download_button("PNG", _deferred(lambda: _cached_image(fig, "png", scale)), file_name=f"{key}.png",
-                            mime="image/png", on_click="ignore", key=f"_export_png_{key}", icon=":material/image:")
+                            mime="image/png", on_click="ignore", key=f"_export_png_{key}", icon=":material/image:",
+                            help=DRAWN_ON_CLICK)
         svg.download_button("SVG", _deferred(lambda: _cached_image(fig, "svg", scale)), file_name=f"{key}.svg",
                             mime="image/svg+xml", on_click="ignore", key=f"_export_svg_{key}",
-                            icon=":material/draw:")
+                            icon=":material/draw:", help=DRAWN_ON_CLICK)
         csv_data = (lambda: export.table_csv(data)) if data is not None else (lambda: export.figure_csv(fig))
         st.download_button("Data (CSV)", _deferred(lambda: csv_data().encode()), file_name=f"{key}.csv",
                            mime="text/csv", on_click="ignore", key=f"_export_csv_{key}", icon=":material/table:")

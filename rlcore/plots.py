@@ -224,8 +224,34 @@ def arrow_segments(mdp: FiniteMDP, policy: np.ndarray, kinds: np.ndarray | None 
     return xs, ys
 
 
+def arrow_markers(mdp: FiniteMDP, policy: np.ndarray, kinds: np.ndarray | None = None):
+    """x, y and angle (degrees clockwise from up, plotly's ``marker.angle``) of one arrow marker
+    per non-terminal cell, pointing along its greedy action; beyond the mark on a marked cell."""
+    best = np.argmax(policy, axis=1)
+    cells = np.flatnonzero((mdp.coords[:, 0] >= 0) & ~mdp.terminal)
+    deltas = np.asarray(mdp.action_deltas, dtype=float)[best[cells]]             # (dr, dc)
+    marked = np.array([kinds is not None and kinds[s] in MARK_STYLE for s in cells], dtype=bool)
+    shift = np.where(marked, MARKED_ARROW_START + 0.15, 0.05)[:, None]
+    x = mdp.coords[cells, 1] + shift[:, 0] * deltas[:, 1]
+    y = mdp.coords[cells, 0] + shift[:, 0] * deltas[:, 0]
+    angle = np.degrees(np.arctan2(deltas[:, 1], -deltas[:, 0]))                # rows grow downwards
+    return x, y, angle
+
+
+#: From this many arrows on, each is one rotated marker rather than three line segments:
+#: plotly.js draws every segment as its own SVG path, which on the three-room (4,514 states,
+#: 27,000 paths) takes about 20 s for a PNG where markers take under 3 s (bench/bench_export.py).
+MARKER_ARROWS_FROM = 1000
+
+
 def _policy_arrows(mdp: FiniteMDP, policy: np.ndarray, kinds: np.ndarray | None) -> list[go.Scatter]:
     """White arrows with a dark outline, readable on every colour of the scale."""
+    if int(np.sum((mdp.coords[:, 0] >= 0) & ~mdp.terminal)) >= MARKER_ARROWS_FROM:
+        x, y, angle = arrow_markers(mdp, policy, kinds)
+        size = max(0.9 * _cell_px(mdp), 5.0)
+        return [go.Scatter(x=x, y=y, mode="markers", hoverinfo="skip", showlegend=False, name="greedy policy",
+                           marker=dict(symbol="arrow", angle=angle, size=size, color="white",
+                                       line=dict(color="rgba(0,0,0,0.55)", width=0.8)))]
     xs, ys = arrow_segments(mdp, policy, kinds)
     width = float(np.clip(_cell_px(mdp) / 10, 1.2, 2.5))
     return [go.Scatter(x=xs, y=ys, mode="lines", line=dict(color=colour, width=w), hoverinfo="skip",

@@ -174,3 +174,33 @@ def test_long_curves_draw_their_errors_as_a_band_that_a_log_axis_can_show():
     assert np.allclose(band.y[:200], y + err)
     short = plots.curves(x[:5], {"TD": y[:5]}, "t", "x", "y", errors={"TD": err[:5]})
     assert len(short.data) == 1 and np.allclose(short.data[0].error_y.array, err[:5])
+
+
+def test_arrow_markers_point_along_the_greedy_action_and_clear_the_marks():
+    maze = rlcore.parse_maze("#######\n#S..~.#\n#.X.~.#\n#....G#\n#######", "marks")
+    mdp, kinds = rlcore.maze_to_mdp(maze, rlcore.GridDynamics()), cell_kinds(maze)
+    on_screen = {(-1, 0): 0.0, (0, 1): 90.0, (1, 0): 180.0, (0, -1): -90.0}     # clockwise from up
+    for a, delta in enumerate(mdp.action_deltas):
+        policy = np.zeros((mdp.n_states, len(mdp.action_deltas)))
+        policy[:, a] = 1.0
+        x, y, angle = plots.arrow_markers(mdp, policy, kinds)
+        cells = [s for s in range(mdp.n_states) if mdp.coords[s, 0] >= 0 and not mdp.terminal[s]]
+        assert len(x) == len(cells)
+        np.testing.assert_allclose(np.asarray(angle) % 360, on_screen[tuple(delta)] % 360)
+        # Each marker sits on its cell, moved along the action (further on a marked cell).
+        for xi, yi, s in zip(x, y, cells):
+            moved = np.array([xi - mdp.coords[s, 1], yi - mdp.coords[s, 0]])
+            step = np.array([delta[1], delta[0]], dtype=float)
+            assert np.allclose(np.cross(moved, step), 0) and moved @ step > 0
+            assert (np.linalg.norm(moved) > plots.MARK_FRACTION["S"] / 2) == (kinds[s] in plots.MARK_STYLE)
+
+
+def test_large_grids_draw_one_arrow_marker_per_cell_small_ones_line_arrows():
+    big = rlcore.load_env("three-room")
+    policy = rlcore.greedy_policy(big, rlcore.optimal_values(big))
+    arrows = [t for t in plots.grid_traces(big, np.zeros(big.n_states), policy=policy) if "policy" in t.name]
+    assert [t.mode for t in arrows] == ["markers"] and len(arrows[0].x) == int((~big.terminal).sum())
+    small = rlcore.load_env("four-room")
+    policy = rlcore.greedy_policy(small, rlcore.optimal_values(small))
+    assert {t.mode for t in plots.grid_traces(small, np.zeros(small.n_states), policy=policy)
+            if "policy" in t.name} == {"lines"}
