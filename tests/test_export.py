@@ -245,3 +245,39 @@ def test_cli_bad_settings_exit_2_with_one_line(tmp_path, capsys, content, extra)
     err = capsys.readouterr().err
     assert err.startswith("error: ") and err.count("\n") == 1
     assert not (tmp_path / "x.png").exists()
+
+
+def test_cli_recomputes_every_representations_figure_as_the_page_draws_it(app_py_runs_first, tmp_path, capsys):
+    import plotly.io as pio
+
+    from pages import _export
+    from rlcore.commands.export import representation_figures
+
+    link = {"env": "two-room-small", "repr_0_method": "random", "repr_0_random_dim": "6", "repr_0_random_seed": "3",
+            "repr_policy": "optimal", "repr_value_scale": "linear", "repr_pca_colour": "room"}
+    at = AppTest.from_file(APP, default_timeout=120)
+    at.query_params.update(link)
+    at.run()
+    at.switch_page("pages/representations.py")
+    at.run()
+    assert not at.exception
+    page = {c.proto.id.rsplit("-", 1)[-1]: pio.from_json(c.proto.spec) for c in at.get("plotly_chart")}
+    params = {k: v[0] if isinstance(v, list) else v for k, v in at.query_params.items()}
+    view = _export.settings_of_params("representations", params)
+    keys = representation_figures(view.settings)
+    assert set(keys) <= set(page) and len(keys) == 5
+    path = tmp_path / "view.json"
+    path.write_text(view.to_json())
+    for key in keys:
+        out = tmp_path / f"{key}.csv"
+        assert main(["export", "--settings", str(path), "--out", str(out), "--figure", key]) == 0
+        assert json.loads(capsys.readouterr().out)["figure"] == key
+        assert out.read_text() == export.figure_csv(page[key]), key       # the same numbers as the page's
+
+
+def test_cli_refuses_a_representation_it_cannot_build(tmp_path, capsys):
+    path = tmp_path / "view.json"
+    path.write_text(export.ViewSettings("representations", {"repr_0_method": "pvf", "repr_0_pvf_dim": 10_000},
+                                        env="two-room-small").to_json())
+    assert main(["export", "--settings", str(path), "--out", str(tmp_path / "x.csv")]) == 2
+    assert "repr_0_pvf_dim" in capsys.readouterr().err

@@ -9,9 +9,12 @@ A lecturer downloads a view's settings in the app (the export menu under a figur
     python -m rlcore export --settings view.json --out values.csv             # the figure's data
 
 The figure is recomputed, not copied: the same functions as the page, on the settings' maze.
-Views of the Maze & values page (figures ``maze_random`` and ``maze_optimal``, as in the app)
-and of the Studies page (``study``) can be exported; other pages' settings are refused with a
-message.  Output format from the file's extension: .png, .svg, .csv.
+Views of the Maze & values page (figures ``maze_random`` and ``maze_optimal``, as in the app),
+of the Representations page (``repr_chart_fit_K_J``: the K-th representation's true / fitted V
+and error maps; ``repr_chart_true`` in compare mode; ``repr_chart_gallery_K``: its first
+basis functions; ``repr_pca_pick_K``: its 2-D PCA) and of the Studies page (``study``) can be
+exported; other pages' settings are refused with a message.  Output format from the file's
+extension: .png, .svg, .csv.
 """
 
 from __future__ import annotations
@@ -24,16 +27,21 @@ from ..export import FORMATS, figure_csv, figure_image, read_settings
 
 NAME = "export"
 HELP = "recompute a view from the app's settings file (JSON) and write its figure as PNG, SVG or CSV"
-#: The page's figures (their keys in the app) that the CLI can recompute.
-FIGURES = {"maze": ("maze_random", "maze_optimal"), "studies": ("study",)}
+#: The page's figures (their keys in the app) that the CLI can recompute; the
+#: Representations page's depend on its compare mode (:func:`representation_figures`).
+FIGURES = {"maze": ("maze_random", "maze_optimal"), "representations": (), "studies": ("study",)}
+#: As on the Representations page: its first basis functions, and its largest dimension.
+GALLERY = 8
+MAX_APP_DIM = 200
 
 
 def add_arguments(p):
     p.add_argument("--settings", required=True, help="a settings file downloaded from the app (JSON)")
     p.add_argument("--out", required=True, help="the file to write: .png, .svg or .csv")
     p.add_argument("--figure", default=None,
-                   help="which figure of the view: maze_random or maze_optimal (Maze & values; "
-                        "default the first), study (Studies)")
+                   help="which figure of the view (its key in the app; default the first): maze_random or "
+                        "maze_optimal (Maze & values); repr_chart_fit_0_1 and the others listed in the "
+                        "message for a wrong name (Representations); study (Studies)")
     p.add_argument("--width", type=int, default=None, help="image width in pixels (default 1600)")
     p.add_argument("--height", type=int, default=None, help="image height in pixels (default 900)")
     p.add_argument("--scale", type=float, default=1.0, help="pixels per layout pixel of a PNG (2 for a sharp slide)")
@@ -69,18 +77,98 @@ def _environment(view):
     return load_env(view.env, gamma), (preset.maze() if preset.maze is not None else None)
 
 
+def representation_figures(settings: dict) -> tuple[str, ...]:
+    """The Representations page's figure keys for these settings (one or two representations)."""
+    compare = _setting(settings, "repr_compare", False, bool)
+    keys = ["repr_chart_true"] if compare else []
+    for k in range(2 if compare else 1):
+        keys += [f"repr_chart_fit_{k}_{j}" for j in range(2 if compare else 3)]
+        keys += [f"repr_chart_gallery_{k}", f"repr_pca_pick_{k}"]
+    return tuple(keys)
+
+
+def feature_spec(mdp, settings: dict, k: int):
+    """The K-th representation of the Representations page's settings, with the page's defaults
+    (PVF first, node2vec second, d = 10 or the method's largest, seed 0, the registry's
+    hyperparameters), checked by the registry as the page's widgets are."""
+    from ..representations import REGISTRY, FeatureSpec
+
+    name = _setting(settings, f"repr_{k}_method", "pvf" if k == 0 else "node2vec", str, sorted(REGISTRY))
+    method = REGISTRY[name]
+    params = {p.name: settings.get(f"repr_{k}_{name}_{p.name}", p.default) for p in method.params}
+    seed = _setting(settings, f"repr_{k}_{name}_seed", 0, int)
+    if name == "onehot":
+        return FeatureSpec.of(name, mdp.n_states, seed, **params)
+    top = min(method.max_dim(mdp, FeatureSpec.of(name, method.min_dim, seed, **params).kwargs), MAX_APP_DIM)
+    dim = _setting(settings, f"repr_{k}_{name}_dim", min(10, top), int)
+    if not method.min_dim <= dim <= max(top, method.min_dim):
+        raise InputError(f"repr_{k}_{name}_dim must be in {method.min_dim}..{top} here, not {dim}.")
+    return FeatureSpec.of(name, dim, seed, **params)
+
+
+def _representations_figure(view, key: str):
+    """The Representations page's figure ``key``, recomputed as the page computes it."""
+    import numpy as np
+
+    from .. import plots
+    from ..approximation import least_squares_fit
+    from ..maze import cell_kinds, room_labels
+    from ..representations import REGISTRY, compute_features
+    from ..solvers import state_values
+
+    s = view.settings
+    mdp, maze = _environment(view)
+    kinds = cell_kinds(maze) if maze is not None else None
+    target = _setting(s, "repr_policy", "random", str, ("random", "optimal"))
+    scale = _setting(s, "repr_value_scale", list(plots.VALUE_SCALES)[1], str, plots.VALUE_SCALES)
+    compare = _setting(s, "repr_compare", False, bool)
+    V = state_values(mdp, target)
+    if key == "repr_chart_true":
+        return plots.state_map(mdp, V, f"true V ({target} policy)", kinds=kinds, height=330, scale=scale)
+    k = int(key.rsplit("_", 2)[-2] if key.startswith("repr_chart_fit_") else key.rsplit("_", 1)[-1])
+    spec = feature_spec(mdp, s, k)
+    phi = compute_features(mdp, spec)
+    label = REGISTRY[spec.method].label
+    if key.startswith("repr_chart_fit_"):
+        fit = least_squares_fit(phi, V)
+        panels = [("fitted V", dict(per_state=fit.fitted, scale=scale, reference=V)),
+                  ("error = fitted − true", dict(per_state=fit.fitted - V, scale="diverging"))]
+        if not compare:
+            panels.insert(0, ("true V", dict(per_state=V, scale=scale)))
+        title, kw = panels[int(key.rsplit("_", 1)[-1])]
+        return plots.state_map(mdp, title=title, kinds=kinds, height=270 if compare else 310, **kw)
+    if key.startswith("repr_chart_gallery_"):
+        n = min(GALLERY, phi.shape[1])
+        return plots.state_maps(mdp, [(f"feature {j + 1}", phi[:, j]) for j in range(n)], cols=4,
+                                scale="diverging", kinds=kinds, colourbars=False,
+                                title=f"{label} (d = {spec.dim}): the first {n} features", height=80 + 190 * -(-n // 4))
+    from sklearn.decomposition import PCA
+
+    if phi.shape[1] < 2:
+        raise InputError(f"PCA of {label} needs at least two dimensions; this view has d = {spec.dim}.")
+    by_room = _setting(s, "repr_pca_colour", "value", str, ("value", "room") if maze is not None else ("value",))
+    colour = room_labels(maze) if by_room == "room" else V
+    points = PCA(n_components=2).fit_transform(phi)
+    return plots.embedding_scatter(np.asarray(points), colour, mdp.state_names(), f"PCA of {label} (d = {spec.dim})",
+                                   categorical=by_room == "room", scale=scale, height=400)
+
+
 def view_figure(view, figure: str | None = None):
     """``(key, figure)``: the plotly figure ``figure`` (a key of :data:`FIGURES`) of the view."""
     from .. import plots
 
     keys = FIGURES.get(view.page)
     if keys is None:
-        raise InputError(f"The CLI exports views of the {' and '.join(FIGURES)} pages; these settings are of "
+        raise InputError(f"The CLI exports views of the {', '.join(FIGURES)} pages; these settings are of "
                          f"the {view.page or 'home'} page (use the export menu in the app).")
+    if view.page == "representations":
+        keys = representation_figures(view.settings)
     key = figure or keys[0]
     if key not in keys:
         raise InputError(f"The {view.page} view has the figures {', '.join(keys)}, not {key!r:.40}.")
     s = view.settings
+    if view.page == "representations":
+        return key, _representations_figure(view, key)
     if view.page == "studies":
         from ..studies import STUDIES
 
