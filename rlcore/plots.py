@@ -168,10 +168,9 @@ def grid_of(mdp: FiniteMDP, per_state: np.ndarray) -> np.ndarray:
     """Per-state values placed on the grid; walls and non-cell states are NaN."""
     h, w = mdp.grid_shape
     grid = np.full((h, w), np.nan)
-    per_state = np.asarray(per_state, dtype=float)
-    for s, (r, c) in enumerate(mdp.coords):
-        if r >= 0:
-            grid[r, c] = per_state[s]
+    on_grid = mdp.coords[:, 0] >= 0
+    rows, cols = mdp.coords[on_grid].T
+    grid[rows, cols] = np.asarray(per_state, dtype=float)[on_grid]
     return grid
 
 
@@ -287,18 +286,19 @@ def grid_traces(mdp: FiniteMDP, per_state: np.ndarray, *, kinds: np.ndarray | No
     raw = np.asarray(per_state, dtype=float)
     mapping = colour_mapping(raw, scale=scale, reference=reference, zrange=zrange)
     plain = scale in ("linear", "diverging")  # z is the value itself: hover shows z
-    labels = np.full((h, w), "", dtype=object)
-    for s, (r, c) in enumerate(mdp.coords):
-        if r >= 0:
-            labels[r, c] = f"state {s} {mdp.labels[s] if mdp.labels else ''}" + ("" if plain else f"<br>{raw[s]:.4g}")
+    # Hover data as numbers (the state, and the value where z holds its colour mapping), not
+    # one string per cell: plotly deep-copies object arrays element by element, which on
+    # the three-room's 5,000 cells cost seconds per figure.  A cell's label is its (row, col).
+    states = grid_of(mdp, np.arange(mdp.n_states, dtype=float))
     walls = np.where(np.isnan(grid_of(mdp, raw)), 1.0, np.nan)
     traces = [go.Heatmap(z=walls, colorscale=[[0, WALL_COLOUR], [1, WALL_COLOUR]], showscale=False,
                          hoverinfo="skip", name="walls")]
     bar = _colourbar(mapping, colourbar_below, colorbar_x) | (colourbar or {})
     traces.append(go.Heatmap(z=grid_of(mdp, mapping["z"]), colorscale=colourscale, zmin=mapping["zmin"],
-                             zmax=mapping["zmax"], showscale=showscale, colorbar=bar, customdata=labels,
-                             hovertemplate="%{customdata}<br>row %{y}, col %{x}"
-                                           + ("<br>%{z:.4g}" if plain else "") + "<extra></extra>",
+                             zmax=mapping["zmax"], showscale=showscale, colorbar=bar, customdata=states,
+                             text=None if plain else grid_of(mdp, raw),
+                             hovertemplate="state %{customdata}<br>row %{y}, col %{x}"
+                                           + ("<br>%{z:.4g}" if plain else "<br>%{text:.4g}") + "<extra></extra>",
                              name="value"))
     if policy is not None and mdp.action_deltas:
         traces += _policy_arrows(mdp, policy, kinds)
