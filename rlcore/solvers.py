@@ -126,16 +126,32 @@ def value_iteration(mdp: FiniteMDP, tol: float = 1e-10, max_iter: int = 100_000)
     return V
 
 
-def policy_iteration(mdp: FiniteMDP, max_iter: int = 1_000) -> tuple[np.ndarray, np.ndarray]:
-    """Policy iteration from the uniform policy; returns ``(V*, pi*)``."""
+def policy_iteration(mdp: FiniteMDP, max_iter: int = 1_000, tol: float = 1e-10) -> tuple[np.ndarray, np.ndarray]:
+    """Policy iteration from the uniform policy; returns ``(V*, pi*)``.
+
+    A state's action changes only where another is better by more than ``tol`` (relative
+    to the largest ``|Q|``): far from the goal, actions' values differ by less than the
+    solver's round-off, and switching between such near-ties made the iteration wander
+    for its whole ``max_iter`` (the three-room: 1,000 evaluations, 100 s) without
+    improving anything.  With strict improvement each step is a real one, so it stops.
+    """
     pi = mdp.uniform_policy()
     V = policy_evaluation(mdp, pi)
+    current = None
     for _ in range(max_iter):
-        new_pi = greedy_policy(mdp, V)
-        new_V = policy_evaluation(mdp, new_pi)
-        if np.array_equal(new_pi, pi) or np.max(np.abs(new_V - V)) < 1e-12:
-            return new_V, new_pi
-        pi, V = new_pi, new_V
+        Q = q_from_v(mdp, V)
+        best = np.argmax(Q, axis=1)
+        if current is not None:
+            margin = tol * max(1.0, float(np.abs(Q).max()))
+            rows = np.arange(mdp.n_states)
+            keep = Q[rows, best] <= Q[rows, current] + margin
+            if keep.all():
+                return V, pi
+            best = np.where(keep, current, best)
+        current = best
+        pi = np.zeros_like(Q)
+        pi[np.arange(mdp.n_states), best] = 1.0
+        V = policy_evaluation(mdp, pi)
     return V, pi
 
 

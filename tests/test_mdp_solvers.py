@@ -94,3 +94,20 @@ def test_bad_gamma_is_an_input_error():
         two_state_mdp(gamma=1.5)
     with pytest.raises(rlcore.InputError):
         rlcore.load_env("two-room", gamma=0.0)
+
+
+def test_policy_iteration_stops_on_a_large_maze_with_near_ties(monkeypatch):
+    # Far from the three-room's goal the actions' values differ by less than round-off;
+    # switching among such near-ties kept policy iteration going for all its 1,000 sweeps.
+    from rlcore import solvers
+
+    mdp = rlcore.load_env("three-room")
+    calls = []
+    evaluate = solvers.policy_evaluation
+    monkeypatch.setattr(solvers, "policy_evaluation", lambda m, p: calls.append(1) or evaluate(m, p))
+    V, pi = solvers.policy_iteration(mdp)
+    assert len(calls) < 100
+    np.testing.assert_allclose(V, solvers.value_iteration(mdp), atol=1e-8)
+    Q = solvers.q_from_v(mdp, V)
+    chosen = Q[np.arange(mdp.n_states), pi.argmax(axis=1)]
+    assert np.all(chosen >= Q.max(axis=1) - 1e-8)          # greedy with respect to its own values
