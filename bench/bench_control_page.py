@@ -17,13 +17,9 @@ from __future__ import annotations
 
 import argparse
 import os
-import shutil
-import socket
 import statistics
-import subprocess
 import sys
 import time
-import urllib.request
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -33,6 +29,7 @@ import numpy as np  # noqa: E402
 from threadpoolctl import threadpool_limits  # noqa: E402
 
 import rlcore  # noqa: E402
+from _app_server import app_server, launch_chromium  # noqa: E402
 from pages._control_cache import estimate_seconds, run_grpi  # noqa: E402
 from rlcore.control import GRPIConfig, grpi, optimal_actions  # noqa: E402
 
@@ -69,24 +66,9 @@ def estimates(repeat: int) -> None:
 def browser() -> None:
     from playwright.sync_api import sync_playwright
 
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        port = s.getsockname()[1]
-    # The real app.py, so the timing includes the view-state mechanism the page runs under.
-    proc = subprocess.Popen([sys.executable, "-m", "streamlit", "run", "app.py", "--server.headless", "true",
-                             "--server.port", str(port), "--browser.gatherUsageStats", "false"],
-                            cwd=ROOT, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-    url = f"http://127.0.0.1:{port}"
-    try:
-        for _ in range(120):
-            try:
-                urllib.request.urlopen(f"{url}/_stcore/health", timeout=2)
-                break
-            except OSError:
-                time.sleep(0.5)
+    with app_server() as url:
         with sync_playwright() as p:
-            b = p.chromium.launch(executable_path=shutil.which("chromium"),
-                                  args=["--headless", "--no-sandbox", "--disable-gpu", "--disable-background-networking"])
+            b = launch_chromium(p)
             page = b.new_page(viewport={"width": 1280, "height": 720})
 
             def idle(start: float) -> float:
@@ -122,9 +104,6 @@ def browser() -> None:
             page.get_by_text("(24 of 24 runs)").wait_for(timeout=120_000)
             print(f"Fig 4.8 sweep, PVF + random x 4 d x 3 runs: {idle(start):.2f} s")
             b.close()
-    finally:
-        proc.terminate()
-        proc.wait(timeout=20)
 
 
 def main() -> None:

@@ -2,17 +2,15 @@
 redrawn value map).  Run from the repository root: python bench/bench_editor.py"""
 
 import os
-import shutil
-import socket
-import subprocess
 import sys
 import time
-import urllib.request
 from pathlib import Path
 from statistics import median
 
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
+
+from _app_server import app_server, launch_chromium  # noqa: E402
 
 
 def server_side(preset: str, clicks: int = 6) -> list[float]:
@@ -45,24 +43,9 @@ def server_side(preset: str, clicks: int = 6) -> list[float]:
 def browser(preset: str, shape: tuple[int, int], clicks: int = 6) -> list[float]:
     from playwright.sync_api import sync_playwright
 
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        port = s.getsockname()[1]
-    proc = subprocess.Popen([sys.executable, "-m", "streamlit", "run", "app.py", "--server.headless", "true",
-                             "--server.port", str(port), "--server.address", "127.0.0.1",
-                             "--browser.gatherUsageStats", "false"], cwd=ROOT,
-                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-    url = f"http://127.0.0.1:{port}"
-    try:
-        for _ in range(120):
-            try:
-                urllib.request.urlopen(f"{url}/_stcore/health", timeout=2)
-                break
-            except OSError:
-                time.sleep(0.5)
+    with app_server() as url:
         with sync_playwright() as p:
-            b = p.chromium.launch(executable_path=shutil.which("chromium"),
-                                  args=["--headless", "--no-sandbox", "--disable-gpu"])
+            b = launch_chromium(p)
             page = b.new_page(viewport={"width": 1280, "height": 720})
             page.goto(f"{url}/editor?env={preset}", timeout=120_000)
             page.wait_for_function("() => [...document.querySelectorAll('.js-plotly-plot')]"
@@ -87,9 +70,6 @@ def browser(preset: str, shape: tuple[int, int], clicks: int = 6) -> list[float]
                 page.wait_for_timeout(1000)
             b.close()
         return times
-    finally:
-        proc.terminate()
-        proc.wait(timeout=20)
 
 
 if __name__ == "__main__":
