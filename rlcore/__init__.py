@@ -27,7 +27,8 @@ from .environments import (
 )
 from .errors import InputError
 from .graphs import estimated_graph, ground_truth_graph, laplacian, smoothness
-from .maze import DOORWAY, MAX_CELLS, GridDynamics, Maze, cell_kinds, doorway_cells, maze_to_mdp, parse_maze, room_labels
+from .maze import (DOORWAY, MAX_CELLS, MAX_TEXT_CHARS, GridDynamics, Maze, cell_kinds, doorway_cells, maze_rows,
+                   maze_to_mdp, parse_maze, room_labels)
 from .maze_edit import changed_cells, grid_rows, pack_maze, paint, resize, unpack_maze, value_change
 from .mdp import FiniteMDP, from_dense
 from .representations import REGISTRY, FeatureSpec, Method, Param, compute_features, get_method

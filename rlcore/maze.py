@@ -86,27 +86,15 @@ class GridDynamics:
 
 def parse_maze(text: str, name: str = "maze", max_cells: int = MAX_CELLS,
                require_goal: bool = True) -> Maze:
-    """Parse and validate a maze; every problem raises :class:`InputError`."""
-    lines = [line.rstrip("\r") for line in text.strip("\n").split("\n")]
-    lines = [line for line in lines if line.strip() != ""]
-    if not lines:
-        raise InputError("The maze is empty.")
-    width = len(lines[0])
-    for i, line in enumerate(lines):
-        if len(line) != width:
-            raise InputError(
-                f"Row {i + 1} has {len(line)} characters but row 1 has {width}: rows must have equal length."
-            )
-        bad = sorted(set(line) - CELL_CHARS)
-        if bad:
-            raise InputError(
-                f"Row {i + 1} has unknown character {bad[0]!r}; use # . ~ G X S."
-            )
-    if len(lines) * width > max_cells:
-        raise InputError(
-            f"The maze has {len(lines) * width} cells; the limit is {max_cells}."
-        )
-    maze = Maze(tuple(lines), name)
+    """Parse and validate a maze; every problem raises :class:`InputError`.
+
+    Accepts what text editors write (see :func:`maze_rows`): a UTF-8 byte-order mark,
+    CRLF, CR-only or LF line endings, spaces and tabs at the end of a line, and blank
+    lines before and after the maze.  Everything else that is not a rectangle of
+    ``# . ~ G X S`` with a free cell, at most one start and (``require_goal``) a
+    reachable goal is refused with a message saying what is wrong.
+    """
+    maze = Maze(tuple(maze_rows(text, max_cells)), name)
     if maze.count(FREE + DIFFICULT + GOAL + DANGER + START) == 0:
         raise InputError("The maze has no free cell.")
     if maze.count(START) > 1:
@@ -117,6 +105,59 @@ def parse_maze(text: str, name: str = "maze", max_cells: int = MAX_CELLS,
         if not _goal_reachable(maze):
             raise InputError("No cell can reach the goal: it is walled in.")
     return maze
+
+
+def max_text_chars(max_cells: int = MAX_CELLS) -> int:
+    """Longest maze text accepted for ``max_cells`` cells: 6 characters a cell, room for a
+    one-column maze written with CRLF and trailing spaces (64,000 for :data:`MAX_CELLS`)."""
+    return 6 * max_cells + 4_000
+
+
+#: Longest maze text accepted by default (characters; a file or a paste of that many bytes).
+MAX_TEXT_CHARS = max_text_chars(MAX_CELLS)
+
+
+def maze_rows(text: str, max_cells: int = MAX_CELLS) -> list[str]:
+    """The rows of a maze text: a rectangle of known cell characters, at most ``max_cells``.
+
+    Tolerated, as editors write them: one leading byte-order mark (U+FEFF), ``\\r\\n`` or a
+    lone ``\\r`` as line ends, spaces and tabs at the end of each line, blank lines before
+    and after the maze.  Not tolerated: a blank line inside the maze, any other character
+    (a space or tab inside a row, NUL, non-ASCII).  The size is checked before any work
+    that grows with it, so a huge text or a huge row is refused in microseconds.
+    """
+    if not isinstance(text, str):
+        raise InputError(f"A maze must be text, not {type(text).__name__}.")
+    limit = max_text_chars(max_cells)
+    if len(text) > limit:
+        raise InputError(f"The maze text has {len(text):,} characters; at most {limit:,} are accepted "
+                         f"(a maze has at most {max_cells:,} cells).")
+    if text.startswith("\ufeff"):
+        text = text[1:]
+    lines = [line.rstrip(" \t") for line in text.replace("\r\n", "\n").replace("\r", "\n").split("\n")]
+    while lines and not lines[-1]:
+        lines.pop()
+    first = next((i for i, line in enumerate(lines) if line), len(lines))
+    lines = lines[first:]
+    if not lines:
+        raise InputError("The maze is empty.")
+    width = len(lines[0])
+    if len(lines) * width > max_cells:
+        raise InputError(f"The maze has {len(lines)} rows of {width} cells = {len(lines) * width:,} cells; "
+                         f"the limit is {max_cells:,}.")
+    for i, line in enumerate(lines):
+        if not line:
+            raise InputError(f"Row {i + 1} of the maze is blank: a maze has no blank rows inside it.")
+        if len(line) != width:
+            raise InputError(
+                f"Row {i + 1} has {len(line)} characters but row 1 has {width}: rows must have equal length."
+            )
+        bad = sorted(set(line) - CELL_CHARS)
+        if bad:
+            raise InputError(
+                f"Row {i + 1} has unknown character {bad[0]!r}; use # . ~ G X S."
+            )
+    return lines
 
 
 def _goal_reachable(maze: Maze) -> bool:

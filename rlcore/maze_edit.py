@@ -14,7 +14,7 @@ import zlib
 import numpy as np
 
 from .errors import InputError
-from .maze import CELL_CHARS, MAX_CELLS, START, WALL, Maze
+from .maze import CELL_CHARS, MAX_CELLS, START, WALL, Maze, maze_rows
 
 #: Longest packed maze accepted from a link (characters of base64url).  A maze of
 #: MAX_CELLS cells packs to a few kB at most; anything longer is not one of ours.
@@ -24,21 +24,11 @@ MAX_PACKED_CHARS = 20_000
 def grid_rows(text: str, max_cells: int = MAX_CELLS) -> list[str]:
     """The rows of a maze text: rectangular, known characters, at most ``max_cells``.
 
-    Laxer than :func:`rlcore.parse_maze` (no goal or free cell needed): an editor
-    shows a half-drawn maze.  Raises :class:`InputError` otherwise.
+    The rows :func:`rlcore.maze.maze_rows` reads (byte-order mark, CRLF or CR, trailing
+    spaces tolerated), laxer than :func:`rlcore.parse_maze` (no goal or free cell needed):
+    an editor shows a half-drawn maze.  Raises :class:`InputError` otherwise.
     """
-    lines = [line.rstrip("\r") for line in text.strip("\n").split("\n")]
-    lines = [line for line in lines if line.strip() != ""]
-    if not lines:
-        raise InputError("The maze is empty.")
-    if any(len(line) != len(lines[0]) for line in lines):
-        raise InputError("The rows of the maze have different lengths.")
-    bad = sorted(set("".join(lines)) - CELL_CHARS)
-    if bad:
-        raise InputError(f"The maze has unknown character {bad[0]!r}; use # . ~ G X S.")
-    if len(lines) * len(lines[0]) > max_cells:
-        raise InputError(f"The maze has {len(lines) * len(lines[0])} cells; the limit is {max_cells}.")
-    return lines
+    return maze_rows(text, max_cells)
 
 
 def paint(text: str, cells, kind: str) -> str:
