@@ -13,7 +13,7 @@ import json
 import math
 import re
 import threading
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from urllib.parse import urlencode
 
 import numpy as np
@@ -66,8 +66,9 @@ def require_app() -> None:
 # synchronising than computing, so each computation runs on one BLAS thread.
 threadpool_limits(limits=1, user_api="blas")
 
-#: Upload limit (bytes) for maze files: 10,000 cells and their newlines fit easily.
-MAX_UPLOAD_BYTES = 64_000
+#: Size limit (bytes) of a maze file or of the Draw box's text: the parser's own limit
+#: (:data:`rlcore.MAX_TEXT_CHARS`), so 10,000 cells with CRLF and trailing spaces fit.
+MAX_UPLOAD_BYTES = rlcore.MAX_TEXT_CHARS
 BLANK_MAZE = "\n".join(["##########"] + ["#........#"] * 7 + ["#.......G#", "##########"])
 
 
@@ -93,9 +94,21 @@ def load(choice: EnvChoice):
         maze = preset.maze() if preset.maze is not None else None
         mdp = rlcore.load_env(choice.preset, choice.gamma)
         return mdp, maze
-    maze = rlcore.parse_maze(choice.text or "", choice.name)
+    maze = parsed_maze(choice.text or "", choice.name)
+    if isinstance(maze, InputError):
+        raise InputError(str(maze))
     dyn = rlcore.GridDynamics() if choice.gamma is None else rlcore.GridDynamics(gamma=choice.gamma)
     return rlcore.maze_to_mdp(maze, dyn), maze
+
+
+@st.cache_resource(max_entries=64, show_spinner=False)
+def parsed_maze(text: str, name: str) -> "rlcore.Maze | InputError":
+    """:func:`rlcore.parse_maze`'s answer, the maze or the InputError it raised, kept: a text
+    that fails is not parsed again on every rerun (the page and the sidebar both ask)."""
+    try:
+        return rlcore.parse_maze(text, name)
+    except InputError as err:
+        return err
 
 
 @st.cache_data(max_entries=256, show_spinner=False)
@@ -179,14 +192,19 @@ def environment_sidebar() -> None:
             text = st.text_area("Maze (one character per cell)", height=260, key=key,
                                 help="Paste or type a maze: # wall, . free, ~ difficult access (entered w.p. 0.2), "
                                      "G goal (+100, terminal), X danger (-10), S start. Rows of equal length.")
-            choice = EnvChoice(None, text=text, name="drawn maze", gamma=gamma)
+            size = text_bytes(text)
+            if size > MAX_UPLOAD_BYTES:  # refused before parsing: a 10 MB paste costs nothing more
+                st.error(f"The maze text is {size:,} bytes; at most {MAX_UPLOAD_BYTES:,} are accepted (a maze "
+                         f"has at most {rlcore.MAX_CELLS:,} cells). The pages show the preset {preset} meanwhile.")
+            else:
+                choice = EnvChoice(None, text=text, name="drawn maze", gamma=gamma)
         elif source == "Upload":
             upload = st.file_uploader("Maze file (.txt)", type=["txt"], key="maze_upload")
             if upload is not None:
                 raw = upload.getvalue()
                 if len(raw) > MAX_UPLOAD_BYTES:
                     st.error(f"The file is larger than {MAX_UPLOAD_BYTES // 1000} kB; a maze may have at most "
-                             f"{rlcore.MAX_CELLS} cells.")
+                             f"{rlcore.MAX_CELLS:,} cells. The pages show the preset {preset} meanwhile.")
                 else:
                     choice = EnvChoice(None, text=raw.decode("utf-8", errors="replace"),
                                        name=upload.name.rsplit(".", 1)[0], gamma=gamma)
@@ -203,6 +221,22 @@ def environment_sidebar() -> None:
 
 
 SOURCES = ["Preset", "Draw / edit", "Upload"]
+
+
+def text_bytes(text: str) -> int:
+    """Size of ``text`` in UTF-8 bytes, without encoding a text that is already too long."""
+    if len(text) > MAX_UPLOAD_BYTES:
+        return len(text)  # at least that many bytes
+    return len(text.encode("utf-8", errors="surrogatepass"))
+
+
+def maze_param(text: str) -> str | None:
+    """The link form of a drawn or uploaded maze: its rows as read (a byte-order mark, CR or
+    CRLF line ends, trailing spaces dropped), packed; None for a text with no rows to carry."""
+    try:
+        return pack_maze("\n".join(grid_rows(text)))
+    except InputError:
+        return None
 
 
 def draft_key(preset: str) -> str:
@@ -242,7 +276,8 @@ MAX_LINK_PARAMS = 80
 MAX_VALUE_CHARS = 200
 MAX_LIST_ITEMS = 32
 _INT = re.compile(r"-?[0-9]{1,15}")
-_FLOAT = re.compile(r"-?(?:[0-9]{1,15}\.[0-9]{0,17}|\.[0-9]{1,17}|[0-9]{1,15}(?:\.[0-9]{0,17})?e-?[0-9]{1,3})")
+#: Decimal floats as ``repr`` writes them (``0.5``, ``1e-05``, ``1.5e+16``), and ``.5``.
+_FLOAT = re.compile(r"-?(?:[0-9]{1,15}\.[0-9]{0,17}|\.[0-9]{1,17}|[0-9]{1,15}(?:\.[0-9]{0,17})?e[-+]?[0-9]{1,3})")
 
 
 def is_view_state(key, value) -> bool:
@@ -255,27 +290,30 @@ def is_view_state(key, value) -> bool:
 def encode_value(value) -> str | None:
     """A widget value as link text (None when it has no link form).
 
-    ``true``/``false``, integers, floats with a point or exponent, JSON lists of those
-    and strings; a string that would read as something else gets a leading ``'``.
+    ``true``/``false``, integers of at most 15 digits, finite floats (``repr``), JSON lists
+    of those and strings; a string that would read as something else gets a leading ``'``.
+    Every text returned decodes back to the value (:func:`decode_value`; a tuple comes
+    back as a list).
     """
     if isinstance(value, bool):
         return "true" if value else "false"
     if isinstance(value, (int, np.integer)):
-        return str(int(value))
+        return str(int(value)) if abs(int(value)) < 10 ** 15 else None
     if isinstance(value, (float, np.floating)):
         return repr(float(value)) if math.isfinite(value) else None
     if isinstance(value, str):
-        if len(value) > MAX_VALUE_CHARS or not value.isprintable():
+        if not value.isprintable():
             return None
         plain = not (value in ("true", "false") or _INT.fullmatch(value) or _FLOAT.fullmatch(value)
                      or value[:1] in ("'", "[") or _number_like(value))
-        return value if plain else "'" + value
+        text = value if plain else "'" + value
+        return text if len(text) <= MAX_VALUE_CHARS else None
     if isinstance(value, (list, tuple)) and len(value) <= MAX_LIST_ITEMS:
         items = [v.item() if isinstance(v, np.generic) else v for v in value]
         if all(isinstance(v, (bool, int, float, str)) and (not isinstance(v, float) or math.isfinite(v))
                for v in items):
             text = json.dumps(items, separators=(",", ":"), ensure_ascii=False)
-            return text if len(text) <= MAX_VALUE_CHARS else None
+            return text if len(text) <= MAX_VALUE_CHARS and text.isprintable() else None
     return None
 
 
@@ -338,16 +376,111 @@ class LinkState:
     problems: tuple = ()
 
 
+#: The dimension slider's top on every page (MAX_APP_DIM of pages/representations.py and
+#: pages/control.py; tests/test_links.py checks they agree).
+MAX_APP_DIM = 200
+#: Largest whole number a Streamlit number input holds (JavaScript's safe integers).
+MAX_WIDGET_INT = 2 ** 53 - 1
+_PROBABILITY = dict(kind=float, low=0.0, high=1.0)
+#: Link settings with fixed bounds, declared as a method declares its hyperparameters
+#: (:class:`rlcore.Param`) with the bounds of their widgets (the sidebar's and the credit
+#: page's; tests/test_links.py compares each with its widget).  Settings not listed here
+#: and not a method's (:func:`link_rule`) are checked by their widgets when drawn
+#: (:func:`link_guard`, :func:`check_link_values`).
+LINK_SETTINGS = {p.name: p for p in (
+    rlcore.Param("env_own_gamma", True, "", bool),
+    rlcore.Param("env_gamma", 0.9, "", float, low=0.0, high=1.0, low_open=True),
+    rlcore.Param("cr_lam", 0.9, "", **_PROBABILITY),
+    rlcore.Param("cr_eta", 0.0, "", **_PROBABILITY),
+    rlcore.Param("mc_lam", 0.9, "", **_PROBABILITY),
+    rlcore.Param("mc_eta", 0.0, "", **_PROBABILITY),
+    rlcore.Param("cr_seed", 0, "", int, low=0, high=MAX_WIDGET_INT),
+    rlcore.Param("mc_m", 8, "", int, choices=(1, 2, 4, 8, 16, 32, 64, 128)),
+    rlcore.Param("mc_n", 4, "", int, low=1, high=32),
+    rlcore.Param("mc_k", 256, "", int, low=1, high=2048),
+    rlcore.Param("mc_seeds", 5, "", int, low=1, high=20),
+    rlcore.Param("repr_policy", "random", "", str, choices=("random", "optimal")),
+)}
+#: ``<owner>_<method>_<name>``: a method's widgets on the Representations (repr_0, repr_1)
+#: and Control (ctl, ctl_mt) pages (:func:`param_widgets` and the dimension slider).
+_METHOD_KEY = re.compile(r"(repr_[0-9]{1,2}|ctl_mt|ctl)_([a-z0-9]{1,20})_([a-z0-9_]{1,40})")
+_METHOD_CHOICE = re.compile(r"(repr_[0-9]{1,2}|ctl_mt|ctl)_method")
+
+
+def link_rule(key: str) -> "rlcore.Param | None":
+    """The check of link setting ``key``, or None where only its widget can check it.
+
+    A method's hyperparameter (``repr_0_node2vec_p``) is checked by the :class:`rlcore.Param`
+    the method registers (what the CLI and the widgets of :func:`param_widgets` use); its
+    dimension (``repr_0_pvf_dim``) lies in ``[min_dim, MAX_APP_DIM]`` on the method's step
+    (the slider's; the environment's own top is checked by the slider itself); its seed is
+    a whole number >= 0; a method choice is a registered method; the rest is
+    :data:`LINK_SETTINGS`.
+    """
+    if key in LINK_SETTINGS:
+        return LINK_SETTINGS[key]
+    if _METHOD_CHOICE.fullmatch(key):
+        return rlcore.Param(key, "pvf", "", str, choices=tuple(rlcore.REGISTRY))
+    found = _METHOD_KEY.fullmatch(key)
+    if found is None or found[2] not in rlcore.REGISTRY:
+        return None
+    method, name = rlcore.REGISTRY[found[2]], found[3]
+    if name == "dim":
+        return rlcore.Param(key, method.min_dim, "", int, low=method.min_dim, high=MAX_APP_DIM)
+    if name == "seed":
+        return rlcore.Param(key, 0, "", int, low=0, high=MAX_WIDGET_INT)
+    return next((replace(p, name=key) for p in method.params if p.name == name), None)
+
+
+def decode_param(key: str, text: str):
+    """The value of link setting ``key`` from its text, checked; :class:`InputError` otherwise.
+
+    The one reader of a link's settings: :func:`decode_value` (data only, bounded size),
+    then the type and bounds of :func:`link_rule` (NaN, infinities, a float for a whole
+    number, a dimension of 0 or 10**9 are refused here, before any widget sees them).
+    """
+    if not LINK_KEY.fullmatch(key) or NOT_LINKED.fullmatch(key):
+        raise InputError(f"unknown setting {key[:40]!r}")
+    value = decode_value(text)
+    rule = link_rule(key)
+    if rule is None:
+        return value
+    if rule.kind is str and not isinstance(value, (str, list)):
+        value = text  # a choice that reads as a number or a bool ("true" of graph = true)
+    number = isinstance(value, (int, float)) and not isinstance(value, bool)
+    fits = (isinstance(value, bool) if rule.kind is bool else number if rule.kind in (int, float)
+            else isinstance(value, rule.kind))
+    if not fits:
+        raise InputError(f"{key} must be {_KIND_NAMES.get(rule.kind, rule.kind.__name__)}, not {text[:20]!r}")
+    try:
+        value = rule.check(value)
+    except InputError as err:
+        raise InputError(str(err).rstrip(".")) from None
+    if key.endswith("_dim") and _METHOD_KEY.fullmatch(key):
+        step = rlcore.REGISTRY[_METHOD_KEY.fullmatch(key)[2]].dim_step
+        if (value - rule.low) % step:
+            raise InputError(f"{key} must be {rule.low} plus a multiple of {step}, got {value}")
+    return value
+
+
+_KIND_NAMES = {bool: "true or false", int: "a whole number", float: "a number", str: "a word"}
+
+
 def read_link(params: dict) -> LinkState:
     """Parse query parameters into session values; nothing is used when anything is wrong.
 
-    Pure (no Streamlit): every value is parsed as data (never evaluated, never a path),
-    each bounded in size; a maze is unpacked within :data:`rlcore.MAX_CELLS`.
+    Pure (no Streamlit) and total: any dict of strings gives a :class:`LinkState`, never
+    an exception.  Every value is parsed as data (never evaluated, never a path), each
+    bounded in size and checked by :func:`decode_param`; a maze is unpacked within
+    :data:`rlcore.MAX_CELLS`; the short form ``method=...&dim=...`` is read as the
+    settings ``repr_0_method`` and ``repr_0_<method>_dim``.
     """
     problems, values = [], {}
     params = {k: v for k, v in params.items() if k not in STREAMLIT_PARAMS}
     if len(params) > MAX_LINK_PARAMS:
         return LinkState({}, problems=(f"{len(params)} settings (at most {MAX_LINK_PARAMS})",))
+    if not all(isinstance(k, str) and isinstance(v, str) for k, v in params.items()):
+        return LinkState({}, problems=("settings that are not text",))
     lecture = params.get("lecture") in ("1", "true")
     if "lecture" in params and not lecture and params["lecture"] not in ("0", "false"):
         problems.append("lecture must be 1 or 0")
@@ -361,32 +494,23 @@ def read_link(params: dict) -> LinkState:
             problems.append(f"unknown environment {env[:40]!r}")
     if "maze" in params:
         try:
-            text = unpack_maze(params["maze"])
-            grid_rows(text)
+            text = "\n".join(grid_rows(unpack_maze(params["maze"])))
         except InputError as err:
             problems.append(str(err).rstrip("."))
         else:
             values.update(env_source="Draw / edit", env_preset=preset, **{draft_key(preset): text})
-    method, dim = params.get("method"), params.get("dim")
-    if method is not None and method not in rlcore.REGISTRY:
-        problems.append(f"unknown method {method[:40]!r}")
-    elif method is not None:
-        values["repr_0_method"] = method
-    if dim is not None:
-        if re.fullmatch(r"[0-9]{1,6}", dim):
-            values[f"repr_0_{method or 'pvf'}_dim"] = int(dim)
-        else:
-            problems.append(f"dim must be a whole number, not {dim[:20]!r}")
-    for key, text in params.items():
-        if key in LINK_PARAMS:
-            continue
-        if not LINK_KEY.fullmatch(key) or NOT_LINKED.fullmatch(key):
-            problems.append(f"unknown setting {key[:40]!r}")
-            continue
+    settings = {k: v for k, v in params.items() if k not in LINK_PARAMS}
+    method = params.get("method")
+    if method is not None:
+        settings["repr_0_method"] = method
+    if "dim" in params:
+        settings[f"repr_0_{method if method in rlcore.REGISTRY else 'pvf'}_dim"] = params["dim"]
+    for key, text in settings.items():
         try:
-            values[key] = decode_value(text)
+            values[key] = decode_param(key, text)
         except InputError as err:
-            problems.append(f"{key}: {err}")
+            message = str(err).rstrip(".")
+            problems.append(message if message.startswith(("unknown setting", key)) else f"{key}: {message}")
     if problems:
         return LinkState({}, problems=tuple(problems))
     return LinkState(values, lecture=lecture)
@@ -476,8 +600,8 @@ def link_params(url_path: str, lecture: bool = False) -> dict:
     choice = ss.get("env_choice") or EnvChoice("four-room")
     if choice.preset is not None:
         params["env"] = choice.preset
-    else:
-        params["maze"] = pack_maze(choice.text or "")
+    elif (token := maze_param(choice.text or "")) is not None:
+        params["maze"] = token
     prefixes = ("env",) + PAGE_PREFIXES.get(url_path, ())
     for key in sorted(k for k in ss if isinstance(k, str)):
         if _key_prefix(key) in prefixes and is_view_state(key, ss[key]):
