@@ -1,11 +1,21 @@
+import os
 import sys
 from pathlib import Path
 
 import pytest
+from hypothesis import settings
 
 ROOT = Path(__file__).resolve().parent.parent
 if str(ROOT) not in sys.path:
     sys.path.insert(0, str(ROOT))
+
+# Property-based tests (tests/test_fuzz_*.py): "ci" by default, a few hundred examples a test
+# on a fixed sequence (derandomized: the suite gives the same verdict on every run);
+# HYPOTHESIS_PROFILE=full draws 2,500 fresh examples a test (>= 10,000 in all).  The deadline
+# is the "no input takes more than a second".  No example database is written.
+settings.register_profile("ci", max_examples=300, deadline=1000, derandomize=True, database=None)
+settings.register_profile("full", max_examples=2500, deadline=1000, database=None)
+settings.load_profile(os.environ.get("HYPOTHESIS_PROFILE", "ci"))
 
 
 @pytest.fixture
