@@ -276,8 +276,9 @@ MAX_LINK_PARAMS = 80
 MAX_VALUE_CHARS = 200
 MAX_LIST_ITEMS = 32
 _INT = re.compile(r"-?[0-9]{1,15}")
-#: Decimal floats as ``repr`` writes them (``0.5``, ``1e-05``, ``1.5e+16``), and ``.5``.
-_FLOAT = re.compile(r"-?(?:[0-9]{1,15}\.[0-9]{0,17}|\.[0-9]{1,17}|[0-9]{1,15}(?:\.[0-9]{0,17})?e[-+]?[0-9]{1,3})")
+#: Decimal floats as ``repr`` writes them (``0.5``, ``1000000000000000.0``, ``0.00012345678901234568``,
+#: ``1e-05``, ``1.5e+16``), and ``.5``.
+_FLOAT = re.compile(r"-?(?:[0-9]{1,16}\.[0-9]{0,20}|\.[0-9]{1,20}|[0-9]{1,16}(?:\.[0-9]{0,20})?e[-+]?[0-9]{1,3})")
 
 
 def is_view_state(key, value) -> bool:
