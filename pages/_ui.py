@@ -437,8 +437,9 @@ def decode_param(key: str, text: str):
     """The value of link setting ``key`` from its text, checked; :class:`InputError` otherwise.
 
     The one reader of a link's settings: :func:`decode_value` (data only, bounded size),
-    then the type and bounds of :func:`link_rule` (NaN, infinities, a float for a whole
-    number, a dimension of 0 or 10**9 are refused here, before any widget sees them).
+    then :func:`link_rule`'s :meth:`rlcore.Param.check` (NaN, infinities, a fraction for a
+    whole number, a dimension of 0 or 10**9 are refused here with the registry's message,
+    before any widget sees them); a bool is only ever a checkbox's value.
     """
     if not LINK_KEY.fullmatch(key) or NOT_LINKED.fullmatch(key):
         raise InputError(f"unknown setting {key[:40]!r}")
@@ -448,10 +449,7 @@ def decode_param(key: str, text: str):
         return value
     if rule.kind is str and not isinstance(value, (str, list)):
         value = text  # a choice that reads as a number or a bool ("true" of graph = true)
-    number = isinstance(value, (int, float)) and not isinstance(value, bool)
-    fits = (isinstance(value, bool) if rule.kind is bool else number if rule.kind in (int, float)
-            else isinstance(value, rule.kind))
-    if not fits:
+    if isinstance(value, bool) != (rule.kind is bool) or isinstance(value, list):
         raise InputError(f"{key} must be {_KIND_NAMES.get(rule.kind, rule.kind.__name__)}, not {text[:20]!r}")
     try:
         value = rule.check(value)

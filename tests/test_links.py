@@ -1,5 +1,7 @@
 """Links: the view state round-trips through the URL; hostile links open the default view."""
 
+import math
+import re
 from pathlib import Path
 
 import pytest
@@ -119,6 +121,11 @@ def test_credit_settings_round_trip():
     {"repr_compare": "[1,2,3]"},
     {"cr_lam": "1e999"},
     {"lecture": "yes"},
+    {"env": "four-room", "repr_0_method": "node2vec", "repr_0_node2vec_p": "nan"},
+    {"env": "four-room", "method": "pvf", "dim": "1000000000"},
+    {"env": "four-room", "repr_0_state2vec_lr": "2.5"},
+    {"env": "two-room-small", "method": "pvf", "dim": "150"},  # within 200: the slider itself refuses it
+    {"env": "four-room", "cr_lam": "1.5"},
 ])
 def test_a_hostile_link_opens_the_default_view_with_a_notice(params):
     at = opened(params, "pages/representations.py")
@@ -154,3 +161,161 @@ def test_a_megabyte_link_opens_the_default_view():
     # there is nothing to explain: the default view, and no traceback.
     at = opened({"maze": "A" * 1_000_000}, "pages/representations.py")
     assert at.title[0].value == "Representations — four-room"
+
+
+# --- Every link setting through one checked decoder (pages._ui.decode_param) -----------------
+
+HOSTILE_NUMBERS = ["nan", "inf", "-inf", "1e308", "-1", "0", "0.5", "1000000000", "2.5"]
+
+
+@pytest.mark.parametrize("method", sorted(rlcore.REGISTRY))
+def test_a_linked_hyperparameter_passes_exactly_when_the_registry_check_passes(method):
+    """The link refuses what Param.check refuses (NaN, +-inf, out of bounds), with its message,
+    and accepts the rest: the CLI, the widgets and the links share one check."""
+    for p in rlcore.REGISTRY[method].params:
+        key = f"repr_0_{method}_{p.name}"
+        for text in HOSTILE_NUMBERS + list(p.choices or ()):
+            problems = _ui.read_link({"env": "four-room", key: text}).problems
+            try:
+                want = p.check(_ui.decode_value(text) if p.choices is None else text)
+            except InputError as err:
+                assert problems and str(err).rstrip(".") in problems[0], (key, text, problems)
+            else:
+                assert not problems, (key, text, problems)
+                assert _ui.read_link({key: text}).values[key] == want
+
+
+@pytest.mark.parametrize("method", sorted(rlcore.REGISTRY))
+def test_a_linked_dimension_lies_within_the_slider_and_on_its_step(method):
+    m = rlcore.REGISTRY[method]
+    good = [m.min_dim, m.min_dim + m.dim_step, _ui.MAX_APP_DIM - (_ui.MAX_APP_DIM - m.min_dim) % m.dim_step]
+    bad = [str(d) for d in (m.min_dim - 1, 0, -5, _ui.MAX_APP_DIM + 1, 10 ** 9)] + ["1" + "0" * 5000]
+    for dim in good:
+        assert _ui.read_link({"method": method, "dim": str(dim)}).values[f"repr_0_{method}_dim"] == dim
+    for dim in bad + ([str(m.min_dim + 1)] if m.dim_step > 1 else []):
+        assert _ui.read_link({"method": method, "dim": dim}).problems, dim
+        assert _ui.read_link({f"repr_1_{method}_dim": dim}).problems, dim
+    for text in ["nan", "²", "1.5", "true", "[10]", "ten"]:
+        assert _ui.read_link({f"repr_0_{method}_dim": text}).problems, text
+
+
+def test_the_link_dimension_cap_is_the_pages_slider_cap():
+    root = Path(__file__).resolve().parent.parent / "pages"
+    for page in ("representations.py", "control.py"):
+        found = re.search(r"^MAX_APP_DIM = (\d+)", (root / page).read_text(), re.M)
+        assert found and int(found[1]) == _ui.MAX_APP_DIM, page
+
+
+def test_the_declared_link_bounds_are_the_widgets_own():
+    """LINK_SETTINGS against the widgets as drawn: min, max and options of each control."""
+    at = opened({"env_own_gamma": "false"}, "pages/credit.py")
+    widgets = {w.key: w for kind in ("slider", "number_input", "select_slider", "checkbox", "radio")
+               for w in getattr(at, kind) if w.key}
+    widgets.update({w.key: w for w in at.sidebar.number_input if w.key})
+    for key, rule in _ui.LINK_SETTINGS.items():
+        widget = widgets[key]
+        if rule.choices is not None:
+            assert tuple(widget.options) == tuple(map(str, rule.choices)), key
+        elif rule.kind in (int, float):
+            lo = widget.min if hasattr(widget, "min") else None
+            assert lo == rule.low, (key, lo, rule.low)
+            hi = widget.max
+            assert (hi == rule.high) or (rule.high == _ui.MAX_WIDGET_INT and hi in (None, rule.high)), (key, hi)
+
+
+@pytest.mark.parametrize("params", [
+    {"cr_lam": "0.5", "cr_seed": "3", "mc_m": "16", "mc_n": "32", "mc_k": "2048", "mc_seeds": "1"},
+    {"env_own_gamma": "false", "env_gamma": "1.0", "repr_policy": "optimal"},
+    {"repr_0_node2vec_graph": "true", "repr_0_node2vec_p": "4", "repr_0_node2vec_num_walks": "3.0"},
+])
+def test_settings_within_their_bounds_are_accepted_and_typed_as_their_widget(params):
+    link = _ui.read_link(params)
+    assert not link.problems
+    for key, value in link.values.items():
+        assert isinstance(value, _ui.link_rule(key).kind) and not (isinstance(value, float) and math.isnan(value))
+    assert _ui.read_link({"repr_0_node2vec_p": "4"}).values["repr_0_node2vec_p"] == 4.0
+    assert type(_ui.read_link({"repr_0_node2vec_p": "4"}).values["repr_0_node2vec_p"]) is float
+
+
+@pytest.mark.parametrize("params", [
+    {"cr_lam": "1.5"}, {"cr_lam": "nan"}, {"cr_eta": "-0.1"}, {"cr_seed": "-1"}, {"cr_seed": "1.5"},
+    {"mc_m": "3"}, {"mc_n": "0"}, {"mc_n": "33"}, {"mc_k": "1000000000"}, {"mc_seeds": "true"},
+    {"env_gamma": "0"}, {"env_gamma": "1.01"}, {"env_own_gamma": "1"}, {"repr_policy": "greedy"},
+    {"repr_0_method": "evil"}, {"ctl_method": "nope"}, {"repr_0_pvf_seed": "-3"},
+    {"ctl_node2vec_walk_length": "0"}, {"ctl_mt_state2vec_discount": "nan"},
+])
+def test_out_of_range_settings_are_refused_before_any_widget_sees_them(params):
+    assert _ui.read_link(params).problems
+
+
+# --- The sidebar's Draw box and upload (issue 11, item 7) ---------------------------------------
+
+CR_DRAWN = DRAWN.replace("\n", "\r")
+
+
+def drawn(text: str, runs: int = 1) -> AppTest:
+    at = opened({})
+    at.session_state["env_source"] = "Draw / edit"
+    at.session_state["maze_text_four-room"] = text
+    for _ in range(runs):
+        at.run()
+    assert not at.exception, at.exception
+    return at
+
+
+def test_cr_only_line_ends_in_the_draw_box_read_as_in_the_cli():
+    at = drawn(CR_DRAWN)
+    assert not at.error
+    assert unpack_maze(dict(at.query_params)["maze"]) == DRAWN  # the link carries the rows as read
+    mdp, maze = _ui.load(at.session_state["env_choice"])
+    assert maze.rows == rlcore.parse_maze(DRAWN).rows
+
+
+def test_a_failed_parse_is_not_repeated_on_every_rerun(monkeypatch):
+    calls = []
+    parse = rlcore.parse_maze
+    monkeypatch.setattr(rlcore, "parse_maze", lambda *a, **k: calls.append(a[0]) or parse(*a, **k))
+    bad = DRAWN.replace("S", "q") + "\n# failing on purpose #"
+    at = drawn(bad, runs=3)
+    assert any("unknown character" in e.value for e in at.error)
+    assert calls.count(bad) == 1  # the sidebar and the page asked on 4 runs; one parse
+
+
+def test_a_huge_paste_is_refused_before_parsing(monkeypatch):
+    calls = []
+    parse = rlcore.parse_maze
+    monkeypatch.setattr(rlcore, "parse_maze", lambda *a, **k: calls.append(len(a[0])) or parse(*a, **k))
+    huge = (DRAWN + "\n") * 20_000  # 1 MB
+    at = drawn(huge)
+    assert any("bytes; at most 64,000" in e.value for e in at.error), [e.value for e in at.error]
+    assert len(huge) not in calls
+    assert at.session_state["env_choice"] == _ui.EnvChoice("four-room")  # the preset meanwhile, said so
+    assert "maze" not in dict(at.query_params)
+
+
+@pytest.mark.parametrize("content", [
+    b"\xef\xbb\xbf" + DRAWN.replace("\n", "\r\n").encode() + b"\r\n",  # Windows Notepad
+    CR_DRAWN.encode() + b"\r",                                             # classic Mac
+    ("\n".join(row + "  \t" for row in DRAWN.split("\n")) + "\n\n").encode(),  # trailing blanks
+])
+def test_an_uploaded_maze_with_a_bom_cr_or_trailing_blanks_opens(content):
+    at = opened({})
+    at.session_state["env_source"] = "Upload"
+    at.run()
+    at.sidebar.get("file_uploader")[0]  # the uploader is drawn
+    at.file_uploader(key="maze_upload").upload("mine.txt", content, "text/plain").run()
+    assert not at.exception and not at.error, [e.value for e in at.error]
+    choice = at.session_state["env_choice"]
+    assert choice.name == "mine"
+    assert _ui.load(choice)[1].rows == rlcore.parse_maze(DRAWN).rows
+    assert unpack_maze(dict(at.query_params)["maze"]) == DRAWN
+
+
+def test_an_oversized_upload_is_refused_with_a_message():
+    at = opened({})
+    at.session_state["env_source"] = "Upload"
+    at.run()
+    at.file_uploader(key="maze_upload").upload("big.txt", b"#" * (_ui.MAX_UPLOAD_BYTES + 1), "text/plain").run()
+    assert not at.exception
+    assert any("larger than 64 kB" in e.value for e in at.error)
+    assert at.session_state["env_choice"] == _ui.EnvChoice("four-room")
