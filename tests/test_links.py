@@ -208,10 +208,11 @@ def test_the_link_dimension_cap_is_the_pages_slider_cap():
 
 def test_the_declared_link_bounds_are_the_widgets_own():
     """LINK_SETTINGS against the widgets as drawn: min, max and options of each control."""
-    at = opened({"env_own_gamma": "false"}, "pages/credit.py")
-    widgets = {w.key: w for kind in ("slider", "number_input", "select_slider", "checkbox", "radio")
-               for w in getattr(at, kind) if w.key}
-    widgets.update({w.key: w for w in at.sidebar.number_input if w.key})
+    widgets = {}
+    for page in ("pages/credit.py", "pages/representations.py"):
+        at = opened({"env_own_gamma": "false"}, page)
+        widgets.update({w.key: w for kind in ("slider", "number_input", "select_slider", "checkbox", "radio")
+                        for w in getattr(at, kind) if w.key})
     for key, rule in _ui.LINK_SETTINGS.items():
         widget = widgets[key]
         if rule.choices is not None:
