@@ -95,12 +95,13 @@ def parse_maze(text: str, name: str = "maze", max_cells: int = MAX_CELLS,
     reachable goal is refused with a message saying what is wrong.
     """
     maze = Maze(tuple(maze_rows(text, max_cells)), name)
-    if maze.count(FREE + DIFFICULT + GOAL + DANGER + START) == 0:
+    flat = "".join(maze.rows)
+    if flat.count(WALL) == len(flat):
         raise InputError("The maze has no free cell.")
-    if maze.count(START) > 1:
+    if flat.count(START) > 1:
         raise InputError("The maze has more than one start cell S.")
     if require_goal:
-        if maze.count(GOAL) == 0:
+        if GOAL not in flat:
             raise InputError("The maze has no goal cell G.")
         if not _goal_reachable(maze):
             raise InputError("No cell can reach the goal: it is walled in.")
@@ -143,20 +144,20 @@ def maze_rows(text: str, max_cells: int = MAX_CELLS) -> list[str]:
         raise InputError("The maze is empty.")
     width = len(lines[0])
     if len(lines) * width > max_cells:
-        raise InputError(f"The maze has {len(lines)} rows of {width} cells = {len(lines) * width:,} cells; "
-                         f"the limit is {max_cells:,}.")
-    for i, line in enumerate(lines):
-        if not line:
-            raise InputError(f"Row {i + 1} of the maze is blank: a maze has no blank rows inside it.")
-        if len(line) != width:
-            raise InputError(
-                f"Row {i + 1} has {len(line)} characters but row 1 has {width}: rows must have equal length."
-            )
-        bad = sorted(set(line) - CELL_CHARS)
-        if bad:
-            raise InputError(
-                f"Row {i + 1} has unknown character {bad[0]!r}; use # . ~ G X S."
-            )
+        raise InputError(f"The maze has {len(lines):,} row{'s' if len(lines) > 1 else ''} of {width:,} cells "
+                         f"= {len(lines) * width:,} cells; the limit is {max_cells:,}.")
+    # Whole-text checks first (C speed); the loop only runs to name the row at fault.
+    if any(len(line) != width for line in lines) or set("".join(lines)) - CELL_CHARS:
+        for i, line in enumerate(lines):
+            if not line:
+                raise InputError(f"Row {i + 1} of the maze is blank: a maze has no blank rows inside it.")
+            if len(line) != width:
+                raise InputError(
+                    f"Row {i + 1} has {len(line)} characters but row 1 has {width}: rows must have equal length."
+                )
+            bad = sorted(set(line) - CELL_CHARS)
+            if bad:
+                raise InputError(f"Row {i + 1} has unknown character {bad[0]!r}; use # . ~ G X S.")
     return lines
 
 
