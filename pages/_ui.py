@@ -303,7 +303,7 @@ def encode_value(value) -> str | None:
     if isinstance(value, (float, np.floating)):
         return repr(float(value)) if math.isfinite(value) else None
     if isinstance(value, str):
-        if not value.isprintable():
+        if len(value) > MAX_VALUE_CHARS or not value.isprintable():
             return None
         plain = not (value in ("true", "false") or _INT.fullmatch(value) or _FLOAT.fullmatch(value)
                      or value[:1] in ("'", "[") or _number_like(value))

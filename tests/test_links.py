@@ -320,3 +320,14 @@ def test_an_oversized_upload_is_refused_with_a_message():
     assert not at.exception
     assert any("larger than 64 kB" in e.value for e in at.error)
     assert at.session_state["env_choice"] == _ui.EnvChoice("four-room")
+
+
+def test_an_uploaded_binary_file_named_txt_gets_a_clear_message():
+    at = opened({}, "pages/representations.py")
+    at.session_state["env_source"] = "Upload"
+    at.run()
+    binary = bytes(range(256)) * 200  # 51,200 bytes: under the size limit, not a maze
+    at.file_uploader(key="maze_upload").upload("photo.txt", binary, "text/plain").run()
+    assert not at.exception
+    assert any("unknown character" in e.value for e in at.error), [e.value for e in at.error]
+    assert not at.get("plotly_chart")  # the page stops at the error, nothing computed
