@@ -15,7 +15,7 @@ from dataclasses import dataclass, replace
 import numpy as np
 import streamlit as st
 
-from pages import _ui
+from pages import _cache, _ui
 from rlcore import FiniteMDP, InputError, TransitionTable
 from rlcore.control import HORIZON, GRPIConfig, StepsReport, expected_steps, grpi, steps_to_goal
 from rlcore.control.features import resolve_construction
@@ -171,7 +171,7 @@ def optimal_policy(choice: _ui.EnvChoice) -> np.ndarray:
     return np.argmax(_ui.greedy(choice, "optimal"), axis=1)
 
 
-@st.cache_data(max_entries=64, show_spinner=False)
+@_cache.bounded(64 * _cache.MB)
 def learn(choice: _ui.EnvChoice, config: GRPIConfig, seed: int) -> Learned:
     """:func:`run_grpi` on the chosen environment, with a progress bar while it runs."""
     mdp = _ui.load(choice)[0]
@@ -185,7 +185,7 @@ def learn(choice: _ui.EnvChoice, config: GRPIConfig, seed: int) -> Learned:
         bar.empty()
 
 
-@st.cache_data(max_entries=256, show_spinner=False)
+@_cache.bounded(8 * _cache.MB)
 def rollout_path(choice: _ui.EnvChoice, config: GRPIConfig, seed: int, start: int,
                  horizon: int = HORIZON) -> np.ndarray:
     """One rollout of the learned greedy policy from ``start``: the states visited, start
@@ -206,7 +206,7 @@ def rollout_path(choice: _ui.EnvChoice, config: GRPIConfig, seed: int, start: in
 
 # ---- Fig 4.8: a sweep over d ------------------------------------------------------
 
-@st.cache_data(max_entries=4096, show_spinner=False)
+@_cache.bounded(4 * _cache.MB)
 def exact_steps(choice: _ui.EnvChoice, config: GRPIConfig, seed: int) -> float:
     """The learned policy's exact average steps to the goal (§4.3.1 step 4), or NaN when
     this run cannot be learned (an InputError: d above the states seen, no goal reached)."""
@@ -223,7 +223,7 @@ def sweep_point(choice: _ui.EnvChoice, config: GRPIConfig, seed: int) -> float:
     return exact_steps(choice, config, seed)
 
 
-@st.cache_data(max_entries=64, show_spinner=False)
+@_cache.bounded(1 * _cache.MB)
 def optimal_steps(choice: _ui.EnvChoice) -> float:
     mdp = _ui.load(choice)[0]
     return float(expected_steps(mdp, optimal_policy(choice))[~mdp.terminal].mean())
@@ -239,7 +239,7 @@ def sweep_configs(methods: list[str], dims: list[int], runs: int, base: GRPIConf
 
 # ---- §5.4: several tasks, one representation ----------------------------------------
 
-@st.cache_data(max_entries=16, show_spinner=False)
+@_cache.bounded(32 * _cache.MB)
 def shared_task_features(layout, config: GRPIConfig, n_walks: int, walk_length: int, seed: int) -> np.ndarray:
     """The representation learned once on the exploration MDP of ``layout``, with the
     Generator :func:`rlcore.control.multitask.run_tasks` would use for it (its first spawn)."""
@@ -250,7 +250,7 @@ def shared_task_features(layout, config: GRPIConfig, n_walks: int, walk_length: 
                            config.construction)
 
 
-@st.cache_data(max_entries=16, show_spinner=False)
+@_cache.bounded(64 * _cache.MB)
 def run_tasks(layout, tasks: tuple, config: GRPIConfig, n_walks: int, walk_length: int, seed: int):
     """GRPI on every task with the shared features: :func:`rlcore.control.multitask.run_tasks`."""
     from rlcore.control.multitask import run_tasks as run

@@ -26,6 +26,8 @@ from rlcore import FeatureSpec, InputError
 from rlcore.maze import cell_kinds
 from rlcore.maze_edit import grid_rows, pack_maze, unpack_maze
 
+from pages import _cache
+
 
 #: Marked by app.py around ``page.run()``: a page run without the mark was not started by app.py.
 _APP_RUN = threading.local()
@@ -85,7 +87,7 @@ class EnvChoice:
         return self.preset or self.name
 
 
-@st.cache_resource(max_entries=64, show_spinner=False)
+@_cache.bounded(64 * _cache.MB, copy=False)
 def load(choice: EnvChoice):
     """``(mdp, maze or None)``; raises InputError for a bad maze."""
     if choice.preset is not None:
@@ -98,7 +100,7 @@ def load(choice: EnvChoice):
     return rlcore.maze_to_mdp(maze, dyn), maze
 
 
-@st.cache_data(max_entries=256, show_spinner=False)
+@_cache.bounded(16 * _cache.MB)
 def _exact_values(choice: EnvChoice, policy: str) -> np.ndarray:
     return rlcore.state_values(load(choice)[0], policy)
 
@@ -112,13 +114,13 @@ def values(choice: EnvChoice, policy: str) -> np.ndarray:
         show_error(err)
 
 
-@st.cache_data(max_entries=64, show_spinner=False)
+@_cache.bounded(16 * _cache.MB)
 def greedy(choice: EnvChoice, policy: str) -> np.ndarray:
     mdp = load(choice)[0]
     return rlcore.greedy_policy(mdp, values(choice, policy))
 
 
-@st.cache_data(max_entries=512, show_spinner=False)
+@_cache.bounded(192 * _cache.MB)
 def features(choice: EnvChoice, spec: FeatureSpec) -> np.ndarray:
     return rlcore.compute_features(load(choice)[0], spec)
 
@@ -551,21 +553,21 @@ def param_widgets(method: rlcore.Method, key: str) -> dict:
     return out
 
 
-@st.cache_data(max_entries=64, show_spinner=False)
+@_cache.bounded(64 * _cache.MB)
 def study_data(study_id: str, quick: bool, seed: int) -> dict:
     from rlcore.studies import get_study
 
     return get_study(study_id).run(quick=quick, seed=seed)
 
 
-@st.cache_resource(max_entries=12, show_spinner=False)
+@_cache.bounded(192 * _cache.MB, copy=False)
 def credit_frames(choice: EnvChoice, n_episodes: int, seed: int, lam: float, eta: float, alpha, beta,
                   view: str = "episodes", window: tuple[int, int] | None = None, stride: int | None = None):
     """The credit page's frames (:func:`rlcore.credit.animation_frames`), read-only.
 
-    A resource cache (no copy per rerun): an entry is at most 6 MB of frames plus, in the
-    episodes view, ET's final traces on the visited states (at most 32 MB), so 12 entries stay
-    under 460 MB; each computation is refused up front over its time and memory budget.
+    Kept without a copy per rerun: an entry is at most 6 MB of frames plus, in the episodes
+    view, ET's final traces on the visited states (at most 32 MB), within the cache's bytes;
+    each computation is refused up front over its time and memory budget.
     """
     from rlcore.credit import animation_frames
 
@@ -573,14 +575,14 @@ def credit_frames(choice: EnvChoice, n_episodes: int, seed: int, lam: float, eta
                             alpha=alpha, beta=beta, view=view, window=window, stride=stride)
 
 
-@st.cache_data(max_entries=8, show_spinner=False)
+@_cache.bounded(192 * _cache.MB)
 def multichain_history(m: int, n: int, lam: float, eta: float, alpha, n_episodes: int, n_seeds: int) -> dict:
     from rlcore.credit import multichain_history as history
 
     return history(m=m, n=n, lam=lam, eta=eta, alpha=alpha, n_episodes=n_episodes, seeds=range(n_seeds))
 
 
-@st.cache_resource(max_entries=8, show_spinner=False)
+@_cache.bounded(64 * _cache.MB, copy=False)
 def exact_expected_traces(choice: EnvChoice, lam: float):
     """``state -> z(state)`` of eq. 6.6 (a sparse LU factor kept per environment and lambda)."""
     from rlcore.credit import exact_expected_trace

@@ -116,7 +116,11 @@ with open_tab:
             if not keep:
                 st.session_state["cr_window"] = default_window(first_rewarded, n_episodes)
             st.session_state["credit_window_for"] = episodes_key
-        lo, hi = st.slider("episodes shown", 1, max(n_episodes, 2), key="cr_window", disabled=not steps_view)
+        if n_episodes > 1:
+            lo, hi = st.slider("episodes shown", 1, n_episodes, key="cr_window", disabled=not steps_view)
+        else:  # a slider needs two ends: with one episode there is nothing to choose
+            lo = hi = 1
+            st.caption("Episodes shown: the only one, episode 1.")
         stride = st.select_slider("one frame every … steps", STRIDES, value="auto", key="cr_stride",
                                   disabled=not steps_view,
                                   help="Rewards and episode ends always get a frame; 'auto' shows every step "
@@ -126,7 +130,7 @@ with open_tab:
     if steps_view:
         try:
             frames = _ui.credit_frames(choice, n_episodes, seed, lam, eta, alpha, beta, view="steps",
-                                       window=(min(lo, n_episodes) - 1, min(hi, n_episodes) - 1),
+                                       window=(lo - 1, hi - 1),
                                        stride=None if stride == "auto" else int(stride))
         except InputError as err:
             _ui.show_error(err)

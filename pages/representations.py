@@ -58,9 +58,12 @@ def method_controls(k: int, default: str) -> FeatureSpec | None:
     if name == "onehot":
         dim = mdp.n_states
         st.caption(f"One-hot features have {dim} dimensions, one per state.")
+    elif top <= method.min_dim:  # a slider needs two ends: one dimension fits here
+        dim = method.min_dim
+        st.caption(f"Dimension d = {dim}: the only one {label(name)} offers on this environment.")
     else:
-        dim = st.slider("Dimension d", min_value=method.min_dim, max_value=max(top, method.min_dim),
-                        value=min(10, top), step=method.dim_step, key=f"{key}_{name}_dim",
+        dim = st.slider("Dimension d", min_value=method.min_dim, max_value=top,
+                        value=max(method.min_dim, min(10, top)), step=method.dim_step, key=f"{key}_{name}_dim",
                         help=f"At most {top} here.")
     try:
         return FeatureSpec.of(name, dim, seed, **params)

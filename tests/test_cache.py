@@ -1,0 +1,131 @@
+"""The app's byte-bounded caches (pages/_cache.py): sizes counted, bounds kept, Streamlit's semantics."""
+
+import re
+import threading
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import pytest
+import scipy.sparse as sp
+
+from pages import _cache, _control_cache, _ui
+from pages._cache import ByteLRU, bounded, nbytes
+
+ROOT = Path(__file__).resolve().parent.parent
+MB = 2**20
+
+
+def test_nbytes_counts_buffers_once_and_follows_what_holds_them():
+    a = np.ones((100, 100))
+    assert 80_000 <= nbytes(a) < 80_200
+    assert nbytes([a, a[:10], a.T]) < 80_000 + 1_000             # views share the base's buffer
+    m = sp.random(500, 500, density=0.02, format="csr", random_state=0)
+    held = m.data.nbytes + m.indices.nbytes + m.indptr.nbytes
+    assert held <= nbytes(m) < held + 2_000
+
+    @dataclass(frozen=True)
+    class Held:
+        values: np.ndarray
+        extra: dict
+
+    assert 2 * 80_000 <= nbytes(Held(a, {"b": a + 1, "c": a})) < 2 * 80_000 + 2_000
+    big = np.zeros(1_000_000)
+
+    def closure(i):
+        return big[i]
+
+    assert nbytes(closure) >= big.nbytes                          # a cached function keeps its cells alive
+    assert nbytes(np.mean) < 10_000                               # but not the module it comes from
+
+
+def test_the_bound_is_on_bytes_and_the_least_recently_used_go_first():
+    store = ByteLRU("test", 3 * MB + 4096)
+    blocks = {k: np.full(MB // 8, k, dtype=float) for k in range(5)}   # 1 MB each
+    for k in range(3):
+        assert store.put(k, blocks[k])
+    assert len(store) == 3 and store.bytes <= store.max_bytes
+    store.get_or_compute(0, lambda: pytest.fail("0 is kept"))        # 0 is now the most recent
+    store.put(3, blocks[3])                                           # evicts 1, the least recent
+    assert 1 not in store and {0, 2, 3} <= set(k for k in range(5) if k in store)
+    assert not store.put(4, np.zeros(4 * MB // 8))                    # larger than the whole cache: not kept
+    assert 4 not in store and store.bytes <= store.max_bytes
+    for k in range(100):                                              # many entries, never past the bound
+        store.put(("many", k), np.zeros(MB // 16 + k))
+        assert store.bytes <= store.max_bytes
+    assert store.bytes == sum(nbytes(v) for v, _ in store._entries.values())
+
+
+def test_bounded_wrapper_keys_copies_and_errors():
+    calls = []
+
+    @bounded(MB, name="test.square")
+    def square(x, power=2):
+        calls.append(x)
+        if x < 0:
+            raise ValueError("negative")
+        return np.array([x ** power])
+
+    first = square(3)
+    first[0] = -1                                                     # a copy: the cache is untouched
+    assert square(3)[0] == 9 and square(3, power=2)[0] == 9 and square(x=3)[0] == 9
+    assert calls == [3]                                               # defaults bound: one entry
+    for _ in range(2):
+        with pytest.raises(ValueError):
+            square(-1)
+    assert calls == [3, -1, -1]                                       # errors are not cached
+
+    @bounded(MB, copy=False, name="test.resource")
+    def resource(x):
+        return np.array([x])
+
+    assert resource(1) is resource(1)
+    square.clear()
+    square(3)
+    assert calls[-1] == 3 and len(calls) == 4
+
+
+def test_sessions_asking_for_the_same_missing_result_compute_it_once():
+    calls = []
+
+    @bounded(MB, name="test.slow")
+    def slow(x):
+        calls.append(x)
+        time.sleep(0.2)
+        return x
+
+    out = []
+    threads = [threading.Thread(target=lambda: out.append(slow(7))) for _ in range(4)]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join()
+    assert out == [7] * 4 and calls == [7]
+
+
+def test_every_app_cache_is_byte_bounded_and_the_readme_states_their_total():
+    wrappers = [_ui.load, _ui._exact_values, _ui.greedy, _ui.features, _ui.study_data, _ui.credit_frames,
+                _ui.multichain_history, _ui.exact_expected_traces, _control_cache.learn,
+                _control_cache.rollout_path, _control_cache.exact_steps, _control_cache.optimal_steps,
+                _control_cache.shared_task_features, _control_cache.run_tasks]
+    assert all(isinstance(w.cache, ByteLRU) for w in wrappers)
+    for path in ("pages/_ui.py", "pages/_control_cache.py", "pages/credit.py", "pages/representations.py"):
+        assert not re.search(r"st\.cache_(data|resource)\(", (ROOT / path).read_text()), path
+    total = sum(w.cache.max_bytes for w in wrappers)
+    assert total == _cache.total_max_bytes() - sum(c.max_bytes for n, c in _cache.CACHES.items()
+                                                    if n.startswith("test."))
+    row = next(line for line in (ROOT / "README.md").read_text().splitlines() if line.startswith("| app caches"))
+    assert f"{total // MB:,} MB" in row
+
+
+def test_a_feature_cache_keeps_real_feature_matrices_within_its_bytes():
+    import rlcore
+
+    choice = _ui.EnvChoice("four-room")
+    store = ByteLRU("test.features", 200_000)                    # room for a few 104 x d matrices
+    for d in range(1, 40):
+        spec = rlcore.FeatureSpec.of("random", d, seed=d)
+        phi = store.get_or_compute((choice, spec), lambda: rlcore.compute_features(_ui.load(choice)[0], spec))
+        assert phi.shape == (104, d) and store.bytes <= store.max_bytes
+    assert 0 < len(store) < 39
