@@ -10,7 +10,7 @@ from sklearn.decomposition import PCA
 
 import rlcore
 from pages import _export, _tour_banner, _ui
-from rlcore import FeatureSpec, InputError, plots
+from rlcore import FeatureSpec, InputError, budgets, plots
 from rlcore.maze import room_labels
 
 _ui.require_app()
@@ -130,6 +130,16 @@ if not shown:
 st.query_params.update(method=shown[0][1].method, dim=str(shown[0][1].dim))
 names_shown = list(dict.fromkeys(spec.method for _, spec, _, _ in shown))
 
+
+def curve_builds(bases: list[FeatureSpec], dims: np.ndarray) -> tuple[list[FeatureSpec], list[FeatureSpec]]:
+    """The feature builds of the MSE curves: one at the largest dimension per nested basis,
+    one per dimension for the others (which wait for the button)."""
+    nested = [FeatureSpec(b.method, int(dims[-1]), b.seed, b.params) for b in bases if rlcore.REGISTRY[b.method].nested]
+    others = [FeatureSpec(b.method, int(d), b.seed, b.params) for b in bases if not rlcore.REGISTRY[b.method].nested
+              for d in dims]
+    return nested, others
+
+
 curve_tab, pca_tab, gallery_tab = st.tabs(["MSE vs dimension", "2-D PCA of the features", "Basis functions"])
 
 with curve_tab:
@@ -150,14 +160,26 @@ with curve_tab:
     slow = [b for b in bases if not rlcore.REGISTRY[b.method].nested]
     curve_key = (choice, target, tuple(bases), tuple(dims))
     asked = st.session_state.setdefault("curves_asked", set())
-    if slow and curve_key not in asked:
-        st.button(f"Compute the curves ({len(slow) * len(dims)} trainings)", key="repr_curve_go",
-                  on_click=asked.add, args=(curve_key,))
+    # The work is estimated before any of it is done (rlcore.budgets): the builds not yet cached.
+    fast_work, slow_work = (budgets.work_seconds(mdp.n_states, [(s.method, s.dim, s.kwargs) for s in specs
+                                                                 if _ui.features.key(choice, s) not in _ui.features.cache])
+                            for specs in curve_builds(bases, dims))
+    over = [work for work in (fast_work, slow_work) if not work.within_budget]
+    if over:
+        st.error(f"These curves would take about {sum(w.seconds for w in over):,.0f} s of computation here "
+                 f"({', '.join(w.describe({m: label(m) for m in methods}) for w in over)}), more than the "
+                 f"{budgets.BUDGET_SECONDS:.0f} s one request may take: choose fewer representations or a smaller "
+                 "maze, or fit single dimensions from the command line (python -m rlcore fit --help).")
+    refused = {m for work in over for m, _ in work.by_method}
+    if slow and curve_key not in asked and slow_work.within_budget:
+        st.button(f"Compute the curves ({len(slow) * len(dims)} trainings, about {slow_work.seconds:.0f} s)"
+                  if slow_work.seconds >= 1 else f"Compute the curves ({len(slow) * len(dims)} trainings)",
+                  key="repr_curve_go", on_click=asked.add, args=(curve_key,))
     series, skipped = {}, []
     progress = st.progress(0.0, text="Computing curves…")
     for i, base in enumerate(bases):
         method = rlcore.REGISTRY[base.method]
-        if not method.nested and curve_key not in asked:
+        if (not method.nested and curve_key not in asked) or base.method in refused:
             continue
         if method.nested:
             try:

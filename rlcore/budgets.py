@@ -1,0 +1,147 @@
+"""Work estimates before work: the seconds a representation takes, from its inputs alone.
+
+A request of the app may hold the server for at most :data:`BUDGET_SECONDS` (README,
+"Size limits").  :func:`feature_seconds` estimates the CPU seconds (one core, one BLAS
+thread, as the app runs) of ``compute_features(mdp, FeatureSpec(method, dim, ...))``
+from the number of states, the dimension and the method's hyperparameters, by a cost
+model per method: the term that dominates its algorithm, times a constant measured by
+``bench/bench_budgets.py`` (which prints each estimate beside the measured time).
+
+=========  ==================================================================
+method     cost model (``S`` states, ``d`` dimensions)
+=========  ==================================================================
+pvf        dense ``eigh`` ``S^3`` up to 600 states, then ARPACK shift-invert
+           (a sparse LU, ``~S^1.5``, and ``d`` solves per restart)
+sr         dense ``Psi`` (``S^3``) up to 2,000 states, then sparse solves
+           inside ``svds`` (``d`` of them per restart)
+graphwave  dense ``eigh`` ``S^3`` up to 1,500 states, then a Chebyshev heat
+           kernel on ``S`` columns (``S^2`` per term)
+krylov,    ``d`` sparse products and a Gram-Schmidt (``S d^2``)
+bebf
+node2vec   walks ``S x num_walks x walk_length`` tokens, skip-gram over
+           ``epochs x (window + negative)`` pairs per token
+state2vec  ``num_walks x walk_length`` samples, ``samples x epochs`` passes
+struc2vec  structural distances between every pair of states per layer
+           (``S^2 x layers``) plus node2vec-like walks
+vgae       dense decoder: ``S^2 x (d + hidden)`` per epoch
+=========  ==================================================================
+
+Constants are on the high side of the measurements (so a refusal is never wrong by
+much on the generous side), and the models are meant to within a factor of
+:data:`ACCURACY` at the sizes measured; past them they extrapolate the dominant term.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Iterable, Mapping
+
+#: Longest one request may hold the server (seconds; README, "Size limits").
+BUDGET_SECONDS = 10.0
+#: Estimates agree with the measured seconds within this factor at the benchmark's sizes
+#: (``bench/bench_budgets.py``; tests/test_budgets.py checks it on small mazes).
+ACCURACY = 3.0
+#: Below this many seconds a computation counts as instant: estimate and measurement are
+#: compared from here up (a call's own overhead varies more than its work).
+INSTANT = 0.05
+
+
+def _dense_eigh(S: int) -> float:
+    return 7e-10 * S ** 3
+
+
+def _pvf(S, d, p):
+    if S <= 600:
+        return 0.002 + _dense_eigh(S)
+    return 0.01 + 4e-7 * S ** 1.5 * (1 + d / 10)
+
+
+def _sr(S, d, p):
+    if p.get("estimate", "exact") != "exact":   # from samples: the sampled walks, then the same reduction
+        return _sr(S, d, {}) + 2e-6 * p.get("sample_walks", 100) * p.get("sample_steps", 100)
+    if S <= 2000:
+        return 0.002 + 1.1e-9 * S ** 3
+    return 0.05 + 1e-6 * S ** 1.5 * (1 + d / 5)
+
+
+def _graphwave(S, d, p):
+    if S <= 1500:
+        return 0.005 + 7e-10 * S ** 3
+    return 0.1 + 2.5e-7 * S ** 2
+
+
+def _krylov(S, d, p):
+    return 0.002 + 2e-7 * S * d + 5e-9 * S * d * d
+
+
+def _node2vec(S, d, p):
+    tokens = S * p.get("num_walks", 10) * p.get("walk_length", 10)
+    pairs = p.get("epochs", 10) * (p.get("window", 3) + p.get("negative", 5))
+    # Per token, the cost grows with S up to ~1,000 states (the embedding table leaves the cache).
+    return 0.03 + 5.4e-7 * tokens * pairs * S / (S + 200)
+
+
+def _state2vec(S, d, p):
+    n = p.get("num_walks", 300) * p.get("walk_length", 100)
+    passes = p.get("samples", 5) * p.get("epochs", 5)
+    return 0.1 + 1e-6 * n * passes * (1 + d / 25) + 2e-6 * S * d
+
+
+def _struc2vec(S, d, p):
+    walks = _node2vec(S, d, {**p, "window": p.get("window", 10), "epochs": p.get("epochs", 5),
+                             "walk_length": p.get("walk_length", 80)})
+    return 0.2 + 2e-5 * S * S * p.get("layers", 6) + walks
+
+
+def _vgae(S, d, p):
+    return 0.05 + 1.4e-7 * S * S * p.get("epochs", 200) * (d + p.get("hidden", 32)) / 40
+
+
+COSTS = {"pvf": _pvf, "sr": _sr, "graphwave": _graphwave, "krylov": _krylov, "bebf": _krylov,
+         "node2vec": _node2vec, "state2vec": _state2vec, "struc2vec": _struc2vec, "vgae": _vgae,
+         "onehot": lambda S, d, p: 1e-6 * S * d, "random": lambda S, d, p: 2e-8 * S * d}
+
+
+def _sampling(S: int, params: Mapping) -> float:
+    """An estimated graph (``graph = "estimated"``): its random walks first."""
+    if params.get("graph") != "estimated":
+        return 0.0
+    return 2e-6 * params.get("sample_walks", 100) * params.get("sample_steps", 100)
+
+
+def feature_seconds(method: str, n_states: int, dim: int, params: Mapping | None = None) -> float:
+    """Estimated CPU seconds of one ``compute_features`` call (see the module's table).
+
+    A method without a model here (a plugin) is estimated at ``1 ms x S x d``, generous
+    for anything linear in the states.
+    """
+    params = dict(params or {})
+    cost = COSTS.get(method, lambda S, d, p: 1e-3 * S * d)
+    return float(cost(int(n_states), int(dim), params) + _sampling(n_states, params))
+
+
+@dataclass(frozen=True)
+class WorkEstimate:
+    """Estimated seconds in all (``seconds``) and per method (``by_method``, in order)."""
+
+    seconds: float
+    by_method: tuple[tuple[str, float], ...]
+
+    @property
+    def within_budget(self) -> bool:
+        return self.seconds <= BUDGET_SECONDS
+
+    def describe(self, labels: Mapping[str, str] | None = None) -> str:
+        labels = labels or {}
+        return ", ".join(f"{labels.get(m, m)} {s:.0f} s" if s >= 1 else f"{labels.get(m, m)} {s:.1g} s"
+                         for m, s in self.by_method)
+
+
+def work_seconds(n_states: int, builds: Iterable[tuple[str, int, Mapping]]) -> WorkEstimate:
+    """The estimate of a list of builds ``(method, dim, params)``: the sum over methods and
+    dimensions of :func:`feature_seconds` (an MSE curve: one build per point, a nested
+    basis one build at its largest dimension)."""
+    by_method: dict[str, float] = {}
+    for method, dim, params in builds:
+        by_method[method] = by_method.get(method, 0.0) + feature_seconds(method, n_states, dim, params)
+    return WorkEstimate(sum(by_method.values()), tuple(by_method.items()))

@@ -1,0 +1,106 @@
+"""Work estimates (rlcore.budgets) against measured times on small mazes, and the
+Representations page refusing, with the estimate, curves over the budget."""
+
+import time
+from pathlib import Path
+
+import pytest
+from threadpoolctl import threadpool_limits
+
+import rlcore
+from rlcore import budgets
+
+APP = str(Path(__file__).resolve().parent.parent / "app.py")
+
+
+def room(side: int) -> rlcore.FiniteMDP:
+    rows = (["#" * (side + 2)] + ["#" + "." * side + "#"] * (side - 1) + ["#" + "." * (side - 1) + "G#"]
+            + ["#" * (side + 2)])
+    return rlcore.maze_to_mdp(rlcore.parse_maze("\n".join(rows)), rlcore.GridDynamics())
+
+
+# Small enough for the suite; big enough that each of these takes more than budgets.INSTANT.
+MEASURED = [("sr", 20, 10, {}), ("graphwave", 24, 10, {}), ("node2vec", 12, 10, {}),
+            ("state2vec", 8, 10, {"num_walks": 60}), ("vgae", 12, 10, {}), ("struc2vec", 8, 5, {}),
+            ("pvf", 24, 20, {}), ("krylov", 16, 10, {})]
+
+
+@pytest.mark.parametrize("method, side, dim, params", MEASURED)
+def test_the_estimate_is_within_its_stated_factor_of_the_measured_time(method, side, dim, params):
+    """CPU seconds of one build (one BLAS thread, after a warm-up), best of two, against the
+    estimate; both floored at budgets.INSTANT."""
+    mdp = room(side)
+    spec = rlcore.FeatureSpec.of(method, dim, **params)
+    with threadpool_limits(limits=1, user_api="blas"):
+        rlcore.compute_features(room(4), rlcore.FeatureSpec.of(method, 2))
+        measured = []
+        for _ in range(2):
+            start = time.process_time()
+            rlcore.compute_features(mdp, spec)
+            measured.append(time.process_time() - start)
+    seconds = max(min(measured), budgets.INSTANT)
+    estimate = max(budgets.feature_seconds(method, mdp.n_states, dim, spec.kwargs), budgets.INSTANT)
+    assert seconds / budgets.ACCURACY <= estimate <= seconds * budgets.ACCURACY, (seconds, estimate)
+
+
+def test_estimates_grow_with_the_work():
+    for method in budgets.COSTS:
+        p = rlcore.REGISTRY[method].defaults()
+        small, large = (budgets.feature_seconds(method, S, 10, p) for S in (100, 5000))
+        assert 0 <= small < large
+    base = rlcore.REGISTRY["node2vec"].defaults()
+    assert budgets.feature_seconds("node2vec", 500, 10, {**base, "num_walks": 20}) == pytest.approx(
+        2 * budgets.feature_seconds("node2vec", 500, 10, base) - 0.03)                 # linear in the walks
+    assert budgets.feature_seconds("vgae", 500, 10, {**rlcore.REGISTRY["vgae"].defaults(), "epochs": 400}) > \
+        1.9 * budgets.feature_seconds("vgae", 500, 10, rlcore.REGISTRY["vgae"].defaults())
+
+
+def test_work_is_the_sum_over_methods_and_dimensions():
+    builds = [(m, d, rlcore.REGISTRY[m].defaults()) for m in ("node2vec", "graphwave") for d in (10, 20)]
+    work = budgets.work_seconds(900, builds)
+    assert [m for m, _ in work.by_method] == ["node2vec", "graphwave"]
+    assert work.seconds == pytest.approx(sum(budgets.feature_seconds(m, 900, d, p) for m, d, p in builds))
+    assert budgets.work_seconds(900, []).seconds == 0 and budgets.work_seconds(900, []).within_budget
+
+
+def test_the_issues_worst_case_is_over_the_budget():
+    """Issue 11: curves of node2vec, state2vec and GraphWave on a 100 x 100 maze took 531 s."""
+    S = room(98).n_states                                          # 100 x 100 cells, walls included
+    work = budgets.work_seconds(S, [(m, d, rlcore.REGISTRY[m].defaults())
+                                    for m in ("node2vec", "state2vec", "graphwave") for d in range(10, 101, 10)])
+    assert not work.within_budget and 531 / budgets.ACCURACY <= work.seconds <= 531 * 10
+
+
+def _curves_page(preset: str, extra: list[str]):
+    from streamlit.testing.v1 import AppTest
+
+    at = AppTest.from_file(APP, default_timeout=300)
+    at.run()
+    at.sidebar.selectbox(key="env_preset").set_value(preset)
+    at.run()
+    at.switch_page("pages/representations.py")
+    at.run()
+    at.multiselect(key="repr_curve_methods").set_value(extra)
+    at.run()
+    return at
+
+
+def test_the_page_refuses_curves_over_the_budget_with_the_estimate(app_py_runs_first):
+    """Issue 11's three methods; on the four-room already state2vec's ten trainings are over 10 s."""
+    at = _curves_page("four-room", ["node2vec", "state2vec", "graphwave"])
+    assert not at.exception
+    refusal = [e.value for e in at.error if "would take about" in e.value]
+    assert refusal and "state2vec" in refusal[0].lower() and "10 s" in refusal[0]
+    assert not any(b.key == "repr_curve_go" for b in at.button)             # nothing to start
+    assert at.get("plotly_chart")                                            # the rest of the page is there
+
+
+def test_the_page_computes_curves_within_the_budget(app_py_runs_first):
+    at = _curves_page("four-room", ["krylov"])
+    assert not at.exception and not at.error
+    button = next(b for b in at.button if b.key == "repr_curve_go")
+    button.click()
+    at.run()
+    assert not at.exception and not at.error
+    curve = [c for c in at.get("plotly_chart") if "MSE of the least-squares fit" in c.proto.spec]
+    assert curve and "Krylov" in curve[0].proto.spec
