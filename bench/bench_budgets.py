@@ -52,7 +52,7 @@ def main() -> None:
             mdp = room(side)
             if mdp.n_states > LIMITS.get(method, 5000):
                 continue
-            for dim in (5, 40):
+            for dim in (4, 40):            # even: GraphWave's features come in pairs
                 spec = rlcore.FeatureSpec.of(method, min(dim, mdp.n_states))
                 try:
                     seconds = measure(mdp, spec)
