@@ -140,6 +140,20 @@ def curve_builds(bases: list[FeatureSpec], dims: np.ndarray) -> tuple[list[Featu
     return nested, others
 
 
+def budget_share(specs: list[FeatureSpec]) -> tuple[float, dict[str, float]]:
+    """Methods join in the plot's order while their estimated work fits the budget:
+    ``(seconds of those kept, {refused method: its seconds})``; cached builds cost nothing."""
+    work = budgets.work_seconds(mdp.n_states, [(s.method, s.dim, s.kwargs) for s in specs
+                                               if _ui.features.key(choice, s) not in _ui.features.cache])
+    kept, refused = 0.0, {}
+    for name, seconds in work.by_method:
+        if kept + seconds > budgets.BUDGET_SECONDS:
+            refused[name] = seconds
+        else:
+            kept += seconds
+    return kept, refused
+
+
 curve_tab, pca_tab, gallery_tab = st.tabs(["MSE vs dimension", "2-D PCA of the features", "Basis functions"])
 
 with curve_tab:
@@ -160,20 +174,20 @@ with curve_tab:
     slow = [b for b in bases if not rlcore.REGISTRY[b.method].nested]
     curve_key = (choice, target, tuple(bases), tuple(dims))
     asked = st.session_state.setdefault("curves_asked", set())
-    # The work is estimated before any of it is done (rlcore.budgets): the builds not yet cached.
-    fast_work, slow_work = (budgets.work_seconds(mdp.n_states, [(s.method, s.dim, s.kwargs) for s in specs
-                                                                 if _ui.features.key(choice, s) not in _ui.features.cache])
-                            for specs in curve_builds(bases, dims))
-    over = [work for work in (fast_work, slow_work) if not work.within_budget]
-    if over:
-        st.error(f"These curves would take about {sum(w.seconds for w in over):,.0f} s of computation here "
-                 f"({', '.join(w.describe({m: label(m) for m in methods}) for w in over)}), more than the "
-                 f"{budgets.BUDGET_SECONDS:.0f} s one request may take: choose fewer representations or a smaller "
-                 "maze, or fit single dimensions from the command line (python -m rlcore fit --help).")
-    refused = {m for work in over for m, _ in work.by_method}
-    if slow and curve_key not in asked and slow_work.within_budget:
-        st.button(f"Compute the curves ({len(slow) * len(dims)} trainings, about {slow_work.seconds:.0f} s)"
-                  if slow_work.seconds >= 1 else f"Compute the curves ({len(slow) * len(dims)} trainings)",
+    # The work is estimated before any of it is done (rlcore.budgets), on the builds not yet cached.
+    nested_builds, slow_builds = curve_builds(bases, dims)
+    _, refused = budget_share(nested_builds)
+    slow_seconds, refused_slow = budget_share(slow_builds)
+    refused.update(refused_slow)
+    if refused:
+        st.error(f"Left out of the curves: {', '.join(f'{label(m)} (about {s:,.0f} s)' for m, s in refused.items())} "
+                 f"of computation here would take the curves past the {budgets.BUDGET_SECONDS:.0f} s one request "
+                 "may take: choose fewer representations or a smaller maze, or fit single dimensions from the "
+                 "command line (python -m rlcore fit --help).")
+    slow = [b for b in slow if b.method not in refused]
+    if slow and curve_key not in asked:
+        st.button(f"Compute the curves ({len(slow) * len(dims)} trainings, about {slow_seconds:.0f} s)"
+                  if slow_seconds >= 1 else f"Compute the curves ({len(slow) * len(dims)} trainings)",
                   key="repr_curve_go", on_click=asked.add, args=(curve_key,))
     series, skipped = {}, []
     progress = st.progress(0.0, text="Computing curves…")

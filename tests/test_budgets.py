@@ -1,6 +1,7 @@
 """Work estimates (rlcore.budgets) against measured times on small mazes, and the
 Representations page refusing, with the estimate, curves over the budget."""
 
+import re
 import time
 from pathlib import Path
 
@@ -86,13 +87,21 @@ def _curves_page(preset: str, extra: list[str]):
 
 
 def test_the_page_refuses_curves_over_the_budget_with_the_estimate(app_py_runs_first):
-    """Issue 11's three methods; on the four-room already state2vec's ten trainings are over 10 s."""
+    """Issue 11's three methods; on the four-room state2vec's ten trainings are already over 10 s
+    (node2vec's and GraphWave's fit): it is left out, saying its estimate, and the others are drawn."""
     at = _curves_page("four-room", ["node2vec", "state2vec", "graphwave"])
     assert not at.exception
-    refusal = [e.value for e in at.error if "would take about" in e.value]
-    assert refusal and "state2vec" in refusal[0].lower() and "10 s" in refusal[0]
-    assert not any(b.key == "repr_curve_go" for b in at.button)             # nothing to start
-    assert at.get("plotly_chart")                                            # the rest of the page is there
+    refusal = [e.value for e in at.error if "Left out of the curves" in e.value]
+    assert refusal and re.search(r"state2vec \(about \d+ s\)", refusal[0].lower()) and "10 s" in refusal[0]
+    assert "node2vec" not in refusal[0].lower()
+    button = next(b for b in at.button if b.key == "repr_curve_go")
+    assert "20 trainings" in button.label
+    button.click()
+    at.run()
+    assert not at.exception
+    curve = [c for c in at.get("plotly_chart") if "MSE of the least-squares fit" in c.proto.spec]
+    assert curve and "node2vec" in curve[0].proto.spec and "GraphWave" in curve[0].proto.spec
+    assert "state2vec" not in curve[0].proto.spec
 
 
 def test_the_page_computes_curves_within_the_budget(app_py_runs_first):
