@@ -47,12 +47,13 @@ def main() -> None:
     print(f"{'method':<10} {'S':>5} {'d':>4} {'measured s':>11} {'estimate s':>11} {'ratio':>7}")
     worst = 1.0
     for method in args.methods.split(","):
-        rlcore.compute_features(room(4), rlcore.FeatureSpec.of(method, 2))     # imports, JIT, first call
+        warm = room(4)                                                          # imports, JIT, first call
+        rlcore.compute_features(warm, rlcore.FeatureSpec.of(method, warm.n_states if method == "onehot" else 2))
         for side in sides:
             mdp = room(side)
             if mdp.n_states > LIMITS.get(method, 5000):
                 continue
-            for dim in (4, 40):            # even: GraphWave's features come in pairs
+            for dim in (mdp.n_states,) if method == "onehot" else (4, 40):   # even: GraphWave's come in pairs
                 spec = rlcore.FeatureSpec.of(method, min(dim, mdp.n_states))
                 try:
                     seconds = measure(mdp, spec)
