@@ -99,7 +99,7 @@ def _vgae(S, d, p):
 
 COSTS = {"pvf": _pvf, "sr": _sr, "graphwave": _graphwave, "krylov": _krylov, "bebf": _krylov,
          "node2vec": _node2vec, "state2vec": _state2vec, "struc2vec": _struc2vec, "vgae": _vgae,
-         "onehot": lambda S, d, p: 1e-6 * S * d, "random": lambda S, d, p: 2e-8 * S * d}
+         "onehot": lambda S, d, p: 6e-9 * S * d, "random": lambda S, d, p: 2e-8 * S * d}
 
 
 def _sampling(S: int, params: Mapping) -> float:
