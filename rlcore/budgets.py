@@ -61,7 +61,7 @@ def _sr(S, d, p):
         return _sr(S, d, {}) + 2e-6 * p.get("sample_walks", 100) * p.get("sample_steps", 100)
     if S <= 2000:
         return 0.002 + 1.1e-9 * S ** 3
-    return 0.05 + 1e-6 * S ** 1.5 * (1 + d / 5)
+    return 0.05 + 1.2e-6 * S ** 1.5 * (1 + d / 20)
 
 
 def _graphwave(S, d, p):
