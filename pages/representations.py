@@ -180,10 +180,10 @@ with curve_tab:
     slow_seconds, refused_slow = budget_share(slow_builds)
     refused.update(refused_slow)
     if refused:
-        st.error(f"Left out of the curves: {', '.join(f'{label(m)} (about {s:,.0f} s)' for m, s in refused.items())} "
-                 f"of computation here would take the curves past the {budgets.BUDGET_SECONDS:.0f} s one request "
-                 "may take: choose fewer representations or a smaller maze, or fit single dimensions from the "
-                 "command line (python -m rlcore fit --help).")
+        st.warning(f"Left out of the curves: {', '.join(f'{label(m)} (about {s:,.0f} s)' for m, s in refused.items())} "
+                   f"of computation here would take the curves past the {budgets.BUDGET_SECONDS:.0f} s one request "
+                   "may take: choose fewer representations or a smaller maze, or fit single dimensions from the "
+                   "command line (python -m rlcore fit --help).", icon=":material/hourglass_disabled:")
     slow = [b for b in slow if b.method not in refused]
     if slow and curve_key not in asked:
         st.button(f"Compute the curves ({len(slow) * len(dims)} trainings, about {slow_seconds:.0f} s)"

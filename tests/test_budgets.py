@@ -91,7 +91,7 @@ def test_the_page_refuses_curves_over_the_budget_with_the_estimate(app_py_runs_f
     (node2vec's and GraphWave's fit): it is left out, saying its estimate, and the others are drawn."""
     at = _curves_page("four-room", ["node2vec", "state2vec", "graphwave"])
     assert not at.exception
-    refusal = [e.value for e in at.error if "Left out of the curves" in e.value]
+    refusal = [w.value for w in at.warning if "Left out of the curves" in w.value]
     assert refusal and re.search(r"state2vec \(about \d+ s\)", refusal[0].lower()) and "10 s" in refusal[0]
     assert "node2vec" not in refusal[0].lower()
     button = next(b for b in at.button if b.key == "repr_curve_go")
