@@ -26,6 +26,8 @@ from rlcore import FeatureSpec, InputError
 from rlcore.maze import cell_kinds
 from rlcore.maze_edit import grid_rows, pack_maze, unpack_maze
 
+from pages import _cache
+
 
 #: Marked by app.py around ``page.run()``: a page run without the mark was not started by app.py.
 _APP_RUN = threading.local()
@@ -86,7 +88,7 @@ class EnvChoice:
         return self.preset or self.name
 
 
-@st.cache_resource(max_entries=64, show_spinner=False)
+@_cache.bounded(64 * _cache.MB, copy=False)
 def load(choice: EnvChoice):
     """``(mdp, maze or None)``; raises InputError for a bad maze."""
     if choice.preset is not None:
@@ -101,7 +103,7 @@ def load(choice: EnvChoice):
     return rlcore.maze_to_mdp(maze, dyn), maze
 
 
-@st.cache_resource(max_entries=64, show_spinner=False)
+@_cache.bounded(16 * _cache.MB, copy=False)
 def parsed_maze(text: str, name: str) -> "rlcore.Maze | InputError":
     """:func:`rlcore.parse_maze`'s answer, the maze or the InputError it raised, kept: a text
     that fails is not parsed again on every rerun (the page and the sidebar both ask)."""
@@ -111,7 +113,7 @@ def parsed_maze(text: str, name: str) -> "rlcore.Maze | InputError":
         return err
 
 
-@st.cache_data(max_entries=256, show_spinner=False)
+@_cache.bounded(16 * _cache.MB)
 def _exact_values(choice: EnvChoice, policy: str) -> np.ndarray:
     return rlcore.state_values(load(choice)[0], policy)
 
@@ -125,13 +127,13 @@ def values(choice: EnvChoice, policy: str) -> np.ndarray:
         show_error(err)
 
 
-@st.cache_data(max_entries=64, show_spinner=False)
+@_cache.bounded(16 * _cache.MB)
 def greedy(choice: EnvChoice, policy: str) -> np.ndarray:
     mdp = load(choice)[0]
     return rlcore.greedy_policy(mdp, values(choice, policy))
 
 
-@st.cache_data(max_entries=512, show_spinner=False)
+@_cache.bounded(192 * _cache.MB)
 def features(choice: EnvChoice, spec: FeatureSpec) -> np.ndarray:
     return rlcore.compute_features(load(choice)[0], spec)
 
@@ -674,21 +676,21 @@ def param_widgets(method: rlcore.Method, key: str) -> dict:
     return out
 
 
-@st.cache_data(max_entries=64, show_spinner=False)
+@_cache.bounded(64 * _cache.MB)
 def study_data(study_id: str, quick: bool, seed: int) -> dict:
     from rlcore.studies import get_study
 
     return get_study(study_id).run(quick=quick, seed=seed)
 
 
-@st.cache_resource(max_entries=8, show_spinner=False)
+@_cache.bounded(128 * _cache.MB, copy=False)
 def credit_views(choice: EnvChoice, n_episodes: int, seed: int, lam: float, eta: float, alpha, beta):
     """``(episodes, steps, window)`` of :func:`rlcore.credit.animation_views`: what the credit
     page opens on, both views from one learning pass; read-only.
 
-    A resource cache (no copy per rerun): an entry is at most 12 MB of frames plus ET's final
-    traces on the visited states (at most 32 MB), so 8 entries stay under 360 MB; each
-    computation is refused up front over its time and memory budget.
+    Kept without a copy per rerun: an entry is at most 12 MB of frames plus ET's final traces
+    on the visited states (at most 32 MB), within the cache's bytes; each computation is
+    refused up front over its time and memory budget.
     """
     from rlcore.credit import animation_views
 
@@ -696,26 +698,26 @@ def credit_views(choice: EnvChoice, n_episodes: int, seed: int, lam: float, eta:
                            alpha=alpha, beta=beta)
 
 
-@st.cache_resource(max_entries=12, show_spinner=False)
+@_cache.bounded(64 * _cache.MB, copy=False)
 def credit_frames(choice: EnvChoice, n_episodes: int, seed: int, lam: float, eta: float, alpha, beta,
                   window: tuple[int, int], stride: int | None = None):
     """The steps view of another window or stride than the page opens on
     (:func:`rlcore.credit.animation_frames`, learning up to the window's end), read-only;
-    at most 6 MB of frames per entry (72 MB in all)."""
+    at most 6 MB of frames per entry."""
     from rlcore.credit import animation_frames
 
     return animation_frames(load(choice)[0], n_episodes=n_episodes, seed=seed, lam=lam, eta=eta,
                             alpha=alpha, beta=beta, view="steps", window=window, stride=stride)
 
 
-@st.cache_data(max_entries=8, show_spinner=False)
+@_cache.bounded(192 * _cache.MB)
 def multichain_history(m: int, n: int, lam: float, eta: float, alpha, n_episodes: int, n_seeds: int) -> dict:
     from rlcore.credit import multichain_history as history
 
     return history(m=m, n=n, lam=lam, eta=eta, alpha=alpha, n_episodes=n_episodes, seeds=range(n_seeds))
 
 
-@st.cache_resource(max_entries=8, show_spinner=False)
+@_cache.bounded(64 * _cache.MB, copy=False)
 def exact_expected_traces(choice: EnvChoice, lam: float):
     """``state -> z(state)`` of eq. 6.6 (a sparse LU factor kept per environment and lambda)."""
     from rlcore.credit import exact_expected_trace

@@ -10,7 +10,7 @@ from sklearn.decomposition import PCA
 
 import rlcore
 from pages import _export, _tour_banner, _ui
-from rlcore import FeatureSpec, InputError, plots
+from rlcore import FeatureSpec, InputError, budgets, plots
 from rlcore.maze import room_labels
 
 _ui.require_app()
@@ -58,9 +58,12 @@ def method_controls(k: int, default: str) -> FeatureSpec | None:
     if name == "onehot":
         dim = mdp.n_states
         st.caption(f"One-hot features have {dim} dimensions, one per state.")
+    elif top <= method.min_dim:  # a slider needs two ends: one dimension fits here
+        dim = method.min_dim
+        st.caption(f"Dimension d = {dim}: the only one {label(name)} offers on this environment.")
     else:
-        dim = st.slider("Dimension d", min_value=method.min_dim, max_value=max(top, method.min_dim),
-                        value=min(10, top), step=method.dim_step, key=f"{key}_{name}_dim",
+        dim = st.slider("Dimension d", min_value=method.min_dim, max_value=top,
+                        value=max(method.min_dim, min(10, top)), step=method.dim_step, key=f"{key}_{name}_dim",
                         help=f"At most {top} here.")
     try:
         return FeatureSpec.of(name, dim, seed, **params)
@@ -127,6 +130,30 @@ if not shown:
 st.query_params.update(method=shown[0][1].method, dim=str(shown[0][1].dim))
 names_shown = list(dict.fromkeys(spec.method for _, spec, _, _ in shown))
 
+
+def curve_builds(bases: list[FeatureSpec], dims: np.ndarray) -> tuple[list[FeatureSpec], list[FeatureSpec]]:
+    """The feature builds of the MSE curves: one at the largest dimension per nested basis,
+    one per dimension for the others (which wait for the button)."""
+    nested = [FeatureSpec(b.method, int(dims[-1]), b.seed, b.params) for b in bases if rlcore.REGISTRY[b.method].nested]
+    others = [FeatureSpec(b.method, int(d), b.seed, b.params) for b in bases if not rlcore.REGISTRY[b.method].nested
+              for d in dims]
+    return nested, others
+
+
+def budget_share(specs: list[FeatureSpec]) -> tuple[float, dict[str, float]]:
+    """Methods join in the plot's order while their estimated work fits the budget:
+    ``(seconds of those kept, {refused method: its seconds})``; cached builds cost nothing."""
+    work = budgets.work_seconds(mdp.n_states, [(s.method, s.dim, s.kwargs) for s in specs
+                                               if _ui.features.key(choice, s) not in _ui.features.cache])
+    kept, refused = 0.0, {}
+    for name, seconds in work.by_method:
+        if kept + seconds > budgets.BUDGET_SECONDS:
+            refused[name] = seconds
+        else:
+            kept += seconds
+    return kept, refused
+
+
 curve_tab, pca_tab, gallery_tab = st.tabs(["MSE vs dimension", "2-D PCA of the features", "Basis functions"])
 
 with curve_tab:
@@ -147,14 +174,26 @@ with curve_tab:
     slow = [b for b in bases if not rlcore.REGISTRY[b.method].nested]
     curve_key = (choice, target, tuple(bases), tuple(dims))
     asked = st.session_state.setdefault("curves_asked", set())
+    # The work is estimated before any of it is done (rlcore.budgets), on the builds not yet cached.
+    nested_builds, slow_builds = curve_builds(bases, dims)
+    _, refused = budget_share(nested_builds)
+    slow_seconds, refused_slow = budget_share(slow_builds)
+    refused.update(refused_slow)
+    if refused:
+        st.warning(f"Left out of the curves: {', '.join(f'{label(m)} (about {s:,.0f} s)' for m, s in refused.items())} "
+                   f"of computation here would take the curves past the {budgets.BUDGET_SECONDS:.0f} s one request "
+                   "may take: choose fewer representations or a smaller maze, or fit single dimensions from the "
+                   "command line (python -m rlcore fit --help).", icon=":material/hourglass_disabled:")
+    slow = [b for b in slow if b.method not in refused]
     if slow and curve_key not in asked:
-        st.button(f"Compute the curves ({len(slow) * len(dims)} trainings)", key="repr_curve_go",
-                  on_click=asked.add, args=(curve_key,))
+        st.button(f"Compute the curves ({len(slow) * len(dims)} trainings, about {slow_seconds:.0f} s)"
+                  if slow_seconds >= 1 else f"Compute the curves ({len(slow) * len(dims)} trainings)",
+                  key="repr_curve_go", on_click=asked.add, args=(curve_key,))
     series, skipped = {}, []
     progress = st.progress(0.0, text="Computing curves…")
     for i, base in enumerate(bases):
         method = rlcore.REGISTRY[base.method]
-        if not method.nested and curve_key not in asked:
+        if (not method.nested and curve_key not in asked) or base.method in refused:
             continue
         if method.nested:
             try:
