@@ -1,11 +1,13 @@
 """One runner for every sweep (methods x dimensions x seeds, hyperparameter grids).
 
 ``run_sweep(task, configs)`` evaluates ``task(**config)`` for each config through
-``joblib.Parallel``.  The backend is joblib's choice by default; wrapping a call in
-``joblib.parallel_config(backend="dask")`` (or ``"ray"``, after registering it) sends
-the same sweep to a cluster without code changes.  Tasks must be module-level
-functions of plain arguments (picklable) and take their seed as an argument, so
-results do not depend on which worker ran them.
+``joblib.Parallel``.  The backend is joblib's choice by default (sequential unless a
+``joblib.parallel_config`` says otherwise); wrapping a call in
+``joblib.parallel_config(backend="dask")`` with a ``dask.distributed.Client`` open (or
+``"ray"``, after registering it) sends the same sweep to a cluster without code changes
+(tests/test_sweep_dask.py: two worker processes, the same numbers bit for bit).  Tasks
+must be module-level functions of plain arguments (picklable) and take their seed as an
+argument, so results do not depend on which worker ran them.
 """
 
 from __future__ import annotations
@@ -22,12 +24,13 @@ def grid(**axes: Iterable) -> list[dict[str, Any]]:
     return [dict(zip(names, values)) for values in itertools.product(*(list(axes[n]) for n in names))]
 
 
-def run_sweep(task: Callable[..., Any], configs: list[dict[str, Any]], n_jobs: int = 1,
+def run_sweep(task: Callable[..., Any], configs: list[dict[str, Any]], n_jobs: int | None = None,
               progress: Callable[[int, int], None] | None = None) -> list[Any]:
     """``[task(**c) for c in configs]``, in order, through joblib.
 
-    ``progress(done, total)`` is called as results arrive (results are still returned
-    in the order of ``configs``).
+    ``n_jobs=None`` leaves the number of workers to the enclosing ``joblib.parallel_config``
+    (one, sequential, outside any).  ``progress(done, total)`` is called as results arrive
+    (results are still returned in the order of ``configs``).
     """
     total = len(configs)
     results = []

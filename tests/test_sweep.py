@@ -24,3 +24,17 @@ def test_sweep_results_follow_configs_and_do_not_depend_on_workers():
     assert serial == [random_feature_mse(**c) for c in configs]
     np.testing.assert_array_equal(serial, parallel)
     assert seen == [(k, 6) for k in range(1, 7)]
+
+
+def test_the_number_of_workers_comes_from_the_enclosing_parallel_config():
+    # Two tasks that can only finish together: run one after the other, the barrier breaks.
+    import threading
+    import joblib
+    barrier = threading.Barrier(2, timeout=10)
+
+    def meet(i):
+        barrier.wait()
+        return i
+
+    with joblib.parallel_config(backend="threading", n_jobs=2):
+        assert run_sweep(meet, grid(i=[0, 1])) == [0, 1]
