@@ -74,6 +74,14 @@ STEP_SIZES = ("per-step", "per-weight")
 #: the trace is zero elsewhere, and fancy-indexed updates cost several dense ones.
 SUPPORT_RATIO = 8
 
+#: ET's tabular update on the episode support touches only the columns of ``z(S_t)`` that
+#: can be non-zero in some run (those of the traces ever seen in the batch's current states)
+#: while they are at most ``dim / COLUMN_RATIO`` of them; the other entries are exact zeros,
+#: whose update leaves ``Theta`` and ``w`` bit for bit as they are.  Below ``COLUMN_MIN_DIM``
+#: states the bookkeeping costs more than the full rows (measured on the multi-chain sweep).
+COLUMN_RATIO = 2
+COLUMN_MIN_DIM = 200
+
 #: Values beyond this magnitude count as diverged (no return in the thesis's
 #: environments comes within orders of magnitude of it).
 DIVERGENCE_LIMIT = 1e6
@@ -175,9 +183,11 @@ class TraceLearner:
         self._one_hot = self.features.index.shape[1] == 1 and bool(np.all(self.features.value == 1.0))
         self._identity = self._one_hot and bool(np.all(self.features.index[:, 0] == np.arange(n_states)))
         self.e = np.zeros((B, d), dtype)
+        self._row_offsets = (self.rows * d)[:, None]          # row b of a flat B x d array
         self.expected = self.algo == "et"
+        self._y_at = None
         if self.expected:
-            self.y = np.zeros((B, d), dtype)
+            self._y = np.zeros((B, d), dtype)
             # theta[j, b] is column j of run b's Theta: z_Theta(s) = sum_j x(s)[j] theta[j, b].
             # Feature-major, so runs in the same state read neighbouring rows.
             self.theta = np.zeros((d, B, d), dtype)
@@ -194,6 +204,9 @@ class TraceLearner:
             self._support = np.zeros((B, self._support_cap), dtype=int)
             self._support_len = np.zeros(B, dtype=int)
             self._support_full = np.zeros(B, dtype=bool)
+        # ET on the support: which columns of z(s) some run may have made non-zero, per state.
+        self._columns_seen = (np.zeros((n_states, d), bool)
+                              if self.expected and self._support_cap >= 2 and d >= COLUMN_MIN_DIM else None)
         if self.step_size == "per-weight":
             # alpha_i per weight, refreshed where a feature is active (its count changed);
             # runs whose schedule does not count visits use the step's scalar everywhere.
@@ -212,6 +225,19 @@ class TraceLearner:
         """``V_w(s)`` for every run and state (``B x S``)."""
         f = self.features
         return np.einsum("bsk,sk->bs", self.w[:, f.index], f.value)
+
+    @property
+    def y(self) -> np.ndarray:
+        """ET's trace ``y_t`` of the last update (``B x d``); after a column-restricted step it is
+        read back from ``Theta`` (``y_t = z(S_t)``, eta = 0) when first asked for."""
+        if self._y_at is not None:
+            np.take(self._theta_rows, self._y_at, axis=0, out=self._y)
+            self._y_at = None
+        return self._y
+
+    @y.setter
+    def y(self, value: np.ndarray) -> None:
+        self._y, self._y_at = value, None
 
     def trace(self) -> np.ndarray:
         """The trace of the last value update: ``e_t`` (TD) or ``y_t`` (ET), ``B x d``."""
@@ -274,6 +300,8 @@ class TraceLearner:
             self._count_weights(s, alpha)
         if not (self._support_cap >= 2 and self._support_step(s, delta, alpha, beta, decay)):
             self._dense_step(s, delta, alpha, beta, decay)
+            if self._columns_seen is not None:
+                self._columns_seen[s] = True          # any column of z(S_t) may now be non-zero
         self.gamma_prev = np.array(discount, dtype=self.w.dtype)
         self.delta, self.alpha_used = delta, alpha
 
@@ -351,32 +379,65 @@ class TraceLearner:
         """
         rows, n = self.rows, self._support_len
         room = n < self._support_cap
-        self._support[rows[room], n[room]] = s[room]
-        n[room] += 1
-        self._support_full |= ~room
-        if self._support_full.any():
+        if not room.all():
+            self._support[rows[room], n[room]] = s[room]
+            n[room] += 1
+            self._support_full |= ~room
             return False
-        where = (rows[:, None], self._support[:, : int(n.max())])
-        self.e[where] = self.e[where] * decay[:, None]
+        self._support[rows, n] = s
+        n += 1
+        # Flat indices into the B x d arrays (e, w): one-dimensional gathers are the cheap ones.
+        support = self._support[:, : int(n.max())]
+        at_support = self._row_offsets + support
+        e = self.e.reshape(-1)
+        e[at_support] = np.take(e, at_support) * decay[:, None]
+        here = self._row_offsets[:, 0] + s
         if self.trace_kind == "accumulating":
-            self.e[rows, s] += 1.0
+            e[here] += 1.0
         else:
-            self.e[rows, s] = 1.0
+            e[here] = 1.0
         coef = self._coef(alpha, delta)[:, None]
         if not self.expected:
-            step = coef * self.e[where]
+            step = coef * np.take(e, at_support)
             if self.step_size == "per-weight":
-                step *= self.weight_alpha[where]
-            self.w[where] += step
+                step *= self.weight_alpha.reshape(-1)[at_support]
+            self.w.reshape(-1)[at_support] += step
             return True
         at = s * self.n_runs + rows
-        column = self.y
+        if self._columns_seen is not None:
+            self._columns_seen[s[:, None], support] = True
+            columns = np.flatnonzero(self._columns_seen[np.unique(s)].any(axis=0))
+            if columns.size * COLUMN_RATIO <= self.dim and np.isfinite(coef).all():
+                self._column_step(at, columns, support, at_support, beta, coef)
+                return True
+        column = self._y
+        self._y_at = None
         np.take(self._theta_rows, at, axis=0, out=column)
         column *= (1.0 - beta)[:, None]
-        column[where] += beta[:, None] * self.e[where]
+        column.reshape(-1)[at_support] += beta[:, None] * e[at_support]
         self._theta_rows[at] = column
         self._apply(column, coef[:, 0])
         return True
+
+    def _column_step(self, at, columns, support, at_support, beta, coef) -> None:
+        """ET's support step on ``columns`` alone (every other entry of ``z(S_t)`` is zero in
+        every run): the same operations, in the same order and precision, as on the full rows -
+        ``z <- (1 - beta) z``, ``z[support] += beta e[support]``, ``w += alpha delta z`` -
+        so ``Theta`` and ``w`` come out bit for bit equal (a finite ``coef`` adds exact zeros
+        elsewhere; the caller checks it)."""
+        theta = self._theta_rows.reshape(-1)
+        block = (at * self.dim)[:, None] + columns
+        z = np.take(theta, block)
+        z *= (1.0 - beta)[:, None]
+        in_z = (self.rows * columns.size)[:, None] + np.searchsorted(columns, support)
+        z.reshape(-1)[in_z] += beta[:, None] * np.take(self.e, at_support)
+        theta[block] = z
+        update = (z * coef).astype(self.w.dtype, copy=False)
+        at_w = self._row_offsets + columns
+        if self.step_size == "per-weight":
+            update *= self.weight_alpha.reshape(-1)[at_w]
+        self.w.reshape(-1)[at_w] += update
+        self._y_at = at
 
     def _value(self, s: np.ndarray) -> np.ndarray:
         if self._identity:
@@ -396,7 +457,7 @@ class TraceLearner:
         if self._one_hot:              # z(s) is column s of Theta
             at = idx[:, 0] * self.n_runs + self.rows
             # Preallocated buffers: fresh B x d temporaries each step cost page faults.
-            column = self.y if self._pure_expected else self._column
+            column = self._y if self._pure_expected else self._column
             np.take(rows, at, axis=0, out=column)
             np.subtract(target, column, out=self._step)
             self._step *= beta[:, None]
