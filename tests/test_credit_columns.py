@@ -1,0 +1,59 @@
+"""ET's support step on the non-zero columns of z(S_t) only gives the full-row numbers bit for bit."""
+
+import numpy as np
+import pytest
+
+from rlcore.credit import TraceLearner, constant, et, per_episode, per_visit, run_prediction, sample_streams
+from rlcore.credit import learners
+from rlcore.credit.engine import seed_generators
+from rlcore.environments import multichain_mdp, open_world_mdp
+
+CONFIGS = [et(0.9, per_visit(0.8)), et(0.5, per_visit(0.3), trace="replacing"), et(0.7, constant(0.3), beta=constant(1.5)),
+           et(0.9, per_episode())]
+
+
+def _both(monkeypatch, mdp, configs, **kwargs):
+    fast = run_prediction(mdp, configs, [0, 1, 2], **kwargs)
+    with monkeypatch.context() as patch:
+        patch.setattr(learners, "COLUMN_MIN_DIM", 10 ** 9)          # never restrict to columns
+        full = run_prediction(mdp, configs, [0, 1, 2], **kwargs)
+    return fast, full
+
+
+@pytest.mark.parametrize("step_size", ["per-step", "per-weight"])
+@pytest.mark.parametrize("dtype", [np.float32, np.float64])
+def test_column_restricted_et_equals_full_rows_on_the_multichain(monkeypatch, step_size, dtype):
+    configs = [et(c.lam, c.alpha, beta=c.beta, trace=c.trace, step_size=step_size) for c in CONFIGS]
+    mdp = multichain_mdp(64, 4)                                     # 259 states: the column path runs
+    assert mdp.n_states >= learners.COLUMN_MIN_DIM
+    fast, full = _both(monkeypatch, mdp, configs, n_episodes=60, dtype=dtype, record_curves=True)
+    np.testing.assert_array_equal(fast.values, full.values)
+    assert np.array_equal(np.signbit(fast.values), np.signbit(full.values))
+    np.testing.assert_array_equal(fast.curves, full.curves)
+    assert np.abs(fast.values).max() > 0.1
+
+
+def test_column_restricted_et_equals_full_rows_on_long_open_world_episodes(monkeypatch):
+    mdp = open_world_mdp(size=15)                                    # episodes outgrow the support
+    assert mdp.n_states >= learners.COLUMN_MIN_DIM
+    fast, full = _both(monkeypatch, mdp, CONFIGS, n_episodes=8, max_steps=150)
+    np.testing.assert_array_equal(fast.values, full.values)
+    assert np.abs(fast.values).max() > 0.01
+
+
+def test_trace_after_a_column_step_is_z_of_the_state():
+    """y_t = z(S_t) (eta = 0) is read back from Theta, equal to the full-row learner's y_t."""
+    mdp = multichain_mdp(64, 4)
+    streams = sample_streams(mdp, 5, seed_generators([3]))
+    a, b = TraceLearner([et(0.9, per_visit(0.5))], mdp.n_states), TraceLearner([et(0.9, per_visit(0.5))], mdp.n_states)
+    b._columns_seen = None                                           # the full-row path
+    for t in range(streams.n_steps):
+        cols = [np.array([getattr(streams, k)[0, t]]) for k in ("s", "r", "discount", "s_next")]
+        for lrn in (a, b):
+            if streams.first[0, t]:
+                lrn.begin_episode()
+            lrn.step(*cols)
+        np.testing.assert_array_equal(a.trace(), b.trace())
+        np.testing.assert_array_equal(a.trace()[0], a.expected_trace(int(cols[0][0]))[0])
+    np.testing.assert_array_equal(a.w, b.w)
+    np.testing.assert_array_equal(a.theta, b.theta)
