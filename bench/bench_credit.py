@@ -9,11 +9,12 @@
    The plain loops time a measured subset - for every m, one TD and one ET
    configuration on one seed, all 1024 episodes - and extrapolate linearly to the 480
    runs per m; the output says so.  All use the same pre-sampled episodes (sampling
-   is timed separately).  Wall and CPU seconds are printed: the machine is shared.
+   is timed separately).  Wall and CPU seconds are printed, and the speed-ups in both:
+   on a shared machine the CPU-second ratio is the steadier one.
 2. The credit page's runs on the open world, every maze preset and a drawn 12x12 maze
-   (``--animation`` runs only these).
+   (``--animation`` runs only these, ``--sweep`` only part 1).
 
-Usage: python bench/bench_credit.py [--jobs 2] [--animation]
+Usage: python bench/bench_credit.py [--jobs 2] [--animation | --sweep]
 """
 
 from __future__ import annotations
@@ -58,14 +59,14 @@ def plain_loop(mdp, config, streams, seed_index: int) -> float:
     return time.perf_counter() - start
 
 
-def lean_loop(n_states: int, streams, seed_index: int, lam: float, d: float, expected: bool) -> float:
-    """Seconds for one run of tabular TD(lambda) / ET(lambda) (alpha = beta = n(s)^-d), written plainly."""
+def lean_loop(n_states: int, streams, seed_index: int, lam: float, d: float, expected: bool) -> tuple[float, float]:
+    """Wall and CPU seconds for one run of tabular TD(lambda) / ET(lambda) (alpha = beta = n(s)^-d), written plainly."""
     s_, r_, g_, s2_, first = (getattr(streams, k)[seed_index].tolist()
                               for k in ("s", "r", "discount", "s_next", "first"))
     V, e, n = np.zeros(n_states), np.zeros(n_states), [0] * n_states
     theta = np.zeros((n_states, n_states)) if expected else None   # row s = z(s)
     gamma_prev = 0.0
-    start = time.perf_counter()
+    start, cpu = time.perf_counter(), time.process_time()
     for t in range(len(s_)):
         s, s2 = s_[t], s2_[t]
         if first[t]:
@@ -82,13 +83,14 @@ def lean_loop(n_states: int, streams, seed_index: int, lam: float, d: float, exp
         else:
             V += (step * delta) * e
         gamma_prev = g_[t]
-    return time.perf_counter() - start
+    return time.perf_counter() - start, time.process_time() - cpu
 
 
 def main():
     parser = argparse.ArgumentParser()
     parser.add_argument("--jobs", type=int, default=2, help="workers for the run_sweep variant (default 2)")
     parser.add_argument("--animation", action="store_true", help="only the credit page's runs")
+    parser.add_argument("--sweep", action="store_true", help="only the Fig 6.4 sweep")
     args = parser.parse_args()
     if args.animation:
         animation_bench()
@@ -103,14 +105,15 @@ def main():
     sampling = time.perf_counter() - start
     print(f"  sampling the episodes (10 seeds x 8 m): {sampling:.2f} s")
 
-    vectorised = {}
+    vectorised, vectorised_cpu = {}, {}
     for dtype in (np.float32, np.float64):
         start, cpu = time.perf_counter(), time.process_time()
         for m in MS:
             run_prediction(multichain_mdp(m, 4), cfgs, SEEDS, EPISODES, streams=streams[m], dtype=dtype)
         vectorised[dtype.__name__] = time.perf_counter() - start
+        vectorised_cpu[dtype.__name__] = time.process_time() - cpu
         print(f"  vectorised ({dtype.__name__}, one process): {vectorised[dtype.__name__]:.2f} s wall, "
-              f"{time.process_time() - cpu:.2f} s CPU")
+              f"{vectorised_cpu[dtype.__name__]:.2f} s CPU")
 
     start = time.perf_counter()
     run_sweep(multichain_sweep, [dict(m=m, n=4, seeds=SEEDS, n_episodes=EPISODES) for m in MS], n_jobs=args.jobs)
@@ -118,26 +121,30 @@ def main():
     print(f"  vectorised (float32, the fig6.4 study through run_sweep, {args.jobs} jobs, sampling included): "
           f"{swept:.2f} s")
 
-    plain_total, measured, lean_total, lean_measured = 0.0, 0.0, 0.0, 0.0
+    plain_total, measured, lean_total, lean_measured, lean_cpu_total, lean_cpu = 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
     for m in MS:
         mdp = multichain_mdp(m, 4)
         per_run = [plain_loop(mdp, config, streams[m], 0) for config in (td(0.9, per_visit(0.8)), et(0.9, per_visit(0.8)))]
         measured += sum(per_run)
         plain_total += (per_run[0] + per_run[1]) * runs_per_m / 2
-        lean = [lean_loop(mdp.n_states, streams[m], 0, 0.9, 0.8, expected) for expected in (False, True)]
+        lean, cpu = zip(*(lean_loop(mdp.n_states, streams[m], 0, 0.9, 0.8, expected) for expected in (False, True)))
         lean_measured += sum(lean)
-        lean_total += (lean[0] + lean[1]) * runs_per_m / 2
+        lean_total += sum(lean) * runs_per_m / 2
+        lean_cpu += sum(cpu)
+        lean_cpu_total += sum(cpu) * runs_per_m / 2
     print(f"  plain per-step loop of TraceLearner: measured {2 * len(MS)} runs in {measured:.2f} s; "
           f"extrapolated linearly to all {len(MS) * runs_per_m} runs: {plain_total:.1f} s")
     print(f"  lean hand-written loop: measured {2 * len(MS)} runs in {lean_measured:.2f} s; "
-          f"extrapolated linearly: {lean_total:.1f} s")
+          f"extrapolated linearly: {lean_total:.1f} s wall ({lean_cpu:.2f} s CPU measured, {lean_cpu_total:.1f} s "
+          "CPU extrapolated)")
     for name, seconds in vectorised.items():
         print(f"  speed-up, vectorised {name}: {plain_total / seconds:.0f}x vs the TraceLearner loop, "
-              f"{lean_total / seconds:.0f}x vs the lean loop")
+              f"{lean_total / seconds:.1f}x vs the lean loop (wall), {lean_cpu_total / vectorised_cpu[name]:.1f}x "
+              "(CPU seconds)")
     print(f"  speed-up, run_sweep variant: {plain_total / swept:.0f}x vs the TraceLearner loop, "
           f"{lean_total / swept:.0f}x vs the lean loop")
-
-    animation_bench()
+    if not args.sweep:
+        animation_bench()
 
 
 def animation_bench():
