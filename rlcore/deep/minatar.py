@@ -1,7 +1,10 @@
-"""MinAtar games in JAX (Young & Tian 2019): Breakout and Space Invaders, 10 x 10 x k frames.
+"""MinAtar games in JAX (Young & Tian 2019): the five games, 10 x 10 x k frames.
 
-Each game is a pure transition ``step(state, action) -> (state, reward, terminal)`` on
-a small pytree of integer and boolean arrays, a ``reset(key)`` and an ``observe(state)``
+Breakout and Space Invaders are here; Freeway, Asterix and Seaquest, which draw random
+spawns while they run, are in :mod:`rlcore.deep.games`.  Each game is a pure transition
+``step(state, action, u) -> (state, reward, terminal)`` on a small pytree of integer
+and boolean arrays, where ``u`` holds the frame's ``n_uniforms`` uniform numbers (none
+for the two deterministic games), a ``reset(key)`` and an ``observe(state)``
 that returns the ``10 x 10 x k`` boolean frame of the reference implementation (the
 ``minatar`` package, whose ``Env.act`` each step function transcribes line for line;
 tests/test_deep_games.py checks them against it on random action sequences).
@@ -25,6 +28,8 @@ from typing import Callable, NamedTuple
 import jax
 import jax.numpy as jnp
 
+from .games import asterix, freeway
+
 N, L, U, R, D, F = range(6)          # MinAtar's full action set
 
 
@@ -37,6 +42,7 @@ class Game(NamedTuple):
     reset: Callable
     step: Callable
     observe: Callable
+    n_uniforms: int = 0        # uniform numbers ``step`` takes per frame
 
     @property
     def n_actions(self) -> int:
@@ -80,8 +86,8 @@ def breakout_reset(key) -> BreakoutState:
     return BreakoutState(x, i(3), direction, i(4), _full_bricks(), jnp.asarray(False), x, i(3))
 
 
-def breakout_step(s: BreakoutState, action):
-    """One frame of ``minatar.environments.breakout.Env.act`` (action is MinAtar's index)."""
+def breakout_step(s: BreakoutState, action, u=None):
+    """One frame of ``minatar.environments.breakout.Env.act`` (action is MinAtar's index; no ``u``)."""
     pos = jnp.where(action == L, jnp.maximum(0, s.pos - 1), jnp.where(action == R, jnp.minimum(9, s.pos + 1), s.pos))
     direction = s.ball_dir
     new_x, new_y = s.ball_x + _DX[direction], s.ball_y + _DY[direction]
@@ -152,8 +158,8 @@ def invaders_reset(key=None) -> InvadersState:
                          i(ENEMY_MOVE_INTERVAL), i(ENEMY_SHOT_INTERVAL), i(0), i(0))
 
 
-def invaders_step(s: InvadersState, action, ramping: bool = True):
-    """One frame of ``minatar.environments.space_invaders.Env.act`` (difficulty ramping on)."""
+def invaders_step(s: InvadersState, action, u=None, ramping: bool = True):
+    """One frame of ``minatar.environments.space_invaders.Env.act`` (difficulty ramping on; no ``u``)."""
     fire = (action == F) & (s.shot_timer == 0)
     f_bullets = s.f_bullets.at[9, s.pos].set(s.f_bullets[9, s.pos] | fire)
     shot_timer = jnp.where(fire, SHOT_COOL_DOWN, s.shot_timer)
@@ -204,7 +210,12 @@ def invaders_observe(s: InvadersState) -> jax.Array:
 SPACE_INVADERS = Game("space_invaders", ("cannon", "alien", "alien_left", "alien_right", "friendly_bullet",
                                          "enemy_bullet"), (N, L, R, F), invaders_reset, invaders_step, invaders_observe)
 
-GAMES = {g.name: g for g in (BREAKOUT, SPACE_INVADERS)}
+FREEWAY = Game("freeway", freeway.CHANNELS, (N, U, D), freeway.reset, freeway.step, freeway.observe,
+               freeway.N_UNIFORMS)
+ASTERIX = Game("asterix", asterix.CHANNELS, (N, L, U, R, D), asterix.reset, asterix.step, asterix.observe,
+               asterix.N_UNIFORMS)
+
+GAMES = {g.name: g for g in (BREAKOUT, SPACE_INVADERS, FREEWAY, ASTERIX)}
 
 
 class EnvState(NamedTuple):
@@ -224,10 +235,16 @@ def env_step(game: Game, key, state: EnvState, action, sticky: float = 0.1):
     ``action`` indexes ``game.actions``; with probability ``sticky`` the previous action
     is taken instead (``minatar.Environment.act``).  On a terminal frame the returned
     state and frame are the start of a new episode (§6.4.4: S' is then the first
-    observation of the next episode); the last action carries over, as in MinAtar."""
-    k_sticky, k_reset = jax.random.split(key)
+    observation of the next episode); the last action carries over, as in MinAtar.
+    A game with spawns draws its frame's uniforms from a third key (the deterministic
+    games keep the two-way split, so their streams are those of earlier versions)."""
+    if game.n_uniforms:
+        k_sticky, k_reset, k_game = jax.random.split(key, 3)
+        u = jax.random.uniform(k_game, (game.n_uniforms,))
+    else:
+        (k_sticky, k_reset), u = jax.random.split(key), None
     taken = jnp.where(jax.random.uniform(k_sticky) < sticky, state.last_action, action)
-    game_state, reward, terminal = game.step(state.game, jnp.asarray(game.actions)[taken])
+    game_state, reward, terminal = game.step(state.game, jnp.asarray(game.actions)[taken], u)
     fresh = game.reset(k_reset)
     game_state = jax.tree.map(lambda new, old: jnp.where(terminal, new, old), fresh, game_state)
     return EnvState(game_state, taken.astype(jnp.int32)), game.observe(game_state), reward, terminal
