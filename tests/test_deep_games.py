@@ -17,6 +17,7 @@ minatar_breakout = pytest.importorskip("minatar.environments.breakout")
 minatar_invaders = pytest.importorskip("minatar.environments.space_invaders")
 minatar_freeway = pytest.importorskip("minatar.environments.freeway")
 minatar_asterix = pytest.importorskip("minatar.environments.asterix")
+minatar_seaquest = pytest.importorskip("minatar.environments.seaquest")
 
 import jax.numpy as jnp  # noqa: E402
 
@@ -179,3 +180,47 @@ def test_asterix_matches_minatar_with_replayed_spawns():
     episodes, total = _replay(game, minatar_asterix, _asterix_from, lambda drawn: games.asterix.reset(), lambda drawn: 0, [{}, late],
                               None, 800, seed=2)
     assert episodes >= 5 and total >= 3
+
+
+def _pieces(entries, capacity, sub=None):
+    """A minatar list of ``[x, y, right, timer?, shot?]`` as a Seaquest ``Pieces`` array."""
+    sea = games.seaquest
+    rows = [list(e) + [0] * (5 - len(e)) for e in entries]
+    pad = capacity - len(rows)
+    col = lambda k, t: jnp.asarray([r[k] for r in rows] + [0] * pad, t)
+    kinds = sub if sub is not None else [False] * len(rows)
+    return sea.Pieces(jnp.arange(capacity) < len(rows), col(0, jnp.int32), col(1, jnp.int32), col(2, bool),
+                      col(3, jnp.int32), col(4, jnp.int32), jnp.asarray(list(kinds) + [False] * pad))
+
+
+def _seaquest_from(ref):
+    """The reference state as a JAX state; fish and subs in one array, fish first (each kind in order)."""
+    sea = games.seaquest
+    i = lambda v: jnp.asarray(v, jnp.int32)
+    enemies = _pieces(ref.e_fish + ref.e_subs, sea.N_ENEMIES, [False] * len(ref.e_fish) + [True] * len(ref.e_subs))
+    return sea.SeaquestState(i(ref.sub_x), i(ref.sub_y), jnp.asarray(bool(ref.sub_or)), i(ref.oxygen),
+                             i(ref.diver_count), i(ref.shot_timer), jnp.asarray(bool(ref.surface)),
+                             i(ref.e_spawn_speed), i(ref.e_spawn_timer), i(ref.d_spawn_timer), i(ref.move_speed),
+                             i(ref.ramp_index), _pieces(ref.f_bullets, sea.N_BULLETS),
+                             _pieces(ref.e_bullets, sea.N_ENEMIES), enemies, _pieces(ref.divers, sea.N_DIVERS))
+
+
+def _seaquest_place(drawn) -> int:
+    """An enemy spawn draws three numbers (u0-u2), a diver two (u3-u4), both five."""
+    return 3 if len(drawn) == 2 else 0
+
+
+def test_seaquest_matches_minatar_with_replayed_spawns():
+    """Seaquest with the reference's spawns replayed.  Episodes start in turn from the
+    start, just below the surface with six divers aboard (the full-surfacing reward and
+    the diver count minatar leaves at -1), low on oxygen (its ending), and at a late
+    difficulty level with three divers aboard (spawns every 3 frames, so that many fish,
+    subs and bullets meet in one frame)."""
+    game = games.SEAQUEST
+    episodes, total = _replay(game, minatar_seaquest, _seaquest_from, lambda drawn: games.seaquest.reset(),
+                              _seaquest_place, [{}, {"sub_y": 1, "diver_count": 6, "oxygen": 150},
+                                                {"sub_y": 3, "oxygen": 12, "diver_count": 1},
+                                                {"e_spawn_speed": 3, "move_speed": 2, "diver_count": 3,
+                                                 "ramp_index": 9}],
+                              [0.1, 0.15, 0.15, 0.15, 0.15, 0.3], 800, seed=4)
+    assert episodes >= 8 and total >= 3

@@ -14,7 +14,8 @@ def test_page_shows_frames_and_stored_curves():
     at = AppTest.from_file(PAGE, default_timeout=180)
     at.run()
     assert not at.exception and not at.error
-    assert len(at.get("image")) == 2                     # one frame per game
+    from rlcore.deep.config import GAME_NAMES
+    assert len(at.get("image")) == len(GAME_NAMES)       # one frame per game
     from rlcore.studies.ch6_deep import load_stored
     if load_stored() is not None:
         assert len(at.get("plotly_chart")) == 2

@@ -11,7 +11,7 @@ from dataclasses import dataclass
 
 from ..errors import InputError
 
-GAME_NAMES = ("breakout", "space_invaders")
+GAME_NAMES = ("breakout", "space_invaders", "asterix", "freeway", "seaquest")
 TRANSFORMS = ("adam", "sgd")
 INSTALL_HINT = "pip install -r requirements-deep.txt"
 

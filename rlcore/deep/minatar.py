@@ -28,7 +28,7 @@ from typing import Callable, NamedTuple
 import jax
 import jax.numpy as jnp
 
-from .games import asterix, freeway
+from .games import asterix, freeway, seaquest
 
 N, L, U, R, D, F = range(6)          # MinAtar's full action set
 
@@ -214,8 +214,10 @@ FREEWAY = Game("freeway", freeway.CHANNELS, (N, U, D), freeway.reset, freeway.st
                freeway.N_UNIFORMS)
 ASTERIX = Game("asterix", asterix.CHANNELS, (N, L, U, R, D), asterix.reset, asterix.step, asterix.observe,
                asterix.N_UNIFORMS)
+SEAQUEST = Game("seaquest", seaquest.CHANNELS, (N, L, U, R, D, F), seaquest.reset, seaquest.step, seaquest.observe,
+                seaquest.N_UNIFORMS)
 
-GAMES = {g.name: g for g in (BREAKOUT, SPACE_INVADERS, FREEWAY, ASTERIX)}
+GAMES = {g.name: g for g in (BREAKOUT, SPACE_INVADERS, FREEWAY, ASTERIX, SEAQUEST)}
 
 
 class EnvState(NamedTuple):

@@ -8,7 +8,8 @@ from __future__ import annotations
 import numpy as np
 
 PALETTE = np.array([[31, 119, 180], [255, 127, 14], [44, 160, 44], [214, 39, 40], [148, 103, 189],
-                    [140, 86, 75], [227, 119, 194]], np.uint8)
+                    [140, 86, 75], [227, 119, 194], [127, 127, 127], [188, 189, 34], [23, 190, 207]],
+                   np.uint8)            # ten colours: Seaquest, the widest game, has ten channels
 
 
 def frame_rgb(frame: np.ndarray, scale: int = 24) -> np.ndarray:

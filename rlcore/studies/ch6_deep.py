@@ -3,13 +3,15 @@
 fig6.7: both algorithms at several ADAM step sizes on Breakout and Space Invaders, the
 mean return per episode over seeds with its standard error against frames.  fig6.8:
 the learning curves at the step size with the highest final QET(lambda) score of each
-game (the thesis's selection rule for Fig 6.8), on the same games (the other MinAtar
-games are not implemented here).  Every seed gives both algorithms the same initial
+game (the thesis's selection rule for Fig 6.8) on Breakout and Seaquest (the MinAtar
+namesakes of the thesis's Fig 6.8 games; Boxing has none) and the remaining MinAtar
+games, Asterix and Freeway.  Every seed gives both algorithms the same initial
 network and game keys (paired).  The verdict compares the area under the curve (mean
 return over the whole run) and the final-window return, paired by seed.
 
-A full run (``quick=False``) also stores its data, small, in ``assets/deep/curves.json``,
-which the app's Deep traces page shows.  Needs the deep stack (requirements-deep.txt).
+A full fig6.7 run (``quick=False``) also stores its data, small, in
+``assets/deep/curves.json``, which the app's Deep traces page shows (a full fig6.8 run
+in ``curves-fig6.8.json``).  Needs the deep stack (requirements-deep.txt).
 """
 
 from __future__ import annotations
@@ -25,7 +27,8 @@ from ..deep.config import algo_config, require_jax
 from . import Study, register_study
 
 DATA_DIR = Path(__file__).resolve().parents[2] / "assets" / "deep"
-GAMES = ("breakout", "space_invaders")
+FIG6_7_GAMES = ("breakout", "space_invaders")
+FIG6_8_GAMES = ("breakout", "seaquest", "asterix", "freeway")
 COLORS = {"Q(0.95)": "#1f77b4", "QET(0.95)": "#ff7f0e"}
 # quick: a few minutes on two cores; full: what the stored curves were made with, the
 # most this shared 2-core machine affords in about 15 minutes (REPRODUCTION-deep.md)
@@ -33,7 +36,8 @@ SETTINGS = {
     True: {"frames": 4_000, "seeds": 2, "lrs": (1e-3,), "bin": 500, "window": 2},
     False: {"frames": 6_000, "seeds": 2, "lrs": (3e-4, 1e-3), "bin": 500, "window": 3},
 }
-STORED = "curves.json"      # one full run serves both figures: fig6.8 selects from fig6.7's data
+STORED = "curves.json"      # fig6.7's full run, which the page shows (with fig6.8's selection rule)
+STORED_FIG6_8 = "curves-fig6.8.json"
 
 
 def _paired(a: np.ndarray, b: np.ndarray) -> dict:
@@ -75,13 +79,13 @@ def run_curves(games, lrs, seeds, frames: int, bin_frames: int, window: int, pro
     return out
 
 
-def _run(quick: bool, seed: int, progress=None) -> dict:
+def _run(quick: bool, seed: int, games=FIG6_7_GAMES, stored: str = STORED, progress=None) -> dict:
     s = SETTINGS[quick]
-    data = run_curves(GAMES, s["lrs"], range(seed, seed + s["seeds"]), s["frames"], s["bin"], s["window"], progress)
+    data = run_curves(games, s["lrs"], range(seed, seed + s["seeds"]), s["frames"], s["bin"], s["window"], progress)
     data["quick"] = quick
     if not quick:
         DATA_DIR.mkdir(parents=True, exist_ok=True)
-        (DATA_DIR / STORED).write_text(json.dumps(_rounded(data)))
+        (DATA_DIR / stored).write_text(json.dumps(_rounded(data)))
     return data
 
 
@@ -152,4 +156,5 @@ register_study(Study(
 register_study(Study(
     "fig6.8", "Deep Q(lambda) vs QET(lambda) on MinAtar at the best step size per game",
     "At the step size with the best final QET(lambda) score, QET(lambda) learns faster or more stably (Fig 6.8).",
-    lambda quick=False, seed=0: _run(quick, seed), lambda d: curves_figure(d, best_only=True), summary))
+    lambda quick=False, seed=0: _run(quick, seed, FIG6_8_GAMES, STORED_FIG6_8), lambda d: curves_figure(d, best_only=True),
+    summary))
