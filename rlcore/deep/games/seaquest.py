@@ -125,15 +125,16 @@ def _take_bullets(f: Pieces, taker, x, y):
     MinAtar visits the enemies newest first and each takes the first bullet of its
     cell; the same pairing is made here bullet by bullet (oldest first), each taking the
     newest enemy still free in its cell.  Returns (bullets, enemies taken)."""
-    taken = jnp.zeros_like(taker)
-    alive = f.alive
     idx = jnp.arange(taker.size)
-    for b in range(f.alive.size):
+
+    def one(b, carry):
+        alive, taken = carry
         free = taker & ~taken & (x == f.x[b]) & (y == f.y[b]) & alive[b]
-        newest = jnp.argmax(jnp.where(free, idx, -1))
         hit = free.any()
-        taken |= hit & (idx == newest)
-        alive = alive & ~(hit & (jnp.arange(alive.size) == b))
+        taken |= hit & (idx == jnp.argmax(jnp.where(free, idx, -1)))
+        return alive & ~(hit & (jnp.arange(alive.size) == b)), taken
+
+    alive, taken = jax.lax.fori_loop(0, f.alive.size, one, (f.alive, jnp.zeros_like(taker)))
     return f._replace(alive=alive), taken
 
 
@@ -176,22 +177,24 @@ def step(s: SeaquestState, action, u, ramping: bool = True):
     reward = jnp.zeros((), jnp.int32)
     fx = _step_x(f)
     f_alive = f.alive & ~_out(fx)
-    e_alive = enemies.alive
     idx = jnp.arange(N_ENEMIES)
-    for b in reversed(range(N_BULLETS)):
+
+    def one_bullet(j, carry):
+        f_alive, e_alive, reward = carry
+        b = N_BULLETS - 1 - j
         here = e_alive & (enemies.x == fx[b]) & (enemies.y == f.y[b]) & f_alive[b]
         fish, subs = here & ~enemies.sub, here & enemies.sub
         victim = jnp.where(fish.any(), jnp.argmax(fish), jnp.argmax(subs))
         hit = here.any()
-        e_alive &= ~(hit & (idx == victim))
-        f_alive = f_alive & ~(hit & (jnp.arange(N_BULLETS) == b))
-        reward += hit
+        return f_alive & ~(hit & (jnp.arange(N_BULLETS) == b)), e_alive & ~(hit & (idx == victim)), reward + hit
+
+    f_alive, e_alive, reward = jax.lax.fori_loop(0, N_BULLETS, one_bullet, (f_alive, enemies.alive, reward))
     f = f._replace(alive=f_alive, x=fx)
     enemies = enemies._replace(alive=e_alive)
     # divers, newest first: picked up where the player is (room for 6), else drift
-    count = s.diver_count
-    d_alive, d_x, d_timer = divers.alive, divers.x, divers.timer
-    for i in reversed(range(N_DIVERS)):
+    def one_diver(j, carry):
+        count, d_alive, d_x, d_timer = carry
+        i = N_DIVERS - 1 - j
         alive = d_alive[i]
         pick = alive & (d_x[i] == px) & (divers.y[i] == py) & (count < MAX_DIVERS)
         count += pick
@@ -205,6 +208,10 @@ def step(s: SeaquestState, action, u, ramping: bool = True):
         d_x = jnp.where(this, x, d_x)
         d_timer = jnp.where(this, jnp.where(moves, DIVER_MOVE_INTERVAL, jnp.where(alive & ~pick, d_timer[i] - 1,
                                                                                    d_timer[i])), d_timer)
+        return count, d_alive, d_x, d_timer
+
+    count, d_alive, d_x, d_timer = jax.lax.fori_loop(0, N_DIVERS, one_diver, (s.diver_count, divers.alive, divers.x,
+                                                                             divers.timer))
     divers = divers._replace(alive=d_alive, x=d_x, timer=d_timer)
     # enemy subs: move (or take a bullet), and shoot on their timer, even the ones just removed
     shooters = enemies.alive & enemies.sub
