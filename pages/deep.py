@@ -40,16 +40,17 @@ if have_jax:
         key = jax.random.PRNGKey(seed)
         state = minatar.env_reset(g, key)
         rng = np.random.default_rng(seed)
+        step = jax.jit(minatar.env_step, static_argnums=0)     # a third of the CPU time of running it op by op
         for _ in range(n):
             key, k = jax.random.split(key)
-            state, frame, _, _ = minatar.env_step(g, k, state, int(rng.integers(g.n_actions)))
+            state, frame, _, _ = step(g, k, state, int(rng.integers(g.n_actions)))
         return np.asarray(frame), g.channels
 
     st.subheader("What the agent sees")
     cols = st.columns(len(GAME_NAMES))
     for col, game in zip(cols, GAME_NAMES):
         frame, channels = _first_frames(game)
-        col.image(frame_rgb(frame), caption=f"{game.replace('_', ' ')}: 10×10×{frame.shape[2]} frame", width=240)
+        col.image(frame_rgb(frame), caption=f"{game.replace('_', ' ')}: 10×10×{frame.shape[2]} frame", width="stretch")
         col.caption("Channels (colours in order): " + ", ".join(channels))
 
 st.subheader("Stored curves of the last full run")
