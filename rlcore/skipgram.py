@@ -58,3 +58,161 @@ def skipgram_embedding(walks: np.ndarray, n_nodes: int, dim: int, window: int, e
     nodes = np.fromiter(model.wv.index_to_key, dtype=np.int64, count=len(model.wv.index_to_key))
     features[nodes] = model.wv.vectors
     return features
+
+
+# --- The same objective trained on BLAS: co-occurrence counts, full-batch steps ------------------
+
+#: Negative samples drawn per node and step for the count-based trainer's negative term.
+NEGATIVES_PER_NODE = 32
+#: Up to this many (i, j) cells, pair counts are tallied in a dense array (8 bytes a cell).
+DENSE_COUNTS_LIMIT = 1 << 25
+#: Slots of the noise table (word2vec uses 1e8 for vocabularies of millions of words).
+UNIGRAM_TABLE = 1 << 20
+#: Pairs scored per block (bounds the gathered ``block x dim`` arrays).
+PAIR_BLOCK = 1 << 17
+#: Up to this many nodes, all scores ``W C^T`` come from one matrix product (BLAS); beyond, gathers.
+DENSE_SCORES_LIMIT = 2048
+
+
+def window_weights(window: int) -> np.ndarray:
+    """``omega_r = (window - r + 1) / window`` for ``r = 1..window``.
+
+    word2vec's dynamic window draws each centre's reach ``b`` uniformly from ``1..window``;
+    a context ``r`` steps away is inside it with probability ``omega_r``.  Counting every
+    pair with that weight is the expectation of the draw, so no random number is needed.
+    """
+    r = np.arange(1, int(window) + 1)
+    return (window - r + 1) / window
+
+
+def keep_probability(frequency: np.ndarray, sample: float) -> np.ndarray:
+    """word2vec's down-sampling: a token of relative frequency ``f`` is kept with probability
+    ``min(1, (sqrt(f / s) + 1) s / f)`` (gensim's formula; 1 for ``f <= s``)."""
+    if sample <= 0:
+        return np.ones_like(frequency)
+    f = np.maximum(frequency, np.finfo(float).tiny)
+    return np.minimum(1.0, (np.sqrt(f / sample) + 1.0) * sample / f)
+
+
+def cooccurrence_counts(walks: np.ndarray, n_nodes: int, window: int, sample: float = 1e-3):
+    """The expected skip-gram pair counts ``#(i, j)`` of ``walks`` as a symmetric CSR matrix.
+
+    ``#(i, j) = sum_r omega_r * (number of times j is r steps before or after i) * k_i k_j``,
+    with ``omega_r`` of :func:`window_weights` and ``k`` the keep probabilities of
+    :func:`keep_probability` (the expectation of word2vec's down-sampling, the window not
+    stretched over dropped tokens).  Also returns the token counts of every node.
+    """
+    import scipy.sparse as sp
+
+    walks = np.asarray(walks, dtype=np.int64)
+    tokens = np.bincount(walks.ravel(), minlength=n_nodes).astype(float)
+    keep = keep_probability(tokens / max(tokens.sum(), 1.0), sample)
+    pairs = {}
+    for r, weight in enumerate(window_weights(window)[: max(walks.shape[1] - 1, 0)], start=1):
+        keys = (walks[:, :-r] * n_nodes + walks[:, r:]).ravel()
+        pairs[weight] = keys
+    C = sp.csr_matrix((n_nodes, n_nodes))
+    if n_nodes * n_nodes <= DENSE_COUNTS_LIMIT:
+        total = np.zeros(n_nodes * n_nodes)
+        for weight, keys in pairs.items():
+            total += weight * np.bincount(keys, minlength=total.size)
+        keys = np.flatnonzero(total)
+        C = sp.csr_matrix((total[keys], (keys // n_nodes, keys % n_nodes)), shape=(n_nodes, n_nodes))
+    else:
+        for weight, keys in pairs.items():
+            keys, times = np.unique(keys, return_counts=True)
+            C = C + sp.csr_matrix((weight * times, (keys // n_nodes, keys % n_nodes)), shape=(n_nodes, n_nodes))
+    C = sp.csr_matrix(C + C.T)  # a context r steps after i, or before
+    C = sp.csr_matrix(sp.diags(keep) @ C @ sp.diags(keep))
+    C.eliminate_zeros()
+    return C, tokens
+
+
+def unigram_table(tokens: np.ndarray, size: int = UNIGRAM_TABLE) -> np.ndarray:
+    """word2vec's noise table: node ``j`` fills ``~ size * P_n(j)`` slots, ``P_n(j) ~ tokens_j^0.75``;
+    a uniform slot is then a draw from ``P_n`` (exact up to the rounding of the slot counts)."""
+    law = tokens ** 0.75
+    ends = np.rint(np.cumsum(law) / law.sum() * size).astype(np.int64)
+    return np.repeat(np.arange(tokens.size), np.diff(ends, prepend=0))
+
+
+def _pair_scores(W: np.ndarray, Cv: np.ndarray, rows: np.ndarray, cols: np.ndarray,
+                 scores: np.ndarray | None = None) -> np.ndarray:
+    """``W[rows[m]] . Cv[cols[m]]`` for every pair: read from ``scores = W C^T`` when given, else in blocks."""
+    if scores is not None:
+        return scores.ravel().take(rows * scores.shape[1] + cols)
+    out = np.empty(rows.size, dtype=W.dtype)
+    for lo in range(0, rows.size, PAIR_BLOCK):
+        hi = lo + PAIR_BLOCK
+        out[lo:hi] = np.einsum("ij,ij->i", W.take(rows[lo:hi], axis=0), Cv.take(cols[lo:hi], axis=0))
+    return out
+
+
+def _sigmoid(x: np.ndarray) -> np.ndarray:
+    return 0.5 * (1.0 + np.tanh(0.5 * x))
+
+
+def sgns_from_counts(counts, tokens: np.ndarray, dim: int, negative: int, steps: int,
+                     rng: np.random.Generator, lr: float = 0.05) -> np.ndarray:
+    """Input vectors maximising the skip-gram negative-sampling objective summed over a corpus.
+
+    With pair counts ``#(i, j)``, ``#(i) = sum_j #(i, j)`` and the noise law
+    ``P_n(j) ~ tokens_j^0.75`` (word2vec's), the corpus objective of SGNS is
+    (Levy & Goldberg 2014, eq. 2)
+
+        L = sum_ij #(i, j) log s(w_i . c_j) + negative * sum_i #(i) E_{j ~ P_n} log s(-w_i . c_j).
+
+    Each step is one full-batch gradient step on all of it: the positive term exactly
+    over the nonzero counts (sparse matrix products), the expectation over ``P_n`` by
+    ``NEGATIVES_PER_NODE`` draws per node from the Generator (:func:`unigram_table`).  Each node's gradient is
+    divided by its ``#(i)`` (the mean over its pairs), and the step is Adam's with ``lr``
+    decaying linearly to zero, as word2vec's rate does.  Initial vectors: word2vec's, input
+    ``U(-0.5/d, 0.5/d)``, context zero.  float32, one BLAS thread, a Generator: same
+    Generator state, same vectors, whatever the machine's thread count.
+    """
+    import scipy.sparse as sp
+    from threadpoolctl import threadpool_limits
+
+    n = tokens.size
+    P = sp.csr_matrix(counts, dtype=np.float32)
+    P.sum_duplicates()
+    P.sort_indices()
+    rows = np.repeat(np.arange(n), np.diff(P.indptr))
+    cols = P.indices.astype(np.int64)
+    pair_total = np.asarray(P.sum(axis=1, dtype=float)).ravel()
+    active = np.flatnonzero(pair_total > 0)
+    pos_coef = (P.data / pair_total[rows]).astype(np.float32)
+    table = unigram_table(tokens)
+    m = NEGATIVES_PER_NODE
+    neg_rows = np.repeat(active, m)
+    neg_indptr = np.zeros(n + 1, dtype=np.int64)
+    neg_indptr[active + 1] = m
+    neg_indptr = np.cumsum(neg_indptr)
+    neg_scale = np.float32(negative / m)
+    W = rng.uniform(-0.5 / dim, 0.5 / dim, (n, dim)).astype(np.float32)
+    Cv = np.zeros((n, dim), dtype=np.float32)
+    moments = [np.zeros_like(W) for _ in range(4)]
+    beta1, beta2, eps = 0.9, 0.999, 1e-8
+    dense = n <= DENSE_SCORES_LIMIT
+    with threadpool_limits(limits=1):
+        for step in range(int(steps)):
+            neg_cols = table[rng.integers(table.size, size=neg_rows.size)]
+            scores = W @ Cv.T if dense else None
+            # Coefficients of dL/ds over #(i): a pair's 1 - s(s), a negative's -s(s).
+            pos = sp.csr_matrix((pos_coef * (1 - _sigmoid(_pair_scores(W, Cv, rows, cols, scores))),
+                                 P.indices, P.indptr), shape=(n, n))
+            neg = sp.csr_matrix((-neg_scale * _sigmoid(_pair_scores(W, Cv, neg_rows, neg_cols, scores)),
+                                 neg_cols, neg_indptr), shape=(n, n))
+            grad_W = pos @ Cv + neg @ Cv
+            grad_C = pos.T @ W + neg.T @ W
+            rate = np.float32(lr * (1.0 - step / steps))
+            t = step + 1
+            for X, grad, mean, var in ((W, grad_W, moments[0], moments[1]),
+                                       (Cv, grad_C, moments[2], moments[3])):
+                mean *= beta1
+                mean += (1 - beta1) * grad
+                var *= beta2
+                var += (1 - beta2) * grad * grad
+                X += rate * (mean / (1 - beta1 ** t)) / (np.sqrt(var / (1 - beta2 ** t)) + eps)
+    W[pair_total == 0] = 0.0
+    return W.astype(float)

@@ -25,7 +25,7 @@ import numpy as np
 
 from ..mdp import FiniteMDP
 from ..sampling import Transitions
-from ..skipgram import skipgram_embedding
+from ..skipgram import cooccurrence_counts, sgns_from_counts, skipgram_embedding
 from ..walks import node2vec_walks
 from .common import GRAPH_PARAMS, state_graph
 from .registry import Method, Param, register
@@ -39,9 +39,16 @@ WALK_PARAMS = (
     Param("walk_length", 10, "States per walk, the start included (§5.1: 10).", int, low=1, high=1000),
 )
 SKIPGRAM_PARAMS = (
+    Param("engine", "gensim", "How skip-gram is trained: 'counts' (the SGNS objective summed over the walks' "
+          "pair counts, full-batch steps on numpy/BLAS, rlcore.skipgram.sgns_from_counts) or 'gensim' "
+          "(word2vec's per-pair SGD, one thread; the engine of the recorded studies).", str,
+          choices=("counts", "gensim")),
+    Param("steps", 50, "Full-batch gradient steps of the 'counts' engine (the 'gensim' engine ignores it).",
+          int, low=1, high=1000),
     Param("window", 3, "Skip-gram context window: states up to this many steps apart in a walk are "
           "neighbours (§5.1: 3).", int, low=1, high=50),
-    Param("epochs", 10, "Passes of skip-gram over the walks.", int, low=1, high=100),
+    Param("epochs", 10, "Passes of the 'gensim' engine over the walks (the 'counts' engine ignores it).",
+          int, low=1, high=100),
     Param("negative", 5, "Negative samples per positive pair.", int, low=1, high=50),
 )
 
@@ -53,8 +60,11 @@ def node2vec_features(mdp: FiniteMDP, dim: int, rng: np.random.Generator, params
     connected = np.flatnonzero(np.diff(W.tocsr().indptr) > 0)
     walks = node2vec_walks(W, params["num_walks"], params["walk_length"], params["p"], params["q"],
                            rng, starts=connected)
-    return skipgram_embedding(walks, mdp.n_states, dim, params["window"], params["epochs"],
-                              params["negative"], rng)
+    if params["engine"] == "gensim":
+        return skipgram_embedding(walks, mdp.n_states, dim, params["window"], params["epochs"],
+                                  params["negative"], rng)
+    counts, tokens = cooccurrence_counts(walks, mdp.n_states, params["window"])
+    return sgns_from_counts(counts, tokens, dim, params["negative"], params["steps"], rng)
 
 
 NODE2VEC = register(Method(
