@@ -22,7 +22,8 @@ Figures printed:
    ``walk_length`` counts steps, ours nodes, so PecanPy gets L - 1.
 2. node2vec end to end (walks + skip-gram; 10 walks x 80 nodes, d = 64, window 10, one
    epoch, 5 negatives, p = 1, q = 4) on the 100x50 three-room: ours (one gensim worker,
-   deterministic) vs PecanPy + gensim with 1 and with 2 workers, cold and warm.
+   deterministic) vs PecanPy + gensim with 1 and with 2 workers, cold and warm; then the same
+   spec with node2vec's count-based engine (``engine="counts"``) and NetMF (its exact matrix).
 3. node2vec and struc2vec on four-room at their default settings.
 
 The machine's 2 cores are shared with other sessions: run twice and compare.
@@ -174,6 +175,7 @@ def bench_end_to_end(num_walks: int = 10, length: int = 80, dim: int = 64, windo
           f"d = {dim}, window {window}, {epochs} epoch, p = {P}, q = {Q}")
     spec = FeatureSpec.of("node2vec", dim, 0, p=P, q=Q, num_walks=num_walks, walk_length=length,
                           window=window, epochs=epochs, negative=negative)
+    print(f"  load average before: {os.getloadavg()[0]:.1f}")
     for run in ("cold", "warm"):
         rng = np.random.default_rng(0)
         t = time.perf_counter()
@@ -185,6 +187,21 @@ def bench_end_to_end(num_walks: int = 10, length: int = 80, dim: int = 64, windo
         compute_features(mdp, spec)
         print(f"  ours ({run}): walks {tw:.2f} s + skip-gram {total - tw:.2f} s = {total:.2f} s; "
               f"compute_features {time.perf_counter() - t:.2f} s")
+    # The same spec trained by the count-based engine, then NetMF (the exact matrix it factorises).
+    for name, other in (("node2vec engine='counts'", spec.kwargs | {"engine": "counts"}),
+                        ("netmf", None)):
+        if other is None:
+            other_spec = FeatureSpec.of("netmf", dim, 0, p=P, q=Q, walk_length=length, window=window,
+                                        negative=negative)
+        else:
+            other_spec = FeatureSpec.of("node2vec", dim, 0, **other)
+        times = []
+        for _ in range(2):
+            t = time.perf_counter()
+            compute_features(mdp, other_spec)
+            times.append(time.perf_counter() - t)
+        print(f"  {name}: compute_features {times[0]:.2f} s cold, {times[1]:.2f} s warm")
+    print(f"  load average after: {os.getloadavg()[0]:.1f}")
     pec = run_pecanpy(W, "embed", P, Q, num_walks, length - 1, dim, window, epochs)
     if pec:
         for run in ("cold", "warm"):
@@ -209,7 +226,11 @@ def bench_four_room() -> None:
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--quick", action="store_true", help="only the 5,000-cell grid and four-room")
+    parser.add_argument("--end-to-end", action="store_true", help="only the three-room end to end")
     args = parser.parse_args()
+    if args.end_to_end:
+        bench_end_to_end()
+        return
     bench_walks(50, 100, 10, 80)
     if not args.quick:
         bench_walks(250, 400, 1, 80)

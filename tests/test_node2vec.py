@@ -59,3 +59,43 @@ def test_skipgram_places_co_occurring_nodes_together_and_unseen_nodes_at_zero():
     same = np.equal.outer(np.arange(6) < 3, np.arange(6) < 3)
     off_diagonal = ~np.eye(6, dtype=bool)
     assert cos[same & off_diagonal].min() > cos[~same].max()
+
+
+def test_pair_counts_weigh_distance_r_by_the_dynamic_window_and_count_both_directions():
+    from rlcore.skipgram import cooccurrence_counts
+
+    # One walk 0 1 2 3, window 2: distance 1 weighs 1, distance 2 weighs (2 - 2 + 1) / 2 = 1/2.
+    counts, tokens = cooccurrence_counts(np.array([[0, 1, 2, 3]]), 5, 2, sample=0)
+    expected = np.zeros((5, 5))
+    for a, b in [(0, 1), (1, 2), (2, 3)]:
+        expected[a, b] = expected[b, a] = 1.0
+    for a, b in [(0, 2), (1, 3)]:
+        expected[a, b] = expected[b, a] = 0.5
+    np.testing.assert_allclose(counts.toarray(), expected)
+    assert tokens.tolist() == [1, 1, 1, 1, 0]
+
+
+def test_count_engine_same_seed_same_features_and_it_fits_values_better_than_random_features():
+    mdp = load_env("four-room")
+    V = state_values(mdp, "random")
+    d = mdp.n_states // 2
+    spec = FeatureSpec.of("node2vec", d, seed=0, engine="counts")
+    F = compute_features(mdp, spec)
+    np.testing.assert_array_equal(F, compute_features(mdp, spec))
+    assert not np.allclose(F, compute_features(mdp, FeatureSpec.of("node2vec", d, seed=1, engine="counts")))
+    random = least_squares_fit(compute_features(mdp, FeatureSpec.of("random", d, 0)), V).mse
+    assert least_squares_fit(F, V).mse < 0.5 * random
+
+
+def test_count_engine_places_co_occurring_nodes_together_and_unseen_nodes_at_zero():
+    from rlcore.skipgram import cooccurrence_counts, sgns_from_counts
+
+    rng = np.random.default_rng(0)
+    walks = np.concatenate([rng.integers(0, 3, (300, 10)), rng.integers(3, 6, (300, 10))])
+    counts, tokens = cooccurrence_counts(walks, 7, 3)
+    E = sgns_from_counts(counts, tokens, 8, 5, 50, np.random.default_rng(1))
+    assert np.all(E[6] == 0)
+    unit = E[:6] / np.linalg.norm(E[:6], axis=1, keepdims=True)
+    cos = unit @ unit.T
+    same = np.equal.outer(np.arange(6) < 3, np.arange(6) < 3)
+    assert cos[same & ~np.eye(6, dtype=bool)].min() > cos[~same].max()
