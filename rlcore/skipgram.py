@@ -1,4 +1,4 @@
-"""Skip-gram with negative sampling on walks, via gensim's Word2Vec (thesis eq. 4.2-4.4).
+"""Skip-gram with negative sampling on walks: gensim's Word2Vec, or full-batch on pair counts (thesis eq. 4.2-4.4).
 
 node2vec and struc2vec maximise ``sum_w sum_i sum_{u_j in N_w(u_i)} log P(u_j | f(u_i))``
 with the softmax of eq. 4.4; like their reference code, we optimise the usual
@@ -18,6 +18,13 @@ Generator, so the same Generator state gives the same vectors.  Multi-worker tra
 would split the sentences into jobs trained concurrently on shared weights without
 locks (Hogwild): roughly a speed-up by the number of cores, but the order of the
 updates, and so the vectors, would then depend on thread scheduling.
+
+The second engine, :func:`sgns_from_counts`, optimises the same objective summed over the
+corpus (Levy & Goldberg 2014): the walks are reduced once to their expected pair counts
+(:func:`cooccurrence_counts`: word2vec's dynamic window and down-sampling in expectation),
+then every step is a full-batch gradient step over all pairs (sparse products on numpy),
+with sampled negatives.  It is deterministic on any thread count, and its cost grows with
+the number of distinct pairs, not with the length of the corpus.
 """
 
 from __future__ import annotations

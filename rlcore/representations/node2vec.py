@@ -15,6 +15,12 @@ of Fig 5.1 is 2-10x higher.  Fig 5.1's four-room trend in q depends on this choi
 and that study runs both (``REPRODUCTION.md``).  Four-room at these defaults takes
 well under a second.
 
+Two skip-gram engines (``engine``): ``"gensim"`` (default; word2vec's per-pair SGD, one
+thread: the engine of every study recorded in ``REPRODUCTION.md``) and ``"counts"``
+(:func:`rlcore.skipgram.sgns_from_counts`: the same objective over the walks' pair counts,
+``steps`` full-batch steps; no gensim import, its time set by the distinct pairs, not the
+corpus length).  The closed form both approach is the ``netmf`` method.
+
 States with no edge (on the estimated graph: states the samples never reached) start no
 walk and appear in none, so they get all-zero feature rows: the fit predicts 0 there.
 """

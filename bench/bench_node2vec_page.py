@@ -1,0 +1,56 @@
+"""Benchmark: the Representations page answering node2vec and NetMF on the three-room (AppTest).
+
+Run: ``/work/.venv/bin/python bench/bench_node2vec_page.py [--gensim]``.
+
+Opens the real app.py headless (streamlit's AppTest), picks the three-room preset and the
+Representations page, then times the rerun after choosing each method in the first panel
+(default settings, d = 10): NetMF, node2vec with engine 'counts', and with ``--gensim`` node2vec
+with its default engine.  A cold rerun (nothing cached) and, for the first, a second identical
+rerun (st.cache_data hit).  Prints the load average, which the 2 shared cores make matter.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import time
+from pathlib import Path
+
+from streamlit.testing.v1 import AppTest
+
+APP = str(Path(__file__).resolve().parent.parent / "app.py")
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--gensim", action="store_true", help="also node2vec with the gensim engine")
+    args = parser.parse_args()
+    at = AppTest.from_file(APP, default_timeout=600)
+    at.run()
+    at.sidebar.selectbox(key="env_preset").set_value("three-room")
+    at.run()
+    at.switch_page("pages/representations.py")
+    at.run()
+    assert "NetMF (node2vec's matrix)" in at.selectbox(key="repr_0_method").options, "NetMF missing from the list"
+    cases = [("netmf", {}), ("node2vec", {"repr_0_node2vec_engine": "counts"})]
+    if args.gensim:
+        cases.append(("node2vec", {"repr_0_node2vec_engine": "gensim"}))
+    print(f"load average {os.getloadavg()[0]:.1f} (2 cores)")
+    for method, widgets in cases:
+        for key, value in widgets.items():  # the method's widgets, set before it is first drawn
+            at.session_state[key] = value
+        at.selectbox(key="repr_0_method").set_value(method)
+        t = time.perf_counter()
+        at.run()
+        cold = time.perf_counter() - t
+        t = time.perf_counter()
+        at.run()
+        warm = time.perf_counter() - t
+        shown = [m.value for m in at.metric] if at.metric else []
+        print(f"  {method} {widgets or ''}: {cold:.2f} s (cold), {warm:.2f} s (cached); errors {[e.value for e in at.error]}"
+              f"; metrics {shown[:1]}")
+    print(f"load average {os.getloadavg()[0]:.1f}")
+
+
+if __name__ == "__main__":
+    main()
