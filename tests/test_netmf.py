@@ -87,3 +87,12 @@ def test_states_without_edges_get_zero_rows_and_too_many_states_are_refused():
     assert 0 < zero.sum() < mdp.n_states - 1
     with pytest.raises(InputError):
         FeatureSpec.of("netmf", 4, window=0)
+
+
+def test_features_are_nested_in_d_and_the_seed_changes_nothing_on_the_true_graph():
+    mdp = load_env("two-room")
+    big = compute_features(mdp, FeatureSpec.of("netmf", 20, 0))
+    for d in (3, 9):
+        small = compute_features(mdp, FeatureSpec.of("netmf", d, 0))
+        np.testing.assert_allclose(big[:, :d], small, atol=1e-9)
+        np.testing.assert_allclose(compute_features(mdp, FeatureSpec.of("netmf", d, 5)), small, atol=1e-9)

@@ -187,5 +187,6 @@ NETMF = register(Method(
                 "the eq.-4.5 walk, then a truncated SVD (Qiu et al. 2018).",
     build=netmf_features,
     uses_data=True,
+    nested=True,  # the top-d singular triplets are the first d of the top D
     params=NETMF_PARAMS + GRAPH_PARAMS,
 ))
