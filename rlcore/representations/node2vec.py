@@ -50,7 +50,7 @@ SKIPGRAM_PARAMS = (
           "(word2vec's per-pair SGD, one thread; the engine of the recorded studies).", str,
           choices=("counts", "gensim")),
     Param("steps", 50, "Full-batch gradient steps of the 'counts' engine (the 'gensim' engine ignores it).",
-          int, low=1, high=1000),
+          int, low=1, high=500),
     Param("window", 3, "Skip-gram context window: states up to this many steps apart in a walk are "
           "neighbours (§5.1: 3).", int, low=1, high=50),
     Param("epochs", 10, "Passes of the 'gensim' engine over the walks (the 'counts' engine ignores it).",
