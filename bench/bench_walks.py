@@ -1,6 +1,6 @@
 """Benchmark: our node2vec walks and node2vec end to end against PecanPy 2.0.9 (+ gensim).
 
-Run: ``/work/venv/bin/python bench/bench_walks.py [--quick]``.
+Run: ``/work/.venv/bin/python bench/bench_walks.py [--quick | --end-to-end] [--repeats N]``.
 
 PecanPy pins numpy < 2, so it lives in its own virtual environment (never in
 requirements.txt)::
@@ -22,8 +22,9 @@ Figures printed:
    ``walk_length`` counts steps, ours nodes, so PecanPy gets L - 1.
 2. node2vec end to end (walks + skip-gram; 10 walks x 80 nodes, d = 64, window 10, one
    epoch, 5 negatives, p = 1, q = 4) on the 100x50 three-room: ours (one gensim worker,
-   deterministic) vs PecanPy + gensim with 1 and with 2 workers, cold and warm; then the same
-   spec with node2vec's count-based engine (``engine="counts"``) and NetMF (its exact matrix).
+   deterministic; the pieces, then ``compute_features``) vs PecanPy + gensim with 1 and with 2
+   workers, ``--repeats`` runs each; then the same spec with node2vec's count-based engine
+   (``engine="counts"``) and NetMF (its exact matrix).  Wall and CPU seconds of each.
 3. node2vec and struc2vec on four-room at their default settings.
 
 The machine's 2 cores are shared with other sessions: run twice and compare.
@@ -55,7 +56,7 @@ from rlcore.walks import WalkGraph, node2vec_walks  # noqa: E402
 PECANPY_PYTHON = os.environ.get("PECANPY_PYTHON", "/work/bench-venv/bin/python")
 P, Q = 1.0, 4.0
 
-# Runs inside the PecanPy venv: argv = edge file, mode, p, q, num_walks, steps, [dim window epochs].
+# Runs inside the PecanPy venv: argv = edge file, mode, p, q, num_walks, steps, [dim window epochs repeats].
 PECANPY_SCRIPT = r"""
 import json, sys, time
 import numpy as np
@@ -90,14 +91,14 @@ if mode == "walks":
     out["walks"] = len(walks)
 else:
     from gensim.models import Word2Vec
-    dim, window, epochs = int(sys.argv[7]), int(sys.argv[8]), int(sys.argv[9])
-    for run in ("cold", "warm"):
-        t = time.perf_counter(); walks = g.simulate_walks(num_walks, steps); tw = time.perf_counter() - t
-        out[f"{run}_walks_s"] = tw
+    dim, window, epochs, repeats = int(sys.argv[7]), int(sys.argv[8]), int(sys.argv[9]), int(sys.argv[10])
+    for run in range(repeats):
+        t, c = time.perf_counter(), time.process_time(); walks = g.simulate_walks(num_walks, steps)
+        out[f"{run}_walks_s"], out[f"{run}_walks_cpu"] = time.perf_counter() - t, time.process_time() - c
         for workers in (1, 2):
-            t = time.perf_counter()
+            t, c = time.perf_counter(), time.process_time()
             Word2Vec(walks, vector_size=dim, window=window, min_count=0, sg=1, workers=workers, epochs=epochs, seed=0)
-            out[f"{run}_w2v_{workers}w_s"] = time.perf_counter() - t
+            out[f"{run}_w2v_{workers}w_s"], out[f"{run}_w2v_{workers}w_cpu"] = time.perf_counter() - t, time.process_time() - c
 print(json.dumps(out))
 """
 
@@ -167,48 +168,47 @@ def bench_walks(rows: int, cols: int, num_walks: int, length: int) -> None:
         print(f"  ratio ours / PecanPy: {ours / kernel:.1f}x its kernel, {ours / sim:.1f}x its simulate_walks")
 
 
+def timed(fn, *args, **kwargs):
+    """``(result, wall seconds, CPU seconds of this process)``: CPU time is less at the mercy of
+    other sessions on the shared cores than wall time (every engine timed here is single-threaded)."""
+    wall, cpu = time.perf_counter(), time.process_time()
+    out = fn(*args, **kwargs)
+    return out, time.perf_counter() - wall, time.process_time() - cpu
+
+
 def bench_end_to_end(num_walks: int = 10, length: int = 80, dim: int = 64, window: int = 10,
-                     epochs: int = 1, negative: int = 5) -> None:
+                     epochs: int = 1, negative: int = 5, repeats: int = 2) -> None:
     mdp = load_env("three-room")
     W = ground_truth_graph(mdp)
     print(f"\n== node2vec end to end: three-room ({mdp.n_states} states), {num_walks} walks x {length}, "
-          f"d = {dim}, window {window}, {epochs} epoch, p = {P}, q = {Q}")
+          f"d = {dim}, window {window}, {epochs} epoch, p = {P}, q = {Q}  (wall s / CPU s)")
     spec = FeatureSpec.of("node2vec", dim, 0, p=P, q=Q, num_walks=num_walks, walk_length=length,
                           window=window, epochs=epochs, negative=negative)
     print(f"  load average before: {os.getloadavg()[0]:.1f}")
-    for run in ("cold", "warm"):
+    for run in range(repeats):
         rng = np.random.default_rng(0)
-        t = time.perf_counter()
-        walks = node2vec_walks(W, num_walks, length, P, Q, rng)
-        tw = time.perf_counter() - t
-        skipgram_embedding(walks, mdp.n_states, dim, window, epochs, negative, rng)
-        total = time.perf_counter() - t
-        t = time.perf_counter()
-        compute_features(mdp, spec)
-        print(f"  ours ({run}): walks {tw:.2f} s + skip-gram {total - tw:.2f} s = {total:.2f} s; "
-              f"compute_features {time.perf_counter() - t:.2f} s")
+        walks, tw, cw = timed(node2vec_walks, W, num_walks, length, P, Q, rng)
+        _, ts, cs = timed(skipgram_embedding, walks, mdp.n_states, dim, window, epochs, negative, rng)
+        _, tf, cf = timed(compute_features, mdp, spec)
+        print(f"  ours, gensim engine (run {run + 1}): walks {tw:.2f} / {cw:.2f} + skip-gram {ts:.2f} / {cs:.2f} "
+              f"= {tw + ts:.2f} / {cw + cs:.2f}; compute_features {tf:.2f} / {cf:.2f}")
     # The same spec trained by the count-based engine, then NetMF (the exact matrix it factorises).
-    for name, other in (("node2vec engine='counts'", spec.kwargs | {"engine": "counts"}),
-                        ("netmf", None)):
-        if other is None:
-            other_spec = FeatureSpec.of("netmf", dim, 0, p=P, q=Q, walk_length=length, window=window,
-                                        negative=negative)
-        else:
-            other_spec = FeatureSpec.of("node2vec", dim, 0, **other)
-        times = []
-        for _ in range(2):
-            t = time.perf_counter()
-            compute_features(mdp, other_spec)
-            times.append(time.perf_counter() - t)
-        print(f"  {name}: compute_features {times[0]:.2f} s cold, {times[1]:.2f} s warm")
-    print(f"  load average after: {os.getloadavg()[0]:.1f}")
-    pec = run_pecanpy(W, "embed", P, Q, num_walks, length - 1, dim, window, epochs)
+    others = (("node2vec, engine 'counts'", FeatureSpec.of("node2vec", dim, 0, **(spec.kwargs | {"engine": "counts"}))),
+              ("netmf", FeatureSpec.of("netmf", dim, 0, p=P, q=Q, walk_length=length, window=window,
+                                       negative=negative)))
+    for name, other in others:
+        for run in range(repeats):
+            _, tf, cf = timed(compute_features, mdp, other)
+            print(f"  {name} (run {run + 1}): compute_features {tf:.2f} / {cf:.2f}")
+    print(f"  load average after ours: {os.getloadavg()[0]:.1f}")
+    pec = run_pecanpy(W, "embed", P, Q, num_walks, length - 1, dim, window, epochs, repeats)
     if pec:
-        for run in ("cold", "warm"):
-            w = pec[f"{run}_walks_s"]
-            print(f"  PecanPy + gensim ({run}): walks {w:.2f} s + Word2Vec 1 worker "
-                  f"{pec[f'{run}_w2v_1w_s']:.2f} s = {w + pec[f'{run}_w2v_1w_s']:.2f} s; "
-                  f"with 2 workers {w + pec[f'{run}_w2v_2w_s']:.2f} s")
+        for run in range(repeats):
+            w, cw = pec[f"{run}_walks_s"], pec[f"{run}_walks_cpu"]
+            g, cg = pec[f"{run}_w2v_1w_s"], pec[f"{run}_w2v_1w_cpu"]
+            print(f"  PecanPy + gensim (run {run + 1}): walks {w:.2f} / {cw:.2f} (2 workers) + Word2Vec 1 worker "
+                  f"{g:.2f} / {cg:.2f} = {w + g:.2f} / {cw + cg:.2f}; with 2 workers {w + pec[f'{run}_w2v_2w_s']:.2f} wall")
+        print(f"  load average after PecanPy: {os.getloadavg()[0]:.1f}")
 
 
 def bench_four_room() -> None:
@@ -227,14 +227,15 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--quick", action="store_true", help="only the 5,000-cell grid and four-room")
     parser.add_argument("--end-to-end", action="store_true", help="only the three-room end to end")
+    parser.add_argument("--repeats", type=int, default=2, help="runs of each end-to-end case")
     args = parser.parse_args()
     if args.end_to_end:
-        bench_end_to_end()
+        bench_end_to_end(repeats=args.repeats)
         return
     bench_walks(50, 100, 10, 80)
     if not args.quick:
         bench_walks(250, 400, 1, 80)
-        bench_end_to_end()
+        bench_end_to_end(repeats=args.repeats)
     bench_four_room()
 
 
