@@ -44,7 +44,7 @@ DASHES = ("solid", "dash", "dot", "dashdot")
 METHOD_COLOURS = {
     "pvf": "#0072B2", "node2vec": "#D55E00", "krylov": "#009E73", "graphwave": "#E69F00",
     "sr": "#CC79A7", "bebf": "#56B4E9", "onehot": "#000000", "random": "#999999",
-    "state2vec": "#882255", "struc2vec": "#999933", "vgae": "#332288",
+    "state2vec": "#882255", "struc2vec": "#999933", "vgae": "#332288", "netmf": "#AA4499",
 }
 #: Spread below which a quantity counts as constant, relative to max(1, its magnitude).
 CONSTANT_TOL = 1e-9
