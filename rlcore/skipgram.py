@@ -114,21 +114,19 @@ def cooccurrence_counts(walks: np.ndarray, n_nodes: int, window: int, sample: fl
     walks = np.asarray(walks, dtype=np.int64)
     tokens = np.bincount(walks.ravel(), minlength=n_nodes).astype(float)
     keep = keep_probability(tokens / max(tokens.sum(), 1.0), sample)
-    pairs = {}
-    for r, weight in enumerate(window_weights(window)[: max(walks.shape[1] - 1, 0)], start=1):
-        keys = (walks[:, :-r] * n_nodes + walks[:, r:]).ravel()
-        pairs[weight] = keys
+    dense = n_nodes * n_nodes <= DENSE_COUNTS_LIMIT
+    total = np.zeros(n_nodes * n_nodes) if dense else None
     C = sp.csr_matrix((n_nodes, n_nodes))
-    if n_nodes * n_nodes <= DENSE_COUNTS_LIMIT:
-        total = np.zeros(n_nodes * n_nodes)
-        for weight, keys in pairs.items():
+    for r, weight in enumerate(window_weights(window)[: max(walks.shape[1] - 1, 0)], start=1):
+        keys = (walks[:, :-r] * n_nodes + walks[:, r:]).ravel()  # j r steps after i: key i n + j
+        if dense:
             total += weight * np.bincount(keys, minlength=total.size)
-        keys = np.flatnonzero(total)
-        C = sp.csr_matrix((total[keys], (keys // n_nodes, keys % n_nodes)), shape=(n_nodes, n_nodes))
-    else:
-        for weight, keys in pairs.items():
+        else:
             keys, times = np.unique(keys, return_counts=True)
             C = C + sp.csr_matrix((weight * times, (keys // n_nodes, keys % n_nodes)), shape=(n_nodes, n_nodes))
+    if dense:
+        keys = np.flatnonzero(total)
+        C = sp.csr_matrix((total[keys], (keys // n_nodes, keys % n_nodes)), shape=(n_nodes, n_nodes))
     C = sp.csr_matrix(C + C.T)  # a context r steps after i, or before
     C = sp.csr_matrix(sp.diags(keep) @ C @ sp.diags(keep))
     C.eliminate_zeros()

@@ -99,3 +99,13 @@ def test_count_engine_places_co_occurring_nodes_together_and_unseen_nodes_at_zer
     cos = unit @ unit.T
     same = np.equal.outer(np.arange(6) < 3, np.arange(6) < 3)
     assert cos[same & ~np.eye(6, dtype=bool)].min() > cos[~same].max()
+
+
+def test_pair_counts_of_large_graphs_tallied_by_sorting_equal_the_dense_tally(monkeypatch):
+    import rlcore.skipgram as skipgram
+
+    walks = np.random.default_rng(0).integers(0, 30, (50, 12))
+    dense, _ = skipgram.cooccurrence_counts(walks, 30, 4)
+    monkeypatch.setattr(skipgram, "DENSE_COUNTS_LIMIT", 0)
+    by_sorting, _ = skipgram.cooccurrence_counts(walks, 30, 4)
+    np.testing.assert_allclose(by_sorting.toarray(), dense.toarray())
