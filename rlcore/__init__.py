@@ -38,7 +38,7 @@ from .representations.pvf import fix_signs, smallest_eigenpairs
 from .representations.state2vec import corpus_from_transitions, corpus_from_walks, expected_loss, state_action_embeddings, train_state2vec
 from .representations.successor import successor_matrix
 from .representations.vgae import loss_and_gradients, train_vgae
-from .skipgram import skipgram_embedding
+from .skipgram import cooccurrence_counts, sgns_from_counts, skipgram_embedding
 from .sweep import grid, run_sweep
 from .walks import WalkGraph, check_walk_params, node2vec_walks
 from .sampling import TransitionTable, Transitions, episodes, random_walks, sample_actions
