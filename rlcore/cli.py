@@ -8,6 +8,7 @@ whatever modules that package holds.
 from __future__ import annotations
 
 import argparse
+import functools
 import json
 import os
 import sys
@@ -36,6 +37,12 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+@functools.lru_cache(maxsize=1)
+def _parser() -> argparse.ArgumentParser:
+    """The parser, built once per process (~50 ms: every command's flags); parsing leaves it as it was."""
+    return build_parser()
+
+
 def _jsonable(obj):
     if isinstance(obj, np.ndarray):
         return obj.tolist()
@@ -48,7 +55,7 @@ def _jsonable(obj):
 
 def main(argv: list[str] | None = None) -> int:
     try:
-        args = build_parser().parse_args(argv)
+        args = _parser().parse_args(argv)
         result = args.run(args)
     except InputError as err:
         print(f"error: {err}", file=sys.stderr)

@@ -164,6 +164,20 @@ def open_world_mdp(size: int = 10, reward_prob: float = 0.2, gamma: float = 1.0)
     )
 
 
+#: Measured cost of building the multi-chain, per state (``m n + 3`` of them): Python lists of
+#: the transitions and labels, then the sparse arrays (tracemalloc peak ~385 B, ~20 us on the
+#: loaded 2-core machine; tests/test_credit_estimates.py).
+MULTICHAIN_STATE_BYTES = 400
+MULTICHAIN_STATE_SECONDS = 25e-6
+
+
+def multichain_mdp_cost(m: int, n: int) -> tuple[int, float, int]:
+    """``(n_states, seconds, peak bytes)`` of :func:`multichain_mdp` from ``m`` and ``n``,
+    before it is built: ``S = m n + 3`` (start, the chains, bottleneck, end), linear in ``S``."""
+    S = int(m) * int(n) + 3
+    return S, S * MULTICHAIN_STATE_SECONDS, S * MULTICHAIN_STATE_BYTES
+
+
 def multichain_mdp(m: int = 4, n: int = 4, gamma: float = 1.0) -> FiniteMDP:
     """The multi-chain of §6.4.2 (Fig 6.3).
 

@@ -7,6 +7,10 @@ of ``--bin`` frames, per learning rate as the mean over seeds and its standard e
 without it the command says so and exits with status 2.
 """
 
+import math
+import pickle
+from pathlib import Path
+
 import numpy as np
 
 from ..deep.config import GAME_NAMES, TRANSFORMS, algo_config, check_lrs, require_jax
@@ -15,6 +19,8 @@ from ..errors import InputError
 NAME = "deep"
 HELP = "deep Q(lambda) / QET(lambda) on a MinAtar game (JAX): learning curves as JSON"
 MAX_RUN_FRAMES = 50_000_000        # frames x seeds x learning rates
+#: What :func:`rlcore.deep.runner.save_checkpoint` writes.
+CHECKPOINT_KEYS = {"config", "lrs", "seeds", "bin_frames", "carry", "returns", "episodes"}
 
 
 def add_arguments(p):
@@ -45,20 +51,43 @@ def curves_json(curves, lrs) -> dict:
             "episodes": curves.episodes.sum(axis=-1).astype(int).tolist()}
 
 
+def _check_checkpoint(path: str | None) -> None:
+    """A checkpoint that exists must be a readable pickle (the runner resumes from it)."""
+    if path is None or not Path(path).exists():
+        return
+    if not Path(path).is_file():
+        raise InputError(f"The checkpoint {path} is not a file.")
+    try:
+        with open(path, "rb") as f:
+            state = pickle.load(f)
+    except OSError as err:
+        raise InputError(f"Cannot read the checkpoint {path}: {err.strerror}.") from None
+    except Exception:           # whatever unpickling bytes that are not a checkpoint raises
+        raise InputError(f"{path} is not a checkpoint of this command (remove it to start afresh).") from None
+    if not isinstance(state, dict) or not CHECKPOINT_KEYS <= set(state):
+        raise InputError(f"{path} is not a checkpoint of this command (remove it to start afresh).")
+
+
 def run(args):
-    require_jax()
+    # Every flag is checked before JAX is imported (seconds) or a run compiled.
     for name, low in (("frames", 1), ("seeds", 1)):
         if getattr(args, name) < low:
             raise InputError(f"--{name} must be at least {low}, got {getattr(args, name)}.")
     if args.seed < 0:
         raise InputError("The seed must be non-negative.")
     lrs = check_lrs(args.lr)
+    if not (math.isfinite(args.beta) and 0.0 < args.beta <= 1.0):
+        raise InputError(f"--beta, the expected-trace step size, must be in (0, 1]; got {args.beta}.")
     if args.frames * args.seeds * len(lrs) > MAX_RUN_FRAMES:
         raise InputError(f"frames x seeds x learning rates is limited to {MAX_RUN_FRAMES:,} here.")
+    if args.bin is not None and not 1 <= args.bin <= args.frames:
+        raise InputError(f"--bin must be between 1 and --frames ({args.frames}), got {args.bin}.")
     bin_frames = args.bin or max(1, args.frames // 50)
     if args.frames % bin_frames:
         raise InputError(f"--frames ({args.frames}) must be a multiple of --bin ({bin_frames}).")
     cfg = algo_config(args.algo, args.game, lam=args.lam, beta=args.beta, expected_transform=args.expected_transform)
+    _check_checkpoint(args.checkpoint)         # numpy arrays only: no JAX needed to read it
+    require_jax()
     from ..deep.runner import train
 
     seeds = range(args.seed, args.seed + args.seeds)

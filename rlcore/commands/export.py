@@ -20,7 +20,7 @@ from pathlib import Path
 
 from ..environments import PRESETS, load_env
 from ..errors import InputError
-from ..export import FORMATS, figure_csv, figure_image, read_settings
+from ..export import FORMATS, MAX_SETTINGS_BYTES, figure_csv, figure_image, image_size, read_settings
 
 NAME = "export"
 HELP = "recompute a view from the app's settings file (JSON) and write its figure as PNG, SVG or CSV"
@@ -108,7 +108,8 @@ def view_figure(view, figure: str | None = None):
 def run(args):
     path = Path(args.settings)
     try:
-        raw = path.read_bytes()
+        with open(path, "rb") as f:         # at most one byte past the limit: /dev/zero never ends
+            raw = f.read(MAX_SETTINGS_BYTES + 1)
     except OSError as err:
         raise InputError(f"Cannot read the settings file {args.settings}: {err.strerror}.") from None
     view = read_settings(raw)
@@ -116,6 +117,11 @@ def run(args):
     fmt = out.suffix.lower().lstrip(".")
     if fmt not in FORMATS + ("csv",):
         raise InputError(f"--out must end in .png, .svg or .csv, not {out.name!r}.")
+    # The image's size is checked before the figure is computed (0 is not "the default").
+    for name in ("width", "height"):
+        if getattr(args, name) is not None and getattr(args, name) < 1:
+            raise InputError(f"--{name} must be a positive number of pixels, got {getattr(args, name)}.")
+    image_size(args.width, args.height, args.scale)
     key, fig = view_figure(view, args.figure)
     data = (figure_csv(fig).encode("utf-8") if fmt == "csv" else
             figure_image(fig, fmt, width=args.width, height=args.height, scale=args.scale))

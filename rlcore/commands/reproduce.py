@@ -28,17 +28,20 @@ def _plain(obj):
 
 
 def run(args):
+    if not args.list:
+        if not args.id:
+            raise InputError("Give a study id or --list.")
+        if args.seed < 0:
+            raise InputError("The seed must be non-negative.")
+        if Path(args.out).exists() and not Path(args.out).is_dir():
+            raise InputError(f"--out {args.out} is a file, not a folder.")
     # Imported here: the studies pull in scipy.stats and scikit-learn, which every other
     # command would otherwise pay for at start-up.
     from ..studies import STUDIES, get_study
 
     if args.list:
         return {"studies": [{"id": s.id, "title": s.title} for s in STUDIES.values()]}
-    if not args.id:
-        raise InputError("Give a study id or --list.")
     study = get_study(args.id)
-    if args.seed < 0:
-        raise InputError("The seed must be non-negative.")
     data = study.run(quick=args.quick, seed=args.seed)
     out = Path(args.out)
     try:

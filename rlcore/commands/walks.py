@@ -3,6 +3,9 @@
 Prints ``{"states": [...], "walks": [[i, ...], ...]}``: ``num_walks`` rounds of one walk
 of ``walk_length`` states from every state, as indices into ``states``.  A state without
 edges (isolated on the estimated graph) gives a walk that stays where it is.
+``--p``, ``--q``, ``--num-walks`` and ``--walk-length`` are checked by node2vec's registered
+parameters (:data:`rlcore.representations.node2vec.WALK_PARAMS`), and the output's size by
+:func:`walks_cost` against the CLI's budget before any walk is drawn.
 """
 
 import numpy as np
@@ -11,12 +14,25 @@ from ..errors import InputError
 from ..representations.common import GRAPH_PARAMS, state_graph
 from ..representations.node2vec import WALK_PARAMS
 from ..walks import check_walk_params, node2vec_walks
-from ._shared import add_env_arguments, load, states_json
+from ._shared import add_env_arguments, check_budget, load, states_json
 
 NAME = "walks"
 HELP = "node2vec's biased random walks (eq. 4.5) from every state, as state indices"
 
 _DEFAULTS = {p.name: p.default for p in WALK_PARAMS + GRAPH_PARAMS}
+_CHECKS = {p.name: p for p in WALK_PARAMS}
+#: Measured cost of one state of the output (walks drawn, listed and written as JSON): tracemalloc
+#: peak ~50 B, ~6.5 us on the loaded 2-core machine (three-room, 3.6 M entries;
+#: tests/test_credit_estimates.py checks the bytes at small size).
+ENTRY_BYTES = 56
+ENTRY_SECONDS = 7e-6
+
+
+def walks_cost(n_states: int, num_walks: int, walk_length: int) -> tuple[float, int]:
+    """Estimated ``(seconds, bytes)`` of the command: ``num_walks * n_states`` walks of
+    ``walk_length`` states, :data:`ENTRY_SECONDS` and :data:`ENTRY_BYTES` each."""
+    entries = float(n_states) * num_walks * walk_length
+    return entries * ENTRY_SECONDS, int(min(entries * ENTRY_BYTES, 2.0**62))
 
 
 def add_arguments(p):
@@ -35,10 +51,15 @@ def add_arguments(p):
 
 
 def run(args):
+    for name in ("p", "q", "num_walks", "walk_length"):
+        _CHECKS[name].check(getattr(args, name))
     check_walk_params(args.p, args.q, args.num_walks, args.walk_length)
     if args.seed < 0:
         raise InputError(f"The seed must be a non-negative whole number, got {args.seed}.")
     mdp = load(args)
+    check_budget(f"{args.num_walks} walks of {args.walk_length} states from each of {mdp.n_states:,} states",
+                 *walks_cost(mdp.n_states, args.num_walks, args.walk_length),
+                 "use fewer or shorter walks (--num-walks, --walk-length)")
     rng = np.random.default_rng(args.seed)
     graph = state_graph(mdp, {**_DEFAULTS, "graph": args.graph}, rng)
     walks = node2vec_walks(graph, args.num_walks, args.walk_length, args.p, args.q, rng)

@@ -7,6 +7,10 @@ Episodes start from ``mdp.start_distribution()`` and end on reaching a terminal 
 or after ``max_steps`` transitions (then truncated: the last transition bootstraps as
 usual and the next episode resets the traces).  The episodes come from
 :func:`rlcore.sampling.episodes` (vectorised over episodes), one Generator per seed.
+
+:func:`sample_streams_cost` estimates the seconds and bytes of :func:`sample_streams` from
+its inputs, before anything is sampled (the sampler's dense buffer is
+``max_steps x n_episodes``, so a long cap costs memory even when episodes are short).
 """
 
 from __future__ import annotations
@@ -15,9 +19,26 @@ from dataclasses import dataclass
 
 import numpy as np
 
+import scipy.sparse as sp
+import scipy.sparse.linalg as spla
+
 from ..errors import InputError
 from ..mdp import FiniteMDP
 from ..sampling import episodes
+
+#: Bytes of the sampler's buffer per (episode, step) slot: :func:`rlcore.sampling.episodes` holds
+#: a dense ``max_steps x 5 x n_episodes`` float64 array and a ``max_steps x n_episodes`` bool mask
+#: while it samples one seed (numpy asks for all of it up front).
+SAMPLER_SLOT_BYTES = 5 * 8 + 1
+#: Bytes per sampled transition and seed: the seed's ``Transitions`` (six 8-byte arrays, kept for
+#: every seed until the streams are built), the streams (``s, r, s_next, discount, episode``: 8
+#: each, ``first, last, active``: 1 each) and the float64 ``s, s_next`` they are built from.
+TRANSITION_BYTES = 6 * 8 + 5 * 8 + 3 + 2 * 8
+#: Measured sampler seconds (the 2-core machine under load, tests/test_credit_estimates.py and
+#: bench/bench_estimates.py): per step of the vectorised loop ``a + b * n_episodes`` (one seed),
+#: and per slot of the dense buffer (zero-filled and gathered at the end).
+SAMPLER_STEP_SECONDS = (200e-6, 50e-9)
+SAMPLER_SLOT_SECONDS = 80e-9
 
 
 @dataclass(frozen=True, eq=False)
@@ -69,3 +90,40 @@ def sample_streams(mdp: FiniteMDP, n_episodes: int, rngs: list[np.random.Generat
         out["s"][i, L:] = out["s_next"][i, L:] = tr.s_next[-1]
     return EpisodeStreams(out["s"].astype(int), out["r"], out["s_next"].astype(int), out["discount"],
                           flags["first"], flags["last"], flags["active"], episode)
+
+
+def expected_episode_length(mdp: FiniteMDP, policy: np.ndarray | None = None, max_steps: int = 1000) -> float:
+    """``min(E[T], max_steps)`` with ``T`` the steps from the start distribution to a terminal state
+    under ``policy``: ``t = 1 + M_pi t`` (``M_pi`` the continuing transitions, as in
+    :func:`rlcore.solvers.policy_evaluation` with reward 1 and gamma 1), ``E[T] = mu_0 . t``.
+    An upper bound of the mean length of a capped episode (``E[min(T, M)] <= min(E[T], M)``);
+    ``max_steps`` when some state cannot reach a terminal one."""
+    pi = mdp.uniform_policy() if policy is None else np.asarray(policy, dtype=float)
+    A = sp.identity(mdp.n_states, format="csc") - sp.csc_matrix(mdp.continuing_matrix(pi))
+    with np.errstate(all="ignore"):
+        try:
+            t = np.asarray(spla.spsolve(A, np.ones(mdp.n_states)), dtype=float).ravel()
+        except (RuntimeError, ValueError):        # singular: a closed class without a terminal
+            return float(max_steps)
+        mean = float(mdp.start_distribution() @ t)
+    if not np.all(np.isfinite(t)) or np.any(t < 0) or not np.isfinite(mean):
+        return float(max_steps)
+    return float(min(max(mean, 1.0), max_steps))
+
+
+def sample_streams_cost(n_episodes: int, n_seeds: int, max_steps: int,
+                        mean_length: float | None = None) -> tuple[float, int]:
+    """Estimated ``(seconds, peak bytes)`` of :func:`sample_streams`.
+
+    Memory: one seed's dense buffer (``SAMPLER_SLOT_BYTES * max_steps * n_episodes``) plus
+    :data:`TRANSITION_BYTES` per transition of every seed, ``n_episodes * mean_length`` per seed
+    (``mean_length`` from :func:`expected_episode_length`; ``max_steps``, the worst case, if not
+    given).  Time: the vectorised loop runs until the longest episode ends, at most ``max_steps``
+    steps per seed (bounded above by that), and every seed fills and gathers its buffer.
+    """
+    length = float(max_steps if mean_length is None else min(mean_length, max_steps))
+    slots = float(max_steps) * float(n_episodes)
+    a, b = SAMPLER_STEP_SECONDS
+    seconds = n_seeds * (max_steps * (a + b * n_episodes) + slots * SAMPLER_SLOT_SECONDS)
+    memory = SAMPLER_SLOT_BYTES * slots + TRANSITION_BYTES * n_seeds * n_episodes * length
+    return float(seconds), int(min(memory, 2.0**62))

@@ -41,6 +41,12 @@ that the offsets follow ``w_k / Z`` and that ``-J`` falls over training.
 the terminal state ends its trajectory, paired with an action drawn from the policy,
 and the restarted walk is a new trajectory (no neighbours across the reset).
 
+**Work** is bounded before it is done: per-parameter bounds do not cap the product
+walks x length x samples x epochs x (1 + negative) x d, so :func:`state2vec_cost` estimates
+the seconds and bytes of a training from the corpus size and the settings, and
+:func:`check_state2vec_budget` refuses (InputError, the estimate in the message) what exceeds
+:data:`BUDGET_SECONDS` or :data:`BUDGET_BYTES`, for the app and the CLI alike.
+
 **State features** (for value fitting): ``phi(s) = sum_a pi(a|s) Phi(s, a)`` over the
 pairs that occur in the data, ``pi`` renormalised over them (the features of
 ``V_pi(s) = sum_a pi(a|s) Q_pi(s, a)`` under the sampling policy); a state that never
@@ -72,6 +78,19 @@ MIN_BATCH = 256
 MIN_LR_FRACTION = 1e-4
 NOISE_POWER = 0.75
 TABLE_SIZE = 1 << 20
+
+#: Measured seconds per sampled pair, ``a + b * (1 + negative) * dim`` (the loaded 2-core machine:
+#: four-room, 300 walks x 100 steps, 5 samples x 5 epochs: 8.2 us per pair at d = 10, 17 us at
+#: d = 100; tests/test_credit_estimates.py, bench/bench_estimates.py).
+PAIR_SECONDS = (7e-6, 16e-9)
+#: Bytes per pair kept for training (centre and context tokens, int64, every epoch drawn up front)
+#: and per pair while one epoch is drawn (positions, offsets, uniforms, masks, gathers).
+PAIR_BYTES = 16
+DRAW_BYTES = 72
+#: One training's budget (the README's limits table): the thesis's §5.4 settings (300 walks of
+#: 100 steps, 5 epochs) at d = 200 on the largest maze fit; a request that does not is refused.
+BUDGET_SECONDS = 60.0
+BUDGET_BYTES = 2**30
 
 
 @dataclass(frozen=True, eq=False)
@@ -176,6 +195,37 @@ def sample_pairs(corpus: Corpus, weights: np.ndarray, samples: int,
     return corpus.tokens[centres], corpus.tokens[centres + offsets], offsets
 
 
+def state2vec_cost(n_tokens: int, vocabulary: int, dim: int, negative: int = 5, samples: int = 5,
+                   epochs: int = 5, track_loss: bool = False) -> tuple[float, int]:
+    """Estimated ``(seconds, peak bytes)`` of :func:`train_state2vec` on a corpus of ``n_tokens``.
+
+    ``P = n_tokens * samples`` pairs per epoch at most (offsets past a trajectory's end are
+    dropped): seconds ``epochs * P * (a + b * (1 + negative) * dim)`` (:data:`PAIR_SECONDS`);
+    bytes ``epochs * P * PAIR_BYTES + P * DRAW_BYTES`` plus the unigram table (int64,
+    :data:`TABLE_SIZE`), the two ``V x dim`` float32 embeddings, one batch's gathered context
+    vectors and, with ``track_loss``, the ``V x V`` score matrices."""
+    pairs = float(n_tokens) * samples
+    a, b = PAIR_SECONDS
+    seconds = epochs * pairs * (a + b * (1 + negative) * dim)
+    batch = BATCH * (1 + negative) * (2 * 4 * dim + 4 * 8)
+    memory = (epochs * pairs * PAIR_BYTES + pairs * DRAW_BYTES + 8 * (TABLE_SIZE + vocabulary)
+              + 2 * 4 * vocabulary * dim + batch + (3 * 8 * float(vocabulary) ** 2 if track_loss else 0))
+    return float(seconds), int(min(memory, 2.0**62))
+
+
+def check_state2vec_budget(n_tokens: int, vocabulary: int, dim: int, negative: int = 5, samples: int = 5,
+                           epochs: int = 5, track_loss: bool = False) -> None:
+    """InputError, with the estimate, when :func:`state2vec_cost` exceeds the budget."""
+    seconds, memory = state2vec_cost(n_tokens, vocabulary, dim, negative, samples, epochs, track_loss)
+    if seconds <= BUDGET_SECONDS and memory <= BUDGET_BYTES:
+        return
+    raise InputError(
+        f"state2vec on {n_tokens:,} trajectory steps x {samples} samples x {epochs} epochs x "
+        f"{1 + negative} contexts at d = {dim} would take about {seconds:,.0f} s and {memory / 2**20:,.0f} MB, "
+        f"over its budget of {BUDGET_SECONDS:g} s and {BUDGET_BYTES / 2**20:,.0f} MB: use fewer or shorter "
+        "walks, fewer epochs, samples or negatives, or a smaller dimension.")
+
+
 def train_state2vec(corpus: Corpus, dim: int, rng: np.random.Generator, discount: float = 0.8,
                     horizon: int = 20, weighting: str = "discounted", negative: int = 5,
                     samples: int = 5, epochs: int = 5, lr: float = 0.025,
@@ -183,9 +233,11 @@ def train_state2vec(corpus: Corpus, dim: int, rng: np.random.Generator, discount
     """SGD with negative sampling on sampled pairs (module docstring).
 
     Returns ``(Phi, Phi', losses)``; with ``track_loss`` the exact :func:`expected_loss`
-    before training and after each epoch (``O(V^2 d)`` each), else ``[]``.
+    before training and after each epoch (``O(V^2 d)`` each), else ``[]``.  Refused
+    (:func:`check_state2vec_budget`) before any work when over the budget.
     """
     V = corpus.vocabulary
+    check_state2vec_budget(corpus.tokens.shape[0], V, dim, negative, samples, epochs, track_loss)
     weights = offset_weights(discount, horizon, weighting)
     noise = noise_distribution(corpus)
     # word2vec's unigram table: uniform draws from it follow ``noise`` to 1 / TABLE_SIZE.
@@ -235,6 +287,9 @@ def state_features_from_pairs(Phi: np.ndarray, corpus: Corpus, policy: np.ndarra
 def _train(mdp: FiniteMDP, dim: int, rng: np.random.Generator, params: dict,
            data: Transitions | None = None) -> tuple[np.ndarray, Corpus]:
     if data is None:
+        # The corpus has at least num_walks x walk_length tokens: refuse before sampling them.
+        check_state2vec_budget(params["num_walks"] * params["walk_length"], mdp.n_states * mdp.n_actions, dim,
+                               params["negative"], params["samples"], params["epochs"])
         corpus = corpus_from_walks(mdp, params["num_walks"], params["walk_length"], rng)
     else:
         corpus = corpus_from_transitions(mdp, data, rng)
