@@ -6,8 +6,10 @@ and finish within :data:`BOUND` seconds of CPU time (the machine is shared, so w
 time says more about the neighbours than about the command; a wall-clock guard of
 :data:`WALL_GUARD` seconds stops a hang).  Most rows run in-process through
 :func:`rlcore.cli.main` (a timer interrupts a row that runs past the guard); the rows that
-need a real process (``/dev/zero``, ``--help`` of every command) run as subprocesses, all
-at once, each one's CPU time taken from ``wait4``.
+need a real process (``/dev/zero``, whose reading would never end in-process either, and
+``--help`` through ``python -m rlcore``) run as subprocesses, all at once, each one's CPU time
+taken from ``wait4``; every command's ``--help`` also runs in-process (it exits 0 through
+``SystemExit``).
 """
 
 from __future__ import annotations
@@ -78,6 +80,7 @@ GRPI = ["grpi", "--maze", "two-room-small", "--method", "pvf", "--dim", "3", "--
 DEEP = ["deep", "--algo", "q", "--frames", "10", "--seeds", "1"]
 
 ROWS = [
+    *[[c, "--help"] for c in COMMANDS],   # argparse prints and exits 0 (SystemExit), as in a process
     # values: discount and policy
     *_float_rows(["values", "--maze", "two-room-small"], ["--gamma"]),
     ["values", "--maze", "two-room-small", "--gamma", "0"],
@@ -234,8 +237,9 @@ def test_hostile_invocation(argv, files):
             code = main(argv)
     except _OverTime:
         pytest.fail(f"still running after {WALL_GUARD:g} s")
-    except SystemExit as exit_:          # argparse's --help and --version only
-        code = exit_.code
+    except SystemExit as exit_:          # argparse's --help only
+        assert "--help" in argv and exit_.code == 0 and "usage:" in out.getvalue(), err.getvalue()[-2000:]
+        return
     finally:
         signal.setitimer(signal.ITIMER_REAL, 0)
         signal.signal(signal.SIGALRM, previous)
@@ -243,8 +247,8 @@ def test_hostile_invocation(argv, files):
 
 
 SUBPROCESS_ROWS = [
-    *[[c, "--help"] for c in COMMANDS],
     ["--help"],
+    ["features", "--help"],             # the README sends users there
     ["values", "--maze", "/dev/zero"],
     ["export", "--settings", "/dev/zero", "--out", "{out.csv}"],
 ]

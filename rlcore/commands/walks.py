@@ -26,13 +26,16 @@ _CHECKS = {p.name: p for p in WALK_PARAMS}
 #: tests/test_credit_estimates.py checks the bytes at small size).
 ENTRY_BYTES = 56
 ENTRY_SECONDS = 7e-6
+#: The command's fixed allocations (the environment, its graph and walk tables), bytes.
+BASE_BYTES = 2**20
 
 
 def walks_cost(n_states: int, num_walks: int, walk_length: int) -> tuple[float, int]:
     """Estimated ``(seconds, bytes)`` of the command: ``num_walks * n_states`` walks of
-    ``walk_length`` states, :data:`ENTRY_SECONDS` and :data:`ENTRY_BYTES` each."""
+    ``walk_length`` states, :data:`ENTRY_SECONDS` and :data:`ENTRY_BYTES` each, and
+    :data:`BASE_BYTES`."""
     entries = float(n_states) * num_walks * walk_length
-    return entries * ENTRY_SECONDS, int(min(entries * ENTRY_BYTES, 2.0**62))
+    return entries * ENTRY_SECONDS, int(min(BASE_BYTES + entries * ENTRY_BYTES, 2.0**62))
 
 
 def add_arguments(p):

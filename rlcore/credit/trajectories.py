@@ -39,6 +39,8 @@ TRANSITION_BYTES = 6 * 8 + 5 * 8 + 3 + 2 * 8
 #: and per slot of the dense buffer (zero-filled and gathered at the end).
 SAMPLER_STEP_SECONDS = (200e-6, 50e-9)
 SAMPLER_SLOT_SECONDS = 80e-9
+#: The sampler's fixed allocations (transition table, policy and start tables, generators), bytes.
+SAMPLER_BASE_BYTES = 2**18
 
 
 @dataclass(frozen=True, eq=False)
@@ -115,15 +117,18 @@ def sample_streams_cost(n_episodes: int, n_seeds: int, max_steps: int,
                         mean_length: float | None = None) -> tuple[float, int]:
     """Estimated ``(seconds, peak bytes)`` of :func:`sample_streams`.
 
-    Memory: one seed's dense buffer (``SAMPLER_SLOT_BYTES * max_steps * n_episodes``) plus
+    Memory: :data:`SAMPLER_BASE_BYTES`, one seed's dense buffer (``SAMPLER_SLOT_BYTES * max_steps * n_episodes``) plus
     :data:`TRANSITION_BYTES` per transition of every seed, ``n_episodes * mean_length`` per seed
     (``mean_length`` from :func:`expected_episode_length`; ``max_steps``, the worst case, if not
-    given).  Time: the vectorised loop runs until the longest episode ends, at most ``max_steps``
-    steps per seed (bounded above by that), and every seed fills and gathers its buffer.
+    given).  Time: the vectorised loop runs until the longest episode ends, about
+    ``mean_length * (1 + ln n_episodes)`` steps (the expected maximum of ``K`` exponential
+    lengths is the mean times ``H_K ~ ln K + 0.58``), at most ``max_steps``, and every seed fills
+    and gathers its buffer.
     """
     length = float(max_steps if mean_length is None else min(mean_length, max_steps))
+    longest = min(float(max_steps), length * (1.0 + np.log(max(1, n_episodes))))
     slots = float(max_steps) * float(n_episodes)
     a, b = SAMPLER_STEP_SECONDS
-    seconds = n_seeds * (max_steps * (a + b * n_episodes) + slots * SAMPLER_SLOT_SECONDS)
-    memory = SAMPLER_SLOT_BYTES * slots + TRANSITION_BYTES * n_seeds * n_episodes * length
+    seconds = n_seeds * (longest * (a + b * n_episodes) + slots * SAMPLER_SLOT_SECONDS)
+    memory = SAMPLER_BASE_BYTES + SAMPLER_SLOT_BYTES * slots + TRANSITION_BYTES * n_seeds * n_episodes * length
     return float(seconds), int(min(memory, 2.0**62))
