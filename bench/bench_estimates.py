@@ -1,0 +1,78 @@
+"""Work estimates against measured runs: estimated / measured seconds and bytes.
+
+For the credit command's run (sampling + learning, :func:`rlcore.commands.credit.credit_cost`),
+the sampler alone (:func:`rlcore.credit.trajectories.sample_streams_cost`), state2vec's training
+(:func:`rlcore.representations.state2vec.state2vec_cost`) and the multi-chain's construction
+(:func:`rlcore.environments.multichain_mdp_cost`), at sizes a few times larger than the tests'.
+Bytes are tracemalloc's peak (every numpy allocation); seconds are wall time without
+tracemalloc.  A ratio above 1 is an over-estimate (the safe side for a refusal).
+
+Usage: python bench/bench_estimates.py
+"""
+
+from __future__ import annotations
+
+import sys
+import time
+import tracemalloc
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent.parent
+sys.path.insert(0, str(ROOT))
+
+import numpy as np  # noqa: E402
+
+from rlcore.commands.credit import credit_cost  # noqa: E402
+from rlcore.credit import et, run_prediction, td  # noqa: E402
+from rlcore.credit.engine import seed_generators  # noqa: E402
+from rlcore.credit.schedules import Schedule  # noqa: E402
+from rlcore.credit.trajectories import expected_episode_length, sample_streams, sample_streams_cost  # noqa: E402
+from rlcore.environments import load_env, multichain_mdp, multichain_mdp_cost  # noqa: E402
+from rlcore.representations.state2vec import corpus_from_walks, state2vec_cost, train_state2vec  # noqa: E402
+
+
+def measure(fn):
+    start = time.perf_counter()
+    fn()
+    seconds = time.perf_counter() - start
+    tracemalloc.start()
+    fn()
+    peak = tracemalloc.get_traced_memory()[1]
+    tracemalloc.stop()
+    return seconds, peak
+
+
+def report(name, estimate, measured):
+    (es, eb), (ms, mb) = estimate, measured
+    print(f"{name:55s} time {es:8.2f} s est / {ms:8.2f} s = {es / ms:5.2f}   "
+          f"memory {eb / 2**20:8.1f} MB est / {mb / 2**20:8.1f} MB = {eb / mb:5.2f}", flush=True)
+
+
+def main():
+    alpha = Schedule("visits", 1.0, 0.5)
+    for env, algo, episodes, seeds in [("multichain", "td", 2000, 10), ("multichain", "et", 2000, 10),
+                                       ("two-room", "et", 100, 4), ("open-world", "td", 200, 10),
+                                       ("four-room", "td", 50, 4)]:
+        mdp = load_env(env)
+        config = td(0.9, alpha) if algo == "td" else et(0.9, alpha, 0.0)
+        mean = expected_episode_length(mdp, None, 1000)
+        report(f"credit {env} {algo} {episodes} episodes x {seeds} seeds",
+               credit_cost(algo, mdp.n_states, mdp.n_states, seeds, episodes, 1000, mean),
+               measure(lambda: run_prediction(mdp, [config], list(range(seeds)), episodes, max_steps=1000)))
+        report(f"  sampler alone",
+               sample_streams_cost(episodes, seeds, 1000, mean),
+               measure(lambda: sample_streams(mdp, episodes, seed_generators(range(seeds)), None, 1000)))
+    mdp = load_env("four-room")
+    for walks, length, dim, samples, epochs in [(300, 100, 100, 5, 5), (300, 100, 10, 5, 5), (100, 100, 50, 10, 2)]:
+        corpus = corpus_from_walks(mdp, walks, length, np.random.default_rng(0))
+        report(f"state2vec four-room {walks}x{length} d={dim} samples={samples} epochs={epochs}",
+               state2vec_cost(corpus.tokens.size, corpus.vocabulary, dim, 5, samples, epochs),
+               measure(lambda: train_state2vec(corpus, dim, np.random.default_rng(1), samples=samples,
+                                               epochs=epochs)))
+    for m, n in [(64, 64), (256, 64)]:
+        _, seconds, memory = multichain_mdp_cost(m, n)
+        report(f"multichain_mdp({m}, {n})", (seconds, memory), measure(lambda: multichain_mdp(m, n)))
+
+
+if __name__ == "__main__":
+    main()
