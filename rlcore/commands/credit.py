@@ -62,7 +62,7 @@ def add_arguments(p):
 
 #: Measured seconds of one step of :func:`rlcore.credit.run_prediction`'s batched learner,
 #: ``a + b * B * d`` for ``B`` runs on ``d`` weights (the loaded 2-core machine,
-#: tests/test_credit_estimates.py): TD(lambda) and ET(lambda, eta), whose expected-trace row is
+#: tests/test_work_estimates.py): TD(lambda) and ET(lambda, eta), whose expected-trace row is
 #: ``d`` wide per run.
 ENGINE_STEP_SECONDS = {"td": (300e-6, 10e-9), "et": (550e-6, 100e-9)}
 #: Bytes per transition and seed in the engine: visit counts, episode numbers and the alpha and

@@ -23,7 +23,7 @@ _DEFAULTS = {p.name: p.default for p in WALK_PARAMS + GRAPH_PARAMS}
 _CHECKS = {p.name: p for p in WALK_PARAMS}
 #: Measured cost of one state of the output (walks drawn, listed and written as JSON): tracemalloc
 #: peak ~50 B, ~6.5 us on the loaded 2-core machine (three-room, 3.6 M entries;
-#: tests/test_credit_estimates.py checks the bytes at small size).
+#: tests/test_work_estimates.py checks the bytes at small size).
 ENTRY_BYTES = 56
 ENTRY_SECONDS = 7e-6
 #: The command's fixed allocations (the environment, its graph and walk tables), bytes.

@@ -81,7 +81,7 @@ TABLE_SIZE = 1 << 20
 
 #: Measured seconds per sampled pair, ``a + b * (1 + negative) * dim`` (the loaded 2-core machine:
 #: four-room, 300 walks x 100 steps, 5 samples x 5 epochs: 8.2 us per pair at d = 10, 17 us at
-#: d = 100; tests/test_credit_estimates.py, bench/bench_estimates.py).
+#: d = 100; tests/test_work_estimates.py, bench/bench_estimates.py).
 PAIR_SECONDS = (7e-6, 16e-9)
 #: Bytes per pair kept for training (centre and context tokens, int64, every epoch drawn up front)
 #: and per pair while one epoch is drawn (positions, offsets, uniforms, masks, gathers).
