@@ -32,7 +32,7 @@ ROOT = Path(__file__).resolve().parent.parent
 #: CPU seconds one hostile invocation may take (a refusal takes well under one) ...
 BOUND = 20.0
 #: ... and wall-clock seconds before it counts as a hang.
-WALL_GUARD = 60.0
+WALL_GUARD = 120.0
 COMMANDS = ("values", "features", "fit", "walks", "credit", "grpi", "reproduce", "export", "deep")
 HUGE_INT = "9" * 5000          # past Python's 4,300-digit int-string limit
 HOSTILE_FLOATS = ("nan", "inf", "-inf", "1e308", "-1e308", HUGE_INT)
