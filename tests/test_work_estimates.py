@@ -74,22 +74,23 @@ def cli(argv):
 def test_expected_episode_length_is_exact_on_the_multichain_and_capped():
     mdp = multichain_mdp(3, 5)
     assert expected_episode_length(mdp, None, 1000) == pytest.approx(5 + 2)
-    assert expected_episode_length(mdp, None, 4) == 4.0
+    assert expected_episode_length(mdp, None, 4) == pytest.approx(4.0)
     streams = sample_streams(mdp, 10, seed_generators([0]), None, 1000)
     assert streams.n_steps == 10 * 7                  # every episode is n + 2 transitions
 
 
 def test_expected_episode_length_agrees_with_sampled_episodes():
     mdp = load_env("two-room-small")
-    mean = expected_episode_length(mdp, None, 3000)     # P(T > 3000) is negligible here
-    streams = sample_streams(mdp, 500, seed_generators([1]), None, 3000)
+    mean = expected_episode_length(mdp, None, 300)      # E[min(T, 300)]: capped episodes too
+    streams = sample_streams(mdp, 2000, seed_generators([1]), None, 300)
     lengths = np.bincount(streams.episode[0][streams.active[0]])
     stderr = lengths.std(ddof=1) / np.sqrt(lengths.size)
     assert abs(lengths.mean() - mean) < 4 * stderr, (lengths.mean(), mean, stderr)
 
 
 def test_expected_episode_length_without_a_reachable_terminal_is_the_cap():
-    assert expected_episode_length(load_env("torus"), None, 321) == 321.0
+    assert expected_episode_length(load_env("torus"), None, 321) == pytest.approx(321.0)
+    assert expected_episode_length(load_env("torus"), None, 10**9, exact_steps=50) == pytest.approx(1e9)
 
 
 @pytest.mark.parametrize("env, episodes, seeds, max_steps", [

@@ -158,7 +158,9 @@ def run(args):
     if args.algo == "et" and dim * dim * 8 > THETA_BUDGET:
         raise InputError(f"ET keeps a {dim} x {dim} expected-trace matrix per run, over "
                          f"{THETA_BUDGET // 2**20} MB: use a smaller environment or linear features.")
-    _check_cost(args, mdp.n_states, dim, expected_episode_length(mdp, None, args.max_steps))
+    # The multi-chain's episodes are n + 2 steps (exactly); elsewhere the mean of a capped episode.
+    mean_length = args.n + 2.0 if args.env == "multichain" else expected_episode_length(mdp, None, args.max_steps)
+    _check_cost(args, mdp.n_states, dim, mean_length)
     seeds = list(range(args.seed, args.seed + args.seeds))
     res = run_prediction(mdp, [config], seeds, args.episodes, features=features, max_steps=args.max_steps)
     if res.diverged.any():

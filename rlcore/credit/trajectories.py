@@ -20,7 +20,6 @@ from dataclasses import dataclass
 import numpy as np
 
 import scipy.sparse as sp
-import scipy.sparse.linalg as spla
 
 from ..errors import InputError
 from ..mdp import FiniteMDP
@@ -94,23 +93,30 @@ def sample_streams(mdp: FiniteMDP, n_episodes: int, rngs: list[np.random.Generat
                           flags["first"], flags["last"], flags["active"], episode)
 
 
-def expected_episode_length(mdp: FiniteMDP, policy: np.ndarray | None = None, max_steps: int = 1000) -> float:
-    """``min(E[T], max_steps)`` with ``T`` the steps from the start distribution to a terminal state
-    under ``policy``: ``t = 1 + M_pi t`` (``M_pi`` the continuing transitions, as in
-    :func:`rlcore.solvers.policy_evaluation` with reward 1 and gamma 1), ``E[T] = mu_0 . t``.
-    An upper bound of the mean length of a capped episode (``E[min(T, M)] <= min(E[T], M)``);
-    ``max_steps`` when some state cannot reach a terminal one."""
+def expected_episode_length(mdp: FiniteMDP, policy: np.ndarray | None = None, max_steps: int = 1000,
+                            exact_steps: int = 10_000) -> float:
+    """``E[min(T, max_steps)]``, the mean length of a capped episode, ``T`` the transitions from
+    the start distribution ``mu_0`` to a terminal state under ``policy``:
+
+        E[min(T, M)] = sum_{t < M} P(T > t),    P(T > t) = mu_0 M_pi^t 1,
+
+    ``M_pi = P_pi diag(1 - terminal)`` the continuing transitions (as in
+    :func:`rlcore.solvers.policy_evaluation`).  The sum runs for at most ``exact_steps`` terms
+    (and stops once the surviving mass is below 1e-12); past them the remaining terms are bounded
+    by the last survival probability, so the result is exact or an upper bound.  ``max_steps``
+    when no terminal state is reachable."""
     pi = mdp.uniform_policy() if policy is None else np.asarray(policy, dtype=float)
-    A = sp.identity(mdp.n_states, format="csc") - sp.csc_matrix(mdp.continuing_matrix(pi))
-    with np.errstate(all="ignore"):
-        try:
-            t = np.asarray(spla.spsolve(A, np.ones(mdp.n_states)), dtype=float).ravel()
-        except (RuntimeError, ValueError):        # singular: a closed class without a terminal
-            return float(max_steps)
-        mean = float(mdp.start_distribution() @ t)
-    if not np.all(np.isfinite(t)) or np.any(t < 0) or not np.isfinite(mean):
-        return float(max_steps)
-    return float(min(max(mean, 1.0), max_steps))
+    step = sp.csr_matrix(mdp.continuing_matrix(pi).T)
+    alive = np.asarray(mdp.start_distribution(), dtype=float) * mdp.continuation
+    total, survival = 0.0, float(alive.sum())
+    for t in range(min(int(max_steps), int(exact_steps))):
+        total += survival                      # P(T > t)
+        alive = step @ alive
+        survival = float(alive.sum())
+        if survival < 1e-12:
+            return float(max(total, 1.0))
+    remaining = max(0, int(max_steps) - int(exact_steps))
+    return float(min(max(total + remaining * survival, 1.0), max_steps))
 
 
 def sample_streams_cost(n_episodes: int, n_seeds: int, max_steps: int,
