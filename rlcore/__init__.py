@@ -32,6 +32,7 @@ from .maze import (DOORWAY, MAX_CELLS, MAX_TEXT_CHARS, GridDynamics, Maze, cell_
 from .maze_edit import changed_cells, grid_rows, pack_maze, paint, resize, unpack_maze, value_change
 from .mdp import FiniteMDP, from_dense
 from .representations import REGISTRY, FeatureSpec, Method, Param, compute_features, get_method
+from .representations.state2vec import state2vec_cost
 from .representations.graphwave import characteristic_function, graphwave_embedding
 from .representations.krylov import bellman_error_basis, krylov_basis
 from .representations.pvf import fix_signs, smallest_eigenpairs
