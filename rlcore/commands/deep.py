@@ -9,6 +9,7 @@ without it the command says so and exits with status 2.
 
 import math
 import pickle
+import warnings
 from pathlib import Path
 
 import numpy as np
@@ -42,7 +43,8 @@ def curves_json(curves, lrs) -> dict:
     """Mean over seeds and standard error per learning rate; NaN (no episode ended) as None."""
     per_seed = curves.mean_return()                       # S x K x bins
     n = per_seed.shape[0]
-    with np.errstate(invalid="ignore"):
+    with np.errstate(invalid="ignore"), warnings.catch_warnings():
+        warnings.simplefilter("ignore", RuntimeWarning)    # a bin where no episode ended: None below
         mean = np.nanmean(per_seed, axis=0) if n else per_seed
         err = np.nanstd(per_seed, axis=0, ddof=1) / np.sqrt(n) if n > 1 else np.zeros_like(mean)
     clean = lambda a: [[None if not np.isfinite(v) else round(float(v), 4) for v in row] for row in a]
