@@ -165,10 +165,10 @@ def open_world_mdp(size: int = 10, reward_prob: float = 0.2, gamma: float = 1.0)
 
 
 #: Measured cost of building the multi-chain, per state (``m n + 3`` of them): Python lists of
-#: the transitions and labels, then the sparse arrays (tracemalloc peak ~385 B, ~20 us on the
-#: loaded 2-core machine; tests/test_work_estimates.py).
+#: the transitions and labels, then the sparse arrays (tracemalloc peak ~385 B; ~2 us measured on
+#: the quiet 2-core machine, doubled for a busy one; tests/test_work_estimates.py).
 MULTICHAIN_STATE_BYTES = 400
-MULTICHAIN_STATE_SECONDS = 25e-6
+MULTICHAIN_STATE_SECONDS = 5e-6
 
 
 def multichain_mdp_cost(m: int, n: int) -> tuple[int, float, int]:

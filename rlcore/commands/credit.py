@@ -60,11 +60,11 @@ def add_arguments(p):
     p.add_argument("--max-steps", type=int, default=1000, help="episode length cap (default 1000)")
 
 
-#: Measured seconds of one step of :func:`rlcore.credit.run_prediction`'s batched learner,
-#: ``a + b * B * d`` for ``B`` runs on ``d`` weights (the loaded 2-core machine,
-#: tests/test_work_estimates.py): TD(lambda) and ET(lambda, eta), whose expected-trace row is
-#: ``d`` wide per run.
-ENGINE_STEP_SECONDS = {"td": (300e-6, 10e-9), "et": (550e-6, 100e-9)}
+#: Seconds of one step of :func:`rlcore.credit.run_prediction`'s batched learner, ``a + b * B * d``
+#: for ``B`` runs on ``d`` weights, measured on the quiet 2-core machine (load < 1, bench/bench_estimates.py) and doubled, so a busy machine's
+#: slower runs stay near the estimate: TD(lambda) and ET(lambda, eta),
+#: whose expected-trace row is ``d`` wide per run.
+ENGINE_STEP_SECONDS = {"td": (75e-6, 2.5e-9), "et": (140e-6, 25e-9)}
 #: Bytes per transition and seed in the engine: visit counts, episode numbers and the alpha and
 #: beta tables (float64), and the visit-count sort's temporaries.
 ENGINE_TRANSITION_BYTES = 56

@@ -33,11 +33,11 @@ SAMPLER_SLOT_BYTES = 5 * 8 + 1
 #: every seed until the streams are built), the streams (``s, r, s_next, discount, episode``: 8
 #: each, ``first, last, active``: 1 each) and the float64 ``s, s_next`` they are built from.
 TRANSITION_BYTES = 6 * 8 + 5 * 8 + 3 + 2 * 8
-#: Measured sampler seconds (the 2-core machine under load, tests/test_work_estimates.py and
-#: bench/bench_estimates.py): per step of the vectorised loop ``a + b * n_episodes`` (one seed),
-#: and per slot of the dense buffer (zero-filled and gathered at the end).
-SAMPLER_STEP_SECONDS = (200e-6, 50e-9)
-SAMPLER_SLOT_SECONDS = 80e-9
+#: Sampler seconds, measured on the quiet 2-core machine (load < 1, bench/bench_estimates.py) and doubled, so a busy machine's
+#: slower runs stay near the estimate: per step of the vectorised loop
+#: ``a + b * n_episodes`` (one seed), and per slot of the dense buffer (zero-filled and gathered).
+SAMPLER_STEP_SECONDS = (50e-6, 12.5e-9)
+SAMPLER_SLOT_SECONDS = 20e-9
 #: The sampler's fixed allocations (transition table, policy and start tables, generators), bytes.
 SAMPLER_BASE_BYTES = 2**18
 

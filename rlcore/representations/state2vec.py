@@ -79,10 +79,11 @@ MIN_LR_FRACTION = 1e-4
 NOISE_POWER = 0.75
 TABLE_SIZE = 1 << 20
 
-#: Measured seconds per sampled pair, ``a + b * (1 + negative) * dim`` (the loaded 2-core machine:
-#: four-room, 300 walks x 100 steps, 5 samples x 5 epochs: 8.2 us per pair at d = 10, 17 us at
-#: d = 100; tests/test_work_estimates.py, bench/bench_estimates.py).
-PAIR_SECONDS = (7e-6, 16e-9)
+#: Seconds per sampled pair, ``a + b * (1 + negative) * dim``, measured on the quiet 2-core machine (load < 1, bench/bench_estimates.py) and doubled, so a busy machine's
+#: slower runs stay near the estimate
+#: (four-room, 300 walks x 100 steps, 5 samples x 5 epochs: ~1 us per pair at d = 10, ~2 us at
+#: d = 100 measured; tests/test_work_estimates.py).
+PAIR_SECONDS = (1.75e-6, 4e-9)
 #: Bytes per pair kept for training (centre and context tokens, int64, every epoch drawn up front)
 #: and per pair while one epoch is drawn (positions, offsets, uniforms, masks, gathers).
 PAIR_BYTES = 16
