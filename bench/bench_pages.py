@@ -58,8 +58,8 @@ def open_page(page, title: str, figures: int) -> float:
 
 def problems(page) -> str:
     tb = page.locator("[data-testid=stException]").count()
-    err = page.locator("[data-testid=stAlertContentError]").count()
-    return f"{tb} tracebacks, {err} errors" if tb + err else ""
+    errors = page.locator("[data-testid=stAlertContentError]").all_inner_texts()
+    return f"{tb} tracebacks, {len(errors)} errors: {' | '.join(e[:80] for e in errors)}" if tb or errors else ""
 
 
 def main() -> None:
