@@ -97,7 +97,6 @@ with compare_col:
 V = _ui.values(choice, target)
 kinds = _ui.kinds(choice)
 n_columns = 2 if compare else 1
-map_height = 270 if compare else 310
 
 if compare:  # the target once, above the two representations
     _, mid, _ = st.columns([1, 2, 1])
@@ -115,15 +114,10 @@ for k, col in enumerate(st.columns(n_columns) if compare else [st.container()]):
         fit = rlcore.least_squares_fit(phi, V)
         shown.append((k, spec, phi, fit))
         st.metric(f"MSE of the least-squares fit ({label(spec.method)}, d = {spec.dim})", f"{fit.mse:.4g}")
-        # true and fitted V on the true values' scale (a fit's overshoot saturates; its size is in the error map)
-        panels = [("fitted V", dict(per_state=fit.fitted, scale=value_scale, reference=V)),
-                  ("error = fitted − true", dict(per_state=fit.fitted - V, scale="diverging"))]
-        if not compare:
-            panels.insert(0, ("true V", dict(per_state=V, scale=value_scale)))
-        for j, (sub, (title, kw)) in enumerate(zip(st.columns(len(panels)), panels)):
+        maps = plots.fit_maps(mdp, V, fit.fitted, value_scale, kinds=kinds, compare=compare)
+        for j, (sub, fig) in enumerate(zip(st.columns(len(maps)), maps)):
             with sub:
-                _export.chart(plots.state_map(mdp, title=title, kinds=kinds, height=map_height, **kw),
-                              key=f"repr_chart_fit_{k}_{j}")
+                _export.chart(fig, key=f"repr_chart_fit_{k}_{j}")
 
 if not shown:
     st.stop()
@@ -253,12 +247,7 @@ with pca_tab:
 
 with gallery_tab:
     for k, spec, phi, _ in shown:
-        n = min(GALLERY, phi.shape[1])
-        rows = -(-n // 4)
-        panels = [(f"feature {j + 1}", phi[:, j]) for j in range(n)]
-        _export.chart(plots.state_maps(mdp, panels, cols=4, scale="diverging", kinds=kinds, colourbars=False,
-                                       title=f"{label(spec.method)} (d = {spec.dim}): the first {n} features",
-                                       height=80 + 190 * rows),
+        _export.chart(plots.basis_gallery(mdp, phi, label(spec.method), kinds=kinds, n_shown=GALLERY),
                       key=f"repr_chart_gallery_{k}")
     st.caption("Each feature on its own diverging scale: red positive, blue negative, white 0; "
                "a constant feature is one colour.")

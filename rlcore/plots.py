@@ -561,6 +561,27 @@ def embedding_scatter(points: np.ndarray, colour, names: list[str], title: str,
     return fig
 
 
+def fit_maps(mdp: FiniteMDP, V: np.ndarray, fitted: np.ndarray, scale: str, kinds: np.ndarray | None = None,
+             compare: bool = False) -> list[go.Figure]:
+    """The maps of a least-squares fit (eq. 4.10): the true ``V`` (not in compare mode, where it
+    is drawn once above both fits), the fitted values on the true values' colour scale (a
+    fit's overshoot saturates; its size is in the error map) and the error on a diverging one."""
+    panels = [("fitted V", dict(per_state=fitted, scale=scale, reference=V)),
+              ("error = fitted − true", dict(per_state=fitted - V, scale="diverging"))]
+    if not compare:
+        panels.insert(0, ("true V", dict(per_state=V, scale=scale)))
+    return [state_map(mdp, title=title, kinds=kinds, height=270 if compare else 310, **kw) for title, kw in panels]
+
+
+def basis_gallery(mdp: FiniteMDP, phi: np.ndarray, label: str, kinds: np.ndarray | None = None,
+                  n_shown: int = 8) -> go.Figure:
+    """The first ``n_shown`` features of ``phi``, four to a row, each on its own diverging scale."""
+    n = min(n_shown, phi.shape[1])
+    return state_maps(mdp, [(f"feature {j + 1}", phi[:, j]) for j in range(n)], cols=4, scale="diverging",
+                      kinds=kinds, colourbars=False, title=f"{label} (d = {phi.shape[1]}): the first {n} features",
+                      height=80 + 190 * -(-n // 4))
+
+
 def animated_state_maps(mdp: FiniteMDP, values: np.ndarray, titles: list[str], frame_labels: list[str],
                         paths: list[np.ndarray] | None = None, marked: np.ndarray | None = None,
                         zrange=None, duration_ms: int = 120, kinds: np.ndarray | None = None,

@@ -130,18 +130,10 @@ def _representations_figure(view, key: str):
     phi = compute_features(mdp, spec)
     label = REGISTRY[spec.method].label
     if key.startswith("repr_chart_fit_"):
-        fit = least_squares_fit(phi, V)
-        panels = [("fitted V", dict(per_state=fit.fitted, scale=scale, reference=V)),
-                  ("error = fitted − true", dict(per_state=fit.fitted - V, scale="diverging"))]
-        if not compare:
-            panels.insert(0, ("true V", dict(per_state=V, scale=scale)))
-        title, kw = panels[int(key.rsplit("_", 1)[-1])]
-        return plots.state_map(mdp, title=title, kinds=kinds, height=270 if compare else 310, **kw)
+        maps = plots.fit_maps(mdp, V, least_squares_fit(phi, V).fitted, scale, kinds=kinds, compare=compare)
+        return maps[int(key.rsplit("_", 1)[-1])]
     if key.startswith("repr_chart_gallery_"):
-        n = min(GALLERY, phi.shape[1])
-        return plots.state_maps(mdp, [(f"feature {j + 1}", phi[:, j]) for j in range(n)], cols=4,
-                                scale="diverging", kinds=kinds, colourbars=False,
-                                title=f"{label} (d = {spec.dim}): the first {n} features", height=80 + 190 * -(-n // 4))
+        return plots.basis_gallery(mdp, phi, label, kinds=kinds, n_shown=GALLERY)
     from sklearn.decomposition import PCA
 
     if phi.shape[1] < 2:
