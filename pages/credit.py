@@ -42,7 +42,6 @@ def _schedule(prefix: str, label: str, default: int):
     return per_episode()
 
 
-open_tab, chain_tab = st.tabs(["Open world and mazes (Fig 6.1-6.2)", "Multi-chain (Fig 6.3-6.6)"])
 
 #: Frames per second of the animation's play button.
 SPEEDS = [1, 2, 4, 8, 16, 32]
@@ -51,7 +50,8 @@ STRIDES = ["auto", 1, 2, 5, 10, 20, 50, 100]
 NO_TOOLBAR = {"displayModeBar": False}
 
 
-with open_tab:
+def open_world_view() -> None:
+    """Fig 6.1-6.2: the three learners animated on the open world or the sidebar's grid."""
     c1, c2, c3 = st.columns(3)
     with c1:
         where = st.radio("Environment", ["open world (Fig 6.1)", "the sidebar's environment"], key="cr_env",
@@ -78,7 +78,7 @@ with open_tab:
 
     if mdp.grid_shape is None:
         st.info("Animations draw grid environments; for the multi-chain use the next tab.")
-        st.stop()
+        return
     try:
         with st.spinner("Running the three learners…"):
             summary, opening, opening_window = _ui.credit_views(choice, n_episodes, seed, lam, eta, alpha, beta)
@@ -200,7 +200,9 @@ with open_tab:
                                           kinds=_ui.kinds(choice), highlight=[state], zrange=span),
                           key="cr_trace_exact", config=NO_TOOLBAR)
 
-with chain_tab:
+
+def multichain_view() -> None:
+    """Fig 6.3-6.6: TD(λ) and ET(λ) on the multi-chain, values and RMSE over episodes."""
     c1, c2, c3 = st.columns(3)
     with c1:
         m = st.select_slider("chains m", [1, 2, 4, 8, 16, 32, 64, 128], value=8, key="mc_m")
@@ -236,3 +238,14 @@ with chain_tab:
               for k in range(2) for i, s in enumerate(shown)}
     _export.chart(plots.curves(episodes, series, "Value of the first state of each chain over episodes "
                                f"(true {hist['true_values'][shown[0]]:.3g})", "episode", "V"), key="mc_chains")
+
+
+# Only the open tab runs (a tab change reruns): the other tab's learners and figures would
+# cost every rerun of this page, on the server and in the browser, for nothing on screen.
+open_tab, chain_tab = st.tabs(list(_ui.CREDIT_TABS), key="cr_tab", on_change="rerun")
+with open_tab:
+    if open_tab.open:
+        open_world_view()
+with chain_tab:
+    if chain_tab.open:
+        multichain_view()

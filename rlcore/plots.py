@@ -589,13 +589,17 @@ def animated_state_maps(mdp: FiniteMDP, values: np.ndarray, titles: list[str], f
     """Panels of per-state values (``values[f, panel, s]``) animated client-side by plotly.
 
     ``paths[f]`` (states) is drawn as a line over every panel in frame ``f``;
-    ``marked[f]`` puts a ★ in the slider label of frames where a reward arrived.  One colour
+    ``marked[f]`` puts a ★ in the label of frames where a reward arrived.  One colour
     scale for every panel and frame (``zrange``, default the values' range; ``(v, v + 1)``
     when they are all ``v``).  The controls run in the browser, without a server round trip:
     play (``duration_ms`` per frame), pause, reset, one frame back / forward, and the slider.
     Plotly has no relative "next frame", so each frame's layout carries the buttons whose
     targets are its neighbours: showing frame ``f`` (by any control) re-aims them.  The figure
-    opens on frame ``start``; reset goes to frame 0.
+    opens on frame ``start``; reset goes to frame 0.  Each frame's layout also carries its
+    label as the figure's title ("frame f of n: ..."), so the label is right whichever control
+    showed it.  The slider has at most :data:`SLIDER_STEPS` positions, evenly spaced (plus the
+    opening frame): plotly.js draws every position on each render, ~1 ms apiece on this
+    machine, and the buttons reach every frame.
     """
     n_frames, n_panels, _ = values.shape
     if zrange is None:
@@ -651,6 +655,14 @@ def animated_state_maps(mdp: FiniteMDP, values: np.ndarray, titles: list[str], f
             dict(label="step ▶", method="animate", args=show(min(f + 1, n_frames - 1))),
         ])]
 
+    star = set(np.asarray(marked if marked is not None else [], dtype=int).tolist())
+
+    def title(f):
+        # Bold, as Streamlit draws a figure's title: the frames' titles then look like the first.
+        text = f"<b>frame {f + 1} of {n_frames}: " + ("★ " if f in star else "") + frame_labels[f] + "</b>"
+        return dict(text=text, x=0.0, xanchor="left", y=0.98, yanchor="top", yref="container",
+                    font=dict(size=14, color="#262730"))
+
     # Frames as plain dicts of float32 arrays, base64-encoded as plotly's own validation would
     # (plotly.js typed arrays): validating hundreds of frames would take seconds, and JSON-encoding
     # raw arrays as lists as long.
@@ -662,20 +674,28 @@ def animated_state_maps(mdp: FiniteMDP, values: np.ndarray, titles: list[str], f
         xy = dict(x=typed_array(x.astype(np.int32)), y=typed_array(y.astype(np.int32)))
         data += [dict(type="scatter", **xy) for _ in range(n_panels)]
         frames.append(dict(data=data, traces=value_idx + path_idx, name=str(f),
-                           layout=dict(updatemenus=controls(f))))
-    star = set(np.asarray(marked if marked is not None else [], dtype=int).tolist())
-    steps = [dict(method="animate", label=("★ " if f in star else "") + frame_labels[f], args=show(f))
-             for f in range(n_frames)]
+                           layout=dict(updatemenus=controls(f), title=title(f))))
+    at = slider_frames(n_frames, start)
+    steps = [dict(method="animate", label=frame_labels[f], args=show(f)) for f in at]
     fig.update_layout(
-        height=height, margin=dict(l=10, r=10, t=60, b=130), plot_bgcolor="white",
-        updatemenus=controls(start, opening=True),
-        sliders=[dict(active=start, steps=steps, x=0.0, y=-0.12, len=1.0, xanchor="left", yanchor="top",
-                      currentvalue=dict(prefix="frame: ", xanchor="left", font=dict(size=14, color="#262730")),
-                      pad=dict(t=30, b=0), ticklen=0, minorticklen=0, tickcolor="rgba(0,0,0,0)",
-                      font=dict(color="rgba(0,0,0,0)"))],
+        height=height, margin=dict(l=10, r=10, t=70, b=110), plot_bgcolor="white",
+        title=title(start), updatemenus=controls(start, opening=True),
+        sliders=[dict(active=at.index(start), steps=steps, x=0.0, y=-0.12, len=1.0, xanchor="left",
+                      yanchor="top", currentvalue=dict(visible=False), pad=dict(t=10, b=0), ticklen=0,
+                      minorticklen=0, tickcolor="rgba(0,0,0,0)", font=dict(color="rgba(0,0,0,0)"))],
     )
     _style_axes(fig, mdp, n_panels)
     return FramedFigure(fig, frames)
+
+
+#: Most positions on an animation's slider (:func:`animated_state_maps`).
+SLIDER_STEPS = 100
+
+
+def slider_frames(n_frames: int, start: int = 0, most: int = SLIDER_STEPS) -> list[int]:
+    """The frames the slider's positions show: evenly spaced from 0 to the last, ``start`` among them."""
+    stride = max(1, -(-(n_frames - 1) // (most - 1))) if n_frames > most else 1
+    return sorted(set(range(0, n_frames, stride)) | {n_frames - 1, start})
 
 
 class FramedFigure(go.Figure):

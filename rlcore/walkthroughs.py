@@ -411,7 +411,7 @@ def _repr(first: tuple, second: tuple | None = None, **extra) -> dict:
 _CREDIT_STATE = {"cr_env": "open world (Fig 6.1)", "cr_n": CREDIT["n_episodes"], "cr_seed": CREDIT["seed"],
                  "cr_lam": CREDIT["lam"], "cr_eta": CREDIT["eta"], "cr_alpha_kind": "1/√k per episode (thesis §6.4.1)",
                  "cr_beta_same": True, "cr_view": "every step of a window of episodes", "cr_window": CREDIT_WINDOW,
-                 "cr_stride": "auto"}
+                 "cr_stride": "auto", "cr_tab": "Open world and mazes (Fig 6.1-6.2)"}
 BANDS = ("less than 2×", "2× to 10×", "more than 10×")
 
 CHAPTERS = {c.key: c for c in (
@@ -501,9 +501,9 @@ CHAPTERS = {c.key: c for c in (
              "After 100 episodes, how far is the learned z from the exact expected trace (over all states)?",
              ("within 10 %", "10 % to 30 %", "more than 30 %"), trace_error),
         Step("The multi-chain",
-             "Open the *Multi-chain* tab (Fig 6.3): m = 8 parallel chains meet in one bottleneck whose reward "
+             "The *Multi-chain* tab (Fig 6.3): m = 8 parallel chains meet in one bottleneck whose reward "
              "is +1 or −1. The curve compares the two learners' RMSE over episodes (5 seeds).",
-             CREDIT_PAGE, {"mc_m": MULTICHAIN["m"], "mc_n": MULTICHAIN["n"], "mc_lam": MULTICHAIN["lam"],
+             CREDIT_PAGE, {"cr_tab": "Multi-chain (Fig 6.3-6.6)", "mc_m": MULTICHAIN["m"], "mc_n": MULTICHAIN["n"], "mc_lam": MULTICHAIN["lam"],
                            "mc_eta": MULTICHAIN["eta"], "mc_alpha_kind": "n(s)^-d per visit (thesis §6.4.2)",
                            "mc_alpha_d": 0.8, "mc_k": MULTICHAIN["n_episodes"], "mc_seeds": MULTICHAIN["n_seeds"]},
              ("mc_rmse",),

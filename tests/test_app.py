@@ -6,6 +6,7 @@ import pytest
 from streamlit.testing.v1 import AppTest
 
 import rlcore
+from pages import _ui
 
 APP = str(Path(__file__).resolve().parent.parent / "app.py")
 PAGES = ["pages/maze.py", "pages/representations.py", "pages/credit.py", "pages/studies.py", "pages/tour.py"]
@@ -115,9 +116,14 @@ def test_credit_page_animates_the_three_learners_and_the_multichain():
     at.switch_page("pages/credit.py")
     at.run()
     assert not at.exception and not at.error
-    charts = at.get("plotly_chart")
-    assert len(charts) >= 4  # animation, expected trace, multi-chain graphs and curves
+    keys = {c.key for c in at.get("plotly_chart")}
+    assert keys == {"cr_anim", "cr_trace", "cr_trace_exact"}  # the multi-chain tab is closed: not run
     assert any("non-zero rewards" in c.value for c in at.caption)
+    at.session_state["cr_tab"] = _ui.CREDIT_TABS[1]
+    at.run()
+    assert not at.exception and not at.error
+    keys = {c.key for c in at.get("plotly_chart")}
+    assert keys == {"mc_graph_0", "mc_graph_1", "mc_rmse", "mc_chains"}
 
 
 def test_credit_page_reports_a_zero_step_size_as_an_error():

@@ -14,7 +14,9 @@ MAX_VALUE = (f"() => {{ const el = {ANIMATION}; if (!el) return null;"
              " if (maps.length !== 3 || maps[0].z.length !== 12) return null;"
              " return Math.max(...maps.flatMap(t => Array.from(t.z, r => Array.from(r)).flat())"
              ".filter(v => v !== null && !Number.isNaN(v))); }")
-ACTIVE = f"() => {{ const el = {ANIMATION}; return el._fullLayout.sliders[0].active; }}"
+#: The frame shown, from the title each frame carries ("frame f of n: ..."), whichever control showed it.
+ACTIVE = (f"() => {{ const el = {ANIMATION}; const m = (el._fullLayout.title.text || '').match(/frame ([0-9]+) of/);"
+          " return m ? Number(m[1]) - 1 : null; }")
 
 
 def overlap(a, b) -> bool:
@@ -51,12 +53,11 @@ def test_playing_the_credit_animation_on_a_drawn_maze_shows_non_zero_values(serv
         assert page.evaluate(ACTIVE) >= opening and page.evaluate(MAX_VALUE) > 0
         buttons.filter(has_text="reset").first.click()
         page.wait_for_function(f"() => ({ACTIVE})() === 0", timeout=10_000)
-        label = page.locator(".slider-group > .slider-label").first   # the current value
-        assert "frame: " in label.text_content()
+        label = page.locator(".js-plotly-plot .gtitle").first   # the frame's label
+        assert label.text_content().startswith("frame 1 of ")
         page.locator(".slider-rail-rect").first.scroll_into_view_if_needed()
         boxes = [b.bounding_box() for b in buttons.all()]
         for other in (label, page.locator(".slider-rail-rect").first, page.locator(".slider-grip-rect").first):
             assert not any(overlap(b, other.bounding_box()) for b in boxes)
         page.screenshot(path=str(tmp_path / "credit_maze.png"))
-        page.screenshot(path="/tmp/anim/shots/browser_test.png")
         browser.close()

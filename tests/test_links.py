@@ -208,12 +208,19 @@ def test_the_link_dimension_cap_is_the_pages_slider_cap():
 
 def test_the_declared_link_bounds_are_the_widgets_own():
     """LINK_SETTINGS against the widgets as drawn: min, max and options of each control."""
-    widgets = {}
-    for page in ("pages/credit.py", "pages/representations.py"):
-        at = opened({"env_own_gamma": "false"}, page)
+    widgets, tab_labels = {}, []
+    # Each credit tab runs only when open: open each in turn.
+    for page, link in [("pages/credit.py", {"cr_tab": tab}) for tab in _ui.CREDIT_TABS] + [
+            ("pages/representations.py", {})]:
+        at = opened({"env_own_gamma": "false", **link}, page)
+        assert not at.exception, link
         widgets.update({w.key: w for kind in ("slider", "number_input", "select_slider", "checkbox", "radio")
                         for w in getattr(at, kind) if w.key})
+        tab_labels.append(tuple(t.label for t in at.tabs))
+    assert tab_labels[0] == tab_labels[1] == _ui.CREDIT_TABS
     for key, rule in _ui.LINK_SETTINGS.items():
+        if key == "cr_tab":
+            continue                                           # the tabs' labels, checked above
         widget = widgets[key]
         if rule.choices is not None:
             assert tuple(widget.options) == tuple(map(str, rule.choices)), key
