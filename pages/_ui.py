@@ -22,7 +22,7 @@ from streamlit.runtime.pages_manager import PagesManager
 from threadpoolctl import threadpool_limits
 
 import rlcore
-from rlcore import FeatureSpec, InputError
+from rlcore import FeatureSpec, InputError, walkthroughs
 from rlcore.maze import cell_kinds
 from rlcore.maze_edit import grid_rows, pack_maze, unpack_maze
 
@@ -387,7 +387,8 @@ MAX_WIDGET_INT = 2 ** 53 - 1
 _PROBABILITY = dict(kind=float, low=0.0, high=1.0)
 #: The tabs of the pages whose tabs run only when open (``st.tabs(..., on_change="rerun")``);
 #: the open one is view state (a link can open a tab, the tour too).
-CREDIT_TABS = ("Open world and mazes (Fig 6.1-6.2)", "Multi-chain (Fig 6.3-6.6)")
+CREDIT_TABS = tuple(walkthroughs.CREDIT_TABS.values())
+REPR_TABS = tuple(walkthroughs.REPR_TABS.values())
 #: Link settings with fixed bounds, declared as a method declares its hyperparameters
 #: (:class:`rlcore.Param`) with the bounds of their widgets (the sidebar's and the credit
 #: page's; tests/test_links.py compares each with its widget).  Settings not listed here
@@ -407,6 +408,7 @@ LINK_SETTINGS = {p.name: p for p in (
     rlcore.Param("mc_seeds", 5, "", int, low=1, high=20),
     rlcore.Param("repr_policy", "random", "", str, choices=("random", "optimal")),
     rlcore.Param("cr_tab", CREDIT_TABS[0], "", str, choices=CREDIT_TABS),
+    rlcore.Param("repr_tab", REPR_TABS[0], "", str, choices=REPR_TABS),
 )}
 #: ``<owner>_<method>_<name>``: a method's widgets on the Representations (repr_0, repr_1)
 #: and Control (ctl, ctl_mt) pages (:func:`param_widgets` and the dimension slider).

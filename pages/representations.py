@@ -148,9 +148,8 @@ def budget_share(specs: list[FeatureSpec]) -> tuple[float, dict[str, float]]:
     return kept, refused
 
 
-curve_tab, pca_tab, gallery_tab = st.tabs(["MSE vs dimension", "2-D PCA of the features", "Basis functions"])
-
-with curve_tab:
+def curve_view() -> None:
+    """Fig 4.6-style MSE against d of the representations shown and any added ones."""
     others = st.multiselect("More representations on the plot", [m for m in methods if m != "onehot"],
                             format_func=label, key="repr_curve_methods",
                             help="At their default settings; the representations above are always on the "
@@ -218,7 +217,9 @@ with curve_tab:
         st.caption("Diamonds and dotted lines: the representations and dimensions chosen above. An exact fit "
                    "(MSE at round-off, as at d = |S|) is an open triangle on the bottom of the axis.")
 
-with pca_tab:
+
+def pca_view() -> None:
+    """Fig 5.2-style 2-D PCA of each representation's features, linked to a map of the picked states."""
     maze = _ui.load(choice)[1]
     colour_by = st.radio("Colour by", ["value", "room"] if maze is not None else ["value"], horizontal=True,
                          key="repr_pca_colour")
@@ -245,7 +246,9 @@ with pca_tab:
                                       scale=value_scale, height=400 if not compare else 330),
                       key="repr_chart_pca_map")
 
-with gallery_tab:
+
+def gallery_view() -> None:
+    """Fig 4.4-style basis functions of each representation, one map per feature."""
     for k, spec, phi, _ in shown:
         _export.chart(plots.basis_gallery(mdp, phi, label(spec.method), kinds=kinds, n_shown=GALLERY),
                       key=f"repr_chart_gallery_{k}")
@@ -253,3 +256,12 @@ with gallery_tab:
                "a constant feature is one colour.")
     if "pvf" in names_shown:
         st.caption("PVF feature 1 is constant (eigenvalue 0): the Laplacian's rows sum to zero (Fig 4.4).")
+
+
+# Only the open tab runs (a tab change reruns): the other two tabs' figures would cost every
+# rerun of this page, on the server and in the browser, for nothing on screen.
+for tab, view in zip(st.tabs(list(_ui.REPR_TABS), key="repr_tab", on_change="rerun"),
+                     (curve_view, pca_view, gallery_view)):
+    with tab:
+        if tab.open:
+            view()

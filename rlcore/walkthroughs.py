@@ -390,6 +390,9 @@ def grpi_answer() -> Answer:
 MAZE, REPR, CREDIT_PAGE, STUDIES, CONTROL_PAGE = ("pages/maze.py", "pages/representations.py", "pages/credit.py",
                                                   "pages/studies.py", "pages/control.py")
 _REPR_BASE = {"repr_compare": False, "repr_policy": "random"}
+#: The tabs of the Representations and Credit pages: only the open one runs, so a step opens its own.
+REPR_TABS = {"curve": "MSE vs dimension", "pca": "2-D PCA of the features", "gallery": "Basis functions"}
+CREDIT_TABS = {"maps": "Open world and mazes (Fig 6.1-6.2)", "chain": "Multi-chain (Fig 6.3-6.6)"}
 
 
 def method_state(prefix: str, method: str, dim: int, skip: tuple = (), seed: bool = True) -> dict:
@@ -402,16 +405,17 @@ def method_state(prefix: str, method: str, dim: int, skip: tuple = (), seed: boo
     return state
 
 
-def _repr(first: tuple, second: tuple | None = None, **extra) -> dict:
-    """The Representations page on ``first = (method, dim)`` (and ``second``, compared)."""
-    state = {**_REPR_BASE, "repr_compare": second is not None, **method_state("repr_0", *first), **extra}
+def _repr(first: tuple, second: tuple | None = None, tab: str = "curve", **extra) -> dict:
+    """The Representations page on ``first = (method, dim)`` (and ``second``, compared), its ``tab`` open."""
+    state = {**_REPR_BASE, "repr_compare": second is not None, "repr_tab": REPR_TABS[tab],
+             **method_state("repr_0", *first), **extra}
     if second is not None:
         state.update(method_state("repr_1", *second))
     return state
 _CREDIT_STATE = {"cr_env": "open world (Fig 6.1)", "cr_n": CREDIT["n_episodes"], "cr_seed": CREDIT["seed"],
                  "cr_lam": CREDIT["lam"], "cr_eta": CREDIT["eta"], "cr_alpha_kind": "1/√k per episode (thesis §6.4.1)",
                  "cr_beta_same": True, "cr_view": "every step of a window of episodes", "cr_window": CREDIT_WINDOW,
-                 "cr_stride": "auto", "cr_tab": "Open world and mazes (Fig 6.1-6.2)"}
+                 "cr_stride": "auto", "cr_tab": CREDIT_TABS["maps"]}
 BANDS = ("less than 2×", "2× to 10×", "more than 10×")
 
 CHAPTERS = {c.key: c for c in (
@@ -425,9 +429,9 @@ CHAPTERS = {c.key: c for c in (
              ("more than 50 %", "10 % to 50 %", "less than 10 %"), rooms_ratio),
         Step("The Laplacian's eigenvectors",
              "Proto-value functions are the smoothest eigenvectors of the graph Laplacian (§4.1.2, Fig 4.4). "
-             "Open the *Basis functions* tab below: feature 1 is constant, the next ones split the maze "
+             "The *Basis functions* tab below: feature 1 is constant, the next ones split the maze "
              "into ever smaller smooth pieces.",
-             REPR, _repr(("pvf", 8), env_preset="two-room-small"),
+             REPR, _repr(("pvf", 8), env_preset="two-room-small", tab="gallery"),
              ("repr_chart_gallery_0",),
              "Which of the first four PVFs has one sign in one room and the other sign in the other?",
              ("feature 1", "feature 2", "feature 3", "feature 4"), pvf_room_split),
@@ -443,7 +447,7 @@ CHAPTERS = {c.key: c for c in (
              "collected, joining consecutive states. Left: PVFs of the true graph; right: PVFs of a graph "
              "estimated from 20 random walks of 100 steps (Hyperparameters: graph = estimated).",
              REPR, _repr(("pvf", 20), ("pvf", 20), env_preset="four-room", repr_1_pvf_graph="estimated",
-                         repr_1_pvf_sample_walks=20, repr_1_pvf_sample_steps=100),
+                         repr_1_pvf_sample_walks=20, repr_1_pvf_sample_steps=100, tab="gallery"),
              ("repr_chart_true", "repr_chart_fit_0_0", "repr_chart_fit_1_0", "repr_chart_gallery_1"),
              "Which PVFs fit the random policy's V better at d = 20?",
              ("the true graph's", "the estimated graph's", "about the same (within 10 %)"), graph_fit),
@@ -457,9 +461,9 @@ CHAPTERS = {c.key: c for c in (
              "Which fits the random policy's V better at d = 20?",
              ("PVFs", "node2vec", "about the same (within 10 %)"), node2vec_vs_pvf),
         Step("What node2vec learned: rooms",
-             "Open the *2-D PCA of the features* tab, coloured by room (Fig 5.2): each point is a state's "
+             "The *2-D PCA of the features* tab, coloured by room (Fig 5.2): each point is a state's "
              "node2vec embedding projected on its two main axes.",
-             REPR, _repr(("pvf", 20), ("node2vec", 20), env_preset="four-room", repr_pca_colour="room"),
+             REPR, _repr(("pvf", 20), ("node2vec", 20), env_preset="four-room", tab="pca", repr_pca_colour="room"),
              ("repr_pca_pick_1",),
              "Do the four rooms form separate clusters in node2vec's 2-D PCA?",
              ("yes, clearly (silhouette above 0.5)", "partly (0.25 to 0.5)", "no (below 0.25)"),
@@ -474,7 +478,7 @@ CHAPTERS = {c.key: c for c in (
         Step("The successor representation",
              "The SR Ψ = (I − γP)⁻¹ (eq. 5.13) counts discounted future visits; its leading eigenvectors are "
              "PVFs' (Theorem 1 of the thesis, for a symmetric P). Left SR features, right PVFs, d = 20.",
-             REPR, _repr(("sr", 20), ("pvf", 20), env_preset="four-room"),
+             REPR, _repr(("sr", 20), ("pvf", 20), env_preset="four-room", tab="gallery"),
              ("repr_chart_fit_0_0", "repr_chart_fit_1_0", "repr_chart_gallery_0"),
              "Which fits the random policy's V better at d = 20?",
              ("the SR", "PVFs", "about the same (within 10 %)"), sr_vs_pvf),
@@ -503,7 +507,8 @@ CHAPTERS = {c.key: c for c in (
         Step("The multi-chain",
              "The *Multi-chain* tab (Fig 6.3): m = 8 parallel chains meet in one bottleneck whose reward "
              "is +1 or −1. The curve compares the two learners' RMSE over episodes (5 seeds).",
-             CREDIT_PAGE, {"cr_tab": "Multi-chain (Fig 6.3-6.6)", "mc_m": MULTICHAIN["m"], "mc_n": MULTICHAIN["n"], "mc_lam": MULTICHAIN["lam"],
+             CREDIT_PAGE, {"cr_tab": CREDIT_TABS["chain"], "mc_m": MULTICHAIN["m"], "mc_n": MULTICHAIN["n"],
+                           "mc_lam": MULTICHAIN["lam"],
                            "mc_eta": MULTICHAIN["eta"], "mc_alpha_kind": "n(s)^-d per visit (thesis §6.4.2)",
                            "mc_alpha_d": 0.8, "mc_k": MULTICHAIN["n_episodes"], "mc_seeds": MULTICHAIN["n_seeds"]},
              ("mc_rmse",),

@@ -250,7 +250,7 @@ def test_cli_bad_settings_exit_2_with_one_line(tmp_path, capsys, content, extra)
 def test_cli_recomputes_every_representations_figure_as_the_page_draws_it(app_py_runs_first, tmp_path, capsys):
     import plotly.io as pio
 
-    from pages import _export
+    from pages import _export, _ui
     from rlcore.commands.export import representation_figures
 
     link = {"env": "two-room-small", "repr_0_method": "random", "repr_0_random_dim": "6", "repr_0_random_seed": "3",
@@ -259,9 +259,12 @@ def test_cli_recomputes_every_representations_figure_as_the_page_draws_it(app_py
     at.query_params.update(link)
     at.run()
     at.switch_page("pages/representations.py")
-    at.run()
-    assert not at.exception
-    page = {c.proto.id.rsplit("-", 1)[-1]: pio.from_json(c.proto.spec) for c in at.get("plotly_chart")}
+    page = {}
+    for tab in _ui.REPR_TABS:                                   # only the open tab draws its figures
+        at.session_state["repr_tab"] = tab
+        at.run()
+        assert not at.exception
+        page.update({c.proto.id.rsplit("-", 1)[-1]: pio.from_json(c.proto.spec) for c in at.get("plotly_chart")})
     params = {k: v[0] if isinstance(v, list) else v for k, v in at.query_params.items()}
     view = _export.settings_of_params("representations", params)
     keys = representation_figures(view.settings)

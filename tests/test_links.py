@@ -217,9 +217,9 @@ def test_the_declared_link_bounds_are_the_widgets_own():
         widgets.update({w.key: w for kind in ("slider", "number_input", "select_slider", "checkbox", "radio")
                         for w in getattr(at, kind) if w.key})
         tab_labels.append(tuple(t.label for t in at.tabs))
-    assert tab_labels[0] == tab_labels[1] == _ui.CREDIT_TABS
+    assert tab_labels[0] == tab_labels[1] == _ui.CREDIT_TABS and tab_labels[2] == _ui.REPR_TABS
     for key, rule in _ui.LINK_SETTINGS.items():
-        if key == "cr_tab":
+        if key in ("cr_tab", "repr_tab"):
             continue                                           # the tabs' labels, checked above
         widget = widgets[key]
         if rule.choices is not None:
