@@ -246,6 +246,9 @@ def draft_key(preset: str) -> str:
     return f"maze_text_{preset}"
 
 
+DRAFT_KEY = re.compile(r"maze_text_.+")
+
+
 def preset_text(preset: str) -> str:
     """The maze text of a preset; a blank room for graph environments."""
     maze = rlcore.PRESETS[preset].maze if preset in rlcore.PRESETS else None
@@ -531,7 +534,11 @@ def restore_state() -> None:
     """
     ss = st.session_state
     for key in [k for k in ss if isinstance(k, str) and LINK_KEY.fullmatch(k) and not NOT_SETTABLE.fullmatch(k)
-                and encode_value(ss[k]) is not None]:
+                and (encode_value(ss[k]) is not None or DRAFT_KEY.fullmatch(k))]:
+        # Written back, a value also reaches a widget the browser has not drawn yet: a click
+        # that interrupts a session's first run would otherwise leave the sidebar's text box
+        # empty in the browser (a maze from a link, which has no link form as a value) and
+        # its next message would empty the maze.
         ss[key] = ss[key]
     linked = ss.get("_link_values", {})
     for key in [k for k, v in linked.items() if not _same(ss.get(k), v)]:
