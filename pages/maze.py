@@ -24,11 +24,11 @@ with scale_col:
                           "diffusion away from the goal shows; quantile: colour by rank.")
 kinds = _ui.kinds(choice)
 left, right = st.columns(2)
-for column, policy, title in ((left, "random", "Random policy V"), (right, "optimal", "Optimal V*")):
+for column, policy in ((left, "random"), (right, "optimal")):
     with column:
         v = _ui.values(choice, policy)
         pi = _ui.greedy(choice, policy) if arrows else None
-        _export.chart(plots.state_map(mdp, v, title, kinds=kinds, policy=pi, scale=scale), key=f"maze_{policy}",
+        _export.chart(plots.value_map(mdp, v, policy, scale, kinds=kinds, greedy=pi), key=f"maze_{policy}",
                       data={"state": mdp.state_names(), "value": v})
         st.caption(f"min {v.min():.3g}, max {v.max():.3g}, mean {v.mean():.3g}")
 

@@ -582,6 +582,19 @@ def basis_gallery(mdp: FiniteMDP, phi: np.ndarray, label: str, kinds: np.ndarray
                       height=80 + 190 * -(-n // 4))
 
 
+#: The Maze & values page's two maps: the policy whose exact values are drawn, and the title.
+VALUE_MAP_TITLES = {"random": "Random policy V", "optimal": "Optimal V*"}
+
+
+def value_map(mdp: FiniteMDP, values: np.ndarray, policy: str, scale: str, kinds: np.ndarray | None = None,
+              greedy: np.ndarray | None = None) -> go.Figure:
+    """The Maze & values page's map of ``policy``'s exact values (``"random"``: the random
+    policy's V by exact policy evaluation, eq. 2.14; ``"optimal"``: V*), titled
+    :data:`VALUE_MAP_TITLES`, on colour ``scale``, with the arrows of the ``greedy`` policy
+    (``S x A``, :func:`rlcore.greedy_policy`) when given."""
+    return state_map(mdp, values, VALUE_MAP_TITLES[policy], kinds=kinds, scale=scale, policy=greedy)
+
+
 def animated_state_maps(mdp: FiniteMDP, values: np.ndarray, titles: list[str], frame_labels: list[str],
                         paths: list[np.ndarray] | None = None, marked: np.ndarray | None = None,
                         zrange=None, duration_ms: int = 120, kinds: np.ndarray | None = None,

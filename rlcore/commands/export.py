@@ -179,10 +179,8 @@ def view_figure(view, figure: str | None = None):
     scale = _setting(s, "maze_value_scale", "log", str, plots.VALUE_SCALES)
     policy = key.removeprefix("maze_")
     v = state_values(mdp, policy)
-    title = {"random": "Random policy V", "optimal": "Optimal V*"}[policy]
     kinds = cell_kinds(maze) if maze is not None else None
-    return key, plots.state_map(mdp, v, title, kinds=kinds, scale=scale,
-                                policy=greedy_policy(mdp, v) if arrows else None)
+    return key, plots.value_map(mdp, v, policy, scale, kinds=kinds, greedy=greedy_policy(mdp, v) if arrows else None)
 
 
 def run(args):
