@@ -122,17 +122,20 @@ def _open_uploaded_page() -> None:
         st.switch_page(f"pages/{page}.py")
 
 
-def chart(fig, key: str, data: dict | None = None, **plotly_chart_kwargs):
+def chart(fig, key: str, data: dict | None = None, page: str | None = None, **plotly_chart_kwargs):
     """``st.plotly_chart(fig, key=key, ...)`` with an export menu under it; returns its value.
 
     ``data`` (column name -> equal-length sequence) is the CSV offered instead of the
     traces' arrays: e.g. a map's values themselves where the colours are on a log scale.
+    ``page`` (a URL path) is the page whose settings the menu offers, by default the one of
+    the key's prefix (:func:`page_of`; the Control page's result keys, ``control_...``, are not
+    link keys, so it names itself).
     """
     _open_uploaded_page()
     event = st.plotly_chart(fig, key=key, **plotly_chart_kwargs)
     if _ui.lecture_mode():
         return event
-    page = page_of(key)
+    page = page or page_of(key)
     with st.popover("Export", icon=":material/download:", key=f"_export_{key}"):
         size = st.radio("Size", list(SIZES), horizontal=True, key=f"_export_size_{key}",
                         help="The figure is redrawn at a slide's size (16:9); SVG is vector.")

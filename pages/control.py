@@ -16,7 +16,7 @@ import streamlit as st
 
 import rlcore
 from pages import _control_cache as cc
-from pages import _tour_banner, _ui
+from pages import _export, _tour_banner, _ui
 from rlcore import GRPIConfig, InputError, plots, plots_control
 from rlcore.control import HORIZON, as_policy_matrix
 from rlcore.control.multitask import (
@@ -322,45 +322,39 @@ with learn_tab:
         if st.session_state["ctl_start"] not in set(live.tolist()):
             st.session_state["ctl_start"] = int(live[0])
         start = st.session_state["ctl_start"]
+        path = cc.rollout_path(*learned_key, start)
+        figures = plots_control.grpi_figures(mdp, learned, _ui.values(choice, "optimal"), shown.dim, start, path,
+                                             kinds=kinds, horizon=HORIZON)
+        current = config is not None and (shown, learned_key[2]) == (config, seed)
+
+        def draw(key: str, **kwargs) -> None:
+            """A figure of the run, with the export menu while the widgets are the run's settings
+            (the menu's settings file then makes the same figure: ``python -m rlcore export``)."""
+            if current:
+                _export.chart(figures[key], key=key, page="control", **kwargs)
+            else:
+                st.plotly_chart(figures[key], key=key, **kwargs)
+
         left, right = st.columns(2)
         with left:
-            st.plotly_chart(plots.state_map(
-                mdp, learned.values, f"learned greedy policy over max_a Q (d = {shown.dim})", kinds=kinds,
-                policy=as_policy_matrix(learned.policy, mdp.n_states, mdp.n_actions), clickable=True,
-                highlight=[start]), key="ctl_policy_map", on_select="rerun", selection_mode="points")
+            draw("ctl_policy_map", on_select="rerun", selection_mode="points")
         with right:
-            st.plotly_chart(plots.state_map(
-                mdp, _ui.values(choice, "optimal"), "optimal policy over V* (from the true model)", kinds=kinds,
-                policy=as_policy_matrix(learned.optimal_policy, mdp.n_states, mdp.n_actions)),
-                key="control_optimal_map")
+            draw("control_optimal_map")
         st.caption("Click a cell of the left map to start the rollout below there. The colours are on their own "
                    "scales: LSPI's Q fits the samples, not V*, so compare the shapes, not the numbers.")
         left, right = st.columns(2)
         with left:
-            st.plotly_chart(plots_control.steps_bars(report.exact_avg_steps, report.avg_steps,
-                                                     report.optimal_avg_steps, HORIZON),
-                            key="control_steps_bars")
+            draw("control_steps_bars")
         with right:
-            st.plotly_chart(plots.state_map(mdp, learned.expected, "expected steps to the goal from each cell "
-                                            "(learned policy)", kinds=kinds, colourscale="YlOrRd",
-                                            zrange=(0.0, float(HORIZON))), key="control_steps_map")
+            draw("control_steps_map")
         left, right = st.columns(2)
         with left:
-            seen = int(np.count_nonzero(learned.visits[live] > 0))
-            st.plotly_chart(plots_control.coverage_map(
-                mdp, learned.visits, f"sample coverage: {seen} of {live.size} cells visited", kinds=kinds),
-                key="control_coverage")
+            draw("control_coverage")
             st.caption(f"{learned.n_samples:,} transitions (N × T = {shown.num_walks} × {shown.walk_length}); "
                        f"the goal was entered {learned.goal_entries} times. Colour: how often a cell occurs in the "
                        "samples (as s or s′). LSPI knows nothing about cells crossed out.")
         with right:
-            path = cc.rollout_path(*learned_key, start)
-            arrived = bool(mdp.terminal[path[-1]])
-            steps = len(path) - 1
-            verdict = f"reached the goal in {steps} steps" if arrived else f"did not arrive within {HORIZON} steps"
-            st.plotly_chart(plots_control.rollout_animation(
-                mdp, learned.values, as_policy_matrix(learned.policy, mdp.n_states, mdp.n_actions), path,
-                f"rollout from {names[start]}: {verdict}", kinds=kinds), key="control_rollout")
+            draw("control_rollout")
             st.caption(f"Press ▶ play. The optimal policy needs {learned.optimal_expected[start]:.1f} steps from "
                        f"{names[start]} on average; a move fails (the agent stays) with probability 0.1.")
 

@@ -359,6 +359,21 @@ def animation_gif(frames, grid_shape: tuple[int, int], coords: np.ndarray, label
     return out.getvalue()
 
 
+def animation_labels(frames) -> list[str]:
+    """The credit animation's frame labels, as its slider shows them: ``"ep 3 · t 12"`` (episode
+    3, after its transition 12) in the steps view, ``"episode 3"`` (its end) in the episodes view."""
+    if frames.view == "steps":
+        return [f"ep {int(e) + 1} · t {int(t)}" for e, t in zip(frames.episode, frames.step)]
+    return [f"episode {int(e) + 1}" for e in frames.episode]
+
+
+def animation_zrange(values) -> tuple[float, float]:
+    """The animation's one colour range: from ``min(0, lowest value)`` to the highest, so a map of
+    zeros before the first reward is the scale's bottom colour, as later frames' unvisited cells."""
+    values = np.asarray(values)
+    return min(0.0, float(np.min(values))), float(np.max(values))
+
+
 def frames_csv(frames, state_names: list[str], labels: list[str] | None = None) -> str:
     """The animation's data: one row per frame and state, a value column per learner."""
     values = np.asarray(frames.values, dtype=float)

@@ -114,3 +114,40 @@ def task_returns(names: list[str], learned: list[float], optimal: list[float],
                       yaxis_range=[low * 1.15, top * 1.18], margin=dict(l=10, r=10, t=40, b=10),
                       legend=dict(orientation="h", y=1.0, yanchor="bottom", x=1.0, xanchor="right"))
     return fig
+
+
+#: The figures of one GRPI run on the Control page (their keys in the app), in the page's order.
+GRPI_FIGURES = ("ctl_policy_map", "control_optimal_map", "control_steps_bars", "control_steps_map",
+                "control_coverage", "control_rollout")
+
+
+def grpi_figures(mdp: FiniteMDP, learned, optimal_values: np.ndarray, dim: int, start: int, path: np.ndarray,
+                 kinds: np.ndarray | None = None, horizon: int = 100) -> dict[str, go.Figure]:
+    """The Control page's figures of one GRPI run (:class:`rlcore.control.learned.Learned`), by
+    their keys :data:`GRPI_FIGURES`: the learned greedy policy over ``max_a Q`` (``start``
+    ringed, clickable), the optimal one over ``optimal_values`` (V*), the steps bars, the
+    learned policy's expected steps from each cell (capped at ``horizon``), the samples'
+    coverage and the rollout ``path`` from ``start``."""
+    from .control.lstd import as_policy_matrix
+
+    S, A = mdp.n_states, mdp.n_actions
+    live = np.flatnonzero(~mdp.terminal)
+    report = learned.report
+    policy = as_policy_matrix(learned.policy, S, A)
+    seen = int(np.count_nonzero(learned.visits[live] > 0))
+    arrived = bool(mdp.terminal[path[-1]])
+    verdict = f"reached the goal in {len(path) - 1} steps" if arrived else f"did not arrive within {horizon} steps"
+    return {
+        "ctl_policy_map": state_map(mdp, learned.values, f"learned greedy policy over max_a Q (d = {dim})",
+                                    kinds=kinds, policy=policy, clickable=True, highlight=[start]),
+        "control_optimal_map": state_map(mdp, optimal_values, "optimal policy over V* (from the true model)",
+                                         kinds=kinds, policy=as_policy_matrix(learned.optimal_policy, S, A)),
+        "control_steps_bars": steps_bars(report.exact_avg_steps, report.avg_steps, report.optimal_avg_steps, horizon),
+        "control_steps_map": state_map(mdp, learned.expected, "expected steps to the goal from each cell "
+                                       "(learned policy)", kinds=kinds, colourscale="YlOrRd",
+                                       zrange=(0.0, float(horizon))),
+        "control_coverage": coverage_map(mdp, learned.visits, f"sample coverage: {seen} of {live.size} cells visited",
+                                         kinds=kinds),
+        "control_rollout": rollout_animation(mdp, learned.values, policy, path,
+                                             f"rollout from {mdp.state_names()[start]}: {verdict}", kinds=kinds),
+    }

@@ -24,12 +24,14 @@ from pathlib import Path
 from ..environments import PRESETS, load_env
 from ..errors import InputError
 from ..export import FORMATS, MAX_SETTINGS_BYTES, figure_csv, figure_image, image_size, read_settings
+from ..plots_control import GRPI_FIGURES
 
 NAME = "export"
 HELP = "recompute a view from the app's settings file (JSON) and write its figure as PNG, SVG or CSV"
 #: The page's figures (their keys in the app) that the CLI can recompute; the
 #: Representations page's depend on its compare mode (:func:`representation_figures`).
-FIGURES = {"maze": ("maze_random", "maze_optimal"), "representations": (), "studies": ("study",)}
+FIGURES = {"maze": ("maze_random", "maze_optimal"), "representations": (), "studies": ("study",),
+           "credit": ("cr_anim",), "control": GRPI_FIGURES}
 #: As on the Representations page: its first basis functions, and its largest dimension.
 GALLERY = 8
 MAX_APP_DIM = 200
@@ -145,10 +147,170 @@ def _representations_figure(view, key: str):
                                    categorical=by_room == "room", scale=scale, height=400)
 
 
-def view_figure(view, figure: str | None = None):
-    """``(key, figure)``: the plotly figure ``figure`` (a key of :data:`FIGURES`) of the view."""
-    from .. import plots
+# --- The Credit page's animation ----------------------------------------------------------
+#: The Credit page's widgets (pages/credit.py): its environments, step-size schedules, frame
+#: views, strides and speeds, with their defaults; tests/test_export.py drives the page with
+#: other values than these defaults and compares, so the two cannot drift apart unseen.
+CREDIT_ENVS = ("open world (Fig 6.1)", "the sidebar's environment")
+CREDIT_SCHEDULES = ("1/√k per episode (thesis §6.4.1)", "constant", "n(s)^-d per visit (thesis §6.4.2)")
+CREDIT_VIEWS = ("every step of a window of episodes", "one frame per episode (its end)")
+CREDIT_STRIDES = ("auto", 1, 2, 5, 10, 20, 50, 100)
+CREDIT_SPEEDS = (1, 2, 4, 8, 16, 32)
+#: The animation's key in the app; it exports as a GIF or as its frames' values (CSV).
+ANIMATION = "cr_anim"
 
+
+def _fraction(settings: dict, key: str, default: float) -> float:
+    value = _setting(settings, key, default, float)
+    if not 0.0 <= value <= 1.0:
+        raise InputError(f"{key} must be in [0, 1], not {value}.")
+    return value
+
+
+def _whole(settings: dict, key: str, default: int, low: int, high: int) -> int:
+    value = _setting(settings, key, default, int)
+    if not low <= value <= high:
+        raise InputError(f"{key} must be a whole number in {low}..{high}, not {value}.")
+    return value
+
+
+def _schedule(settings: dict, prefix: str, default: int):
+    """A step-size schedule of the Credit page's widgets ``<prefix>_kind``, ``_value``, ``_d``."""
+    from ..credit import constant, per_episode, per_visit
+
+    kind = _setting(settings, f"{prefix}_kind", CREDIT_SCHEDULES[default], str, CREDIT_SCHEDULES)
+    if kind == CREDIT_SCHEDULES[1]:
+        return constant(_fraction(settings, f"{prefix}_value", 0.1))
+    if kind == CREDIT_SCHEDULES[2]:
+        return per_visit(_fraction(settings, f"{prefix}_d", 0.8))
+    return per_episode()
+
+
+def credit_animation(view):
+    """``(mdp, frames, labels, fps, zrange)``: the Credit page's animation (its first tab) for
+    these settings, learned as the page learns it (:func:`rlcore.credit.animation_views`, and
+    :func:`rlcore.credit.animation_frames` for another window or stride than it opens on)."""
+    from ..credit import animation
+    from ..export import animation_labels, animation_zrange
+
+    s = view.settings
+    open_world = _setting(s, "cr_env", CREDIT_ENVS[0], str, CREDIT_ENVS) == CREDIT_ENVS[0]
+    if open_world:
+        mdp = load_env("open-world")
+    else:
+        mdp = _environment(view)[0]
+    if mdp.grid_shape is None:
+        raise InputError("The credit animation draws grid environments; these settings' environment is a graph.")
+    if open_world:
+        n_episodes = _whole(s, "cr_n", 100, 1, 2000)
+    else:
+        n_episodes = _whole(s, "cr_n_env", 20 if mdp.n_states <= 1000 else 10, 1, 2000)
+    seed = _whole(s, "cr_seed", 0, 0, 2**31 - 1)
+    lam, eta = _fraction(s, "cr_lam", 0.9), _fraction(s, "cr_eta", 0.0)
+    alpha = _schedule(s, "cr_alpha", 0)
+    beta = None if _setting(s, "cr_beta_same", True, bool) else _schedule(s, "cr_beta", 0)
+    steps_view = _setting(s, "cr_view", CREDIT_VIEWS[0], str, CREDIT_VIEWS) == CREDIT_VIEWS[0]
+    stride = s.get("cr_stride", "auto")
+    if stride not in CREDIT_STRIDES or isinstance(stride, bool):
+        raise InputError(f"cr_stride must be one of {', '.join(map(str, CREDIT_STRIDES))}, not {stride!r:.40}.")
+    fps = _setting(s, "cr_speed", 8, int, CREDIT_SPEEDS)
+    summary, opening, opening_window = animation.animation_views(mdp, n_episodes=n_episodes, seed=seed, lam=lam,
+                                                                 eta=eta, alpha=alpha, beta=beta)
+    window = s.get("cr_window", list(opening_window))
+    if not (isinstance(window, list) and len(window) == 2 and all(type(w) is int for w in window)
+            and 1 <= window[0] <= window[1] <= n_episodes):
+        raise InputError(f"cr_window must be two episodes [first, last] in 1..{n_episodes}, not {window!r:.40}.")
+    if not steps_view:
+        frames = summary
+    elif tuple(window) == tuple(opening_window) and stride == "auto":
+        frames = opening
+    else:
+        frames = animation.animation_frames(mdp, n_episodes=n_episodes, seed=seed, lam=lam, eta=eta, alpha=alpha,
+                                            beta=beta, view="steps", window=(window[0] - 1, window[1] - 1),
+                                            stride=None if stride == "auto" else stride)
+    return mdp, frames, animation_labels(frames), float(fps), animation_zrange(frames.values)
+
+
+def animation_data(view, fmt: str) -> bytes:
+    """The Credit page's animation as the app's "Export animation" makes it: a GIF
+    (:func:`rlcore.export.animation_gif`) or its frames' values (:func:`rlcore.export.frames_csv`)."""
+    from ..export import animation_gif, frames_csv
+
+    if fmt not in ("gif", "csv"):
+        raise InputError(f"The credit animation ({ANIMATION}) exports as .gif or .csv, not .{fmt}.")
+    mdp, frames, labels, fps, zrange = credit_animation(view)
+    if fmt == "csv":
+        return frames_csv(frames, mdp.state_names(), labels).encode("utf-8")
+    return animation_gif(frames, mdp.grid_shape, mdp.coords, labels=labels, fps=fps, zrange=zrange)
+
+
+# --- The Control page's GRPI run -----------------------------------------------------------
+#: Hyperparameters GRPI sets itself, so the Control page offers no widget for them
+#: (pages/control.py ``GRPI_SET``), and its largest dimension.
+GRPI_SET = ("graph", "sample_walks", "sample_steps")
+CONTROL_MAX_DIM = 200
+
+
+def grpi_config(mdp, settings: dict):
+    """``(config, seed)`` of the Control page's "Learn a policy" widgets (``ctl_...``), with the
+    page's defaults (§4.3.1's :class:`rlcore.GRPIConfig`, d = 30 or the method's largest)."""
+    from ..control import GRPIConfig
+    from ..representations import REGISTRY
+
+    default = GRPIConfig()
+    name = _setting(settings, "ctl_method", default.method, str, sorted(REGISTRY))
+    method = REGISTRY[name]
+    params = {p.name: settings.get(f"ctl_{name}_{p.name}", p.default) for p in method.params if p.name not in GRPI_SET}
+    if name == "onehot":
+        dim = mdp.n_states
+    else:
+        try:
+            top = min(method.max_dim(mdp, params), CONTROL_MAX_DIM)
+        except InputError:
+            top = CONTROL_MAX_DIM
+        top = max(top, method.min_dim)
+        dim = _setting(settings, f"ctl_{name}_dim",
+                       min(max(default.dim - default.dim % method.dim_step, method.min_dim), top), int)
+        if not method.min_dim <= dim <= top:
+            raise InputError(f"ctl_{name}_dim must be in {method.min_dim}..{top} here, not {dim}.")
+    seed = _whole(settings, "ctl_seed", 0, 0, 2**31 - 1)
+    config = GRPIConfig.of(name, dim, params, graph=_setting(settings, "ctl_graph", "estimated", str, ("estimated", "true")),
+                           num_walks=_whole(settings, "ctl_walks", default.num_walks, 1, 10_000),
+                           walk_length=_whole(settings, "ctl_length", default.walk_length, 1, 10_000),
+                           on_goal=_setting(settings, "ctl_on_goal", "reset", str, ("reset", "stop")))
+    return config, seed
+
+
+def control_figures(view) -> dict:
+    """The Control page's figures of the GRPI run of these settings (its "Learn" button), by key
+    (:data:`rlcore.plots_control.GRPI_FIGURES`): :func:`rlcore.control.learned.run_grpi`, the
+    rollout from ``ctl_start`` (default: the cell farthest from the goal under the optimal policy)."""
+    import numpy as np
+
+    from ..control import HORIZON, optimal_actions
+    from ..control.learned import rollout_path, run_grpi
+    from ..maze import cell_kinds
+    from ..plots_control import grpi_figures
+    from ..solvers import state_values
+
+    mdp, maze = _environment(view)
+    if mdp.grid_shape is None or not mdp.action_deltas:
+        raise InputError("The Control page draws mazes; these settings' environment is a graph without a grid.")
+    if not mdp.terminal.any():
+        raise InputError("This environment has no goal cell (G): GRPI's steps to the goal are undefined.")
+    config, seed = grpi_config(mdp, view.settings)
+    learned = run_grpi(mdp, config, seed, optimal_actions(mdp))
+    live = np.flatnonzero(~mdp.terminal)
+    start = _setting(view.settings, "ctl_start", int(live[np.argmax(learned.optimal_expected[live])]), int)
+    if start not in set(live.tolist()):
+        raise InputError(f"ctl_start must be a non-goal state of the maze (0..{mdp.n_states - 1}), not {start}.")
+    path = rollout_path(mdp, learned.policy, seed, start)
+    return grpi_figures(mdp, learned, state_values(mdp, "optimal"), config.dim, start, path,
+                        kinds=cell_kinds(maze) if maze is not None else None, horizon=HORIZON)
+
+
+def figure_key(view, figure: str | None = None) -> str:
+    """The key of the view's figure ``figure`` (default its page's first), checked."""
     keys = FIGURES.get(view.page)
     if keys is None:
         raise InputError(f"The CLI exports views of the {', '.join(FIGURES)} pages; these settings are of "
@@ -158,7 +320,20 @@ def view_figure(view, figure: str | None = None):
     key = figure or keys[0]
     if key not in keys:
         raise InputError(f"The {view.page} view has the figures {', '.join(keys)}, not {key!r:.40}.")
+    return key
+
+
+def view_figure(view, figure: str | None = None):
+    """``(key, figure)``: the plotly figure ``figure`` (a key of :data:`FIGURES`) of the view;
+    the credit animation is not a plotly figure here (:func:`animation_data`)."""
+    from .. import plots
+
+    key = figure_key(view, figure)
     s = view.settings
+    if view.page == "credit":
+        raise InputError(f"The credit animation ({ANIMATION}) exports as .gif or .csv.")
+    if view.page == "control":
+        return key, control_figures(view)[key]
     if view.page == "representations":
         return key, _representations_figure(view, key)
     if view.page == "studies":
@@ -193,16 +368,24 @@ def run(args):
     view = read_settings(raw)
     out = Path(args.out)
     fmt = out.suffix.lower().lstrip(".")
-    if fmt not in FORMATS + ("csv",):
-        raise InputError(f"--out must end in .png, .svg or .csv, not {out.name!r}.")
-    # The image's size is checked before the figure is computed (0 is not "the default").
+    if fmt not in FORMATS + ("csv", "gif"):
+        raise InputError(f"--out must end in .png, .svg, .gif or .csv, not {out.name!r}.")
+    # The format and the image's size are checked before anything is computed (0 is not "the default").
+    key = figure_key(view, args.figure)
+    if (key == ANIMATION) != (fmt == "gif") and fmt != "csv":
+        raise InputError(f"The credit animation ({ANIMATION}) exports as .gif or .csv, not .{fmt}."
+                         if key == ANIMATION else f"Only the credit animation ({ANIMATION}) exports as a GIF; "
+                         f"{key} as .png, .svg or .csv.")
     for name in ("width", "height"):
         if getattr(args, name) is not None and getattr(args, name) < 1:
             raise InputError(f"--{name} must be a positive number of pixels, got {getattr(args, name)}.")
     image_size(args.width, args.height, args.scale)
-    key, fig = view_figure(view, args.figure)
-    data = (figure_csv(fig).encode("utf-8") if fmt == "csv" else
-            figure_image(fig, fmt, width=args.width, height=args.height, scale=args.scale))
+    if key == ANIMATION:
+        data = animation_data(view, fmt)
+    else:
+        key, fig = view_figure(view, key)
+        data = (figure_csv(fig).encode("utf-8") if fmt == "csv" else
+                figure_image(fig, fmt, width=args.width, height=args.height, scale=args.scale))
     try:
         out.write_bytes(data)
     except OSError as err:
