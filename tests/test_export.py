@@ -281,3 +281,117 @@ def test_cli_refuses_a_representation_it_cannot_build(tmp_path, capsys):
                                         env="two-room-small").to_json())
     assert main(["export", "--settings", str(path), "--out", str(tmp_path / "x.csv")]) == 2
     assert "repr_0_pvf_dim" in capsys.readouterr().err
+
+
+# --- Every page's view recomputed by the CLI, compared with the page's own figures ----------
+
+def _page_view(link: dict, page: str, click: str | None = None):
+    """Drive ``pages/<page>.py`` in AppTest from a link (and a button click), then return its
+    plotly figures' JSON documents by key and the view's settings as the export menu writes them."""
+    from pages import _export
+
+    at = AppTest.from_file(APP, default_timeout=240)
+    at.query_params.update(link)
+    at.run()
+    at.switch_page(f"pages/{page}.py")
+    at.run()
+    if click is not None:
+        at.button(key=click).click()
+        at.run()
+    assert not at.exception and not at.error, [e.value for e in at.error]
+    figures = {c.proto.id.rsplit("-", 1)[-1]: json.loads(c.proto.spec) for c in at.get("plotly_chart")}
+    params = {k: v[0] if isinstance(v, list) else v for k, v in at.query_params.items()}
+    return figures, _export.settings_of_params(page, params), at
+
+
+def _export_cli(tmp_path, capsys, view, key, suffix="csv"):
+    path = tmp_path / "view.json"
+    path.write_text(view.to_json())
+    out = tmp_path / f"{key}.{suffix}"
+    assert main(["export", "--settings", str(path), "--out", str(out), "--figure", key]) == 0
+    assert json.loads(capsys.readouterr().out)["figure"] == key
+    return out
+
+
+def test_cli_recomputes_the_maze_pages_maps_as_the_page_draws_them(app_py_runs_first, tmp_path, capsys):
+    import plotly.io as pio
+
+    figures, view, _ = _page_view({"env": "two-room-small", "maze_value_scale": "quantile", "maze_arrows": "false",
+                                   "env_own_gamma": "false", "env_gamma": "0.8"}, "maze")
+    assert view.settings["env_gamma"] == 0.8 and view.settings["maze_arrows"] is False
+    for key in ("maze_random", "maze_optimal"):
+        page = pio.from_json(json.dumps(figures[key]))
+        out = _export_cli(tmp_path, capsys, view, key)
+        assert out.read_text() == export.figure_csv(page), key              # the same numbers as the page's
+    # gamma 0.8 is the one drawn (not the preset's 0.9): the random policy's V at the goal's
+    # neighbours differs between the two, so a CLI that ignored env_gamma would fail above.
+    v08 = rlcore.state_values(rlcore.load_env("two-room-small", 0.8), "random")
+    v09 = rlcore.state_values(rlcore.load_env("two-room-small"), "random")
+    assert not np.allclose(v08, v09)
+
+
+def _frames_of(spec: dict) -> np.ndarray:
+    """The page's animation values ``[frame, panel, row, col]`` (NaN off the grid) from its JSON."""
+    return np.stack([np.stack([export._array(d["z"]) for d in f["data"] if d["type"] == "heatmap"])
+                     for f in spec["frames"]])
+
+
+@pytest.mark.parametrize("link", [
+    # open world, steps view of another window and stride than the page opens on, constant alpha
+    {"cr_n": "30", "cr_seed": "2", "cr_lam": "0.8", "cr_eta": "0.3", "cr_alpha_kind": "constant",
+     "cr_alpha_value": "0.2", "cr_window": "[3,5]", "cr_stride": "2", "cr_speed": "4"},
+    # the sidebar's maze, the episodes view, n(s)^-d step sizes for alpha, 1/sqrt(k) for beta
+    {"env": "two-room-small", "cr_env": "the sidebar's environment", "cr_n_env": "12", "cr_seed": "1",
+     "cr_alpha_kind": "n(s)^-d per visit (thesis §6.4.2)", "cr_alpha_d": "0.6", "cr_beta_same": "false",
+     "cr_view": "one frame per episode (its end)"},
+])
+def test_cli_recomputes_the_credit_animation_as_the_page_draws_it(app_py_runs_first, tmp_path, capsys, link):
+    figures, view, at = _page_view(link, "credit")
+    from pages import _ui
+
+    for key, text in link.items():
+        if key.startswith("cr_"):                             # the settings file carries the view
+            assert view.settings[key] == _ui.decode_value(text), key
+    spec = figures["cr_anim"]
+    page = _frames_of(spec)                                   # float32, as drawn
+    labels = [s["label"].removeprefix("★ ") for s in spec["layout"]["sliders"][0]["steps"]]
+    rows = list(csv.DictReader(io.StringIO(_export_cli(tmp_path, capsys, view, "cr_anim").read_text())))
+    mdp = rlcore.load_env("open-world") if "env" not in link else rlcore.load_env(link["env"])
+    n_frames, n_panels = page.shape[:2]
+    assert len(rows) == n_frames * mdp.n_states and n_frames > 1
+    learners = [k for k in rows[0] if k not in ("frame", "episode", "step", "state", "state_name", "label", "true")]
+    assert len(learners) == n_panels == 3
+    cli = np.array([[float(r[k]) for k in learners] for r in rows]).reshape(n_frames, mdp.n_states, 3)
+    cells = np.flatnonzero(mdp.coords[:, 0] >= 0)
+    r, c = mdp.coords[cells, 0], mdp.coords[cells, 1]
+    drawn = page[:, :, r, c].transpose(0, 2, 1)               # [frame, state, panel]
+    np.testing.assert_array_equal(cli[:, cells].astype(np.float32), drawn)
+    assert np.abs(drawn).max() > 0                            # a reward was learned: not all zeros
+    assert [rows[f * mdp.n_states]["label"] for f in range(n_frames)] == labels
+    true = rlcore.state_values(mdp, "random")
+    np.testing.assert_allclose([float(x["true"]) for x in rows[:mdp.n_states]], true)
+    # the GIF: one frame per animation frame, at the page's speed
+    gif = Image.open(_export_cli(tmp_path, capsys, view, "cr_anim", "gif"))
+    assert gif.n_frames == n_frames
+    assert abs(gif.info["duration"] - 1000 / int(view.settings.get("cr_speed", 8))) < 10   # GIF: whole centiseconds
+
+
+def test_cli_recomputes_the_control_pages_grpi_run_as_the_page_draws_it(app_py_runs_first, tmp_path, capsys):
+    import plotly.io as pio
+
+    from rlcore.plots_control import GRPI_FIGURES
+
+    link = {"env": "two-room-small", "ctl_method": "pvf", "ctl_pvf_dim": "8", "ctl_walks": "40", "ctl_length": "60",
+            "ctl_seed": "3", "ctl_on_goal": "stop"}
+    figures, view, at = _page_view(link, "control", click="ctl_learn_go")
+    assert view.settings["ctl_pvf_dim"] == 8 and "ctl_start" in view.settings
+    assert set(GRPI_FIGURES) <= set(figures)
+    for key in GRPI_FIGURES:
+        out = _export_cli(tmp_path, capsys, view, key)
+        page = pio.from_json(json.dumps(figures[key]))
+        assert out.read_text() == export.figure_csv(page), key            # the same numbers as the page's
+    # the steps bars are the run's exact and sampled figures: the optimal one is the solver's
+    bars = pio.from_json(json.dumps(figures["control_steps_bars"])).data[0]
+    mdp = rlcore.load_env("two-room-small")
+    optimal = rlcore.control.expected_steps(mdp, rlcore.control.optimal_actions(mdp))[~mdp.terminal].mean()
+    assert float(bars.y[2]) == pytest.approx(optimal)
