@@ -226,25 +226,62 @@ def test_cli_writes_a_png(tmp_path, capsys):
     assert Image.open(out).size == (800, 450)
 
 
-@pytest.mark.parametrize("content, extra", [
-    ("{not json", []),
-    (None, ["--figure", "nope"]),
-    ("credit", []),
-    ('{"kind": "rlcore view settings", "version": 1, "page": "maze", "env": "two-room", '
-     '"settings": {"maze_value_scale": "loud"}}', []),
+def _doc(page, env="two-room-small", **settings):
+    return json.dumps({"kind": export.SETTINGS_KIND, "version": 1, "page": page, "env": env, "settings": settings})
+
+
+@pytest.mark.parametrize("content, extra, out, says", [
+    ("{not json", [], "x.png", "not JSON"),
+    (None, ["--figure", "nope"], "x.png", "nope"),
+    (_doc("editor"), [], "x.png", "editor page"),
+    (_doc("maze", env="two-room", maze_value_scale="loud"), [], "x.png", "maze_value_scale"),
+    (_doc("maze"), [], "x.gif", "GIF"),
+    (_doc("maze"), ["--figure", "cr_anim"], "x.csv", "cr_anim"),
+    # the Credit page's animation
+    (_doc("credit", cr_lam=0.5), [], "x.png", ".gif or .csv"),
+    (_doc("credit", cr_lam=1.5), [], "x.csv", "cr_lam"),
+    (_doc("credit", cr_eta="high"), [], "x.gif", "cr_eta"),
+    (_doc("credit", cr_env="the moon"), [], "x.csv", "cr_env"),
+    (_doc("credit", cr_n=10**9), [], "x.csv", "cr_n"),
+    (_doc("credit", cr_n=0), [], "x.csv", "cr_n"),
+    (_doc("credit", cr_seed=-1), [], "x.csv", "cr_seed"),
+    (_doc("credit", cr_alpha_kind="bogus"), [], "x.csv", "cr_alpha_kind"),
+    (_doc("credit", cr_alpha_kind="constant", cr_alpha_value=2.0), [], "x.csv", "cr_alpha_value"),
+    (_doc("credit", cr_beta_same=False, cr_beta_kind="n(s)^-d per visit (thesis §6.4.2)", cr_beta_d=-1), [],
+     "x.csv", "cr_beta_d"),
+    (_doc("credit", cr_n=5, cr_window=[4, 9]), [], "x.csv", "cr_window"),
+    (_doc("credit", cr_window=[3, 2]), [], "x.csv", "cr_window"),
+    (_doc("credit", cr_window="3-5"), [], "x.csv", "cr_window"),
+    (_doc("credit", cr_stride=3), [], "x.csv", "cr_stride"),
+    (_doc("credit", cr_stride=True), [], "x.csv", "cr_stride"),
+    (_doc("credit", cr_speed=7), [], "x.gif", "cr_speed"),
+    (_doc("credit", "tree", cr_env="the sidebar's environment"), [], "x.csv", "graph"),
+    (_doc("credit", "three-room", cr_env="the sidebar's environment", cr_n_env=2000), [], "x.csv", "budget"),
+    # the Control page's GRPI run
+    (_doc("control"), [], "x.gif", "GIF"),
+    (_doc("control"), ["--figure", "control_preview"], "x.csv", "control_preview"),
+    (_doc("control", ctl_method="nope"), [], "x.csv", "ctl_method"),
+    (_doc("control", ctl_pvf_dim=10_000), [], "x.csv", "ctl_pvf_dim"),
+    (_doc("control", ctl_walks=0), [], "x.csv", "ctl_walks"),
+    (_doc("control", ctl_walks=10_000, ctl_length=10_000), [], "x.csv", "1,000,000"),
+    (_doc("control", ctl_graph="guessed"), [], "x.csv", "ctl_graph"),
+    (_doc("control", ctl_on_goal="fly"), [], "x.csv", "ctl_on_goal"),
+    (_doc("control", ctl_method="node2vec", ctl_node2vec_p=-1), [], "x.csv", "p must"),
+    (_doc("control", ctl_walks=1, ctl_length=1), [], "x.csv", "samples"),
+    (_doc("control", ctl_walks=40, ctl_length=60, ctl_start=10**6), [], "x.csv", "ctl_start"),
+    (_doc("control", "tree"), [], "x.csv", "graph"),
 ])
-def test_cli_bad_settings_exit_2_with_one_line(tmp_path, capsys, content, extra):
+def test_cli_bad_settings_exit_2_with_one_line(tmp_path, capsys, content, extra, out, says):
     if content is None:
         path = _settings_file(tmp_path)
-    elif content == "credit":
-        path = _settings_file(tmp_path, page="credit", cr_lam=0.5)
     else:
         path = tmp_path / "bad.json"
         path.write_text(content)
-    assert main(["export", "--settings", str(path), "--out", str(tmp_path / "x.png"), *extra]) == 2
+    assert main(["export", "--settings", str(path), "--out", str(tmp_path / out), *extra]) == 2
     err = capsys.readouterr().err
     assert err.startswith("error: ") and err.count("\n") == 1
-    assert not (tmp_path / "x.png").exists()
+    assert says in err, err
+    assert not (tmp_path / out).exists()
 
 
 def test_cli_recomputes_every_representations_figure_as_the_page_draws_it(app_py_runs_first, tmp_path, capsys):

@@ -24,7 +24,9 @@ from pathlib import Path
 from ..environments import PRESETS, load_env
 from ..errors import InputError
 from ..export import FORMATS, MAX_SETTINGS_BYTES, figure_csv, figure_image, image_size, read_settings
+from ..budgets import feature_seconds
 from ..plots_control import GRPI_FIGURES
+from ._shared import check_budget
 
 NAME = "export"
 HELP = "recompute a view from the app's settings file (JSON) and write its figure as PNG, SVG or CSV"
@@ -278,6 +280,11 @@ def grpi_config(mdp, settings: dict):
                            num_walks=_whole(settings, "ctl_walks", default.num_walks, 1, 10_000),
                            walk_length=_whole(settings, "ctl_length", default.walk_length, 1, 10_000),
                            on_goal=_setting(settings, "ctl_on_goal", "reset", str, ("reset", "stop")))
+    # N x T is bounded by GRPIConfig itself; the representation's own work is estimated here.
+    params = {**method.defaults(), **config.kwargs, "graph": config.graph, "sample_walks": config.num_walks,
+              "sample_steps": config.walk_length}
+    check_budget(f"Learning {name} features of d = {dim}", feature_seconds(name, mdp.n_states, dim, params), 0,
+                 f"reduce d or the ctl_{name}_... hyperparameters")
     return config, seed
 
 
