@@ -12,9 +12,15 @@ The figure is recomputed, not copied: the same functions as the page, on the set
 Views of the Maze & values page (figures ``maze_random`` and ``maze_optimal``, as in the app),
 of the Representations page (``repr_chart_fit_K_J``: the K-th representation's true / fitted V
 and error maps; ``repr_chart_true`` in compare mode; ``repr_chart_gallery_K``: its first
-basis functions; ``repr_pca_pick_K``: its 2-D PCA) and of the Studies page (``study``) can be
-exported; other pages' settings are refused with a message.  Output format from the file's
-extension: .png, .svg, .csv.
+basis functions; ``repr_pca_pick_K``: its 2-D PCA), of the Credit page (``cr_anim``: the
+animation, as a GIF or its frames' values in CSV, :func:`credit_animation`), of the Control
+page (the GRPI run of its "Learn a policy" tab, :data:`rlcore.plots_control.GRPI_FIGURES`,
+:func:`control_figures`) and of the Studies page (``study``) can be exported; other pages'
+settings are refused with a message.  Output format from the file's extension: .png, .svg,
+.csv, and .gif for the credit animation::
+
+    python -m rlcore export --settings credit.json --out credit.gif
+    python -m rlcore export --settings control.json --out steps.svg --figure control_steps_bars
 """
 
 from __future__ import annotations
@@ -29,7 +35,8 @@ from ..plots_control import GRPI_FIGURES
 from ._shared import check_budget
 
 NAME = "export"
-HELP = "recompute a view from the app's settings file (JSON) and write its figure as PNG, SVG or CSV"
+HELP = ("recompute a view from the app's settings file (JSON) and write its figure as PNG, SVG or CSV "
+        "(the credit animation as GIF or CSV)")
 #: The page's figures (their keys in the app) that the CLI can recompute; the
 #: Representations page's depend on its compare mode (:func:`representation_figures`).
 FIGURES = {"maze": ("maze_random", "maze_optimal"), "representations": (), "studies": ("study",),
@@ -41,11 +48,12 @@ MAX_APP_DIM = 200
 
 def add_arguments(p):
     p.add_argument("--settings", required=True, help="a settings file downloaded from the app (JSON)")
-    p.add_argument("--out", required=True, help="the file to write: .png, .svg or .csv")
+    p.add_argument("--out", required=True, help="the file to write: .png, .svg or .csv (.gif: the credit animation)")
     p.add_argument("--figure", default=None,
                    help="which figure of the view (its key in the app; default the first): maze_random or "
                         "maze_optimal (Maze & values); repr_chart_fit_0_1 and the others listed in the "
-                        "message for a wrong name (Representations); study (Studies)")
+                        "message for a wrong name (Representations); cr_anim (Credit); ctl_policy_map, "
+                        "control_steps_bars, ... (Control); study (Studies)")
     p.add_argument("--width", type=int, default=None, help="image width in pixels (default 1600)")
     p.add_argument("--height", type=int, default=None, help="image height in pixels (default 900)")
     p.add_argument("--scale", type=float, default=1.0, help="pixels per layout pixel of a PNG (2 for a sharp slide)")
