@@ -407,10 +407,25 @@ def test_cli_recomputes_the_credit_animation_as_the_page_draws_it(app_py_runs_fi
     assert [rows[f * mdp.n_states]["label"] for f in range(n_frames)] == labels
     true = rlcore.state_values(mdp, "random")
     np.testing.assert_allclose([float(x["true"]) for x in rows[:mdp.n_states]], true)
-    # the GIF: one frame per animation frame, at the page's speed
+    # the GIF: one frame per animation frame, at the page's speed, each cell in Viridis's colour of
+    # the value the page draws, on the page's colour range
     gif = Image.open(_export_cli(tmp_path, capsys, view, "cr_anim", "gif"))
     assert gif.n_frames == n_frames
     assert abs(gif.info["duration"] - 1000 / int(view.settings.get("cr_speed", 8))) < 10   # GIF: whole centiseconds
+    heatmap = next(t for t in spec["data"] if t["type"] == "heatmap" and "zmin" in t)
+    lo, hi = heatmap["zmin"], heatmap["zmax"]
+    h, w = mdp.grid_shape
+    px = (gif.size[1] - 46) // h                              # the title row (22 px) and the scale's (24 px)
+    lut = export.gif_palette()
+    for f in (0, n_frames - 1):
+        gif.seek(f)
+        image = np.asarray(gif.convert("RGB"))
+        for p in range(3):
+            for s in cells[::5]:
+                level = round((float(page[f, p, mdp.coords[s, 0], mdp.coords[s, 1]]) - lo) / (hi - lo)
+                              * (export.N_LEVELS - 1))
+                pixel = image[22 + mdp.coords[s, 0] * px + px // 2, p * (w * px + 8) + mdp.coords[s, 1] * px + px // 2]
+                assert tuple(pixel) == tuple(lut[level]), (f, p, s)
 
 
 def test_cli_recomputes_the_control_pages_grpi_run_as_the_page_draws_it(app_py_runs_first, tmp_path, capsys):
