@@ -12,9 +12,15 @@ The figure is recomputed, not copied: the same functions as the page, on the set
 Views of the Maze & values page (figures ``maze_random`` and ``maze_optimal``, as in the app),
 of the Representations page (``repr_chart_fit_K_J``: the K-th representation's true / fitted V
 and error maps; ``repr_chart_true`` in compare mode; ``repr_chart_gallery_K``: its first
-basis functions; ``repr_pca_pick_K``: its 2-D PCA) and of the Studies page (``study``) can be
-exported; other pages' settings are refused with a message.  Output format from the file's
-extension: .png, .svg, .csv.
+basis functions; ``repr_pca_pick_K``: its 2-D PCA), of the Credit page (``cr_anim``: the
+animation, as a GIF or its frames' values in CSV, :func:`credit_animation`), of the Control
+page (the GRPI run of its "Learn a policy" tab, :data:`rlcore.plots_control.GRPI_FIGURES`,
+:func:`control_figures`) and of the Studies page (``study``) can be exported; other pages'
+settings are refused with a message.  Output format from the file's extension: .png, .svg,
+.csv, and .gif for the credit animation::
+
+    python -m rlcore export --settings credit.json --out credit.gif
+    python -m rlcore export --settings control.json --out steps.svg --figure control_steps_bars
 """
 
 from __future__ import annotations
@@ -24,12 +30,17 @@ from pathlib import Path
 from ..environments import PRESETS, load_env
 from ..errors import InputError
 from ..export import FORMATS, MAX_SETTINGS_BYTES, figure_csv, figure_image, image_size, read_settings
+from ..budgets import feature_seconds
+from ..plots_control import GRPI_FIGURES
+from ._shared import check_budget
 
 NAME = "export"
-HELP = "recompute a view from the app's settings file (JSON) and write its figure as PNG, SVG or CSV"
+HELP = ("recompute a view from the app's settings file (JSON) and write its figure as PNG, SVG or CSV "
+        "(the credit animation as GIF or CSV)")
 #: The page's figures (their keys in the app) that the CLI can recompute; the
 #: Representations page's depend on its compare mode (:func:`representation_figures`).
-FIGURES = {"maze": ("maze_random", "maze_optimal"), "representations": (), "studies": ("study",)}
+FIGURES = {"maze": ("maze_random", "maze_optimal"), "representations": (), "studies": ("study",),
+           "credit": ("cr_anim",), "control": GRPI_FIGURES}
 #: As on the Representations page: its first basis functions, and its largest dimension.
 GALLERY = 8
 MAX_APP_DIM = 200
@@ -37,11 +48,12 @@ MAX_APP_DIM = 200
 
 def add_arguments(p):
     p.add_argument("--settings", required=True, help="a settings file downloaded from the app (JSON)")
-    p.add_argument("--out", required=True, help="the file to write: .png, .svg or .csv")
+    p.add_argument("--out", required=True, help="the file to write: .png, .svg or .csv (.gif: the credit animation)")
     p.add_argument("--figure", default=None,
                    help="which figure of the view (its key in the app; default the first): maze_random or "
                         "maze_optimal (Maze & values); repr_chart_fit_0_1 and the others listed in the "
-                        "message for a wrong name (Representations); study (Studies)")
+                        "message for a wrong name (Representations); cr_anim (Credit); ctl_policy_map, "
+                        "control_steps_bars, ... (Control); study (Studies)")
     p.add_argument("--width", type=int, default=None, help="image width in pixels (default 1600)")
     p.add_argument("--height", type=int, default=None, help="image height in pixels (default 900)")
     p.add_argument("--scale", type=float, default=1.0, help="pixels per layout pixel of a PNG (2 for a sharp slide)")
@@ -145,10 +157,175 @@ def _representations_figure(view, key: str):
                                    categorical=by_room == "room", scale=scale, height=400)
 
 
-def view_figure(view, figure: str | None = None):
-    """``(key, figure)``: the plotly figure ``figure`` (a key of :data:`FIGURES`) of the view."""
-    from .. import plots
+# --- The Credit page's animation ----------------------------------------------------------
+#: The Credit page's widgets (pages/credit.py): its environments, step-size schedules, frame
+#: views, strides and speeds, with their defaults; tests/test_export.py drives the page with
+#: other values than these defaults and compares, so the two cannot drift apart unseen.
+CREDIT_ENVS = ("open world (Fig 6.1)", "the sidebar's environment")
+CREDIT_SCHEDULES = ("1/√k per episode (thesis §6.4.1)", "constant", "n(s)^-d per visit (thesis §6.4.2)")
+CREDIT_VIEWS = ("every step of a window of episodes", "one frame per episode (its end)")
+CREDIT_STRIDES = ("auto", 1, 2, 5, 10, 20, 50, 100)
+CREDIT_SPEEDS = (1, 2, 4, 8, 16, 32)
+#: The animation's key in the app; it exports as a GIF or as its frames' values (CSV).
+ANIMATION = "cr_anim"
 
+
+def _fraction(settings: dict, key: str, default: float) -> float:
+    value = _setting(settings, key, default, float)
+    if not 0.0 <= value <= 1.0:
+        raise InputError(f"{key} must be in [0, 1], not {value}.")
+    return value
+
+
+def _whole(settings: dict, key: str, default: int, low: int, high: int) -> int:
+    value = _setting(settings, key, default, int)
+    if not low <= value <= high:
+        raise InputError(f"{key} must be a whole number in {low}..{high}, not {value}.")
+    return value
+
+
+def _schedule(settings: dict, prefix: str, default: int):
+    """A step-size schedule of the Credit page's widgets ``<prefix>_kind``, ``_value``, ``_d``."""
+    from ..credit import constant, per_episode, per_visit
+
+    kind = _setting(settings, f"{prefix}_kind", CREDIT_SCHEDULES[default], str, CREDIT_SCHEDULES)
+    if kind == CREDIT_SCHEDULES[1]:
+        return constant(_fraction(settings, f"{prefix}_value", 0.1))
+    if kind == CREDIT_SCHEDULES[2]:
+        return per_visit(_fraction(settings, f"{prefix}_d", 0.8))
+    return per_episode()
+
+
+def credit_animation(view):
+    """``(mdp, frames, labels, fps, zrange)``: the Credit page's animation (its first tab) for
+    these settings, learned as the page learns it (:func:`rlcore.credit.animation_views`, and
+    :func:`rlcore.credit.animation_frames` for another window or stride than it opens on)."""
+    from ..credit import animation
+    from ..export import animation_labels, animation_zrange
+
+    s = view.settings
+    open_world = _setting(s, "cr_env", CREDIT_ENVS[0], str, CREDIT_ENVS) == CREDIT_ENVS[0]
+    if open_world:
+        mdp = load_env("open-world")
+    else:
+        mdp = _environment(view)[0]
+    if mdp.grid_shape is None:
+        raise InputError("The credit animation draws grid environments; these settings' environment is a graph.")
+    if open_world:
+        n_episodes = _whole(s, "cr_n", 100, 1, 2000)
+    else:
+        n_episodes = _whole(s, "cr_n_env", 20 if mdp.n_states <= 1000 else 10, 1, 2000)
+    seed = _whole(s, "cr_seed", 0, 0, 2**31 - 1)
+    lam, eta = _fraction(s, "cr_lam", 0.9), _fraction(s, "cr_eta", 0.0)
+    alpha = _schedule(s, "cr_alpha", 0)
+    beta = None if _setting(s, "cr_beta_same", True, bool) else _schedule(s, "cr_beta", 0)
+    steps_view = _setting(s, "cr_view", CREDIT_VIEWS[0], str, CREDIT_VIEWS) == CREDIT_VIEWS[0]
+    stride = s.get("cr_stride", "auto")
+    if stride not in CREDIT_STRIDES or isinstance(stride, bool):
+        raise InputError(f"cr_stride must be one of {', '.join(map(str, CREDIT_STRIDES))}, not {stride!r:.40}.")
+    fps = _setting(s, "cr_speed", 8, int, CREDIT_SPEEDS)
+    summary, opening, opening_window = animation.animation_views(mdp, n_episodes=n_episodes, seed=seed, lam=lam,
+                                                                 eta=eta, alpha=alpha, beta=beta)
+    window = s.get("cr_window", list(opening_window))
+    if not (isinstance(window, list) and len(window) == 2 and all(type(w) is int for w in window)
+            and 1 <= window[0] <= window[1] <= n_episodes):
+        raise InputError(f"cr_window must be two episodes [first, last] in 1..{n_episodes}, not {window!r:.40}.")
+    if not steps_view:
+        frames = summary
+    elif tuple(window) == tuple(opening_window) and stride == "auto":
+        frames = opening
+    else:
+        frames = animation.animation_frames(mdp, n_episodes=n_episodes, seed=seed, lam=lam, eta=eta, alpha=alpha,
+                                            beta=beta, view="steps", window=(window[0] - 1, window[1] - 1),
+                                            stride=None if stride == "auto" else stride)
+    return mdp, frames, animation_labels(frames), float(fps), animation_zrange(frames.values)
+
+
+def animation_data(view, fmt: str) -> bytes:
+    """The Credit page's animation as the app's "Export animation" makes it: a GIF
+    (:func:`rlcore.export.animation_gif`) or its frames' values (:func:`rlcore.export.frames_csv`)."""
+    from ..export import animation_gif, frames_csv
+
+    if fmt not in ("gif", "csv"):
+        raise InputError(f"The credit animation ({ANIMATION}) exports as .gif or .csv, not .{fmt}.")
+    mdp, frames, labels, fps, zrange = credit_animation(view)
+    if fmt == "csv":
+        return frames_csv(frames, mdp.state_names(), labels).encode("utf-8")
+    return animation_gif(frames, mdp.grid_shape, mdp.coords, labels=labels, fps=fps, zrange=zrange)
+
+
+# --- The Control page's GRPI run -----------------------------------------------------------
+#: Hyperparameters GRPI sets itself, so the Control page offers no widget for them
+#: (pages/control.py ``GRPI_SET``), and its largest dimension.
+GRPI_SET = ("graph", "sample_walks", "sample_steps")
+CONTROL_MAX_DIM = 200
+
+
+def grpi_config(mdp, settings: dict):
+    """``(config, seed)`` of the Control page's "Learn a policy" widgets (``ctl_...``), with the
+    page's defaults (§4.3.1's :class:`rlcore.GRPIConfig`, d = 30 or the method's largest)."""
+    from ..control import GRPIConfig
+    from ..representations import REGISTRY
+
+    default = GRPIConfig()
+    name = _setting(settings, "ctl_method", default.method, str, sorted(REGISTRY))
+    method = REGISTRY[name]
+    params = {p.name: settings.get(f"ctl_{name}_{p.name}", p.default) for p in method.params if p.name not in GRPI_SET}
+    if name == "onehot":
+        dim = mdp.n_states
+    else:
+        try:
+            top = min(method.max_dim(mdp, params), CONTROL_MAX_DIM)
+        except InputError:
+            top = CONTROL_MAX_DIM
+        top = max(top, method.min_dim)
+        dim = _setting(settings, f"ctl_{name}_dim",
+                       min(max(default.dim - default.dim % method.dim_step, method.min_dim), top), int)
+        if not method.min_dim <= dim <= top:
+            raise InputError(f"ctl_{name}_dim must be in {method.min_dim}..{top} here, not {dim}.")
+    seed = _whole(settings, "ctl_seed", 0, 0, 2**31 - 1)
+    config = GRPIConfig.of(name, dim, params, graph=_setting(settings, "ctl_graph", "estimated", str, ("estimated", "true")),
+                           num_walks=_whole(settings, "ctl_walks", default.num_walks, 1, 10_000),
+                           walk_length=_whole(settings, "ctl_length", default.walk_length, 1, 10_000),
+                           on_goal=_setting(settings, "ctl_on_goal", "reset", str, ("reset", "stop")))
+    # N x T is bounded by GRPIConfig itself; the representation's own work is estimated here.
+    params = {**method.defaults(), **config.kwargs, "graph": config.graph, "sample_walks": config.num_walks,
+              "sample_steps": config.walk_length}
+    check_budget(f"Learning {name} features of d = {dim}", feature_seconds(name, mdp.n_states, dim, params), 0,
+                 f"reduce d or the ctl_{name}_... hyperparameters")
+    return config, seed
+
+
+def control_figures(view) -> dict:
+    """The Control page's figures of the GRPI run of these settings (its "Learn" button), by key
+    (:data:`rlcore.plots_control.GRPI_FIGURES`): :func:`rlcore.control.learned.run_grpi`, the
+    rollout from ``ctl_start`` (default: the cell farthest from the goal under the optimal policy)."""
+    import numpy as np
+
+    from ..control import HORIZON, optimal_actions
+    from ..control.learned import rollout_path, run_grpi
+    from ..maze import cell_kinds
+    from ..plots_control import grpi_figures
+    from ..solvers import state_values
+
+    mdp, maze = _environment(view)
+    if mdp.grid_shape is None or not mdp.action_deltas:
+        raise InputError("The Control page draws mazes; these settings' environment is a graph without a grid.")
+    if not mdp.terminal.any():
+        raise InputError("This environment has no goal cell (G): GRPI's steps to the goal are undefined.")
+    config, seed = grpi_config(mdp, view.settings)
+    learned = run_grpi(mdp, config, seed, optimal_actions(mdp))
+    live = np.flatnonzero(~mdp.terminal)
+    start = _setting(view.settings, "ctl_start", int(live[np.argmax(learned.optimal_expected[live])]), int)
+    if start not in set(live.tolist()):
+        raise InputError(f"ctl_start must be a non-goal state of the maze (0..{mdp.n_states - 1}), not {start}.")
+    path = rollout_path(mdp, learned.policy, seed, start)
+    return grpi_figures(mdp, learned, state_values(mdp, "optimal"), config.dim, start, path,
+                        kinds=cell_kinds(maze) if maze is not None else None, horizon=HORIZON)
+
+
+def figure_key(view, figure: str | None = None) -> str:
+    """The key of the view's figure ``figure`` (default its page's first), checked."""
     keys = FIGURES.get(view.page)
     if keys is None:
         raise InputError(f"The CLI exports views of the {', '.join(FIGURES)} pages; these settings are of "
@@ -158,7 +335,20 @@ def view_figure(view, figure: str | None = None):
     key = figure or keys[0]
     if key not in keys:
         raise InputError(f"The {view.page} view has the figures {', '.join(keys)}, not {key!r:.40}.")
+    return key
+
+
+def view_figure(view, figure: str | None = None):
+    """``(key, figure)``: the plotly figure ``figure`` (a key of :data:`FIGURES`) of the view;
+    the credit animation is not a plotly figure here (:func:`animation_data`)."""
+    from .. import plots
+
+    key = figure_key(view, figure)
     s = view.settings
+    if view.page == "credit":
+        raise InputError(f"The credit animation ({ANIMATION}) exports as .gif or .csv.")
+    if view.page == "control":
+        return key, control_figures(view)[key]
     if view.page == "representations":
         return key, _representations_figure(view, key)
     if view.page == "studies":
@@ -179,10 +369,8 @@ def view_figure(view, figure: str | None = None):
     scale = _setting(s, "maze_value_scale", "log", str, plots.VALUE_SCALES)
     policy = key.removeprefix("maze_")
     v = state_values(mdp, policy)
-    title = {"random": "Random policy V", "optimal": "Optimal V*"}[policy]
     kinds = cell_kinds(maze) if maze is not None else None
-    return key, plots.state_map(mdp, v, title, kinds=kinds, scale=scale,
-                                policy=greedy_policy(mdp, v) if arrows else None)
+    return key, plots.value_map(mdp, v, policy, scale, kinds=kinds, greedy=greedy_policy(mdp, v) if arrows else None)
 
 
 def run(args):
@@ -195,16 +383,24 @@ def run(args):
     view = read_settings(raw)
     out = Path(args.out)
     fmt = out.suffix.lower().lstrip(".")
-    if fmt not in FORMATS + ("csv",):
-        raise InputError(f"--out must end in .png, .svg or .csv, not {out.name!r}.")
-    # The image's size is checked before the figure is computed (0 is not "the default").
+    if fmt not in FORMATS + ("csv", "gif"):
+        raise InputError(f"--out must end in .png, .svg, .gif or .csv, not {out.name!r}.")
+    # The format and the image's size are checked before anything is computed (0 is not "the default").
+    key = figure_key(view, args.figure)
+    if (key == ANIMATION) != (fmt == "gif") and fmt != "csv":
+        raise InputError(f"The credit animation ({ANIMATION}) exports as .gif or .csv, not .{fmt}."
+                         if key == ANIMATION else f"Only the credit animation ({ANIMATION}) exports as a GIF; "
+                         f"{key} as .png, .svg or .csv.")
     for name in ("width", "height"):
         if getattr(args, name) is not None and getattr(args, name) < 1:
             raise InputError(f"--{name} must be a positive number of pixels, got {getattr(args, name)}.")
     image_size(args.width, args.height, args.scale)
-    key, fig = view_figure(view, args.figure)
-    data = (figure_csv(fig).encode("utf-8") if fmt == "csv" else
-            figure_image(fig, fmt, width=args.width, height=args.height, scale=args.scale))
+    if key == ANIMATION:
+        data = animation_data(view, fmt)
+    else:
+        key, fig = view_figure(view, key)
+        data = (figure_csv(fig).encode("utf-8") if fmt == "csv" else
+                figure_image(fig, fmt, width=args.width, height=args.height, scale=args.scale))
     try:
         out.write_bytes(data)
     except OSError as err:
