@@ -10,15 +10,17 @@ would hold the server longer than :data:`BUDGET_SECONDS` without progress.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, replace
+from dataclasses import replace
 
 import numpy as np
 import streamlit as st
 
 from pages import _cache, _ui
-from rlcore import FiniteMDP, InputError, TransitionTable
-from rlcore.control import HORIZON, GRPIConfig, StepsReport, expected_steps, grpi, steps_to_goal
+from rlcore import FiniteMDP, InputError
+from rlcore.control import HORIZON, GRPIConfig, expected_steps
+from rlcore.control import learned
 from rlcore.control.features import resolve_construction
+from rlcore.control.learned import Learned, learn_policy, run_grpi
 
 #: Longest a single computation may hold the server without reporting progress (seconds).
 BUDGET_SECONDS = 10.0
@@ -114,58 +116,6 @@ def check_budget(seconds: float, what: str) -> None:
 
 # ---- one GRPI run -------------------------------------------------------------------
 
-@dataclass(frozen=True, eq=False)
-class Learned:
-    """What the page shows of one GRPI run: the greedy ``policy``, ``q`` (``S x A``), the
-    :class:`~rlcore.control.StepsReport`, the exact expected steps from every state under
-    the learned (``expected``) and the optimal (``optimal_expected``) policy, how often
-    each state appears in ``D`` (``visits``, as ``s`` or ``s'``), and LSPI's bookkeeping."""
-
-    policy: np.ndarray
-    q: np.ndarray
-    report: StepsReport
-    expected: np.ndarray
-    optimal_policy: np.ndarray
-    optimal_expected: np.ndarray
-    visits: np.ndarray
-    n_samples: int
-    goal_entries: int
-    reward_samples: int
-    iterations: int
-    converged: bool
-
-    @property
-    def values(self) -> np.ndarray:
-        return self.q.max(axis=1)
-
-
-def learn_policy(mdp: FiniteMDP, config: GRPIConfig, rng: np.random.Generator, progress=None):
-    """``grpi(mdp, config, rng)``, refused (InputError) when no sample reached the goal."""
-    if mdp.terminal.all() or not mdp.terminal.any():
-        raise InputError("The maze needs a goal cell and at least one other cell.")
-    result = grpi(mdp, config, rng, progress=progress)
-    if not mdp.terminal[result.data.s_next].any():
-        raise InputError(f"The {config.num_walks} walks of {config.walk_length} steps never reached the goal, so "
-                         "the samples say nothing about where it is: collect more (raise N or T).")
-    return result
-
-
-def run_grpi(mdp: FiniteMDP, config: GRPIConfig, seed: int, optimal_policy: np.ndarray, progress=None) -> Learned:
-    """GRPI then §4.3.1's evaluation, with one Generator as the CLI's ``grpi`` command:
-    ``rng = default_rng(seed)``, ``grpi(mdp, config, rng)``, ``steps_to_goal(..., rng)``.
-    ``optimal_policy`` (one action per state, :func:`rlcore.control.optimal_actions`) is
-    drawn and evaluated beside the learned one."""
-    rng = np.random.default_rng(seed)
-    result = learn_policy(mdp, config, rng, progress)
-    report = steps_to_goal(mdp, result.policy, rng)
-    visits = np.bincount(result.data.s, minlength=mdp.n_states) + np.bincount(result.data.s_next,
-                                                                                minlength=mdp.n_states)
-    return Learned(result.policy, result.q, report, expected_steps(mdp, result.policy), optimal_policy,
-                   expected_steps(mdp, optimal_policy), visits, len(result.data),
-                   int(np.count_nonzero(mdp.terminal[result.data.s_next])), result.reward_samples,
-                   result.iterations, result.converged)
-
-
 def optimal_policy(choice: _ui.EnvChoice) -> np.ndarray:
     """:func:`rlcore.control.optimal_actions` from the app's cached greedy policy of ``V*``."""
     return np.argmax(_ui.greedy(choice, "optimal"), axis=1)
@@ -188,20 +138,8 @@ def learn(choice: _ui.EnvChoice, config: GRPIConfig, seed: int) -> Learned:
 @_cache.bounded(8 * _cache.MB)
 def rollout_path(choice: _ui.EnvChoice, config: GRPIConfig, seed: int, start: int,
                  horizon: int = HORIZON) -> np.ndarray:
-    """One rollout of the learned greedy policy from ``start``: the states visited, start
-    first, at most ``horizon`` steps, stopped on entering the goal; seeded by
-    ``(seed, start)``.  The dynamics are the MDP's (a move fails w.p. 0.1)."""
-    mdp = _ui.load(choice)[0]
-    policy = learn(choice, config, seed).policy
-    table = TransitionTable.of(mdp)
-    rng = np.random.default_rng([seed, start])
-    path = [int(start)]
-    state = np.array([start])
-    while len(path) <= horizon and not mdp.terminal[state[0]]:
-        u = rng.random(2)
-        state, _, _ = table.step(state, policy[state], u[:1], u[1:])
-        path.append(int(state[0]))
-    return np.array(path)
+    """:func:`rlcore.control.learned.rollout_path` of the learned greedy policy from ``start``."""
+    return learned.rollout_path(_ui.load(choice)[0], learn(choice, config, seed).policy, seed, start, horizon)
 
 
 # ---- Fig 4.8: a sweep over d ------------------------------------------------------

@@ -4,7 +4,7 @@ import numpy as np
 import streamlit as st
 
 from pages import _export, _tour_banner, _ui
-from rlcore import InputError, multichain_mdp, plots
+from rlcore import InputError, export, multichain_mdp, plots
 from rlcore.credit import animation, constant, per_episode, per_visit, rmse
 
 _ui.require_app()
@@ -131,17 +131,15 @@ def open_world_view() -> None:
         except InputError as err:
             _ui.show_error(err)
     if steps_view:
-        labels = [f"ep {int(e) + 1} · t {int(t)}" for e, t in zip(frames.episode, frames.step)]
-        paths = [frames.trajectory(f) for f in range(len(labels))]
+        paths = [frames.trajectory(f) for f in range(len(frames.episode))]
     else:
         frames, paths = summary, None
-        labels = [f"episode {int(e) + 1}" for e in frames.episode]
+    labels = export.animation_labels(frames)             # what `rlcore export` labels them
     if frames.stride > 1:
         st.caption(f"One frame every {frames.stride} {'steps' if steps_view else 'episodes'} "
                    f"({len(labels)} frames; at most {animation.frame_cap(int(np.prod(mdp.grid_shape)))} here)"
                    + (", plus every reward and episode end." if steps_view else "."))
-    top = float(np.max(frames.values))
-    bottom = min(0.0, float(np.min(frames.values)))
+    bottom, top = export.animation_zrange(frames.values)
     if first_rewarded is not None and top == bottom == 0.0:
         st.info(f"No reward in these frames yet, so every value is 0: the first reward arrives in episode "
                 f"{first_rewarded + 1}.")

@@ -7,6 +7,7 @@ maze on the next page (2 of 3 tries at load ~20 on this machine).  Each try clic
 the race is open however fast the machine; a quiet machine may not lose it, a loaded one did.
 """
 
+import json
 from urllib.parse import urlencode
 
 from playwright.sync_api import sync_playwright
@@ -37,9 +38,11 @@ def test_a_linked_maze_survives_a_click_during_the_first_run(server):  # noqa: F
             nav.click()                                          # before the first run has finished
             for title in ("Maze editor", "Representations", "Maze & values"):
                 settle(page, title)
+                # The sidebar may still be redrawing: wait for its box to hold the maze (it stayed
+                # empty, and the pages said "The maze is empty.", when the value was lost).
+                page.wait_for_function(f"() => [...document.querySelectorAll('[data-testid=stSidebar] textarea')]"
+                                       f".some(t => t.value === {json.dumps(MAZE_12)})", timeout=30_000)
                 errors = page.locator(ERRORS).all_inner_texts()
                 assert not errors, (title, errors)
-                box = page.locator("[data-testid=stSidebar] textarea").first
-                assert box.input_value() == MAZE_12, title
             page.close()
         browser.close()
