@@ -5,7 +5,9 @@ import re
 import streamlit as st
 
 from pages import _export, _tour_banner, _ui
+from rlcore.budgets import BUDGET_SECONDS
 from rlcore.studies import STUDIES
+from rlcore.studies.costs import study_seconds
 from rlcore.studies.verdicts import describe, study_verdicts
 
 _ui.require_app()
@@ -14,7 +16,8 @@ _tour_banner.show("pages/studies.py")
 st.title("Studies: the thesis's figures, recomputed")
 st.markdown("Each study is a function of `rlcore` that returns the figure's numbers; the same data is "
             "written by `python -m rlcore reproduce ID --out DIR`. *Quick* settings finish in seconds; "
-            "full settings follow the thesis and can take minutes.")
+            "full settings follow the thesis and can take minutes, so the app runs only what it estimates "
+            f"at {BUDGET_SECONDS:.0f} s or less and gives the command for the rest.")
 
 
 
@@ -35,7 +38,16 @@ with right:
     quick = st.toggle("Quick settings", value=True, key="study_quick",
                       help="Fewer seeds, walks and dimensions: the same study, smaller.")
     seed = int(st.number_input("Root seed", min_value=0, value=0, step=1, key="study_seed"))
-    run = st.button("Run the study", type="primary", key="study_run")
+    # Estimated before any work (rlcore.studies.costs: this machine's measured seconds, x2).
+    estimate = study_seconds(study_id, quick)
+    fits = estimate is not None and not estimate.at_least and estimate.seconds <= BUDGET_SECONDS
+    run = st.button(f"Run the study ({estimate.describe()})" if fits else "Run the study", type="primary",
+                    key="study_run", disabled=not fits)
+    if not fits:
+        command = f"python -m rlcore reproduce {study_id}{' --quick' if quick else ''} --seed {seed} --out DIR"
+        st.info(("This run has not been timed here" if estimate is None else
+                 f"This run takes {estimate.describe()}") + f", over the {BUDGET_SECONDS:.0f} s one request may "
+                f"hold the server. Run it from the command line:\n\n`{command}`", icon=":material/terminal:")
 with left:
     st.markdown(f"**The thesis:** {study.claim}")
     verdict = study_verdicts().get(study_id)
@@ -48,7 +60,7 @@ done = st.session_state.setdefault("study_results", {})
 # A link (or a lecture view) to a shown study shows it again; only quick settings run
 # unasked, since full ones can take minutes.
 linked = st.session_state.get("study_shown", False) and quick
-if run or key in done or linked:
+if fits and (run or key in done or linked):
     st.session_state["study_shown"] = True
     with st.spinner(f"Running {study_id}…"):
         data = _ui.study_data(study_id, quick, seed)
@@ -58,5 +70,5 @@ if run or key in done or linked:
     _export.chart(study.figure(data), key=f"study_fig_{study_id}")
     with st.expander("The numbers (JSON)"):
         st.json(data, expanded=False)
-else:
+elif fits:
     st.info("Press *Run the study* to compute it.")

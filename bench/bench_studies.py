@@ -1,0 +1,78 @@
+"""Benchmark: every study's run at its quick (and, with ``--full``, full) settings, timed.
+
+    /work/.venv/bin/python bench/bench_studies.py [--full] [--timeout 60] [--write]
+
+Each run is a fresh ``python -m rlcore reproduce ID [--quick]`` process (nothing cached between
+studies, as on a fresh server), its wall and CPU seconds printed with the load average.  A run
+past ``--timeout`` seconds is stopped and recorded as longer than that.  ``--write`` stores the
+measured seconds in ``rlcore/studies/costs.json``, the table the Studies page and ``reproduce``
+estimate a run's time from (:func:`rlcore.studies.costs.study_seconds`); the interpreter's
+start-up and imports (measured once, printed) are subtracted, since a server has them loaded.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import resource
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent.parent
+sys.path.insert(0, str(ROOT))
+
+from rlcore.studies import STUDIES  # noqa: E402
+from rlcore.studies.costs import COSTS_FILE  # noqa: E402
+
+
+def timed(args: list[str], timeout: float) -> tuple[float, float, bool]:
+    """(wall s, CPU s of the child, finished) of ``python args``."""
+    before = resource.getrusage(resource.RUSAGE_CHILDREN)
+    start = time.perf_counter()
+    try:
+        subprocess.run([sys.executable, *args], cwd=ROOT, timeout=timeout, check=True,
+                       stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, env={**os.environ, "OMP_NUM_THREADS": "1"})
+        done = True
+    except subprocess.TimeoutExpired:
+        done = False
+    wall = time.perf_counter() - start
+    after = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return wall, (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime), done
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--full", action="store_true", help="also the full settings")
+    parser.add_argument("--timeout", type=float, default=60.0, help="seconds before a run is stopped")
+    parser.add_argument("--write", action="store_true", help=f"store the figures in {COSTS_FILE.name}")
+    parser.add_argument("ids", nargs="*", help="studies to time (default all)")
+    args = parser.parse_args()
+    ids = args.ids or sorted(STUDIES)
+    print(f"load average {os.getloadavg()[0]:.1f} on {os.cpu_count()} cores")
+    start_up, start_cpu, _ = timed(["-c", "import rlcore.studies, rlcore.commands.reproduce"], args.timeout)
+    print(f"start-up (interpreter + imports): {start_up:.2f} s wall, {start_cpu:.2f} s CPU")
+    costs = json.loads(COSTS_FILE.read_text()) if COSTS_FILE.exists() else {}
+    settings = [("quick", ["--quick"])] + ([("full", [])] if args.full else [])
+    print(f"{'study':14s} {'setting':8s} {'wall s':>8s} {'CPU s':>8s}")
+    with tempfile.TemporaryDirectory() as out:
+        for study_id in ids:
+            for name, flags in settings:
+                wall, cpu, done = timed(["-m", "rlcore", "reproduce", study_id, *flags, "--out", out], args.timeout)
+                shown = f"{wall:8.2f} {cpu:8.2f}" if done else f"  >{args.timeout:<5g} {cpu:8.2f}"
+                print(f"{study_id:14s} {name:8s} {shown}", flush=True)
+                # CPU seconds net of start-up: the work itself, steadier than wall time on a shared machine
+                # (runs are single-threaded); a stopped run is recorded as at least its timeout.
+                costs.setdefault(study_id, {})[name] = round(max(cpu - start_cpu, 0.01), 2) if done else (
+                    f">{args.timeout:g}")
+    print(f"load average {os.getloadavg()[0]:.1f}")
+    if args.write:
+        COSTS_FILE.write_text(json.dumps(dict(sorted(costs.items())), indent=1) + "\n")
+        print(f"written: {COSTS_FILE}")
+
+
+if __name__ == "__main__":
+    main()

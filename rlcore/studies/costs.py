@@ -1,0 +1,49 @@
+"""How long a study's run takes, known before it starts.
+
+A study's settings are fixed by ``quick`` (the seed changes no size), so its cost is a number per
+study and setting: the CPU seconds ``bench/bench_studies.py --write`` measured for a fresh process
+(net of start-up), kept in ``costs.json`` beside this module.  :func:`study_seconds` scales them
+by :data:`MARGIN` (another machine, or this one under load) plus :data:`BASE_SECONDS`; the Studies page refuses a run whose
+estimate is over the app's budget (``rlcore.budgets.BUDGET_SECONDS``) and ``reproduce`` says the
+estimate before it starts.
+"""
+
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass
+from functools import lru_cache
+from pathlib import Path
+
+COSTS_FILE = Path(__file__).with_name("costs.json")
+#: Estimate = MARGIN x the measured CPU seconds + BASE_SECONDS (drawing the figure, the JSON, the
+#: bench's noise on a start-up of ~2 s it subtracts).
+MARGIN = 2.0
+BASE_SECONDS = 1.0
+
+
+@dataclass(frozen=True)
+class RunEstimate:
+    """``seconds`` of one run; ``at_least``: the bench stopped it at that time, so it takes longer."""
+
+    seconds: float
+    at_least: bool = False
+
+    def describe(self) -> str:
+        amount = f"{self.seconds:,.0f} s" if self.seconds < 120 else f"{self.seconds / 60:,.0f} minutes"
+        return ("more than " if self.at_least else "about ") + amount
+
+
+@lru_cache(maxsize=1)
+def _measured() -> dict:
+    return json.loads(COSTS_FILE.read_text()) if COSTS_FILE.exists() else {}
+
+
+def study_seconds(study_id: str, quick: bool) -> RunEstimate | None:
+    """The estimated time of ``reproduce study_id [--quick]``; None where it was never measured."""
+    value = _measured().get(study_id, {}).get("quick" if quick else "full")
+    if value is None:
+        return None
+    if isinstance(value, str):                           # ">60": stopped at the bench's timeout
+        return RunEstimate(float(value.lstrip(">")) * MARGIN + BASE_SECONDS, at_least=True)
+    return RunEstimate(float(value) * MARGIN + BASE_SECONDS)
