@@ -32,7 +32,7 @@ import numpy as np
 import scipy.sparse as sp
 
 from .errors import InputError
-from .maze import GridDynamics, Maze, maze_to_mdp, parse_maze, MAX_CELLS
+from .maze import MAX_CELLS, GridDynamics, Maze, max_text_chars, maze_to_mdp, parse_maze
 from .mdp import FiniteMDP
 
 MAZE_DIR = Path(__file__).resolve().parent.parent / "assets" / "mazes"
@@ -265,10 +265,17 @@ def load_maze(name_or_path: str) -> Maze:
         raise InputError(
             f"Unknown maze {name_or_path!r}: give a preset ({', '.join(PRESETS)}) or a maze file."
         )
+    # Read no further than the longest accepted maze: a huge file (or a device) costs nothing more.
+    limit = max_text_chars(MAX_CELLS)
     try:
-        text = path.read_text()
+        with path.open("rb") as f:
+            raw = f.read(4 * limit + 4)                  # UTF-8: at most 4 bytes a character
+        text = raw.decode("utf-8")
     except (OSError, UnicodeDecodeError) as err:
         raise InputError(f"Cannot read maze file {name_or_path!r}: {err}.") from err
+    if len(raw) > 4 * limit or len(text) > limit:
+        raise InputError(f"The maze file {name_or_path!r} is longer than {limit:,} characters (a maze has at most "
+                         f"{MAX_CELLS:,} cells).")
     return parse_maze(text, path.stem, max_cells=MAX_CELLS)
 
 

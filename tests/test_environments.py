@@ -147,3 +147,18 @@ def test_bad_mazes_get_clear_messages(text, message):
 def test_size_limit():
     with pytest.raises(InputError, match="limit"):
         parse_maze("\n".join(["." * 101] * 100 + ["G" + "." * 100]))
+
+
+def test_a_maze_file_is_read_no_further_than_the_longest_accepted_maze(tmp_path):
+    from rlcore.environments import load_maze
+    from rlcore.maze import MAX_TEXT_CHARS
+
+    huge = tmp_path / "huge.txt"
+    with huge.open("wb") as f:                     # 1 GB, sparse: reading it whole would take seconds
+        f.seek(2**30)
+        f.write(b".")
+    with pytest.raises(InputError, match="longer than"):
+        load_maze(str(huge))
+    edge = tmp_path / "edge.txt"                   # a valid maze with a BOM, CRLF and trailing blanks
+    edge.write_bytes("\ufeff#####\r\n#..G#\r\n#####   \r\n".encode() + b" " * (MAX_TEXT_CHARS - 40))
+    assert load_maze(str(edge)).shape == (3, 5)
