@@ -223,34 +223,49 @@ def arrow_segments(mdp: FiniteMDP, policy: np.ndarray, kinds: np.ndarray | None 
     return xs, ys
 
 
-def arrow_markers(mdp: FiniteMDP, policy: np.ndarray, kinds: np.ndarray | None = None):
-    """x, y and angle (degrees clockwise from up, plotly's ``marker.angle``) of one arrow marker
-    per non-terminal cell, pointing along its greedy action; beyond the mark on a marked cell."""
+#: An arrow as a polygon in its cell's frame: (forward, sideways) in cells, the shaft then the
+#: head; on a marked cell it starts beyond the mark (``MARKED_ARROW_START``) and is shorter.
+ARROW_POLYGON = np.array([(0, -1), (1, -1), (1, -2), (2, 0), (1, 2), (1, 1), (0, 1)], dtype=float)
+
+
+def arrow_polygons(mdp: FiniteMDP, policy: np.ndarray, kinds: np.ndarray | None = None,
+                   grow: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
+    """x, y of one closed arrow polygon per non-terminal cell along its greedy action, the
+    polygons separated by NaN (one plotly trace, ``fill="toself"``); ``grow`` (cells) widens
+    and lengthens each, for a dark outline drawn beneath."""
     best = np.argmax(policy, axis=1)
     cells = np.flatnonzero((mdp.coords[:, 0] >= 0) & ~mdp.terminal)
     deltas = np.asarray(mdp.action_deltas, dtype=float)[best[cells]]             # (dr, dc)
     marked = np.array([kinds is not None and kinds[s] in MARK_STYLE for s in cells], dtype=bool)
-    shift = np.where(marked, MARKED_ARROW_START + 0.15, 0.05)[:, None]
-    x = mdp.coords[cells, 1] + shift[:, 0] * deltas[:, 1]
-    y = mdp.coords[cells, 0] + shift[:, 0] * deltas[:, 0]
-    angle = np.degrees(np.arctan2(deltas[:, 1], -deltas[:, 0]))                # rows grow downwards
-    return x, y, angle
+    back = np.where(marked, MARKED_ARROW_START, -0.3)[:, None] - grow
+    tip = np.where(marked, 0.52, 0.3)[:, None] + grow
+    neck = tip - 0.16 - grow
+    # forward coordinate of each vertex: 0 -> back, 1 -> neck, 2 -> tip; sideways: shaft 0.05, head 0.15
+    f = np.choose(ARROW_POLYGON[:, 0].astype(int)[None, :], [back, neck, tip])
+    side = ARROW_POLYGON[None, :, 1] * np.where(np.abs(ARROW_POLYGON[None, :, 1]) > 1.5, 0.075, 0.05)
+    side = side + np.sign(side) * grow
+    dr, dc = deltas[:, :1], deltas[:, 1:]
+    x = mdp.coords[cells, 1][:, None] + f * dc - side * dr
+    y = mdp.coords[cells, 0][:, None] + f * dr + side * dc
+    gap = np.full((len(cells), 1), np.nan)
+    return np.hstack([x, gap]).ravel(), np.hstack([y, gap]).ravel()
 
 
-#: From this many arrows on, each is one rotated marker rather than three line segments:
-#: plotly.js draws every segment as its own SVG path, which on the three-room (4,514 states,
-#: 27,000 paths) takes about 20 s for a PNG where markers take under 3 s (bench/bench_export.py).
-MARKER_ARROWS_FROM = 1000
+#: From this many arrows on, the arrows are two filled polygon traces (one SVG path each) rather
+#: than line segments: plotly.js draws every segment, or every marker, as its own SVG element,
+#: which on the three-room (4,514 states) cost ~20 s for a PNG as segments and, as markers,
+#: ~0.2 s of each map's drawing in the browser (bench/bench_export.py, bench/bench_pages.py).
+POLYGON_ARROWS_FROM = 1000
 
 
 def _policy_arrows(mdp: FiniteMDP, policy: np.ndarray, kinds: np.ndarray | None) -> list[go.Scatter]:
     """White arrows with a dark outline, readable on every colour of the scale."""
-    if int(np.sum((mdp.coords[:, 0] >= 0) & ~mdp.terminal)) >= MARKER_ARROWS_FROM:
-        x, y, angle = arrow_markers(mdp, policy, kinds)
-        size = max(0.9 * _cell_px(mdp), 5.0)
-        return [go.Scatter(x=x, y=y, mode="markers", hoverinfo="skip", showlegend=False, name="greedy policy",
-                           marker=dict(symbol="arrow", angle=angle, size=size, color="white",
-                                       line=dict(color="rgba(0,0,0,0.55)", width=0.8)))]
+    if int(np.sum((mdp.coords[:, 0] >= 0) & ~mdp.terminal)) >= POLYGON_ARROWS_FROM:
+        return [go.Scatter(x=x, y=y, mode="none", fill="toself", fillcolor=colour, hoverinfo="skip",
+                           showlegend=False, name=name)
+                for (x, y), colour, name in ((arrow_polygons(mdp, policy, kinds, grow=0.06), "rgba(0,0,0,0.55)",
+                                              "policy outline"),
+                                             (arrow_polygons(mdp, policy, kinds), "white", "greedy policy"))]
     xs, ys = arrow_segments(mdp, policy, kinds)
     width = float(np.clip(_cell_px(mdp) / 10, 1.2, 2.5))
     return [go.Scatter(x=xs, y=ys, mode="lines", line=dict(color=colour, width=w), hoverinfo="skip",

@@ -176,30 +176,36 @@ def test_long_curves_draw_their_errors_as_a_band_that_a_log_axis_can_show():
     assert len(short.data) == 1 and np.allclose(short.data[0].error_y.array, err[:5])
 
 
-def test_arrow_markers_point_along_the_greedy_action_and_clear_the_marks():
+def test_arrow_polygons_point_along_the_greedy_action_and_clear_the_marks():
     maze = rlcore.parse_maze("#######\n#S..~.#\n#.X.~.#\n#....G#\n#######", "marks")
     mdp, kinds = rlcore.maze_to_mdp(maze, rlcore.GridDynamics()), cell_kinds(maze)
-    on_screen = {(-1, 0): 0.0, (0, 1): 90.0, (1, 0): 180.0, (0, -1): -90.0}     # clockwise from up
+    cells = [s for s in range(mdp.n_states) if mdp.coords[s, 0] >= 0 and not mdp.terminal[s]]
     for a, delta in enumerate(mdp.action_deltas):
         policy = np.zeros((mdp.n_states, len(mdp.action_deltas)))
         policy[:, a] = 1.0
-        x, y, angle = plots.arrow_markers(mdp, policy, kinds)
-        cells = [s for s in range(mdp.n_states) if mdp.coords[s, 0] >= 0 and not mdp.terminal[s]]
-        assert len(x) == len(cells)
-        np.testing.assert_allclose(np.asarray(angle) % 360, on_screen[tuple(delta)] % 360)
-        # Each marker sits on its cell, moved along the action (further on a marked cell).
-        for xi, yi, s in zip(x, y, cells):
-            moved = np.array([xi - mdp.coords[s, 1], yi - mdp.coords[s, 0]])
-            step = np.array([delta[1], delta[0]], dtype=float)
-            assert np.allclose(np.cross(moved, step), 0) and moved @ step > 0
-            assert (np.linalg.norm(moved) > plots.MARK_FRACTION["S"] / 2) == (kinds[s] in plots.MARK_STYLE)
+        x, y = plots.arrow_polygons(mdp, policy, kinds)
+        polygons = np.stack([x, y], axis=1).reshape(len(cells), 8, 2)
+        assert np.isnan(polygons[:, 7]).all() and not np.isnan(polygons[:, :7]).any()
+        step = np.array([delta[1], delta[0]], dtype=float)                      # (x, y) of the action
+        for poly, s in zip(polygons[:, :7], cells):
+            rel = poly - [mdp.coords[s, 1], mdp.coords[s, 0]]
+            along, across = rel @ step, rel @ [-step[1], step[0]]
+            # The tip is the one vertex furthest along the action, on the axis; the rest is symmetric.
+            assert np.argmax(along) == 3 and abs(across[3]) < 1e-12 and along[3] > 0
+            np.testing.assert_allclose(np.sort(across), -np.sort(across)[::-1], atol=1e-12)
+            if kinds[s] in plots.MARK_STYLE:                                    # clears the mark
+                assert along.min() >= plots.MARKED_ARROW_START - 1e-12 > plots.MARK_FRACTION["S"] / 2
+        outline = np.stack(plots.arrow_polygons(mdp, policy, kinds, grow=0.06), axis=1).reshape(len(cells), 8, 2)
+        assert np.all(np.abs(outline[:, :7] - polygons[:, :7]).max(axis=2) > 0.05)     # wider all round
 
 
-def test_large_grids_draw_one_arrow_marker_per_cell_small_ones_line_arrows():
+def test_large_grids_draw_the_arrows_as_two_filled_traces_small_ones_as_lines():
     big = rlcore.load_env("three-room")
     policy = rlcore.greedy_policy(big, rlcore.optimal_values(big))
     arrows = [t for t in plots.grid_traces(big, np.zeros(big.n_states), policy=policy) if "policy" in t.name]
-    assert [t.mode for t in arrows] == ["markers"] and len(arrows[0].x) == int((~big.terminal).sum())
+    cells = int(((big.coords[:, 0] >= 0) & ~big.terminal).sum())
+    assert [(t.mode, t.fill) for t in arrows] == [("none", "toself")] * 2                # two SVG paths
+    assert [len(t.x) for t in arrows] == [8 * cells] * 2
     small = rlcore.load_env("four-room")
     policy = rlcore.greedy_policy(small, rlcore.optimal_values(small))
     assert {t.mode for t in plots.grid_traces(small, np.zeros(small.n_states), policy=policy)
