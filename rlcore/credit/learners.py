@@ -183,7 +183,11 @@ class TraceLearner:
         self._one_hot = self.features.index.shape[1] == 1 and bool(np.all(self.features.value == 1.0))
         self._identity = self._one_hot and bool(np.all(self.features.index[:, 0] == np.arange(n_states)))
         self.e = np.zeros((B, d), dtype)
-        self._row_offsets = (self.rows * d)[:, None]          # row b of a flat B x d array
+        # Flat views and row starts: one-dimensional gathers and scatters (``ndarray.take``,
+        # ``flat[index] += ...``) cost a third of the two-dimensional ``w[rows, s]`` ones.
+        self._w_flat, self._e_flat = self.w.reshape(-1), self.e.reshape(-1)
+        self._row_starts = self.rows * d                      # row b of a flat B x d array
+        self._row_offsets = self._row_starts[:, None]
         self.expected = self.algo == "et"
         self._y_at = None
         if self.expected:
@@ -202,11 +206,14 @@ class TraceLearner:
             self._support_cap = 0
         if self._support_cap >= 2:
             self._support = np.zeros((B, self._support_cap), dtype=int)
+            self._support_flat, self._support_starts = self._support.reshape(-1), self.rows * self._support_cap
             self._support_len = np.zeros(B, dtype=int)
             self._support_full = np.zeros(B, dtype=bool)
         # ET on the support: which columns of z(s) some run may have made non-zero, per state.
         self._columns_seen = (np.zeros((n_states, d), bool)
                               if self.expected and self._support_cap >= 2 and d >= COLUMN_MIN_DIM else None)
+        if self._columns_seen is not None:
+            self._state_marks = np.zeros(n_states, bool)     # the batch's current states
         if self.step_size == "per-weight":
             # alpha_i per weight, refreshed where a feature is active (its count changed);
             # runs whose schedule does not count visits use the step's scalar everywhere.
@@ -384,29 +391,32 @@ class TraceLearner:
             n[room] += 1
             self._support_full |= ~room
             return False
-        self._support[rows, n] = s
+        self._support_flat[self._support_starts + n] = s
         n += 1
         # Flat indices into the B x d arrays (e, w): one-dimensional gathers are the cheap ones.
         support = self._support[:, : int(n.max())]
         at_support = self._row_offsets + support
-        e = self.e.reshape(-1)
-        e[at_support] = np.take(e, at_support) * decay[:, None]
-        here = self._row_offsets[:, 0] + s
+        e = self._e_flat
+        e[at_support] = e.take(at_support) * decay[:, None]
+        here = self._row_starts + s
         if self.trace_kind == "accumulating":
             e[here] += 1.0
         else:
             e[here] = 1.0
         coef = self._coef(alpha, delta)[:, None]
         if not self.expected:
-            step = coef * np.take(e, at_support)
+            step = coef * e.take(at_support)
             if self.step_size == "per-weight":
                 step *= self.weight_alpha.reshape(-1)[at_support]
-            self.w.reshape(-1)[at_support] += step
+            self._w_flat[at_support] += step
             return True
         at = s * self.n_runs + rows
         if self._columns_seen is not None:
-            self._columns_seen[s[:, None], support] = True
-            columns = np.flatnonzero(self._columns_seen[np.unique(s)].any(axis=0))
+            self._columns_seen.reshape(-1)[(s * self.dim)[:, None] + support] = True
+            marks = self._state_marks
+            marks[:] = False
+            marks[s] = True
+            columns = np.flatnonzero(self._columns_seen[marks].any(axis=0))
             if columns.size * COLUMN_RATIO <= self.dim and np.isfinite(coef).all():
                 self._column_step(at, columns, support, at_support, beta, coef)
                 return True
@@ -414,7 +424,7 @@ class TraceLearner:
         self._y_at = None
         np.take(self._theta_rows, at, axis=0, out=column)
         column *= (1.0 - beta)[:, None]
-        column.reshape(-1)[at_support] += beta[:, None] * e[at_support]
+        column.reshape(-1)[at_support] += beta[:, None] * e.take(at_support)
         self._theta_rows[at] = column
         self._apply(column, coef[:, 0])
         return True
@@ -427,21 +437,21 @@ class TraceLearner:
         elsewhere; the caller checks it)."""
         theta = self._theta_rows.reshape(-1)
         block = (at * self.dim)[:, None] + columns
-        z = np.take(theta, block)
+        z = theta.take(block)
         z *= (1.0 - beta)[:, None]
-        in_z = (self.rows * columns.size)[:, None] + np.searchsorted(columns, support)
-        z.reshape(-1)[in_z] += beta[:, None] * np.take(self.e, at_support)
+        in_z = (self.rows * columns.size)[:, None] + columns.searchsorted(support)
+        z.reshape(-1)[in_z] += beta[:, None] * self._e_flat.take(at_support)
         theta[block] = z
         update = (z * coef).astype(self.w.dtype, copy=False)
         at_w = self._row_offsets + columns
         if self.step_size == "per-weight":
             update *= self.weight_alpha.reshape(-1)[at_w]
-        self.w.reshape(-1)[at_w] += update
+        self._w_flat[at_w] += update
         self._y_at = at
 
     def _value(self, s: np.ndarray) -> np.ndarray:
         if self._identity:
-            return self.w[self.rows, s]
+            return self._w_flat.take(self._row_starts + s)
         f = self.features
         idx, val = f.index[s], f.value[s]
         if self._one_hot:
@@ -478,7 +488,7 @@ class TraceLearner:
     def _add_gradient(self, trace: np.ndarray, idx: np.ndarray, val: np.ndarray) -> None:
         """``trace += x_t`` (accumulating) or ``trace[i] = x_t[i]`` where ``x_t[i] != 0`` (replacing)."""
         if self._one_hot and self.trace_kind == "accumulating":
-            trace[self.rows, idx[:, 0]] += val[:, 0]
+            trace.reshape(-1)[self._row_starts + idx[:, 0]] += val[:, 0]
             return
         where = (self.rows[:, None], idx)
         if self.trace_kind == "accumulating":
