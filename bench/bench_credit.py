@@ -32,7 +32,7 @@ from rlcore.credit import TraceLearner, animation_frames, et, per_visit, run_pre
 from rlcore.credit.engine import seed_generators  # noqa: E402
 from rlcore import PRESETS, GridDynamics, load_env, maze_to_mdp, parse_maze  # noqa: E402
 from rlcore.environments import multichain_mdp, open_world_mdp  # noqa: E402
-from rlcore.studies.credit import EXPONENTS, LAMBDAS, multichain_sweep  # noqa: E402
+from rlcore.studies.credit import EXPONENTS, LAMBDAS, multichain_sweep, multichain_sweep_cost  # noqa: E402
 from rlcore.sweep import run_sweep  # noqa: E402
 
 MS = (1, 2, 4, 8, 16, 32, 64, 128)
@@ -116,7 +116,8 @@ def main():
               f"{vectorised_cpu[dtype.__name__]:.2f} s CPU")
 
     start = time.perf_counter()
-    run_sweep(multichain_sweep, [dict(m=m, n=4, seeds=SEEDS, n_episodes=EPISODES) for m in MS], n_jobs=args.jobs)
+    run_sweep(multichain_sweep, [dict(m=m, n=4, seeds=SEEDS, n_episodes=EPISODES) for m in MS], n_jobs=args.jobs,
+              cost=multichain_sweep_cost)
     swept = time.perf_counter() - start
     print(f"  vectorised (float32, the fig6.4 study through run_sweep, {args.jobs} jobs, sampling included): "
           f"{swept:.2f} s")

@@ -25,18 +25,24 @@ def grid(**axes: Iterable) -> list[dict[str, Any]]:
 
 
 def run_sweep(task: Callable[..., Any], configs: list[dict[str, Any]], n_jobs: int | None = None,
-              progress: Callable[[int, int], None] | None = None) -> list[Any]:
+              progress: Callable[[int, int], None] | None = None,
+              cost: Callable[[dict[str, Any]], float] | None = None) -> list[Any]:
     """``[task(**c) for c in configs]``, in order, through joblib.
 
     ``n_jobs=None`` leaves the number of workers to the enclosing ``joblib.parallel_config``
     (one, sequential, outside any).  ``progress(done, total)`` is called as results arrive
-    (results are still returned in the order of ``configs``).
+    (results are still returned in the order of ``configs``).  ``cost(config)``, when given,
+    estimates a task's relative cost: tasks are handed to the workers most expensive first
+    (longest-processing-time order), so one long task left for the end does not keep a
+    worker busy while the others idle.  The order of the results and the numbers do not
+    change (every task takes its own seed).
     """
     total = len(configs)
-    results = []
+    order = list(range(total)) if cost is None else sorted(range(total), key=lambda i: -cost(configs[i]))
+    results: list[Any] = [None] * total
     parallel = Parallel(n_jobs=n_jobs, return_as="generator")
-    for i, result in enumerate(parallel(delayed(task)(**c) for c in configs)):
-        results.append(result)
+    for done, (i, result) in enumerate(zip(order, parallel(delayed(task)(**configs[i]) for i in order)), start=1):
+        results[i] = result
         if progress is not None:
-            progress(i + 1, total)
+            progress(done, total)
     return results

@@ -26,6 +26,21 @@ def test_sweep_results_follow_configs_and_do_not_depend_on_workers():
     assert seen == [(k, 6) for k in range(1, 7)]
 
 
+def test_costly_tasks_are_dispatched_first_and_results_keep_the_config_order():
+    calls, seen = [], []
+
+    def square(i):
+        calls.append(i)
+        return i * i
+
+    costs = [1.0, 5.0, 3.0, 5.0]
+    out = run_sweep(square, grid(i=range(4)), cost=lambda c: costs[c["i"]],
+                    progress=lambda done, total: seen.append((done, total)))
+    assert out == [0, 1, 4, 9]
+    assert calls == [1, 3, 2, 0]                      # most expensive first, ties in config order
+    assert seen == [(k, 4) for k in range(1, 5)]
+
+
 def test_the_number_of_workers_comes_from_the_enclosing_parallel_config():
     # Two tasks that can only finish together: run one after the other, the barrier breaks.
     import threading

@@ -121,13 +121,18 @@ def run_on_streams(learner: TraceLearner, streams: EpisodeStreams, stream_of_run
     """
     step_sizes = StreamStepSizes(learner, streams, stream_of_run)
     padded = not streams.active.all()
+    # Rewards and discounts in the learner's float type: a float32 learner then computes
+    # delta_t and alpha_t delta_t in float32 too (mixed float32 x float64 products cost
+    # several times the float32 ones on the B x d arrays).
+    dtype = learner.w.dtype
+    reward, discount = streams.r.astype(dtype, copy=False), streams.discount.astype(dtype, copy=False)
     with np.errstate(over="ignore", invalid="ignore"):
         for t0 in range(0, streams.n_steps, BLOCK):
             t1 = min(streams.n_steps, t0 + BLOCK)
             # Time-major blocks of the runs' streams: each step then reads one row.
             s, r, disc, s_next, first, last, active = (
                 np.ascontiguousarray(a[stream_of_run, t0:t1].T)
-                for a in (streams.s, streams.r, streams.discount, streams.s_next, streams.first, streams.last,
+                for a in (streams.s, reward, discount, streams.s_next, streams.first, streams.last,
                           streams.active))
             every_start, some_start = first.all(axis=1), first.any(axis=1)
             alpha, beta = step_sizes.block(t0, t1)

@@ -209,6 +209,12 @@ def multichain_sweep(m: int, n: int, seeds: list, n_episodes: int, lambdas=LAMBD
     return {"m": m, "step_size": step_size, "rmse": r.tolist(), "diverged": int(res.diverged.sum())}
 
 
+def multichain_sweep_cost(config: dict) -> float:
+    """Relative cost of a :func:`multichain_sweep` task (``run_sweep``'s ``cost``): its number of
+    chain states ``m n``; ET's expected-trace rows are that wide, so the largest m dominates."""
+    return float(config["m"] * config["n"])
+
+
 def _multichain_settings(quick: bool):
     if quick:
         return (1, 4, 16, 64), 5, 1024
@@ -220,7 +226,7 @@ def _fig64_run(quick: bool, seed: int) -> dict:
     ms, n_seeds, n_episodes = _multichain_settings(quick)
     seeds = run_seeds(seed, n_seeds)
     results = run_sweep(multichain_sweep, [dict(m=m, n=4, seeds=seeds, n_episodes=n_episodes, step_size=reading)
-                                           for reading in STEP_SIZES for m in ms])
+                                           for reading in STEP_SIZES for m in ms], cost=multichain_sweep_cost)
     by_reading = {reading: _fig64_analysis(results[i * len(ms):(i + 1) * len(ms)])
                   for i, reading in enumerate(STEP_SIZES)}
     return {"ms": list(ms), "n": 4, "n_seeds": n_seeds, "n_episodes": n_episodes, "lambdas": list(LAMBDAS),
