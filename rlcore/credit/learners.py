@@ -209,6 +209,7 @@ class TraceLearner:
             self._support_flat, self._support_starts = self._support.reshape(-1), self.rows * self._support_cap
             self._support_len = np.zeros(B, dtype=int)
             self._support_full = np.zeros(B, dtype=bool)
+            self._support_longest = 0           # max(_support_len), kept as a Python int
         # ET on the support: which columns of z(s) some run may have made non-zero, per state.
         self._columns_seen = (np.zeros((n_states, d), bool)
                               if self.expected and self._support_cap >= 2 and d >= COLUMN_MIN_DIM else None)
@@ -270,13 +271,15 @@ class TraceLearner:
     # -- learning ----------------------------------------------------------
     def begin_episode(self, runs: np.ndarray | None = None) -> None:
         """Start a new episode in ``runs`` (a boolean mask; default all): traces reset, ``k += 1``."""
-        runs = slice(None) if runs is None else runs
+        every = runs is None
+        runs = slice(None) if every else runs
         self.gamma_prev[runs] = 0.0
         self.episode[runs] += 1
         if self._support_cap >= 2:
             self.e[runs] = 0.0
             self._support_len[runs] = 0
             self._support_full[runs] = False
+            self._support_longest = 0 if every else int(self._support_len.max())
 
     def step_sizes(self, s: np.ndarray) -> tuple[np.ndarray, np.ndarray | None]:
         """Count the visit to ``S_t`` (before the step) and return ``(alpha_t, beta_t)`` per run."""
@@ -385,16 +388,17 @@ class TraceLearner:
         fancy-indexed write is idempotent under repeats.
         """
         rows, n = self.rows, self._support_len
-        room = n < self._support_cap
-        if not room.all():
+        if self._support_longest >= self._support_cap:     # some run's support is full
+            room = n < self._support_cap
             self._support[rows[room], n[room]] = s[room]
             n[room] += 1
             self._support_full |= ~room
             return False
         self._support_flat[self._support_starts + n] = s
         n += 1
+        self._support_longest += 1
         # Flat indices into the B x d arrays (e, w): one-dimensional gathers are the cheap ones.
-        support = self._support[:, : int(n.max())]
+        support = self._support[:, : self._support_longest]
         at_support = self._row_offsets + support
         e = self._e_flat
         e[at_support] = e.take(at_support) * decay[:, None]
