@@ -57,3 +57,22 @@ def test_trace_after_a_column_step_is_z_of_the_state():
         np.testing.assert_array_equal(a.trace()[0], a.expected_trace(int(cols[0][0]))[0])
     np.testing.assert_array_equal(a.w, b.w)
     np.testing.assert_array_equal(a.theta, b.theta)
+
+
+def test_chain_states_take_the_per_run_support_columns(monkeypatch):
+    """On the multi-chain every column ever seen in z(S_t) of a chain state is in the run's episode
+    support, so those steps touch each run's own chain only (and still equal the full rows, above)."""
+    calls = {"support": 0, "union": 0}
+    for name, key in (("_support_column_step", "support"), ("_column_step", "union")):
+        original = getattr(learners.TraceLearner, name)
+
+        def counted(self, *args, _original=original, _key=key):
+            calls[_key] += 1
+            return _original(self, *args)
+        monkeypatch.setattr(learners.TraceLearner, name, counted)
+    mdp = multichain_mdp(64, 4)
+    n_episodes = 30
+    run_prediction(mdp, CONFIGS[:2], [0, 1, 2], n_episodes)     # two batches (accumulating, replacing)
+    # Per episode: start, 4 chain states (own support), then the bottleneck (the chains of every seed).
+    assert calls["support"] == 2 * 5 * n_episodes
+    assert calls["union"] <= 2 * n_episodes

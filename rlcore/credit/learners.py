@@ -214,6 +214,7 @@ class TraceLearner:
         self._columns_seen = (np.zeros((n_states, d), bool)
                               if self.expected and self._support_cap >= 2 and d >= COLUMN_MIN_DIM else None)
         if self._columns_seen is not None:
+            self._n_columns = np.zeros(n_states, dtype=int)   # columns seen per state (row sums)
             self._state_marks = np.zeros(n_states, bool)     # the batch's current states
         if self.step_size == "per-weight":
             # alpha_i per weight, refreshed where a feature is active (its count changed);
@@ -312,6 +313,7 @@ class TraceLearner:
             self._dense_step(s, delta, alpha, beta, decay)
             if self._columns_seen is not None:
                 self._columns_seen[s] = True          # any column of z(S_t) may now be non-zero
+                self._n_columns[s] = self.dim
         self.gamma_prev = np.array(discount, dtype=self.w.dtype)
         self.delta, self.alpha_used = delta, alpha
 
@@ -416,7 +418,9 @@ class TraceLearner:
             return True
         at = s * self.n_runs + rows
         if self._columns_seen is not None:
-            self._columns_seen.reshape(-1)[(s * self.dim)[:, None] + support] = True
+            if self._mark_columns(s, support) and np.isfinite(coef).all():
+                self._support_column_step(at, support, at_support, beta, coef)
+                return True
             marks = self._state_marks
             marks[:] = False
             marks[s] = True
@@ -432,6 +436,41 @@ class TraceLearner:
         self._theta_rows[at] = column
         self._apply(column, coef[:, 0])
         return True
+
+    def _mark_columns(self, s, support) -> bool:
+        """Mark the support's columns as seen in ``z(S_t)``; True when every run's support holds
+        every column ever seen in its ``z(S_t)`` (then no other column of it can be non-zero).
+
+        A run's first ``n`` support entries are the states it visited in the episode (with
+        repeats on a revisit), all marked seen: when ``S_t`` has exactly ``n`` columns seen, they
+        are those ``n`` states, distinct, and the slots after them repeat some of them.
+        """
+        seen = self._columns_seen.reshape(-1)
+        at = (s * self.dim)[:, None] + support
+        fresh = ~seen.take(at)
+        if fresh.any():
+            seen[at] = True
+            changed = np.unique(s[fresh.any(axis=1)])
+            self._n_columns[changed] = self._columns_seen[changed].sum(axis=1)
+        return bool((self._n_columns.take(s) == self._support_len).all())
+
+    def _support_column_step(self, at, support, at_support, beta, coef) -> None:
+        """:meth:`_column_step` with each run's own support as its columns (when
+        :meth:`_mark_columns` says they hold every non-zero entry of ``z(S_t)``): the same
+        operations per entry, so ``Theta`` and ``w`` come out bit for bit equal, on the few
+        entries of each run rather than the union over the runs (on the multi-chain, one chain
+        each instead of the chains of every seed).  Repeated slots compute the same values."""
+        theta = self._theta_rows.reshape(-1)
+        block = (at * self.dim)[:, None] + support
+        z = theta.take(block)
+        z *= (1.0 - beta)[:, None]
+        z += beta[:, None] * self._e_flat.take(at_support)
+        theta[block] = z
+        update = z * coef
+        if self.step_size == "per-weight":
+            update *= self.weight_alpha.reshape(-1)[at_support]
+        self._w_flat[at_support] += update
+        self._y_at = at
 
     def _column_step(self, at, columns, support, at_support, beta, coef) -> None:
         """ET's support step on ``columns`` alone (every other entry of ``z(S_t)`` is zero in
