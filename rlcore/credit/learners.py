@@ -205,8 +205,9 @@ class TraceLearner:
         if self.expected and not (self._pure_expected and self.target == "instantaneous"):
             self._support_cap = 0
         if self._support_cap >= 2:
-            self._support = np.zeros((B, self._support_cap), dtype=int)
-            self._support_flat, self._support_starts = self._support.reshape(-1), self.rows * self._support_cap
+            # The support as positions in the flat B x d arrays (row start + state): the gathers' indices.
+            self._support_at = np.zeros((B, self._support_cap), dtype=int)
+            self._support_flat, self._support_starts = self._support_at.reshape(-1), self.rows * self._support_cap
             self._support_len = np.zeros(B, dtype=int)
             self._support_full = np.zeros(B, dtype=bool)
             self._support_longest = 0           # max(_support_len), kept as a Python int
@@ -300,7 +301,12 @@ class TraceLearner:
         steps at once from the episode streams, :class:`rlcore.credit.engine.StreamStepSizes`);
         otherwise :meth:`step_sizes` counts the visit and evaluates them.
         """
-        delta = r + discount * self._value(s_next) - self._value(s)
+        if self._identity:                 # S_t's position in the flat B x d arrays, used again below
+            here = self._row_starts + s
+            v, v_next = self._w_flat.take(here), self._w_flat.take(self._row_starts + s_next)
+        else:
+            here, v, v_next = None, self._value(s), self._value(s_next)
+        delta = r + discount * v_next - v
         if alpha is None:
             alpha, beta = self.step_sizes(s)
         if active is not None:
@@ -308,8 +314,8 @@ class TraceLearner:
             beta = None if beta is None else beta * active
         decay = self.lam * self.gamma_prev
         if self.step_size == "per-weight":
-            self._count_weights(s, alpha)
-        if not (self._support_cap >= 2 and self._support_step(s, delta, alpha, beta, decay)):
+            self._count_weights(s, here, alpha)
+        if not (self._support_cap >= 2 and self._support_step(s, here, delta, alpha, beta, decay)):
             self._dense_step(s, delta, alpha, beta, decay)
             if self._columns_seen is not None:
                 self._columns_seen[s] = True          # any column of z(S_t) may now be non-zero
@@ -317,7 +323,7 @@ class TraceLearner:
         self.gamma_prev = np.array(discount, dtype=self.w.dtype)
         self.delta, self.alpha_used = delta, alpha
 
-    def _count_weights(self, s, alpha) -> None:
+    def _count_weights(self, s, here, alpha) -> None:
         """Per-weight reading: count the active features of ``S_t`` and refresh their ``alpha_i``.
 
         ``alpha`` (the step's scalar, zero on padded steps) is used as it is by runs whose
@@ -326,7 +332,7 @@ class TraceLearner:
         if self._identity:
             # Tabular: weight S_t's count is n_t(S_t) (``visits``, or the sweep's precomputed
             # counts), so its alpha_i is the step's alpha_t.
-            self.weight_alpha[self.rows, s] = alpha
+            self.weight_alpha.reshape(-1)[here] = alpha
         else:
             idx, val = self.features.index[s], self.features.value[s]
             rows = self.rows[:, None]
@@ -379,7 +385,7 @@ class TraceLearner:
             used = self.e
         self._apply(used, self._coef(alpha, delta))
 
-    def _support_step(self, s, delta, alpha, beta, decay) -> bool:
+    def _support_step(self, s, here, delta, alpha, beta, decay) -> bool:
         """The tabular update restricted to the episode's states; False (nothing done
         but the bookkeeping) when some run's episode has outgrown the support.
 
@@ -392,19 +398,17 @@ class TraceLearner:
         rows, n = self.rows, self._support_len
         if self._support_longest >= self._support_cap:     # some run's support is full
             room = n < self._support_cap
-            self._support[rows[room], n[room]] = s[room]
+            self._support_at[rows[room], n[room]] = here[room]
             n[room] += 1
             self._support_full |= ~room
             return False
-        self._support_flat[self._support_starts + n] = s
+        self._support_flat[self._support_starts + n] = here
         n += 1
         self._support_longest += 1
         # Flat indices into the B x d arrays (e, w): one-dimensional gathers are the cheap ones.
-        support = self._support[:, : self._support_longest]
-        at_support = self._row_offsets + support
+        at_support = self._support_at[:, : self._support_longest]
         e = self._e_flat
         e[at_support] = e.take(at_support) * decay[:, None]
-        here = self._row_starts + s
         if self.trace_kind == "accumulating":
             e[here] += 1.0
         else:
@@ -418,15 +422,15 @@ class TraceLearner:
             return True
         at = s * self.n_runs + rows
         if self._columns_seen is not None:
-            if self._mark_columns(s, support) and np.isfinite(coef).all():
-                self._support_column_step(at, support, at_support, beta, coef)
+            if self._mark_columns(s, at_support) and np.isfinite(coef).all():
+                self._support_column_step(s, at, at_support, beta, coef)
                 return True
             marks = self._state_marks
             marks[:] = False
             marks[s] = True
             columns = np.flatnonzero(self._columns_seen[marks].any(axis=0))
             if columns.size * COLUMN_RATIO <= self.dim and np.isfinite(coef).all():
-                self._column_step(at, columns, support, at_support, beta, coef)
+                self._column_step(at, columns, at_support, beta, coef)
                 return True
         column = self._y
         self._y_at = None
@@ -437,7 +441,7 @@ class TraceLearner:
         self._apply(column, coef[:, 0])
         return True
 
-    def _mark_columns(self, s, support) -> bool:
+    def _mark_columns(self, s, at_support) -> bool:
         """Mark the support's columns as seen in ``z(S_t)``; True when every run's support holds
         every column ever seen in its ``z(S_t)`` (then no other column of it can be non-zero).
 
@@ -446,7 +450,7 @@ class TraceLearner:
         are those ``n`` states, distinct, and the slots after them repeat some of them.
         """
         seen = self._columns_seen.reshape(-1)
-        at = (s * self.dim)[:, None] + support
+        at = (s * self.dim - self._row_starts)[:, None] + at_support        # (S_t, support state)
         fresh = ~seen.take(at)
         if fresh.any():
             seen[at] = True
@@ -454,14 +458,15 @@ class TraceLearner:
             self._n_columns[changed] = self._columns_seen[changed].sum(axis=1)
         return bool((self._n_columns.take(s) == self._support_len).all())
 
-    def _support_column_step(self, at, support, at_support, beta, coef) -> None:
+    def _support_column_step(self, s, at, at_support, beta, coef) -> None:
         """:meth:`_column_step` with each run's own support as its columns (when
         :meth:`_mark_columns` says they hold every non-zero entry of ``z(S_t)``): the same
         operations per entry, so ``Theta`` and ``w`` come out bit for bit equal, on the few
         entries of each run rather than the union over the runs (on the multi-chain, one chain
         each instead of the chains of every seed).  Repeated slots compute the same values."""
         theta = self._theta_rows.reshape(-1)
-        block = (at * self.dim)[:, None] + support
+        # Entry (S_t, b, j) of Theta is at (S_t B + b) d + j = S_t B d + (b d + j).
+        block = (s * (self.n_runs * self.dim))[:, None] + at_support
         z = theta.take(block)
         z *= (1.0 - beta)[:, None]
         z += beta[:, None] * self._e_flat.take(at_support)
@@ -472,7 +477,7 @@ class TraceLearner:
         self._w_flat[at_support] += update
         self._y_at = at
 
-    def _column_step(self, at, columns, support, at_support, beta, coef) -> None:
+    def _column_step(self, at, columns, at_support, beta, coef) -> None:
         """ET's support step on ``columns`` alone (every other entry of ``z(S_t)`` is zero in
         every run): the same operations, in the same order and precision, as on the full rows -
         ``z <- (1 - beta) z``, ``z[support] += beta e[support]``, ``w += alpha delta z`` -
@@ -482,7 +487,7 @@ class TraceLearner:
         block = (at * self.dim)[:, None] + columns
         z = theta.take(block)
         z *= (1.0 - beta)[:, None]
-        in_z = (self.rows * columns.size)[:, None] + columns.searchsorted(support)
+        in_z = (self.rows * columns.size)[:, None] + columns.searchsorted(at_support - self._row_offsets)
         z.reshape(-1)[in_z] += beta[:, None] * self._e_flat.take(at_support)
         theta[block] = z
         update = (z * coef).astype(self.w.dtype, copy=False)
@@ -493,8 +498,6 @@ class TraceLearner:
         self._y_at = at
 
     def _value(self, s: np.ndarray) -> np.ndarray:
-        if self._identity:
-            return self._w_flat.take(self._row_starts + s)
         f = self.features
         idx, val = f.index[s], f.value[s]
         if self._one_hot:
