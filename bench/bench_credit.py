@@ -20,6 +20,8 @@ Usage: python bench/bench_credit.py [--jobs 2] [--animation | --sweep]
 from __future__ import annotations
 
 import argparse
+import os
+import resource
 import sys
 import time
 from pathlib import Path
@@ -98,7 +100,8 @@ def main():
     cfgs = configs()
     runs_per_m = len(cfgs) * len(SEEDS)
     print(f"Fig 6.4 sweep: {len(MS)} m x {len(EXPONENTS)} d x {len(LAMBDAS)} lambda x {len(SEEDS)} seeds "
-          f"x 2 learners x {EPISODES} episodes = {len(MS) * runs_per_m} runs")
+          f"x 2 learners x {EPISODES} episodes = {len(MS) * runs_per_m} runs "
+          f"(load average {os.getloadavg()[0]:.1f} on {os.cpu_count()} cores)")
 
     start = time.perf_counter()
     streams = {m: sample_streams(multichain_mdp(m, 4), EPISODES, seed_generators(SEEDS)) for m in MS}
@@ -119,8 +122,12 @@ def main():
     run_sweep(multichain_sweep, [dict(m=m, n=4, seeds=SEEDS, n_episodes=EPISODES) for m in MS], n_jobs=args.jobs,
               cost=multichain_sweep_cost)
     swept = time.perf_counter() - start
+    if args.jobs != 1:
+        from joblib.externals.loky import get_reusable_executor
+        get_reusable_executor().shutdown(wait=True)      # the workers exit, so their CPU time is counted
+    usage = resource.getrusage(resource.RUSAGE_CHILDREN)
     print(f"  vectorised (float32, the fig6.4 study through run_sweep, {args.jobs} jobs, sampling included): "
-          f"{swept:.2f} s")
+          f"{swept:.2f} s wall ({usage.ru_utime + usage.ru_stime:.2f} s CPU in the workers, their imports included)")
 
     plain_total, measured, lean_total, lean_measured, lean_cpu_total, lean_cpu = 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
     for m in MS:
@@ -143,7 +150,7 @@ def main():
               f"{lean_total / seconds:.1f}x vs the lean loop (wall), {lean_cpu_total / vectorised_cpu[name]:.1f}x "
               "(CPU seconds)")
     print(f"  speed-up, run_sweep variant: {plain_total / swept:.0f}x vs the TraceLearner loop, "
-          f"{lean_total / swept:.0f}x vs the lean loop")
+          f"{lean_total / swept:.1f}x vs the lean loop (wall; load average now {os.getloadavg()[0]:.1f})")
     if not args.sweep:
         animation_bench()
 

@@ -78,9 +78,10 @@ SUPPORT_RATIO = 8
 #: can be non-zero in some run (those of the traces ever seen in the batch's current states)
 #: while they are at most ``dim / COLUMN_RATIO`` of them; the other entries are exact zeros,
 #: whose update leaves ``Theta`` and ``w`` bit for bit as they are.  Below ``COLUMN_MIN_DIM``
-#: states the bookkeeping costs more than the full rows (measured on the multi-chain sweep).
+#: states the bookkeeping costs more than the full rows (measured on the multi-chain sweep: m = 32,
+#: 131 states, 8% faster with it; m = 16, 67 states, even).
 COLUMN_RATIO = 2
-COLUMN_MIN_DIM = 200
+COLUMN_MIN_DIM = 100
 
 #: Values beyond this magnitude count as diverged (no return in the thesis's
 #: environments comes within orders of magnitude of it).
@@ -182,6 +183,7 @@ class TraceLearner:
         # Tabular features (one index per state, value 1) skip the feature products.
         self._one_hot = self.features.index.shape[1] == 1 and bool(np.all(self.features.value == 1.0))
         self._identity = self._one_hot and bool(np.all(self.features.index[:, 0] == np.arange(n_states)))
+        self._unit_values = np.ones((B, 1), self.features.value.dtype)     # x_t's non-zero entry, tabular
         self.e = np.zeros((B, d), dtype)
         # Flat views and row starts: one-dimensional gathers and scatters (``ndarray.take``,
         # ``flat[index] += ...``) cost a third of the two-dimensional ``w[rows, s]`` ones.
@@ -226,7 +228,7 @@ class TraceLearner:
             self._counts_visits = self.alpha.code == 2
         self.visits = np.zeros((B, n_states))
         self.episode = np.zeros(B)
-        self.gamma_prev = np.zeros(B, dtype)
+        self._decay = np.zeros(B, dtype)        # gamma_t lambda, the next step's trace decay (0 at a start)
         self.delta = np.zeros(B, dtype)
         self.alpha_used = np.zeros(B, dtype)
 
@@ -241,7 +243,7 @@ class TraceLearner:
         """ET's trace ``y_t`` of the last update (``B x d``); after a column-restricted step it is
         read back from ``Theta`` (``y_t = z(S_t)``, eta = 0) when first asked for."""
         if self._y_at is not None:
-            np.take(self._theta_rows, self._y_at, axis=0, out=self._y)
+            self._theta_rows.take(self._y_at, axis=0, out=self._y)
             self._y_at = None
         return self._y
 
@@ -275,7 +277,7 @@ class TraceLearner:
         """Start a new episode in ``runs`` (a boolean mask; default all): traces reset, ``k += 1``."""
         every = runs is None
         runs = slice(None) if every else runs
-        self.gamma_prev[runs] = 0.0
+        self._decay[runs] = 0.0
         self.episode[runs] += 1
         if self._support_cap >= 2:
             self.e[runs] = 0.0
@@ -312,7 +314,7 @@ class TraceLearner:
         if active is not None:
             alpha = alpha * active
             beta = None if beta is None else beta * active
-        decay = self.lam * self.gamma_prev
+        decay = self._decay
         if self.step_size == "per-weight":
             self._count_weights(s, here, alpha)
         if not (self._support_cap >= 2 and self._support_step(s, here, delta, alpha, beta, decay)):
@@ -320,7 +322,8 @@ class TraceLearner:
             if self._columns_seen is not None:
                 self._columns_seen[s] = True          # any column of z(S_t) may now be non-zero
                 self._n_columns[s] = self.dim
-        self.gamma_prev = np.array(discount, dtype=self.w.dtype)
+        # lambda gamma_{t+1}, in the learners' float type (a new array: ``decay`` is not written)
+        self._decay = np.multiply(self.lam, discount, dtype=self.w.dtype)
         self.delta, self.alpha_used = delta, alpha
 
     def _count_weights(self, s, here, alpha) -> None:
@@ -361,7 +364,10 @@ class TraceLearner:
 
     def _dense_step(self, s, delta, alpha, beta, decay) -> None:
         """Steps 1-4 of the module docstring on the full ``B x d`` arrays."""
-        idx, val = self.features.index[s], self.features.value[s]      # B x k
+        if self._identity:         # the tabular features' rows, without gathering them
+            idx, val = s[:, None], self._unit_values
+        else:
+            idx, val = self.features.index[s], self.features.value[s]      # B x k
         if self.expected:
             if self.target == "instantaneous":
                 self.e *= decay[:, None]
@@ -434,7 +440,7 @@ class TraceLearner:
                 return True
         column = self._y
         self._y_at = None
-        np.take(self._theta_rows, at, axis=0, out=column)
+        self._theta_rows.take(at, axis=0, out=column)
         column *= (1.0 - beta)[:, None]
         column.reshape(-1)[at_support] += beta[:, None] * e.take(at_support)
         self._theta_rows[at] = column
@@ -514,7 +520,7 @@ class TraceLearner:
             at = idx[:, 0] * self.n_runs + self.rows
             # Preallocated buffers: fresh B x d temporaries each step cost page faults.
             column = self._y if self._pure_expected else self._column
-            np.take(rows, at, axis=0, out=column)
+            rows.take(at, axis=0, out=column)
             np.subtract(target, column, out=self._step)
             self._step *= beta[:, None]
             column += self._step
