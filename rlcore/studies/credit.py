@@ -16,6 +16,8 @@ from plotly.subplots import make_subplots
 
 from ..credit.animation import sample_episodes
 from ..credit.learners import STEP_SIZES
+# The multi-chain sweep tasks live in a module the sweep's workers import cheaply.
+from ..credit.sweeps import EXPONENTS, LAMBDAS, multichain_sweep, multichain_sweep_cost
 from ..credit import (
     ControlConfig, animation_frames, constant, et, multichain_features, per_episode, per_visit,
     run_control, run_prediction, sparse_from_dense, td,
@@ -26,8 +28,6 @@ from ..sweep import run_sweep
 from . import Study, register_study
 from ._common import run_seeds
 
-LAMBDAS = (0.0, 0.5, 0.8, 0.9, 0.95, 1.0)
-EXPONENTS = (0.5, 0.8, 0.9, 1.0)
 LINEAR_ALPHAS = (0.01, 0.03, 0.1)
 COLORS = {"TD": "#1f77b4", "ET": "#ff7f0e", "TD(0)": "#2ca02c", "ET, beta = 1/n": "#d62728"}
 #: Line style of each step-size reading (Fig 6.4-6.6 show both).
@@ -192,28 +192,6 @@ def _fig62_summary(data: dict) -> str:
 
 
 # -- Fig 6.4 and 6.6: tabular multi-chain -------------------------------------------
-
-def multichain_sweep(m: int, n: int, seeds: list, n_episodes: int, lambdas=LAMBDAS, exponents=EXPONENTS,
-                     step_size: str = "per-step") -> dict:
-    """RMSE after ``n_episodes`` of TD(lambda) and ET(lambda) for every (lambda, d), per seed.
-
-    Step sizes ``alpha = beta = n_t(S_t)^-d`` (Fig 6.6's caption), ``alpha`` read
-    ``step_size`` (per step, or ``n_t(i)^-d`` per weight: :mod:`rlcore.credit.learners`).
-    Returns ``rmse[learner][lambda][d][seed]`` (learner 0 = TD, 1 = ET) and the diverged count.
-    Runs in float32 (values below 10, errors above 1e-3: rounding is 4 orders smaller).
-    """
-    mdp = multichain_mdp(m, n)
-    configs = [make(lam, per_visit(d), step_size=step_size) for make in (td, et) for lam in lambdas for d in exponents]
-    res = run_prediction(mdp, configs, seeds, n_episodes, dtype=np.float32)
-    r = np.where(res.diverged, np.inf, res.rmse).reshape(2, len(lambdas), len(exponents), len(seeds))
-    return {"m": m, "step_size": step_size, "rmse": r.tolist(), "diverged": int(res.diverged.sum())}
-
-
-def multichain_sweep_cost(config: dict) -> float:
-    """Relative cost of a :func:`multichain_sweep` task (``run_sweep``'s ``cost``): its number of
-    chain states ``m n``; ET's expected-trace rows are that wide, so the largest m dominates."""
-    return float(config["m"] * config["n"])
-
 
 def _multichain_settings(quick: bool):
     if quick:
