@@ -78,9 +78,10 @@ SUPPORT_RATIO = 8
 #: can be non-zero in some run (those of the traces ever seen in the batch's current states)
 #: while they are at most ``dim / COLUMN_RATIO`` of them; the other entries are exact zeros,
 #: whose update leaves ``Theta`` and ``w`` bit for bit as they are.  Below ``COLUMN_MIN_DIM``
-#: states the bookkeeping costs more than the full rows (measured on the multi-chain sweep).
+#: states the bookkeeping costs more than the full rows (measured on the multi-chain sweep: m = 32,
+#: 131 states, 8% faster with it; m = 16, 67 states, even).
 COLUMN_RATIO = 2
-COLUMN_MIN_DIM = 200
+COLUMN_MIN_DIM = 100
 
 #: Values beyond this magnitude count as diverged (no return in the thesis's
 #: environments comes within orders of magnitude of it).
@@ -182,8 +183,13 @@ class TraceLearner:
         # Tabular features (one index per state, value 1) skip the feature products.
         self._one_hot = self.features.index.shape[1] == 1 and bool(np.all(self.features.value == 1.0))
         self._identity = self._one_hot and bool(np.all(self.features.index[:, 0] == np.arange(n_states)))
+        self._unit_values = np.ones((B, 1), self.features.value.dtype)     # x_t's non-zero entry, tabular
         self.e = np.zeros((B, d), dtype)
-        self._row_offsets = (self.rows * d)[:, None]          # row b of a flat B x d array
+        # Flat views and row starts: one-dimensional gathers and scatters (``ndarray.take``,
+        # ``flat[index] += ...``) cost a third of the two-dimensional ``w[rows, s]`` ones.
+        self._w_flat, self._e_flat = self.w.reshape(-1), self.e.reshape(-1)
+        self._row_starts = self.rows * d                      # row b of a flat B x d array
+        self._row_offsets = self._row_starts[:, None]
         self.expected = self.algo == "et"
         self._y_at = None
         if self.expected:
@@ -201,12 +207,18 @@ class TraceLearner:
         if self.expected and not (self._pure_expected and self.target == "instantaneous"):
             self._support_cap = 0
         if self._support_cap >= 2:
-            self._support = np.zeros((B, self._support_cap), dtype=int)
+            # The support as positions in the flat B x d arrays (row start + state): the gathers' indices.
+            self._support_at = np.zeros((B, self._support_cap), dtype=int)
+            self._support_flat, self._support_starts = self._support_at.reshape(-1), self.rows * self._support_cap
             self._support_len = np.zeros(B, dtype=int)
             self._support_full = np.zeros(B, dtype=bool)
+            self._support_longest = 0           # max(_support_len), kept as a Python int
         # ET on the support: which columns of z(s) some run may have made non-zero, per state.
         self._columns_seen = (np.zeros((n_states, d), bool)
                               if self.expected and self._support_cap >= 2 and d >= COLUMN_MIN_DIM else None)
+        if self._columns_seen is not None:
+            self._n_columns = np.zeros(n_states, dtype=int)   # columns seen per state (row sums)
+            self._state_marks = np.zeros(n_states, bool)     # the batch's current states
         if self.step_size == "per-weight":
             # alpha_i per weight, refreshed where a feature is active (its count changed);
             # runs whose schedule does not count visits use the step's scalar everywhere.
@@ -216,7 +228,7 @@ class TraceLearner:
             self._counts_visits = self.alpha.code == 2
         self.visits = np.zeros((B, n_states))
         self.episode = np.zeros(B)
-        self.gamma_prev = np.zeros(B, dtype)
+        self._decay = np.zeros(B, dtype)        # gamma_t lambda, the next step's trace decay (0 at a start)
         self.delta = np.zeros(B, dtype)
         self.alpha_used = np.zeros(B, dtype)
 
@@ -231,7 +243,7 @@ class TraceLearner:
         """ET's trace ``y_t`` of the last update (``B x d``); after a column-restricted step it is
         read back from ``Theta`` (``y_t = z(S_t)``, eta = 0) when first asked for."""
         if self._y_at is not None:
-            np.take(self._theta_rows, self._y_at, axis=0, out=self._y)
+            self._theta_rows.take(self._y_at, axis=0, out=self._y)
             self._y_at = None
         return self._y
 
@@ -263,13 +275,15 @@ class TraceLearner:
     # -- learning ----------------------------------------------------------
     def begin_episode(self, runs: np.ndarray | None = None) -> None:
         """Start a new episode in ``runs`` (a boolean mask; default all): traces reset, ``k += 1``."""
-        runs = slice(None) if runs is None else runs
-        self.gamma_prev[runs] = 0.0
+        every = runs is None
+        runs = slice(None) if every else runs
+        self._decay[runs] = 0.0
         self.episode[runs] += 1
         if self._support_cap >= 2:
             self.e[runs] = 0.0
             self._support_len[runs] = 0
             self._support_full[runs] = False
+            self._support_longest = 0 if every else int(self._support_len.max())
 
     def step_sizes(self, s: np.ndarray) -> tuple[np.ndarray, np.ndarray | None]:
         """Count the visit to ``S_t`` (before the step) and return ``(alpha_t, beta_t)`` per run."""
@@ -289,23 +303,30 @@ class TraceLearner:
         steps at once from the episode streams, :class:`rlcore.credit.engine.StreamStepSizes`);
         otherwise :meth:`step_sizes` counts the visit and evaluates them.
         """
-        delta = r + discount * self._value(s_next) - self._value(s)
+        if self._identity:                 # S_t's position in the flat B x d arrays, used again below
+            here = self._row_starts + s
+            v, v_next = self._w_flat.take(here), self._w_flat.take(self._row_starts + s_next)
+        else:
+            here, v, v_next = None, self._value(s), self._value(s_next)
+        delta = r + discount * v_next - v
         if alpha is None:
             alpha, beta = self.step_sizes(s)
         if active is not None:
             alpha = alpha * active
             beta = None if beta is None else beta * active
-        decay = self.lam * self.gamma_prev
+        decay = self._decay
         if self.step_size == "per-weight":
-            self._count_weights(s, alpha)
-        if not (self._support_cap >= 2 and self._support_step(s, delta, alpha, beta, decay)):
+            self._count_weights(s, here, alpha)
+        if not (self._support_cap >= 2 and self._support_step(s, here, delta, alpha, beta, decay)):
             self._dense_step(s, delta, alpha, beta, decay)
             if self._columns_seen is not None:
                 self._columns_seen[s] = True          # any column of z(S_t) may now be non-zero
-        self.gamma_prev = np.array(discount, dtype=self.w.dtype)
+                self._n_columns[s] = self.dim
+        # lambda gamma_{t+1}, in the learners' float type (a new array: ``decay`` is not written)
+        self._decay = np.multiply(self.lam, discount, dtype=self.w.dtype)
         self.delta, self.alpha_used = delta, alpha
 
-    def _count_weights(self, s, alpha) -> None:
+    def _count_weights(self, s, here, alpha) -> None:
         """Per-weight reading: count the active features of ``S_t`` and refresh their ``alpha_i``.
 
         ``alpha`` (the step's scalar, zero on padded steps) is used as it is by runs whose
@@ -314,7 +335,7 @@ class TraceLearner:
         if self._identity:
             # Tabular: weight S_t's count is n_t(S_t) (``visits``, or the sweep's precomputed
             # counts), so its alpha_i is the step's alpha_t.
-            self.weight_alpha[self.rows, s] = alpha
+            self.weight_alpha.reshape(-1)[here] = alpha
         else:
             idx, val = self.features.index[s], self.features.value[s]
             rows = self.rows[:, None]
@@ -343,7 +364,10 @@ class TraceLearner:
 
     def _dense_step(self, s, delta, alpha, beta, decay) -> None:
         """Steps 1-4 of the module docstring on the full ``B x d`` arrays."""
-        idx, val = self.features.index[s], self.features.value[s]      # B x k
+        if self._identity:         # the tabular features' rows, without gathering them
+            idx, val = s[:, None], self._unit_values
+        else:
+            idx, val = self.features.index[s], self.features.value[s]      # B x k
         if self.expected:
             if self.target == "instantaneous":
                 self.e *= decay[:, None]
@@ -367,7 +391,7 @@ class TraceLearner:
             used = self.e
         self._apply(used, self._coef(alpha, delta))
 
-    def _support_step(self, s, delta, alpha, beta, decay) -> bool:
+    def _support_step(self, s, here, delta, alpha, beta, decay) -> bool:
         """The tabular update restricted to the episode's states; False (nothing done
         but the bookkeeping) when some run's episode has outgrown the support.
 
@@ -378,48 +402,88 @@ class TraceLearner:
         fancy-indexed write is idempotent under repeats.
         """
         rows, n = self.rows, self._support_len
-        room = n < self._support_cap
-        if not room.all():
-            self._support[rows[room], n[room]] = s[room]
+        if self._support_longest >= self._support_cap:     # some run's support is full
+            room = n < self._support_cap
+            self._support_at[rows[room], n[room]] = here[room]
             n[room] += 1
             self._support_full |= ~room
             return False
-        self._support[rows, n] = s
+        self._support_flat[self._support_starts + n] = here
         n += 1
+        self._support_longest += 1
         # Flat indices into the B x d arrays (e, w): one-dimensional gathers are the cheap ones.
-        support = self._support[:, : int(n.max())]
-        at_support = self._row_offsets + support
-        e = self.e.reshape(-1)
-        e[at_support] = np.take(e, at_support) * decay[:, None]
-        here = self._row_offsets[:, 0] + s
+        at_support = self._support_at[:, : self._support_longest]
+        e = self._e_flat
+        e[at_support] = e.take(at_support) * decay[:, None]
         if self.trace_kind == "accumulating":
             e[here] += 1.0
         else:
             e[here] = 1.0
         coef = self._coef(alpha, delta)[:, None]
         if not self.expected:
-            step = coef * np.take(e, at_support)
+            step = coef * e.take(at_support)
             if self.step_size == "per-weight":
                 step *= self.weight_alpha.reshape(-1)[at_support]
-            self.w.reshape(-1)[at_support] += step
+            self._w_flat[at_support] += step
             return True
         at = s * self.n_runs + rows
         if self._columns_seen is not None:
-            self._columns_seen[s[:, None], support] = True
-            columns = np.flatnonzero(self._columns_seen[np.unique(s)].any(axis=0))
+            if self._mark_columns(s, at_support) and np.isfinite(coef).all():
+                self._support_column_step(s, at, at_support, beta, coef)
+                return True
+            marks = self._state_marks
+            marks[:] = False
+            marks[s] = True
+            columns = np.flatnonzero(self._columns_seen[marks].any(axis=0))
             if columns.size * COLUMN_RATIO <= self.dim and np.isfinite(coef).all():
-                self._column_step(at, columns, support, at_support, beta, coef)
+                self._column_step(at, columns, at_support, beta, coef)
                 return True
         column = self._y
         self._y_at = None
-        np.take(self._theta_rows, at, axis=0, out=column)
+        self._theta_rows.take(at, axis=0, out=column)
         column *= (1.0 - beta)[:, None]
-        column.reshape(-1)[at_support] += beta[:, None] * e[at_support]
+        column.reshape(-1)[at_support] += beta[:, None] * e.take(at_support)
         self._theta_rows[at] = column
         self._apply(column, coef[:, 0])
         return True
 
-    def _column_step(self, at, columns, support, at_support, beta, coef) -> None:
+    def _mark_columns(self, s, at_support) -> bool:
+        """Mark the support's columns as seen in ``z(S_t)``; True when every run's support holds
+        every column ever seen in its ``z(S_t)`` (then no other column of it can be non-zero).
+
+        A run's first ``n`` support entries are the states it visited in the episode (with
+        repeats on a revisit), all marked seen: when ``S_t`` has exactly ``n`` columns seen, they
+        are those ``n`` states, distinct, and the slots after them repeat some of them.
+        """
+        seen = self._columns_seen.reshape(-1)
+        at = (s * self.dim - self._row_starts)[:, None] + at_support        # (S_t, support state)
+        fresh = ~seen.take(at)
+        if fresh.any():
+            seen[at] = True
+            changed = np.unique(s[fresh.any(axis=1)])
+            self._n_columns[changed] = self._columns_seen[changed].sum(axis=1)
+        return bool((self._n_columns.take(s) == self._support_len).all())
+
+    def _support_column_step(self, s, at, at_support, beta, coef) -> None:
+        """:meth:`_column_step` with each run's own support as its columns (when
+        :meth:`_mark_columns` says they hold every non-zero entry of ``z(S_t)``): the same
+        operations per entry, so ``Theta`` and ``w`` come out bit for bit equal, on the few
+        entries of each run rather than the union over the runs (on the multi-chain, one chain
+        each instead of the chains of every seed).  Repeated slots compute the same values."""
+        theta = self._theta_rows.reshape(-1)
+        # Entry (S_t, b, j) of Theta is at (S_t B + b) d + j = S_t B d + (b d + j).
+        block = (s * (self.n_runs * self.dim))[:, None] + at_support
+        z = theta.take(block)
+        z *= (1.0 - beta)[:, None]
+        z += beta[:, None] * self._e_flat.take(at_support)
+        theta[block] = z
+        update = z * coef
+        if self.step_size == "per-weight":
+            update *= self.weight_alpha.reshape(-1)[at_support]
+        self._w_flat[at_support] += update
+        self._y_at = at
+
+    def _column_step(self, at, columns, at_support, beta, coef) -> None:
         """ET's support step on ``columns`` alone (every other entry of ``z(S_t)`` is zero in
         every run): the same operations, in the same order and precision, as on the full rows -
         ``z <- (1 - beta) z``, ``z[support] += beta e[support]``, ``w += alpha delta z`` -
@@ -427,21 +491,19 @@ class TraceLearner:
         elsewhere; the caller checks it)."""
         theta = self._theta_rows.reshape(-1)
         block = (at * self.dim)[:, None] + columns
-        z = np.take(theta, block)
+        z = theta.take(block)
         z *= (1.0 - beta)[:, None]
-        in_z = (self.rows * columns.size)[:, None] + np.searchsorted(columns, support)
-        z.reshape(-1)[in_z] += beta[:, None] * np.take(self.e, at_support)
+        in_z = (self.rows * columns.size)[:, None] + columns.searchsorted(at_support - self._row_offsets)
+        z.reshape(-1)[in_z] += beta[:, None] * self._e_flat.take(at_support)
         theta[block] = z
         update = (z * coef).astype(self.w.dtype, copy=False)
         at_w = self._row_offsets + columns
         if self.step_size == "per-weight":
             update *= self.weight_alpha.reshape(-1)[at_w]
-        self.w.reshape(-1)[at_w] += update
+        self._w_flat[at_w] += update
         self._y_at = at
 
     def _value(self, s: np.ndarray) -> np.ndarray:
-        if self._identity:
-            return self.w[self.rows, s]
         f = self.features
         idx, val = f.index[s], f.value[s]
         if self._one_hot:
@@ -458,7 +520,7 @@ class TraceLearner:
             at = idx[:, 0] * self.n_runs + self.rows
             # Preallocated buffers: fresh B x d temporaries each step cost page faults.
             column = self._y if self._pure_expected else self._column
-            np.take(rows, at, axis=0, out=column)
+            rows.take(at, axis=0, out=column)
             np.subtract(target, column, out=self._step)
             self._step *= beta[:, None]
             column += self._step
@@ -478,7 +540,7 @@ class TraceLearner:
     def _add_gradient(self, trace: np.ndarray, idx: np.ndarray, val: np.ndarray) -> None:
         """``trace += x_t`` (accumulating) or ``trace[i] = x_t[i]`` where ``x_t[i] != 0`` (replacing)."""
         if self._one_hot and self.trace_kind == "accumulating":
-            trace[self.rows, idx[:, 0]] += val[:, 0]
+            trace.reshape(-1)[self._row_starts + idx[:, 0]] += val[:, 0]
             return
         where = (self.rows[:, None], idx)
         if self.trace_kind == "accumulating":
