@@ -211,7 +211,6 @@ class TraceLearner:
             self._support_at = np.zeros((B, self._support_cap), dtype=int)
             self._support_flat, self._support_starts = self._support_at.reshape(-1), self.rows * self._support_cap
             self._support_len = np.zeros(B, dtype=int)
-            self._support_full = np.zeros(B, dtype=bool)
             self._support_longest = 0           # max(_support_len), kept as a Python int
         # ET on the support: which columns of z(s) some run may have made non-zero, per state.
         self._columns_seen = (np.zeros((n_states, d), bool)
@@ -282,7 +281,6 @@ class TraceLearner:
         if self._support_cap >= 2:
             self.e[runs] = 0.0
             self._support_len[runs] = 0
-            self._support_full[runs] = False
             self._support_longest = 0 if every else int(self._support_len.max())
 
     def step_sizes(self, s: np.ndarray) -> tuple[np.ndarray, np.ndarray | None]:
@@ -406,7 +404,6 @@ class TraceLearner:
             room = n < self._support_cap
             self._support_at[rows[room], n[room]] = here[room]
             n[room] += 1
-            self._support_full |= ~room
             return False
         self._support_flat[self._support_starts + n] = here
         n += 1
