@@ -7,11 +7,18 @@ the sampler alone (:func:`rlcore.credit.trajectories.sample_streams_cost`), stat
 Bytes are tracemalloc's peak (every numpy allocation); seconds are wall time without
 tracemalloc.  A ratio above 1 is an over-estimate (the safe side for a refusal).
 
-Usage: python bench/bench_estimates.py
+Then node2vec's work estimate (:func:`rlcore.budgets.feature_seconds`) for each skip-gram engine
+against the CPU seconds of ``compute_features`` (one BLAS thread, as the app runs, after a
+warm-up; best of two below 2 s), from four-room to the three-room; ``--large`` adds the
+three-room at bench_walks.py's end-to-end settings.
+
+Usage: python bench/bench_estimates.py [--only node2vec] [--large]
 """
 
 from __future__ import annotations
 
+import argparse
+import os
 import sys
 import time
 import tracemalloc
@@ -22,13 +29,28 @@ sys.path.insert(0, str(ROOT))
 
 import numpy as np  # noqa: E402
 
+from threadpoolctl import threadpool_limits  # noqa: E402
+
+from rlcore.budgets import feature_seconds  # noqa: E402
 from rlcore.commands.credit import credit_cost  # noqa: E402
 from rlcore.credit import et, run_prediction, td  # noqa: E402
 from rlcore.credit.engine import seed_generators  # noqa: E402
 from rlcore.credit.schedules import Schedule  # noqa: E402
 from rlcore.credit.trajectories import expected_episode_length, sample_streams, sample_streams_cost  # noqa: E402
 from rlcore.environments import load_env, multichain_mdp, multichain_mdp_cost  # noqa: E402
+from rlcore.representations import FeatureSpec, compute_features  # noqa: E402
 from rlcore.representations.state2vec import corpus_from_walks, state2vec_cost, train_state2vec  # noqa: E402
+
+#: (maze, d, settings) of node2vec per engine; the gensim engine at its 10 epochs is slow past ~1,000 states.
+NODE2VEC_CASES = {
+    "counts": [("four-room", 10, {}), ("four-room", 52, {}), ("two-room", 32, {}), ("four-room", 20, {"window": 10}),
+               ("four-room", 20, {"num_walks": 40, "walk_length": 40}), ("three-room", 10, {}),
+               ("three-room", 64, {}), ("three-room", 10, {"steps": 50})],
+    "gensim": [("four-room", 10, {}), ("four-room", 52, {}), ("two-room", 32, {}), ("four-room", 20, {"window": 10}),
+               ("three-room", 10, {"epochs": 1})],
+}
+#: bench_walks.py's end-to-end spec (issue 10).
+END_TO_END = dict(num_walks=10, walk_length=80, window=10, epochs=1)
 
 
 def measure(fn):
@@ -48,7 +70,48 @@ def report(name, estimate, measured):
           f"memory {eb / 2**20:8.1f} MB est / {mb / 2**20:8.1f} MB = {eb / mb:5.2f}", flush=True)
 
 
+def cpu_seconds(mdp, spec) -> float:
+    """CPU seconds of one ``compute_features`` call; best of two when it is short."""
+    runs = []
+    for _ in range(2):
+        start = time.process_time()
+        compute_features(mdp, spec)
+        runs.append(time.process_time() - start)
+        if runs[-1] > 2.0:
+            break
+    return min(runs)
+
+
+def bench_node2vec(large: bool) -> None:
+    print(f"node2vec work estimate (CPU s, one BLAS thread); load average {os.getloadavg()[0]:.1f}")
+    with threadpool_limits(limits=1, user_api="blas"):
+        warm = load_env("two-room-small")
+        for engine in NODE2VEC_CASES:
+            compute_features(warm, FeatureSpec.of("node2vec", 4, engine=engine))
+        cases = [(e, *c) for e, cs in NODE2VEC_CASES.items() for c in cs]
+        if large:
+            cases += [("counts", "three-room", 64, END_TO_END), ("gensim", "three-room", 64, END_TO_END)]
+        for engine, maze, dim, settings in cases:
+            mdp = load_env(maze)
+            spec = FeatureSpec.of("node2vec", dim, 0, engine=engine, **settings)
+            measured = cpu_seconds(mdp, spec)
+            estimate = feature_seconds("node2vec", mdp.n_states, dim, spec.kwargs)
+            print(f"  {engine:6s} {maze:10s} ({mdp.n_states:4d} states) d = {dim:2d} {settings or ''}: estimate "
+                  f"{estimate:7.2f} s / measured {measured:7.2f} s = {estimate / measured:5.2f}", flush=True)
+    print(f"load average {os.getloadavg()[0]:.1f}")
+
+
 def main():
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--only", choices=("node2vec",), help="only node2vec's estimates")
+    parser.add_argument("--large", action="store_true", help="also node2vec at the end-to-end settings")
+    args = parser.parse_args()
+    if args.only != "node2vec":
+        bench_credit_and_state2vec()
+    bench_node2vec(args.large)
+
+
+def bench_credit_and_state2vec():
     alpha = Schedule("visits", 1.0, 0.5)
     for env, algo, episodes, seeds in [("multichain", "td", 2000, 10), ("multichain", "et", 2000, 10),
                                        ("two-room", "et", 100, 4), ("open-world", "td", 200, 10),

@@ -21,10 +21,11 @@ Figures printed:
    A step is one transition: a walk of L nodes makes L - 1 steps; PecanPy's
    ``walk_length`` counts steps, ours nodes, so PecanPy gets L - 1.
 2. node2vec end to end (walks + skip-gram; 10 walks x 80 nodes, d = 64, window 10, one
-   epoch, 5 negatives, p = 1, q = 4) on the 100x50 three-room: ours (one gensim worker,
-   deterministic; the pieces, then ``compute_features``) vs PecanPy + gensim with 1 and with 2
-   workers, ``--repeats`` runs each; then the same spec with node2vec's count-based engine
-   (``engine="counts"``) and NetMF (its exact matrix).  Wall and CPU seconds of each.
+   epoch, 5 negatives, p = 1, q = 4) on the 100x50 three-room: ours with the gensim engine (one
+   gensim worker, deterministic; the pieces, then ``compute_features``) vs PecanPy + gensim with 1
+   and with 2 workers, ``--repeats`` runs each; then the same spec with node2vec's default engine
+   (the count-based one, ``engine="counts"``) and NetMF (its exact matrix).  Wall and CPU seconds
+   of each, and the default engine's time over PecanPy + gensim's (1 worker), run by run.
 3. node2vec and struc2vec on four-room at their default settings.
 
 The machine's 2 cores are shared with other sessions: run twice and compare.
@@ -182,8 +183,8 @@ def bench_end_to_end(num_walks: int = 10, length: int = 80, dim: int = 64, windo
     W = ground_truth_graph(mdp)
     print(f"\n== node2vec end to end: three-room ({mdp.n_states} states), {num_walks} walks x {length}, "
           f"d = {dim}, window {window}, {epochs} epoch, p = {P}, q = {Q}  (wall s / CPU s)")
-    spec = FeatureSpec.of("node2vec", dim, 0, p=P, q=Q, num_walks=num_walks, walk_length=length,
-                          window=window, epochs=epochs, negative=negative)
+    settings = dict(p=P, q=Q, num_walks=num_walks, walk_length=length, window=window, negative=negative)
+    spec = FeatureSpec.of("node2vec", dim, 0, engine="gensim", epochs=epochs, **settings)
     print(f"  load average before: {os.getloadavg()[0]:.1f}")
     for run in range(repeats):
         rng = np.random.default_rng(0)
@@ -192,14 +193,19 @@ def bench_end_to_end(num_walks: int = 10, length: int = 80, dim: int = 64, windo
         _, tf, cf = timed(compute_features, mdp, spec)
         print(f"  ours, gensim engine (run {run + 1}): walks {tw:.2f} / {cw:.2f} + skip-gram {ts:.2f} / {cs:.2f} "
               f"= {tw + ts:.2f} / {cw + cs:.2f}; compute_features {tf:.2f} / {cf:.2f}")
-    # The same spec trained by the count-based engine, then NetMF (the exact matrix it factorises).
-    others = (("node2vec, engine 'counts'", FeatureSpec.of("node2vec", dim, 0, **(spec.kwargs | {"engine": "counts"}))),
+    # The same walks and window trained by the default (count-based) engine, then NetMF (the exact
+    # matrix it factorises).
+    default = FeatureSpec.of("node2vec", dim, 0, **settings)
+    others = ((f"node2vec, default engine '{default.kwargs['engine']}' ({default.kwargs['steps']} steps)", default),
               ("netmf", FeatureSpec.of("netmf", dim, 0, p=P, q=Q, walk_length=length, window=window,
                                        negative=negative)))
+    default_times = []
     for name, other in others:
         for run in range(repeats):
             _, tf, cf = timed(compute_features, mdp, other)
             print(f"  {name} (run {run + 1}): compute_features {tf:.2f} / {cf:.2f}")
+            if other is default:
+                default_times.append((tf, cf))
     print(f"  load average after ours: {os.getloadavg()[0]:.1f}")
     pec = run_pecanpy(W, "embed", P, Q, num_walks, length - 1, dim, window, epochs, repeats)
     if pec:
@@ -208,6 +214,9 @@ def bench_end_to_end(num_walks: int = 10, length: int = 80, dim: int = 64, windo
             g, cg = pec[f"{run}_w2v_1w_s"], pec[f"{run}_w2v_1w_cpu"]
             print(f"  PecanPy + gensim (run {run + 1}): walks {w:.2f} / {cw:.2f} (2 workers) + Word2Vec 1 worker "
                   f"{g:.2f} / {cg:.2f} = {w + g:.2f} / {cw + cg:.2f}; with 2 workers {w + pec[f'{run}_w2v_2w_s']:.2f} wall")
+            tf, cf = default_times[run]
+            print(f"  node2vec (default engine) / PecanPy + gensim (run {run + 1}): {tf / (w + g):.2f}x wall, "
+                  f"{cf / (cw + cg):.2f}x CPU")
         print(f"  load average after PecanPy: {os.getloadavg()[0]:.1f}")
 
 

@@ -18,8 +18,10 @@ graphwave  dense ``eigh`` ``S^3`` up to 1,500 states, then a Chebyshev heat
            kernel on ``S`` columns (``S^2`` per term)
 krylov,    ``d`` sparse products and a Gram-Schmidt (``S d^2``)
 bebf
-node2vec   walks ``S x num_walks x walk_length`` tokens, skip-gram over
-           ``epochs x (window + negative)`` pairs per token
+node2vec   walks ``S x num_walks x walk_length`` tokens; engine ``counts``: their
+           pair counts (``tokens x window``), then ``steps`` full-batch steps over
+           the distinct pairs and ``S x 64`` shared negatives (``x d`` each);
+           engine ``gensim``: ``epochs x (window + negative)`` pairs per token
 state2vec  ``num_walks x walk_length`` samples, ``samples x epochs`` passes
 struc2vec  structural distances between every pair of states per layer
            (``S^2 x layers``) plus node2vec-like walks
@@ -74,8 +76,21 @@ def _krylov(S, d, p):
     return 0.002 + 2e-7 * S * d + 5e-9 * S * d * d
 
 
+def distinct_pairs(S: int, num_walks: int, walk_length: int, window: int) -> float:
+    """Distinct ``(i, j)`` of the walks' pair counts, estimated: a node meets at most
+    ``2 x reach`` contexts per occurrence (``reach = min(window, walk_length / 2)``) and, on
+    the mazes' grids with q = 4 walks, ~7 distinct ones per step of reach (measured on the
+    three-room: 20.5 a node at window 3, 32 at window 10 with walks of 10, 71 with walks of 80)."""
+    reach = max(min(window, walk_length / 2), 0.5)
+    return S * min(2 * reach * num_walks * walk_length, 7 * reach, S)
+
+
 def _node2vec(S, d, p):
     tokens = S * p.get("num_walks", 10) * p.get("walk_length", 10)
+    if p.get("engine", "counts") == "counts":
+        pairs = distinct_pairs(S, p.get("num_walks", 10), p.get("walk_length", 10), p.get("window", 3))
+        per_step = 2e-8 * (pairs + 64 * S) * (d + 8)
+        return 0.03 + 2e-7 * tokens * p.get("window", 3) + p.get("steps", 200) * per_step
     pairs = p.get("epochs", 10) * (p.get("window", 3) + p.get("negative", 5))
     # Per token, the cost grows with S up to ~1,000 states (the embedding table leaves the cache).
     return 0.03 + 5.4e-7 * tokens * pairs * S / (S + 200)

@@ -23,8 +23,9 @@ The second engine, :func:`sgns_from_counts`, optimises the same objective summed
 corpus (Levy & Goldberg 2014): the walks are reduced once to their expected pair counts
 (:func:`cooccurrence_counts`: word2vec's dynamic window and down-sampling in expectation),
 then every step is a full-batch gradient step over all pairs (sparse products on numpy),
-with sampled negatives.  It is deterministic on any thread count, and its cost grows with
-the number of distinct pairs, not with the length of the corpus.
+with negatives sampled once a step for all nodes (BLAS products).  It is deterministic on any
+thread count, and its cost grows with the number of distinct pairs, not with the length of the
+corpus.
 """
 
 from __future__ import annotations
@@ -69,8 +70,9 @@ def skipgram_embedding(walks: np.ndarray, n_nodes: int, dim: int, window: int, e
 
 # --- The same objective trained on BLAS: co-occurrence counts, full-batch steps ------------------
 
-#: Negative samples drawn per node and step for the count-based trainer's negative term.
-NEGATIVES_PER_NODE = 32
+#: Negative samples drawn per step for the count-based trainer's negative term, shared by every node
+#: (so the term is three ``S x SHARED_NEGATIVES x d`` matrix products on BLAS, not gathers).
+SHARED_NEGATIVES = 64
 #: Up to this many (i, j) cells, pair counts are tallied in a dense array (8 bytes a cell).
 DENSE_COUNTS_LIMIT = 1 << 25
 #: Slots of the noise table (word2vec uses 1e8 for vocabularies of millions of words).
@@ -157,8 +159,28 @@ def _sigmoid(x: np.ndarray) -> np.ndarray:
     return 0.5 * (1.0 + np.tanh(0.5 * x))
 
 
+def sgns_objective(W: np.ndarray, Cv: np.ndarray, counts, tokens: np.ndarray, negative: int) -> float:
+    """The loss the count engine descends, exactly (no sampled negatives): the mean over nodes
+    with pairs of ``-(sum_j #(i, j) log s(w_i . c_j) / #(i) + negative E_{j ~ P_n} log s(-w_i . c_j))``.
+
+    Dense (``n x n`` scores): for diagnostics (``bench/bench_sgns_convergence.py``), not training.
+    """
+    import scipy.sparse as sp
+
+    P = sp.csr_matrix(counts, dtype=float)
+    pair_total = np.asarray(P.sum(axis=1)).ravel()
+    active = pair_total > 0
+    noise = tokens ** 0.75 / (tokens ** 0.75).sum()
+    scores = W.astype(float) @ Cv.astype(float).T
+    coo = P.tocoo()
+    positive = np.bincount(coo.row, coo.data * -np.logaddexp(0.0, -scores[coo.row, coo.col]), minlength=W.shape[0])
+    negatives = -np.logaddexp(0.0, scores) @ noise
+    per_node = positive[active] / pair_total[active] + negative * negatives[active]
+    return float(-per_node.mean())
+
+
 def sgns_from_counts(counts, tokens: np.ndarray, dim: int, negative: int, steps: int,
-                     rng: np.random.Generator, lr: float = 0.05) -> np.ndarray:
+                     rng: np.random.Generator, lr: float = 0.2, trace: list | None = None) -> np.ndarray:
     """Input vectors maximising the skip-gram negative-sampling objective summed over a corpus.
 
     With pair counts ``#(i, j)``, ``#(i) = sum_j #(i, j)`` and the noise law
@@ -169,11 +191,17 @@ def sgns_from_counts(counts, tokens: np.ndarray, dim: int, negative: int, steps:
 
     Each step is one full-batch gradient step on all of it: the positive term exactly
     over the nonzero counts (sparse matrix products), the expectation over ``P_n`` by
-    ``NEGATIVES_PER_NODE`` draws per node from the Generator (:func:`unigram_table`).  Each node's gradient is
-    divided by its ``#(i)`` (the mean over its pairs), and the step is Adam's with ``lr``
-    decaying linearly to zero, as word2vec's rate does.  Initial vectors: word2vec's, input
+    ``SHARED_NEGATIVES`` draws from the Generator (:func:`unigram_table`), the same for every
+    node (an unbiased estimate of each node's expectation; three dense products).  Each node's
+    gradient is divided by its ``#(i)`` (the mean over its pairs), and the step is Adam's with
+    ``lr`` decaying linearly to zero, as word2vec's rate does.  ``lr = 0.2`` and node2vec's 200
+    steps were chosen by the convergence of the objective (:func:`sgns_objective`; REPRODUCTION.md):
+    with the earlier 0.05 and 50 steps it was 1.3-3x its converged value at d = 4-32.  Initial vectors: word2vec's, input
     ``U(-0.5/d, 0.5/d)``, context zero.  float32, one BLAS thread, a Generator: same
     Generator state, same vectors, whatever the machine's thread count.
+
+    ``trace``: a list to which :func:`sgns_objective` is appended before the first step and
+    after every step (costs a dense ``n x n`` product a step: diagnostics only).
     """
     import scipy.sparse as sp
     from threadpoolctl import threadpool_limits
@@ -185,31 +213,29 @@ def sgns_from_counts(counts, tokens: np.ndarray, dim: int, negative: int, steps:
     rows = np.repeat(np.arange(n), np.diff(P.indptr))
     cols = P.indices.astype(np.int64)
     pair_total = np.asarray(P.sum(axis=1, dtype=float)).ravel()
-    active = np.flatnonzero(pair_total > 0)
+    active = (pair_total > 0).astype(np.float32)[:, None]
     pos_coef = (P.data / pair_total[rows]).astype(np.float32)
+    pos = P.copy()                      # its data, dL/ds over #(i), rewritten every step
     table = unigram_table(tokens)
-    m = NEGATIVES_PER_NODE
-    neg_rows = np.repeat(active, m)
-    neg_indptr = np.zeros(n + 1, dtype=np.int64)
-    neg_indptr[active + 1] = m
-    neg_indptr = np.cumsum(neg_indptr)
-    neg_scale = np.float32(negative / m)
+    neg_scale = np.float32(negative / SHARED_NEGATIVES)
     W = rng.uniform(-0.5 / dim, 0.5 / dim, (n, dim)).astype(np.float32)
     Cv = np.zeros((n, dim), dtype=np.float32)
     moments = [np.zeros_like(W) for _ in range(4)]
     beta1, beta2, eps = 0.9, 0.999, 1e-8
     dense = n <= DENSE_SCORES_LIMIT
     with threadpool_limits(limits=1):
+        if trace is not None:
+            trace.append(sgns_objective(W, Cv, P, tokens, negative))
         for step in range(int(steps)):
-            neg_cols = table[rng.integers(table.size, size=neg_rows.size)]
+            noise = table[rng.integers(table.size, size=SHARED_NEGATIVES)]   # draws from P_n, shared by all i
             scores = W @ Cv.T if dense else None
             # Coefficients of dL/ds over #(i): a pair's 1 - s(s), a negative's -s(s).
-            pos = sp.csr_matrix((pos_coef * (1 - _sigmoid(_pair_scores(W, Cv, rows, cols, scores))),
-                                 P.indices, P.indptr), shape=(n, n))
-            neg = sp.csr_matrix((-neg_scale * _sigmoid(_pair_scores(W, Cv, neg_rows, neg_cols, scores)),
-                                 neg_cols, neg_indptr), shape=(n, n))
-            grad_W = pos @ Cv + neg @ Cv
-            grad_C = pos.T @ W + neg.T @ W
+            pos.data = pos_coef * (1 - _sigmoid(_pair_scores(W, Cv, rows, cols, scores)))
+            C_noise = Cv[noise]
+            neg = (-neg_scale) * _sigmoid(W @ C_noise.T) * active                  # n x SHARED_NEGATIVES
+            grad_W = pos @ Cv + neg @ C_noise
+            grad_C = pos.T @ W
+            np.add.at(grad_C, noise, neg.T @ W)
             rate = np.float32(lr * (1.0 - step / steps))
             t = step + 1
             for X, grad, mean, var in ((W, grad_W, moments[0], moments[1]),
@@ -219,5 +245,7 @@ def sgns_from_counts(counts, tokens: np.ndarray, dim: int, negative: int, steps:
                 var *= beta2
                 var += (1 - beta2) * grad * grad
                 X += rate * (mean / (1 - beta1 ** t)) / (np.sqrt(var / (1 - beta2 ** t)) + eps)
+            if trace is not None:
+                trace.append(sgns_objective(W, Cv, P, tokens, negative))
     W[pair_total == 0] = 0.0
     return W.astype(float)

@@ -11,23 +11,54 @@ from rlcore.skipgram import skipgram_embedding
 from rlcore.solvers import state_values
 
 
-def test_same_seed_same_features_other_seed_other_features():
+def test_the_default_engine_is_the_count_engine_and_the_recorded_studies_pin_gensim():
+    from rlcore.studies import _common, ch4_three_room
+
+    assert FeatureSpec.of("node2vec", 4).kwargs["engine"] == "counts"
+    assert _common.SECTION51_NODE2VEC["engine"] == ch4_three_room.GRPI_NODE2VEC["engine"] == "gensim"
+
+
+class _Built(Exception):
+    """Raised by the stand-ins below once a study has chosen node2vec's parameters."""
+
+
+def test_the_grpi_and_multitask_studies_build_node2vec_with_gensim(monkeypatch):
+    from rlcore.studies import ch4_grpi, ch5_multitask
+
+    seen = []
+
+    def stop(params):
+        seen.append(params)
+        raise _Built
+
+    monkeypatch.setattr(ch4_grpi.GRPIConfig, "of", classmethod(lambda cls, method, dim, params, **kw: stop(params)))
+    monkeypatch.setattr(ch5_multitask, "section54_config", lambda method, dim, params, **kw: stop(params))
+    with pytest.raises(_Built):
+        ch4_grpi.grpi_steps("two-room", "node2vec", 4, 0, params={"q": 1.0})
+    with pytest.raises(_Built):
+        ch5_multitask.multitask_returns("node2vec", 4, 0)
+    assert seen == [{"engine": "gensim", "q": 1.0}, {"engine": "gensim"}]
+
+
+@pytest.mark.parametrize("engine", ["counts", "gensim"])
+def test_same_seed_same_features_other_seed_other_features(engine):
     mdp = load_env("two-room-small")
-    a = compute_features(mdp, FeatureSpec.of("node2vec", 8, seed=3))
-    b = compute_features(mdp, FeatureSpec.of("node2vec", 8, seed=3))
-    c = compute_features(mdp, FeatureSpec.of("node2vec", 8, seed=4))
+    a = compute_features(mdp, FeatureSpec.of("node2vec", 8, seed=3, engine=engine))
+    b = compute_features(mdp, FeatureSpec.of("node2vec", 8, seed=3, engine=engine))
+    c = compute_features(mdp, FeatureSpec.of("node2vec", 8, seed=4, engine=engine))
     assert a.shape == (26, 8)
     assert np.array_equal(a, b)
     assert not np.allclose(a, c)
 
 
+@pytest.mark.parametrize("engine", ["counts", "gensim"])
 @pytest.mark.parametrize("maze", ["two-room", "four-room"])
-def test_node2vec_fits_values_better_than_random_features(maze):
+def test_node2vec_fits_values_better_than_random_features(maze, engine):
     mdp = load_env(maze)
     V = state_values(mdp, "random")
     d = mdp.n_states // 2
     for seed in range(2):
-        node2vec = least_squares_fit(compute_features(mdp, FeatureSpec.of("node2vec", d, seed)), V).mse
+        node2vec = least_squares_fit(compute_features(mdp, FeatureSpec.of("node2vec", d, seed, engine=engine)), V).mse
         random = least_squares_fit(compute_features(mdp, FeatureSpec.of("random", d, seed)), V).mse
         assert node2vec < 0.75 * random
 
@@ -101,11 +132,42 @@ def test_count_engine_places_co_occurring_nodes_together_and_unseen_nodes_at_zer
     assert cos[same & ~np.eye(6, dtype=bool)].min() > cos[~same].max()
 
 
-def test_pair_counts_of_large_graphs_tallied_by_sorting_equal_the_dense_tally(monkeypatch):
-    import rlcore.skipgram as skipgram
+def test_the_objective_equals_a_direct_sum_over_pairs_and_noise():
+    from rlcore.skipgram import sgns_objective
 
-    walks = np.random.default_rng(0).integers(0, 30, (50, 12))
-    dense, _ = skipgram.cooccurrence_counts(walks, 30, 4)
-    monkeypatch.setattr(skipgram, "DENSE_COUNTS_LIMIT", 0)
-    by_sorting, _ = skipgram.cooccurrence_counts(walks, 30, 4)
-    np.testing.assert_allclose(by_sorting.toarray(), dense.toarray())
+    rng = np.random.default_rng(0)
+    n, d, k = 4, 3, 2
+    counts = rng.integers(0, 3, (n, n)).astype(float) + np.eye(n)
+    counts[3] = 0                                      # a node without pairs is left out of the mean
+    tokens = np.array([3.0, 1.0, 2.0, 5.0])
+    W, C = rng.normal(size=(n, d)), rng.normal(size=(n, d))
+    log_sigmoid = lambda x: np.log(1 / (1 + np.exp(-x)))  # noqa: E731
+    noise = tokens ** 0.75 / np.sum(tokens ** 0.75)
+    losses = []
+    for i in range(3):
+        positive = sum(counts[i, j] * log_sigmoid(W[i] @ C[j]) for j in range(n)) / counts[i].sum()
+        negative = k * sum(noise[j] * log_sigmoid(-W[i] @ C[j]) for j in range(n))
+        losses.append(-(positive + negative))
+    assert sgns_objective(W, C, counts, tokens, k) == pytest.approx(np.mean(losses), rel=1e-12)
+
+
+def test_the_count_engine_lowers_the_objective_and_has_converged_at_its_default_steps():
+    """The default steps were chosen where doubling them lowers the objective by under 2 % at
+    d >= 10 (REPRODUCTION.md); the trace is the exact objective, so this checks that claim."""
+    from rlcore.graphs import ground_truth_graph
+    from rlcore.representations import REGISTRY
+    from rlcore.skipgram import cooccurrence_counts, sgns_from_counts
+    from rlcore.walks import node2vec_walks
+
+    mdp = load_env("two-room")
+    p = REGISTRY["node2vec"].defaults()
+    walks = node2vec_walks(ground_truth_graph(mdp), p["num_walks"], p["walk_length"], p["p"], p["q"],
+                           np.random.default_rng(0))
+    counts, tokens = cooccurrence_counts(walks, mdp.n_states, p["window"])
+    final = []
+    for steps in (p["steps"], 2 * p["steps"]):
+        trace = []
+        sgns_from_counts(counts, tokens, 10, p["negative"], steps, np.random.default_rng(1), trace=trace)
+        assert len(trace) == steps + 1 and trace[-1] < 0.5 * trace[0]
+        final.append(trace[-1])
+    assert 0.98 < final[1] / final[0] <= 1.0, final

@@ -15,11 +15,14 @@ of Fig 5.1 is 2-10x higher.  Fig 5.1's four-room trend in q depends on this choi
 and that study runs both (``REPRODUCTION.md``).  Four-room at these defaults takes
 well under a second.
 
-Two skip-gram engines (``engine``): ``"gensim"`` (default; word2vec's per-pair SGD, one
-thread: the engine of every study recorded in ``REPRODUCTION.md``) and ``"counts"``
-(:func:`rlcore.skipgram.sgns_from_counts`: the same objective over the walks' pair counts,
-``steps`` full-batch steps; no gensim import, its time set by the distinct pairs, not the
-corpus length).  The closed form both approach is the ``netmf`` method.
+Two skip-gram engines (``engine``): ``"counts"`` (default; :func:`rlcore.skipgram.sgns_from_counts`:
+the SGNS objective over the walks' pair counts, ``steps`` full-batch Adam steps; no gensim
+import, deterministic on any thread count, its time set by the distinct pairs, not the corpus
+length) and ``"gensim"`` (word2vec's per-pair SGD, one thread, ``epochs`` passes: the engine of
+every study recorded in ``REPRODUCTION.md``, which pin it).  200 steps: the number after which
+doubling them lowers the objective by under 2 % at d >= 10 on four-room and two-room
+(``bench/bench_sgns_convergence.py``; at d = 4 it is still falling at 800).  The closed form both
+approach is the ``netmf`` method.
 
 States with no edge (on the estimated graph: states the samples never reached) start no
 walk and appear in none, so they get all-zero feature rows: the fit predicts 0 there.
@@ -45,12 +48,12 @@ WALK_PARAMS = (
     Param("walk_length", 10, "States per walk, the start included (§5.1: 10).", int, low=1, high=1000),
 )
 SKIPGRAM_PARAMS = (
-    Param("engine", "gensim", "How skip-gram is trained: 'counts' (the SGNS objective summed over the walks' "
-          "pair counts, full-batch steps on numpy/BLAS, rlcore.skipgram.sgns_from_counts) or 'gensim' "
+    Param("engine", "counts", "How skip-gram is trained: 'counts' (default: the SGNS objective summed over the "
+          "walks' pair counts, full-batch steps on numpy/BLAS, rlcore.skipgram.sgns_from_counts) or 'gensim' "
           "(word2vec's per-pair SGD, one thread; the engine of the recorded studies).", str,
           choices=("counts", "gensim")),
-    Param("steps", 50, "Full-batch gradient steps of the 'counts' engine (the 'gensim' engine ignores it).",
-          int, low=1, high=500),
+    Param("steps", 200, "Full-batch gradient steps of the 'counts' engine (the 'gensim' engine ignores it).",
+          int, low=1, high=2000),
     Param("window", 3, "Skip-gram context window: states up to this many steps apart in a walk are "
           "neighbours (§5.1: 3).", int, low=1, high=50),
     Param("epochs", 10, "Passes of the 'gensim' engine over the walks (the 'counts' engine ignores it).",

@@ -13,8 +13,11 @@ from ..maze import GridDynamics, maze_to_mdp
 from ..mdp import FiniteMDP
 from ..representations import FeatureSpec, compute_features
 
+#: node2vec's skip-gram engine in every recorded study (REPRODUCTION.md): gensim's, pinned here
+#: because the method's default became the count engine after those verdicts were measured.
+RECORDED_NODE2VEC_ENGINE = {"engine": "gensim"}
 #: node2vec as §5.1 runs it: p = 1, walk length 10, window 3 (q varies; d = |S| / 2).
-SECTION51_NODE2VEC = {"p": 1.0, "walk_length": 10, "window": 3}
+SECTION51_NODE2VEC = {"p": 1.0, "walk_length": 10, "window": 3, **RECORDED_NODE2VEC_ENGINE}
 #: The in-out parameter used where the thesis shows "the best" node2vec embedding
 #: (Fig 5.2, 5.3, A.2-A.6): q = 4, the grid-search optimum of §4.3.1 and the BFS-like end
 #: of Fig 5.1's range; fixed here rather than re-tuned per run.

@@ -54,7 +54,7 @@ from ..plots import PALETTE
 from ..representations.pvf import fix_signs
 from ..sweep import grid, run_sweep
 from . import Study, register_study
-from ._common import cached_env, one_blas_thread, run_seeds
+from ._common import RECORDED_NODE2VEC_ENGINE, cached_env, one_blas_thread, run_seeds
 
 ENVS = ("two-room", "obstacle-room")
 METHODS = ("pvf", "node2vec", "struc2vec", "vgae", "graphwave", "random")
@@ -100,6 +100,8 @@ def grpi_steps(env: str, method: str, dim: int, seed: int, params: dict | None =
     params = dict(params or {})
     if method == "pvf":
         params["laplacian"] = laplacian
+    if method == "node2vec":
+        params = {**RECORDED_NODE2VEC_ENGINE, **params}
     if graph_nodes == "all cells" and method != "pvf":
         raise InputError("graph_nodes = 'all cells' is a reading of the PVFs only.")
     top = mdp.grid_shape[0] * mdp.grid_shape[1] if graph_nodes == "all cells" else mdp.n_states

@@ -33,12 +33,12 @@ from ..representations.common import state_graph
 from ..solvers import value_iteration
 from ..sweep import run_sweep
 from . import Study, register_study
-from ._common import cached_env, one_blas_thread
+from ._common import RECORDED_NODE2VEC_ENGINE, cached_env, one_blas_thread
 
 ENV = "three-room"
 DIMS = (10, 20, 30, 50, 70, 100)
 QUICK_DIMS = (10, 30)
-GRPI_NODE2VEC = {"p": 1.0, "q": 4.0}
+GRPI_NODE2VEC = {"p": 1.0, "q": 4.0, **RECORDED_NODE2VEC_ENGINE}
 QUICK_NODE2VEC = {"num_walks": 1}
 
 

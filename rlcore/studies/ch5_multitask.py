@@ -39,7 +39,7 @@ from ..control.multitask import FOUR_ROOM_TASKS, four_room, run_tasks, section54
 from ..plots import PALETTE
 from ..sweep import grid, run_sweep
 from . import Study, register_study
-from ._common import one_blas_thread, run_seeds
+from ._common import RECORDED_NODE2VEC_ENGINE, one_blas_thread, run_seeds
 
 TASKS = tuple(t.name for t in FOUR_ROOM_TASKS)
 N_RUNS, QUICK_RUNS = 10, 2
@@ -67,6 +67,8 @@ def multitask_returns(method: str, dim: int, seed: int, n_walks: int = 300, para
     maze, all_tasks = four_room()
     chosen = tuple(t for t in all_tasks if t.name in tasks)
     graph = {"graph": "estimated"} if method == "node2vec" else {}
+    if method == "node2vec":
+        params = {**RECORDED_NODE2VEC_ENGINE, **(params or {})}
     readings = lspi_readings or {"": {"epsilon": epsilon, "max_iterations": max_iterations}}
     out, features = {}, None
     for name, reading in readings.items():
