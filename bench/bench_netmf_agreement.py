@@ -3,7 +3,7 @@
 Run: ``/work/.venv/bin/python bench/bench_netmf_agreement.py [--maze four-room] [--seeds 3]``.
 
 For each d: the principal angles between the column spans of NetMF's features and of
-node2vec's (gensim engine, the recorded studies' default; and the 'counts' engine), printed
+node2vec's (gensim engine, the recorded studies' engine, pinned; and the 'counts' engine), printed
 as the mean cosine of the angles (1 = same subspace), beside the same figure for random
 features of the same size (the chance level), and the MSE of the least-squares fit of the
 random policy's values (thesis §5.1) for each method; node2vec over ``--seeds`` seeds.
@@ -49,7 +49,7 @@ def main() -> None:
         rows = {"gensim": [], "counts": [], "random": []}
         mse = {"gensim": [], "counts": [], "random": []}
         for seed in range(args.seeds):
-            for name, spec in (("gensim", FeatureSpec.of("node2vec", d, seed)),
+            for name, spec in (("gensim", FeatureSpec.of("node2vec", d, seed, engine="gensim")),
                                ("counts", FeatureSpec.of("node2vec", d, seed, engine="counts")),
                                ("random", FeatureSpec.of("random", d, seed))):
                 F = compute_features(mdp, spec)

@@ -89,8 +89,9 @@ def _node2vec(S, d, p):
     tokens = S * p.get("num_walks", 10) * p.get("walk_length", 10)
     if p.get("engine", "counts") == "counts":
         pairs = distinct_pairs(S, p.get("num_walks", 10), p.get("walk_length", 10), p.get("window", 3))
-        per_step = 2e-8 * (pairs + 64 * S) * (d + 8)
-        return 0.03 + 2e-7 * tokens * p.get("window", 3) + p.get("steps", 200) * per_step
+        # A step: Python's overhead, then gathers and sparse products over the pairs, BLAS over the negatives.
+        per_step = 1e-4 + (4e-9 * pairs + 1.2e-9 * 64 * S) * (d + 2)
+        return 0.03 + tokens * (5e-8 + 3e-8 * p.get("window", 3)) + p.get("steps", 200) * per_step
     pairs = p.get("epochs", 10) * (p.get("window", 3) + p.get("negative", 5))
     # Per token, the cost grows with S up to ~1,000 states (the embedding table leaves the cache).
     return 0.03 + 5.4e-7 * tokens * pairs * S / (S + 200)

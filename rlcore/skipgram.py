@@ -73,7 +73,9 @@ def skipgram_embedding(walks: np.ndarray, n_nodes: int, dim: int, window: int, e
 #: Negative samples drawn per step for the count-based trainer's negative term, shared by every node
 #: (so the term is three ``S x SHARED_NEGATIVES x d`` matrix products on BLAS, not gathers).
 SHARED_NEGATIVES = 64
-#: Up to this many (i, j) cells, pair counts are tallied in a dense array (8 bytes a cell).
+#: Up to this many (i, j) cells, and no more cells than the walks have tokens, pair counts are
+#: tallied in a dense array (8 bytes a cell); else by sorting the pair keys (on the three-room's
+#: 4,514 states the dense table of 2 x 10^7 cells took 0.66 s a call against 0.04 s sorted).
 DENSE_COUNTS_LIMIT = 1 << 25
 #: Slots of the noise table (word2vec uses 1e8 for vocabularies of millions of words).
 UNIGRAM_TABLE = 1 << 20
@@ -116,7 +118,7 @@ def cooccurrence_counts(walks: np.ndarray, n_nodes: int, window: int, sample: fl
     walks = np.asarray(walks, dtype=np.int64)
     tokens = np.bincount(walks.ravel(), minlength=n_nodes).astype(float)
     keep = keep_probability(tokens / max(tokens.sum(), 1.0), sample)
-    dense = n_nodes * n_nodes <= DENSE_COUNTS_LIMIT
+    dense = n_nodes * n_nodes <= min(DENSE_COUNTS_LIMIT, walks.size)
     total = np.zeros(n_nodes * n_nodes) if dense else None
     C = sp.csr_matrix((n_nodes, n_nodes))
     for r, weight in enumerate(window_weights(window)[: max(walks.shape[1] - 1, 0)], start=1):

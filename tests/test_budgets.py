@@ -49,7 +49,7 @@ def test_estimates_grow_with_the_work():
         p = rlcore.REGISTRY[method].defaults()
         small, large = (budgets.feature_seconds(method, S, 10, p) for S in (100, 5000))
         assert 0 <= small < large
-    base = rlcore.REGISTRY["node2vec"].defaults()
+    base = {**rlcore.REGISTRY["node2vec"].defaults(), "engine": "gensim"}   # gensim: linear in the corpus
     assert budgets.feature_seconds("node2vec", 500, 10, {**base, "num_walks": 20}) == pytest.approx(
         2 * budgets.feature_seconds("node2vec", 500, 10, base) - 0.03)                 # linear in the walks
     assert budgets.feature_seconds("vgae", 500, 10, {**rlcore.REGISTRY["vgae"].defaults(), "epochs": 400}) > \

@@ -211,3 +211,40 @@ def test_walks_estimate_against_the_command():
 def test_walks_over_budget_is_refused():
     code, out, err = cli(["walks", "--maze", "three-room", "--num-walks", "100", "--walk-length", "1000"])
     assert code == 2 and out == "" and "over the CLI's budget" in err, err
+
+
+# --- node2vec, per skip-gram engine -----------------------------------------------------------
+
+@pytest.mark.parametrize("engine, maze, dim, settings", [
+    ("counts", "four-room", 20, {}), ("counts", "two-room", 32, {"window": 10}),
+    ("counts", "four-room", 10, {"num_walks": 30, "walk_length": 30, "steps": 100}),
+    ("gensim", "four-room", 20, {}), ("gensim", "two-room-small", 8, {"epochs": 20})])
+def test_node2vec_estimate_follows_its_engine(engine, maze, dim, settings):
+    """CPU seconds of one build (one BLAS thread, after a warm-up), against budgets.feature_seconds."""
+    from threadpoolctl import threadpool_limits
+
+    from rlcore.budgets import feature_seconds
+
+    mdp = load_env(maze)
+    spec = FeatureSpec.of("node2vec", dim, 0, engine=engine, **settings)
+    with threadpool_limits(limits=1, user_api="blas"):
+        compute_features(load_env("two-room-small"), FeatureSpec.of("node2vec", 4, engine=engine))
+        start = time.process_time()
+        compute_features(mdp, spec)
+        seconds = time.process_time() - start
+    assert_time_estimate(feature_seconds("node2vec", mdp.n_states, dim, spec.kwargs), seconds)
+
+
+def test_node2vec_estimate_tells_the_engines_apart():
+    """Three-room at bench_walks.py's end-to-end settings (1 epoch): measured 12.7 CPU s with the
+    count engine and 22.6 s with gensim (bench/bench_estimates.py --large, REPRODUCTION.md); each
+    engine's estimate follows its own work: gensim's epochs, the count engine's steps."""
+    from rlcore.budgets import feature_seconds
+
+    settings = dict(num_walks=10, walk_length=80, window=10, epochs=1)
+    est = lambda **kw: feature_seconds("node2vec", 4514, 64, dict(settings, **kw))  # noqa: E731
+    assert 12.7 <= est(engine="counts") < est(engine="gensim") <= 3 * 22.6
+    assert est(engine="counts", epochs=10) == est(engine="counts")
+    assert est(engine="gensim", epochs=10) > 9 * est(engine="gensim")
+    assert est(engine="counts", steps=400) > 1.9 * est(engine="counts")
+    assert est(engine="gensim", steps=400) == est(engine="gensim")
