@@ -4,8 +4,8 @@ Run: ``/work/.venv/bin/python bench/bench_node2vec_page.py [--gensim]``.
 
 Opens the real app.py headless (streamlit's AppTest), picks the three-room preset and the
 Representations page, then times the rerun after choosing each method in the first panel
-(default settings, d = 10): NetMF, node2vec with engine 'counts', and with ``--gensim`` node2vec
-with its default engine.  A cold rerun (nothing cached) and, for the first, a second identical
+(default settings, d = 10): NetMF, node2vec with its default engine (the count engine), and with
+``--gensim`` node2vec with the gensim engine (the recorded studies').  A cold rerun (nothing cached) and, for the first, a second identical
 rerun (st.cache_data hit).  Prints the load average, which the 2 shared cores make matter.
 """
 
@@ -32,7 +32,7 @@ def main() -> None:
     at.switch_page("pages/representations.py")
     at.run()
     assert "NetMF (node2vec's matrix)" in at.selectbox(key="repr_0_method").options, "NetMF missing from the list"
-    cases = [("netmf", {}), ("node2vec", {"repr_0_node2vec_engine": "counts"})]
+    cases = [("netmf", {}), ("node2vec", {})]
     if args.gensim:
         cases.append(("node2vec", {"repr_0_node2vec_engine": "gensim"}))
     print(f"load average {os.getloadavg()[0]:.1f} (2 cores)")
@@ -47,7 +47,8 @@ def main() -> None:
         at.run()
         warm = time.perf_counter() - t
         shown = [m.value for m in at.metric] if at.metric else []
-        print(f"  {method} {widgets or ''}: {cold:.2f} s (cold), {warm:.2f} s (cached); errors {[e.value for e in at.error]}"
+        engine = at.session_state["repr_0_node2vec_engine"] if method == "node2vec" else ""
+        print(f"  {method} {engine}: {cold:.2f} s (cold), {warm:.2f} s (cached); errors {[e.value for e in at.error]}"
               f"; metrics {shown[:1]}")
     print(f"load average {os.getloadavg()[0]:.1f}")
 

@@ -198,7 +198,7 @@ def sgns_from_counts(counts, tokens: np.ndarray, dim: int, negative: int, steps:
     gradient is divided by its ``#(i)`` (the mean over its pairs), and the step is Adam's with
     ``lr`` decaying linearly to zero, as word2vec's rate does.  ``lr = 0.2`` and node2vec's 200
     steps were chosen by the convergence of the objective (:func:`sgns_objective`; REPRODUCTION.md):
-    with the earlier 0.05 and 50 steps it was 1.3-3x its converged value at d = 4-32.  Initial vectors: word2vec's, input
+    with the earlier 0.05 and 50 steps it ended at 1.15-3x its 800-step value at d = 4-32.  Initial vectors: word2vec's, input
     ``U(-0.5/d, 0.5/d)``, context zero.  float32, one BLAS thread, a Generator: same
     Generator state, same vectors, whatever the machine's thread count.
 
