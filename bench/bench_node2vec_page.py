@@ -6,7 +6,7 @@ Opens the real app.py headless (streamlit's AppTest), picks the three-room prese
 Representations page, then times the rerun after choosing each method in the first panel
 (default settings, d = 10): NetMF, node2vec with its default engine (the count engine), and with
 ``--gensim`` node2vec with the gensim engine (the recorded studies').  A cold rerun (nothing cached) and, for the first, a second identical
-rerun (st.cache_data hit).  Prints the load average, which the 2 shared cores make matter.
+rerun (st.cache_data hit); wall and CPU seconds of this process (the app runs in it).  Prints the load average, which the 2 shared cores make matter.
 """
 
 from __future__ import annotations
@@ -40,15 +40,15 @@ def main() -> None:
         for key, value in widgets.items():  # the method's widgets, set before it is first drawn
             at.session_state[key] = value
         at.selectbox(key="repr_0_method").set_value(method)
-        t = time.perf_counter()
+        t, c = time.perf_counter(), time.process_time()
         at.run()
-        cold = time.perf_counter() - t
-        t = time.perf_counter()
+        cold, cold_cpu = time.perf_counter() - t, time.process_time() - c
+        t, c = time.perf_counter(), time.process_time()
         at.run()
-        warm = time.perf_counter() - t
+        warm, warm_cpu = time.perf_counter() - t, time.process_time() - c
         shown = [m.value for m in at.metric] if at.metric else []
         engine = at.session_state["repr_0_node2vec_engine"] if method == "node2vec" else ""
-        print(f"  {method} {engine}: {cold:.2f} s (cold), {warm:.2f} s (cached); errors {[e.value for e in at.error]}"
+        print(f"  {method} {engine}: {cold:.2f} s wall / {cold_cpu:.2f} s CPU (cold), {warm:.2f} / {warm_cpu:.2f} s (cached); errors {[e.value for e in at.error]}"
               f"; metrics {shown[:1]}")
     print(f"load average {os.getloadavg()[0]:.1f}")
 

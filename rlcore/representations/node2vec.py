@@ -7,7 +7,7 @@ its ``d``-dimensional embedding, rows in state order.
 
 Defaults: ``p = 1, q = 4`` (the best setting of §4.3.1 / Fig 4.10), walk length 10 and
 window 3 (§5.1), 10 walks per state and 5 negative samples (the node2vec reference
-code's defaults), and 10 epochs.  The epochs are a reading, not a given: the thesis
+code's defaults), and, for the gensim engine, 10 epochs.  The epochs are a reading, not a given: the thesis
 does not state them, and the reference code makes one pass.  10 is the default because
 the walks of a ~100-state maze hold only ~10^4 tokens, too few for one pass to train a
 ``|S|/2``-dimensional embedding (the loss is still falling); with one epoch every MSE
