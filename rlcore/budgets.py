@@ -5,7 +5,8 @@ A request of the app may hold the server for at most :data:`BUDGET_SECONDS` (REA
 thread, as the app runs) of ``compute_features(mdp, FeatureSpec(method, dim, ...))``
 from the number of states, the dimension and the method's hyperparameters, by a cost
 model per method: the term that dominates its algorithm, times a constant measured by
-``bench/bench_budgets.py`` (which prints each estimate beside the measured time).
+``bench/bench_budgets.py`` (which prints each estimate beside the measured time; node2vec's, per
+skip-gram engine, by ``bench/bench_estimates.py --only node2vec``).
 
 =========  ==================================================================
 method     cost model (``S`` states, ``d`` dimensions)
