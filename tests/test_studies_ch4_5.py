@@ -217,7 +217,8 @@ def test_node2vec_span_holds_rank_many_pvfs(quick, study_id):
     r2 = np.array(data["pvf_r2_in_node2vec_span"])
     assert np.all((r2 >= -1e-12) & (r2 <= 1 + 1e-12))
     F = rlcore.compute_features(section51_env(data["env"]), rlcore.FeatureSpec.of(
-        "node2vec", data["settings"]["dim"], 0, p=1.0, q=data["settings"]["q"], walk_length=10, window=3))
+        "node2vec", data["settings"]["dim"], 0, p=1.0, q=data["settings"]["q"], walk_length=10, window=3,
+        engine=data["settings"]["engine"]))          # the recorded studies pin gensim
     np.testing.assert_array_equal(F[:, :18], np.array(data["features"]))
     # an orthonormal basis splits the span: the R^2 of all PVFs add up to its rank
     assert r2.sum() == pytest.approx(np.linalg.matrix_rank(F), rel=1e-8)
