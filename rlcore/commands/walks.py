@@ -22,10 +22,10 @@ HELP = "node2vec's biased random walks (eq. 4.5) from every state, as state indi
 _DEFAULTS = {p.name: p.default for p in WALK_PARAMS + GRAPH_PARAMS}
 _CHECKS = {p.name: p for p in WALK_PARAMS}
 #: Measured cost of one state of the output (walks drawn, listed and written as JSON): tracemalloc
-#: peak ~50 B, ~6.5 us on the loaded 2-core machine (three-room, 3.6 M entries;
-#: tests/test_work_estimates.py checks the bytes at small size).
+#: peak ~50 B; 1.1-1.7 us CPU at load ~3 (15 Dec: four-room, two-room and the three-room's 3.6 M
+#: entries), so 2.5 us with room for load (tests/test_work_estimates.py checks both at small size).
 ENTRY_BYTES = 56
-ENTRY_SECONDS = 7e-6
+ENTRY_SECONDS = 2.5e-6
 #: The command's fixed allocations (the environment, its graph and walk tables), bytes.
 BASE_BYTES = 2**20
 
