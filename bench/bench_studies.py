@@ -53,8 +53,10 @@ def main() -> None:
     args = parser.parse_args()
     ids = args.ids or sorted(STUDIES)
     print(f"load average {os.getloadavg()[0]:.1f} on {os.cpu_count()} cores")
-    start_up, start_cpu, _ = timed(["-c", "import rlcore.studies, rlcore.commands.reproduce"], args.timeout)
-    print(f"start-up (interpreter + imports): {start_up:.2f} s wall, {start_cpu:.2f} s CPU")
+    # The least of three: the first may also compile the modules' bytecode.
+    start_up, start_cpu = min(timed(["-c", "import rlcore.studies, rlcore.commands.reproduce"], args.timeout)[:2]
+                              for _ in range(3))
+    print(f"start-up (interpreter + imports, least of 3): {start_up:.2f} s wall, {start_cpu:.2f} s CPU")
     costs = json.loads(COSTS_FILE.read_text()) if COSTS_FILE.exists() else {}
     settings = [("quick", ["--quick"])] + ([("full", [])] if args.full else [])
     print(f"{'study':14s} {'setting':8s} {'wall s':>8s} {'CPU s':>8s}")

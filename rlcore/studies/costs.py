@@ -16,9 +16,10 @@ from functools import lru_cache
 from pathlib import Path
 
 COSTS_FILE = Path(__file__).with_name("costs.json")
-#: Estimate = MARGIN x the measured CPU seconds + BASE_SECONDS (drawing the figure, the JSON, the
+#: Estimate = MARGIN x the CPU seconds measured on the quiet machine (runs varied by ~15% there)
+#: + BASE_SECONDS (drawing the figure, the JSON, the
 #: bench's noise on a start-up of ~2 s it subtracts).
-MARGIN = 2.0
+MARGIN = 1.5
 BASE_SECONDS = 1.0
 
 
