@@ -73,6 +73,15 @@ def method_controls(k: int, default: str) -> FeatureSpec | None:
 
 
 def build(spec: FeatureSpec) -> np.ndarray | None:
+    """The features of ``spec``, or None after an error: also when their estimated work
+    (rlcore.budgets, before any of it) is over the budget of one request and not cached."""
+    seconds = budgets.feature_seconds(spec.method, mdp.n_states, spec.dim, spec.kwargs)
+    if seconds > budgets.BUDGET_SECONDS and _ui.features.key(choice, spec) not in _ui.features.cache:
+        st.error(f"{label(spec.method)} at d = {spec.dim} with these settings would take about {seconds:,.0f} s "
+                 f"here, over the {budgets.BUDGET_SECONDS:.0f} s one request may take: lower d or the "
+                 "hyperparameters that multiply the work (walks, steps, epochs), or compute the features "
+                 "from the command line (python -m rlcore features --help).")
+        return None
     try:
         with st.spinner(f"Computing {spec.method} features…"):
             return _ui.features(choice, spec)

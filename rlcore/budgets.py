@@ -27,6 +27,8 @@ state2vec  ``num_walks x walk_length`` samples, ``samples x epochs`` passes
 struc2vec  structural distances between every pair of states per layer
            (``S^2 x layers``) plus node2vec-like walks
 vgae       dense decoder: ``S^2 x (d + hidden)`` per epoch
+netmf      sparse products of the walk matrix and a truncated SVD, ``~S x d``
+           (the window adds little)
 =========  ==================================================================
 
 Constants are on the high side of the measurements (so a refusal is never wrong by
@@ -114,7 +116,13 @@ def _vgae(S, d, p):
     return 0.05 + 1.4e-7 * S * S * p.get("epochs", 200) * (d + p.get("hidden", 32)) / 40
 
 
-COSTS = {"pvf": _pvf, "sr": _sr, "graphwave": _graphwave, "krylov": _krylov, "bebf": _krylov,
+def _netmf(S, d, p):
+    # Measured on the three-room (4,514 states, one BLAS thread): 0.19 / 0.52 / 1.99 s CPU at
+    # d = 10 / 64 / 200 with window 3; window 10 adds ~25%.
+    return 0.1 + 3e-6 * S * d * (1 + p.get("window", 3) / 30)
+
+
+COSTS = {"pvf": _pvf, "netmf": _netmf, "sr": _sr, "graphwave": _graphwave, "krylov": _krylov, "bebf": _krylov,
          "node2vec": _node2vec, "state2vec": _state2vec, "struc2vec": _struc2vec, "vgae": _vgae,
          "onehot": lambda S, d, p: 6e-9 * S * d, "random": lambda S, d, p: 2e-8 * S * d}
 

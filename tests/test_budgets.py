@@ -6,6 +6,7 @@ import time
 from pathlib import Path
 
 import pytest
+from streamlit.testing.v1 import AppTest
 from threadpoolctl import threadpool_limits
 
 import rlcore
@@ -73,8 +74,6 @@ def test_the_issues_worst_case_is_over_the_budget():
 
 
 def _curves_page(preset: str, extra: list[str]):
-    from streamlit.testing.v1 import AppTest
-
     at = AppTest.from_file(APP, default_timeout=300)
     at.run()
     at.sidebar.selectbox(key="env_preset").set_value(preset)
@@ -113,3 +112,19 @@ def test_the_page_computes_curves_within_the_budget(app_py_runs_first):
     assert not at.exception and not at.error
     curve = [c for c in at.get("plotly_chart") if "MSE of the least-squares fit" in c.proto.spec]
     assert curve and "Krylov" in curve[0].proto.spec
+
+
+def test_one_representation_over_the_budget_is_refused_before_any_work_with_its_estimate():
+    """node2vec with 2,000 steps at d = 100 on the three-room: ~150 s estimated, refused on the page."""
+    link = {"env": "three-room", "repr_0_method": "node2vec", "repr_0_node2vec_steps": "2000",
+            "repr_0_node2vec_dim": "100"}
+    spec = rlcore.FeatureSpec.of("node2vec", 100, steps=2000)
+    assert budgets.feature_seconds("node2vec", rlcore.load_env("three-room").n_states, 100, spec.kwargs) > 10
+    at = AppTest.from_file(APP, default_timeout=120)
+    at.query_params.update(link)
+    at.run()
+    at.switch_page("pages/representations.py")
+    at.run()
+    assert not at.exception
+    assert any("over the 10 s one request may take" in e.value and "node2vec" in e.value for e in at.error)
+    assert not at.get("plotly_chart")                                     # nothing was built
