@@ -103,7 +103,8 @@ def _node2vec(S, d, p):
 def _state2vec(S, d, p):
     n = p.get("num_walks", 300) * p.get("walk_length", 100)
     passes = p.get("samples", 5) * p.get("epochs", 5)
-    return 0.1 + 1e-6 * n * passes * (1 + d / 25) + 2e-6 * S * d
+    # Quiet (15 Dec, load 0.5): 0.09-0.76 s CPU on rooms of 57-104 states, ~0.45 us a sample-pass at d = 10.
+    return 0.02 + 5.5e-7 * n * passes * (1 + d / 25) + 2e-6 * S * d
 
 
 def _struc2vec(S, d, p):
