@@ -699,7 +699,8 @@ def animated_state_maps(mdp: FiniteMDP, values: np.ndarray, titles: list[str], f
         z = grids(f)
         x, y = path_xy(f)
         data = [dict(type="heatmap", z=typed_array(z[p])) for p in range(n_panels)]
-        xy = dict(x=typed_array(x.astype(np.int32)), y=typed_array(y.astype(np.int32)))
+        # int16: a grid has at most 10,000 cells a side, and half the bytes of int32 per path.
+        xy = dict(x=typed_array(x.astype(np.int16)), y=typed_array(y.astype(np.int16)))
         data += [dict(type="scatter", **xy) for _ in range(n_panels)]
         frames.append(dict(data=data, traces=value_idx + path_idx, name=str(f),
                            layout=dict(updatemenus=controls(f), title=title(f))))
@@ -744,9 +745,10 @@ class FramedFigure(go.Figure):
 
 
 def typed_array(array: np.ndarray) -> dict:
-    """A float32 / int32 array as a plotly.js typed-array spec (base64), as plotly encodes validated arrays."""
+    """A float32 / int16 / int32 array as a plotly.js typed-array spec (base64), as plotly encodes validated arrays."""
     array = np.ascontiguousarray(array)
-    code = {np.dtype(np.float32): "f4", np.dtype(np.int32): "i4", np.dtype(np.float64): "f8"}[array.dtype]
+    code = {np.dtype(np.float32): "f4", np.dtype(np.int16): "i2", np.dtype(np.int32): "i4",
+            np.dtype(np.float64): "f8"}[array.dtype]
     spec = {"dtype": code, "bdata": base64.b64encode(array.tobytes()).decode("ascii")}
     if array.ndim > 1:
         spec["shape"] = ", ".join(str(n) for n in array.shape)
