@@ -22,7 +22,7 @@ from streamlit.runtime.pages_manager import PagesManager
 from threadpoolctl import threadpool_limits
 
 import rlcore
-from rlcore import FeatureSpec, InputError, walkthroughs
+from rlcore import FeatureSpec, InputError, widgets
 from rlcore.maze import cell_kinds
 from rlcore.maze_edit import grid_rows, pack_maze, unpack_maze
 
@@ -390,8 +390,8 @@ MAX_WIDGET_INT = 2 ** 53 - 1
 _PROBABILITY = dict(kind=float, low=0.0, high=1.0)
 #: The tabs of the pages whose tabs run only when open (``st.tabs(..., on_change="rerun")``);
 #: the open one is view state (a link can open a tab, the tour too).
-CREDIT_TABS = tuple(walkthroughs.CREDIT_TABS.values())
-REPR_TABS = tuple(walkthroughs.REPR_TABS.values())
+CREDIT_TABS = tuple(widgets.CREDIT_TABS.values())
+REPR_TABS = tuple(widgets.REPR_TABS.values())
 #: Link settings with fixed bounds, declared as a method declares its hyperparameters
 #: (:class:`rlcore.Param`) with the bounds of their widgets (the sidebar's and the credit
 #: page's; tests/test_links.py compares each with its widget).  Settings not listed here
@@ -595,7 +595,7 @@ def check_link_values(url_path: str) -> None:
     ss = st.session_state
     unchecked = ss.get("_link_unchecked", set())
     prefixes = ("env",) + PAGE_PREFIXES.get(url_path, ())
-    for key in [k for k in unchecked if _key_prefix(k) in prefixes or k.startswith("maze_text_")]:
+    for key in [k for k in unchecked if _key_prefix(k) in prefixes or DRAFT_KEY.fullmatch(k)]:
         unchecked.discard(key)
         wanted = ss.get("_link_values", {}).get(key)
         if key in ss.get("_link_values", {}) and not _same(ss.get(key), wanted):

@@ -6,6 +6,7 @@ import streamlit as st
 from pages import _export, _tour_banner, _ui
 from rlcore import InputError, export, multichain_mdp, plots
 from rlcore.credit import animation, constant, per_episode, per_visit, rmse
+from rlcore.widgets import CREDIT_ENVS, CREDIT_SCHEDULES, CREDIT_SPEEDS, CREDIT_STRIDES, CREDIT_VIEWS
 
 _ui.require_app()
 _tour_banner.show("pages/credit.py")
@@ -19,9 +20,6 @@ st.markdown(
 )
 
 
-SCHEDULES = ["1/√k per episode (thesis §6.4.1)", "constant", "n(s)^-d per visit (thesis §6.4.2)"]
-
-
 def schedule_controls(prefix: str, label: str, default: int = 0):
     """A step-size schedule from the widgets; a bad one shows st.error and ends the run."""
     try:
@@ -31,21 +29,17 @@ def schedule_controls(prefix: str, label: str, default: int = 0):
 
 
 def _schedule(prefix: str, label: str, default: int):
-    kind = st.selectbox(f"{label} schedule", SCHEDULES, index=default, key=f"{prefix}_kind",
+    kind = st.selectbox(f"{label} schedule", CREDIT_SCHEDULES, index=default, key=f"{prefix}_kind",
                         help="k is the episode number; n(s) counts visits to the state, the current one included.")
-    if kind.startswith("constant"):
+    if kind == CREDIT_SCHEDULES[1]:
         return constant(st.number_input(f"{label}", min_value=0.0, max_value=1.0, value=0.1, step=0.01,
                                         key=f"{prefix}_value", format="%.3f"))
-    if kind.startswith("n(s)"):
+    if kind == CREDIT_SCHEDULES[2]:
         return per_visit(st.number_input("exponent d", min_value=0.0, max_value=1.0, value=0.8, step=0.05,
                                          key=f"{prefix}_d"))
     return per_episode()
 
 
-
-#: Frames per second of the animation's play button.
-SPEEDS = [1, 2, 4, 8, 16, 32]
-STRIDES = ["auto", 1, 2, 5, 10, 20, 50, 100]
 #: Plotly's toolbar would cover the panels' titles; the animation needs none of it.
 NO_TOOLBAR = {"displayModeBar": False}
 
@@ -54,10 +48,10 @@ def open_world_view() -> None:
     """Fig 6.1-6.2: the three learners animated on the open world or the sidebar's grid."""
     c1, c2, c3 = st.columns(3)
     with c1:
-        where = st.radio("Environment", ["open world (Fig 6.1)", "the sidebar's environment"], key="cr_env",
+        where = st.radio("Environment", CREDIT_ENVS, key="cr_env",
                          help="The open world: the agent moves right or down at random; the bottom-right cell "
                               "ends the episode with +1 w.p. 0.2.")
-        open_world = where.startswith("open")
+        open_world = where == CREDIT_ENVS[0]
         choice = _ui.EnvChoice("open-world") if open_world else _ui.current_env()[0]
         mdp = _ui.load(choice)[0]
         # Random-walk episodes in a maze are ~50x longer than in the open world: fewer by default.
@@ -96,9 +90,9 @@ def open_world_view() -> None:
 
     v1, v2, v3 = st.columns([2, 2, 1])
     with v1:
-        view = st.radio("Frames", ["every step of a window of episodes", "one frame per episode (its end)"],
+        view = st.radio("Frames", CREDIT_VIEWS,
                         key="cr_view", help="Steps: how each reward spreads. Episodes: how the values converge.")
-    steps_view = view.startswith("every")
+    steps_view = view == CREDIT_VIEWS[0]
     with v2:
         # The window follows the first reward whenever the episodes change (a new seed, environment or
         # count); a session's first run keeps a valid window it was given (e.g. restored from a link).
@@ -115,12 +109,12 @@ def open_world_view() -> None:
         else:  # a slider needs two ends: with one episode there is nothing to choose
             lo = hi = 1
             st.caption("Episodes shown: the only one, episode 1.")
-        stride = st.select_slider("one frame every … steps", STRIDES, value="auto", key="cr_stride",
+        stride = st.select_slider("one frame every … steps", CREDIT_STRIDES, value="auto", key="cr_stride",
                                   disabled=not steps_view,
                                   help="Rewards and episode ends always get a frame; 'auto' shows every step "
                                        f"when the window has at most {animation.MAX_FRAMES} of them.")
     with v3:
-        fps = st.select_slider("speed (frames/s)", SPEEDS, value=8, key="cr_speed")
+        fps = st.select_slider("speed (frames/s)", CREDIT_SPEEDS, value=8, key="cr_speed")
     if steps_view and (lo, hi) == tuple(opening_window) and stride == "auto":
         frames = opening                                           # learned with the summary
     elif steps_view:

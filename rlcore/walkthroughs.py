@@ -26,6 +26,7 @@ from .credit.engine import rmse
 from .environments import PRESETS, load_env
 from .representations import REGISTRY, FeatureSpec, compute_features
 from .maze import DOORWAY, room_labels
+from .widgets import CREDIT_ENVS, CREDIT_SCHEDULES, CREDIT_TABS, CREDIT_VIEWS, REPR_TABS
 from .solvers import state_values
 
 
@@ -390,9 +391,6 @@ def grpi_answer() -> Answer:
 MAZE, REPR, CREDIT_PAGE, STUDIES, CONTROL_PAGE = ("pages/maze.py", "pages/representations.py", "pages/credit.py",
                                                   "pages/studies.py", "pages/control.py")
 _REPR_BASE = {"repr_compare": False, "repr_policy": "random"}
-#: The tabs of the Representations and Credit pages: only the open one runs, so a step opens its own.
-REPR_TABS = {"curve": "MSE vs dimension", "pca": "2-D PCA of the features", "gallery": "Basis functions"}
-CREDIT_TABS = {"maps": "Open world and mazes (Fig 6.1-6.2)", "chain": "Multi-chain (Fig 6.3-6.6)"}
 
 
 def method_state(prefix: str, method: str, dim: int, skip: tuple = (), seed: bool = True) -> dict:
@@ -412,9 +410,9 @@ def _repr(first: tuple, second: tuple | None = None, tab: str = "curve", **extra
     if second is not None:
         state.update(method_state("repr_1", *second))
     return state
-_CREDIT_STATE = {"cr_env": "open world (Fig 6.1)", "cr_n": CREDIT["n_episodes"], "cr_seed": CREDIT["seed"],
-                 "cr_lam": CREDIT["lam"], "cr_eta": CREDIT["eta"], "cr_alpha_kind": "1/√k per episode (thesis §6.4.1)",
-                 "cr_beta_same": True, "cr_view": "every step of a window of episodes", "cr_window": CREDIT_WINDOW,
+_CREDIT_STATE = {"cr_env": CREDIT_ENVS[0], "cr_n": CREDIT["n_episodes"], "cr_seed": CREDIT["seed"],
+                 "cr_lam": CREDIT["lam"], "cr_eta": CREDIT["eta"], "cr_alpha_kind": CREDIT_SCHEDULES[0],
+                 "cr_beta_same": True, "cr_view": CREDIT_VIEWS[0], "cr_window": CREDIT_WINDOW,
                  "cr_stride": "auto", "cr_tab": CREDIT_TABS["maps"]}
 BANDS = ("less than 2×", "2× to 10×", "more than 10×")
 
@@ -495,7 +493,7 @@ CHAPTERS = {c.key: c for c in (
         Step("Who ends closer to the true values?",
              "The same run after its 100 episodes: the line under the animation gives each learner's RMSE "
              "against the true values; *one frame per episode* shows the whole run.",
-             CREDIT_PAGE, {**_CREDIT_STATE, "cr_view": "one frame per episode (its end)"}, ("cr_anim",),
+             CREDIT_PAGE, {**_CREDIT_STATE, "cr_view": CREDIT_VIEWS[1]}, ("cr_anim",),
              f"After {CREDIT['n_episodes']} episodes, which has the lower RMSE?",
              (f"TD({CREDIT['lam']:g})", f"ET({CREDIT['lam']:g})", "about the same (within 5 %)"), td_vs_et_final),
         Step("The expected trace itself",
@@ -509,7 +507,7 @@ CHAPTERS = {c.key: c for c in (
              "is +1 or −1. The curve compares the two learners' RMSE over episodes (5 seeds).",
              CREDIT_PAGE, {"cr_tab": CREDIT_TABS["chain"], "mc_m": MULTICHAIN["m"], "mc_n": MULTICHAIN["n"],
                            "mc_lam": MULTICHAIN["lam"],
-                           "mc_eta": MULTICHAIN["eta"], "mc_alpha_kind": "n(s)^-d per visit (thesis §6.4.2)",
+                           "mc_eta": MULTICHAIN["eta"], "mc_alpha_kind": CREDIT_SCHEDULES[2],
                            "mc_alpha_d": 0.8, "mc_k": MULTICHAIN["n_episodes"], "mc_seeds": MULTICHAIN["n_seeds"]},
              ("mc_rmse",),
              f"After {MULTICHAIN['n_episodes']} episodes, which has the lower RMSE on the multi-chain?",

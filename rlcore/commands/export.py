@@ -32,6 +32,7 @@ from ..errors import InputError
 from ..export import FORMATS, MAX_SETTINGS_BYTES, figure_csv, figure_image, image_size, read_settings
 from ..budgets import feature_seconds
 from ..plots_control import GRPI_FIGURES
+from ..widgets import CREDIT_ENVS, CREDIT_SCHEDULES, CREDIT_SPEEDS, CREDIT_STRIDES, CREDIT_VIEWS
 from ._shared import check_budget
 
 NAME = "export"
@@ -157,15 +158,7 @@ def _representations_figure(view, key: str):
                                    categorical=by_room == "room", scale=scale, height=400)
 
 
-# --- The Credit page's animation ----------------------------------------------------------
-#: The Credit page's widgets (pages/credit.py): its environments, step-size schedules, frame
-#: views, strides and speeds, with their defaults; tests/test_export.py drives the page with
-#: other values than these defaults and compares, so the two cannot drift apart unseen.
-CREDIT_ENVS = ("open world (Fig 6.1)", "the sidebar's environment")
-CREDIT_SCHEDULES = ("1/√k per episode (thesis §6.4.1)", "constant", "n(s)^-d per visit (thesis §6.4.2)")
-CREDIT_VIEWS = ("every step of a window of episodes", "one frame per episode (its end)")
-CREDIT_STRIDES = ("auto", 1, 2, 5, 10, 20, 50, 100)
-CREDIT_SPEEDS = (1, 2, 4, 8, 16, 32)
+# --- The Credit page's animation (its widgets' options: rlcore.widgets) ----------------------
 #: The animation's key in the app; it exports as a GIF or as its frames' values (CSV).
 ANIMATION = "cr_anim"
 
