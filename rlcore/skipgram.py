@@ -34,6 +34,7 @@ import zlib
 
 import numpy as np
 
+from .adam import adam_step
 from .errors import InputError
 
 
@@ -223,7 +224,6 @@ def sgns_from_counts(counts, tokens: np.ndarray, dim: int, negative: int, steps:
     W = rng.uniform(-0.5 / dim, 0.5 / dim, (n, dim)).astype(np.float32)
     Cv = np.zeros((n, dim), dtype=np.float32)
     moments = [np.zeros_like(W) for _ in range(4)]
-    beta1, beta2, eps = 0.9, 0.999, 1e-8
     dense = n <= DENSE_SCORES_LIMIT
     with threadpool_limits(limits=1):
         if trace is not None:
@@ -239,14 +239,8 @@ def sgns_from_counts(counts, tokens: np.ndarray, dim: int, negative: int, steps:
             grad_C = pos.T @ W
             np.add.at(grad_C, noise, neg.T @ W)
             rate = np.float32(lr * (1.0 - step / steps))
-            t = step + 1
-            for X, grad, mean, var in ((W, grad_W, moments[0], moments[1]),
-                                       (Cv, grad_C, moments[2], moments[3])):
-                mean *= beta1
-                mean += (1 - beta1) * grad
-                var *= beta2
-                var += (1 - beta2) * grad * grad
-                X += rate * (mean / (1 - beta1 ** t)) / (np.sqrt(var / (1 - beta2 ** t)) + eps)
+            adam_step(W, grad_W, moments[0], moments[1], step + 1, rate, ascend=True)
+            adam_step(Cv, grad_C, moments[2], moments[3], step + 1, rate, ascend=True)
             if trace is not None:
                 trace.append(sgns_objective(W, Cv, P, tokens, negative))
     W[pair_total == 0] = 0.0

@@ -36,6 +36,7 @@ import numpy as np
 import scipy.sparse as sp
 from scipy.special import expit
 
+from ..adam import adam_step
 from ..errors import InputError
 from ..mdp import FiniteMDP
 from ..sampling import Transitions
@@ -134,17 +135,12 @@ def train_vgae(W: sp.spmatrix, dim: int, rng: np.random.Generator, hidden: int =
     params = {"W0": glorot(rng, n, hidden), "W_mu": glorot(rng, hidden, dim), "W_sigma": glorot(rng, hidden, dim)}
     m = {k: np.zeros_like(v) for k, v in params.items()}
     v = {k: np.zeros_like(v) for k, v in params.items()}
-    beta1, beta2, tiny = 0.9, 0.999, 1e-8
     history = []
     for step in range(1, epochs + 1):
         loss, grads = loss_and_gradients(problem, params, rng.standard_normal((n, dim)))
         history.append(loss)
         for k in PARAM_NAMES:
-            m[k] = beta1 * m[k] + (1 - beta1) * grads[k]
-            v[k] = beta2 * v[k] + (1 - beta2) * grads[k] ** 2
-            m_hat = m[k] / (1 - beta1 ** step)
-            v_hat = v[k] / (1 - beta2 ** step)
-            params[k] -= lr * m_hat / (np.sqrt(v_hat) + tiny)
+            adam_step(params[k], grads[k], m[k], v[k], step, lr)
         if not np.isfinite(loss):
             raise InputError(f"VGAE: the training diverged at lr {lr}; try a smaller learning rate.")
     mu = encode(problem, params)[2]
