@@ -72,11 +72,16 @@ def method_controls(k: int, default: str) -> FeatureSpec | None:
         return None
 
 
+def cached(spec: FeatureSpec) -> bool:
+    """True when the features of ``spec`` on this environment are in the app's cache: they cost nothing."""
+    return _ui.features.key(choice, spec) in _ui.features.cache
+
+
 def build(spec: FeatureSpec) -> np.ndarray | None:
     """The features of ``spec``, or None after an error: also when their estimated work
     (rlcore.budgets, before any of it) is over the budget of one request and not cached."""
     seconds = budgets.feature_seconds(spec.method, mdp.n_states, spec.dim, spec.kwargs)
-    if seconds > budgets.BUDGET_SECONDS and _ui.features.key(choice, spec) not in _ui.features.cache:
+    if seconds > budgets.BUDGET_SECONDS and not cached(spec):
         st.error(f"{label(spec.method)} at d = {spec.dim} with these settings would take about {seconds:,.0f} s "
                  f"here, over the {budgets.BUDGET_SECONDS:.0f} s one request may take: lower d or the "
                  "hyperparameters that multiply the work (walks, steps, epochs), or compute the features "
@@ -146,8 +151,7 @@ def curve_builds(bases: list[FeatureSpec], dims: np.ndarray) -> tuple[list[Featu
 def budget_share(specs: list[FeatureSpec]) -> tuple[float, dict[str, float]]:
     """Methods join in the plot's order while their estimated work fits the budget:
     ``(seconds of those kept, {refused method: its seconds})``; cached builds cost nothing."""
-    work = budgets.work_seconds(mdp.n_states, [(s.method, s.dim, s.kwargs) for s in specs
-                                               if _ui.features.key(choice, s) not in _ui.features.cache])
+    work = budgets.work_seconds(mdp.n_states, [(s.method, s.dim, s.kwargs) for s in specs if not cached(s)])
     kept, refused = 0.0, {}
     for name, seconds in work.by_method:
         if kept + seconds > budgets.BUDGET_SECONDS:

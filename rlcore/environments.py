@@ -267,15 +267,18 @@ def load_maze(name_or_path: str) -> Maze:
         )
     # Read no further than the longest accepted maze: a huge file (or a device) costs nothing more.
     limit = max_text_chars(MAX_CELLS)
+    too_long = InputError(f"The maze file {name_or_path!r} is longer than {limit:,} characters (a maze has at "
+                          f"most {MAX_CELLS:,} cells).")
     try:
         with path.open("rb") as f:
-            raw = f.read(4 * limit + 4)                  # UTF-8: at most 4 bytes a character
+            raw = f.read(4 * limit + 1)                  # UTF-8: at most 4 bytes a character
+        if len(raw) > 4 * limit:                         # checked before decoding a cut-off character
+            raise too_long
         text = raw.decode("utf-8")
     except (OSError, UnicodeDecodeError) as err:
         raise InputError(f"Cannot read maze file {name_or_path!r}: {err}.") from err
-    if len(raw) > 4 * limit or len(text) > limit:
-        raise InputError(f"The maze file {name_or_path!r} is longer than {limit:,} characters (a maze has at most "
-                         f"{MAX_CELLS:,} cells).")
+    if len(text) > limit:
+        raise too_long
     return parse_maze(text, path.stem, max_cells=MAX_CELLS)
 
 
