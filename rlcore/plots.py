@@ -223,9 +223,11 @@ def arrow_segments(mdp: FiniteMDP, policy: np.ndarray, kinds: np.ndarray | None 
     return xs, ys
 
 
-#: An arrow as a polygon in its cell's frame: (forward, sideways) in cells, the shaft then the
-#: head; on a marked cell it starts beyond the mark (``MARKED_ARROW_START``) and is shorter.
-ARROW_POLYGON = np.array([(0, -1), (1, -1), (1, -2), (2, 0), (1, 2), (1, 1), (0, 1)], dtype=float)
+#: An arrow as a polygon in its cell's frame, the shaft then the head: each vertex's place along
+#: the arrow (0 its back, 1 the head's base, 2 the tip) and across it (cells; shaft 0.05, head 0.15).
+#: On a marked cell it starts beyond the mark (``MARKED_ARROW_START``) and is shorter.
+ARROW_ALONG = np.array([0, 1, 1, 2, 1, 1, 0])
+ARROW_ACROSS = np.array([-0.05, -0.05, -0.15, 0.0, 0.15, 0.05, 0.05])
 
 
 def arrow_polygons(mdp: FiniteMDP, policy: np.ndarray, kinds: np.ndarray | None = None,
@@ -236,14 +238,11 @@ def arrow_polygons(mdp: FiniteMDP, policy: np.ndarray, kinds: np.ndarray | None 
     best = np.argmax(policy, axis=1)
     cells = np.flatnonzero((mdp.coords[:, 0] >= 0) & ~mdp.terminal)
     deltas = np.asarray(mdp.action_deltas, dtype=float)[best[cells]]             # (dr, dc)
-    marked = np.array([kinds is not None and kinds[s] in MARK_STYLE for s in cells], dtype=bool)
+    marked = np.isin(kinds[cells], list(MARK_STYLE)) if kinds is not None else np.zeros(cells.size, dtype=bool)
     back = np.where(marked, MARKED_ARROW_START, -0.3)[:, None] - grow
     tip = np.where(marked, 0.52, 0.3)[:, None] + grow
-    neck = tip - 0.16 - grow
-    # forward coordinate of each vertex: 0 -> back, 1 -> neck, 2 -> tip; sideways: shaft 0.05, head 0.15
-    f = np.choose(ARROW_POLYGON[:, 0].astype(int)[None, :], [back, neck, tip])
-    side = ARROW_POLYGON[None, :, 1] * np.where(np.abs(ARROW_POLYGON[None, :, 1]) > 1.5, 0.075, 0.05)
-    side = side + np.sign(side) * grow
+    f = np.choose(ARROW_ALONG[None, :], [back, tip - 0.16 - grow, tip])
+    side = ARROW_ACROSS[None, :] + np.sign(ARROW_ACROSS) * grow
     dr, dc = deltas[:, :1], deltas[:, 1:]
     x = mdp.coords[cells, 1][:, None] + f * dc - side * dr
     y = mdp.coords[cells, 0][:, None] + f * dr + side * dc
