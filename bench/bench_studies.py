@@ -5,9 +5,9 @@
 Each run is a fresh ``python -m rlcore reproduce ID [--quick]`` process (nothing cached between
 studies, as on a fresh server), its wall and CPU seconds printed with the load average.  A run
 past ``--timeout`` seconds is stopped and recorded as longer than that.  ``--write`` stores the
-measured seconds in ``rlcore/studies/costs.json``, the table the Studies page and ``reproduce``
-estimate a run's time from (:func:`rlcore.studies.costs.study_seconds`); the interpreter's
-start-up and imports (measured once, printed) are subtracted, since a server has them loaded.
+measured seconds in ``rlcore/studies/costs.json``, the table the Studies page estimates a run's
+time from (:func:`rlcore.studies.costs.study_seconds`); the interpreter's start-up and imports
+(the least of three runs, printed) are subtracted, since a server has them loaded.
 """
 
 from __future__ import annotations

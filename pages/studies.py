@@ -38,7 +38,7 @@ with right:
     quick = st.toggle("Quick settings", value=True, key="study_quick",
                       help="Fewer seeds, walks and dimensions: the same study, smaller.")
     seed = int(st.number_input("Root seed", min_value=0, value=0, step=1, key="study_seed"))
-    # Estimated before any work (rlcore.studies.costs: this machine's measured seconds, x2).
+    # Estimated before any work (rlcore.studies.costs: from this machine's measured seconds).
     estimate = study_seconds(study_id, quick)
     fits = estimate is not None and not estimate.at_least and estimate.seconds <= BUDGET_SECONDS
     run = st.button(f"Run the study ({estimate.describe()})" if fits else "Run the study", type="primary",

@@ -3,9 +3,8 @@
 A study's settings are fixed by ``quick`` (the seed changes no size), so its cost is a number per
 study and setting: the CPU seconds ``bench/bench_studies.py --write`` measured for a fresh process
 (net of start-up), kept in ``costs.json`` beside this module.  :func:`study_seconds` scales them
-by :data:`MARGIN` (another machine, or this one under load) plus :data:`BASE_SECONDS`; the Studies page refuses a run whose
-estimate is over the app's budget (``rlcore.budgets.BUDGET_SECONDS``) and ``reproduce`` says the
-estimate before it starts.
+by :data:`MARGIN` and adds :data:`BASE_SECONDS`; the Studies page refuses a run whose estimate is
+over the app's budget (``rlcore.budgets.BUDGET_SECONDS``) and gives its ``reproduce`` command.
 """
 
 from __future__ import annotations
@@ -17,8 +16,7 @@ from pathlib import Path
 
 COSTS_FILE = Path(__file__).with_name("costs.json")
 #: Estimate = MARGIN x the CPU seconds measured on the quiet machine (runs varied by ~15% there)
-#: + BASE_SECONDS (drawing the figure, the JSON, the
-#: bench's noise on a start-up of ~2 s it subtracts).
+#: + BASE_SECONDS (drawing the figure, the JSON, and the noise of the ~2.7 s start-up the bench subtracts).
 MARGIN = 1.5
 BASE_SECONDS = 1.0
 
