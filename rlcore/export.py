@@ -34,6 +34,7 @@ import numpy as np
 import plotly.graph_objects as go
 
 from .errors import InputError
+from .plots import COLOUR_LEVELS, colour_levels
 
 #: Presentation size of an exported figure (pixels, 16:9) and the largest accepted.
 PRESENTATION = (1600, 900)
@@ -147,8 +148,14 @@ def figure_image(fig: go.Figure, format: str = "png", width: int | None = None, 
     fig_dict = fig.to_dict()
     fig_dict.pop("frames", None)            # a still: the frame shown, not the animation
     layout = fig_dict.setdefault("layout", {})
-    layout.pop("height", None)              # the app's panel height would override the slide's
+    panel_height = layout.pop("height", None)   # the app's panel height would override the slide's
     layout.pop("width", None)
+    title = layout.get("title")
+    if panel_height and isinstance(title, dict) and title.get("yref") == "container" and "y" in title:
+        # The title's place is a fraction of the figure's height, set for the panel's pixels
+        # (rlcore.plots._finish): kept at the same pixels from the top, it stays in the top
+        # margin above the plot on a taller slide instead of dropping into the plot.
+        layout["title"] = dict(title, y=1 - (1 - title["y"]) * panel_height / height)
     opts = dict(format=format, width=width, height=height, scale=scale)
     return _RENDERER.render(fig_dict, opts, timeout)
 
@@ -250,8 +257,9 @@ TEXT_RGB = (38, 39, 48)
 MAX_GIF_FRAMES = 600
 #: Largest GIF (pixels a frame x frames) drawn, about 60 MB of frames in memory.
 MAX_GIF_PIXELS = 60_000_000
-#: GIF palette: the colour scale's steps, then white, wall grey and the text colour.
-N_LEVELS = 252
+#: GIF palette: the colour scale's steps (the app's animation's, :data:`rlcore.plots.COLOUR_LEVELS`),
+#: then white, wall grey and the text colour.
+N_LEVELS = COLOUR_LEVELS
 WHITE, WALL, TEXT = N_LEVELS, N_LEVELS + 1, N_LEVELS + 2
 
 
@@ -278,22 +286,19 @@ def value_frames(grid_shape: tuple[int, int], coords: np.ndarray, values: np.nda
     """Palette images ``(frames, H, W)`` (uint8 indices into :func:`gif_palette`) of per-state
     values ``values[f, panel, s]``, the panels side by side.
 
-    Linear colour: level ``round((v - lo) / (hi - lo) * (N_LEVELS - 1))`` of Viridis, one range
-    for every panel and frame (``zrange``, default the values' range, as in
-    :func:`rlcore.plots.animated_state_maps`); walls and non-cell states are wall grey, the gaps
+    Linear colour: the level :func:`rlcore.plots.colour_levels` of Viridis, one range for
+    every panel and frame (``zrange``, default the values' range), the levels the app's
+    animation draws (:func:`rlcore.plots.animated_state_maps`); walls and non-cell states are wall grey, the gaps
     white.  Each cell is ``cell_px`` pixels square.
     """
     values = np.asarray(values, dtype=float)
     n_frames, n_panels, _ = values.shape
-    lo, hi = zrange if zrange is not None else (float(np.nanmin(values)), float(np.nanmax(values)))
-    if not hi > lo:
-        hi = lo + 1.0
+    zrange = zrange if zrange is not None else (float(np.nanmin(values)), float(np.nanmax(values)))
     h, w = grid_shape
     cells = np.flatnonzero(coords[:, 0] >= 0)
     rows, cols = coords[cells, 0], coords[cells, 1]
-    u = np.clip((values[:, :, cells] - lo) / (hi - lo), 0.0, 1.0)
     grids = np.full((n_frames, n_panels, h, w), WALL, dtype=np.uint8)
-    grids[:, :, rows, cols] = np.nan_to_num(u * (N_LEVELS - 1), nan=0.0).round().astype(np.uint8)
+    grids[:, :, rows, cols] = colour_levels(values[:, :, cells], zrange)
     grids = grids.repeat(cell_px, axis=2).repeat(cell_px, axis=3)
     panel_w = w * cell_px
     out = np.full((n_frames, h * cell_px, n_panels * panel_w + (n_panels - 1) * gap_px), WHITE, dtype=np.uint8)

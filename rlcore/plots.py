@@ -230,41 +230,97 @@ ARROW_ALONG = np.array([0, 1, 1, 2, 1, 1, 0])
 ARROW_ACROSS = np.array([-0.05, -0.05, -0.15, 0.0, 0.15, 0.05, 0.05])
 
 
-def arrow_polygons(mdp: FiniteMDP, policy: np.ndarray, kinds: np.ndarray | None = None,
-                   grow: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
-    """x, y of one closed arrow polygon per non-terminal cell along its greedy action, the
-    polygons separated by NaN (one plotly trace, ``fill="toself"``); ``grow`` (cells) widens
-    and lengthens each, for a dark outline drawn beneath."""
-    best = np.argmax(policy, axis=1)
-    cells = np.flatnonzero((mdp.coords[:, 0] >= 0) & ~mdp.terminal)
-    deltas = np.asarray(mdp.action_deltas, dtype=float)[best[cells]]             # (dr, dc)
-    marked = np.isin(kinds[cells], list(MARK_STYLE)) if kinds is not None else np.zeros(cells.size, dtype=bool)
+def _arrow_offsets(deltas: np.ndarray, marked: np.ndarray, grow: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
+    """``(x, y)`` offsets from the cell's centre of the 7 vertices of each arrow (``n x 7``),
+    pointing along ``deltas[i] = (dr, dc)``; ``marked`` arrows start beyond the mark."""
     back = np.where(marked, MARKED_ARROW_START, -0.3)[:, None] - grow
     tip = np.where(marked, 0.52, 0.3)[:, None] + grow
     f = np.choose(ARROW_ALONG[None, :], [back, tip - 0.16 - grow, tip])
     side = ARROW_ACROSS[None, :] + np.sign(ARROW_ACROSS) * grow
     dr, dc = deltas[:, :1], deltas[:, 1:]
-    x = mdp.coords[cells, 1][:, None] + f * dc - side * dr
-    y = mdp.coords[cells, 0][:, None] + f * dr + side * dc
+    return f * dc - side * dr, f * dr + side * dc
+
+
+def arrow_polygons(mdp: FiniteMDP, policy: np.ndarray, kinds: np.ndarray | None = None,
+                   grow: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
+    """x, y of one closed arrow polygon per non-terminal cell along its greedy action, the
+    polygons separated by NaN; ``grow`` (cells) widens and lengthens each, for a dark
+    outline drawn beneath (:func:`arrow_image` draws them)."""
+    best = np.argmax(policy, axis=1)
+    cells = np.flatnonzero((mdp.coords[:, 0] >= 0) & ~mdp.terminal)
+    deltas = np.asarray(mdp.action_deltas, dtype=float)[best[cells]]             # (dr, dc)
+    marked = np.isin(kinds[cells], list(MARK_STYLE)) if kinds is not None else np.zeros(cells.size, dtype=bool)
+    dx, dy = _arrow_offsets(deltas, marked, grow)
+    x = mdp.coords[cells, 1][:, None] + dx
+    y = mdp.coords[cells, 0][:, None] + dy
     gap = np.full((len(cells), 1), np.nan)
     return np.hstack([x, gap]).ravel(), np.hstack([y, gap]).ravel()
 
 
-#: From this many arrows on, the arrows are two filled polygon traces (one SVG path each) rather
-#: than line segments: plotly.js draws every segment, or every marker, as its own SVG element,
-#: which on the three-room (4,514 states) cost ~20 s for a PNG as segments and, as markers,
-#: ~0.2 s of each map's drawing in the browser (bench/bench_export.py, bench/bench_pages.py).
-POLYGON_ARROWS_FROM = 1000
+#: From this many arrows on, the arrows are one picture over the map (:func:`arrow_image`)
+#: rather than line segments: plotly.js draws every segment as its own SVG element, which on
+#: the three-room (4,514 states) cost ~20 s for a PNG; as two filled polygons (one SVG path
+#: each) they still cost ~0.1 s of plotly.js per path and map in the browser, the picture ~0.03 s.
+IMAGE_ARROWS_FROM = 1000
+#: Outline and fill of the arrows: white with a dark rim reads on every colour of the scale.
+ARROW_OUTLINE_RGBA, ARROW_RGBA = (0, 0, 0, 140), (255, 255, 255, 255)
+
+
+def image_arrows(mdp: FiniteMDP) -> bool:
+    """Whether a map of ``mdp`` draws its arrows as a picture (:data:`IMAGE_ARROWS_FROM`)."""
+    return int(np.sum((mdp.coords[:, 0] >= 0) & ~mdp.terminal)) >= IMAGE_ARROWS_FROM
+
+
+def arrow_raster(mdp: FiniteMDP, policy: np.ndarray, kinds: np.ndarray | None = None,
+                 px: int | None = None) -> np.ndarray:
+    """The :func:`arrow_polygons` (a dark outline, then white) painted as an RGBA picture of
+    the grid, ``px`` pixels a cell (default about 1,600 pixels across), transparent elsewhere.
+
+    Each of the few distinct arrows (an action, on a marked cell or not) is painted once at
+    4x and averaged down (smooth edges), then placed on its cells; the part of an arrow that
+    reaches past its cell (a marked cell's tip, by < 0.1 cell) is cut off.
+    """
+    from PIL import Image, ImageDraw
+
+    h, w = mdp.grid_shape
+    px = px or int(np.clip(1600 // max(h, w), 4, 32))
+    best = np.argmax(policy, axis=1)
+    cells = np.flatnonzero((mdp.coords[:, 0] >= 0) & ~mdp.terminal)
+    marked = np.isin(kinds[cells], list(MARK_STYLE)) if kinds is not None else np.zeros(cells.size, dtype=bool)
+    kind = best[cells] * 2 + marked                                          # which arrow each cell shows
+    deltas = np.asarray(mdp.action_deltas, dtype=float)
+    big = 4 * px
+    sprites = np.zeros((2 * len(deltas), px, px, 4), dtype=np.uint8)
+    for k in np.unique(kind):
+        image = Image.new("RGBA", (big, big), (0, 0, 0, 0))
+        draw = ImageDraw.Draw(image)
+        for grow, colour in ((0.06, ARROW_OUTLINE_RGBA), (0.0, ARROW_RGBA)):
+            dx, dy = _arrow_offsets(deltas[[k // 2]], np.array([bool(k % 2)]), grow)
+            draw.polygon([((x + 0.5) * big, (y + 0.5) * big) for x, y in zip(dx[0], dy[0])], fill=colour)
+        sprites[k] = np.asarray(image.resize((px, px), Image.Resampling.BOX))
+    blocks = np.zeros((h, w, px, px, 4), dtype=np.uint8)
+    blocks[mdp.coords[cells, 0], mdp.coords[cells, 1]] = sprites[kind]
+    return blocks.transpose(0, 2, 1, 3, 4).reshape(h * px, w * px, 4)
+
+
+def arrow_image(mdp: FiniteMDP, policy: np.ndarray, kinds: np.ndarray | None = None,
+                xref: str = "x", yref: str = "y") -> dict:
+    """:func:`arrow_raster` as a plotly layout image (a PNG) over the panel ``xref`` / ``yref``:
+    one picture element in the browser whatever the number of arrows."""
+    import io
+
+    from PIL import Image
+
+    h, w = mdp.grid_shape
+    buffer = io.BytesIO()
+    Image.fromarray(arrow_raster(mdp, policy, kinds), "RGBA").save(buffer, "PNG", compress_level=6)
+    source = "data:image/png;base64," + base64.b64encode(buffer.getvalue()).decode("ascii")
+    return dict(source=source, xref=xref, yref=yref, x=-0.5, y=-0.5, sizex=w, sizey=h, xanchor="left",
+                yanchor="top", sizing="stretch", layer="above", name="greedy policy")
 
 
 def _policy_arrows(mdp: FiniteMDP, policy: np.ndarray, kinds: np.ndarray | None) -> list[go.Scatter]:
-    """White arrows with a dark outline, readable on every colour of the scale."""
-    if int(np.sum((mdp.coords[:, 0] >= 0) & ~mdp.terminal)) >= POLYGON_ARROWS_FROM:
-        return [go.Scatter(x=x, y=y, mode="none", fill="toself", fillcolor=colour, hoverinfo="skip",
-                           showlegend=False, name=name)
-                for (x, y), colour, name in ((arrow_polygons(mdp, policy, kinds, grow=0.06), "rgba(0,0,0,0.55)",
-                                              "policy outline"),
-                                             (arrow_polygons(mdp, policy, kinds), "white", "greedy policy"))]
+    """White arrows with a dark outline, readable on every colour of the scale, as line segments."""
     xs, ys = arrow_segments(mdp, policy, kinds)
     width = float(np.clip(_cell_px(mdp) / 10, 1.2, 2.5))
     return [go.Scatter(x=xs, y=ys, mode="lines", line=dict(color=colour, width=w), hoverinfo="skip",
@@ -403,9 +459,14 @@ def _finish(fig: go.Figure, title: str, height: int, *, extra_top: int = 0, bott
 
 
 def state_map(mdp: FiniteMDP, per_state: np.ndarray, title: str = "", height: int = 420, **kwargs) -> go.Figure:
-    """One panel of a per-state quantity (value, feature, error), its colourbar below."""
+    """One panel of a per-state quantity (value, feature, error), its colourbar below; with
+    ``policy``, its greedy arrows (lines, or on large grids one picture: :func:`image_arrows`)."""
     kwargs.setdefault("colourbar_below", True)
-    fig = go.Figure(state_traces(mdp, per_state, **kwargs))
+    policy = kwargs.pop("policy", None)
+    as_image = policy is not None and mdp.grid_shape is not None and bool(mdp.action_deltas) and image_arrows(mdp)
+    fig = go.Figure(state_traces(mdp, per_state, policy=None if as_image else policy, **kwargs))
+    if as_image:     # over every trace (layer "above"); each arrow stays in its cell, clear of the marks
+        fig.add_layout_image(arrow_image(mdp, policy, kwargs.get("kinds")))
     below = kwargs["colourbar_below"] and kwargs.get("showscale", True)
     _finish(fig, title, height, bottom=50 if below else 10)
     _style_axes(fig, mdp, 1)
@@ -609,6 +670,59 @@ def value_map(mdp: FiniteMDP, values: np.ndarray, policy: str, scale: str, kinds
     return state_map(mdp, values, VALUE_MAP_TITLES[policy], kinds=kinds, scale=scale, policy=greedy)
 
 
+#: Colour levels of an animation's maps (and of its GIF, :func:`rlcore.export.value_frames`):
+#: the values are sent to the browser as one byte per cell, a quarter of float32's bytes,
+#: which Streamlit's front end copies and scans several times per draw.  Viridis drawn in
+#: 252 steps is indistinguishable from the continuous scale on screen.
+COLOUR_LEVELS = 252
+
+
+def colour_levels(values, zrange, n_levels: int = COLOUR_LEVELS) -> np.ndarray:
+    """``round(clip((v - lo) / (hi - lo), 0, 1) * (n_levels - 1))`` as uint8: a value's step of
+    the linear colour scale on ``zrange = (lo, hi)`` (``hi <= lo`` reads as ``(lo, lo + 1)``); NaN is 0."""
+    lo, hi = map(float, zrange)
+    if not hi > lo:
+        hi = lo + 1.0
+    u = np.clip((np.asarray(values, dtype=float) - lo) / (hi - lo), 0.0, 1.0)
+    return np.nan_to_num(u * (n_levels - 1), nan=0.0).round().astype(np.uint8)
+
+
+def nice_ticks(lo: float, hi: float, most: int = 5) -> np.ndarray:
+    """At most ``most`` round numbers (1, 2 or 5 times a power of ten apart) in ``[lo, hi]``."""
+    span = hi - lo
+    if not span > 0:
+        return np.array([lo])
+    for step in sorted(m * 10.0 ** e for e in range(int(np.floor(np.log10(span))) - 2, int(np.ceil(np.log10(span))) + 1)
+                       for m in (1, 2, 5)):
+        ticks = step * np.arange(np.ceil(lo / step - 1e-9), np.floor(hi / step + 1e-9) + 1)
+        if ticks.size <= most:
+            return np.where(np.abs(ticks) < 1e-12 * step, 0.0, ticks)
+    return np.array([lo, hi])
+
+
+def _animated_panel(mdp: FiniteMDP, levels: np.ndarray, zrange, kinds: np.ndarray | None, showscale: bool) -> list:
+    """One animated panel's static traces: the values' heatmap (``levels``, a grid of
+    :func:`colour_levels`), the walls drawn over it, the cell marks.
+
+    The heatmap's hover names the cell; its colour bar is labelled in the values' units.
+    Walls go over the values (their level is 0, not a gap: a byte has no NaN).
+    """
+    lo, hi = zrange
+    ticks = nice_ticks(lo, hi)
+    bar = _colourbar(dict(tickvals=(colour_levels(ticks, zrange).astype(float)).tolist(),
+                          ticktext=[_plain(t) for t in ticks]), False)
+    states = np.full(mdp.grid_shape, -1, dtype=np.int16)
+    on_grid = np.flatnonzero(mdp.coords[:, 0] >= 0)
+    states[mdp.coords[on_grid, 0], mdp.coords[on_grid, 1]] = on_grid
+    walls = np.isnan(grid_of(mdp, np.zeros(mdp.n_states)))
+    return [go.Heatmap(z=levels, colorscale=COLOURSCALE, zmin=0, zmax=COLOUR_LEVELS - 1, showscale=showscale,
+                       colorbar=bar, customdata=states, name="value",
+                       hovertemplate="state %{customdata}<br>row %{y}, col %{x}<extra></extra>"),
+            go.Heatmap(z=np.where(walls, 1.0, np.nan), colorscale=[[0, WALL_COLOUR], [1, WALL_COLOUR]],
+                       showscale=False, hovertemplate="wall<extra></extra>", name="walls"),
+            *_cell_marks(mdp, kinds)]
+
+
 def animated_state_maps(mdp: FiniteMDP, values: np.ndarray, titles: list[str], frame_labels: list[str],
                         paths: list[np.ndarray] | None = None, marked: np.ndarray | None = None,
                         zrange=None, duration_ms: int = 120, kinds: np.ndarray | None = None,
@@ -616,9 +730,10 @@ def animated_state_maps(mdp: FiniteMDP, values: np.ndarray, titles: list[str], f
     """Panels of per-state values (``values[f, panel, s]``) animated client-side by plotly.
 
     ``paths[f]`` (states) is drawn as a line over every panel in frame ``f``;
-    ``marked[f]`` puts a ★ in the label of frames where a reward arrived.  One colour
+    ``marked[f]`` puts a ★ in the label of frames where a reward arrived.  One linear colour
     scale for every panel and frame (``zrange``, default the values' range; ``(v, v + 1)``
-    when they are all ``v``).  The controls run in the browser, without a server round trip:
+    when they are all ``v``), drawn in :data:`COLOUR_LEVELS` steps (:func:`colour_levels`,
+    one byte per cell and frame).  The controls run in the browser, without a server round trip:
     play (``duration_ms`` per frame), pause, reset, one frame back / forward, and the slider.
     Plotly has no relative "next frame", so each frame's layout carries the buttons whose
     targets are its neighbours: showing frame ``f`` (by any control) re-aims them.  The figure
@@ -636,27 +751,31 @@ def animated_state_maps(mdp: FiniteMDP, values: np.ndarray, titles: list[str], f
     fig = make_subplots(rows=1, cols=n_panels, subplot_titles=titles, horizontal_spacing=0.03)
     cells = np.flatnonzero(mdp.coords[:, 0] >= 0)
     rows, cols = mdp.coords[cells, 0], mdp.coords[cells, 1]
+    levels = colour_levels(values[:, :, cells], zrange)          # frames x panels x cells
+    # A byte per coordinate where the grid allows (its sides under 256 cells), else int16.
+    coordinate = np.uint8 if max(mdp.grid_shape) <= 256 else np.int16
 
     def grids(f):
-        out = np.full((n_panels, *mdp.grid_shape), np.nan, dtype=np.float32)
-        out[:, rows, cols] = values[f][:, cells]
+        out = np.zeros((n_panels, *mdp.grid_shape), dtype=np.uint8)
+        out[:, rows, cols] = levels[f]
         return out
 
     def path_xy(f):
         if paths is None:
-            return np.zeros(0), np.zeros(0)
+            return np.zeros(0, coordinate), np.zeros(0, coordinate)
         on_grid = [s for s in paths[f] if mdp.coords[s, 0] >= 0]
-        return mdp.coords[on_grid, 1], mdp.coords[on_grid, 0]
+        return mdp.coords[on_grid, 1].astype(coordinate), mdp.coords[on_grid, 0].astype(coordinate)
 
+    opening = grids(start)
     for p in range(n_panels):
-        for trace in grid_traces(mdp, values[start, p], kinds=kinds, zrange=zrange, showscale=p == n_panels - 1):
+        for trace in _animated_panel(mdp, opening[p], zrange, kinds, showscale=p == n_panels - 1):
             fig.add_trace(trace, row=1, col=p + 1)
         x, y = path_xy(start)
         fig.add_trace(go.Scatter(x=x, y=y, mode="lines+markers", line=dict(color="#ff4fd8", width=3),
                                  marker=dict(size=5), hoverinfo="skip", showlegend=False, name="trajectory"),
                       row=1, col=p + 1)
     per_panel = len(fig.data) // n_panels
-    value_idx = [p * per_panel + 1 for p in range(n_panels)]
+    value_idx = [p * per_panel for p in range(n_panels)]
     path_idx = [p * per_panel + per_panel - 1 for p in range(n_panels)]
 
     def show(f):
@@ -690,7 +809,7 @@ def animated_state_maps(mdp: FiniteMDP, values: np.ndarray, titles: list[str], f
         return dict(text=text, x=0.0, xanchor="left", y=0.98, yanchor="top", yref="container",
                     font=dict(size=14, color="#262730"))
 
-    # Frames as plain dicts of float32 arrays, base64-encoded as plotly's own validation would
+    # Frames as plain dicts of typed arrays, base64-encoded as plotly's own validation would
     # (plotly.js typed arrays): validating hundreds of frames would take seconds, and JSON-encoding
     # raw arrays as lists as long.
     frames = []
@@ -698,8 +817,7 @@ def animated_state_maps(mdp: FiniteMDP, values: np.ndarray, titles: list[str], f
         z = grids(f)
         x, y = path_xy(f)
         data = [dict(type="heatmap", z=typed_array(z[p])) for p in range(n_panels)]
-        # int16: a grid has at most 10,000 cells a side, and half the bytes of int32 per path.
-        xy = dict(x=typed_array(x.astype(np.int16)), y=typed_array(y.astype(np.int16)))
+        xy = dict(x=typed_array(x), y=typed_array(y))
         data += [dict(type="scatter", **xy) for _ in range(n_panels)]
         frames.append(dict(data=data, traces=value_idx + path_idx, name=str(f),
                            layout=dict(updatemenus=controls(f), title=title(f))))
@@ -744,10 +862,10 @@ class FramedFigure(go.Figure):
 
 
 def typed_array(array: np.ndarray) -> dict:
-    """A float32 / int16 / int32 array as a plotly.js typed-array spec (base64), as plotly encodes validated arrays."""
+    """A float32 / uint8 / int16 / int32 array as a plotly.js typed-array spec (base64), as plotly encodes validated arrays."""
     array = np.ascontiguousarray(array)
-    code = {np.dtype(np.float32): "f4", np.dtype(np.int16): "i2", np.dtype(np.int32): "i4",
-            np.dtype(np.float64): "f8"}[array.dtype]
+    code = {np.dtype(np.float32): "f4", np.dtype(np.uint8): "u1", np.dtype(np.int16): "i2",
+            np.dtype(np.int32): "i4", np.dtype(np.float64): "f8"}[array.dtype]
     spec = {"dtype": code, "bdata": base64.b64encode(array.tobytes()).decode("ascii")}
     if array.ndim > 1:
         spec["shape"] = ", ".join(str(n) for n in array.shape)

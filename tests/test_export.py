@@ -393,7 +393,7 @@ def test_cli_recomputes_the_credit_animation_as_the_page_draws_it(app_py_runs_fi
         if key.startswith("cr_"):                             # the settings file carries the view
             assert view.settings[key] == _ui.decode_value(text), key
     spec = figures["cr_anim"]
-    page = _frames_of(spec)                                   # float32, as drawn
+    page = _frames_of(spec)                                   # colour levels (one byte a cell), as drawn
     labels = [s["label"].removeprefix("★ ") for s in spec["layout"]["sliders"][0]["steps"]]
     rows = list(csv.DictReader(io.StringIO(_export_cli(tmp_path, capsys, view, "cr_anim").read_text())))
     mdp = rlcore.load_env("open-world") if "env" not in link else rlcore.load_env(link["env"])
@@ -405,8 +405,15 @@ def test_cli_recomputes_the_credit_animation_as_the_page_draws_it(app_py_runs_fi
     cells = np.flatnonzero(mdp.coords[:, 0] >= 0)
     r, c = mdp.coords[cells, 0], mdp.coords[cells, 1]
     drawn = page[:, :, r, c].transpose(0, 2, 1)               # [frame, state, panel]
-    np.testing.assert_array_equal(cli[:, cells].astype(np.float32), drawn)
-    assert np.abs(drawn).max() > 0                            # a reward was learned: not all zeros
+    # the page draws each value's step of the colour scale on the animation's range (the
+    # GIF's steps, rlcore.plots.colour_levels); its colour bar is labelled in the values' units
+    zrange = export.animation_zrange(cli.astype(np.float32))
+    np.testing.assert_array_equal(plots.colour_levels(cli[:, cells].astype(np.float32), zrange), drawn)
+    assert drawn.max() > 0                                    # a reward was learned: not all zeros
+    heatmap = next(t for t in spec["data"] if t["type"] == "heatmap" and "zmin" in t)
+    assert (heatmap["zmin"], heatmap["zmax"]) == (0, export.N_LEVELS - 1)
+    bar = next(t["colorbar"] for t in spec["data"] if t.get("showscale"))
+    np.testing.assert_array_equal(plots.colour_levels([float(x) for x in bar["ticktext"]], zrange), bar["tickvals"])
     assert [rows[f * mdp.n_states]["label"] for f in range(n_frames)] == labels
     true = rlcore.state_values(mdp, "random")
     np.testing.assert_allclose([float(x["true"]) for x in rows[:mdp.n_states]], true)
@@ -415,8 +422,6 @@ def test_cli_recomputes_the_credit_animation_as_the_page_draws_it(app_py_runs_fi
     gif = Image.open(_export_cli(tmp_path, capsys, view, "cr_anim", "gif"))
     assert gif.n_frames == n_frames
     assert abs(gif.info["duration"] - 1000 / int(view.settings.get("cr_speed", 8))) < 10   # GIF: whole centiseconds
-    heatmap = next(t for t in spec["data"] if t["type"] == "heatmap" and "zmin" in t)
-    lo, hi = heatmap["zmin"], heatmap["zmax"]
     h, w = mdp.grid_shape
     px = (gif.size[1] - 46) // h                              # the title row (22 px) and the scale's (24 px)
     lut = export.gif_palette()
@@ -425,8 +430,7 @@ def test_cli_recomputes_the_credit_animation_as_the_page_draws_it(app_py_runs_fi
         image = np.asarray(gif.convert("RGB"))
         for p in range(3):
             for s in cells[::5]:
-                level = round((float(page[f, p, mdp.coords[s, 0], mdp.coords[s, 1]]) - lo) / (hi - lo)
-                              * (export.N_LEVELS - 1))
+                level = int(page[f, p, mdp.coords[s, 0], mdp.coords[s, 1]])
                 pixel = image[22 + mdp.coords[s, 0] * px + px // 2, p * (w * px + 8) + mdp.coords[s, 1] * px + px // 2]
                 assert tuple(pixel) == tuple(lut[level]), (f, p, s)
 

@@ -1,7 +1,11 @@
 """Figures: colour scales, method colours, log axes and markers, checked on the figure objects."""
 
+import base64
+import io
+
 import numpy as np
 import pytest
+from PIL import Image
 
 import rlcore
 from rlcore import plots
@@ -199,14 +203,49 @@ def test_arrow_polygons_point_along_the_greedy_action_and_clear_the_marks():
         assert np.all(np.abs(outline[:, :7] - polygons[:, :7]).max(axis=2) > 0.05)     # wider all round
 
 
-def test_large_grids_draw_the_arrows_as_two_filled_traces_small_ones_as_lines():
+def test_large_grids_draw_the_arrows_as_one_picture_small_ones_as_lines():
     big = rlcore.load_env("three-room")
     policy = rlcore.greedy_policy(big, rlcore.optimal_values(big))
-    arrows = [t for t in plots.grid_traces(big, np.zeros(big.n_states), policy=policy) if "policy" in t.name]
-    cells = int(((big.coords[:, 0] >= 0) & ~big.terminal).sum())
-    assert [(t.mode, t.fill) for t in arrows] == [("none", "toself")] * 2                # two SVG paths
-    assert [len(t.x) for t in arrows] == [8 * cells] * 2
+    fig = plots.state_map(big, np.zeros(big.n_states), policy=policy)
+    assert not [t for t in fig.data if "policy" in (t.name or "")]
+    (image,) = fig.layout.images
+    h, w = big.grid_shape
+    assert (image.x, image.y, image.sizex, image.sizey, image.layer) == (-0.5, -0.5, w, h, "above")
+    png = Image.open(io.BytesIO(base64.b64decode(image.source.split(",", 1)[1])))
+    np.testing.assert_array_equal(np.asarray(png), plots.arrow_raster(big, policy))   # the raster, losslessly
     small = rlcore.load_env("four-room")
     policy = rlcore.greedy_policy(small, rlcore.optimal_values(small))
-    assert {t.mode for t in plots.grid_traces(small, np.zeros(small.n_states), policy=policy)
-            if "policy" in t.name} == {"lines"}
+    fig = plots.state_map(small, np.zeros(small.n_states), policy=policy)
+    assert not fig.layout.images and {t.mode for t in fig.data if "policy" in t.name} == {"lines"}
+
+
+def test_the_arrow_picture_points_each_cell_along_its_action_and_clears_the_marks():
+    maze = rlcore.parse_maze("#######\n#S..~.#\n#.X.~.#\n#....G#\n#######", "marks")
+    mdp, kinds = rlcore.maze_to_mdp(maze, rlcore.GridDynamics()), cell_kinds(maze)
+    px = 24
+    cells = [s for s in range(mdp.n_states) if mdp.coords[s, 0] >= 0 and not mdp.terminal[s]]
+    centre = (np.arange(px) + 0.5) / px - 0.5                                    # pixel centres, in cells
+    for a, (dr, dc) in enumerate(mdp.action_deltas):
+        policy = np.zeros((mdp.n_states, len(mdp.action_deltas)))
+        policy[:, a] = 1.0
+        raster = plots.arrow_raster(mdp, policy, kinds, px=px).astype(float)
+        h, w = mdp.grid_shape
+        blocks = raster.reshape(h, px, w, px, 4).transpose(0, 2, 1, 3, 4)
+        for s in range(mdp.n_states):
+            r, c = mdp.coords[s]
+            if r < 0:
+                continue
+            block = blocks[r, c]
+            if s not in cells:                                                  # the goal: no arrow
+                assert block[..., 3].max() == 0
+                continue
+            white = (block[..., 3] > 200) & (block[..., :3].min(axis=2) > 200)
+            dark = (block[..., 3] > 0) & ~white
+            ys, xs = np.nonzero(white)
+            along = centre[xs] * dc + centre[ys] * dr
+            across = -centre[xs] * dr + centre[ys] * dc
+            assert white.sum() > 10 and along.max() > 0.2 and abs(across.mean()) < 0.02    # along the action
+            assert dark.sum() > 0.3 * white.sum()                               # the outline
+            if kinds[s] in plots.MARK_STYLE:                                    # clears the mark
+                dist = np.hypot(centre[xs], centre[ys])
+                assert dist.min() >= plots.MARK_FRACTION[kinds[s]] / 2
