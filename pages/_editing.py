@@ -8,6 +8,10 @@ from pages import _ui
 from rlcore.maze_edit import paint
 
 UNDO_DEPTH = 50
+#: Most cells a side the editor draws at once: each cell is a marker (clicks and boxes need
+#: one), and plotly.js draws every marker as its own SVG element (~0.1 ms apiece); cells of a
+#: larger maze would also be too small to click.  A larger maze is edited a window at a time.
+EDIT_WINDOW = 40
 
 
 def _get(ss, key, default=None):

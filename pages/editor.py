@@ -8,6 +8,7 @@ import streamlit as st
 
 import rlcore
 from pages import _editing, _tour_banner, _ui
+from pages._editing import EDIT_WINDOW
 from rlcore import InputError, plots
 from rlcore.maze_edit import changed_cells, grid_rows, resize, value_change
 
@@ -20,30 +21,49 @@ KINDS = {"#": ("wall", "#3b3b3b"), ".": ("free", "#f4f4f4"), "~": ("difficult ac
 CODES = {ch: i for i, ch in enumerate(KINDS)}
 
 
-def editor_figure(rows: list[str], box: bool = False) -> go.Figure:
-    """The maze as coloured cells, with an invisible marker per cell for clicks and boxes
-    (plotly heatmaps report no selections; markers do).  ``box``: a drag selects a box
-    of cells; otherwise a drag does nothing, so that a click selects one cell (in plotly's
-    box mode a click only clears the selection)."""
-    h, w = len(rows), len(rows[0])
-    z = np.array([[CODES[ch] for ch in row] for row in rows])
+def editor_figure(rows: list[str], box: bool = False, origin: tuple[int, int] = (0, 0),
+                  window: int = EDIT_WINDOW) -> go.Figure:
+    """The maze's cells from ``origin = (row, col)``, at most ``window`` a side, coloured,
+    with an invisible marker per cell for clicks and boxes (plotly heatmaps report no
+    selections; markers do), at the cells' own coordinates in the whole maze.  ``box``: a
+    drag selects a box of cells; otherwise a drag does nothing, so that a click selects one
+    cell (in plotly's box mode a click only clears the selection)."""
+    r0, c0 = origin
+    shown = [row[c0:c0 + window] for row in rows[r0:r0 + window]]
+    h, w = len(shown), len(shown[0])
+    z = np.array([[CODES[ch] for ch in row] for row in shown])
     n = len(KINDS)
     scale = [[edge / n, colour] for k, (_, colour) in enumerate(KINDS.values()) for edge in (k, k + 1)]
-    text = [[ch if ch in "GXS~" else "" for ch in row] for row in rows]
+    text = [[ch if ch in "GXS~" else "" for ch in row] for row in shown]
     rr, cc = np.divmod(np.arange(h * w), w)
     fig = go.Figure([
-        go.Heatmap(z=z, zmin=-0.5, zmax=n - 0.5, colorscale=scale, showscale=False, text=text,
+        go.Heatmap(z=z, x0=c0, y0=r0, zmin=-0.5, zmax=n - 0.5, colorscale=scale, showscale=False, text=text,
                    texttemplate="%{text}", textfont=dict(size=14 if max(h, w) <= 30 else 8),
                    xgap=1, ygap=1, hoverinfo="skip", name="cells"),
-        go.Scatter(x=cc, y=rr, mode="markers", marker=dict(symbol="square", size=6, opacity=0.01),
+        go.Scatter(x=cc + c0, y=rr + r0, mode="markers", marker=dict(symbol="square", size=6, opacity=0.01),
                    hovertemplate="row %{y}, col %{x}<extra></extra>", showlegend=False, name="click"),
     ])
     side = min(640, max(320, 28 * max(h, w)))
     fig.update_layout(height=side if h >= w else max(240, int(side * h / w) + 40), dragmode="select" if box else False,
                       hovermode="closest", margin=dict(l=10, r=10, t=10, b=10), plot_bgcolor="white")
-    fig.update_xaxes(visible=False, range=[-0.5, w - 0.5], constrain="domain")
-    fig.update_yaxes(visible=False, range=[h - 0.5, -0.5], scaleanchor="x", constrain="domain")
+    fig.update_xaxes(visible=False, range=[c0 - 0.5, c0 + w - 0.5], constrain="domain")
+    fig.update_yaxes(visible=False, range=[r0 + h - 0.5, r0 - 0.5], scaleanchor="x", constrain="domain")
     return fig
+
+
+def window_origin(h: int, w: int) -> tuple[int, int]:
+    """Where the drawn window of a maze larger than :data:`EDIT_WINDOW` starts (its sliders)."""
+    origin = []
+    for size, key, label in ((h, "edit_row0", "rows from"), (w, "edit_col0", "columns from")):
+        if size <= EDIT_WINDOW:
+            origin.append(0)
+            continue
+        last = size - EDIT_WINDOW
+        if not 0 <= st.session_state.get(key, 0) <= last:   # a smaller maze since the slider was set
+            st.session_state[key] = 0
+        origin.append(int(st.slider(f"{label} (of {size})", 0, last, key=key, step=1,
+                                    help=f"The editor draws {EDIT_WINDOW} x {EDIT_WINDOW} cells at a time.")))
+    return origin[0], origin[1]
 
 
 def on_select(chart_key: str) -> None:
@@ -146,12 +166,19 @@ chart_key = f"edit_grid_{ss.get('editor_chart', 0)}"
 left, right = st.columns([3, 2])
 with left:
     h, w = len(rows), len(rows[0])
-    st.caption(f"{h} x {w} cells · {sum(row.count('#') for row in rows)} walls")
-    if lecture:
-        st.plotly_chart(editor_figure(rows), key=chart_key)
+    walls = f"{h} x {w} cells · {sum(row.count('#') for row in rows)} walls"
+    if max(h, w) > EDIT_WINDOW:
+        r0, c0 = window_origin(h, w)
+        st.caption(f"{walls} · drawn here: rows {r0}–{min(h, r0 + EDIT_WINDOW) - 1}, "
+                   f"columns {c0}–{min(w, c0 + EDIT_WINDOW) - 1} (the map on the right shows the whole maze)")
     else:
-        st.plotly_chart(editor_figure(rows, box=ss["edit_mouse"] == "drag a box"), key=chart_key, on_select=functools.partial(on_select, chart_key),
-                        selection_mode=("points", "box"))
+        r0 = c0 = 0
+        st.caption(walls)
+    if lecture:
+        st.plotly_chart(editor_figure(rows, origin=(r0, c0)), key=chart_key)
+    else:
+        st.plotly_chart(editor_figure(rows, box=ss["edit_mouse"] == "drag a box", origin=(r0, c0)), key=chart_key,
+                        on_select=functools.partial(on_select, chart_key), selection_mode=("points", "box"))
     down, up = st.columns(2)
     with down:
         st.download_button("Download maze file", "\n".join(rows) + "\n", file_name="maze.txt",

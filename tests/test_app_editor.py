@@ -123,3 +123,36 @@ def test_resize_and_load_buttons_and_an_invalid_drawing_is_an_error():
     at.button(key="edit_load_go").click().run()
     assert not at.exception and not at.error
     assert at.session_state["env_choice"].text == rlcore.PRESETS["four-room"].maze().text
+
+
+def test_a_large_maze_is_drawn_and_clicked_a_window_at_a_time():
+    import json
+
+    from pages._editing import EDIT_WINDOW
+
+    at = editor("three-room")                                  # 50 x 100 cells
+    h, w = rlcore.PRESETS["three-room"].maze().shape
+    sliders = {s.key: s for s in at.slider}
+    assert sliders["edit_row0"].max == h - EDIT_WINDOW and sliders["edit_col0"].max == w - EDIT_WINDOW
+    sliders["edit_row0"].set_value(7)
+    sliders["edit_col0"].set_value(55)
+    at.run()
+    assert not at.exception and not at.error
+    grid = next(c for c in at.get("plotly_chart") if c.proto.id and "click" in c.proto.spec)
+    cells, click = json.loads(grid.proto.spec)["data"]
+    xs, ys = np.asarray(click["x"]), np.asarray(click["y"])
+    if isinstance(click["x"], dict):                           # plotly's typed arrays
+        from rlcore.export import _array
+
+        xs, ys = _array(click["x"]), _array(click["y"])
+    assert xs.size == EDIT_WINDOW ** 2 and (xs.min(), xs.max()) == (55, 55 + EDIT_WINDOW - 1)
+    assert (ys.min(), ys.max()) == (7, 7 + EDIT_WINDOW - 1) and (cells["x0"], cells["y0"]) == (55, 7)
+    # a click on the window's cell (row 10, col 60) paints that cell of the whole maze
+    rows = rlcore.PRESETS["three-room"].maze().text.splitlines()
+    assert rows[10][60] == "."
+    assert _editing.click(at.session_state, _editing.cells_from_selection(
+        {"points": [{"x": 60, "y": 10, "curve_number": 1}]}), "X")
+    at.run()
+    assert not at.exception and not at.error
+    assert at.session_state["env_choice"].text.splitlines()[10][60] == "X"
+    assert any("rows 7–46, columns 55–94" in c.value for c in at.caption)
