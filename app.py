@@ -7,6 +7,7 @@ the sidebar environment picker, run the page, then mirror the view in the URL.
 import streamlit as st
 
 from pages import _ui
+from rlcore import InputError, plots
 
 st.set_page_config(page_title="Data-efficient RL, explored", page_icon=":material/explore:", layout="wide")
 
@@ -39,6 +40,22 @@ def home():
         "*Share this view* in the sidebar gives a link to exactly what you see, also as a lecture view "
         "without controls."
     )
+    # The environment at a glance; drawing it also loads the charts' code (plotly.js, the
+    # slowest part of a first visit) while the reader is here, so the first page they open is quick.
+    choice = st.session_state.get("env_choice") or _ui.EnvChoice("four-room")
+    try:
+        mdp = _ui.load(choice)[0]
+        v = _ui._exact_values(choice, "random")
+    except InputError as err:
+        st.caption(f"The sidebar's environment is not usable yet: {err}")
+        return
+    left, _ = st.columns([3, 2])
+    with left:
+        st.plotly_chart(plots.state_map(mdp, v, f"{choice.label}: the random policy's values", kinds=_ui.kinds(choice),
+                                        scale="log", height=320),
+                        key="home_map", config={"displayModeBar": False})
+        st.caption("Bright cells are close to the goal. *Maze & values* explains this map; the sidebar changes "
+                   "the environment.")
 
 
 PAGES = [

@@ -1,6 +1,6 @@
 """Every page on every thesis grid preset and a drawn 12x12 maze, in Chromium, as a class uses
-the app: one tab per environment (opened on its link; the first chart in a tab also loads
-plotly.js, 4.7 MB, which this 2-core machine parses in ~3 s), then each page through the
+the app: one tab per environment (opened on its link, on the About page, whose small map also
+loads plotly.js, 4.7 MB, which this 2-core machine parses in ~3 s, while the reader reads), then each page through the
 sidebar: the time from the click to its figures drawn and the app idle, the first time (the
 server computes) and again after a visit elsewhere (the server's caches answer).  Issue 8's
 targets: under 3 s the first time, under 1 s cached.
@@ -29,6 +29,8 @@ DRAWN_12 = "\n".join(["############"] + ["#..........#"] * 4 + ["#....##....#"] 
                      + ["#.........G#", "############"])
 ENVS = [n for n, p in rlcore.PRESETS.items() if p.maze is not None] + ["drawn 12x12"]
 #: Each page: its title in the sidebar and how many figures it draws.
+#: The landing page's title, and a reader's pause on it before the first click.
+ABOUT_TITLE, READING_SECONDS = "Data-efficient reinforcement learning, explored", 2.0
 PAGES = {"maze": ("Maze & values", 2), "editor": ("Maze editor", 1), "representations": ("Representations", 3),
          "control": ("Control (GRPI)", 1), "credit": ("Credit assignment", 1), "tour": ("Guided tour", 0)}
 
@@ -82,10 +84,14 @@ def main() -> None:
             page = browser.new_page(viewport={"width": 1280, "height": 720})
             start = time.time()
             page.goto(base + env_link(env), timeout=180_000)
-            page.locator("[data-testid='stSidebarNav'] a").first.wait_for(timeout=180_000)
+            page.get_by_text(ABOUT_TITLE).wait_for(timeout=180_000)
+            text = time.time() - start
+            about = idle(page, start, 1)          # its map drawn: plotly.js loaded meanwhile
+            time.sleep(READING_SECONDS)
             opened = open_page(page, "Maze & values", 2)
-            print(f"{'(tab opened)':16s} {env:16s} {time.time() - start:6.2f}s          "
-                  f"(Maze & values drawn {opened:.2f} s after its click, plotly.js included)", flush=True)
+            print(f"{'(tab opened)':16s} {env:16s} {about:6.2f}s          (About's text {text:.2f} s, its map "
+                  f"{about:.2f} s with plotly.js; Maze & values {opened:.2f} s after a click "
+                  f"{READING_SECONDS:g} s later)", flush=True)
             for name in args.pages:
                 title, figures = PAGES[name]
                 first = open_page(page, title, figures)
@@ -94,7 +100,7 @@ def main() -> None:
                     page.get_by_text("the sidebar's environment").click()
                     first += idle(page, start, figures)
                 page.locator("[data-testid='stSidebarNav'] a", has_text="About").first.click()
-                time.sleep(1.0)                   # a visit elsewhere (the About page has no figure)
+                time.sleep(1.0)                   # a visit elsewhere (the About page, its small map)
                 cached = open_page(page, title, figures)
                 print(f"{name:16s} {env:16s} {first:6.2f}s {cached:6.2f}s  {problems(page)}", flush=True)
                 for kind, t in (("first", first), ("cached", cached)):

@@ -2,6 +2,7 @@
 
 from pathlib import Path
 
+import numpy as np
 import pytest
 from streamlit.testing.v1 import AppTest
 
@@ -24,10 +25,32 @@ def fresh(preset: str | None = None) -> AppTest:
     return at
 
 
-def test_home_page_runs():
+def test_home_page_runs_and_maps_the_sidebars_environment():
+    import json
+
+    from rlcore.export import _array
+
     at = fresh()
     assert not at.exception and not at.error
     assert "thesis" in at.markdown[0].value
+    for preset in ("four-room", "two-room-small"):
+        at.sidebar.selectbox(key="env_preset").set_value(preset)
+        at.run()
+        (chart,) = at.get("plotly_chart")
+        value = next(t for t in json.loads(chart.proto.spec)["data"] if t.get("name") == "value")
+        mdp = rlcore.load_env(preset)
+        v = rlcore.random_policy_values(mdp)
+        z = _array(value["z"]).astype(float)
+        cells = mdp.coords[:, 0] >= 0
+        # the random policy's values of the sidebar's environment, on the log colour scale
+        mapping = rlcore.plots.colour_mapping(v[cells], scale="log", reference=v[cells])
+        np.testing.assert_allclose(z[mdp.coords[cells, 0], mdp.coords[cells, 1]], mapping["z"], rtol=1e-6, atol=1e-9)
+    at.sidebar.radio(key="env_source").set_value("Draw / edit")
+    at.run()
+    at.sidebar.text_area(key="maze_text_two-room-small").set_value("#####\n#...#\n#####")   # no goal
+    at.run()
+    assert not at.exception and not at.get("plotly_chart")
+    assert any("not usable yet" in c.value for c in at.caption)
 
 
 @pytest.mark.parametrize("preset", list(rlcore.PRESETS))
