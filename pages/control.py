@@ -8,7 +8,6 @@ sharing one representation.
 
 from __future__ import annotations
 
-import warnings
 from dataclasses import replace
 
 import numpy as np
@@ -18,7 +17,7 @@ import rlcore
 from pages import _control_cache as cc
 from pages import _export, _tour_banner, _ui
 from rlcore import GRPIConfig, InputError, plots, plots_control
-from rlcore.control import HORIZON, as_policy_matrix
+from rlcore.control import HORIZON, as_policy_matrix, steps_sweep
 from rlcore.control.multitask import (
     EXPLORATION_LENGTH, EXPLORATION_WALKS, FOUR_ROOM_TASKS, Task, neutral_layout, section54_config, task_maze,
 )
@@ -32,9 +31,9 @@ GRPI_SET = ("graph", "sample_walks", "sample_steps")
 #: Largest d offered: keeps LSPI's k = 4 d system small (README, "Size limits").
 MAX_APP_DIM = 200
 DEFAULT = GRPIConfig()
-FIG_DIMS = (5, 10, 20, 30, 40, 50, 60, 70, 80, 100)
+FIG_DIMS = steps_sweep.FIG_DIMS
 #: The Fig 4.8 tab refuses sweeps estimated above this (they run in chunks with progress).
-MAX_SWEEP_SECONDS = 240.0
+MAX_SWEEP_SECONDS = steps_sweep.MAX_SWEEP_SECONDS
 MAX_TASKS = 6
 
 choice, mdp = _ui.current_env()
@@ -167,10 +166,10 @@ def multitask_tab(maze) -> None:
                 task["goals"].append(cell)
             elif tool == TOOLS[1] and not was_danger:
                 task["dangers"].append(cell)
-        st.plotly_chart(plots.state_map(mdp, task_map_values(task), f"task {task['name']}: green goal, red danger",
-                                        colourscale=KIND_COLOURS, zrange=(-1.0, 1.0), showscale=False,
-                                        clickable=True, height=380),
-                        key="ctl_mt_map", on_select="rerun", selection_mode="points")
+        _export.chart(plots.state_map(mdp, task_map_values(task), f"task {task['name']}: green goal, red danger",
+                                      colourscale=KIND_COLOURS, zrange=(-1.0, 1.0), showscale=False,
+                                      clickable=True, height=380),
+                      key="ctl_mt_map", page="control", on_select="rerun", selection_mode="points")
         st.caption("Clicking a cell with the tool it already has clears it. " + " · ".join(
             f"task {t['name']}: {len(t['goals'])} goal(s), {len(t['dangers'])} danger cell(s)" for t in tasks))
     with right:
@@ -219,9 +218,10 @@ def multitask_tab(maze) -> None:
                 f"{learned_tasks[3]} × {learned_tasks[4]} exploration steps and shared by the "
                 f"{len(result.outcomes)} tasks; each task's LSPI saw its own {shown.num_walks} episodes.")
     outcomes = result.outcomes
-    st.plotly_chart(plots_control.task_returns([f"task {o.task.name}" for o in outcomes],
-                                               [o.average_return for o in outcomes],
-                                               [o.optimal_return for o in outcomes]), key="control_mt_returns")
+    _export.chart(plots_control.task_returns([f"task {o.task.name}" for o in outcomes],
+                                             [o.average_return for o in outcomes],
+                                             [o.optimal_return for o in outcomes]), key="control_mt_returns",
+                  page="control")
     st.caption("Average cumulative reward: the expected sum of rewards of the greedy policy over at most "
                f"{HORIZON} steps from a random start cell, computed exactly from the task's model.")
     never = [o.task.name for o in outcomes if not o.mdp.terminal[o.result.data.s_next].any()]
@@ -231,11 +231,11 @@ def multitask_tab(maze) -> None:
     columns = st.columns(2)
     for j, o in enumerate(outcomes):
         with columns[j % 2]:
-            st.plotly_chart(plots.state_map(
+            _export.chart(plots.state_map(
                 o.mdp, o.q.max(axis=1), f"task {o.task.name}: reward {o.average_return:.1f} "
                 f"(optimal {o.optimal_return:.1f})", kinds=cell_kinds(task_maze(layout, o.task)),
                 policy=as_policy_matrix(o.policy, o.mdp.n_states, o.mdp.n_actions), height=380),
-                key=f"control_mt_policy_{j}")
+                key=f"control_mt_policy_{j}", page="control")
 
 
 learn_tab, fig_tab, task_tab = st.tabs(["Learn a policy (Alg. 1)", "Steps vs d (Fig 4.8)",
@@ -287,8 +287,8 @@ with learn_tab:
     if learned_key is None:
         st.info("Choose a representation, d and the sample budget, then press **Learn**. Below: what the "
                 "learner should find, the optimal policy and its values V*.")
-        st.plotly_chart(plots.state_map(mdp, _ui.values(choice, "optimal"), "optimal policy over V*", kinds=kinds,
-                                        policy=_ui.greedy(choice, "optimal")), key="control_preview")
+        _export.chart(plots_control.preview_map(mdp, _ui.values(choice, "optimal"), _ui.greedy(choice, "optimal"),
+                                                kinds=kinds), key="control_preview", page="control")
     else:
         try:
             learned = cc.learn(*learned_key)
@@ -384,7 +384,7 @@ with fig_tab:
             if not fig_methods or not fig_dims:
                 raise InputError("Choose at least one representation and one dimension.")
             base = GRPIConfig(num_walks=fig_walks, walk_length=fig_length)
-            configs = cc.sweep_configs(list(fig_methods), sorted(fig_dims), fig_runs, base, fig_seed)
+            configs = steps_sweep.sweep_runs(list(fig_methods), sorted(fig_dims), fig_runs, base, fig_seed)
             each = [cc.estimate_seconds(mdp, c["config"]) for c in configs]
             cc.check_budget(max(each), "sweep's slowest run")
             if sum(each) > MAX_SWEEP_SECONDS:
@@ -401,23 +401,20 @@ with fig_tab:
     sweep_note = st.empty()
 
 
-def draw_sweep(job: dict, final_key: str) -> None:
-    """The Fig 4.8 figure of the runs finished so far."""
+def draw_sweep(job: dict) -> None:
+    """The Fig 4.8 figure of the runs finished so far (:func:`rlcore.plots_control.sweep_figure`);
+    once every run is finished, with the export menu (its settings file makes the same figure:
+    ``python -m rlcore export --figure control_sweep_chart``)."""
     methods_, dims_, runs_ = job["spec"][1], job["spec"][2], job["spec"][3]
     values = np.array([np.nan if v is None else v for v in job["results"]]).reshape(len(methods_), len(dims_), runs_)
-    means, errors = {}, {}
-    for k, m in enumerate(methods_):
-        label = rlcore.REGISTRY[m].label
-        counts = np.sum(~np.isnan(values[k]), axis=1)
-        with warnings.catch_warnings():  # a point with no finished run is a gap (NaN), not a warning
-            warnings.simplefilter("ignore", RuntimeWarning)
-            means[label] = np.nanmean(values[k], axis=1)
-            spread = np.nanstd(values[k], axis=1, ddof=1)
-        errors[label] = np.where(counts > 1, spread / np.sqrt(np.maximum(counts, 1)), 0.0)
     done = sum(v is not None for v in job["results"])
-    title = f"Average steps to the goal vs d on {job['spec'][0].label} ({done} of {len(job['results'])} runs)"
-    sweep_chart.plotly_chart(plots_control.steps_vs_dim(list(dims_), means, errors, cc.optimal_steps(job["spec"][0]),
-                                                        HORIZON, title), key=final_key)
+    fig = plots_control.sweep_figure([rlcore.REGISTRY[m].label for m in methods_], dims_, values, done,
+                                     cc.optimal_steps(job["spec"][0]), HORIZON, job["spec"][0].label)
+    if done == len(job["results"]):
+        with sweep_chart.container():
+            _export.chart(fig, key="control_sweep_chart", page="control")
+    else:  # a key per progress step: the placeholder is redrawn several times in one run
+        sweep_chart.plotly_chart(fig, key=f"control_sweep_partial_{done}")
     failed = [f"{rlcore.REGISTRY[c['config'].method].label} d = {c['config'].dim}"
               for c, v in zip(job["configs"], job["results"]) if v is not None and np.isnan(v)]
     notes = []
@@ -432,7 +429,7 @@ def draw_sweep(job: dict, final_key: str) -> None:
 
 with fig_tab:
     if job is not None and job["spec"] == sweep_spec:
-        draw_sweep(job, "control_sweep_chart")
+        draw_sweep(job)
     elif job is not None:
         st.info("The settings changed since the last sweep: press **Run sweep** to compute these.")
     else:
@@ -462,5 +459,5 @@ if job is not None and job["spec"] == sweep_spec and not job["stopped"] and None
             progress=lambda k, n, b=done_before: sweep_bar.progress((b + k) / total, text=f"Run {b + k} of {total}"))
         for i, value in zip(chunk, results):
             job["results"][i] = value
-        draw_sweep(job, f"control_sweep_chart_{chunk_start}")
+        draw_sweep(job)
     sweep_bar.empty()

@@ -172,25 +172,20 @@ def open_world_view() -> None:
         exact = _ui.exact_expected_traces(choice, lam)(state)
     except InputError as err:
         exact, exact_error = None, str(err)
-    shown = [z for z in (learned, exact) if z is not None]
-    span = (0.0, max([float(np.max(z)) for z in shown] + [1.0 if not shown else 0.0]))
+    figures = plots.expected_trace_maps(mdp, state, learned, exact, n_episodes, kinds=_ui.kinds(choice))
     left, right = st.columns(2)
     with left:
         if learned is None:
             st.info(f"ET's learned traces are kept up to {animation.KEEP_TRACES_BYTES // 2**20} MB; these episodes "
                     "visit too many states for that: use fewer episodes to see them.")
         else:
-            _export.chart(plots.state_map(mdp, learned, f"learned z({names[state]}) after episode {n_episodes}",
-                                          kinds=_ui.kinds(choice), highlight=[state], zrange=span,
-                                          clickable=True),
-                          key="cr_trace", on_select="rerun", selection_mode="points", config=NO_TOOLBAR)
+            _export.chart(figures["cr_trace"], key="cr_trace", on_select="rerun", selection_mode="points",
+                          config=NO_TOOLBAR)
     with right:
         if exact is None:
             st.info(exact_error)
         else:
-            _export.chart(plots.state_map(mdp, exact, f"exact z({names[state]}) = E[e_t | S_t = s]",
-                                          kinds=_ui.kinds(choice), highlight=[state], zrange=span),
-                          key="cr_trace_exact", config=NO_TOOLBAR)
+            _export.chart(figures["cr_trace_exact"], key="cr_trace_exact", config=NO_TOOLBAR)
 
 
 def multichain_view() -> None:
@@ -211,25 +206,13 @@ def multichain_view() -> None:
             hist = _ui.multichain_history(m, n, mc_lam, mc_eta, mc_alpha, mc_episodes, mc_seeds)
     except InputError as err:
         _ui.show_error(err)
-    chain_mdp = multichain_mdp(m, n)
+    figures = plots.multichain_figures(multichain_mdp(m, n), hist, m, n, mc_episodes, mc_seeds)
     left, right = st.columns(2)
     for col, k in ((left, 0), (right, 1)):
         with col:
-            _export.chart(plots.state_map(chain_mdp, hist["values"][k][-1],
-                                          f"{hist['labels'][k]}: values after {mc_episodes} episodes",
-                                          zrange=(float(np.min(hist["true_values"])),
-                                                  float(np.max(hist["true_values"])))), key=f"mc_graph_{k}")
-    episodes = np.arange(1, mc_episodes + 1)
-    _export.chart(plots.curves(episodes, {lab: hist["rmse"][k] for k, lab in enumerate(hist["labels"])},
-                               f"RMSE over non-terminal states (mean of {mc_seeds} seeds)", "episode", "RMSE",
-                               log_y=True, errors={lab: hist["stderr"][k] for k, lab in enumerate(hist["labels"])}),
-                  key="mc_rmse")
-    first_states = [1 + i * n for i in range(m)]
-    shown = first_states[: min(m, 8)]
-    series = {f"{hist['labels'][k]} chain {i}": hist["values"][k][:, s]
-              for k in range(2) for i, s in enumerate(shown)}
-    _export.chart(plots.curves(episodes, series, "Value of the first state of each chain over episodes "
-                               f"(true {hist['true_values'][shown[0]]:.3g})", "episode", "V"), key="mc_chains")
+            _export.chart(figures[f"mc_graph_{k}"], key=f"mc_graph_{k}")
+    _export.chart(figures["mc_rmse"], key="mc_rmse")
+    _export.chart(figures["mc_chains"], key="mc_chains")
 
 
 # Only the open tab runs (a tab change reruns): the other tab's learners and figures would

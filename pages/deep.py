@@ -3,7 +3,7 @@
 import numpy as np
 import streamlit as st
 
-from pages import _tour_banner, _ui
+from pages import _export, _tour_banner, _ui
 from rlcore import InputError
 from rlcore.deep.config import GAME_NAMES, INSTALL_HINT, require_jax
 from rlcore.deep.render import frame_rgb
@@ -61,9 +61,9 @@ else:
     st.caption(f"{stored['frames_per_run']:,} frames per run, seeds {stored['seeds']}, step sizes "
                f"{', '.join(f'{x:g}' for x in stored['lrs'])}; mean ± standard error over seeds, "
                f"return per episode in windows of {stored['bin_frames'] * stored['window']:,} frames.")
-    st.plotly_chart(curves_figure(stored), width="stretch")
+    _export.chart(curves_figure(stored), key="deep_curves", page="deep", width="stretch")
     st.markdown("**At the best step size per game (Fig 6.8's selection)**")
-    st.plotly_chart(curves_figure(stored, best_only=True), width="stretch")
+    _export.chart(curves_figure(stored, best_only=True), key="deep_curves_best", page="deep", width="stretch")
     st.caption("Paired by seed: " + summary(stored))
 
 st.subheader("Start a short run")
@@ -90,5 +90,5 @@ else:
                 st.error(str(err))
             else:
                 bar.empty()
-                st.plotly_chart(curves_figure(data), width="stretch")
+                _export.chart(curves_figure(data), key="deep_run", page="deep", width="stretch")
                 st.caption(summary(data))

@@ -397,7 +397,7 @@ SETTINGS_KIND = "rlcore view settings"
 SETTINGS_VERSION = 1
 MAX_SETTINGS_BYTES = 64_000
 #: The app's pages (their URL paths) whose settings a file may carry.
-PAGES = ("maze", "editor", "representations", "credit", "studies", "control", "tour", "")
+PAGES = ("maze", "editor", "representations", "credit", "studies", "control", "deep", "tour", "")
 
 
 @dataclass(frozen=True)

@@ -752,3 +752,52 @@ def typed_array(array: np.ndarray) -> dict:
     if array.ndim > 1:
         spec["shape"] = ", ".join(str(n) for n in array.shape)
     return spec
+
+
+def expected_trace_maps(mdp: FiniteMDP, state: int, learned: np.ndarray | None, exact: np.ndarray | None,
+                        n_episodes: int, kinds: np.ndarray | None = None) -> dict[str, go.Figure]:
+    """The Credit page's two maps of the expected trace ``z(state)`` (eq. 6.6, §6.4.1), by key:
+    ET's learned ``z`` after ``n_episodes`` (``cr_trace``, clickable: a click picks the state)
+    and the exact ``E[e_t | S_t = state]`` (``cr_trace_exact``), ``state`` ringed, on one colour
+    range from 0 to the larger maximum so the two compare.  A map given as None is left out."""
+    names = mdp.state_names()
+    shown = [z for z in (learned, exact) if z is not None]
+    span = (0.0, max([float(np.max(z)) for z in shown] + [1.0 if not shown else 0.0]))
+    figures = {}
+    if learned is not None:
+        figures["cr_trace"] = state_map(mdp, learned, f"learned z({names[state]}) after episode {n_episodes}",
+                                        kinds=kinds, highlight=[state], zrange=span, clickable=True)
+    if exact is not None:
+        figures["cr_trace_exact"] = state_map(mdp, exact, f"exact z({names[state]}) = E[e_t | S_t = s]",
+                                              kinds=kinds, highlight=[state], zrange=span)
+    return figures
+
+
+#: The multi-chain's figures on the Credit page (their keys in the app), in the page's order.
+MULTICHAIN_FIGURES = ("mc_graph_0", "mc_graph_1", "mc_rmse", "mc_chains")
+#: Chains whose first state's value is drawn over the episodes (the first few).
+MULTICHAIN_SHOWN = 8
+
+
+def multichain_figures(chain_mdp: FiniteMDP, history: dict, m: int, n: int, n_episodes: int,
+                       n_seeds: int) -> dict[str, go.Figure]:
+    """The Credit page's multi-chain figures (Fig 6.3-6.6) of
+    :func:`rlcore.credit.multichain_history`'s ``history``, by their keys
+    :data:`MULTICHAIN_FIGURES`: each learner's values after the last episode on the chain graph
+    (one colour range, the true values'), the RMSE over episodes (mean ± s.e. over ``n_seeds``
+    seeds, log axis) and the value of the first state of the first :data:`MULTICHAIN_SHOWN`
+    of the ``m`` chains (length ``n``) over episodes."""
+    labels, values, true = history["labels"], history["values"], history["true_values"]
+    zrange = (float(np.min(true)), float(np.max(true)))
+    figures = {f"mc_graph_{k}": state_map(chain_mdp, values[k][-1],
+                                          f"{labels[k]}: values after {n_episodes} episodes", zrange=zrange)
+               for k in range(2)}
+    episodes = np.arange(1, n_episodes + 1)
+    figures["mc_rmse"] = curves(episodes, {lab: history["rmse"][k] for k, lab in enumerate(labels)},
+                                f"RMSE over non-terminal states (mean of {n_seeds} seeds)", "episode", "RMSE",
+                                log_y=True, errors={lab: history["stderr"][k] for k, lab in enumerate(labels)})
+    shown = [1 + i * n for i in range(min(m, MULTICHAIN_SHOWN))]
+    series = {f"{labels[k]} chain {i}": values[k][:, s] for k in range(2) for i, s in enumerate(shown)}
+    figures["mc_chains"] = curves(episodes, series, "Value of the first state of each chain over episodes "
+                                  f"(true {true[shown[0]]:.3g})", "episode", "V")
+    return figures

@@ -151,3 +151,30 @@ def grpi_figures(mdp: FiniteMDP, learned, optimal_values: np.ndarray, dim: int, 
         "control_rollout": rollout_animation(mdp, learned.values, policy, path,
                                              f"rollout from {mdp.state_names()[start]}: {verdict}", kinds=kinds),
     }
+
+
+def preview_map(mdp: FiniteMDP, optimal_values: np.ndarray, greedy: np.ndarray,
+                kinds: np.ndarray | None = None) -> go.Figure:
+    """The Control page's map before a run (``control_preview``): the optimal policy
+    (``greedy``, ``S x A`` as :func:`rlcore.greedy_policy` gives it) over ``V*``."""
+    return state_map(mdp, optimal_values, "optimal policy over V*", kinds=kinds, policy=greedy)
+
+
+def sweep_figure(labels: list[str], dims, values: np.ndarray, done: int, optimal: float, horizon: int,
+                 env_label: str) -> go.Figure:
+    """Fig 4.8 of the runs finished so far (``control_sweep_chart``): ``values[method, d, run]``
+    the runs' average steps (NaN: not finished, or not learnable; ``done`` runs finished), drawn as each method's mean ±
+    standard error over its finished runs (:func:`steps_vs_dim`); a point with no finished run is a gap."""
+    import warnings
+
+    values = np.asarray(values, dtype=float)
+    means, errors = {}, {}
+    for k, label in enumerate(labels):
+        counts = np.sum(~np.isnan(values[k]), axis=1)
+        with warnings.catch_warnings():  # a point with no finished run is a gap (NaN), not a warning
+            warnings.simplefilter("ignore", RuntimeWarning)
+            means[label] = np.nanmean(values[k], axis=1)
+            spread = np.nanstd(values[k], axis=1, ddof=1)
+        errors[label] = np.where(counts > 1, spread / np.sqrt(np.maximum(counts, 1)), 0.0)
+    return steps_vs_dim(list(dims), means, errors, optimal, horizon,
+                        f"Average steps to the goal vs d on {env_label} ({done} of {values.size} runs)")

@@ -27,10 +27,13 @@ from __future__ import annotations
 
 from pathlib import Path
 
+import numpy as np
+
 from ..environments import PRESETS, load_env
 from ..errors import InputError
 from ..export import FORMATS, MAX_SETTINGS_BYTES, figure_csv, figure_image, image_size, read_settings
-from ..budgets import feature_seconds
+from ..budgets import BUDGET_SECONDS, feature_seconds
+from ..plots import MULTICHAIN_FIGURES
 from ..plots_control import GRPI_FIGURES
 from ..widgets import CREDIT_ENVS, CREDIT_SCHEDULES, CREDIT_SPEEDS, CREDIT_STRIDES, CREDIT_VIEWS
 from ._shared import check_budget
@@ -38,10 +41,42 @@ from ._shared import check_budget
 NAME = "export"
 HELP = ("recompute a view from the app's settings file (JSON) and write its figure as PNG, SVG or CSV "
         "(the credit animation as GIF or CSV)")
-#: The page's figures (their keys in the app) that the CLI can recompute; the
-#: Representations page's depend on its compare mode (:func:`representation_figures`).
-FIGURES = {"maze": ("maze_random", "maze_optimal"), "representations": (), "studies": ("study",),
-           "credit": ("cr_anim",), "control": GRPI_FIGURES}
+#: Every figure the app exports (``pages/_export.chart``'s keys), by page: the ones the CLI
+#: recomputes from a settings file.  ``*`` stands for an index or a name the view fixes
+#: (:func:`view_figures`: the Representations page's compare mode, the Studies page's study).
+#: tests/test_export.py checks that every key the pages can produce is here or in :data:`REFUSED`.
+FIGURES = {"maze": ("maze_random", "maze_optimal"),
+           "representations": ("repr_chart_fit_*_*", "repr_chart_true", "repr_chart_gallery_*", "repr_pca_pick_*"),
+           "credit": ("cr_anim", "cr_trace", "cr_trace_exact") + MULTICHAIN_FIGURES,
+           "control": GRPI_FIGURES + ("control_preview", "control_sweep_chart"),
+           "studies": ("study_fig_*",),
+           "deep": ("deep_curves", "deep_curves_best")}
+_NO_SETTINGS = "export it from the figure's Export menu in the app (PNG, SVG, CSV)"
+#: Figures the app exports that the CLI does not recompute, and why (one line each).
+REFUSED = {
+    "repr_chart_curve": "the MSE-against-d curves train a representation per dimension, some only after the "
+                        "page's Compute button, within the page's time budget; " + _NO_SETTINGS +
+                        ", or fit each d with python -m rlcore fit",
+    "repr_chart_pca_map": "its highlighted states are the points selected on the PCA scatter, which a settings "
+                          "file does not hold; " + _NO_SETTINGS,
+    "ctl_mt_map": "the tasks' goal and danger cells are placed by clicks, which a settings file does not hold; "
+                  + _NO_SETTINGS,
+    "control_mt_returns": "the tasks' goal and danger cells are placed by clicks, which a settings file does not "
+                          "hold; " + _NO_SETTINGS,
+    "control_mt_policy_*": "the tasks' goal and danger cells are placed by clicks, which a settings file does "
+                           "not hold; " + _NO_SETTINGS,
+    "deep_run": "the short run's form is not part of a settings file, and its networks train for minutes; "
+                + _NO_SETTINGS + ", or run python -m rlcore deep",
+}
+
+
+def figure_matches(pattern: str, key: str) -> bool:
+    """Whether ``key`` is the figure ``pattern`` of :data:`FIGURES` / :data:`REFUSED` (``*``: any index or name)."""
+    from fnmatch import fnmatchcase
+
+    return fnmatchcase(key, pattern)
+
+
 #: As on the Representations page: its first basis functions, and its largest dimension.
 GALLERY = 8
 MAX_APP_DIM = 200
@@ -189,6 +224,31 @@ def _schedule(settings: dict, prefix: str, default: int):
     return per_episode()
 
 
+def _credit_run(view) -> dict:
+    """The Credit page's first tab for these settings: its environment and learners' settings
+    (the page's defaults) and :func:`rlcore.credit.animation_views`' learning pass, as the page
+    makes it (``_ui.credit_views``)."""
+    from ..credit import animation
+
+    s = view.settings
+    open_world = _setting(s, "cr_env", CREDIT_ENVS[0], str, CREDIT_ENVS) == CREDIT_ENVS[0]
+    if open_world:
+        mdp, maze = load_env("open-world"), None
+    else:
+        mdp, maze = _environment(view)
+    if mdp.grid_shape is None:
+        raise InputError("The Credit page's first tab draws grid environments; these settings' environment is a graph.")
+    if open_world:
+        n_episodes = _whole(s, "cr_n", 100, 1, 2000)
+    else:
+        n_episodes = _whole(s, "cr_n_env", 20 if mdp.n_states <= 1000 else 10, 1, 2000)
+    run = dict(n_episodes=n_episodes, seed=_whole(s, "cr_seed", 0, 0, 2**31 - 1), lam=_fraction(s, "cr_lam", 0.9),
+               eta=_fraction(s, "cr_eta", 0.0), alpha=_schedule(s, "cr_alpha", 0),
+               beta=None if _setting(s, "cr_beta_same", True, bool) else _schedule(s, "cr_beta", 0))
+    summary, opening, opening_window = animation.animation_views(mdp, **run)
+    return dict(mdp=mdp, maze=maze, run=run, summary=summary, opening=opening, opening_window=opening_window)
+
+
 def credit_animation(view):
     """``(mdp, frames, labels, fps, zrange)``: the Credit page's animation (its first tab) for
     these settings, learned as the page learns it (:func:`rlcore.credit.animation_views`, and
@@ -197,41 +257,74 @@ def credit_animation(view):
     from ..export import animation_labels, animation_zrange
 
     s = view.settings
-    open_world = _setting(s, "cr_env", CREDIT_ENVS[0], str, CREDIT_ENVS) == CREDIT_ENVS[0]
-    if open_world:
-        mdp = load_env("open-world")
-    else:
-        mdp = _environment(view)[0]
-    if mdp.grid_shape is None:
-        raise InputError("The credit animation draws grid environments; these settings' environment is a graph.")
-    if open_world:
-        n_episodes = _whole(s, "cr_n", 100, 1, 2000)
-    else:
-        n_episodes = _whole(s, "cr_n_env", 20 if mdp.n_states <= 1000 else 10, 1, 2000)
-    seed = _whole(s, "cr_seed", 0, 0, 2**31 - 1)
-    lam, eta = _fraction(s, "cr_lam", 0.9), _fraction(s, "cr_eta", 0.0)
-    alpha = _schedule(s, "cr_alpha", 0)
-    beta = None if _setting(s, "cr_beta_same", True, bool) else _schedule(s, "cr_beta", 0)
     steps_view = _setting(s, "cr_view", CREDIT_VIEWS[0], str, CREDIT_VIEWS) == CREDIT_VIEWS[0]
     stride = s.get("cr_stride", "auto")
     if stride not in CREDIT_STRIDES or isinstance(stride, bool):
         raise InputError(f"cr_stride must be one of {', '.join(map(str, CREDIT_STRIDES))}, not {stride!r:.40}.")
     fps = _setting(s, "cr_speed", 8, int, CREDIT_SPEEDS)
-    summary, opening, opening_window = animation.animation_views(mdp, n_episodes=n_episodes, seed=seed, lam=lam,
-                                                                 eta=eta, alpha=alpha, beta=beta)
+    credit = _credit_run(view)
+    mdp, run, n_episodes, opening_window = credit["mdp"], credit["run"], credit["run"]["n_episodes"], \
+        credit["opening_window"]
     window = s.get("cr_window", list(opening_window))
     if not (isinstance(window, list) and len(window) == 2 and all(type(w) is int for w in window)
             and 1 <= window[0] <= window[1] <= n_episodes):
         raise InputError(f"cr_window must be two episodes [first, last] in 1..{n_episodes}, not {window!r:.40}.")
     if not steps_view:
-        frames = summary
+        frames = credit["summary"]
     elif tuple(window) == tuple(opening_window) and stride == "auto":
-        frames = opening
+        frames = credit["opening"]
     else:
-        frames = animation.animation_frames(mdp, n_episodes=n_episodes, seed=seed, lam=lam, eta=eta, alpha=alpha,
-                                            beta=beta, view="steps", window=(window[0] - 1, window[1] - 1),
+        frames = animation.animation_frames(mdp, **run, view="steps", window=(window[0] - 1, window[1] - 1),
                                             stride=None if stride == "auto" else stride)
     return mdp, frames, animation_labels(frames), float(fps), animation_zrange(frames.values)
+
+
+def credit_trace_figures(view) -> dict:
+    """The Credit page's maps of the expected trace of the state ``cr_state`` (default: the
+    last non-terminal one, as the page's), :func:`rlcore.plots.expected_trace_maps`: ET's
+    learned ``z`` after the run (:func:`_credit_run`) and the exact one of eq. 6.6
+    (:func:`rlcore.credit.exact_expected_trace`).  A map the page cannot draw is refused with its reason."""
+    from .. import plots
+    from ..credit import animation, exact_expected_trace
+    from ..maze import cell_kinds
+
+    credit = _credit_run(view)
+    mdp, summary = credit["mdp"], credit["summary"]
+    cells = [s for s in range(mdp.n_states) if not mdp.terminal[s]]
+    state = _setting(view.settings, "cr_state", cells[-1], int)
+    if state not in cells:
+        raise InputError(f"cr_state must be a non-terminal state of the environment (0..{mdp.n_states - 1}), "
+                         f"not {state}.")
+    if summary.expected_traces is None:
+        raise InputError(f"ET's learned traces are kept up to {animation.KEEP_TRACES_BYTES // 2**20} MB; these "
+                         "episodes visit too many states for that: use fewer episodes (cr_n / cr_n_env).")
+    exact = exact_expected_trace(mdp, credit["run"]["lam"])(state)
+    kinds = cell_kinds(credit["maze"]) if credit["maze"] is not None else None
+    return plots.expected_trace_maps(mdp, state, summary.expected_trace(state), exact, credit["run"]["n_episodes"],
+                                     kinds=kinds)
+
+
+#: The Credit page's multi-chain widgets' choices (pages/credit.py ``multichain_view``).
+CHAIN_COUNTS = (1, 2, 4, 8, 16, 32, 64, 128)
+
+
+def multichain_figures(view) -> dict:
+    """The Credit page's multi-chain figures for these settings (``mc_...``, the page's defaults):
+    :func:`rlcore.credit.multichain_history` (refused over its budget, as on the page) drawn by
+    :func:`rlcore.plots.multichain_figures`."""
+    from .. import plots
+    from ..credit import multichain_history
+    from ..environments import multichain_mdp
+
+    s = view.settings
+    m = _setting(s, "mc_m", 8, int, CHAIN_COUNTS)
+    n = _whole(s, "mc_n", 4, 1, 32)
+    lam, eta = _fraction(s, "mc_lam", 0.9), _fraction(s, "mc_eta", 0.0)
+    alpha = _schedule(s, "mc_alpha", 2)
+    n_episodes, n_seeds = _whole(s, "mc_k", 256, 1, 2048), _whole(s, "mc_seeds", 5, 1, 20)
+    history = multichain_history(m=m, n=n, lam=lam, eta=eta, alpha=alpha, n_episodes=n_episodes,
+                                 seeds=range(n_seeds))
+    return plots.multichain_figures(multichain_mdp(m, n), history, m, n, n_episodes, n_seeds)
 
 
 def animation_data(view, fmt: str) -> bytes:
@@ -301,11 +394,7 @@ def control_figures(view) -> dict:
     from ..plots_control import grpi_figures
     from ..solvers import state_values
 
-    mdp, maze = _environment(view)
-    if mdp.grid_shape is None or not mdp.action_deltas:
-        raise InputError("The Control page draws mazes; these settings' environment is a graph without a grid.")
-    if not mdp.terminal.any():
-        raise InputError("This environment has no goal cell (G): GRPI's steps to the goal are undefined.")
+    mdp, maze = _control_maze(view)
     config, seed = grpi_config(mdp, view.settings)
     learned = run_grpi(mdp, config, seed, optimal_actions(mdp))
     live = np.flatnonzero(~mdp.terminal)
@@ -317,18 +406,118 @@ def control_figures(view) -> dict:
                         kinds=cell_kinds(maze) if maze is not None else None, horizon=HORIZON)
 
 
-def figure_key(view, figure: str | None = None) -> str:
-    """The key of the view's figure ``figure`` (default its page's first), checked."""
+def _control_maze(view):
+    """``(mdp, maze)`` of a Control view, refused where the page shows no figure."""
+    mdp, maze = _environment(view)
+    if mdp.grid_shape is None or not mdp.action_deltas:
+        raise InputError("The Control page draws mazes; these settings' environment is a graph without a grid.")
+    if not mdp.terminal.any():
+        raise InputError("This environment has no goal cell (G): GRPI's steps to the goal are undefined.")
+    return mdp, maze
+
+
+def control_preview(view):
+    """The Control page's map before a run: the optimal policy over V* (:func:`rlcore.plots_control.preview_map`)."""
+    from ..maze import cell_kinds
+    from ..plots_control import preview_map
+    from ..solvers import greedy_policy, state_values
+
+    mdp, maze = _control_maze(view)
+    values = state_values(mdp, "optimal")
+    return preview_map(mdp, values, greedy_policy(mdp, values), kinds=cell_kinds(maze) if maze is not None else None)
+
+
+def control_sweep_figure(view):
+    """The Control page's Fig 4.8 sweep (its "Steps vs d" tab, ``ctl_fig_...`` with the page's
+    defaults): every run of :func:`rlcore.control.steps_sweep.sweep_runs` through
+    :func:`rlcore.run_sweep`, drawn by :func:`rlcore.plots_control.sweep_figure`.  Refused, as on
+    the page, when a run or the whole sweep is estimated over its budget (each run's
+    representation by :func:`rlcore.budgets.feature_seconds`, the sweep at most
+    :data:`~rlcore.control.steps_sweep.MAX_SWEEP_SECONDS`)."""
+    from ..control import HORIZON, GRPIConfig
+    from ..control.steps_sweep import FIG_DIMS, MAX_SWEEP_SECONDS, exact_avg_steps, optimal_avg_steps, sweep_runs
+    from ..plots_control import sweep_figure
+    from ..representations import REGISTRY
+    from ..sweep import run_sweep
+
+    s = view.settings
+    mdp, _ = _control_maze(view)
+    methods = s.get("ctl_fig_methods", ["pvf", "random"])
+    dims = s.get("ctl_fig_dims", [10, 20, 30, 50])
+    if not (isinstance(methods, list) and methods and all(isinstance(m, str) and m in REGISTRY for m in methods)
+            and len(set(methods)) == len(methods)):
+        raise InputError(f"ctl_fig_methods must be a list of distinct representations ({', '.join(sorted(REGISTRY))}), "
+                         f"not {methods!r:.60}.")
+    if not (isinstance(dims, list) and dims and all(type(d) is int and d in FIG_DIMS for d in dims)
+            and len(set(dims)) == len(dims)):
+        raise InputError(f"ctl_fig_dims must be a list of distinct dimensions of {', '.join(map(str, FIG_DIMS))}, "
+                         f"not {dims!r:.60}.")
+    default = GRPIConfig()
+    runs = _whole(s, "ctl_fig_runs", 3, 1, 20)
+    base = GRPIConfig(num_walks=_whole(s, "ctl_fig_walks", default.num_walks, 1, 10_000),
+                      walk_length=_whole(s, "ctl_fig_length", default.walk_length, 1, 10_000))
+    seed = _whole(s, "ctl_fig_seed", 0, 0, 2**31 - 1)
+    configs = sweep_runs(list(methods), sorted(dims), runs, base, seed)
+    each = [feature_seconds(c["config"].method, mdp.n_states, c["config"].dim,
+                            {**REGISTRY[c["config"].method].defaults(), "graph": base.graph,
+                             "sample_walks": base.num_walks, "sample_steps": base.walk_length}) for c in configs]
+    if max(each) > BUDGET_SECONDS or sum(each) > MAX_SWEEP_SECONDS:
+        raise InputError(f"This sweep's representations would take about {sum(each):.0f} s (its slowest run "
+                         f"{max(each):.0f} s), over the Control page's {MAX_SWEEP_SECONDS:.0f} s for a sweep and "
+                         f"{BUDGET_SECONDS:.0f} s for a run: fewer runs, dimensions or representations.")
+    results = run_sweep(exact_avg_steps, [dict(mdp=mdp, **c) for c in configs])
+    values = np.array(results, dtype=float).reshape(len(methods), len(dims), runs)
+    return sweep_figure([REGISTRY[m].label for m in methods], sorted(dims), values, len(results),
+                        optimal_avg_steps(mdp), HORIZON, view.env or "maze")
+
+
+def view_figures(view) -> tuple[str, ...]:
+    """The keys of the view's figures (:data:`FIGURES`, its ``*`` filled in), its page's first first."""
     keys = FIGURES.get(view.page)
     if keys is None:
         raise InputError(f"The CLI exports views of the {', '.join(FIGURES)} pages; these settings are of "
                          f"the {view.page or 'home'} page (use the export menu in the app).")
     if view.page == "representations":
-        keys = representation_figures(view.settings)
+        return representation_figures(view.settings)
+    if view.page == "studies":
+        return (f"study_fig_{_study(view.settings)[0]}",)
+    return keys
+
+
+def figure_key(view, figure: str | None = None) -> str:
+    """The key of the view's figure ``figure`` (default its page's first), checked; a figure of
+    :data:`REFUSED` is refused with its reason."""
+    refused = next((why for pattern, why in REFUSED.items() if figure and figure_matches(pattern, figure)), None)
+    if refused is not None:
+        raise InputError(f"The CLI does not recompute {figure[:40]}: {refused}.")
+    keys = view_figures(view)
     key = figure or keys[0]
     if key not in keys:
         raise InputError(f"The {view.page} view has the figures {', '.join(keys)}, not {key!r:.40}.")
     return key
+
+
+def _study(settings: dict):
+    """``(study_id, quick, seed)`` of the Studies page's settings."""
+    from ..studies import STUDIES
+
+    study_id = _setting(settings, "study_id", sorted(STUDIES)[0], str, list(STUDIES))
+    quick = _setting(settings, "study_quick", True, bool)
+    seed = _setting(settings, "study_seed", 0, int)
+    if seed < 0:
+        raise InputError(f"study_seed must be at least 0, not {seed}.")
+    return study_id, quick, seed
+
+
+def deep_figures() -> dict:
+    """The Deep traces page's stored curves (:func:`rlcore.studies.ch6_deep.load_stored`): every
+    game and step size (``deep_curves``) and each game at its best step size (``deep_curves_best``)."""
+    from ..studies.ch6_deep import curves_figure, load_stored
+
+    stored = load_stored()
+    if stored is None:
+        raise InputError("No stored deep run: python -m rlcore reproduce fig6.7 writes assets/deep/curves.json.")
+    return {"deep_curves": curves_figure(stored), "deep_curves_best": curves_figure(stored, best_only=True)}
 
 
 def view_figure(view, figure: str | None = None):
@@ -338,20 +527,26 @@ def view_figure(view, figure: str | None = None):
 
     key = figure_key(view, figure)
     s = view.settings
-    if view.page == "credit":
+    if key == ANIMATION:
         raise InputError(f"The credit animation ({ANIMATION}) exports as .gif or .csv.")
+    if key.startswith("cr_trace"):
+        return key, credit_trace_figures(view)[key]
+    if key in MULTICHAIN_FIGURES:
+        return key, multichain_figures(view)[key]
+    if key == "control_preview":
+        return key, control_preview(view)
+    if key == "control_sweep_chart":
+        return key, control_sweep_figure(view)
     if view.page == "control":
         return key, control_figures(view)[key]
     if view.page == "representations":
         return key, _representations_figure(view, key)
+    if view.page == "deep":
+        return key, deep_figures()[key]
     if view.page == "studies":
         from ..studies import STUDIES
 
-        study_id = _setting(s, "study_id", sorted(STUDIES)[0], str, list(STUDIES))
-        quick = _setting(s, "study_quick", True, bool)
-        seed = _setting(s, "study_seed", 0, int)
-        if seed < 0:
-            raise InputError(f"study_seed must be at least 0, not {seed}.")
+        study_id, quick, seed = _study(s)
         study = STUDIES[study_id]
         return key, study.figure(study.run(quick=quick, seed=seed))
     from ..maze import cell_kinds
