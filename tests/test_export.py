@@ -259,7 +259,35 @@ def _doc(page, env="two-room-small", **settings):
     (_doc("credit", "three-room", cr_env="the sidebar's environment", cr_n_env=2000), [], "x.csv", "budget"),
     # the Control page's GRPI run
     (_doc("control"), [], "x.gif", "GIF"),
-    (_doc("control"), ["--figure", "control_preview"], "x.csv", "control_preview"),
+    (_doc("control"), ["--figure", "control_mt_returns"], "x.csv", "placed by clicks"),
+    (_doc("control"), ["--figure", "control_mt_policy_0"], "x.png", "placed by clicks"),
+    (_doc("representations"), ["--figure", "repr_chart_pca_map"], "x.csv", "selected on the PCA"),
+    (_doc("representations"), ["--figure", "repr_chart_curve"], "x.csv", "python -m rlcore fit"),
+    (_doc("deep"), ["--figure", "deep_run"], "x.csv", "python -m rlcore deep"),
+    (_doc("deep"), ["--figure", "cr_trace"], "x.csv", "deep_curves"),
+    (_doc("studies", study_id="tab4.1"), ["--figure", "study_fig_fig4.6"], "x.csv", "study_fig_tab4.1"),
+    (_doc("studies", study_id="fig9.9"), [], "x.csv", "study_id"),
+    # the Credit page's trace maps and multi-chain
+    (_doc("credit", cr_state=10**6), ["--figure", "cr_trace"], "x.csv", "cr_state"),
+    (_doc("credit", cr_state="a"), ["--figure", "cr_trace_exact"], "x.csv", "cr_state"),
+    (_doc("credit", cr_lam=-0.1), ["--figure", "cr_trace_exact"], "x.csv", "cr_lam"),
+    (_doc("credit", mc_m=3), ["--figure", "mc_rmse"], "x.csv", "mc_m"),
+    (_doc("credit", mc_n=0), ["--figure", "mc_graph_0"], "x.csv", "mc_n"),
+    (_doc("credit", mc_k=10**6), ["--figure", "mc_chains"], "x.csv", "mc_k"),
+    (_doc("credit", mc_seeds=21), ["--figure", "mc_rmse"], "x.csv", "mc_seeds"),
+    (_doc("credit", mc_alpha_kind="constant", mc_alpha_value=3.0), ["--figure", "mc_rmse"], "x.csv", "mc_alpha_value"),
+    (_doc("credit", mc_m=128, mc_n=32, mc_k=2048, mc_seeds=20), ["--figure", "mc_rmse"], "x.csv", "budget"),
+    # the Control page's preview and Fig 4.8 sweep
+    (_doc("control", "tree"), ["--figure", "control_preview"], "x.csv", "graph"),
+    (_doc("control", ctl_fig_methods=["pvf", "nope"]), ["--figure", "control_sweep_chart"], "x.csv",
+     "ctl_fig_methods"),
+    (_doc("control", ctl_fig_methods=[]), ["--figure", "control_sweep_chart"], "x.csv", "ctl_fig_methods"),
+    (_doc("control", ctl_fig_dims=[7]), ["--figure", "control_sweep_chart"], "x.csv", "ctl_fig_dims"),
+    (_doc("control", ctl_fig_dims=[5, 5]), ["--figure", "control_sweep_chart"], "x.csv", "ctl_fig_dims"),
+    (_doc("control", ctl_fig_runs=0), ["--figure", "control_sweep_chart"], "x.csv", "ctl_fig_runs"),
+    (_doc("control", ctl_fig_walks=10**6), ["--figure", "control_sweep_chart"], "x.csv", "ctl_fig_walks"),
+    (_doc("control", "three-room", ctl_fig_methods=["node2vec", "struc2vec"], ctl_fig_dims=[5, 10, 20, 30, 40],
+          ctl_fig_runs=20), ["--figure", "control_sweep_chart"], "x.csv", "240 s"),
     (_doc("control", ctl_method="nope"), [], "x.csv", "ctl_method"),
     (_doc("control", ctl_pvf_dim=10_000), [], "x.csv", "ctl_pvf_dim"),
     (_doc("control", ctl_walks=0), [], "x.csv", "ctl_walks"),
@@ -450,3 +478,145 @@ def test_cli_recomputes_the_control_pages_grpi_run_as_the_page_draws_it(app_py_r
     mdp = rlcore.load_env("two-room-small")
     optimal = rlcore.control.expected_steps(mdp, rlcore.control.optimal_actions(mdp))[~mdp.terminal].mean()
     assert float(bars.y[2]) == pytest.approx(optimal)
+
+
+def _same_csv(tmp_path, capsys, view, figures, key):
+    """The CLI's CSV of ``key`` from the view's settings is the page's figure's, number for number."""
+    import plotly.io as pio
+
+    out = _export_cli(tmp_path, capsys, view, key)
+    assert out.read_text() == export.figure_csv(pio.from_json(json.dumps(figures[key]))), key
+    return list(csv.DictReader(io.StringIO(out.read_text())))
+
+
+def test_cli_recomputes_the_credit_pages_expected_trace_maps(app_py_runs_first, tmp_path, capsys):
+    mdp = rlcore.load_env("two-room-small")
+    state = 7                                       # not the page's default (the last non-terminal state)
+    assert not mdp.terminal[state]
+    figures, view, _ = _page_view({"env": "two-room-small", "cr_env": "the sidebar's environment", "cr_n_env": "6",
+                                   "cr_seed": "1", "cr_lam": "0.7", "cr_state": str(state)}, "credit")
+    assert view.settings["cr_state"] == state and view.settings["cr_lam"] == 0.7
+    for key in ("cr_trace", "cr_trace_exact"):
+        _same_csv(tmp_path, capsys, view, figures, key)
+        assert mdp.state_names()[state] in figures[key]["layout"]["title"]["text"]   # the settings' state
+    # the exact map is eq. 6.6's z(s) for lambda 0.7, not the default 0.9: it differs between the two
+    z = [rlcore.credit.exact_expected_trace(mdp, lam)(state) for lam in (0.7, 0.9)]
+    assert not np.allclose(*z)
+    heat = next(t for t in figures["cr_trace_exact"]["data"] if t["type"] == "heatmap" and "zmin" in t)
+    drawn = export._array(heat["z"])[mdp.coords[:, 0], mdp.coords[:, 1]]
+    np.testing.assert_allclose(drawn, z[0], rtol=1e-6)
+
+
+def test_cli_recomputes_the_credit_pages_multichain_figures(app_py_runs_first, tmp_path, capsys):
+    from pages import _ui
+
+    link = {"cr_tab": _ui.CREDIT_TABS[1], "mc_m": "2", "mc_n": "3", "mc_k": "30", "mc_seeds": "2", "mc_lam": "0.7",
+            "mc_alpha_kind": "constant", "mc_alpha_value": "0.3"}
+    figures, view, _ = _page_view(link, "credit")
+    assert view.settings["mc_k"] == 30 and view.settings["mc_alpha_value"] == 0.3
+    for key in plots.MULTICHAIN_FIGURES:
+        rows = _same_csv(tmp_path, capsys, view, figures, key)
+    # the chains' first states over the settings' 30 episodes: 2 learners x 2 chains
+    assert len(rows) == 2 * 2 * 30 and {int(r["x"]) for r in rows} == set(range(1, 31))
+    # the values drawn are the learners' after episode 30, the mean over seeds 0 and 1
+    hist = rlcore.credit.multichain_history(m=2, n=3, lam=0.7, alpha=rlcore.credit.constant(0.3), n_episodes=30,
+                                            seeds=range(2))
+    chain = rlcore.multichain_mdp(2, 3)
+    nodes = next(t for t in figures["mc_graph_1"]["data"] if t.get("name") == "value")
+    drawn = np.asarray(export._array(nodes["customdata"]), float)
+    assert drawn.shape == (chain.n_states,)
+    np.testing.assert_allclose(drawn, hist["values"][1][-1], rtol=1e-6)
+
+
+def test_cli_recomputes_the_control_pages_preview_and_fig48_sweep(app_py_runs_first, tmp_path, capsys):
+    link = {"env": "two-room-small", "ctl_fig_methods": '["pvf","random"]', "ctl_fig_dims": "[10,5]",
+            "ctl_fig_runs": "2", "ctl_fig_walks": "40", "ctl_fig_length": "60", "ctl_fig_seed": "4"}
+    figures, view, _ = _page_view(link, "control", click="ctl_fig_run")
+    assert view.settings["ctl_fig_dims"] == [10, 5] and view.settings["ctl_fig_seed"] == 4
+    _same_csv(tmp_path, capsys, view, figures, "control_preview")
+    rows = _same_csv(tmp_path, capsys, view, figures, "control_sweep_chart")
+    # each point is the mean of the runs with seeds 4 and 5, each the exact average steps of the
+    # policy that GRPI learns (as the "Learn a policy" tab's run_grpi reports it)
+    mdp = rlcore.load_env("two-room-small")
+    optimal = rlcore.control.optimal_actions(mdp)
+    for method, label in (("pvf", "Proto-value functions"), ("random", rlcore.REGISTRY["random"].label)):
+        for d in (5, 10):
+            runs = [rlcore.control.learned.run_grpi(mdp, rlcore.GRPIConfig.of(method, d, {}, num_walks=40,
+                                                                             walk_length=60), seed, optimal)
+                    for seed in (4, 5)]
+            y = next(float(r["y"]) for r in rows if r["name"] == label and int(r["x"]) == d)
+            assert y == pytest.approx(np.mean([r.report.exact_avg_steps for r in runs]))
+
+
+def test_cli_recomputes_the_deep_pages_stored_curves(app_py_runs_first, tmp_path, capsys, monkeypatch):
+    import rlcore.deep.config
+
+    def no_jax():  # the page then skips its game frames (JAX compiles for ~20 s); the stored curves stay
+        raise rlcore.InputError("JAX left out in this test")
+
+    monkeypatch.setattr(rlcore.deep.config, "require_jax", no_jax)
+    figures, view, _ = _page_view({"env": "two-room-small"}, "deep")
+    assert view.page == "deep"
+    for key in ("deep_curves", "deep_curves_best"):
+        _same_csv(tmp_path, capsys, view, figures, key)
+
+
+def test_cli_recomputes_the_studies_pages_figure(app_py_runs_first, tmp_path, capsys):
+    figures, view, _ = _page_view({"study_id": "tab4.1", "study_quick": "true", "study_seed": "2"}, "studies",
+                                  click="study_run")
+    _same_csv(tmp_path, capsys, view, figures, "study_fig_tab4.1")
+
+
+# --- Every figure the app exports is recomputed by the CLI or refused with a reason ---------
+
+def _chart_keys(source: str) -> set[str]:
+    """The keys (``*`` for a formatted part) of every ``_export.chart`` / ``_export.animation_exports``
+    call in a page's source; a key that is a parameter of the enclosing function is resolved to the
+    literal first arguments of that function's calls in the same page."""
+    import ast
+
+    tree = ast.parse(source)
+    parents = {child: node for node in ast.walk(tree) for child in ast.iter_child_nodes(node)}
+
+    def pattern(node) -> str:
+        if isinstance(node, ast.Constant) and isinstance(node.value, str):
+            return node.value
+        if isinstance(node, ast.JoinedStr):
+            return "".join(v.value if isinstance(v, ast.Constant) else "*" for v in node.values)
+        raise AssertionError(f"line {node.lineno}: a chart key that is neither a string nor an f-string")
+
+    keys = set()
+    for call in ast.walk(tree):
+        if not (isinstance(call, ast.Call) and isinstance(call.func, ast.Attribute)
+                and isinstance(call.func.value, ast.Name) and call.func.value.id == "_export"
+                and call.func.attr in ("chart", "animation_exports")):
+            continue
+        key = next(k.value for k in call.keywords if k.arg == "key")
+        if isinstance(key, ast.Name):
+            func = parents[call]
+            while not isinstance(func, ast.FunctionDef):
+                func = parents[func]
+            assert key.id in [a.arg for a in func.args.args], f"line {call.lineno}: key {key.id} unresolved"
+            uses = [c.args[0] for c in ast.walk(tree) if isinstance(c, ast.Call) and isinstance(c.func, ast.Name)
+                    and c.func.id == func.name]
+            assert uses, func.name
+            keys |= {pattern(u) for u in uses}
+        else:
+            keys.add(pattern(key))
+    return keys
+
+
+def test_every_chart_the_pages_export_is_recomputed_or_refused():
+    import re
+
+    from rlcore.commands.export import FIGURES, REFUSED, figure_matches
+
+    pages = Path(APP).parent / "pages"
+    found = {key for path in sorted(pages.glob("*.py")) for key in _chart_keys(path.read_text())}
+    table = [k for keys in FIGURES.values() for k in keys] + list(REFUSED)
+    assert len(table) == len(set(table))
+    assert {"cr_trace", "mc_rmse", "control_mt_returns", "control_sweep_chart", "study_fig_*"} <= found
+    for key in found:        # a page's key: the table names it, or its pattern, or a key it can be
+        assert key in table or any(figure_matches(key, entry) for entry in table), key
+    for entry in table:      # and the table names no chart that no page draws
+        assert entry in found or any(re.fullmatch(re.escape(k).replace(r"\*", ".+"), entry) for k in found), entry
