@@ -9,15 +9,16 @@ A lecturer downloads a view's settings in the app (the export menu under a figur
     python -m rlcore export --settings view.json --out values.csv             # the figure's data
 
 The figure is recomputed, not copied: the same functions as the page, on the settings' maze.
-Views of the Maze & values page (figures ``maze_random`` and ``maze_optimal``, as in the app),
-of the Representations page (``repr_chart_fit_K_J``: the K-th representation's true / fitted V
-and error maps; ``repr_chart_true`` in compare mode; ``repr_chart_gallery_K``: its first
-basis functions; ``repr_pca_pick_K``: its 2-D PCA), of the Credit page (``cr_anim``: the
-animation, as a GIF or its frames' values in CSV, :func:`credit_animation`), of the Control
-page (the GRPI run of its "Learn a policy" tab, :data:`rlcore.plots_control.GRPI_FIGURES`,
-:func:`control_figures`) and of the Studies page (``study``) can be exported; other pages'
-settings are refused with a message.  Output format from the file's extension: .png, .svg,
-.csv, and .gif for the credit animation::
+:data:`FIGURES` is the table of what can be exported, by page (the keys of the app's figures):
+the Maze & values page's maps; the Representations page's fit maps, basis functions and PCA
+(:func:`representation_figures`); the Credit page's animation (``cr_anim``, as a GIF or its
+frames' values in CSV, :func:`credit_animation`), its expected-trace maps
+(:func:`credit_trace_figures`) and its multi-chain figures (:func:`multichain_figures`); the
+Control page's GRPI run (:func:`control_figures`), its map before a run and its Fig 4.8 sweep
+(:func:`control_sweep_figure`, within the page's budget); a study's figure; the Deep traces
+page's stored curves.  :data:`REFUSED` lists the app's other figures (they depend on clicks a
+settings file does not hold, or on long runs) with the reason, given as the one-line error.
+Output format from the file's extension: .png, .svg, .csv, and .gif for the credit animation::
 
     python -m rlcore export --settings credit.json --out credit.gif
     python -m rlcore export --settings control.json --out steps.svg --figure control_steps_bars
@@ -86,10 +87,9 @@ def add_arguments(p):
     p.add_argument("--settings", required=True, help="a settings file downloaded from the app (JSON)")
     p.add_argument("--out", required=True, help="the file to write: .png, .svg or .csv (.gif: the credit animation)")
     p.add_argument("--figure", default=None,
-                   help="which figure of the view (its key in the app; default the first): maze_random or "
-                        "maze_optimal (Maze & values); repr_chart_fit_0_1 and the others listed in the "
-                        "message for a wrong name (Representations); cr_anim (Credit); ctl_policy_map, "
-                        "control_steps_bars, ... (Control); study (Studies)")
+                   help="which figure of the view (its key in the app; default the page's first): e.g. "
+                        "maze_optimal, repr_pca_pick_0, cr_trace, mc_rmse, control_steps_bars, "
+                        "control_sweep_chart, study_fig_fig4.6, deep_curves; a wrong name lists the view's")
     p.add_argument("--width", type=int, default=None, help="image width in pixels (default 1600)")
     p.add_argument("--height", type=int, default=None, help="image height in pixels (default 900)")
     p.add_argument("--scale", type=float, default=1.0, help="pixels per layout pixel of a PNG (2 for a sharp slide)")
