@@ -156,8 +156,6 @@ def feature_spec(mdp, settings: dict, k: int):
 
 def _representations_figure(view, key: str):
     """The Representations page's figure ``key``, recomputed as the page computes it."""
-    import numpy as np
-
     from .. import plots
     from ..approximation import least_squares_fit
     from ..maze import cell_kinds, room_labels
@@ -386,8 +384,6 @@ def control_figures(view) -> dict:
     """The Control page's figures of the GRPI run of these settings (its "Learn" button), by key
     (:data:`rlcore.plots_control.GRPI_FIGURES`): :func:`rlcore.control.learned.run_grpi`, the
     rollout from ``ctl_start`` (default: the cell farthest from the goal under the optimal policy)."""
-    import numpy as np
-
     from ..control import HORIZON, optimal_actions
     from ..control.learned import rollout_path, run_grpi
     from ..maze import cell_kinds
