@@ -10,17 +10,15 @@ would hold the server longer than :data:`BUDGET_SECONDS` without progress.
 
 from __future__ import annotations
 
-from dataclasses import replace
-
 import numpy as np
 import streamlit as st
 
 from pages import _cache, _ui
 from rlcore import FiniteMDP, InputError
 from rlcore.control import HORIZON, GRPIConfig, expected_steps
-from rlcore.control import learned
+from rlcore.control import learned, steps_sweep
 from rlcore.control.features import resolve_construction
-from rlcore.control.learned import Learned, learn_policy, run_grpi
+from rlcore.control.learned import Learned, run_grpi
 
 #: Longest a single computation may hold the server without reporting progress (seconds).
 BUDGET_SECONDS = 10.0
@@ -146,14 +144,8 @@ def rollout_path(choice: _ui.EnvChoice, config: GRPIConfig, seed: int, start: in
 
 @_cache.bounded(4 * _cache.MB)
 def exact_steps(choice: _ui.EnvChoice, config: GRPIConfig, seed: int) -> float:
-    """The learned policy's exact average steps to the goal (§4.3.1 step 4), or NaN when
-    this run cannot be learned (an InputError: d above the states seen, no goal reached)."""
-    mdp = _ui.load(choice)[0]
-    try:
-        policy = learn_policy(mdp, config, np.random.default_rng(seed)).policy
-        return float(expected_steps(mdp, policy)[~mdp.terminal].mean())
-    except InputError:
-        return float("nan")
+    """:func:`rlcore.control.steps_sweep.exact_avg_steps` on the sidebar's environment, kept."""
+    return steps_sweep.exact_avg_steps(_ui.load(choice)[0], config, seed)
 
 
 def sweep_point(choice: _ui.EnvChoice, config: GRPIConfig, seed: int) -> float:
@@ -165,14 +157,6 @@ def sweep_point(choice: _ui.EnvChoice, config: GRPIConfig, seed: int) -> float:
 def optimal_steps(choice: _ui.EnvChoice) -> float:
     mdp = _ui.load(choice)[0]
     return float(expected_steps(mdp, optimal_policy(choice))[~mdp.terminal].mean())
-
-
-def sweep_configs(methods: list[str], dims: list[int], runs: int, base: GRPIConfig, seed: int) -> list[dict]:
-    """Every (method, d, run) of the sweep as keyword arguments of :func:`sweep_point`
-    minus the environment; run ``r`` has seed ``seed + r`` for every method and ``d``
-    (paired runs: the same first walks)."""
-    return [dict(config=replace(base, method=m, dim=d, params=()), seed=seed + r)
-            for m in methods for d in dims for r in range(runs)]
 
 
 # ---- §5.4: several tasks, one representation ----------------------------------------
