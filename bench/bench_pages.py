@@ -40,6 +40,10 @@ def env_link(env: str) -> str:
     return f"/?{urlencode(where)}"
 
 
+def grid_rows(env: str) -> int:
+    return 12 if env == "drawn 12x12" else rlcore.load_env(env).grid_shape[0]
+
+
 def idle(page, start: float, figures: int) -> float:
     """Seconds since ``start`` until ``figures`` plotly charts are drawn and the app is idle."""
     page.wait_for_function(f"() => [...document.querySelectorAll('.js-plotly-plot')]"
@@ -96,9 +100,15 @@ def main() -> None:
                 title, figures = PAGES[name]
                 first = open_page(page, title, figures)
                 if name == "credit":              # opens on the open world: switch to this maze
+                    print(f"{'credit (open world)':16s} {env:16s} {first:6.2f}s", flush=True)
                     start = time.time()
                     page.get_by_text("the sidebar's environment").click()
-                    first += idle(page, start, figures)
+                    # until the animation shows this maze's rows (the open world's chart is there meanwhile)
+                    page.wait_for_function("(rows) => [...document.querySelectorAll('.js-plotly-plot')].some(el =>"
+                                           " (el.layout.sliders || []).length && el._fullData.some(t =>"
+                                           " t.name === 'value' && t.z.length === rows))", arg=grid_rows(env),
+                                           timeout=180_000)
+                    first = idle(page, start, figures)   # the switch: this maze's first animation
                 page.locator("[data-testid='stSidebarNav'] a", has_text="About").first.click()
                 time.sleep(1.0)                   # a visit elsewhere (the About page, its small map)
                 cached = open_page(page, title, figures)

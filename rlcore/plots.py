@@ -338,6 +338,18 @@ def _resolve_scale(scale: str | None, colourscale: str | None, zmid: float | Non
     return scale, colourscale
 
 
+#: Grids of this many cells or more get no click layer: plotly.js draws every marker as its own
+#: SVG element (~0.1 ms apiece, the three-room's 5,000 cost ~0.5 s a draw), and their cells are
+#: a few pixels wide, too small to click; the pages' state pickers choose the cell instead.
+#: Above the Control page's largest maze (~1,600 cells), whose task maps are edited by clicks.
+CLICKABLE_CELLS = 2000
+
+
+def clickable_grid(mdp: FiniteMDP) -> bool:
+    """Whether a map of ``mdp`` can be clicked (:data:`CLICKABLE_CELLS`)."""
+    return int(np.sum(mdp.coords[:, 0] >= 0)) < CLICKABLE_CELLS
+
+
 def grid_traces(mdp: FiniteMDP, per_state: np.ndarray, *, kinds: np.ndarray | None = None,
                 policy: np.ndarray | None = None, colourscale: str | None = None,
                 zmid: float | None = None, showscale: bool = True, zrange=None,
@@ -349,7 +361,8 @@ def grid_traces(mdp: FiniteMDP, per_state: np.ndarray, *, kinds: np.ndarray | No
     ``scale`` / ``reference`` / ``zrange`` as in ``colour_mapping`` (``zmid`` or the
     DIVERGING colour scale imply ``scale="diverging"``).  ``clickable`` adds a nearly
     transparent marker on every cell, carrying its state in ``customdata``: heatmaps
-    report no point selections, markers do.
+    report no point selections, markers do; only on grids of fewer than
+    :data:`CLICKABLE_CELLS` cells (:func:`clickable_grid`).
     """
     scale, colourscale = _resolve_scale(scale, colourscale, zmid)
     h, w = mdp.grid_shape
@@ -373,7 +386,7 @@ def grid_traces(mdp: FiniteMDP, per_state: np.ndarray, *, kinds: np.ndarray | No
     if policy is not None and mdp.action_deltas:
         traces += _policy_arrows(mdp, policy, kinds)
     traces += _cell_marks(mdp, kinds)
-    if clickable:
+    if clickable and clickable_grid(mdp):
         cells = np.flatnonzero(mdp.coords[:, 0] >= 0)
         traces.append(go.Scatter(x=mdp.coords[cells, 1], y=mdp.coords[cells, 0], mode="markers",
                                  customdata=cells, marker=dict(symbol="square", size=18, opacity=0.01),

@@ -249,3 +249,10 @@ def test_the_arrow_picture_points_each_cell_along_its_action_and_clears_the_mark
             if kinds[s] in plots.MARK_STYLE:                                    # clears the mark
                 dist = np.hypot(centre[xs], centre[ys])
                 assert dist.min() >= plots.MARK_FRACTION[kinds[s]] / 2
+
+def test_only_grids_small_enough_to_click_get_a_click_layer():
+    for name, clickable in (("four-room", True), ("three-room", False)):
+        mdp = rlcore.load_env(name)
+        names = [t.name for t in plots.grid_traces(mdp, np.zeros(mdp.n_states), clickable=True)]
+        assert ("cells" in names) == clickable == plots.clickable_grid(mdp), name
+        assert plots.clickable_grid(mdp) == (int((mdp.coords[:, 0] >= 0).sum()) < plots.CLICKABLE_CELLS)
