@@ -816,11 +816,9 @@ def animated_state_maps(mdp: FiniteMDP, values: np.ndarray, titles: list[str], f
 
     star = set(np.asarray(marked if marked is not None else [], dtype=int).tolist())
 
-    def title(f):
+    def title_text(f):
         # Bold, as Streamlit draws a figure's title: the frames' titles then look like the first.
-        text = f"<b>frame {f + 1} of {n_frames}: " + ("★ " if f in star else "") + frame_labels[f] + "</b>"
-        return dict(text=text, x=0.0, xanchor="left", y=0.98, yanchor="top", yref="container",
-                    font=dict(size=14, color="#262730"))
+        return f"<b>frame {f + 1} of {n_frames}: " + ("★ " if f in star else "") + frame_labels[f] + "</b>"
 
     # Frames as plain dicts of typed arrays, base64-encoded as plotly's own validation would
     # (plotly.js typed arrays): validating hundreds of frames would take seconds, and JSON-encoding
@@ -832,13 +830,15 @@ def animated_state_maps(mdp: FiniteMDP, values: np.ndarray, titles: list[str], f
         data = [dict(type="heatmap", z=typed_array(z[p])) for p in range(n_panels)]
         xy = dict(x=typed_array(x), y=typed_array(y))
         data += [dict(type="scatter", **xy) for _ in range(n_panels)]
+        # A frame's title is merged into the figure's (its place and font stay): the text suffices.
         frames.append(dict(data=data, traces=value_idx + path_idx, name=str(f),
-                           layout=dict(updatemenus=controls(f), title=title(f))))
+                           layout=dict(updatemenus=controls(f), title=dict(text=title_text(f)))))
     at = slider_frames(n_frames, start)
     steps = [dict(method="animate", label=frame_labels[f], args=show(f)) for f in at]
     fig.update_layout(
         height=height, margin=dict(l=10, r=10, t=70, b=110), plot_bgcolor="white",
-        title=title(start), updatemenus=controls(start, opening=True),
+        title=dict(text=title_text(start), x=0.0, xanchor="left", y=0.98, yanchor="top", yref="container",
+                   font=dict(size=14, color="#262730")), updatemenus=controls(start, opening=True),
         sliders=[dict(active=at.index(start), steps=steps, x=0.0, y=-0.12, len=1.0, xanchor="left",
                       yanchor="top", currentvalue=dict(visible=False), pad=dict(t=10, b=0), ticklen=0,
                       minorticklen=0, tickcolor="rgba(0,0,0,0)", font=dict(color="rgba(0,0,0,0)"))],
@@ -848,7 +848,7 @@ def animated_state_maps(mdp: FiniteMDP, values: np.ndarray, titles: list[str], f
 
 
 #: Most positions on an animation's slider (:func:`animated_state_maps`).
-SLIDER_STEPS = 100
+SLIDER_STEPS = 50
 
 
 def slider_frames(n_frames: int, start: int = 0, most: int = SLIDER_STEPS) -> list[int]:
