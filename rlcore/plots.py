@@ -732,7 +732,7 @@ def _animated_panel(mdp: FiniteMDP, levels: np.ndarray, zrange, kinds: np.ndarra
                        colorbar=bar, customdata=states, name="value",
                        hovertemplate="state %{customdata}<br>row %{y}, col %{x}<extra></extra>"),
             go.Heatmap(z=np.where(walls, 1.0, np.nan), colorscale=[[0, WALL_COLOUR], [1, WALL_COLOUR]],
-                       showscale=False, hovertemplate="wall<extra></extra>", name="walls"),
+                       showscale=False, hovertemplate="wall<extra></extra>", hoverongaps=False, name="walls"),
             *_cell_marks(mdp, kinds)]
 
 

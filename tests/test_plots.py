@@ -256,3 +256,33 @@ def test_only_grids_small_enough_to_click_get_a_click_layer():
         names = [t.name for t in plots.grid_traces(mdp, np.zeros(mdp.n_states), clickable=True)]
         assert ("cells" in names) == clickable == plots.clickable_grid(mdp), name
         assert plots.clickable_grid(mdp) == (int((mdp.coords[:, 0] >= 0).sum()) < plots.CLICKABLE_CELLS)
+
+
+def test_the_animation_sends_colour_levels_under_its_walls():
+    from rlcore.export import _array
+
+    mdp = rlcore.load_env("two-room-small")
+    rng = np.random.default_rng(0)
+    values = rng.normal(size=(4, 3, mdp.n_states))
+    zrange = (-1.0, 2.0)
+    fig = plots.animated_state_maps(mdp, values, ["a", "b", "c"], ["f0", "f1", "f2", "f3"], zrange=zrange, start=2)
+    spec = fig.to_dict()
+    cells = np.flatnonzero(mdp.coords[:, 0] >= 0)
+    r, c = mdp.coords[cells, 0], mdp.coords[cells, 1]
+    for f, frame in enumerate(spec["frames"]):
+        maps = [_array(d["z"]) for d in frame["data"] if d["type"] == "heatmap"]
+        assert [m.dtype for m in maps] == [np.uint8] * 3
+        for p, z in enumerate(maps):
+            np.testing.assert_array_equal(z[r, c], plots.colour_levels(values[f, p, cells], zrange))
+    names = [t["name"] for t in spec["data"]]
+    values_at = [i for i, n in enumerate(names) if n == "value"]
+    walls_at = [i for i, n in enumerate(names) if n == "walls"]
+    # each panel: its values, then its walls over them
+    assert len(values_at) == len(walls_at) == 3 and all(w == v + 1 for v, w in zip(values_at, walls_at))
+    assert all(spec["data"][i]["hoverongaps"] is False for i in walls_at)    # free cells hover their state
+    np.testing.assert_array_equal(_array(spec["data"][values_at[0]]["z"])[r, c],
+                                  plots.colour_levels(values[2, 0, cells], zrange))   # opens on frame 2
+    # levels: 0 at the bottom of the range, the last at its top, clipped outside
+    np.testing.assert_array_equal(plots.colour_levels([-1.0, 2.0, 0.5, -5.0, 9.0, np.nan], zrange),
+                                  [0, plots.COLOUR_LEVELS - 1, round(0.5 * (plots.COLOUR_LEVELS - 1)), 0,
+                                   plots.COLOUR_LEVELS - 1, 0])
