@@ -264,7 +264,7 @@ def preset_text(preset: str) -> str:
 #   (Representations), cr_/mc_ (Credit assignment), study_/st_ (Studies), ctl_ (Control).
 LINK_KEY = re.compile(r"(env|maze|edit|repr?\d*|pca|curve|cr|mc|study|st|ctl)_[A-Za-z0-9_.-]{1,60}")
 #: Each page's prefixes (by its URL path): the keys its link carries, beside the env_ ones.
-PAGE_PREFIXES = {"maze": ("maze",), "editor": ("edit",), "representations": ("rep", "repr", "pca", "curve"),
+PAGE_PREFIXES = {"maze": ("maze",), "editor": ("edit", "maze"), "representations": ("rep", "repr", "pca", "curve"),
                  "credit": ("cr", "mc"), "studies": ("study", "st"), "control": ("ctl",)}
 #: Keys with a prefix that are not view state: buttons and uploaders (keys ending _go, _run,
 #: _btn, _upload; Streamlit refuses to set them; tests/test_widget_keys.py checks every page),

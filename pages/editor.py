@@ -7,7 +7,7 @@ import plotly.graph_objects as go
 import streamlit as st
 
 import rlcore
-from pages import _editing, _tour_banner, _ui
+from pages import _editing, _export, _tour_banner, _ui
 from pages._editing import EDIT_WINDOW
 from rlcore import InputError, plots
 from rlcore.maze_edit import changed_cells, grid_rows, resize, value_change
@@ -198,9 +198,8 @@ with right:
         st.error(str(err))
         st.stop()
     v = _ui.values(choice, policy)
-    st.plotly_chart(plots.state_map(mdp, v, f"{'V*' if policy == 'optimal' else 'V'} of this maze",
-                                    kinds=_ui.kinds(choice), height=330,
-                                    scale=st.session_state.get("maze_value_scale", "log")), key="edit_values")
+    _export.chart(plots.editor_value_map(mdp, v, policy, st.session_state.get("maze_value_scale", "log"),
+                                         kinds=_ui.kinds(choice)), key="edit_values", page="editor")
     before, after = ss.get("editor_before"), ss.get("editor_after")
     if before is not None and after == text and before != text:
         changes = changed_cells(before, text)
@@ -215,10 +214,10 @@ with right:
         else:
             span = float(np.nanmax(np.abs(delta))) if np.isfinite(delta).any() else 0.0
             moved = [s for s, cell in enumerate(maze.cells()) if cell in {(r, c) for r, c, _, _ in changes}]
-            st.plotly_chart(plots.state_map(mdp, delta, "change of the values since the last edit",
-                                            kinds=_ui.kinds(choice), colourscale=plots.DIVERGING, zmid=0.0,
-                                            zrange=(-span or -1.0, span or 1.0), highlight=moved, height=330),
-                            key="edit_delta")
+            _export.chart(plots.state_map(mdp, delta, "change of the values since the last edit",
+                                          kinds=_ui.kinds(choice), colourscale=plots.DIVERGING, zmid=0.0,
+                                          zrange=(-span or -1.0, span or 1.0), highlight=moved, height=330),
+                          key="edit_delta", page="editor")
             st.caption(f"Last change: {listed}{more}. Largest change of a value: {span:.3g} "
                        "(cells that were walls before have no change to show).")
     else:

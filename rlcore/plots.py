@@ -670,6 +670,14 @@ def basis_gallery(mdp: FiniteMDP, phi: np.ndarray, label: str, kinds: np.ndarray
                       height=80 + 190 * -(-n // 4))
 
 
+def editor_value_map(mdp: FiniteMDP, values: np.ndarray, policy: str, scale: str,
+                     kinds: np.ndarray | None = None) -> go.Figure:
+    """The Maze editor's map of the edited maze's exact values of ``policy`` (``"random"`` or
+    ``"optimal"``), on colour ``scale``, beside the grid."""
+    return state_map(mdp, values, f"{'V*' if policy == 'optimal' else 'V'} of this maze", kinds=kinds,
+                     height=330, scale=scale)
+
+
 #: The Maze & values page's two maps: the policy whose exact values are drawn, and the title.
 VALUE_MAP_TITLES = {"random": "Random policy V", "optimal": "Optimal V*"}
 

@@ -233,7 +233,8 @@ def _doc(page, env="two-room-small", **settings):
 @pytest.mark.parametrize("content, extra, out, says", [
     ("{not json", [], "x.png", "not JSON"),
     (None, ["--figure", "nope"], "x.png", "nope"),
-    (_doc("editor"), [], "x.png", "editor page"),
+    (_doc("tour"), [], "x.png", "tour"),
+    (_doc("editor", edit_policy="greedy"), [], "x.png", "edit_policy"),
     (_doc("maze", env="two-room", maze_value_scale="loud"), [], "x.png", "maze_value_scale"),
     (_doc("maze"), [], "x.gif", "GIF"),
     (_doc("maze"), ["--figure", "cr_anim"], "x.csv", "cr_anim"),
@@ -379,6 +380,22 @@ def _export_cli(tmp_path, capsys, view, key, suffix="csv"):
     assert main(["export", "--settings", str(path), "--out", str(out), "--figure", key]) == 0
     assert json.loads(capsys.readouterr().out)["figure"] == key
     return out
+
+
+def test_cli_recomputes_the_editors_value_map_as_the_page_draws_it(app_py_runs_first, tmp_path, capsys):
+    import plotly.io as pio
+
+    drawn = "#######\n#S..#.#\n#.X...#\n#....G#\n#######"
+    figures, view, _ = _page_view({"maze": rlcore.pack_maze(drawn), "edit_policy": "optimal",
+                                   "maze_value_scale": "quantile"}, "editor")
+    assert view.maze == drawn and view.settings["maze_value_scale"] == "quantile"   # the scale it draws
+    page = pio.from_json(json.dumps(figures["edit_values"]))
+    out = _export_cli(tmp_path, capsys, view, "edit_values")
+    assert out.read_text() == export.figure_csv(page)                   # the same numbers as the page's
+    assert page.layout.title.text == "V* of this maze"                  # the optimal values, as chosen
+    path = tmp_path / "view.json"
+    assert main(["export", "--settings", str(path), "--out", str(tmp_path / "d.csv"), "--figure", "edit_delta"]) == 2
+    assert "before the last edit" in capsys.readouterr().err
 
 
 def test_cli_recomputes_the_maze_pages_maps_as_the_page_draws_them(app_py_runs_first, tmp_path, capsys):

@@ -47,6 +47,7 @@ HELP = ("recompute a view from the app's settings file (JSON) and write its figu
 #: (:func:`view_figures`: the Representations page's compare mode, the Studies page's study).
 #: tests/test_export.py checks that every key the pages can produce is here or in :data:`REFUSED`.
 FIGURES = {"maze": ("maze_random", "maze_optimal"),
+           "editor": ("edit_values",),
            "representations": ("repr_chart_fit_*_*", "repr_chart_true", "repr_chart_gallery_*", "repr_pca_pick_*"),
            "credit": ("cr_anim", "cr_trace", "cr_trace_exact") + MULTICHAIN_FIGURES,
            "control": GRPI_FIGURES + ("control_preview", "control_sweep_chart"),
@@ -66,6 +67,8 @@ REFUSED = {
                           "hold; " + _NO_SETTINGS,
     "control_mt_policy_*": "the tasks' goal and danger cells are placed by clicks, which a settings file does "
                            "not hold; " + _NO_SETTINGS,
+    "edit_delta": "it compares the maze with the one before the last edit, which a settings file does not hold; "
+                  + _NO_SETTINGS,
     "deep_run": "the short run's form is not part of a settings file, and its networks train for minutes; "
                 + _NO_SETTINGS + ", or run python -m rlcore deep",
 }
@@ -549,11 +552,14 @@ def view_figure(view, figure: str | None = None):
     from ..solvers import greedy_policy, state_values
 
     mdp, maze = _environment(view)
-    arrows = _setting(s, "maze_arrows", True, bool)
     scale = _setting(s, "maze_value_scale", "log", str, plots.VALUE_SCALES)
+    kinds = cell_kinds(maze) if maze is not None else None
+    if view.page == "editor":
+        policy = _setting(s, "edit_policy", "random", str, ("random", "optimal"))
+        return key, plots.editor_value_map(mdp, state_values(mdp, policy), policy, scale, kinds=kinds)
+    arrows = _setting(s, "maze_arrows", True, bool)
     policy = key.removeprefix("maze_")
     v = state_values(mdp, policy)
-    kinds = cell_kinds(maze) if maze is not None else None
     return key, plots.value_map(mdp, v, policy, scale, kinds=kinds, greedy=greedy_policy(mdp, v) if arrows else None)
 
 
