@@ -202,27 +202,6 @@ def _cell_marks(mdp: FiniteMDP, kinds: np.ndarray | None) -> list[go.Scatter]:
     return traces
 
 
-def arrow_segments(mdp: FiniteMDP, policy: np.ndarray, kinds: np.ndarray | None = None):
-    """x, y of one arrow per non-terminal cell in the direction of its greedy action.
-
-    On a marked cell (S, X, ~, G) the arrow is shorter and starts beyond the mark's
-    radius (``MARKED_ARROW_START`` of a cell), so the mark at the centre stays visible.
-    """
-    xs, ys = [], []
-    best = np.argmax(policy, axis=1)
-    for s, (r, c) in enumerate(mdp.coords):
-        if r < 0 or mdp.terminal[s]:
-            continue
-        dr, dc = mdp.action_deltas[best[s]]
-        marked = kinds is not None and kinds[s] in MARK_STYLE
-        back, tip, head = (MARKED_ARROW_START, 0.52, 0.14) if marked else (-0.3, 0.3, 0.12)
-        tx, ty = c + tip * dc, r + tip * dr
-        bx, by = c + (tip - 0.14) * dc, r + (tip - 0.14) * dr
-        xs += [c + back * dc, tx, None, tx, bx - head * dr, None, tx, bx + head * dr, None]
-        ys += [r + back * dr, ty, None, ty, by + head * dc, None, ty, by - head * dc, None]
-    return xs, ys
-
-
 #: An arrow as a polygon in its cell's frame, the shaft then the head: each vertex's place along
 #: the arrow (0 its back, 1 the head's base, 2 the tip) and across it (cells; shaft 0.05, head 0.15).
 #: On a marked cell it starts beyond the mark (``MARKED_ARROW_START``) and is shorter.
@@ -258,9 +237,10 @@ def arrow_polygons(mdp: FiniteMDP, policy: np.ndarray, kinds: np.ndarray | None 
 
 
 #: From this many arrows on, the arrows are one picture over the map (:func:`arrow_image`)
-#: rather than line segments: plotly.js draws every segment as its own SVG element, which on
-#: the three-room (4,514 states) cost ~20 s for a PNG; as two filled polygons (one SVG path
-#: each) they still cost ~0.1 s of plotly.js per path and map in the browser, the picture ~0.03 s.
+#: rather than two filled polygon traces: plotly.js spends ~0.1 s per path and map on the
+#: three-room's 4,514 polygons (~30,000 vertices), the picture ~0.03 s.  Below, the polygons
+#: stay vector (sharp in an SVG export) and cost little; as line segments, plotly.js drew each
+#: as its own SVG element (~0.2 s a map on the four-room, ~20 s for a three-room PNG).
 IMAGE_ARROWS_FROM = 1000
 #: Outline and fill of the arrows: white with a dark rim reads on every colour of the scale.
 ARROW_OUTLINE_RGBA, ARROW_RGBA = (0, 0, 0, 140), (255, 255, 255, 255)
@@ -320,13 +300,13 @@ def arrow_image(mdp: FiniteMDP, policy: np.ndarray, kinds: np.ndarray | None = N
 
 
 def _policy_arrows(mdp: FiniteMDP, policy: np.ndarray, kinds: np.ndarray | None) -> list[go.Scatter]:
-    """White arrows with a dark outline, readable on every colour of the scale, as line segments."""
-    xs, ys = arrow_segments(mdp, policy, kinds)
-    width = float(np.clip(_cell_px(mdp) / 10, 1.2, 2.5))
-    return [go.Scatter(x=xs, y=ys, mode="lines", line=dict(color=colour, width=w), hoverinfo="skip",
+    """White arrows with a dark outline, readable on every colour of the scale: two filled
+    polygon traces (:func:`arrow_polygons`), one SVG path each, whatever the number of arrows."""
+    return [go.Scatter(x=x, y=y, mode="none", fill="toself", fillcolor=colour, hoverinfo="skip",
                        showlegend=False, name=name)
-            for colour, w, name in (("rgba(0,0,0,0.55)", width + 2, "policy outline"),
-                                    ("white", width, "greedy policy"))]
+            for (x, y), colour, name in ((arrow_polygons(mdp, policy, kinds, grow=0.06), "rgba(0,0,0,0.55)",
+                                          "policy outline"),
+                                         (arrow_polygons(mdp, policy, kinds), "white", "greedy policy"))]
 
 
 def _resolve_scale(scale: str | None, colourscale: str | None, zmid: float | None) -> tuple[str, str]:

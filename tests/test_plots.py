@@ -139,17 +139,10 @@ def test_mse_curve_marks_the_current_dimension_of_each_representation(small, pvf
     assert [(t.x[0], t.y[0], t.marker.color) for t in marks] == [(7, now, "#0072B2"), (12, 2 * now, "#D55E00")]
 
 
-def test_policy_arrows_leave_the_marked_cells_centres_free_and_lie_under_the_marks():
+def test_policy_arrows_lie_under_the_marks():
     maze = rlcore.parse_maze("#######\n#S..~.#\n#.X.~.#\n#....G#\n#######", "marks")
     mdp, kinds = rlcore.maze_to_mdp(maze, rlcore.GridDynamics()), cell_kinds(maze)
     policy = rlcore.greedy_policy(mdp, rlcore.optimal_values(mdp))
-    xs, ys = plots.arrow_segments(mdp, policy, kinds)
-    points = np.array([(x, y) for x, y in zip(xs, ys) if x is not None])
-    marked = [s for s in range(mdp.n_states) if kinds[s] in plots.MARK_STYLE and not mdp.terminal[s]]
-    assert {"S", "~", "X"} <= {kinds[s] for s in marked}
-    centres = np.array([(mdp.coords[s, 1], mdp.coords[s, 0]) for s in marked], dtype=float)
-    dist = np.linalg.norm(points[:, None, :] - centres[None, :, :], axis=2)
-    assert dist.min() >= plots.MARKED_ARROW_START - 1e-9 > max(plots.MARK_FRACTION[k] for k in "SX~") / 2
     names = [t.name for t in plots.grid_traces(mdp, rlcore.optimal_values(mdp), kinds=kinds, policy=policy)]
     assert max(names.index("greedy policy"), names.index("policy outline")) < names.index("start")
 
@@ -203,7 +196,7 @@ def test_arrow_polygons_point_along_the_greedy_action_and_clear_the_marks():
         assert np.all(np.abs(outline[:, :7] - polygons[:, :7]).max(axis=2) > 0.05)     # wider all round
 
 
-def test_large_grids_draw_the_arrows_as_one_picture_small_ones_as_lines():
+def test_large_grids_draw_the_arrows_as_one_picture_small_ones_as_two_polygon_paths():
     big = rlcore.load_env("three-room")
     policy = rlcore.greedy_policy(big, rlcore.optimal_values(big))
     fig = plots.state_map(big, np.zeros(big.n_states), policy=policy)
@@ -216,7 +209,9 @@ def test_large_grids_draw_the_arrows_as_one_picture_small_ones_as_lines():
     small = rlcore.load_env("four-room")
     policy = rlcore.greedy_policy(small, rlcore.optimal_values(small))
     fig = plots.state_map(small, np.zeros(small.n_states), policy=policy)
-    assert not fig.layout.images and {t.mode for t in fig.data if "policy" in t.name} == {"lines"}
+    arrows = [t for t in fig.data if "policy" in t.name]                   # two SVG paths, vector
+    cells = int(((small.coords[:, 0] >= 0) & ~small.terminal).sum())
+    assert not fig.layout.images and [(t.mode, t.fill, len(t.x)) for t in arrows] == [("none", "toself", 8 * cells)] * 2
 
 
 def test_the_arrow_picture_points_each_cell_along_its_action_and_clears_the_marks():
