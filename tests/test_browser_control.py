@@ -6,7 +6,7 @@ from playwright.sync_api import sync_playwright
 from tests.test_browser import CHROMIUM, FLAGS, server  # noqa: F401  (the real app.py on a fresh server)
 
 ARROWS = ("() => [...document.querySelectorAll('.js-plotly-plot')]"
-          ".some(el => (el.data || []).some(t => t.name === 'greedy policy' && t.x.length > 0)"
+          ".some(el => (el._fullData || []).some(t => t.name === 'greedy policy' && t.x && t.x.length > 0)"
           " && (el.layout.title.text || '').includes('learned greedy policy'))")
 
 
