@@ -103,11 +103,14 @@ def main() -> None:
                     print(f"{'credit (open world)':16s} {env:16s} {first:6.2f}s", flush=True)
                     start = time.time()
                     page.get_by_text("the sidebar's environment").click()
-                    # until the animation shows this maze's rows (the open world's chart is there meanwhile)
+                    # until the animation shows this maze, its rows and its walls (the open world's chart,
+                    # wall-less, is there meanwhile)
                     page.wait_for_function("(rows) => [...document.querySelectorAll('.js-plotly-plot')].some(el =>"
                                            " (el.layout.sliders || []).length && el._fullData.some(t =>"
-                                           " t.name === 'value' && t.z.length === rows))", arg=grid_rows(env),
-                                           timeout=180_000)
+                                           " t.name === 'value' && t.z.length === rows) && el._fullData.some(t =>"
+                                           " t.name === 'walls' && Array.from(t.z).some(r => Array.from(r)"
+                                           ".some(v => v === 1))))", arg=grid_rows(env), timeout=180_000,
+                                           polling=100)
                     first = idle(page, start, figures)   # the switch: this maze's first animation
                 page.locator("[data-testid='stSidebarNav'] a", has_text="About").first.click()
                 time.sleep(1.0)                   # a visit elsewhere (the About page, its small map)
