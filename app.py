@@ -45,10 +45,10 @@ def home():
     choice = st.session_state.get("env_choice") or _ui.EnvChoice("four-room")
     try:
         mdp = _ui.load(choice)[0]
-        v = _ui._exact_values(choice, "random")
     except InputError as err:
         st.caption(f"The sidebar's environment is not usable yet: {err}")
         return
+    v = _ui.values(choice, "random")      # a problem the solver refuses is shown as on every page
     left, _ = st.columns([3, 2])
     with left:
         st.plotly_chart(plots.state_map(mdp, v, f"{choice.label}: the random policy's values", kinds=_ui.kinds(choice),

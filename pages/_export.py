@@ -32,8 +32,10 @@ DRAWN_ON_CLICK = ("Drawn when you click, by plotly in the system's Chromium: abo
                   "on the largest mazes (the button spins meanwhile).")
 _cache: OrderedDict = OrderedDict()
 _cache_lock = threading.Lock()
-#: A chart key's page, from its prefix (keys are the pages' own: maze_..., repr_..., cr_...).
-_PAGE_OF_PREFIX = {p: page for page, prefixes in _ui.PAGE_PREFIXES.items() for p in prefixes}
+#: A chart key's page, from its prefix (keys are the pages' own: maze_..., repr_..., cr_...).  A
+#: page may also carry another page's keys in its link (the editor the Maze page's colour scale):
+#: the prefix stays the first page's that lists it.
+_PAGE_OF_PREFIX = {p: page for page, prefixes in reversed(_ui.PAGE_PREFIXES.items()) for p in prefixes}
 
 
 def _cached_image(fig, fmt: str, scale: float) -> bytes:

@@ -163,8 +163,8 @@ def open_world_view() -> None:
         st.session_state["credit_last_click"] = clicked
     if st.session_state.get("cr_state") not in cells:
         st.session_state["cr_state"] = cells[-1]
-    state = st.selectbox("State (or click a cell of the left map)" if plots.clickable_grid(mdp) else "State", cells, format_func=lambda s: names[s],
-                         key="cr_state",
+    label = "State (or click a cell of the left map)" if plots.clickable_grid(mdp) else "State"
+    state = st.selectbox(label, cells, format_func=lambda s: names[s], key="cr_state",
                          help="z(s): how much credit each state receives when a TD error occurs in s — "
                               "an estimate of the discounted, λ-weighted visits of its predecessors.")
     learned = summary.expected_trace(state) if summary.expected_traces is not None else None

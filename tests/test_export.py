@@ -641,3 +641,13 @@ def test_every_chart_the_pages_export_is_recomputed_or_refused():
         assert key in table or any(figure_matches(key, entry) for entry in table), key
     for entry in table:      # and the table names no chart that no page draws
         assert entry in found or any(re.fullmatch(re.escape(k).replace(r"\*", ".+"), entry) for k in found), entry
+
+
+def test_a_charts_page_is_the_page_of_its_keys_prefix():
+    from pages import _export, _ui
+
+    # the editor's link also carries the Maze page's keys: they stay the Maze page's
+    assert _ui.PAGE_PREFIXES["editor"] == ("edit", "maze")
+    assert _export.page_of("maze_random") == "maze" and _export.page_of("edit_values") == "editor"
+    for page, prefixes in _ui.PAGE_PREFIXES.items():
+        assert _export.page_of(f"{prefixes[0]}_x") == page, page
