@@ -15,7 +15,7 @@ import streamlit as st
 
 from pages import _cache, _ui
 from rlcore import FiniteMDP, InputError
-from rlcore.control import HORIZON, GRPIConfig, expected_steps
+from rlcore.control import HORIZON, GRPIConfig
 from rlcore.control import learned, steps_sweep
 from rlcore.control.features import resolve_construction
 from rlcore.control.learned import Learned, run_grpi
@@ -155,8 +155,7 @@ def sweep_point(choice: _ui.EnvChoice, config: GRPIConfig, seed: int) -> float:
 
 @_cache.bounded(1 * _cache.MB)
 def optimal_steps(choice: _ui.EnvChoice) -> float:
-    mdp = _ui.load(choice)[0]
-    return float(expected_steps(mdp, optimal_policy(choice))[~mdp.terminal].mean())
+    return steps_sweep.avg_steps(_ui.load(choice)[0], optimal_policy(choice))
 
 
 # ---- §5.4: several tasks, one representation ----------------------------------------

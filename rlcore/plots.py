@@ -330,6 +330,12 @@ def clickable_grid(mdp: FiniteMDP) -> bool:
     return int(np.sum(mdp.coords[:, 0] >= 0)) < CLICKABLE_CELLS
 
 
+def _walls_trace(wall: np.ndarray, **hover) -> go.Heatmap:
+    """Wall grey on the cells of the boolean grid ``wall``, nothing elsewhere; ``hover`` as the panel needs."""
+    return go.Heatmap(z=np.where(wall, 1.0, np.nan), colorscale=[[0, WALL_COLOUR], [1, WALL_COLOUR]],
+                      showscale=False, name="walls", **hover)
+
+
 def grid_traces(mdp: FiniteMDP, per_state: np.ndarray, *, kinds: np.ndarray | None = None,
                 policy: np.ndarray | None = None, colourscale: str | None = None,
                 zmid: float | None = None, showscale: bool = True, zrange=None,
@@ -353,9 +359,7 @@ def grid_traces(mdp: FiniteMDP, per_state: np.ndarray, *, kinds: np.ndarray | No
     # one string per cell: plotly deep-copies object arrays element by element, which on
     # the three-room's 5,000 cells cost seconds per figure.  A cell's label is its (row, col).
     states = grid_of(mdp, np.arange(mdp.n_states, dtype=float))
-    walls = np.where(np.isnan(grid_of(mdp, raw)), 1.0, np.nan)
-    traces = [go.Heatmap(z=walls, colorscale=[[0, WALL_COLOUR], [1, WALL_COLOUR]], showscale=False,
-                         hoverinfo="skip", name="walls")]
+    traces = [_walls_trace(np.isnan(grid_of(mdp, raw)), hoverinfo="skip")]
     bar = _colourbar(mapping, colourbar_below, colorbar_x) | (colourbar or {})
     traces.append(go.Heatmap(z=grid_of(mdp, mapping["z"]), colorscale=colourscale, zmin=mapping["zmin"],
                              zmax=mapping["zmax"], showscale=showscale, colorbar=bar, customdata=states,
@@ -715,12 +719,11 @@ def _animated_panel(mdp: FiniteMDP, levels: np.ndarray, zrange, kinds: np.ndarra
     states = np.full(mdp.grid_shape, -1, dtype=np.int16)
     on_grid = np.flatnonzero(mdp.coords[:, 0] >= 0)
     states[mdp.coords[on_grid, 0], mdp.coords[on_grid, 1]] = on_grid
-    walls = np.isnan(grid_of(mdp, np.zeros(mdp.n_states)))
     return [go.Heatmap(z=levels, colorscale=COLOURSCALE, zmin=0, zmax=COLOUR_LEVELS - 1, showscale=showscale,
                        colorbar=bar, customdata=states, name="value",
                        hovertemplate="state %{customdata}<br>row %{y}, col %{x}<extra></extra>"),
-            go.Heatmap(z=np.where(walls, 1.0, np.nan), colorscale=[[0, WALL_COLOUR], [1, WALL_COLOUR]],
-                       showscale=False, hovertemplate="wall<extra></extra>", hoverongaps=False, name="walls"),
+            _walls_trace(np.isnan(grid_of(mdp, np.zeros(mdp.n_states))), hovertemplate="wall<extra></extra>",
+                         hoverongaps=False),
             *_cell_marks(mdp, kinds)]
 
 

@@ -39,12 +39,17 @@ def exact_avg_steps(mdp: FiniteMDP, config: GRPIConfig, seed: int) -> float:
     ``default_rng(seed)`` (:func:`rlcore.control.learned.learn_policy`), or NaN when this run cannot
     be learned (d above the states the samples visited, no sample reached the goal)."""
     try:
-        policy = learn_policy(mdp, config, np.random.default_rng(seed)).policy
-        return float(expected_steps(mdp, policy)[~mdp.terminal].mean())
+        return avg_steps(mdp, learn_policy(mdp, config, np.random.default_rng(seed)).policy)
     except InputError:
         return float("nan")
 
 
+def avg_steps(mdp: FiniteMDP, policy: np.ndarray) -> float:
+    """``policy``'s (one action per state) exact expected steps to the goal, averaged over the
+    non-goal start cells (§4.3.1 step 4, :func:`rlcore.control.expected_steps`)."""
+    return float(expected_steps(mdp, policy)[~mdp.terminal].mean())
+
+
 def optimal_avg_steps(mdp: FiniteMDP) -> float:
     """The optimal policy's exact average steps to the goal (Fig 4.8's dashed line)."""
-    return float(expected_steps(mdp, optimal_actions(mdp))[~mdp.terminal].mean())
+    return avg_steps(mdp, optimal_actions(mdp))
