@@ -17,6 +17,7 @@ in ``curves-fig6.8.json``).  Needs the deep stack (requirements-deep.txt).
 from __future__ import annotations
 
 import json
+import os
 from pathlib import Path
 
 import numpy as np
@@ -30,12 +31,14 @@ DATA_DIR = Path(__file__).resolve().parents[2] / "assets" / "deep"
 FIG6_7_GAMES = ("breakout", "space_invaders")
 FIG6_8_GAMES = ("breakout", "seaquest", "asterix", "freeway")
 COLORS = {"Q(0.95)": "#1f77b4", "QET(0.95)": "#ff7f0e"}
-# quick: a few minutes on two cores; full: what the stored curves were made with, the
-# most this shared 2-core machine affords in about 15 minutes (REPRODUCTION-deep.md)
+# quick: a few minutes on two cores; full: what the stored curves were made with
+# (REPRODUCTION.md, deep): fig6.7's in about 15 minutes, fig6.8's in about an hour and a
+# half of CPU (four games, QET's Theta growing with |A|^2), resumable from checkpoints
 SETTINGS = {
     True: {"frames": 4_000, "seeds": 2, "lrs": (1e-3,), "bin": 500, "window": 2},
     False: {"frames": 6_000, "seeds": 2, "lrs": (3e-4, 1e-3), "bin": 500, "window": 3},
 }
+FIG6_8_FULL = {"frames": 50_000, "seeds": 5, "lrs": (3e-4, 1e-3), "bin": 1_000, "window": 5}
 STORED = "curves.json"      # fig6.7's full run, which the page shows (with fig6.8's selection rule)
 STORED_FIG6_8 = "curves-fig6.8.json"
 
@@ -47,8 +50,18 @@ def _paired(a: np.ndarray, b: np.ndarray) -> dict:
     return {"diff": float(d.mean()) if d.size else float("nan"), "stderr": se, "n": int(d.size)}
 
 
-def run_curves(games, lrs, seeds, frames: int, bin_frames: int, window: int, progress=None) -> dict:
-    """Both algorithms on every game: per game, algo and lr the mean curve, its s.e. and paired verdicts."""
+def checkpoint_dir(study_id: str) -> Path:
+    """Where a full run keeps its checkpoints (one per game and algorithm), outside the repository."""
+    cache = Path(os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache")
+    return cache / "rlcore" / "deep" / study_id
+
+
+def run_curves(games, lrs, seeds, frames: int, bin_frames: int, window: int, progress=None,
+               checkpoints: Path | None = None) -> dict:
+    """Both algorithms on every game: per game, algo and lr the mean curve, its s.e. and paired verdicts.
+
+    With ``checkpoints`` (a folder) every game and algorithm saves its state there as it goes,
+    and a run stopped part way resumes where it stopped (rlcore.deep.runner.train)."""
     require_jax()
     from ..deep.runner import train
 
@@ -58,7 +71,11 @@ def run_curves(games, lrs, seeds, frames: int, bin_frames: int, window: int, pro
     for i, (game, algo) in enumerate(jobs):
         cfg = algo_config(algo, game)
         step = None if progress is None else (lambda done, total, i=i: progress((i + done / total) / len(jobs)))
-        curves = train(cfg, lrs, seeds, frames, bin_frames=bin_frames, progress=step)
+        checkpoint = None
+        if checkpoints is not None:
+            checkpoints.mkdir(parents=True, exist_ok=True)
+            checkpoint = checkpoints / f"{game}-{algo}.pkl"
+        curves = train(cfg, lrs, seeds, frames, bin_frames=bin_frames, progress=step, checkpoint=checkpoint)
         per_seed = curves.mean_return(window)                     # S x K x points
         entry = out["games"].setdefault(game, {"frames": curves.frames(window).tolist(), "algos": {}})
         with np.errstate(invalid="ignore"):
@@ -79,9 +96,11 @@ def run_curves(games, lrs, seeds, frames: int, bin_frames: int, window: int, pro
     return out
 
 
-def _run(quick: bool, seed: int, games=FIG6_7_GAMES, stored: str = STORED, progress=None) -> dict:
-    s = SETTINGS[quick]
-    data = run_curves(games, s["lrs"], range(seed, seed + s["seeds"]), s["frames"], s["bin"], s["window"], progress)
+def _run(quick: bool, seed: int, games=FIG6_7_GAMES, stored: str = STORED, progress=None, full=None,
+         study_id: str = "fig6.7") -> dict:
+    s = SETTINGS[True] if quick else full or SETTINGS[False]
+    data = run_curves(games, s["lrs"], range(seed, seed + s["seeds"]), s["frames"], s["bin"], s["window"], progress,
+                      checkpoints=None if quick else checkpoint_dir(f"{study_id}-seed{seed}"))
     data["quick"] = quick
     if not quick:
         DATA_DIR.mkdir(parents=True, exist_ok=True)
@@ -156,5 +175,6 @@ register_study(Study(
 register_study(Study(
     "fig6.8", "Deep Q(lambda) vs QET(lambda) on MinAtar at the best step size per game",
     "At the step size with the best final QET(lambda) score, QET(lambda) learns faster or more stably (Fig 6.8).",
-    lambda quick=False, seed=0: _run(quick, seed, FIG6_8_GAMES, STORED_FIG6_8), lambda d: curves_figure(d, best_only=True),
+    lambda quick=False, seed=0: _run(quick, seed, FIG6_8_GAMES, STORED_FIG6_8, full=FIG6_8_FULL, study_id="fig6.8"),
+    lambda d: curves_figure(d, best_only=True),
     summary))
