@@ -85,3 +85,15 @@ def test_paired_verdict_by_hand():
     from rlcore.studies.ch6_deep import _paired
     v = _paired(np.array([1.0, 2.0, 3.0]), np.array([2.0, 4.0, 3.0]))
     assert v["diff"] == pytest.approx(1.0) and v["stderr"] == pytest.approx(np.std([1, 2, 0], ddof=1) / np.sqrt(3))
+
+
+def test_study_run_resumes_from_its_checkpoints(tmp_path, monkeypatch):
+    from rlcore.studies.ch6_deep import run_curves
+    args = (["breakout"], [1e-3], [0, 1], 300, 100, 1)
+    fresh = run_curves(*args)
+    saved = run_curves(*args, checkpoints=tmp_path / "fig")
+    assert sorted(p.name for p in (tmp_path / "fig").iterdir()) == ["breakout-q.pkl", "breakout-qet.pkl"]
+    assert saved == fresh
+    # a finished checkpoint is the whole run: nothing is trained again
+    monkeypatch.setattr(runner, "run_chunk", lambda *a, **k: pytest.fail("trained again"))
+    assert run_curves(*args, checkpoints=tmp_path / "fig") == fresh
