@@ -739,8 +739,9 @@ def animated_state_maps(mdp: FiniteMDP, values: np.ndarray, titles: list[str], f
     when they are all ``v``), drawn in :data:`COLOUR_LEVELS` steps (:func:`colour_levels`,
     one byte per cell and frame).  The controls run in the browser, without a server round trip:
     play (``duration_ms`` per frame), pause, reset, one frame back / forward, and the slider.
-    Plotly has no relative "next frame", so each frame's layout carries the buttons whose
-    targets are its neighbours: showing frame ``f`` (by any control) re-aims them.  The figure
+    Plotly has no relative "next frame", so each frame's layout carries the three buttons whose
+    targets depend on it (step back, play, step forward; reset and pause sit in a menu of their
+    own that frames leave alone): showing frame ``f`` (by any control) re-aims them.  The figure
     opens on frame ``start``; reset goes to frame 0.  Each frame's layout also carries its
     label as the figure's title ("frame f of n: ..."), so the label is right whichever control
     showed it.  The slider has at most :data:`SLIDER_STEPS` positions, evenly spaced (plus the
@@ -783,27 +784,34 @@ def animated_state_maps(mdp: FiniteMDP, values: np.ndarray, titles: list[str], f
     path_idx = [p * per_panel + per_panel - 1 for p in range(n_panels)]
 
     def show(f):
-        return [[str(f)], dict(mode="immediate", frame=dict(duration=0, redraw=True), transition=dict(duration=0))]
+        # plotly.js's defaults fill in the rest (redraw: true); a frame repeats these args in full
+        return [[str(f)], dict(mode="immediate", frame=dict(duration=0), transition=dict(duration=0))]
 
     def play_from(f, opening):
         # "fromcurrent" needs a frame shown by an animation; the opening frame is not, so
         # the opening layout lists the frames after it (every frame's layout plays on).
         return [str(g) for g in range(f + 1, n_frames)] if opening and start > 0 else None
 
-    def controls(f, opening=False):
-        button = dict(type="buttons", direction="left", x=0.0, y=-0.02, xanchor="left", yanchor="top",
-                      pad=dict(t=0, r=4), showactive=False)
-        return [dict(button, buttons=[
-            dict(label="|◀ reset", method="animate", args=show(0)),
+    def moving_buttons(f, opening=False):
+        # the buttons whose targets depend on the frame shown
+        return [
             dict(label="◀ step", method="animate", args=show(max(f - 1, 0))),
             dict(label="▶ play", method="animate",
-                 args=[play_from(f, opening), dict(frame=dict(duration=duration_ms, redraw=True),
-                                                   transition=dict(duration=0), fromcurrent=True, mode="immediate")]),
-            dict(label="❚❚ pause", method="animate",
-                 args=[[None], dict(mode="immediate", frame=dict(duration=0, redraw=False),
-                                    transition=dict(duration=0))]),
+                 args=[play_from(f, opening), dict(frame=dict(duration=duration_ms), transition=dict(duration=0),
+                                                   fromcurrent=True, mode="immediate")]),
             dict(label="step ▶", method="animate", args=show(min(f + 1, n_frames - 1))),
-        ])]
+        ]
+
+    # Two menus side by side: reset and pause never change; a frame's layout re-aims the other.
+    # The second sits STILL_MENU_PX to the right of the first (plotly places menus in paper
+    # units, padding in pixels; the first menu's two buttons are narrower than that).
+    menu = dict(type="buttons", direction="left", x=0.0, y=-0.02, xanchor="left", yanchor="top", showactive=False)
+    still = dict(menu, pad=dict(t=0, r=4), buttons=[
+        dict(label="|◀ reset", method="animate", args=show(0)),
+        dict(label="❚❚ pause", method="animate",
+             args=[[None], dict(mode="immediate", frame=dict(duration=0, redraw=False), transition=dict(duration=0))]),
+    ])
+    moving = dict(menu, pad=dict(t=0, r=4, l=STILL_MENU_PX))
 
     star = set(np.asarray(marked if marked is not None else [], dtype=int).tolist())
 
@@ -818,18 +826,20 @@ def animated_state_maps(mdp: FiniteMDP, values: np.ndarray, titles: list[str], f
     for f in range(n_frames):
         z = grids(f)
         x, y = path_xy(f)
-        data = [dict(type="heatmap", z=typed_array(z[p])) for p in range(n_panels)]
-        xy = dict(x=typed_array(x), y=typed_array(y))
-        data += [dict(type="scatter", **xy) for _ in range(n_panels)]
-        # A frame's title is merged into the figure's (its place and font stay): the text suffices.
+        # A frame's data and layout are merged into the figure's (a trace keeps its type, the title its
+        # place and font); plotly.js merges layout arrays such as updatemenus item by item ({} keeps
+        # one as it is) but replaces a menu's buttons as a whole.
+        data = [dict(z=typed_array(z[p])) for p in range(n_panels)]
+        data += [dict(x=typed_array(x), y=typed_array(y)) for _ in range(n_panels)]
         frames.append(dict(data=data, traces=value_idx + path_idx, name=str(f),
-                           layout=dict(updatemenus=controls(f), title=dict(text=title_text(f)))))
+                           layout=dict(updatemenus=[{}, dict(buttons=moving_buttons(f))],
+                                       title=dict(text=title_text(f)))))
     at = slider_frames(n_frames, start)
     steps = [dict(method="animate", label=frame_labels[f], args=show(f)) for f in at]
     fig.update_layout(
         height=height, margin=dict(l=10, r=10, t=70, b=110), plot_bgcolor="white",
         title=dict(text=title_text(start), x=0.0, xanchor="left", y=0.98, yanchor="top", yref="container",
-                   font=dict(size=14, color="#262730")), updatemenus=controls(start, opening=True),
+                   font=dict(size=14, color="#262730")), updatemenus=[still, dict(moving, buttons=moving_buttons(start, opening=True))],
         sliders=[dict(active=at.index(start), steps=steps, x=0.0, y=-0.12, len=1.0, xanchor="left",
                       yanchor="top", currentvalue=dict(visible=False), pad=dict(t=10, b=0), ticklen=0,
                       minorticklen=0, tickcolor="rgba(0,0,0,0)", font=dict(color="rgba(0,0,0,0)"))],
@@ -840,6 +850,8 @@ def animated_state_maps(mdp: FiniteMDP, values: np.ndarray, titles: list[str], f
 
 #: Most positions on an animation's slider (:func:`animated_state_maps`).
 SLIDER_STEPS = 50
+#: Where an animation's second menu of buttons starts, in pixels right of the first's left end.
+STILL_MENU_PX = 150
 
 
 def slider_frames(n_frames: int, start: int = 0, most: int = SLIDER_STEPS) -> list[int]:

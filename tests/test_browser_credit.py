@@ -1,6 +1,6 @@
 """The credit animation in headless Chromium: on a drawn 12x12 maze, played from before the first
 reward, it shows non-zero values (more than one colour); the step buttons move one frame and reset goes to the first; at
-1280x720 the buttons cover neither the frame label nor the slider."""
+1280x720 the buttons cover neither the frame label, the slider nor each other."""
 
 from playwright.sync_api import sync_playwright
 
@@ -64,5 +64,7 @@ def test_playing_the_credit_animation_on_a_drawn_maze_shows_non_zero_values(serv
         boxes = [b.bounding_box() for b in buttons.all()]
         for other in (label, page.locator(".slider-rail-rect").first, page.locator(".slider-grip-rect").first):
             assert not any(overlap(b, other.bounding_box()) for b in boxes)
+        # the two menus (reset, pause | step, play, step) are placed apart by hand (plots.STILL_MENU_PX)
+        assert len(boxes) == 5 and not any(overlap(a, b) for i, a in enumerate(boxes) for b in boxes[i + 1:])
         page.screenshot(path=str(tmp_path / "credit_maze.png"))
         browser.close()

@@ -417,8 +417,7 @@ def test_cli_recomputes_the_maze_pages_maps_as_the_page_draws_them(app_py_runs_f
 
 def _frames_of(spec: dict) -> np.ndarray:
     """The page's animation values ``[frame, panel, row, col]`` (NaN off the grid) from its JSON."""
-    return np.stack([np.stack([export._array(d["z"]) for d in f["data"] if d["type"] == "heatmap"])
-                     for f in spec["frames"]])
+    return np.stack([np.stack([export._array(d["z"]) for d in f["data"] if "z" in d]) for f in spec["frames"]])
 
 
 @pytest.mark.parametrize("link", [

@@ -264,12 +264,13 @@ def test_the_animation_sends_colour_levels_under_its_walls():
     spec = fig.to_dict()
     cells = np.flatnonzero(mdp.coords[:, 0] >= 0)
     r, c = mdp.coords[cells, 0], mdp.coords[cells, 1]
+    names = [t["name"] for t in spec["data"]]
     for f, frame in enumerate(spec["frames"]):
-        maps = [_array(d["z"]) for d in frame["data"] if d["type"] == "heatmap"]
+        # a frame's entries carry no type: each updates the trace it targets
+        maps = [_array(d["z"]) for d, i in zip(frame["data"], frame["traces"]) if names[i] == "value"]
         assert [m.dtype for m in maps] == [np.uint8] * 3
         for p, z in enumerate(maps):
             np.testing.assert_array_equal(z[r, c], plots.colour_levels(values[f, p, cells], zrange))
-    names = [t["name"] for t in spec["data"]]
     values_at = [i for i, n in enumerate(names) if n == "value"]
     walls_at = [i for i, n in enumerate(names) if n == "walls"]
     # each panel: its values, then its walls over them
