@@ -80,14 +80,21 @@ with _ui.link_guard():
     _ui.environment_sidebar()
     _ui.show_link_notice()
     with st.sidebar:
-        share = st.expander("Share this view", icon=":material/link:").empty()
-    with share.container():
-        _ui.share_links(page.url_path)
+        # Drawn only while open: the links are code blocks, and Streamlit's code block brings
+        # 1.5 MB of syntax highlighter that a fresh tab would otherwise load and run (~0.7 s here).
+        share = st.expander("Share this view", icon=":material/link:", key=_ui.SHARE_OPEN_KEY, on_change="rerun")
+        share_slot = share.empty()
+
+    def write_share_links():
+        if share.open:
+            with share_slot.container():
+                _ui.share_links(page.url_path)
+
+    write_share_links()
     try:
         with _ui.running_page():
             page.run()
     finally:
         _ui.check_link_values(page.url_path)
-    with share.container():
-        _ui.share_links(page.url_path)
+    write_share_links()
     _ui.write_link(page.url_path)

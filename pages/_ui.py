@@ -630,10 +630,22 @@ def write_link(url_path: str) -> None:
         st.query_params.from_dict(params)
 
 
+#: Whether the sidebar's "Share this view" expander is open (not part of a view's state).
+SHARE_OPEN_KEY = "_share_open"
+
+
+def page_url(browser_url: str, url_path: str) -> str:
+    """The address of page ``url_path`` from the browser's address of the current page
+    (``st.context.url``, which ends in the page's own path, e.g. ``http://host/maze``)."""
+    base = browser_url.split("?")[0].rstrip("/")
+    if url_path and base.endswith("/" + url_path):
+        base = base[: -len(url_path) - 1]
+    return f"{base}/{url_path}" if url_path else f"{base}/"
+
+
 def share_links(url_path: str) -> None:
     """The link to this view, to copy: as it is, and as a lecture view."""
-    base = (st.context.url or "").rstrip("/")
-    path = f"{base}/{url_path}" if url_path else f"{base}/"
+    path = page_url(st.context.url or "", url_path)
     st.caption("Link to this view (copy with the icon on the right):")
     st.code(f"{path}?{urlencode(link_params(url_path))}", language=None, wrap_lines=True)
     st.caption("Lecture view: the same figures, controls hidden, view locked:")

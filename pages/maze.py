@@ -37,6 +37,8 @@ if mdp.grid_shape is not None and kinds is not None:
                 "open squares: difficult access (a move in succeeds w.p. 0.2 instead of 0.9).")
 maze = _ui.load(choice)[1]
 if maze is not None:
-    with st.expander("Maze text"):
-        st.code(maze.text, language=None)
-        st.download_button("Download maze file", maze.text + "\n", file_name=f"{maze.name}.txt")
+    text = st.expander("Maze text", key="_maze_text_open", on_change="rerun")
+    if text.open:                      # a code block loads Streamlit's syntax highlighter: only when asked
+        with text:
+            st.code(maze.text, language=None)
+            st.download_button("Download maze file", maze.text + "\n", file_name=f"{maze.name}.txt")

@@ -146,6 +146,9 @@ def test_the_old_short_link_still_opens():
 
 def test_lecture_link_hides_the_controls_and_the_share_control_writes_both_links():
     at = opened({"env": "two-room"}, "pages/maze.py")
+    assert not at.get("code")                   # closed, the share expander draws no code block
+    at.session_state[_ui.SHARE_OPEN_KEY] = True
+    at.run()
     links = [c.value for c in at.get("code") if "?" in c.value]
     assert any("lecture=1" in link for link in links) and any("lecture" not in link for link in links)
     lecture = opened({"lecture": "1", "env": "two-room", "maze_arrows": "false"}, "pages/maze.py")
@@ -338,3 +341,15 @@ def test_an_uploaded_binary_file_named_txt_gets_a_clear_message():
     assert not at.exception
     assert any("unknown character" in e.value for e in at.error), [e.value for e in at.error]
     assert not at.get("plotly_chart")  # the page stops at the error, nothing computed
+
+
+@pytest.mark.parametrize("browser_url, url_path, expected", [
+    ("http://host:8501/maze", "maze", "http://host:8501/maze"),          # the page's own address
+    ("http://host:8501/", "", "http://host:8501/"),
+    ("http://host:8501", "", "http://host:8501/"),
+    ("http://host/app/credit", "credit", "http://host/app/credit"),     # served under a base path
+    ("http://host/app/", "maze", "http://host/app/maze"),                # the default page's address
+    ("http://host/maze?env=x", "maze", "http://host/maze"),
+])
+def test_share_link_address(browser_url, url_path, expected):
+    assert _ui.page_url(browser_url, url_path) == expected
