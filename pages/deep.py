@@ -7,7 +7,7 @@ from pages import _export, _tour_banner, _ui
 from rlcore import InputError
 from rlcore.deep.config import GAME_NAMES, INSTALL_HINT, require_jax
 from rlcore.deep.render import frame_rgb
-from rlcore.studies.ch6_deep import SETTINGS, curves_figure, load_stored, run_curves, summary
+from rlcore.studies.ch6_deep import SETTINGS, curves_figure, run_curves, stored_figures, summary
 
 _ui.require_app()
 _tour_banner.show("pages/deep.py")
@@ -53,18 +53,29 @@ if have_jax:
         col.image(frame_rgb(frame), caption=f"{game.replace('_', ' ')}: 10×10×{frame.shape[2]} frame", width="stretch")
         col.caption("Channels (colours in order): " + ", ".join(channels))
 
-st.subheader("Stored curves of the last full run")
-stored = load_stored()
-if stored is None:
+st.subheader("Stored curves of the last full runs")
+
+
+def _about(data: dict) -> str:
+    return (f"{data['frames_per_run']:,} frames per run, seeds {data['seeds']}, step sizes "
+            f"{', '.join(f'{x:g}' for x in data['lrs'])}; mean ± standard error over seeds, return per episode "
+            f"in windows of {data['bin_frames'] * data['window']:,} frames. Paired by seed: {summary(data)}")
+
+
+stored = stored_figures()
+if not stored:
     st.warning("No stored run: `python -m rlcore reproduce fig6.7` writes assets/deep/curves.json.")
-else:
-    st.caption(f"{stored['frames_per_run']:,} frames per run, seeds {stored['seeds']}, step sizes "
-               f"{', '.join(f'{x:g}' for x in stored['lrs'])}; mean ± standard error over seeds, "
-               f"return per episode in windows of {stored['bin_frames'] * stored['window']:,} frames.")
-    _export.chart(curves_figure(stored), key="deep_curves", page="deep", width="stretch")
-    st.markdown("**At the best step size per game (Fig 6.8's selection)**")
-    _export.chart(curves_figure(stored, best_only=True), key="deep_curves_best", page="deep", width="stretch")
-    st.caption("Paired by seed: " + summary(stored))
+if "deep_curves" in stored:
+    data, fig = stored["deep_curves"]
+    st.markdown(f"**Fig 6.7: {', '.join(g.replace('_', ' ') for g in data['games'])} at each step size**")
+    _export.chart(fig, key="deep_curves", page="deep", width="stretch")
+    st.caption(_about(data))
+if "deep_curves_best" in stored:
+    data, fig = stored["deep_curves_best"]
+    st.markdown(f"**Fig 6.8: {', '.join(g.replace('_', ' ') for g in data['games'])}, each at the step size with "
+                "the best final QET(λ) return**")
+    _export.chart(fig, key="deep_curves_best", page="deep", width="stretch")
+    st.caption(_about(data))
 
 st.subheader("Start a short run")
 if not have_jax:

@@ -16,9 +16,32 @@ def test_page_shows_frames_and_stored_curves():
     assert not at.exception and not at.error
     from rlcore.deep.config import GAME_NAMES
     assert len(at.get("image")) == len(GAME_NAMES)       # one frame per game
-    from rlcore.studies.ch6_deep import load_stored
-    if load_stored() is not None:
-        assert len(at.get("plotly_chart")) == 2
+    from rlcore.studies.ch6_deep import stored_figures
+    assert len(at.get("plotly_chart")) == len(stored_figures())
+
+
+def test_best_step_size_curves_come_from_fig6_8s_run_when_it_is_stored(tmp_path, monkeypatch):
+    import json
+
+    from rlcore.studies import ch6_deep
+
+    def run(games):
+        entry = {"frames": [500], "best_lr": 1e-3, "verdict": [],
+                 "algos": {k: {"mean": [[1.0]], "stderr": [[0.1]]} for k in ch6_deep.COLORS}}
+        return {"frames_per_run": 500, "seeds": [0], "lrs": [1e-3], "bin_frames": 500, "window": 1,
+                "games": {g: entry for g in games}}
+
+    monkeypatch.setattr(ch6_deep, "DATA_DIR", tmp_path)
+    assert ch6_deep.stored_figures() == {}
+    (tmp_path / ch6_deep.STORED).write_text(json.dumps(run(["breakout", "space_invaders"])))
+    stored = ch6_deep.stored_figures()
+    assert set(stored) == {"deep_curves", "deep_curves_best"}
+    assert list(stored["deep_curves_best"][0]["games"]) == ["breakout", "space_invaders"]
+    (tmp_path / ch6_deep.STORED_FIG6_8).write_text(json.dumps(run(["breakout", "seaquest", "asterix", "freeway"])))
+    stored = ch6_deep.stored_figures()
+    assert list(stored["deep_curves"][0]["games"]) == ["breakout", "space_invaders"]
+    best = stored["deep_curves_best"][1]
+    assert [a.text.split(",")[0] for a in best.layout.annotations] == ["breakout", "seaquest", "asterix", "freeway"]
 
 
 @pytest.mark.slow

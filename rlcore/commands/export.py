@@ -509,14 +509,14 @@ def _study(settings: dict):
 
 
 def deep_figures() -> dict:
-    """The Deep traces page's stored curves (:func:`rlcore.studies.ch6_deep.load_stored`): every
+    """The Deep traces page's stored curves (:func:`rlcore.studies.ch6_deep.stored_figures`): every
     game and step size (``deep_curves``) and each game at its best step size (``deep_curves_best``)."""
-    from ..studies.ch6_deep import curves_figure, load_stored
+    from ..studies.ch6_deep import stored_figures
 
-    stored = load_stored()
-    if stored is None:
+    stored = stored_figures()
+    if not stored:
         raise InputError("No stored deep run: python -m rlcore reproduce fig6.7 writes assets/deep/curves.json.")
-    return {"deep_curves": curves_figure(stored), "deep_curves_best": curves_figure(stored, best_only=True)}
+    return {key: fig for key, (_, fig) in stored.items()}
 
 
 def view_figure(view, figure: str | None = None):

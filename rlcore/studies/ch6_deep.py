@@ -118,10 +118,24 @@ def _rounded(obj):
     return obj
 
 
-def load_stored() -> dict | None:
-    """The data of the last full run, or None if none is stored."""
-    path = DATA_DIR / STORED
+def load_stored(name: str = STORED) -> dict | None:
+    """The data of the last full run (fig6.7's, or ``STORED_FIG6_8``), or None if none is stored."""
+    path = DATA_DIR / name
     return json.loads(path.read_text()) if path.exists() else None
+
+
+def stored_figures() -> dict:
+    """The stored runs as the Deep traces page and ``rlcore export`` show them:
+    ``{"deep_curves": (fig6.7's data, every game and step size), "deep_curves_best": (the data,
+    each game at its best step size)}``; the best-step-size curves come from fig6.8's full run
+    (four games) when it is stored, else from fig6.7's.  Missing runs are left out."""
+    fig6_7, fig6_8 = load_stored(), load_stored(STORED_FIG6_8)
+    out = {}
+    if fig6_7 is not None:
+        out["deep_curves"] = (fig6_7, curves_figure(fig6_7))
+    if (fig6_8 or fig6_7) is not None:
+        out["deep_curves_best"] = (fig6_8 or fig6_7, curves_figure(fig6_8 or fig6_7, best_only=True))
+    return out
 
 
 def _band(fig, x, mean, err, name, color, row, col, show):
