@@ -115,19 +115,13 @@ def open_world_view() -> None:
                                        f"when the window has at most {animation.MAX_FRAMES} of them.")
     with v3:
         fps = st.select_slider("speed (frames/s)", CREDIT_SPEEDS, value=8, key="cr_speed")
-    if steps_view and (lo, hi) == tuple(opening_window) and stride == "auto":
-        frames = opening                                           # learned with the summary
-    elif steps_view:
-        try:
-            frames = _ui.credit_frames(choice, n_episodes, seed, lam, eta, alpha, beta,
-                                       window=(lo - 1, hi - 1),
-                                       stride=None if stride == "auto" else int(stride))
-        except InputError as err:
-            _ui.show_error(err)
-    if steps_view:
-        paths = [frames.trajectory(f) for f in range(len(frames.episode))]
-    else:
-        frames, paths = summary, None
+    try:
+        frames = animation.shown_frames(
+            (summary, opening, opening_window), steps_view, (lo, hi), None if stride == "auto" else int(stride),
+            lambda w, st: _ui.credit_frames(choice, n_episodes, seed, lam, eta, alpha, beta, window=w, stride=st))
+    except InputError as err:
+        _ui.show_error(err)
+    paths = [frames.trajectory(f) for f in range(len(frames.episode))] if steps_view else None
     labels = export.animation_labels(frames)             # what `rlcore export` labels them
     if frames.stride > 1:
         st.caption(f"One frame every {frames.stride} {'steps' if steps_view else 'episodes'} "

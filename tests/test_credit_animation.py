@@ -216,3 +216,16 @@ def test_fig62_open_world_maps_have_one_frame_per_episode():
     frames = ow["frames"]
     np.testing.assert_array_equal(frames.episode, np.arange(40))
     np.testing.assert_allclose(frames.values[-1], frames.final_values.reshape(3, -1))
+
+
+def test_shown_frames_learns_again_only_another_window_or_stride():
+    from rlcore.credit import shown_frames
+    views = ("episodes", "steps", (2, 4))
+    asked = []
+    learn = lambda w, st: asked.append((w, st)) or "relearned"
+    assert shown_frames(views, False, (1, 9), 3, learn) == "episodes"
+    assert shown_frames(views, True, (2, 4), None, learn) == "steps"
+    assert not asked
+    assert shown_frames(views, True, (2, 5), None, learn) == "relearned"
+    assert shown_frames(views, True, (2, 4), 2, learn) == "relearned"
+    assert asked == [((1, 4), None), ((1, 3), 2)]             # 0-based windows

@@ -270,13 +270,10 @@ def credit_animation(view):
     if not (isinstance(window, list) and len(window) == 2 and all(type(w) is int for w in window)
             and 1 <= window[0] <= window[1] <= n_episodes):
         raise InputError(f"cr_window must be two episodes [first, last] in 1..{n_episodes}, not {window!r:.40}.")
-    if not steps_view:
-        frames = credit["summary"]
-    elif tuple(window) == tuple(opening_window) and stride == "auto":
-        frames = credit["opening"]
-    else:
-        frames = animation.animation_frames(mdp, **run, view="steps", window=(window[0] - 1, window[1] - 1),
-                                            stride=None if stride == "auto" else stride)
+    frames = animation.shown_frames(
+        (credit["summary"], credit["opening"], opening_window), steps_view, tuple(window),
+        None if stride == "auto" else stride,
+        lambda w, st: animation.animation_frames(mdp, **run, view="steps", window=w, stride=st))
     return mdp, frames, animation_labels(frames), float(fps), animation_zrange(frames.values)
 
 

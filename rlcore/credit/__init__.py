@@ -11,7 +11,7 @@
 """
 
 from .animation import (Frames, animation_frames, animation_views, default_window, exact_expected_trace,
-                        multichain_cost, multichain_history)
+                        multichain_cost, multichain_history, shown_frames)
 from .control import ControlConfig, ControlResult, QLearner, run_control
 from .engine import PredictionResult, rmse, run_prediction
 from .features import SparseFeatures, multichain_features, sparse_from_dense, tabular_features
