@@ -3,7 +3,7 @@
 Targets (issue 7): GRPI with PVFs on four-room (d = 30, 100 x 100) well under 1 s; the
 page's first visit under 3 s and cached interactions under 1 s (four-room, PVF); no
 interaction over ~10 s without progress, which the page enforces with
-``pages._control_cache.estimate_seconds`` (it refuses runs estimated over 10 s), so the
+``rlcore.control.cost.grpi_seconds`` (it refuses runs estimated over 10 s), so the
 estimate must not be far below the measured time.
 
     /work/.venv/bin/python bench/bench_control_page.py [--browser] [--repeat 3]
@@ -30,7 +30,8 @@ from threadpoolctl import threadpool_limits  # noqa: E402
 
 import rlcore  # noqa: E402
 from _app_server import app_server, launch_chromium  # noqa: E402
-from pages._control_cache import estimate_seconds, run_grpi  # noqa: E402
+from pages._control_cache import run_grpi  # noqa: E402
+from rlcore.control.cost import grpi_seconds  # noqa: E402
 from rlcore.control import GRPIConfig, grpi, optimal_actions  # noqa: E402
 
 CASES = [("four-room", m, 30, 100, 100) for m in ("pvf", "random", "sr", "graphwave", "node2vec", "state2vec", "vgae")]
@@ -47,7 +48,7 @@ def estimates(repeat: int) -> None:
     for env, method, dim, n, t in CASES:
         mdp = rlcore.load_env(env)
         config = GRPIConfig.of(method, dim or mdp.n_states, num_walks=n, walk_length=t)
-        guess = estimate_seconds(mdp, config)
+        guess = grpi_seconds(mdp, config)
         best = optimal_actions(mdp)  # cached by the page
         times = []
         for seed in range(repeat):

@@ -18,6 +18,7 @@ from pages import _control_cache as cc
 from pages import _export, _tour_banner, _ui
 from rlcore import GRPIConfig, InputError, plots, plots_control
 from rlcore.control import HORIZON, as_policy_matrix, steps_sweep
+from rlcore.control.cost import grpi_seconds, solve_seconds
 from rlcore.control.multitask import (
     EXPLORATION_LENGTH, EXPLORATION_WALKS, FOUR_ROOM_TASKS, Task, neutral_layout, section54_config, task_maze,
 )
@@ -45,9 +46,9 @@ st.markdown(
     "with the optimal one, computed from the true model."
 )
 problem = cc.unusable(mdp)
-if problem is None and 2 * cc.solve_seconds(mdp) > cc.BUDGET_SECONDS:
+if problem is None and 2 * solve_seconds(mdp) > cc.BUDGET_SECONDS:
     problem = (f"{choice.label} has {mdp.n_states:,} states: the exact optimal policy this page compares against "
-               f"would take about {2 * cc.solve_seconds(mdp):.0f} s to compute here, over the page's "
+               f"would take about {2 * solve_seconds(mdp):.0f} s to compute here, over the page's "
                f"{cc.BUDGET_SECONDS:.0f} s limit. The Control page takes mazes up to about 1,600 cells; run larger "
                "ones from the command line (python -m rlcore grpi --maze ...).")
 if problem:
@@ -198,8 +199,8 @@ def multitask_tab(maze) -> None:
             frozen = tuple(Task(t["name"], tuple(t["goals"]), tuple(t["dangers"])) for t in tasks)
             config = section54_config(mt_name, mt_dim, mt_params, num_walks=task_walks, walk_length=task_length)
             explore = replace(config, num_walks=explore_walks, walk_length=explore_length)
-            cc.check_budget(cc.estimate_seconds(mdp, explore), "representation")
-            cc.check_budget(len(frozen) * cc.estimate_seconds(mdp, config, embedding=False), "set of tasks")
+            cc.check_budget(grpi_seconds(mdp, explore), "representation")
+            cc.check_budget(len(frozen) * grpi_seconds(mdp, config, embedding=False), "set of tasks")
             st.session_state["control_mt_learned"] = (layout, frozen, config, explore_walks, explore_length, mt_seed)
         except InputError as err:
             st.error(str(err))
@@ -269,7 +270,7 @@ with learn_tab:
     try:
         config = GRPIConfig.of(name, dim, params, graph=graph, num_walks=n_walks, walk_length=length,
                                on_goal=on_goal)
-        estimate = cc.estimate_seconds(mdp, config)
+        estimate = grpi_seconds(mdp, config)
         with c4:
             st.caption(f"{n_walks * length:,} samples · about {estimate:.1f} s")
         if learn_clicked:
@@ -385,7 +386,7 @@ with fig_tab:
                 raise InputError("Choose at least one representation and one dimension.")
             base = GRPIConfig(num_walks=fig_walks, walk_length=fig_length)
             configs = steps_sweep.sweep_runs(list(fig_methods), sorted(fig_dims), fig_runs, base, fig_seed)
-            each = [cc.estimate_seconds(mdp, c["config"]) for c in configs]
+            each = [grpi_seconds(mdp, c["config"]) for c in configs]
             cc.check_budget(max(each), "sweep's slowest run")
             if sum(each) > MAX_SWEEP_SECONDS:
                 raise InputError(f"This sweep would take about {sum(each):.0f} s in all (over the page's "

@@ -650,3 +650,27 @@ def test_a_charts_page_is_the_page_of_its_keys_prefix():
     assert _export.page_of("maze_random") == "maze" and _export.page_of("edit_values") == "editor"
     for page, prefixes in _ui.PAGE_PREFIXES.items():
         assert _export.page_of(f"{prefixes[0]}_x") == page, page
+
+
+def test_cli_and_page_refuse_the_same_sweep_by_the_same_estimate(app_py_runs_first, tmp_path, capsys):
+    import re
+
+    link = {"env": "four-room", "ctl_fig_methods": '["struc2vec"]', "ctl_fig_dims": "[5,10,20,30,40]",
+            "ctl_fig_runs": "20"}
+    at = AppTest.from_file(APP, default_timeout=240)
+    at.query_params.update(link)
+    at.run()
+    at.switch_page("pages/control.py")
+    at.run()
+    at.button(key="ctl_fig_run").click()
+    at.run()
+    page_says = " ".join(e.value for e in at.error)
+    path = tmp_path / "sweep.json"
+    path.write_text(_doc("control", "four-room", ctl_fig_methods=["struc2vec"], ctl_fig_dims=[5, 10, 20, 30, 40],
+                         ctl_fig_runs=20))
+    assert main(["export", "--settings", str(path), "--out", str(tmp_path / "x.csv"),
+                 "--figure", "control_sweep_chart"]) == 2
+    cli_says = capsys.readouterr().err
+    seconds = [re.search(r"This sweep would take about (\d+) s", said) for said in (page_says, cli_says)]
+    assert all(seconds), (page_says, cli_says)
+    assert seconds[0][1] == seconds[1][1]           # one cost model: rlcore.control.cost.grpi_seconds

@@ -33,7 +33,8 @@ import numpy as np
 from ..environments import PRESETS, load_env
 from ..errors import InputError
 from ..export import FORMATS, MAX_SETTINGS_BYTES, figure_csv, figure_image, image_size, read_settings
-from ..budgets import BUDGET_SECONDS, feature_seconds
+from ..budgets import BUDGET_SECONDS
+from ..control.cost import grpi_seconds
 from ..plots import MULTICHAIN_FIGURES
 from ..plots_control import GRPI_FIGURES
 from ..widgets import CREDIT_ENVS, CREDIT_SCHEDULES, CREDIT_SPEEDS, CREDIT_STRIDES, CREDIT_VIEWS
@@ -372,11 +373,9 @@ def grpi_config(mdp, settings: dict):
                            num_walks=_whole(settings, "ctl_walks", default.num_walks, 1, 10_000),
                            walk_length=_whole(settings, "ctl_length", default.walk_length, 1, 10_000),
                            on_goal=_setting(settings, "ctl_on_goal", "reset", str, ("reset", "stop")))
-    # N x T is bounded by GRPIConfig itself; the representation's own work is estimated here.
-    params = {**method.defaults(), **config.kwargs, "graph": config.graph, "sample_walks": config.num_walks,
-              "sample_steps": config.walk_length}
-    check_budget(f"Learning {name} features of d = {dim}", feature_seconds(name, mdp.n_states, dim, params), 0,
-                 f"reduce d or the ctl_{name}_... hyperparameters")
+    # N x T is bounded by GRPIConfig itself; the whole run is estimated as the page estimates it.
+    check_budget(f"GRPI with {name} features of d = {dim}", grpi_seconds(mdp, config), 0,
+                 f"reduce d, N x T or the ctl_{name}_... hyperparameters")
     return config, seed
 
 
@@ -427,8 +426,8 @@ def control_sweep_figure(view):
     """The Control page's Fig 4.8 sweep (its "Steps vs d" tab, ``ctl_fig_...`` with the page's
     defaults): every run of :func:`rlcore.control.steps_sweep.sweep_runs` through
     :func:`rlcore.run_sweep`, drawn by :func:`rlcore.plots_control.sweep_figure`.  Refused, as on
-    the page, when a run or the whole sweep is estimated over its budget (each run's
-    representation by :func:`rlcore.budgets.feature_seconds`, the sweep at most
+    the page, when a run or the whole sweep is estimated over its budget (each run by the
+    page's :func:`rlcore.control.cost.grpi_seconds`, the sweep at most
     :data:`~rlcore.control.steps_sweep.MAX_SWEEP_SECONDS`)."""
     from ..control import HORIZON, GRPIConfig
     from ..control.steps_sweep import FIG_DIMS, MAX_SWEEP_SECONDS, exact_avg_steps, optimal_avg_steps, sweep_runs
@@ -454,11 +453,9 @@ def control_sweep_figure(view):
                       walk_length=_whole(s, "ctl_fig_length", default.walk_length, 1, 10_000))
     seed = _whole(s, "ctl_fig_seed", 0, 0, 2**31 - 1)
     configs = sweep_runs(list(methods), sorted(dims), runs, base, seed)
-    each = [feature_seconds(c["config"].method, mdp.n_states, c["config"].dim,
-                            {**REGISTRY[c["config"].method].defaults(), "graph": base.graph,
-                             "sample_walks": base.num_walks, "sample_steps": base.walk_length}) for c in configs]
+    each = [grpi_seconds(mdp, c["config"]) for c in configs]
     if max(each) > BUDGET_SECONDS or sum(each) > MAX_SWEEP_SECONDS:
-        raise InputError(f"This sweep's representations would take about {sum(each):.0f} s (its slowest run "
+        raise InputError(f"This sweep would take about {sum(each):.0f} s (its slowest run "
                          f"{max(each):.0f} s), over the Control page's {MAX_SWEEP_SECONDS:.0f} s for a sweep and "
                          f"{BUDGET_SECONDS:.0f} s for a run: fewer runs, dimensions or representations.")
     results = run_sweep(exact_avg_steps, [dict(mdp=mdp, **c) for c in configs])
