@@ -5,7 +5,7 @@ import streamlit as st
 
 from pages import _export, _tour_banner, _ui
 from rlcore import InputError
-from rlcore.deep.config import GAME_NAMES, INSTALL_HINT, require_jax
+from rlcore.deep.config import GAME_NAMES, INSTALL_HINT, jax_installed
 from rlcore.deep.render import frame_rgb
 from rlcore.studies.ch6_deep import SETTINGS, curves_figure, run_curves, stored_figures, summary
 
@@ -22,36 +22,13 @@ st.markdown(
     "trick' (Alg. 4). Updates are ADAM-ified, λ = 0.95, β = 0.1. The thesis ran Atari for 100M frames on "
     "TPUs; here the games are their 10×10 MinAtar versions on two CPU cores, so runs are far shorter.")
 
-try:
-    require_jax()
-    have_jax = True
-except InputError:
-    have_jax = False
+have_jax = jax_installed()
+if not have_jax:
     st.info(f"Running the agents needs JAX, which is not installed here: `{INSTALL_HINT}`. "
             "The stored curves below need nothing extra.")
-
-if have_jax:
-    from rlcore.deep import minatar
-
-    @st.cache_data(show_spinner=False)
-    def _first_frames(game: str, n: int = 12, seed: int = 0):
-        import jax
-        g = minatar.GAMES[game]
-        key = jax.random.PRNGKey(seed)
-        state = minatar.env_reset(g, key)
-        rng = np.random.default_rng(seed)
-        step = jax.jit(minatar.env_step, static_argnums=0)     # a third of the CPU time of running it op by op
-        for _ in range(n):
-            key, k = jax.random.split(key)
-            state, frame, _, _ = step(g, k, state, int(rng.integers(g.n_actions)))
-        return np.asarray(frame), g.channels
-
-    st.subheader("What the agent sees")
-    cols = st.columns(len(GAME_NAMES))
-    for col, game in zip(cols, GAME_NAMES):
-        frame, channels = _first_frames(game)
-        col.image(frame_rgb(frame), caption=f"{game.replace('_', ' ')}: 10×10×{frame.shape[2]} frame", width="stretch")
-        col.caption("Channels (colours in order): " + ", ".join(channels))
+# Filled last: importing JAX and compiling the five games takes ~10 s on a first visit, and the
+# stored curves below need neither, so they are drawn first.
+agent_view = st.container()
 
 st.subheader("Stored curves of the last full runs")
 
@@ -103,3 +80,33 @@ else:
                 bar.empty()
                 _export.chart(curves_figure(data), key="deep_run", page="deep", width="stretch")
                 st.caption(summary(data))
+
+
+@st.cache_data(show_spinner=False)
+def _first_frames(game: str, n: int = 12, seed: int = 0):
+    """The frame after ``n`` random actions from the game's start, and its channels' names."""
+    import jax
+
+    from rlcore.deep import minatar
+
+    g = minatar.GAMES[game]
+    key = jax.random.PRNGKey(seed)
+    state = minatar.env_reset(g, key)
+    rng = np.random.default_rng(seed)
+    step = jax.jit(minatar.env_step, static_argnums=0)     # a third of the CPU time of running it op by op
+    for _ in range(n):
+        key, k = jax.random.split(key)
+        state, frame, _, _ = step(g, k, state, int(rng.integers(g.n_actions)))
+    return np.asarray(frame), g.channels
+
+
+if have_jax:
+    with agent_view:
+        st.subheader("What the agent sees")
+        cols = st.columns(len(GAME_NAMES))
+        with st.spinner("Drawing a frame of each game (the first visit compiles them, ~10 s)…"):
+            for col, game in zip(cols, GAME_NAMES):
+                frame, channels = _first_frames(game)
+                col.image(frame_rgb(frame), caption=f"{game.replace('_', ' ')}: 10×10×{frame.shape[2]} frame",
+                          width="stretch")
+                col.caption("Channels (colours in order): " + ", ".join(channels))

@@ -571,10 +571,8 @@ def test_cli_recomputes_the_control_pages_preview_and_fig48_sweep(app_py_runs_fi
 def test_cli_recomputes_the_deep_pages_stored_curves(app_py_runs_first, tmp_path, capsys, monkeypatch):
     import rlcore.deep.config
 
-    def no_jax():  # the page then skips its game frames (JAX compiles for ~20 s); the stored curves stay
-        raise rlcore.InputError("JAX left out in this test")
-
-    monkeypatch.setattr(rlcore.deep.config, "require_jax", no_jax)
+    # the page then skips its game frames (JAX compiles for ~20 s); the stored curves stay
+    monkeypatch.setattr(rlcore.deep.config, "jax_installed", lambda: False)
     figures, view, _ = _page_view({"env": "two-room-small"}, "deep")
     assert view.page == "deep"
     for key in ("deep_curves", "deep_curves_best"):

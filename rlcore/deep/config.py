@@ -16,6 +16,13 @@ TRANSFORMS = ("adam", "sgd")
 INSTALL_HINT = "pip install -r requirements-deep.txt"
 
 
+def jax_installed() -> bool:
+    """Whether JAX and optax can be imported, found without importing them (~3 s)."""
+    from importlib.util import find_spec
+
+    return find_spec("jax") is not None and find_spec("optax") is not None
+
+
 def require_jax() -> None:
     """Raise :class:`InputError` with the install command when the deep stack is missing."""
     try:

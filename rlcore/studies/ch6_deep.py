@@ -166,7 +166,8 @@ def curves_figure(data: dict, best_only: bool = False):
             _band(fig, entry["frames"], np.asarray(a["mean"], float)[k], np.asarray(a["stderr"], float)[k],
                   label, color, row, col, i == 0)
         fig.update_xaxes(title_text="frames", row=row, col=col)
-        fig.update_yaxes(title_text="return per episode", row=row, col=col)
+        if col == 1:          # beside the other panels' axes, a title would run into their curves
+            fig.update_yaxes(title_text="return per episode", row=row, col=col)
     fig.update_layout(height=320 * rows, margin=dict(t=40, b=40))
     return fig
 
