@@ -118,7 +118,8 @@ def open_world_view() -> None:
     try:
         frames = animation.shown_frames(
             (summary, opening, opening_window), steps_view, (lo, hi), None if stride == "auto" else int(stride),
-            lambda w, st: _ui.credit_frames(choice, n_episodes, seed, lam, eta, alpha, beta, window=w, stride=st))
+            lambda w, every: _ui.credit_frames(choice, n_episodes, seed, lam, eta, alpha, beta, window=w,
+                                              stride=every))
     except InputError as err:
         _ui.show_error(err)
     paths = [frames.trajectory(f) for f in range(len(frames.episode))] if steps_view else None

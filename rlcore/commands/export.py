@@ -274,7 +274,7 @@ def credit_animation(view):
     frames = animation.shown_frames(
         (credit["summary"], credit["opening"], opening_window), steps_view, tuple(window),
         None if stride == "auto" else stride,
-        lambda w, st: animation.animation_frames(mdp, **run, view="steps", window=w, stride=st))
+        lambda w, every: animation.animation_frames(mdp, **run, view="steps", window=w, stride=every))
     return mdp, frames, animation_labels(frames), float(fps), animation_zrange(frames.values)
 
 
