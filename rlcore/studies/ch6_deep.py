@@ -32,14 +32,14 @@ FIG6_7_GAMES = ("breakout", "space_invaders")
 FIG6_8_GAMES = ("breakout", "seaquest", "asterix", "freeway")
 COLORS = {"Q(0.95)": "#1f77b4", "QET(0.95)": "#ff7f0e"}
 # quick: a few minutes on two cores; full: what the stored curves were made with
-# (REPRODUCTION.md, deep): fig6.7's in about 15 minutes, fig6.8's in about an hour and a
-# half of CPU (four games, QET's Theta growing with |A|^2), resumable from checkpoints
+# (REPRODUCTION.md, deep): fig6.7's in about 15 minutes, fig6.8's in 41 minutes (54 of CPU:
+# four games, QET's Theta growing with |A|^2), resumable from checkpoints
 SETTINGS = {
     True: {"frames": 4_000, "seeds": 2, "lrs": (1e-3,), "bin": 500, "window": 2},
     False: {"frames": 6_000, "seeds": 2, "lrs": (3e-4, 1e-3), "bin": 500, "window": 3},
 }
 FIG6_8_FULL = {"frames": 50_000, "seeds": 5, "lrs": (3e-4, 1e-3), "bin": 1_000, "window": 5}
-STORED = "curves.json"      # fig6.7's full run, which the page shows (with fig6.8's selection rule)
+STORED = "curves.json"      # fig6.7's full run, which the page shows (and fig6.8's rule on it, without fig6.8's run)
 STORED_FIG6_8 = "curves-fig6.8.json"
 
 
