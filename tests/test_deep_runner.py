@@ -97,3 +97,14 @@ def test_study_run_resumes_from_its_checkpoints(tmp_path, monkeypatch):
     # a finished checkpoint is the whole run: nothing is trained again
     monkeypatch.setattr(runner, "run_chunk", lambda *a, **k: pytest.fail("trained again"))
     assert run_curves(*args, checkpoints=tmp_path / "fig") == fresh
+
+
+def test_heldout_seeds_rerun_each_game_at_its_chosen_step_size():
+    from rlcore.studies.ch6_deep import heldout_verdicts, run_curves, summary
+    data = run_curves(["breakout"], [1e-3], [0, 1], 300, 100, 1)         # the shapes the tests above compiled
+    held = heldout_verdicts(data, [2, 3])
+    chosen = data["games"]["breakout"]["best_lr"]
+    again = run_curves(["breakout"], [chosen], [2, 3], 300, 100, 1)["games"]["breakout"]["verdict"][0]
+    assert held["seeds"] == [2, 3] and held["games"]["breakout"]["lr"] == chosen
+    assert {k: held["games"]["breakout"][k] for k in ("auc", "final")} == {k: again[k] for k in ("auc", "final")}
+    assert "Held out, seeds 2-3" in summary({**data, "heldout": held})

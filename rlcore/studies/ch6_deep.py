@@ -5,9 +5,11 @@ mean return per episode over seeds with its standard error against frames.  fig6
 the learning curves at the step size with the highest final QET(lambda) score of each
 game (the thesis's selection rule for Fig 6.8) on Breakout and Seaquest (the MinAtar
 namesakes of the thesis's Fig 6.8 games; Boxing has none) and the remaining MinAtar
-games, Asterix and Freeway.  Every seed gives both algorithms the same initial
-network and game keys (paired).  The verdict compares the area under the curve (mean
-return over the whole run) and the final-window return, paired by seed.
+games, Asterix and Freeway; a full fig6.8 run also runs the next seeds at the chosen step
+sizes (:func:`heldout_verdicts`), since the rule favours QET on the seeds it chose on.
+Every seed gives both algorithms the same initial network and game keys (paired).  The
+verdict compares the area under the curve (mean return over the whole run) and the
+final-window return, paired by seed.
 
 A full fig6.7 run (``quick=False``) also stores its data, small, in
 ``assets/deep/curves.json``, which the app's Deep traces page shows (a full fig6.8 run
@@ -96,11 +98,30 @@ def run_curves(games, lrs, seeds, frames: int, bin_frames: int, window: int, pro
     return out
 
 
+def heldout_verdicts(data: dict, seeds, checkpoints: Path | None = None) -> dict:
+    """Fig 6.8's rule checked on other seeds: every game of ``data`` (:func:`run_curves`) at the
+    step size chosen on ``data``'s seeds (``best_lr``: QET's best final score), run again on
+    ``seeds`` with the same frames and windows, paired QET - Q.  The rule picks the step size
+    where QET's last window is highest, so on the seeds it was picked on it favours QET; on
+    others it cannot."""
+    games = {}
+    for game, entry in data["games"].items():
+        lr = entry["best_lr"]
+        run = run_curves([game], [lr], seeds, data["frames_per_run"], data["bin_frames"], data["window"],
+                         checkpoints=checkpoints)["games"][game]
+        games[game] = {**run["verdict"][0], "final_mean": {label: float(np.nanmean(np.asarray(a["final"], float)))
+                                                           for label, a in run["algos"].items()}}
+    return {"seeds": list(seeds), "games": games}
+
+
 def _run(quick: bool, seed: int, games=FIG6_7_GAMES, stored: str = STORED, progress=None, full=None,
-         study_id: str = "fig6.7") -> dict:
+         study_id: str = "fig6.7", heldout: bool = False) -> dict:
     s = SETTINGS[True] if quick else full or SETTINGS[False]
     data = run_curves(games, s["lrs"], range(seed, seed + s["seeds"]), s["frames"], s["bin"], s["window"], progress,
                       checkpoints=None if quick else checkpoint_dir(f"{study_id}-seed{seed}"))
+    if heldout and not quick:            # the next seeds, at the step sizes these chose
+        data["heldout"] = heldout_verdicts(data, range(seed + s["seeds"], seed + 2 * s["seeds"]),
+                                           checkpoint_dir(f"{study_id}-seed{seed}-heldout"))
     data["quick"] = quick
     if not quick:
         DATA_DIR.mkdir(parents=True, exist_ok=True)
@@ -172,14 +193,20 @@ def curves_figure(data: dict, best_only: bool = False):
     return fig
 
 
+def _verdict_text(game: str, v: dict) -> str:
+    a, f = v["auc"], v["final"]
+    return (f"{game} lr={v['lr']:g}: QET - Q mean return {a['diff']:+.2f} +- {a['stderr']:.2f}, "
+            f"final {f['diff']:+.2f} +- {f['stderr']:.2f} (n={a['n']})")
+
+
 def summary(data: dict) -> str:
-    parts = []
-    for game, entry in data["games"].items():
-        for v in entry["verdict"]:
-            a, f = v["auc"], v["final"]
-            parts.append(f"{game} lr={v['lr']:g}: QET - Q mean return {a['diff']:+.2f} +- {a['stderr']:.2f}, "
-                         f"final {f['diff']:+.2f} +- {f['stderr']:.2f} (n={a['n']})")
-    return "; ".join(parts)
+    parts = [_verdict_text(game, v) for game, entry in data["games"].items() for v in entry["verdict"]]
+    text = "; ".join(parts)
+    if "heldout" in data:
+        held = data["heldout"]
+        text += (f". Held out, seeds {held['seeds'][0]}-{held['seeds'][-1]} at the chosen step sizes: "
+                 + "; ".join(_verdict_text(game, v) for game, v in held["games"].items()))
+    return text
 
 
 register_study(Study(
@@ -190,6 +217,7 @@ register_study(Study(
 register_study(Study(
     "fig6.8", "Deep Q(lambda) vs QET(lambda) on MinAtar at the best step size per game",
     "At the step size with the best final QET(lambda) score, QET(lambda) learns faster or more stably (Fig 6.8).",
-    lambda quick=False, seed=0: _run(quick, seed, FIG6_8_GAMES, STORED_FIG6_8, full=FIG6_8_FULL, study_id="fig6.8"),
+    lambda quick=False, seed=0: _run(quick, seed, FIG6_8_GAMES, STORED_FIG6_8, full=FIG6_8_FULL, study_id="fig6.8",
+                                     heldout=True),
     lambda d: curves_figure(d, best_only=True),
     summary))
