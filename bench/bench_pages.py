@@ -1,6 +1,7 @@
 """Every page on every thesis grid preset and a drawn 12x12 maze, in Chromium, as a class uses
 the app: one tab per environment (opened on its link, on the About page, whose small map also
-loads plotly.js, 4.7 MB, which this 2-core machine parses in ~3 s, while the reader reads), then each page through the
+loads plotly.js, 4.7 MB, while the reader reads: fetched and compiled, ~1.5-2.5 s after the text on
+this 2-core machine), then each page through the
 sidebar: the time from the click to its figures drawn and the app idle, the first time (the
 server computes) and again after a visit elsewhere (the server's caches answer).  Issue 8's
 targets: under 3 s the first time, under 1 s cached.

@@ -220,15 +220,21 @@ def _arrow_offsets(deltas: np.ndarray, marked: np.ndarray, grow: float = 0.0) ->
     return f * dc - side * dr, f * dr + side * dc
 
 
+def _arrow_cells(mdp: FiniteMDP, policy: np.ndarray, kinds: np.ndarray | None):
+    """The cells that get an arrow (on the grid, not terminal), their greedy actions, and
+    whether each carries a mark (S, X, ~, G) its arrow must clear."""
+    cells = np.flatnonzero((mdp.coords[:, 0] >= 0) & ~mdp.terminal)
+    marked = np.isin(kinds[cells], list(MARK_STYLE)) if kinds is not None else np.zeros(cells.size, dtype=bool)
+    return cells, np.argmax(policy, axis=1)[cells], marked
+
+
 def arrow_polygons(mdp: FiniteMDP, policy: np.ndarray, kinds: np.ndarray | None = None,
                    grow: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
     """x, y of one closed arrow polygon per non-terminal cell along its greedy action, the
     polygons separated by NaN; ``grow`` (cells) widens and lengthens each, for a dark
     outline drawn beneath (:func:`arrow_image` draws them)."""
-    best = np.argmax(policy, axis=1)
-    cells = np.flatnonzero((mdp.coords[:, 0] >= 0) & ~mdp.terminal)
-    deltas = np.asarray(mdp.action_deltas, dtype=float)[best[cells]]             # (dr, dc)
-    marked = np.isin(kinds[cells], list(MARK_STYLE)) if kinds is not None else np.zeros(cells.size, dtype=bool)
+    cells, actions, marked = _arrow_cells(mdp, policy, kinds)
+    deltas = np.asarray(mdp.action_deltas, dtype=float)[actions]             # (dr, dc)
     dx, dy = _arrow_offsets(deltas, marked, grow)
     x = mdp.coords[cells, 1][:, None] + dx
     y = mdp.coords[cells, 0][:, None] + dy
@@ -264,10 +270,8 @@ def arrow_raster(mdp: FiniteMDP, policy: np.ndarray, kinds: np.ndarray | None = 
 
     h, w = mdp.grid_shape
     px = px or int(np.clip(1600 // max(h, w), 4, 32))
-    best = np.argmax(policy, axis=1)
-    cells = np.flatnonzero((mdp.coords[:, 0] >= 0) & ~mdp.terminal)
-    marked = np.isin(kinds[cells], list(MARK_STYLE)) if kinds is not None else np.zeros(cells.size, dtype=bool)
-    kind = best[cells] * 2 + marked                                          # which arrow each cell shows
+    cells, actions, marked = _arrow_cells(mdp, policy, kinds)
+    kind = actions * 2 + marked                                              # which arrow each cell shows
     deltas = np.asarray(mdp.action_deltas, dtype=float)
     big = 4 * px
     sprites = np.zeros((2 * len(deltas), px, px, 4), dtype=np.uint8)
