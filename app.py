@@ -7,7 +7,7 @@ the sidebar environment picker, run the page, then mirror the view in the URL.
 import streamlit as st
 
 from pages import _ui
-from rlcore import InputError, plots
+from rlcore import InputError, svg_map
 
 st.set_page_config(page_title="Data-efficient RL, explored", page_icon=":material/explore:", layout="wide")
 
@@ -40,8 +40,8 @@ def home():
         "*Share this view* in the sidebar gives a link to exactly what you see, also as a lecture view "
         "without controls."
     )
-    # The environment at a glance; drawing it also loads the charts' code (plotly.js, the
-    # slowest part of a first visit) while the reader is here, so the first page they open is quick.
+    # The environment at a glance, as a picture: a chart would wait for plotly.js (see
+    # _ui.load_chart_code), the slowest part of a fresh tab.
     choice = st.session_state.get("env_choice") or _ui.EnvChoice("four-room")
     try:
         mdp = _ui.load(choice)[0]
@@ -51,9 +51,8 @@ def home():
     v = _ui.values(choice, "random")      # a problem the solver refuses is shown as on every page
     left, _ = st.columns([3, 2])
     with left:
-        st.plotly_chart(plots.state_map(mdp, v, f"{choice.label}: the random policy's values", kinds=_ui.kinds(choice),
-                                        scale="log", height=320),
-                        key="home_map", config={"displayModeBar": False})
+        st.image(svg_map.state_map_svg(mdp, v, f"{choice.label}: the random policy's values", kinds=_ui.kinds(choice),
+                                       scale="log"))
         st.caption("Bright cells are close to the goal. *Maze & values* explains this map; the sidebar changes "
                    "the environment.")
 
@@ -97,4 +96,5 @@ with _ui.link_guard():
     finally:
         _ui.check_link_values(page.url_path)
     write_share_links()
+    _ui.load_chart_code()
     _ui.write_link(page.url_path)

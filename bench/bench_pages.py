@@ -1,7 +1,7 @@
 """Every page on every thesis grid preset and a drawn 12x12 maze, in Chromium, as a class uses
-the app: one tab per environment (opened on its link, on the About page, whose small map also
-loads plotly.js, 4.7 MB, while the reader reads: fetched and compiled, ~1.5-2.5 s after the text on
-this 2-core machine), then each page through the
+the app: one tab per environment (opened on its link, on the About page: its text, its map (a
+picture), and plotly.js, 4.7 MB, loaded after them while the reader reads (``_ui.load_chart_code``:
+fetched and compiled, ~1.1-1.4 s after the map on this 2-core machine)), then each page through the
 sidebar: the time from the click to its figures drawn and the app idle, the first time (the
 server computes) and again after a visit elsewhere (the server's caches answer).  Issue 8's
 targets: under 3 s the first time, under 1 s cached.
@@ -91,11 +91,14 @@ def main() -> None:
             page.goto(base + env_link(env), timeout=180_000)
             page.get_by_text(ABOUT_TITLE).wait_for(timeout=180_000)
             text = time.time() - start
-            about = idle(page, start, 1)          # its map drawn: plotly.js loaded meanwhile
+            page.wait_for_function("() => [...document.querySelectorAll('[data-testid=stImage] img')]"
+                                   ".some(i => i.complete && i.naturalWidth > 0)", timeout=180_000)
+            about = time.time() - start
+            charts = idle(page, start, 1)         # the hidden chart (_ui.load_chart_code): plotly.js ready
             time.sleep(READING_SECONDS)
             opened = open_page(page, "Maze & values", 2)
             print(f"{'(tab opened)':16s} {env:16s} {about:6.2f}s          (About's text {text:.2f} s, its map "
-                  f"{about:.2f} s with plotly.js; Maze & values {opened:.2f} s after a click "
+                  f"{about:.2f} s, plotly.js ready {charts:.2f} s; Maze & values {opened:.2f} s after a click "
                   f"{READING_SECONDS:g} s later)", flush=True)
             for name in args.pages:
                 title, figures = PAGES[name]
@@ -114,7 +117,7 @@ def main() -> None:
                                            polling=100)
                     first = idle(page, start, figures)   # the switch: this maze's first animation
                 page.locator("[data-testid='stSidebarNav'] a", has_text="About").first.click()
-                time.sleep(1.0)                   # a visit elsewhere (the About page, its small map)
+                time.sleep(1.0)                   # a visit elsewhere (the About page, its map picture)
                 cached = open_page(page, title, figures)
                 print(f"{name:16s} {env:16s} {first:6.2f}s {cached:6.2f}s  {problems(page)}", flush=True)
                 for kind, t in (("first", first), ("cached", cached)):

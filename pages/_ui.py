@@ -17,6 +17,7 @@ from dataclasses import dataclass, replace
 from urllib.parse import urlencode
 
 import numpy as np
+import plotly.graph_objects as go
 import streamlit as st
 from streamlit.runtime.pages_manager import PagesManager
 from threadpoolctl import threadpool_limits
@@ -671,6 +672,27 @@ def mono_style() -> None:
     """Mazes in text boxes line up only in a monospaced font."""
     st.html("<style>.stTextArea textarea {font-family: 'DejaVu Sans Mono', Menlo, Consolas, monospace;"
                 " line-height: 1.2;}</style>")
+
+
+#: The hidden chart's container (Streamlit gives a keyed container the class ``st-key-<key>``).
+CHART_CODE_KEY = "chart_code"
+
+
+def load_chart_code() -> None:
+    """On a session's first run, an empty chart out of sight, before the page's own elements.
+
+    Streamlit fetches its plotly bundle (4.7 MB; 1-2 s with compiling it on this 2-core
+    machine) only when a chart first arrives in a tab.  Sent ahead of the page, it loads
+    while the server computes and the reader reads, instead of after the page's first chart.
+    """
+    if st.session_state.get("_chart_code_sent"):
+        return
+    st.session_state["_chart_code_sent"] = True
+    st.html(f"<style>.st-key-{CHART_CODE_KEY} {{position: absolute; left: -10000px; width: 40px; height: 40px;"
+            " overflow: hidden;}</style>")
+    with st.container(key=CHART_CODE_KEY):
+        st.plotly_chart(go.Figure(layout=dict(width=40, height=40, margin=dict(l=0, r=0, t=0, b=0))),
+                        width="content", config={"staticPlot": True})
 
 
 def show_link_notice() -> None:

@@ -34,7 +34,7 @@ import numpy as np
 import plotly.graph_objects as go
 
 from .errors import InputError
-from .plots import COLOUR_LEVELS, colour_levels
+from .plots import COLOUR_LEVELS, colour_levels, colour_table
 
 #: Presentation size of an exported figure (pixels, 16:9) and the largest accepted.
 PRESENTATION = (1600, 900)
@@ -263,20 +263,10 @@ N_LEVELS = COLOUR_LEVELS
 WHITE, WALL, TEXT = N_LEVELS, N_LEVELS + 1, N_LEVELS + 2
 
 
-def _viridis_lut(n: int = N_LEVELS) -> np.ndarray:
-    """Plotly's Viridis scale (the figures' :data:`rlcore.plots.COLOURSCALE`) as an ``n x 3`` uint8 table."""
-    from plotly.colors import sequential
-
-    stops = np.array([[int(c[i:i + 2], 16) for i in (1, 3, 5)] for c in sequential.Viridis], dtype=float)
-    at = np.linspace(0.0, 1.0, len(stops))
-    u = np.linspace(0.0, 1.0, n)
-    return np.stack([np.interp(u, at, stops[:, ch]) for ch in range(3)], axis=1).round().astype(np.uint8)
-
-
 def gif_palette() -> np.ndarray:
     """The ``256 x 3`` palette of :func:`value_frames`' indices."""
     palette = np.zeros((256, 3), dtype=np.uint8)
-    palette[:N_LEVELS] = _viridis_lut()
+    palette[:N_LEVELS] = colour_table()
     palette[[WHITE, WALL, TEXT]] = [(255, 255, 255), WALL_RGB, TEXT_RGB]
     return palette
 

@@ -83,7 +83,7 @@ def _rgba(colour: str, alpha: float) -> str:
     return f"rgba({r},{g},{b},{alpha})"
 
 
-def _plain(x: float) -> str:
+def plain_number(x: float) -> str:
     """A tick label as a plain number: 0.001, 45, 1e-05 (never plotly's 1m or 10μ)."""
     return f"{x:.3g}"
 
@@ -143,13 +143,13 @@ def colour_mapping(values, *, scale: str = "linear", reference=None, zrange=None
             minor = ticks < 0 if -lo < hi else ticks > 0
             ticks = ticks[~minor | (np.abs(ticks) == np.abs(ticks[minor]).max(initial=0))]
         return dict(z=_symlog(values, c), zmin=float(_symlog(lo, c)), zmax=float(_symlog(hi, c)),
-                    tickvals=_symlog(ticks, c).tolist(), ticktext=[_plain(t) for t in ticks])
+                    tickvals=_symlog(ticks, c).tolist(), ticktext=[plain_number(t) for t in ticks])
     # quantile: the mid-rank of each value among the reference values, in [0, 1]
     u, counts = np.unique(ref, return_counts=True)
     ranks = (np.cumsum(counts) - 0.5 * counts - 0.5) / (ref.size - 1)
     qs = np.array([0.0, 0.25, 0.5, 0.75, 1.0])
     return dict(z=np.interp(values, u, ranks), zmin=0.0, zmax=1.0, tickvals=qs.tolist(),
-                ticktext=[_plain(t) for t in np.interp(qs, ranks, u)])
+                ticktext=[plain_number(t) for t in np.interp(qs, ranks, u)])
 
 
 def _colourbar(mapping: dict, below: bool, x: float | None = None, length: float = 0.9,
@@ -696,6 +696,17 @@ def colour_levels(values, zrange, n_levels: int = COLOUR_LEVELS) -> np.ndarray:
     return np.nan_to_num(u * (n_levels - 1), nan=0.0).round().astype(np.uint8)
 
 
+def colour_table(n_levels: int = COLOUR_LEVELS) -> np.ndarray:
+    """:data:`COLOURSCALE` (plotly's Viridis) in ``n_levels`` steps, an ``n_levels x 3`` uint8
+    RGB table: the colour of :func:`colour_levels`' step ``k`` is ``colour_table()[k]``."""
+    from plotly.colors import sequential
+
+    stops = np.array([[int(c[i:i + 2], 16) for i in (1, 3, 5)] for c in sequential.Viridis], dtype=float)
+    at = np.linspace(0.0, 1.0, len(stops))
+    u = np.linspace(0.0, 1.0, n_levels)
+    return np.stack([np.interp(u, at, stops[:, ch]) for ch in range(3)], axis=1).round().astype(np.uint8)
+
+
 def nice_ticks(lo: float, hi: float, most: int = 5) -> np.ndarray:
     """At most ``most`` round numbers (1, 2 or 5 times a power of ten apart) in ``[lo, hi]``."""
     span = hi - lo
@@ -719,7 +730,7 @@ def _animated_panel(mdp: FiniteMDP, levels: np.ndarray, zrange, kinds: np.ndarra
     lo, hi = zrange
     ticks = nice_ticks(lo, hi)
     bar = _colourbar(dict(tickvals=(colour_levels(ticks, zrange).astype(float)).tolist(),
-                          ticktext=[_plain(t) for t in ticks]), False)
+                          ticktext=[plain_number(t) for t in ticks]), False)
     states = np.full(mdp.grid_shape, -1, dtype=np.int16)
     on_grid = np.flatnonzero(mdp.coords[:, 0] >= 0)
     states[mdp.coords[on_grid, 0], mdp.coords[on_grid, 1]] = on_grid

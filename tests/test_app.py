@@ -26,9 +26,9 @@ def fresh(preset: str | None = None) -> AppTest:
 
 
 def test_home_page_runs_and_maps_the_sidebars_environment():
-    import json
+    import base64
 
-    from rlcore.export import _array
+    from test_svg_map import cell_pixels, expected_rgb
 
     at = fresh()
     assert not at.exception and not at.error
@@ -36,20 +36,20 @@ def test_home_page_runs_and_maps_the_sidebars_environment():
     for preset in ("four-room", "two-room-small"):
         at.sidebar.selectbox(key="env_preset").set_value(preset)
         at.run()
-        (chart,) = at.get("plotly_chart")
-        value = next(t for t in json.loads(chart.proto.spec)["data"] if t.get("name") == "value")
+        (image,) = at.get("image")
+        head, data = image.proto.imgs[0].url.split(",", 1)
+        assert head == "data:image/svg+xml;base64"
+        pixels, _ = cell_pixels(base64.b64decode(data).decode())
         mdp = rlcore.load_env(preset)
         v = rlcore.random_policy_values(mdp)
-        z = _array(value["z"]).astype(float)
         cells = mdp.coords[:, 0] >= 0
         # the random policy's values of the sidebar's environment, on the log colour scale
-        mapping = rlcore.plots.colour_mapping(v[cells], scale="log", reference=v[cells])
-        np.testing.assert_allclose(z[mdp.coords[cells, 0], mdp.coords[cells, 1]], mapping["z"], rtol=1e-6, atol=1e-9)
+        np.testing.assert_array_equal(pixels[mdp.coords[cells, 0], mdp.coords[cells, 1]], expected_rgb(v[cells], "log"))
     at.sidebar.radio(key="env_source").set_value("Draw / edit")
     at.run()
     at.sidebar.text_area(key="maze_text_two-room-small").set_value("#####\n#...#\n#####")   # no goal
     at.run()
-    assert not at.exception and not at.get("plotly_chart")
+    assert not at.exception and not at.get("image")
     assert any("not usable yet" in c.value for c in at.caption)
 
 
