@@ -6,9 +6,10 @@ sidebar: the time from the click to its figures drawn and the app idle, the firs
 server computes) and again after a visit elsewhere (the server's caches answer).  Issue 8's
 targets: under 3 s the first time, under 1 s cached.
 
-    /work/.venv/bin/python bench/bench_pages.py [--pages maze credit ...] [--envs four-room ...]
+    /work/.venv/bin/python bench/bench_pages.py [--pages maze credit ...] [--envs four-room ...] [--links]
 
-Prints one row per page and environment, and the slowest of each kind.
+Prints one row per page and environment, and the slowest of each kind.  ``--links`` opens each
+page's link in a browser that has never seen the app instead (:func:`links`).
 """
 
 from __future__ import annotations
@@ -36,9 +37,10 @@ PAGES = {"maze": ("Maze & values", 2), "editor": ("Maze editor", 1), "representa
          "control": ("Control (GRPI)", 1), "credit": ("Credit assignment", 1), "tour": ("Guided tour", 0)}
 
 
-def env_link(env: str) -> str:
+def env_link(env: str, page: str = "") -> str:
+    """The link of ``page`` (a key of PAGES; About by default) on ``env``."""
     where = {"maze": rlcore.pack_maze(DRAWN_12)} if env == "drawn 12x12" else {"env": env}
-    return f"/?{urlencode(where)}"
+    return f"/{page}?{urlencode(where)}"
 
 
 def grid_rows(env: str) -> int:
@@ -69,14 +71,44 @@ def problems(page) -> str:
     return f"{tb} tracebacks, {len(errors)} errors: {' | '.join(e[:80] for e in errors)}" if tb or errors else ""
 
 
+def links(browser, base: str, pages: list[str], envs: list[str]) -> None:
+    """Each page's link opened in a browser that has never seen the app (a new context: no
+    HTTP or code cache), as a student opens a lecture link: once while the server computes,
+    then twice more from its caches.  Until the page's figures are drawn and the app is idle."""
+    worst = (0.0, "")
+    print(f"{'link':16s} {'environment':16s} {'first':>7s} {'cached':>15s}  problems")
+    for name in pages:
+        title, figures = PAGES[name]
+        for env in envs:
+            times = []
+            for _ in range(3):
+                context = browser.new_context(viewport={"width": 1280, "height": 720})
+                page = context.new_page()
+                start = time.time()
+                page.goto(base + env_link(env, name), timeout=180_000)
+                times.append(idle(page, start, figures))
+                trouble = problems(page)
+                context.close()
+            print(f"{name:16s} {env:16s} {times[0]:6.2f}s {times[1]:6.2f} / {times[2]:5.2f}s  {trouble}", flush=True)
+            worst = max(worst, (max(times[1:]), f"{name} on {env}"))
+    print(f"slowest link from the server's caches {worst[0]:.2f} s ({worst[1]})")
+
+
 def main() -> None:
     parser = argparse.ArgumentParser()
     parser.add_argument("--pages", nargs="*", default=list(PAGES), choices=list(PAGES))
     parser.add_argument("--envs", nargs="*", default=ENVS, choices=ENVS)
+    parser.add_argument("--links", action="store_true", help="open each page's link in a new browser instead")
     args = parser.parse_args()
     from playwright.sync_api import sync_playwright
 
     print(f"load average {os.getloadavg()[0]:.1f} on {os.cpu_count()} cores")
+    if args.links:
+        with app_server() as base, sync_playwright() as p:
+            browser = launch_chromium(p)
+            links(browser, base, args.pages, args.envs)
+            browser.close()
+        return
     worst = {"first": (0.0, ""), "cached": (0.0, "")}
     with app_server() as base, sync_playwright() as p:
         browser = launch_chromium(p)
