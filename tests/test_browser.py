@@ -92,3 +92,25 @@ def test_clicking_a_cell_shows_its_expected_trace(server):
         page.mouse.click(area["x"] + area["width"] * 0.05, area["y"] + area["height"] * 0.05)
         page.get_by_text("learned z((0,0))").wait_for(timeout=60_000)
         browser.close()
+
+
+def test_a_new_tab_shows_abouts_map_as_a_picture_and_loads_plotly_out_of_sight(server):
+    """About's map is an SVG picture (no plotly.js needed); the hidden chart that loads
+    plotly.js for the next page is drawn, but off screen (its container's CSS class is
+    Streamlit's ``st-key-<key>``: were it renamed, the chart would show)."""
+    with sync_playwright() as p:
+        browser = p.chromium.launch(executable_path=CHROMIUM, args=FLAGS)
+        page = browser.new_page(viewport={"width": 1280, "height": 720})
+        page.goto(server + "/?env=two-room", timeout=60_000)
+        page.wait_for_function("() => [...document.querySelectorAll('[data-testid=stMain] [data-testid=stImage] img')]"
+                               ".some(i => i.complete && i.naturalWidth > 0 && i.src.startsWith('data:image/svg+xml'))",
+                               timeout=60_000)
+        page.wait_for_function("() => [...document.querySelectorAll('.js-plotly-plot')].some(e => e._fullData)",
+                               timeout=60_000)
+        charts = page.evaluate("() => [...document.querySelectorAll('.js-plotly-plot')].map(e => {"
+                               " const r = e.getBoundingClientRect(); return [r.right, r.bottom]; })")
+        image = page.locator("[data-testid=stMain] [data-testid=stImage] img").first.bounding_box()
+        caption = page.get_by_text("Bright cells are close to the goal").count()
+        browser.close()
+    assert len(charts) == 1 and charts[0][0] <= 0      # entirely left of the window
+    assert image["width"] > 200 and image["x"] > 0 and caption == 1
