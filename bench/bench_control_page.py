@@ -38,6 +38,16 @@ CASES = [("four-room", m, 30, 100, 100) for m in ("pvf", "random", "sr", "graphw
 CASES += [("four-room", "pvf", 30, 400, 1000), ("four-room", "state2vec", 30, 200, 200),
           ("four-room", "onehot", None, 100, 100), ("two-room", "struc2vec", 30, 100, 100),
           ("difficult-rooms", "pvf", 30, 100, 100)]
+# The page's largest: a million samples, and an open grid of 1,600 cells (about its maze limit).
+CASES += [("four-room", "pvf", 30, 1000, 1000), ("four-room", "onehot", None, 1000, 1000),
+          ("four-room", "random", 100, 1000, 1000), ("difficult-rooms", "pvf", 50, 1000, 1000),
+          ("open 40x40", "pvf", 30, 300, 1000), ("open 40x40", "pvf", 100, 1000, 1000),
+          ("open 40x40", "random", 200, 1000, 1000)]
+OPEN_40 = "\n".join(["#" * 42] + ["#" + "." * 40 + "#"] * 39 + ["#" + "." * 39 + "G#", "#" * 42])
+
+
+def load(env: str):
+    return rlcore.maze_to_mdp(rlcore.parse_maze(OPEN_40), rlcore.GridDynamics()) if env == "open 40x40" else rlcore.load_env(env)
 
 
 def estimates(repeat: int) -> None:
@@ -46,7 +56,7 @@ def estimates(repeat: int) -> None:
     grpi(mdp, GRPIConfig.of("node2vec", 10, num_walks=5, walk_length=20), np.random.default_rng(9))
     print(f"{'env':11s} {'method':10s} {'d':>4s} {'N x T':>9s} {'estimate':>9s} {'best':>7s} {'median':>7s} ratio")
     for env, method, dim, n, t in CASES:
-        mdp = rlcore.load_env(env)
+        mdp = load(env)
         config = GRPIConfig.of(method, dim or mdp.n_states, num_walks=n, walk_length=t)
         guess = grpi_seconds(mdp, config)
         best = optimal_actions(mdp)  # cached by the page

@@ -200,7 +200,9 @@ def multitask_tab(maze) -> None:
             config = section54_config(mt_name, mt_dim, mt_params, num_walks=task_walks, walk_length=task_length)
             explore = replace(config, num_walks=explore_walks, walk_length=explore_length)
             cc.check_budget(grpi_seconds(mdp, explore), "representation")
-            cc.check_budget(len(frozen) * grpi_seconds(mdp, config, embedding=False), "set of tasks")
+            # each task's optimal policy is solved once, beside its run
+            cc.check_budget(len(frozen) * (grpi_seconds(mdp, config, embedding=False) + solve_seconds(mdp)),
+                            "set of tasks")
             st.session_state["control_mt_learned"] = (layout, frozen, config, explore_walks, explore_length, mt_seed)
         except InputError as err:
             st.error(str(err))

@@ -103,6 +103,17 @@ def test_learn_shows_rlcore_grpi_for_the_same_config_and_seed():
     np.testing.assert_allclose(z[mdp.coords[:, 0], mdp.coords[:, 1]], expected_steps(mdp, result.policy))
 
 
+def test_a_million_samples_on_the_four_room_are_learned_not_refused():
+    """The largest sample budget (N x T = 10^6, GRPIConfig's limit) runs in ~2 s here, so the
+    page's cost estimate (rlcore.control.cost.grpi_seconds) must keep it under the 10 s budget."""
+    at = page(EnvChoice("four-room"))
+    set_method(at, "pvf", dim=30, walks=1000, length=1000)
+    at.button(key="ctl_learn_go").click()
+    at.run()
+    assert not at.exception and not at.error, [e.value for e in at.error]
+    assert any(m.label == "Learned policy: exact steps" for m in at.metric)
+
+
 def test_a_drawn_maze_learns_and_a_goalless_one_is_an_error():
     at = page(EnvChoice(None, text=DRAWN, name="drawn maze"))
     set_method(at, "onehot", walks=50, length=50)

@@ -142,6 +142,17 @@ def test_steps_to_goal_of_the_optimal_policy(small):
     assert report.success == 1.0 and 1.0 <= report.avg_steps < 20
 
 
+def test_steps_to_goal_compares_with_the_policy_it_is_given_or_solves_for_it(small):
+    go_right = np.ones(small.n_states, int)
+    solved = steps_to_goal(small, go_right, np.random.default_rng(9))
+    given = steps_to_goal(small, go_right, np.random.default_rng(9), optimal_policy=optimal_actions(small))
+    assert given == solved
+    # another reference policy: the "optimal" figure is its exact steps, the rest unchanged
+    other = steps_to_goal(small, go_right, np.random.default_rng(9), optimal_policy=go_right)
+    assert other.optimal_avg_steps == pytest.approx(other.exact_avg_steps)
+    assert (other.avg_steps, other.exact_avg_steps) == (solved.avg_steps, solved.exact_avg_steps)
+
+
 def test_a_maze_without_a_goal_is_a_clear_error():
     mdp = maze_to_mdp(parse_maze("...", require_goal=False))
     with pytest.raises(InputError, match="no goal"):

@@ -654,7 +654,7 @@ def test_cli_and_page_refuse_the_same_sweep_by_the_same_estimate(app_py_runs_fir
     import re
 
     link = {"env": "four-room", "ctl_fig_methods": '["struc2vec"]', "ctl_fig_dims": "[5,10,20,30,40]",
-            "ctl_fig_runs": "20"}
+            "ctl_fig_runs": "20", "ctl_fig_walks": "300"}
     at = AppTest.from_file(APP, default_timeout=240)
     at.query_params.update(link)
     at.run()
@@ -665,7 +665,7 @@ def test_cli_and_page_refuse_the_same_sweep_by_the_same_estimate(app_py_runs_fir
     page_says = " ".join(e.value for e in at.error)
     path = tmp_path / "sweep.json"
     path.write_text(_doc("control", "four-room", ctl_fig_methods=["struc2vec"], ctl_fig_dims=[5, 10, 20, 30, 40],
-                         ctl_fig_runs=20))
+                         ctl_fig_runs=20, ctl_fig_walks=300))
     assert main(["export", "--settings", str(path), "--out", str(tmp_path / "x.csv"),
                  "--figure", "control_sweep_chart"]) == 2
     cli_says = capsys.readouterr().err

@@ -34,7 +34,7 @@ from ..environments import PRESETS, load_env
 from ..errors import InputError
 from ..export import FORMATS, MAX_SETTINGS_BYTES, figure_csv, figure_image, image_size, read_settings
 from ..budgets import BUDGET_SECONDS
-from ..control.cost import grpi_seconds
+from ..control.cost import grpi_seconds, solve_seconds
 from ..plots import MULTICHAIN_FIGURES
 from ..plots_control import GRPI_FIGURES
 from ..widgets import CREDIT_ENVS, CREDIT_SCHEDULES, CREDIT_SPEEDS, CREDIT_STRIDES, CREDIT_VIEWS
@@ -373,8 +373,9 @@ def grpi_config(mdp, settings: dict):
                            num_walks=_whole(settings, "ctl_walks", default.num_walks, 1, 10_000),
                            walk_length=_whole(settings, "ctl_length", default.walk_length, 1, 10_000),
                            on_goal=_setting(settings, "ctl_on_goal", "reset", str, ("reset", "stop")))
-    # N x T is bounded by GRPIConfig itself; the whole run is estimated as the page estimates it.
-    check_budget(f"GRPI with {name} features of d = {dim}", grpi_seconds(mdp, config), 0,
+    # N x T is bounded by GRPIConfig itself; the run is estimated as the page estimates it, and
+    # the figures solve the maze twice (the optimal policy and V*), which the page has cached.
+    check_budget(f"GRPI with {name} features of d = {dim}", grpi_seconds(mdp, config) + 2 * solve_seconds(mdp), 0,
                  f"reduce d, N x T or the ctl_{name}_... hyperparameters")
     return config, seed
 

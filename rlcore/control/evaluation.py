@@ -148,14 +148,16 @@ class StepsReport:
 
 
 def steps_to_goal(mdp: FiniteMDP, policy: np.ndarray, rng: np.random.Generator,
-                  horizon: int = HORIZON) -> StepsReport:
-    """The :class:`StepsReport` of ``policy`` on ``mdp``."""
+                  horizon: int = HORIZON, optimal_policy: np.ndarray | None = None) -> StepsReport:
+    """The :class:`StepsReport` of ``policy`` on ``mdp``; ``optimal_policy`` (default
+    :func:`optimal_actions`, which solves the MDP) is the one it is compared with."""
     _check_goal(mdp)
     horizon = check_horizon(horizon)
     starts = accessible_states(mdp)
     steps, _, arrived = _rollouts(mdp, policy, starts, horizon, rng)
     exact = expected_steps(mdp, policy, horizon)[starts].mean()
-    optimal = expected_steps(mdp, optimal_actions(mdp), horizon)[starts].mean()
+    optimal_policy = optimal_actions(mdp) if optimal_policy is None else optimal_policy
+    optimal = expected_steps(mdp, optimal_policy, horizon)[starts].mean()
     return StepsReport(float(steps.mean()), float(exact), float(optimal), float(arrived.mean()), horizon)
 
 

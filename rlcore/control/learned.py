@@ -62,7 +62,7 @@ def run_grpi(mdp: FiniteMDP, config: GRPIConfig, seed: int, optimal_policy: np.n
     per state, :func:`rlcore.control.optimal_actions`) is evaluated beside the learned one."""
     rng = np.random.default_rng(seed)
     result = learn_policy(mdp, config, rng, progress)
-    report = steps_to_goal(mdp, result.policy, rng)
+    report = steps_to_goal(mdp, result.policy, rng, optimal_policy=optimal_policy)
     visits = np.bincount(result.data.s, minlength=mdp.n_states) + np.bincount(result.data.s_next,
                                                                                 minlength=mdp.n_states)
     return Learned(result.policy, result.q, report, expected_steps(mdp, result.policy), optimal_policy,
