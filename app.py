@@ -55,6 +55,7 @@ def home():
                                        scale="log"))
         st.caption("Bright cells are close to the goal. *Maze & values* explains this map; the sidebar changes "
                    "the environment.")
+    _ui.load_chart_code()
 
 
 PAGES = [
@@ -96,5 +97,4 @@ with _ui.link_guard():
     finally:
         _ui.check_link_values(page.url_path)
     write_share_links()
-    _ui.load_chart_code()
     _ui.write_link(page.url_path)

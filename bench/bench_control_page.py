@@ -102,8 +102,9 @@ def browser() -> None:
                 page.get_by_role("button", name="Learn", exact=True).click()
                 page.wait_for_function(arrows("learned greedy policy"), timeout=60_000)
                 print(f"{label}: {idle(start):.2f} s")
-            plot = page.locator(".js-plotly-plot").nth(0)
+            plot = page.locator(".js-plotly-plot").filter(has_text="learned greedy policy").first
             plot.scroll_into_view_if_needed()
+            time.sleep(0.5)                       # the export menu redraws the row once
             area = plot.locator(".nsewdrag").first.bounding_box()
             start = time.time()
             page.mouse.click(area["x"] + area["width"] * 0.85, area["y"] + area["height"] * 0.15)

@@ -679,13 +679,14 @@ CHART_CODE_KEY = "chart_code"
 
 
 def load_chart_code() -> None:
-    """On a session's first run, after the page's own elements, an empty chart out of sight.
+    """An empty chart out of sight, once a session, at the end of a page without charts
+    (About, whose map is a picture, and the tour).
 
     Streamlit fetches its plotly bundle (4.7 MB; 1-2 s with compiling it on this 2-core
-    machine) only when a chart first arrives in a tab.  Opened on About (its map is a
-    picture) or the tour, a tab loads it while the reader reads, not after the click to the
-    first page with a chart.  It comes last because compiling the bundle holds the browser's
-    main thread: ahead of About's picture it delayed the picture by up to 1.5 s.
+    machine) only when a chart first arrives in a tab.  A tab opened on About or the tour
+    loads it while the reader reads, not after the click to the first page with a chart.
+    It comes last because compiling the bundle holds the browser's main thread: ahead of
+    About's picture it delayed the picture by up to 1.5 s.
     """
     if st.session_state.get("_chart_code_sent"):
         return

@@ -34,3 +34,4 @@ for chapter in CHAPTERS.values():
                               args=(chapter.key, k), use_container_width=True)
                 else:
                     st.caption(f"needs the {banner.PAGE_TITLES.get(step.page, step.page)} page")
+_ui.load_chart_code()
