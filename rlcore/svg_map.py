@@ -142,8 +142,9 @@ def _graph_body(mdp: FiniteMDP, mapping: dict, top: float, width: int, height: i
 
 def state_map_svg(mdp: FiniteMDP, per_state: np.ndarray, title: str = "", *, kinds: np.ndarray | None = None,
                   scale: str = "linear", width: int = 560, height: int = 320) -> str:
-    """An SVG document ``width`` pixels wide at most and ``height`` high: ``title``, the map of
-    ``per_state`` (coloured by ``colour_mapping(per_state, scale=scale)``), its colour bar."""
+    """An SVG document ``height`` pixels high: ``title``, the map of ``per_state`` (coloured by
+    ``colour_mapping(per_state, scale=scale)``) at most ``width`` wide, its colour bar; the
+    picture is wider than the map when its title needs it."""
     mapping = colour_mapping(per_state, scale=scale)
     top = TITLE_PX if title else 4
     box = height - top - BAR_PX

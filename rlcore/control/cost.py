@@ -8,8 +8,10 @@ Representations page uses (within 3x of measured CPU time, ``bench/bench_budgets
 The rest was measured part by part with one BLAS thread on this 2-core server (four-room
 and an open 40 x 40 grid, 10^4 to 10^6 samples): collecting 0.2-0.45 us a sample, the
 sample table (distinct transitions, ``np.unique`` over all samples) 0.7-1.3 us, an LSTDQ
-solve ``rows x k^2 + k^3`` at 1.4-2.7e10 a second for k >= 120, the evaluation ~0.02-0.04 s;
-each term here is about 1.5-3x that.  The exact optimal policy (:func:`solve_seconds`) is
+solve ``rows x k^2 + k^3`` at 1.4-2.7e10 a second for k >= 120, the evaluation ~0.02-0.04 s.
+Each term here is 1.3-4x that (the evaluation's up to 10x on an open grid); the whole
+estimate 1.7-10x the measured runs, and 1.0x on one struc2vec run, whose embedding is
+:func:`~rlcore.budgets.feature_seconds`'s.  The exact optimal policy (:func:`solve_seconds`) is
 not part of a run: the page solves each maze once (and refuses mazes where that is too slow)
 and passes it to :func:`rlcore.control.learned.run_grpi`.
 ``bench/bench_control_page.py`` prints the estimate beside measured runs.
