@@ -142,6 +142,9 @@ def colour_mapping(values, *, scale: str = "linear", reference=None, zrange=None
         if lo < 0 < hi:  # the smaller side (a fit's overshoot, say): its largest tick only
             minor = ticks < 0 if -lo < hi else ticks > 0
             ticks = ticks[~minor | (np.abs(ticks) == np.abs(ticks[minor]).max(initial=0))]
+        if ticks.size < 2 and hi > lo:  # under a decade: a lone "1" says little, so the range's ends too
+            ends = np.clip([_two_digits_inside(lo, up=True), _two_digits_inside(hi, up=False)], lo, hi)
+            ticks = np.unique(np.r_[ticks, ends])
         return dict(z=_symlog(values, c), zmin=float(_symlog(lo, c)), zmax=float(_symlog(hi, c)),
                     tickvals=_symlog(ticks, c).tolist(), ticktext=[plain_number(t) for t in ticks])
     # quantile: the mid-rank of each value among the reference values, in [0, 1]
@@ -150,6 +153,16 @@ def colour_mapping(values, *, scale: str = "linear", reference=None, zrange=None
     qs = np.array([0.0, 0.25, 0.5, 0.75, 1.0])
     return dict(z=np.interp(values, u, ranks), zmin=0.0, zmax=1.0, tickvals=qs.tolist(),
                 ticktext=[plain_number(t) for t in np.interp(qs, ranks, u)])
+
+
+def _two_digits_inside(x: float, up: bool) -> float:
+    """``x`` to two significant digits, rounded up (``up``) or down: a range's end labelled
+    inside the range."""
+    if x == 0:
+        return 0.0
+    step = 10.0 ** (np.floor(np.log10(abs(x))) - 1)
+    k = np.ceil(x / step - 1e-9) if up else np.floor(x / step + 1e-9)   # 0.31 / 0.01 is 31.000000000000004
+    return float(k * step)
 
 
 def _colourbar(mapping: dict, below: bool, x: float | None = None, length: float = 0.9,

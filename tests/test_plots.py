@@ -88,6 +88,16 @@ def test_log_and_quantile_scales_spread_the_random_policys_values():
     assert float(m_q["ticktext"][2]) == pytest.approx(np.median(v), rel=1e-2)
 
 
+def test_a_log_colour_bar_under_a_decade_labels_the_range_s_ends():
+    m = plots.colour_mapping(np.array([0.31, 1.2, 2.47]), scale="log")
+    assert m["ticktext"] == ["0.31", "1", "2.4"]         # ends to two digits, inside the range
+    c = 2.47 * 10.0 ** -plots.LOG_DECADES
+    assert np.allclose(m["tickvals"], np.log10(1 + np.array([0.31, 1, 2.4]) / c))
+    assert m["zmin"] <= min(m["tickvals"]) and max(m["tickvals"]) <= m["zmax"]
+    # a range over decades keeps its powers of ten only
+    assert plots.colour_mapping(np.array([0.0, 45.1]), scale="log")["ticktext"] == ["0", "0.1", "10"]
+
+
 def test_every_registered_method_has_its_own_colour():
     colours = [plots.method_colour(name) for name in rlcore.REGISTRY]
     assert len(set(colours)) == len(colours)
