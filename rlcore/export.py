@@ -34,7 +34,7 @@ import numpy as np
 import plotly.graph_objects as go
 
 from .errors import InputError
-from .plots import COLOUR_LEVELS, colour_levels, colour_table
+from .plots import COLOUR_LEVELS, WALL_COLOUR, colour_levels, colour_table, hex_rgb
 
 #: Presentation size of an exported figure (pixels, 16:9) and the largest accepted.
 PRESENTATION = (1600, 900)
@@ -252,7 +252,7 @@ def figure_csv(fig: go.Figure) -> str:
 
 # --- The credit animation as a GIF ---------------------------------------------------------
 
-WALL_RGB = (0x3B, 0x3B, 0x3B)
+WALL_RGB = hex_rgb(WALL_COLOUR)
 TEXT_RGB = (38, 39, 48)
 MAX_GIF_FRAMES = 600
 #: Largest GIF (pixels a frame x frames) drawn, about 60 MB of frames in memory.

@@ -77,9 +77,15 @@ def line_style(k: int) -> dict:
     return dict(color=PALETTE[k % len(PALETTE)], dash=DASHES[(k // len(PALETTE)) % len(DASHES)])
 
 
+def hex_rgb(colour: str) -> tuple[int, int, int]:
+    """``#rrggbb`` as its three 0-255 channels."""
+    r, g, b = (int(colour[i:i + 2], 16) for i in (1, 3, 5))
+    return r, g, b
+
+
 def _rgba(colour: str, alpha: float) -> str:
     """``#rrggbb`` as a plotly ``rgba(...)`` string with the given opacity."""
-    r, g, b = (int(colour[i:i + 2], 16) for i in (1, 3, 5))
+    r, g, b = hex_rgb(colour)
     return f"rgba({r},{g},{b},{alpha})"
 
 
@@ -401,6 +407,14 @@ def grid_traces(mdp: FiniteMDP, per_state: np.ndarray, *, kinds: np.ndarray | No
     return traces
 
 
+def graph_edges(mdp: FiniteMDP) -> tuple[np.ndarray, np.ndarray]:
+    """``(i, j)`` with ``i < j`` of each pair of states some action moves between (either way):
+    the edges a graph environment is drawn with."""
+    moves = sum(p for p in mdp.P)
+    edges = sp.triu(moves + moves.T, k=1).tocoo()
+    return edges.row, edges.col
+
+
 def graph_traces(mdp: FiniteMDP, per_state: np.ndarray, *, colourscale: str | None = None,
                  zmid: float | None = None, showscale: bool = True, zrange=None,
                  highlight: list[int] | None = None, colorbar_x: float | None = None,
@@ -411,10 +425,8 @@ def graph_traces(mdp: FiniteMDP, per_state: np.ndarray, *, colourscale: str | No
     raw = np.asarray(per_state, dtype=float)
     mapping = colour_mapping(raw, scale=scale, reference=reference, zrange=zrange)
     pos = mdp.positions
-    moves = sum(p for p in mdp.P)
-    edges = sp.triu(moves + moves.T, k=1).tocoo()
     xs, ys = [], []
-    for i, j in zip(edges.row, edges.col):
+    for i, j in zip(*graph_edges(mdp)):
         xs += [pos[i, 0], pos[j, 0], None]
         ys += [pos[i, 1], pos[j, 1], None]
     bar = _colourbar(mapping, colourbar_below, colorbar_x) | (colourbar or {})
@@ -714,7 +726,7 @@ def colour_table(n_levels: int = COLOUR_LEVELS) -> np.ndarray:
     RGB table: the colour of :func:`colour_levels`' step ``k`` is ``colour_table()[k]``."""
     from plotly.colors import sequential
 
-    stops = np.array([[int(c[i:i + 2], 16) for i in (1, 3, 5)] for c in sequential.Viridis], dtype=float)
+    stops = np.array([hex_rgb(c) for c in sequential.Viridis], dtype=float)
     at = np.linspace(0.0, 1.0, len(stops))
     u = np.linspace(0.0, 1.0, n_levels)
     return np.stack([np.interp(u, at, stops[:, ch]) for ch in range(3)], axis=1).round().astype(np.uint8)

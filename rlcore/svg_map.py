@@ -19,11 +19,10 @@ import io
 from html import escape
 
 import numpy as np
-import scipy.sparse as sp
 
 from .mdp import FiniteMDP
-from .plots import (MARK_FRACTION, MARK_STYLE, WALL_COLOUR, colour_levels, colour_mapping, colour_table,
-                    nice_ticks, plain_number)
+from .plots import (MARK_FRACTION, MARK_STYLE, WALL_COLOUR, colour_levels, colour_mapping, colour_table, graph_edges,
+                    grid_of, hex_rgb, nice_ticks, plain_number)
 
 #: Pixels above the map for its title, and below it for the colour bar and its labels.
 TITLE_PX, BAR_PX = 28, 44
@@ -48,7 +47,7 @@ def _png_data_uri(levels: np.ndarray, wall: np.ndarray) -> str:
     table = colour_table()
     wall_index = len(table)
     pixels = np.where(wall, wall_index, levels).astype(np.uint8)
-    palette = np.vstack([table, [[int(WALL_COLOUR[i:i + 2], 16) for i in (1, 3, 5)]]]).astype(np.uint8)
+    palette = np.vstack([table, [hex_rgb(WALL_COLOUR)]]).astype(np.uint8)
     image = Image.fromarray(pixels, mode="P")
     image.putpalette(palette.ravel().tolist())
     buffer = io.BytesIO()
@@ -103,17 +102,12 @@ def _grid_body(mdp: FiniteMDP, mapping: dict, kinds, top: float, width: int, hei
     """The grid's cells and marks in a ``width x height`` box from ``top``; and its width drawn."""
     h, w = mdp.grid_shape
     cell = min(width / w, height / h)
-    levels = np.zeros((h, w), dtype=np.uint8)
-    wall = np.ones((h, w), dtype=bool)
-    on_grid = np.flatnonzero(mdp.coords[:, 0] >= 0)
-    rows, cols = mdp.coords[on_grid].T
-    values = np.asarray(mapping["z"], dtype=float)[on_grid]
-    levels[rows, cols] = colour_levels(values, (mapping["zmin"], mapping["zmax"]))
-    wall[rows, cols] = ~np.isfinite(values)
+    z = grid_of(mdp, mapping["z"])                       # NaN off the cells: walls
+    levels = colour_levels(z, (mapping["zmin"], mapping["zmax"]))
     body = [f"<image x='0' y='{top}' width='{w * cell:.1f}' height='{h * cell:.1f}' preserveAspectRatio='none' "
-            f"style='image-rendering:pixelated' href='{_png_data_uri(levels, wall)}'/>"]
+            f"style='image-rendering:pixelated' href='{_png_data_uri(levels, np.isnan(z))}'/>"]
     if kinds is not None:
-        for s in on_grid:
+        for s in np.flatnonzero(mdp.coords[:, 0] >= 0):
             if kinds[s] in MARK_STYLE:
                 r, c = mdp.coords[s]
                 body.append(_mark(kinds[s], (c + 0.5) * cell, top + (r + 0.5) * cell, cell))
@@ -129,9 +123,7 @@ def _graph_body(mdp: FiniteMDP, mapping: dict, top: float, width: int, height: i
     # y grows upwards in the plotly maps, downwards in SVG
     xy = np.c_[(pos[:, 0] - pos[:, 0].min()) * scale, (pos[:, 1].max() - pos[:, 1]) * scale] + NODE_RADIUS + 1
     xy[:, 1] += top
-    moves = sum(p for p in mdp.P)
-    edges = sp.triu(moves + moves.T, k=1).tocoo()
-    path = "".join(f"M{xy[i, 0]:.1f},{xy[i, 1]:.1f}L{xy[j, 0]:.1f},{xy[j, 1]:.1f}" for i, j in zip(edges.row, edges.col))
+    path = "".join(f"M{xy[i, 0]:.1f},{xy[i, 1]:.1f}L{xy[j, 0]:.1f},{xy[j, 1]:.1f}" for i, j in zip(*graph_edges(mdp)))
     table = colour_table()
     levels = colour_levels(mapping["z"], (mapping["zmin"], mapping["zmax"]))
     body = [f"<path d='{path}' stroke='#bbbbbb' stroke-width='1' fill='none'/>"]
