@@ -150,12 +150,13 @@ def stored_figures() -> dict:
     ``{"deep_curves": (fig6.7's data, every game and step size), "deep_curves_best": (the data,
     each game at its best step size)}``; the best-step-size curves come from fig6.8's full run
     (four games) when it is stored, else from fig6.7's.  Missing runs are left out."""
-    fig6_7, fig6_8 = load_stored(), load_stored(STORED_FIG6_8)
+    fig6_7 = load_stored()
+    best = load_stored(STORED_FIG6_8) or fig6_7
     out = {}
     if fig6_7 is not None:
         out["deep_curves"] = (fig6_7, curves_figure(fig6_7))
-    if (fig6_8 or fig6_7) is not None:
-        out["deep_curves_best"] = (fig6_8 or fig6_7, curves_figure(fig6_8 or fig6_7, best_only=True))
+    if best is not None:
+        out["deep_curves_best"] = (best, curves_figure(best, best_only=True))
     return out
 
 
