@@ -1,6 +1,6 @@
 """A figure with its export menu: PNG and SVG for slides, its data as CSV, the view's settings.
 
-Pages call :func:`chart` instead of ``st.plotly_chart``.  Under the figure, a compact
+Pages call :func:`chart` instead of ``st.plotly_chart`` (it draws with :func:`pages._chart.plotly_chart`).  Under the figure, a compact
 "Export" popover offers:
 
 * PNG / SVG at a slide's size (1600 x 900, or twice as sharp), drawn by plotly.js in the
@@ -22,7 +22,7 @@ from collections import OrderedDict
 import streamlit as st
 
 import rlcore
-from pages import _ui
+from pages import _chart, _ui
 from rlcore import InputError, export
 
 #: Bytes of rendered images kept (all sessions of the server together).
@@ -125,7 +125,8 @@ def _open_uploaded_page() -> None:
 
 
 def chart(fig, key: str, data: dict | None = None, page: str | None = None, **plotly_chart_kwargs):
-    """``st.plotly_chart(fig, key=key, ...)`` with an export menu under it; returns its value.
+    """``st.plotly_chart(fig, key=key, ...)`` (:func:`pages._chart.plotly_chart`) with an export menu under it;
+    returns its value.
 
     ``data`` (column name -> equal-length sequence) is the CSV offered instead of the
     traces' arrays: e.g. a map's values themselves where the colours are on a log scale.
@@ -134,7 +135,7 @@ def chart(fig, key: str, data: dict | None = None, page: str | None = None, **pl
     link keys, so it names itself).
     """
     _open_uploaded_page()
-    event = st.plotly_chart(fig, key=key, **plotly_chart_kwargs)
+    event = _chart.plotly_chart(fig, key=key, **plotly_chart_kwargs)
     if _ui.lecture_mode():
         return event
     page = page or page_of(key)

@@ -27,7 +27,7 @@ from rlcore import FeatureSpec, InputError, widgets
 from rlcore.maze import cell_kinds
 from rlcore.maze_edit import grid_rows, pack_maze, unpack_maze
 
-from pages import _cache
+from pages import _cache, _chart
 
 
 #: Marked by app.py around ``page.run()``: a page run without the mark was not started by app.py.
@@ -682,11 +682,12 @@ def load_chart_code() -> None:
     """An empty chart out of sight, once a session, at the end of a page without charts
     (About, whose map is a picture, and the tour).
 
-    Streamlit fetches its plotly bundle (4.7 MB; 1-2 s with compiling it on this 2-core
-    machine) only when a chart first arrives in a tab.  A tab opened on About or the tour
-    loads it while the reader reads, not after the click to the first page with a chart.
-    It comes last because compiling the bundle holds the browser's main thread: ahead of
-    About's picture it delayed the picture by up to 1.5 s.
+    The charts' plotly.js (:mod:`pages._chart`, 1.5 MB; 0.4-0.5 s with compiling it on this
+    2-core machine, 1-2 s for Streamlit's own bundle) is fetched when a chart first arrives in
+    a tab.  A tab opened on About or the tour loads it while the reader reads, not after the
+    click to the first page with a chart.  It comes last because compiling the bundle holds
+    the browser's main thread: ahead of About's picture it delayed the picture by up to 1.5 s
+    (measured with Streamlit's bundle).
     """
     if st.session_state.get("_chart_code_sent"):
         return
@@ -694,8 +695,8 @@ def load_chart_code() -> None:
     st.html(f"<style>.st-key-{CHART_CODE_KEY} {{position: absolute; left: -10000px; width: 40px; height: 40px;"
             " overflow: hidden;}</style>")
     with st.container(key=CHART_CODE_KEY):
-        st.plotly_chart(go.Figure(layout=dict(width=40, height=40, margin=dict(l=0, r=0, t=0, b=0))),
-                        width="content", config={"staticPlot": True})
+        _chart.plotly_chart(go.Figure(layout=dict(width=40, height=40, margin=dict(l=0, r=0, t=0, b=0))),
+                            key="_chart_code_chart", width="content", config={"staticPlot": True})
 
 
 def show_link_notice() -> None:

@@ -15,7 +15,7 @@ import streamlit as st
 
 import rlcore
 from pages import _control_cache as cc
-from pages import _export, _tour_banner, _ui
+from pages import _chart, _export, _tour_banner, _ui
 from rlcore import GRPIConfig, InputError, plots, plots_control
 from rlcore.control import HORIZON, as_policy_matrix, steps_sweep
 from rlcore.control.cost import grpi_seconds, solve_seconds
@@ -336,7 +336,7 @@ with learn_tab:
             if current:
                 _export.chart(figures[key], key=key, page="control", **kwargs)
             else:
-                st.plotly_chart(figures[key], key=key, **kwargs)
+                _chart.plotly_chart(figures[key], key=key, **kwargs)
 
         left, right = st.columns(2)
         with left:
@@ -417,7 +417,8 @@ def draw_sweep(job: dict) -> None:
         with sweep_chart.container():
             _export.chart(fig, key="control_sweep_chart", page="control")
     else:  # a key per progress step: the placeholder is redrawn several times in one run
-        sweep_chart.plotly_chart(fig, key=f"control_sweep_partial_{done}")
+        with sweep_chart.container():
+            _chart.plotly_chart(fig, key=f"control_sweep_partial_{done}")
     failed = [f"{rlcore.REGISTRY[c['config'].method].label} d = {c['config'].dim}"
               for c, v in zip(job["configs"], job["results"]) if v is not None and np.isnan(v)]
     notes = []

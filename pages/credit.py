@@ -3,7 +3,7 @@
 import numpy as np
 import streamlit as st
 
-from pages import _export, _tour_banner, _ui
+from pages import _chart, _export, _tour_banner, _ui
 from rlcore import InputError, export, multichain_mdp, plots
 from rlcore.credit import animation, constant, per_episode, per_visit, rmse
 from rlcore.widgets import CREDIT_ENVS, CREDIT_SCHEDULES, CREDIT_SPEEDS, CREDIT_STRIDES, CREDIT_VIEWS
@@ -136,7 +136,7 @@ def open_world_view() -> None:
                                     marked=np.flatnonzero(frames.marked), zrange=(bottom, top),
                                     duration_ms=int(1000 / fps), kinds=_ui.kinds(choice),
                                     start=int(np.argmax(frames.marked)))      # the first reward's frame
-    st.plotly_chart(fig, key="cr_anim", config=NO_TOOLBAR)
+    _chart.plotly_chart(fig, key="cr_anim", config=NO_TOOLBAR)
     _export.animation_exports(frames, mdp, labels, fps, (bottom, top), key="cr_anim")
     st.caption("The animation opens on the first reward's frame; |◀ reset goes to the first frame. The "
                "buttons and the slider run in the browser. ★ marks a frame where a reward arrived"

@@ -7,7 +7,7 @@ import plotly.graph_objects as go
 import streamlit as st
 
 import rlcore
-from pages import _editing, _export, _tour_banner, _ui
+from pages import _chart, _editing, _export, _tour_banner, _ui
 from pages._editing import EDIT_WINDOW
 from rlcore import InputError, plots
 from rlcore.maze_edit import changed_cells, grid_rows, resize, value_change
@@ -175,10 +175,11 @@ with left:
         r0 = c0 = 0
         st.caption(walls)
     if lecture:
-        st.plotly_chart(editor_figure(rows, origin=(r0, c0)), key=chart_key)
+        _chart.plotly_chart(editor_figure(rows, origin=(r0, c0)), key=chart_key)
     else:
-        st.plotly_chart(editor_figure(rows, box=ss["edit_mouse"] == "drag a box", origin=(r0, c0)), key=chart_key,
-                        on_select=functools.partial(on_select, chart_key), selection_mode=("points", "box"))
+        _chart.plotly_chart(editor_figure(rows, box=ss["edit_mouse"] == "drag a box", origin=(r0, c0)),
+                            key=chart_key, on_select=functools.partial(on_select, chart_key),
+                            selection_mode=("points", "box"))
     down, up = st.columns(2)
     with down:
         st.download_button("Download maze file", "\n".join(rows) + "\n", file_name="maze.txt",

@@ -13,6 +13,7 @@ import re
 import sys
 import time
 from pathlib import Path
+from charts import charts
 
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
@@ -68,7 +69,7 @@ def main(preset: str, counts: list[str]) -> list[dict]:
         fit = next((int(f[1].replace(",", "")) for f in found if f), fit)
         out.append(dict(preset=preset, episodes=n, peak_growth=_status("VmHWM") - before, seconds=seconds, cpu_seconds=cpu,
                         errors=errors, exceptions=[e.value for e in at.exception],
-                        figures=len(at.get("plotly_chart"))))
+                        figures=len(charts(at))))
     return out
 
 

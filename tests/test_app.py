@@ -8,6 +8,7 @@ from streamlit.testing.v1 import AppTest
 
 import rlcore
 from pages import _ui
+from charts import charts
 
 APP = str(Path(__file__).resolve().parent.parent / "app.py")
 PAGES = ["pages/maze.py", "pages/representations.py", "pages/credit.py", "pages/studies.py", "pages/tour.py"]
@@ -62,7 +63,7 @@ def test_every_page_runs_on_every_preset(preset):
         assert not at.exception, (page, preset, at.exception)
         assert not at.error, (page, preset, [e.value for e in at.error])
         if page in PLOT_PAGES:
-            assert at.get("plotly_chart"), (page, preset)
+            assert charts(at), (page, preset)
 
 
 def test_values_on_screen_come_from_rlcore():
@@ -131,7 +132,7 @@ def test_a_study_runs_on_the_studies_page_with_its_claim():
     assert not at.exception and not at.error
     text = " ".join(m.value for m in at.markdown)
     assert "The thesis:" in text and "Measured here:" in text
-    assert at.get("plotly_chart")
+    assert charts(at)
 
 
 def test_credit_page_animates_the_three_learners_and_the_multichain():
@@ -139,13 +140,13 @@ def test_credit_page_animates_the_three_learners_and_the_multichain():
     at.switch_page("pages/credit.py")
     at.run()
     assert not at.exception and not at.error
-    keys = {c.key for c in at.get("plotly_chart")}
+    keys = {c.key for c in charts(at)}
     assert keys == {"cr_anim", "cr_trace", "cr_trace_exact"}  # the multi-chain tab is closed: not run
     assert any("non-zero rewards" in c.value for c in at.caption)
     at.session_state["cr_tab"] = _ui.CREDIT_TABS[1]
     at.run()
     assert not at.exception and not at.error
-    keys = {c.key for c in at.get("plotly_chart")}
+    keys = {c.key for c in charts(at)}
     assert keys == {"mc_graph_0", "mc_graph_1", "mc_rmse", "mc_chains"}
 
 
@@ -171,8 +172,8 @@ def test_mse_curves_of_several_methods_on_one_plot():
     at.button(key="repr_curve_go").click()
     at.run()
     assert not at.exception and not at.error
-    curve = [c for c in at.get("plotly_chart") if "MSE of the least-squares fit" in c.proto.spec]
-    assert curve and all(name in curve[0].proto.spec for name in ("Proto-value functions", "Random", "Krylov",
+    curve = [c for c in charts(at) if "MSE of the least-squares fit" in c.spec]
+    assert curve and all(name in curve[0].spec for name in ("Proto-value functions", "Random", "Krylov",
                                                                   "GraphWave"))
 
 

@@ -1,7 +1,6 @@
 """The Control page, headless: GRPI's results on screen are rlcore's, bad input is st.error."""
 
 import base64
-import json
 from pathlib import Path
 
 import numpy as np
@@ -11,6 +10,7 @@ from streamlit.testing.v1 import AppTest
 import rlcore
 from pages._ui import EnvChoice
 from rlcore.control import GRPIConfig, expected_steps, grpi, optimal_actions, steps_to_goal
+from charts import charts
 
 PAGE = str(Path(__file__).resolve().parent.parent / "pages" / "control.py")
 DRAWN = "\n".join(["#########", "#...#...#", "#.......#", "#...#..G#", "#########"])
@@ -26,8 +26,8 @@ def page(choice: EnvChoice) -> AppTest:
 
 def figure(at: AppTest, title_part: str) -> dict:
     """The plotly figure on the page whose title contains ``title_part``."""
-    for chart in at.get("plotly_chart"):
-        spec = json.loads(chart.proto.spec)
+    for chart in charts(at):
+        spec = chart.figure
         title = spec["layout"].get("title", {})
         if title_part in (title.get("text", "") if isinstance(title, dict) else str(title)):
             return spec
@@ -62,7 +62,7 @@ def set_method(at: AppTest, method: str, dim: int | None = None, walks: int = 10
 def test_the_page_runs_on_maze_presets(preset):
     at = page(EnvChoice(preset))
     assert not at.error
-    assert at.get("plotly_chart")  # the optimal policy before anything is learned
+    assert charts(at)  # the optimal policy before anything is learned
     at.button(key="ctl_learn_go").click()
     at.run()
     assert not at.exception and not at.error, [e.value for e in at.error]
@@ -78,7 +78,7 @@ def test_graph_presets_get_a_clear_message(preset):
 def test_a_maze_too_large_to_solve_on_the_page_is_refused_up_front():
     at = page(EnvChoice("three-room"))  # 4,514 states: V* alone takes over half a minute
     assert any("1,600 cells" in e.value for e in at.error)
-    assert not at.get("plotly_chart")
+    assert not charts(at)
 
 
 def test_learn_shows_rlcore_grpi_for_the_same_config_and_seed():
@@ -216,7 +216,7 @@ def test_the_multitask_tab_shares_one_representation_across_tasks():
     np.testing.assert_allclose(array(trace(spec, "learned (shared representation)")["y"]),
                                [o.average_return for o in expected.outcomes])
     np.testing.assert_allclose(array(trace(spec, "optimal")["y"]), [o.optimal_return for o in expected.outcomes])
-    assert len([c for c in at.get("plotly_chart") if "reward" in json.loads(c.proto.spec)["layout"]
+    assert len([c for c in charts(at) if "reward" in c.figure["layout"]
                 ["title"]["text"]]) == 1 + len(FOUR_ROOM_TASKS)
 
 

@@ -10,6 +10,7 @@ import rlcore
 from pages import _editing
 from rlcore import InputError
 from rlcore.maze_edit import changed_cells, grid_rows, paint, resize, value_change
+from charts import charts
 
 pytestmark = pytest.mark.usefixtures("app_py_runs_first")
 APP = str(Path(__file__).resolve().parent.parent / "app.py")
@@ -62,7 +63,7 @@ def test_value_change_is_zero_when_nothing_changed_and_nan_on_new_cells():
 def test_the_editor_page_runs_on_every_maze_preset_and_on_a_graph():
     for preset in list(rlcore.MAZE_PRESETS) + ["tree"]:
         at = editor(preset)
-        assert at.get("plotly_chart"), preset
+        assert charts(at), preset
 
 
 def test_a_click_edit_reaches_every_page():
@@ -126,8 +127,6 @@ def test_resize_and_load_buttons_and_an_invalid_drawing_is_an_error():
 
 
 def test_a_large_maze_is_drawn_and_clicked_a_window_at_a_time():
-    import json
-
     from pages._editing import EDIT_WINDOW
 
     at = editor("three-room")                                  # 50 x 100 cells
@@ -138,8 +137,8 @@ def test_a_large_maze_is_drawn_and_clicked_a_window_at_a_time():
     sliders["edit_col0"].set_value(55)
     at.run()
     assert not at.exception and not at.error
-    grid = next(c for c in at.get("plotly_chart") if c.proto.id and "click" in c.proto.spec)
-    cells, click = json.loads(grid.proto.spec)["data"]
+    grid = next(c for c in charts(at) if "click" in c.spec)
+    cells, click = grid.figure["data"]
     xs, ys = np.asarray(click["x"]), np.asarray(click["y"])
     if isinstance(click["x"], dict):                           # plotly's typed arrays
         from rlcore.export import _array

@@ -11,6 +11,7 @@ from threadpoolctl import threadpool_limits
 
 import rlcore
 from rlcore import budgets
+from charts import charts
 
 APP = str(Path(__file__).resolve().parent.parent / "app.py")
 
@@ -98,9 +99,9 @@ def test_the_page_refuses_curves_over_the_budget_with_the_estimate(app_py_runs_f
     button.click()
     at.run()
     assert not at.exception
-    curve = [c for c in at.get("plotly_chart") if "MSE of the least-squares fit" in c.proto.spec]
-    assert curve and "node2vec" in curve[0].proto.spec and "GraphWave" in curve[0].proto.spec
-    assert "state2vec" not in curve[0].proto.spec
+    curve = [c for c in charts(at) if "MSE of the least-squares fit" in c.spec]
+    assert curve and "node2vec" in curve[0].spec and "GraphWave" in curve[0].spec
+    assert "state2vec" not in curve[0].spec
 
 
 def test_the_page_computes_curves_within_the_budget(app_py_runs_first):
@@ -110,8 +111,8 @@ def test_the_page_computes_curves_within_the_budget(app_py_runs_first):
     button.click()
     at.run()
     assert not at.exception and not at.error
-    curve = [c for c in at.get("plotly_chart") if "MSE of the least-squares fit" in c.proto.spec]
-    assert curve and "Krylov" in curve[0].proto.spec
+    curve = [c for c in charts(at) if "MSE of the least-squares fit" in c.spec]
+    assert curve and "Krylov" in curve[0].spec
 
 
 def test_one_representation_over_the_budget_is_refused_before_any_work_with_its_estimate():
@@ -127,4 +128,4 @@ def test_one_representation_over_the_budget_is_refused_before_any_work_with_its_
     at.run()
     assert not at.exception
     assert any("over the 10 s one request may take" in e.value and "node2vec" in e.value for e in at.error)
-    assert not at.get("plotly_chart")                                     # nothing was built
+    assert not charts(at)                                     # nothing was built

@@ -10,6 +10,7 @@ from rlcore.credit import (TraceLearner, animation_frames, et, exact_expected_tr
 from rlcore.credit import animation
 from rlcore.credit.engine import run_on_streams
 from rlcore.environments import multichain_mdp, open_world_mdp
+from charts import charts
 
 MAZE_12 = "\n".join(["############"] + ["#..........#"] * 9 + ["#.........G#", "############"])
 
@@ -174,7 +175,7 @@ def test_the_credit_page_on_the_largest_inputs_stays_within_its_memory_budget():
     finally:
         tracemalloc.stop()
     assert not at.exception and not at.error
-    assert at.get("plotly_chart")
+    assert charts(at)
     assert refused_peak < 400 * 2**20                      # sampling only: the refusal comes before learning
     assert drawn_peak < animation.MEMORY_BYTES
 

@@ -13,6 +13,7 @@ import sys
 from pathlib import Path
 
 import pytest
+from charts import charts
 
 PROBE = Path(__file__).resolve().parent / "credit_memory_probe.py"
 BUDGET = 2**30   # 1 GB per interaction (README, "Size limits")
@@ -70,12 +71,12 @@ def test_one_episode_draws_without_a_slider_error(app_py_runs_first):
     at.number_input(key="cr_n").set_value(1)            # the open world
     at.run()
     assert not at.exception and not at.error, [e.value for e in at.exception]
-    assert at.get("plotly_chart") and not any(s.key == "cr_window" for s in at.slider)
+    assert charts(at) and not any(s.key == "cr_window" for s in at.slider)
     at.radio(key="cr_env").set_value("the sidebar's environment")
     at.run()
     at.number_input(key="cr_n_env").set_value(1)        # the sidebar's maze
     at.run()
-    assert not at.exception and not at.error and at.get("plotly_chart")
+    assert not at.exception and not at.error and charts(at)
     at.number_input(key="cr_n_env").set_value(3)
     at.run()
     assert not at.exception and any(s.key == "cr_window" for s in at.slider)

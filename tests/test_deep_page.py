@@ -4,6 +4,7 @@ from pathlib import Path
 
 import pytest
 from streamlit.testing.v1 import AppTest
+from charts import charts
 
 pytest.importorskip("jax")
 
@@ -17,7 +18,7 @@ def test_page_shows_frames_and_stored_curves():
     from rlcore.deep.config import GAME_NAMES
     assert len(at.get("image")) == len(GAME_NAMES)       # one frame per game
     from rlcore.studies.ch6_deep import stored_figures
-    assert len(at.get("plotly_chart")) == len(stored_figures())
+    assert len(charts(at)) == len(stored_figures())
 
 
 def test_best_step_size_curves_come_from_fig6_8s_run_when_it_is_stored(tmp_path, monkeypatch):
@@ -48,10 +49,10 @@ def test_best_step_size_curves_come_from_fig6_8s_run_when_it_is_stored(tmp_path,
 def test_short_run_draws_curves():
     at = AppTest.from_file(PAGE, default_timeout=600)
     at.run()
-    before = len(at.get("plotly_chart"))
+    before = len(charts(at))
     at.number_input[0].set_value(1000)
     at.number_input[1].set_value(1)
     at.button[0].click()
     at.run()
     assert not at.exception and not at.error
-    assert len(at.get("plotly_chart")) == before + 1
+    assert len(charts(at)) == before + 1

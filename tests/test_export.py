@@ -15,6 +15,7 @@ from streamlit.testing.v1 import AppTest
 import rlcore
 from rlcore import export, plots
 from rlcore.cli import main
+from charts import charts
 
 APP = str(Path(__file__).resolve().parent.parent / "app.py")
 needs_chromium = pytest.mark.skipif(export.chromium_path() is None, reason="no Chromium installed")
@@ -330,7 +331,7 @@ def test_cli_recomputes_every_representations_figure_as_the_page_draws_it(app_py
         at.session_state["repr_tab"] = tab
         at.run()
         assert not at.exception
-        page.update({c.proto.id.rsplit("-", 1)[-1]: pio.from_json(c.proto.spec) for c in at.get("plotly_chart")})
+        page.update({c.key: pio.from_json(c.spec) for c in charts(at)})
     params = {k: v[0] if isinstance(v, list) else v for k, v in at.query_params.items()}
     view = _export.settings_of_params("representations", params)
     keys = representation_figures(view.settings)
@@ -368,7 +369,7 @@ def _page_view(link: dict, page: str, click: str | None = None):
         at.button(key=click).click()
         at.run()
     assert not at.exception and not at.error, [e.value for e in at.error]
-    figures = {c.proto.id.rsplit("-", 1)[-1]: json.loads(c.proto.spec) for c in at.get("plotly_chart")}
+    figures = {c.key: c.figure for c in charts(at)}
     params = {k: v[0] if isinstance(v, list) else v for k, v in at.query_params.items()}
     return figures, _export.settings_of_params(page, params), at
 

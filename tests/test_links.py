@@ -11,6 +11,7 @@ import rlcore
 from pages import _ui
 from rlcore import InputError
 from rlcore.maze_edit import MAX_PACKED_CHARS, pack_maze, unpack_maze
+from charts import charts
 
 pytestmark = pytest.mark.usefixtures("app_py_runs_first")
 APP = str(Path(__file__).resolve().parent.parent / "app.py")
@@ -340,7 +341,7 @@ def test_an_uploaded_binary_file_named_txt_gets_a_clear_message():
     at.file_uploader(key="maze_upload").upload("photo.txt", binary, "text/plain").run()
     assert not at.exception
     assert any("unknown character" in e.value for e in at.error), [e.value for e in at.error]
-    assert not at.get("plotly_chart")  # the page stops at the error, nothing computed
+    assert not charts(at)  # the page stops at the error, nothing computed
 
 
 @pytest.mark.parametrize("browser_url, url_path, expected", [

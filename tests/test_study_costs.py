@@ -14,6 +14,7 @@ from streamlit.testing.v1 import AppTest
 from rlcore.budgets import BUDGET_SECONDS
 from rlcore.studies import STUDIES
 from rlcore.studies import costs
+from charts import charts
 
 ROOT = Path(__file__).resolve().parent.parent
 APP = str(ROOT / "app.py")
@@ -59,7 +60,7 @@ def test_the_page_refuses_a_run_over_its_budget_and_gives_the_command():
     assert button.disabled
     text = " ".join(i.value for i in at.info)
     assert f"python -m rlcore reproduce {study_id}" in text and f"{BUDGET_SECONDS:.0f} s" in text
-    assert not at.get("plotly_chart")
+    assert not charts(at)
 
 
 def test_the_page_runs_a_quick_study_within_its_budget_and_shows_the_estimate():
@@ -69,7 +70,7 @@ def test_the_page_runs_a_quick_study_within_its_budget_and_shows_the_estimate():
     assert not button.disabled and "about" in button.label
     button.click()
     at.run()
-    assert not at.exception and not at.error and at.get("plotly_chart")
+    assert not at.exception and not at.error and charts(at)
 
 
 @pytest.mark.parametrize("study_id", ["fig5.1"])

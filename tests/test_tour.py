@@ -14,6 +14,7 @@ import rlcore
 from pages import _tour_banner as banner
 from rlcore import FeatureSpec, walkthroughs as wt
 from rlcore.maze import DOORWAY, room_labels
+from charts import charts
 
 APP = str(Path(__file__).resolve().parent.parent / "app.py")
 
@@ -162,7 +163,7 @@ EXPECTED = {
 # --- the app --------------------------------------------------------------------------------
 def chart_keys(at) -> set:
     """User keys of the plotly charts on screen (element ids end in ``-<key>``)."""
-    return {c.proto.id.rsplit("-", 1)[-1] for c in at.get("plotly_chart")}
+    return {c.key for c in charts(at)}
 
 
 def start(chapter: str) -> AppTest:

@@ -1,0 +1,114 @@
+// A plotly chart drawn with the cartesian bundle of plotly.js (static/, 1.5 MB) instead of
+// Streamlit's own full bundle (4.7 MB): a new browser compiles it in a third of the time.
+// Python side and the reasons: pages/_chart.py.  `data`: {figure: JSON text, theme, config,
+// select: the selection modes ([] for none), height}.
+const BUNDLE = "app/static/plotly-cartesian-4.1.1.min.js";
+
+function loadPlotly() {
+  if (!window.__rlcorePlotly) {
+    window.__rlcorePlotly = new Promise((resolve, reject) => {
+      const script = document.createElement("script");
+      script.src = new URL(BUNDLE, document.baseURI).href;
+      script.onload = () => resolve(window.Plotly);
+      script.onerror = () => {
+        window.__rlcorePlotly = null;   // a later chart tries again
+        reject(new Error("plotly.js could not be loaded from " + script.src));
+      };
+      document.head.appendChild(script);
+    });
+  }
+  return window.__rlcorePlotly;
+}
+
+// Streamlit's placeholder template (colours #000001...) becomes the theme Streamlit's own
+// charts resolve it to; a figure with a template of its own keeps it.
+function themed(layout, theme) {
+  const colorway = ((layout.template || {}).layout || {}).colorway || [];
+  if (!layout.template || colorway[0] === "#000001") layout.template = theme;
+  return layout;
+}
+
+// Streamlit's selection event (st.plotly_chart's on_select): points with snake_case keys.
+function selection(event, modes) {
+  const points = ((event && event.points) || []).map((p) => {
+    const point = {curve_number: p.curveNumber, point_number: p.pointNumber, point_index: p.pointIndex,
+                   x: p.x, y: p.y};
+    if (p.z !== undefined) point.z = p.z;
+    if (p.customdata !== undefined) point.customdata = p.customdata;
+    if (p.data && p.data.legendgroup !== undefined) point.legendgroup = p.data.legendgroup;
+    return point;
+  });
+  const box = [], lasso = [];
+  if (event && event.range && modes.includes("box")) {
+    box.push({xref: "x", yref: "y", x: event.range.x, y: event.range.y});
+  }
+  if (event && event.lassoPoints && modes.includes("lasso")) {
+    lasso.push({xref: "x", yref: "y", x: event.lassoPoints.x, y: event.lassoPoints.y});
+  }
+  return {points, point_indices: points.map((p) => p.point_index), box, lasso};
+}
+
+// st.plotly_chart's "fullscreen" control, for a projector: the chart fills the screen.
+const FULLSCREEN = {
+  name: "fullscreen", title: "Full screen (Esc leaves)",
+  icon: {width: 1000, height: 1000,
+         path: "M0 0h350v100H100v250H0zM650 0h350v350H900V100H650zM0 650h100v250h250v100H0zM900 650h100v350H650V900h250z"},
+  click: (gd) => (document.fullscreenElement ? document.exitFullscreen() : gd.requestFullscreen()),
+};
+
+function onFullscreenChange(Plotly, el) {
+  const full = document.fullscreenElement === el;
+  el.style.background = full ? "#FFFFFF" : "";
+  Plotly.relayout(el, full ? {width: window.screen.width, height: window.screen.height} : el.__rlcoreSize);
+}
+
+export default function (component) {
+  const {data, parentElement, setStateValue} = component;
+  let el = parentElement.querySelector(".rlcore-chart");
+  if (!el) {
+    el = document.createElement("div");
+    el.className = "rlcore-chart";
+    parentElement.appendChild(el);
+  }
+  const figure = JSON.parse(data.figure);
+  const layout = themed(figure.layout || {}, data.theme);
+  const modes = data.select || [];
+  if (modes.length) {   // as st.plotly_chart does when a selection is asked for
+    layout.clickmode = "event+select";
+    layout.hovermode = "closest";
+    if (layout.dragmode === undefined) layout.dragmode = "pan";
+  }
+  el.style.height = (layout.height || data.height) + "px";
+  el.style.width = layout.width ? layout.width + "px" : "100%";
+  const remove = ["sendChartToCloud"];
+  if (!modes.includes("box")) remove.push("select2d");
+  if (!modes.includes("lasso")) remove.push("lasso2d");
+  const config = Object.assign({displaylogo: false, responsive: true, modeBarButtonsToRemove: remove,
+                                modeBarButtonsToAdd: [FULLSCREEN]}, data.config || {});
+  el.__rlcoreSize = {width: layout.width || null, height: layout.height || null};
+  loadPlotly().then((Plotly) => {
+    const drawn = Plotly.react(el, {data: figure.data || [], layout, frames: figure.frames || [], config});
+    if (!el.__rlcoreListening) {
+      el.__rlcoreListening = true;
+      const report = (event) => {
+        if (el.__rlcoreModes.length) setStateValue("selection", selection(event, el.__rlcoreModes));
+      };
+      el.on("plotly_selected", report);
+      el.on("plotly_deselect", () => report(null));
+      // A column that changes width without the window (the sidebar folding) resizes the chart.
+      el.__rlcoreResize = new ResizeObserver(() => Plotly.Plots.resize(el));
+      el.__rlcoreResize.observe(el);
+      el.addEventListener("fullscreenchange", () => onFullscreenChange(Plotly, el));
+    }
+    el.__rlcoreModes = modes;
+    return drawn;
+  }).catch((err) => {
+    el.textContent = "This chart could not be drawn (" + err.message + "). Start the app from its folder " +
+      "(streamlit run app.py), whose .streamlit/config.toml serves the static/ folder.";
+  });
+  return () => {   // unmounted: plotly's listeners and the observer go with the chart
+    if (el.__rlcoreResize) el.__rlcoreResize.disconnect();
+    if (window.Plotly) window.Plotly.purge(el);
+    el.__rlcoreListening = false;
+  };
+}

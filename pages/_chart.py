@@ -1,0 +1,78 @@
+"""Plotly charts drawn with plotly.js's cartesian bundle: :func:`plotly_chart`.
+
+``st.plotly_chart`` draws with Streamlit's bundle of all of plotly.js (4.7 MB), which a
+browser fetches and compiles when a tab's first chart arrives: 1.2-1.5 s on this 2-core
+machine, the largest part of a student's first lecture link.  Every trace the app draws is
+cartesian (heatmaps, scatters, bars), and plotly.js's cartesian bundle (1.5 MB, the same
+version, 4.1.1, as the plotly package's) compiles in 0.4-0.5 s.  So the pages draw their
+charts with :func:`plotly_chart`, a Streamlit custom component (``st.components.v2``) that
+loads that bundle from the app's static folder (``static/``, served because
+``.streamlit/config.toml`` says so) and calls ``Plotly.react`` (``pages/_chart.js``).
+
+It keeps what ``st.plotly_chart`` gives the pages:
+
+* Streamlit's chart theme: the template Streamlit's frontend resolves its own to, light
+  theme (``assets/streamlit_plotly_theme.json``, read from the browser; a Chromium test
+  checks that it still is what Streamlit draws);
+* the selection: ``on_select`` ("rerun" or a callback) and ``selection_mode`` as in
+  ``st.plotly_chart``; the selection is in ``st.session_state[key]["selection"]`` with
+  ``points`` (``curve_number``, ``point_index``, ``x``, ``y``, ``customdata``), ``box`` and
+  ``lasso``, and Streamlit's click, drag and toolbar settings for it;
+* animation frames, ``config``, a figure's own height (450 px otherwise) and width.
+
+A figure with a trace outside the bundle (a table) goes to ``st.plotly_chart``.
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import streamlit as st
+
+_HERE = Path(__file__).resolve().parent
+#: Trace types in plotly.js's cartesian bundle (the others need Streamlit's full bundle).
+CARTESIAN_TRACES = frozenset({"scatter", "bar", "heatmap", "box", "histogram", "histogram2d",
+                              "histogram2dcontour", "contour", "image", "pie", "scatterternary", "violin"})
+#: Streamlit's chart height when a figure sets none.
+DEFAULT_HEIGHT = 450
+SELECTION_MODES = ("points", "box", "lasso")
+EMPTY_SELECTION = {"points": [], "point_indices": [], "box": [], "lasso": []}
+THEME = json.loads((_HERE.parent / "assets" / "streamlit_plotly_theme.json").read_text())
+_ELEMENT = st.components.v2.component("rlcore_chart", js=(_HERE / "_chart.js").read_text(), isolate_styles=False)
+
+
+def _trace_types(fig) -> set[str]:
+    return {trace.type or "scatter" for trace in fig.data}
+
+
+def _modes(selection_mode) -> list[str]:
+    modes = [selection_mode] if isinstance(selection_mode, str) else list(selection_mode)
+    unknown = set(modes) - set(SELECTION_MODES)
+    if unknown:
+        raise ValueError(f"selection_mode: {sorted(unknown)} are not among {SELECTION_MODES}")
+    return modes
+
+
+def _no_callback() -> None:
+    """``on_select="rerun"``: the selection reruns the page, nothing else."""
+
+
+def plotly_chart(fig, key: str, on_select="ignore", selection_mode=SELECTION_MODES, config: dict | None = None,
+                 width="stretch"):
+    """``st.plotly_chart(fig, key=key, ...)`` on the cartesian bundle; returns
+    ``{"selection": ...}`` when a selection is asked for (``{}`` otherwise)."""
+    if not _trace_types(fig) <= CARTESIAN_TRACES:
+        kwargs = {} if on_select == "ignore" else dict(on_select=on_select, selection_mode=selection_mode)
+        return st.plotly_chart(fig, key=key, config=config, width=width, **kwargs)
+    modes = [] if on_select == "ignore" else _modes(selection_mode)
+    data = {"figure": fig.to_json(), "theme": THEME, "config": config or {}, "select": modes,
+            "height": DEFAULT_HEIGHT}
+    if not modes:
+        _ELEMENT(key=key, data=data, width=width)
+        return {}
+    callback = _no_callback if on_select == "rerun" else on_select
+    result = _ELEMENT(key=key, data=data, width=width, default={"selection": EMPTY_SELECTION},
+                      on_selection_change=callback)
+    return {"selection": result.get("selection") or EMPTY_SELECTION}
+

@@ -1,0 +1,64 @@
+"""The app's charts in Chromium: drawn by plotly.js's cartesian bundle (pages/_chart.py), with
+Streamlit's theme, and without Streamlit's own plotly bundle."""
+
+import json
+
+import pytest
+from playwright.sync_api import sync_playwright
+
+from pages import _chart
+from streamlit_theme import THEME_FILE, drawn_theme
+from test_browser import CHROMIUM, FLAGS, server  # noqa: F401 - the fixture: a fresh server
+
+
+def test_the_theme_copy_is_what_streamlit_draws_its_charts_with():
+    """Rewrite the copy with `python tests/streamlit_theme.py` when this fails after an upgrade."""
+    assert json.loads(THEME_FILE.read_text()) == drawn_theme(CHROMIUM)
+
+
+@pytest.mark.parametrize("path", ["maze", "representations"])
+def test_a_page_draws_its_charts_with_the_cartesian_bundle_and_streamlits_theme(server, path):  # noqa: F811
+    with sync_playwright() as p:
+        browser = p.chromium.launch(executable_path=CHROMIUM, args=FLAGS)
+        page = browser.new_context(viewport={"width": 1280, "height": 900}).new_page()
+        scripts = []
+        page.on("response", lambda r: scripts.append(r.url.rsplit("/", 1)[-1]) if r.url.endswith(".js") else None)
+        page.goto(f"{server}/{path}")
+        page.wait_for_function("() => [...document.querySelectorAll('.js-plotly-plot')].filter(e => e._fullData)"
+                               ".length >= 2", timeout=90_000)
+        drawn = page.evaluate(
+            "() => ({version: window.Plotly.version, traces: Object.keys(window.Plotly.PlotSchema.get().traces),"
+            " charts: [...document.querySelectorAll('.js-plotly-plot')].map(e => ({"
+            "   font: e._fullLayout.font.family, paper: e._fullLayout.paper_bgcolor,"
+            "   width: e.getBoundingClientRect().width, types: e._fullData.map(t => t.type)}))})")
+        browser.close()
+    assert "plotly-cartesian-4.1.1.min.js" in scripts
+    assert not [s for s in scripts if s.startswith("PlotlyChart.")]          # Streamlit's 4.7 MB bundle
+    assert drawn["version"] == "4.1.1" and set(drawn["traces"]) == _chart.CARTESIAN_TRACES
+    for chart in drawn["charts"]:
+        assert "Source Sans" in chart["font"] and chart["paper"] == "#FFFFFF"
+        assert chart["width"] > 200 and set(chart["types"]) <= {"heatmap", "scatter", "bar"}
+
+
+def test_the_toolbars_full_screen_button_fills_the_screen_and_esc_gives_the_page_back(server):  # noqa: F811
+    with sync_playwright() as p:
+        browser = p.chromium.launch(executable_path=CHROMIUM, args=FLAGS)
+        page = browser.new_context(viewport={"width": 1280, "height": 900}).new_page()
+        page.goto(f"{server}/maze")
+        page.wait_for_function("() => [...document.querySelectorAll('.js-plotly-plot')].filter(e => e._fullData)"
+                               ".length >= 2", timeout=90_000)
+        chart = page.locator(".js-plotly-plot").first
+        before = chart.evaluate("e => [e._fullLayout.width, e._fullLayout.height]")
+        chart.hover()
+        chart.locator("[data-title^='Full screen']").click()
+        page.wait_for_function("() => document.fullscreenElement && document.fullscreenElement._fullLayout.width"
+                               " === window.screen.width", timeout=10_000)
+        full = page.evaluate("() => [document.fullscreenElement._fullLayout.width,"
+                             " document.fullscreenElement._fullLayout.height, window.screen.height]")
+        page.evaluate("() => document.exitFullscreen()")
+        page.wait_for_function("() => !document.fullscreenElement", timeout=10_000)
+        page.wait_for_timeout(300)
+        after = chart.evaluate("e => [e._fullLayout.width, e._fullLayout.height]")
+        browser.close()
+    assert full[0] > before[0] and full[1] == full[2]
+    assert after == before
