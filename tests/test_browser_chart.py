@@ -62,3 +62,38 @@ def test_the_toolbars_full_screen_button_fills_the_screen_and_esc_gives_the_page
         browser.close()
     assert full[0] > before[0] and full[1] == full[2]
     assert after == before
+
+
+def test_dragging_a_box_on_the_editor_paints_the_cells_inside_it(server):  # noqa: F811
+    """A box selection through the chart element: the cells whose markers the box holds."""
+    values = ("() => { const e = [...document.querySelectorAll('.js-plotly-plot')][1];"
+              " const t = e && e._fullData && e._fullData.find(t => t.name === 'value');"
+              " return t ? Array.from(t.z, r => Array.from(r, v => v === null ||"
+              " !Number.isFinite(Number(v)) ? null : Number(v))) : null; }")
+    with sync_playwright() as p:
+        browser = p.chromium.launch(executable_path=CHROMIUM, args=FLAGS)
+        page = browser.new_context(viewport={"width": 1280, "height": 900}).new_page()
+        page.goto(f"{server}/editor?env=two-room-small")
+        drawn = "() => [...document.querySelectorAll('.js-plotly-plot')].filter(e => e._fullData).length >= 2"
+        page.wait_for_function(drawn, timeout=90_000)
+        before = page.evaluate(values)
+        page.get_by_role("radiogroup", name="Mouse").get_by_text("drag a box").click()
+        page.wait_for_function("() => [...document.querySelectorAll('.js-plotly-plot')][0]._fullLayout.dragmode"
+                               " === 'select'", timeout=30_000)
+        grid = page.locator(".js-plotly-plot").first.locator(".nsewdrag").first.bounding_box()
+        h, w = 7, 8                               # the two-room-small; cells (1..2, 1..2) are free
+
+        def at(r, c):
+            return grid["x"] + (c + 0.5) / w * grid["width"], grid["y"] + (r + 0.5) / h * grid["height"]
+        page.mouse.move(*at(0.6, 0.6))
+        page.mouse.down()
+        page.mouse.move(*at(1.8, 1.8), steps=8)
+        page.mouse.move(*at(2.4, 2.4), steps=8)
+        page.mouse.up()
+        page.wait_for_function(f"() => {{ const z = ({values})(); return z && z[1][1] === null && z[2][2] === null; }}",
+                               timeout=30_000)
+        after = page.evaluate(values)
+        browser.close()
+    walls = [{(r, c) for r, row in enumerate(z) for c, v in enumerate(row) if v is None} for z in (before, after)]
+    box = {(r, c) for r in (1, 2) for c in (1, 2)}
+    assert not box & walls[0] and walls[1] == walls[0] | box      # the four cells, and only they, are walls
