@@ -1,0 +1,52 @@
+"""pages/_chart.py without a browser: the bundle it loads, which charts it draws itself, and
+the selection it hands the pages (the browser side: tests/test_browser_chart.py)."""
+
+import re
+from pathlib import Path
+
+from streamlit.testing.v1 import AppTest
+
+from charts import charts
+
+ROOT = Path(__file__).resolve().parent.parent
+
+
+def test_the_bundle_is_the_plotly_js_of_the_plotly_package_and_the_element_loads_that_file():
+    import plotly.offline
+
+    js = (ROOT / "pages" / "_chart.js").read_text()
+    path = re.search(r'const BUNDLE = "app/(static/[^"]+)"', js).group(1)
+    header = (ROOT / path).read_text()[:200]
+    assert f"v{plotly.offline.get_plotlyjs_version()}" in header and "cartesian" in header
+
+
+SCRIPT = '''
+import plotly.graph_objects as go
+import streamlit as st
+from pages import _chart
+
+pick = _chart.plotly_chart(go.Figure(go.Scatter(x=[0, 1], y=[2, 3], customdata=[7, 8])), key="pick",
+                           on_select="rerun", selection_mode="points")
+plain = _chart.plotly_chart(go.Figure(go.Heatmap(z=[[1, 2]])), key="plain")
+_chart.plotly_chart(go.Figure(go.Table(cells=dict(values=[[1, 2]]))), key="table")
+st.session_state["seen"] = (pick, plain)
+'''
+
+
+def test_cartesian_figures_go_to_the_element_and_a_table_to_st_plotly_chart():
+    at = AppTest.from_string(SCRIPT, default_timeout=60)
+    at.run()
+    assert not at.exception
+    assert [c.key for c in charts(at)] == ["pick", "plain", "table"]
+    assert [e.proto.component_name for e in at.get("bidi_component")] == ["rlcore_chart"] * 2
+    assert len(at.get("plotly_chart")) == 1 and "table" in at.get("plotly_chart")[0].proto.spec
+    pick, plain = at.session_state["seen"]
+    assert pick == {"selection": {"points": [], "point_indices": [], "box": [], "lasso": []}} and plain == {}
+    assert at.session_state["pick"]["selection"]["points"] == []      # where the pages read a selection
+    assert charts(at)[0].figure["data"][0]["customdata"] == [7, 8]
+
+
+def test_an_unknown_selection_mode_is_refused():
+    at = AppTest.from_string(SCRIPT.replace('selection_mode="points"', 'selection_mode="circle"'), default_timeout=60)
+    at.run()
+    assert at.exception and "circle" in at.exception[0].message
