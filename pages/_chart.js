@@ -9,11 +9,13 @@ function loadPlotly() {
     window.__rlcorePlotly = new Promise((resolve, reject) => {
       const script = document.createElement("script");
       script.src = new URL(BUNDLE, document.baseURI).href;
-      script.onload = () => resolve(window.Plotly);
-      script.onerror = () => {
+      const failed = () => {
         window.__rlcorePlotly = null;   // a later chart tries again
         reject(new Error("plotly.js could not be loaded from " + script.src));
       };
+      // Without static serving the server answers with its HTML page, which loads but defines nothing.
+      script.onload = () => (window.Plotly ? resolve(window.Plotly) : failed());
+      script.onerror = failed;
       document.head.appendChild(script);
     });
   }
@@ -102,9 +104,11 @@ export default function (component) {
     }
     el.__rlcoreModes = modes;
     return drawn;
-  }).catch((err) => {
+  }, (err) => {
     el.textContent = "This chart could not be drawn (" + err.message + "). Start the app from its folder " +
       "(streamlit run app.py), whose .streamlit/config.toml serves the static/ folder.";
+  }).catch((err) => {
+    el.textContent = "This chart could not be drawn: " + err.message;
   });
   return () => {   // unmounted: plotly's listeners and the observer go with the chart
     if (el.__rlcoreResize) el.__rlcoreResize.disconnect();

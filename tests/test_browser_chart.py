@@ -2,13 +2,17 @@
 Streamlit's theme, and without Streamlit's own plotly bundle."""
 
 import json
+import subprocess
+import sys
+import time
+import urllib.request
 
 import pytest
 from playwright.sync_api import sync_playwright
 
 from pages import _chart
 from streamlit_theme import THEME_FILE, drawn_theme
-from test_browser import CHROMIUM, FLAGS, server  # noqa: F401 - the fixture: a fresh server
+from test_browser import CHROMIUM, FLAGS, ROOT, free_port, server  # noqa: F401 - the fixture: a fresh server
 
 
 def test_the_theme_copy_is_what_streamlit_draws_its_charts_with():
@@ -97,3 +101,32 @@ def test_dragging_a_box_on_the_editor_paints_the_cells_inside_it(server):  # noq
     walls = [{(r, c) for r, row in enumerate(z) for c, v in enumerate(row) if v is None} for z in (before, after)]
     box = {(r, c) for r in (1, 2) for c in (1, 2)}
     assert not box & walls[0] and walls[1] == walls[0] | box      # the four cells, and only they, are walls
+
+
+def test_without_static_serving_each_chart_says_why_it_is_not_drawn(tmp_path):
+    """Started without .streamlit/config.toml's static serving (from another folder, say)."""
+    port = free_port()
+    proc = subprocess.Popen([sys.executable, "-m", "streamlit", "run", "app.py", "--server.headless", "true",
+                             "--server.port", str(port), "--server.address", "127.0.0.1",
+                             "--browser.gatherUsageStats", "false", "--server.enableStaticServing", "false"],
+                            cwd=ROOT, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    try:
+        url = f"http://127.0.0.1:{port}"
+        for _ in range(120):
+            try:
+                urllib.request.urlopen(f"{url}/_stcore/health", timeout=2)
+                break
+            except OSError:
+                time.sleep(0.5)
+        with sync_playwright() as p:
+            browser = p.chromium.launch(executable_path=CHROMIUM, args=FLAGS)
+            page = browser.new_page()
+            page.goto(f"{url}/maze")
+            notice = page.locator(".rlcore-chart", has_text="could not be drawn").first
+            notice.wait_for(timeout=60_000)
+            text = notice.inner_text()
+            browser.close()
+    finally:
+        proc.terminate()
+        proc.wait(timeout=20)
+    assert "plotly.js could not be loaded" in text and "streamlit run app.py" in text
