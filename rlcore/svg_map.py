@@ -1,7 +1,8 @@
 """A state map as one SVG picture, drawn without plotly.js: the landing page's map.
 
-A fresh browser tab fetches and compiles Streamlit's plotly bundle (4.7 MB) before it can
-draw its first chart: 1-2 s on this 2-core machine.  A picture shows with the page's text.
+A fresh browser tab fetches and compiles plotly.js (the app's cartesian bundle, 1.5 MB; 4.7 MB
+for Streamlit's own) before it can draw its first chart: 0.5-2 s on this 2-core machine.  A
+picture shows with the page's text.
 It draws what :func:`rlcore.plots.state_map` draws, minus the hover: the cells in the same
 colours (:func:`rlcore.plots.colour_mapping` on Viridis, in :data:`rlcore.plots.COLOUR_LEVELS`
 steps, one pixel per cell of an embedded PNG scaled up without smoothing), walls in
