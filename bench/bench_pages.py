@@ -2,9 +2,9 @@
 the app: one tab per environment (opened on its link, on the About page: its text, its map (a
 picture), and plotly.js (the cartesian bundle, ``pages/_chart.py``) loaded after them while the reader
 reads (``_ui.load_chart_code``: fetched and compiled, ~0.7-1.0 s after the map on this 2-core machine)),
-then each page through the sidebar: the time from the click to its figures drawn and the app idle, the first time (the
-server computes) and again after a visit elsewhere (the server's caches answer).  Issue 8's
-targets: under 3 s the first time, under 1 s cached.
+then each page through the sidebar: the time from the click to its figures drawn and the app
+idle, the first time (the server computes) and again after a visit elsewhere (the server's caches
+answer).  Issue 8's targets: under 3 s the first time, under 1 s cached.
 
     /work/.venv/bin/python bench/bench_pages.py [--pages maze credit ...] [--envs four-room ...] [--links]
 
