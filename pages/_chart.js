@@ -1,7 +1,7 @@
 // A plotly chart drawn with the cartesian bundle of plotly.js (static/, 1.5 MB) instead of
 // Streamlit's own full bundle (4.7 MB): a new browser compiles it in a third of the time.
-// Python side and the reasons: pages/_chart.py.  `data`: {figure: JSON text, theme, config,
-// select: the selection modes ([] for none), height}.
+// Python side and the reasons: pages/_chart.py.  `data`: {figure: JSON text, themes: {light,
+// dark}, config, select: the selection modes ([] for none), height}.
 const BUNDLE = "app/static/plotly-cartesian-4.1.1.min.js";
 
 function loadPlotly() {
@@ -22,11 +22,23 @@ function loadPlotly() {
   return window.__rlcorePlotly;
 }
 
-// Streamlit's placeholder template (colours #000001...) becomes the theme Streamlit's own
-// charts resolve it to; a figure with a template of its own keeps it.
-function themed(layout, theme) {
+// The page's Streamlit theme, light or dark, from its background colour (a custom property
+// Streamlit sets around each component).
+function themeBase(node) {
+  const host = node instanceof ShadowRoot ? node.host : node;
+  const probe = document.createElement("span");
+  probe.style.color = getComputedStyle(host).getPropertyValue("--st-background-color").trim() || "white";
+  document.body.appendChild(probe);
+  const [r, g, b] = getComputedStyle(probe).color.match(/[\d.]+/g).map(Number);
+  probe.remove();
+  return 0.299 * r + 0.587 * g + 0.114 * b < 128 ? "dark" : "light";
+}
+
+// Streamlit's placeholder template (colours #000001...) becomes the template Streamlit's own
+// charts resolve it to in the page's theme; a figure with a template of its own keeps it.
+function themed(layout, themes, base) {
   const colorway = ((layout.template || {}).layout || {}).colorway || [];
-  if (!layout.template || colorway[0] === "#000001") layout.template = theme;
+  if (!layout.template || colorway[0] === "#000001") layout.template = themes[base];
   return layout;
 }
 
@@ -60,7 +72,7 @@ const FULLSCREEN = {
 
 function onFullscreenChange(Plotly, el) {
   const full = document.fullscreenElement === el;
-  el.style.background = full ? "#FFFFFF" : "";
+  el.style.background = full ? el._fullLayout.paper_bgcolor : "";
   Plotly.relayout(el, full ? {width: window.screen.width, height: window.screen.height} : el.__rlcoreSize);
 }
 
@@ -73,7 +85,7 @@ export default function (component) {
     parentElement.appendChild(el);
   }
   const figure = JSON.parse(data.figure);
-  const layout = themed(figure.layout || {}, data.theme);
+  const layout = themed(figure.layout || {}, data.themes, themeBase(parentElement));
   const modes = data.select || [];
   if (modes.length) {   // as st.plotly_chart does when a selection is asked for
     layout.clickmode = "event+select";

@@ -11,9 +11,10 @@ loads that bundle from the app's static folder (``static/``, served because
 
 It keeps what ``st.plotly_chart`` gives the pages:
 
-* Streamlit's chart theme: the template Streamlit's frontend resolves its own to, light
-  theme (``assets/streamlit_plotly_theme.json``, read from the browser; a Chromium test
-  checks that it still is what Streamlit draws);
+* Streamlit's chart theme: the templates Streamlit's frontend resolves its own to, in its
+  light and its dark theme (``assets/streamlit_plotly_theme.json``, read from the browser; a
+  Chromium test checks that they still are what Streamlit draws), the page's one chosen by its
+  background colour;
 * the selection: ``on_select`` ("rerun" or a callback) and ``selection_mode`` as in
   ``st.plotly_chart``; the selection is in ``st.session_state[key]["selection"]`` with
   ``points`` (``curve_number``, ``point_index``, ``x``, ``y``, ``customdata``), ``box`` and
@@ -38,7 +39,7 @@ CARTESIAN_TRACES = frozenset({"scatter", "bar", "heatmap", "box", "histogram", "
 DEFAULT_HEIGHT = 450
 SELECTION_MODES = ("points", "box", "lasso")
 EMPTY_SELECTION = {"points": [], "point_indices": [], "box": [], "lasso": []}
-THEME = json.loads((_HERE.parent / "assets" / "streamlit_plotly_theme.json").read_text())
+THEMES = json.loads((_HERE.parent / "assets" / "streamlit_plotly_theme.json").read_text())
 _ELEMENT = st.components.v2.component("rlcore_chart", js=(_HERE / "_chart.js").read_text(), isolate_styles=False)
 
 
@@ -66,7 +67,7 @@ def plotly_chart(fig, key: str, on_select="ignore", selection_mode=SELECTION_MOD
         kwargs = {} if on_select == "ignore" else dict(on_select=on_select, selection_mode=selection_mode)
         return st.plotly_chart(fig, key=key, config=config, width=width, **kwargs)
     modes = [] if on_select == "ignore" else _modes(selection_mode)
-    data = {"figure": fig.to_json(), "theme": THEME, "config": config or {}, "select": modes,
+    data = {"figure": fig.to_json(), "themes": THEMES, "config": config or {}, "select": modes,
             "height": DEFAULT_HEIGHT}
     if not modes:
         _ELEMENT(key=key, data=data, width=width)

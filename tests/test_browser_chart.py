@@ -6,18 +6,21 @@ import subprocess
 import sys
 import time
 import urllib.request
+from contextlib import contextmanager
 
 import pytest
 from playwright.sync_api import sync_playwright
 
 from pages import _chart
-from streamlit_theme import THEME_FILE, drawn_theme
+from streamlit_theme import THEME_FILE, drawn_themes
 from test_browser import CHROMIUM, FLAGS, ROOT, free_port, server  # noqa: F401 - the fixture: a fresh server
 
 
 def test_the_theme_copy_is_what_streamlit_draws_its_charts_with():
     """Rewrite the copy with `python tests/streamlit_theme.py` when this fails after an upgrade."""
-    assert json.loads(THEME_FILE.read_text()) == drawn_theme(CHROMIUM)
+    themes = drawn_themes(CHROMIUM)
+    assert themes["light"]["layout"]["paper_bgcolor"] != themes["dark"]["layout"]["paper_bgcolor"]
+    assert json.loads(THEME_FILE.read_text()) == themes
 
 
 @pytest.mark.parametrize("path", ["maze", "representations"])
@@ -103,12 +106,13 @@ def test_dragging_a_box_on_the_editor_paints_the_cells_inside_it(server):  # noq
     assert not box & walls[0] and walls[1] == walls[0] | box      # the four cells, and only they, are walls
 
 
-def test_without_static_serving_each_chart_says_why_it_is_not_drawn(tmp_path):
-    """Started without .streamlit/config.toml's static serving (from another folder, say)."""
+@contextmanager
+def app_with(*flags):
+    """app.py on a server of its own started with ``flags``; yields its URL."""
     port = free_port()
     proc = subprocess.Popen([sys.executable, "-m", "streamlit", "run", "app.py", "--server.headless", "true",
                              "--server.port", str(port), "--server.address", "127.0.0.1",
-                             "--browser.gatherUsageStats", "false", "--server.enableStaticServing", "false"],
+                             "--browser.gatherUsageStats", "false", *flags],
                             cwd=ROOT, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     try:
         url = f"http://127.0.0.1:{port}"
@@ -118,15 +122,34 @@ def test_without_static_serving_each_chart_says_why_it_is_not_drawn(tmp_path):
                 break
             except OSError:
                 time.sleep(0.5)
-        with sync_playwright() as p:
-            browser = p.chromium.launch(executable_path=CHROMIUM, args=FLAGS)
-            page = browser.new_page()
-            page.goto(f"{url}/maze")
-            notice = page.locator(".rlcore-chart", has_text="could not be drawn").first
-            notice.wait_for(timeout=60_000)
-            text = notice.inner_text()
-            browser.close()
+        yield url
     finally:
         proc.terminate()
         proc.wait(timeout=20)
+
+
+def test_without_static_serving_each_chart_says_why_it_is_not_drawn():
+    """Started without .streamlit/config.toml's static serving (from another folder, say)."""
+    with app_with("--server.enableStaticServing", "false") as url, sync_playwright() as p:
+        browser = p.chromium.launch(executable_path=CHROMIUM, args=FLAGS)
+        page = browser.new_page()
+        page.goto(f"{url}/maze")
+        notice = page.locator(".rlcore-chart", has_text="could not be drawn").first
+        notice.wait_for(timeout=60_000)
+        text = notice.inner_text()
+        browser.close()
     assert "plotly.js could not be loaded" in text and "streamlit run app.py" in text
+
+
+def test_in_streamlits_dark_theme_the_charts_are_dark_too():
+    dark = _chart.THEMES["dark"]["layout"]
+    with app_with("--theme.base", "dark") as url, sync_playwright() as p:
+        browser = p.chromium.launch(executable_path=CHROMIUM, args=FLAGS)
+        page = browser.new_page()
+        page.goto(f"{url}/maze")
+        page.wait_for_function("() => [...document.querySelectorAll('.js-plotly-plot')].filter(e => e._fullData)"
+                               ".length >= 2", timeout=90_000)
+        drawn = page.evaluate("() => [...document.querySelectorAll('.js-plotly-plot')].map(e =>"
+                              " [e._fullLayout.paper_bgcolor, e._fullLayout.font.color])")
+        browser.close()
+    assert drawn == [[dark["paper_bgcolor"], dark["font"]["color"]]] * 2 and dark["paper_bgcolor"] != "#FFFFFF"
