@@ -1,6 +1,6 @@
 // A plotly chart drawn with the cartesian bundle of plotly.js (static/, 1.5 MB) instead of
 // Streamlit's own full bundle (4.7 MB): a new browser compiles it in a third of the time.
-// Python side and the reasons: pages/_chart.py.  `data`: {figure: JSON text, themes: {light,
+// Python side and the reasons: pages/_chart.py.  `data`: JSON bytes of {figure, themes: {light,
 // dark}, config, select: the selection modes ([] for none), height}.
 const BUNDLE = "app/static/plotly-cartesian-4.1.1.min.js";
 
@@ -77,14 +77,15 @@ function onFullscreenChange(Plotly, el) {
 }
 
 export default function (component) {
-  const {data, parentElement, setStateValue} = component;
+  const {parentElement, setStateValue} = component;
+  const data = JSON.parse(new TextDecoder().decode(component.data));   // pages/_chart.py's _payload
   let el = parentElement.querySelector(".rlcore-chart");
   if (!el) {
     el = document.createElement("div");
     el.className = "rlcore-chart";
     parentElement.appendChild(el);
   }
-  const figure = JSON.parse(data.figure);
+  const figure = data.figure;
   const layout = themed(figure.layout || {}, data.themes, themeBase(parentElement));
   const modes = data.select || [];
   if (modes.length) {   // as st.plotly_chart does when a selection is asked for

@@ -40,6 +40,7 @@ DEFAULT_HEIGHT = 450
 SELECTION_MODES = ("points", "box", "lasso")
 EMPTY_SELECTION = {"points": [], "point_indices": [], "box": [], "lasso": []}
 THEMES = json.loads((_HERE.parent / "assets" / "streamlit_plotly_theme.json").read_text())
+_THEMES_JSON = json.dumps(THEMES, separators=(",", ":")).encode()
 _ELEMENT = st.components.v2.component("rlcore_chart", js=(_HERE / "_chart.js").read_text(), isolate_styles=False)
 
 
@@ -59,6 +60,16 @@ def _no_callback() -> None:
     """``on_select="rerun"``: the selection reruns the page, nothing else."""
 
 
+def _payload(figure_json: str, config: dict, modes: list[str]) -> bytes:
+    """The element's data as JSON bytes, the figure's JSON spliced in as it is.
+
+    Bytes, because Streamlit forwards them untouched: a dict would be searched for data
+    frames, which imports pandas in the script's thread, and plotly's serialiser in another
+    session's thread then finds pandas half imported (an AttributeError seen under load)."""
+    rest = json.dumps({"config": config, "select": modes, "height": DEFAULT_HEIGHT}, separators=(",", ":"))
+    return b'{"figure":' + figure_json.encode() + b',"themes":' + _THEMES_JSON + b"," + rest[1:].encode()
+
+
 def plotly_chart(fig, key: str, on_select="ignore", selection_mode=SELECTION_MODES, config: dict | None = None,
                  width="stretch"):
     """``st.plotly_chart(fig, key=key, ...)`` on the cartesian bundle; returns
@@ -67,8 +78,7 @@ def plotly_chart(fig, key: str, on_select="ignore", selection_mode=SELECTION_MOD
         kwargs = {} if on_select == "ignore" else dict(on_select=on_select, selection_mode=selection_mode)
         return st.plotly_chart(fig, key=key, config=config, width=width, **kwargs)
     modes = [] if on_select == "ignore" else _modes(selection_mode)
-    data = {"figure": fig.to_json(), "themes": THEMES, "config": config or {}, "select": modes,
-            "height": DEFAULT_HEIGHT}
+    data = _payload(fig.to_json(), config or {}, modes)
     if not modes:
         _ELEMENT(key=key, data=data, width=width)
         return {}

@@ -879,7 +879,7 @@ def animated_state_maps(mdp: FiniteMDP, values: np.ndarray, titles: list[str], f
     fig.update_layout(
         height=height, margin=dict(l=10, r=10, t=70, b=110), plot_bgcolor="white",
         title=dict(text=title_text(start), x=0.0, xanchor="left", y=0.98, yanchor="top", yref="container",
-                   font=dict(size=14, color="#262730")),
+                   font=dict(size=14)),   # the theme's colour: readable in the dark theme too
         updatemenus=[still, dict(moving, buttons=moving_buttons(start, opening=True))],
         sliders=[dict(active=at.index(start), steps=steps, x=0.0, y=-0.12, len=1.0, xanchor="left",
                       yanchor="top", currentvalue=dict(visible=False), pad=dict(t=10, b=0), ticklen=0,

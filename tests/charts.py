@@ -24,5 +24,7 @@ def charts(at) -> list[DrawnChart]:
         if getattr(node, "type", None) == "plotly_chart":
             drawn.append(DrawnChart(proto.id.rsplit("-", 1)[-1], proto.spec))
         elif getattr(proto, "component_name", None) == "rlcore_chart":
-            drawn.append(DrawnChart(proto.id.rsplit("-", 1)[-1], json.loads(proto.json)["figure"]))
+            payload = proto.bytes               # {"figure": <the figure's JSON>,"themes":...} (pages/_chart.py)
+            spec = payload[len(b'{"figure":'):payload.rindex(b',"themes":')].decode()
+            drawn.append(DrawnChart(proto.id.rsplit("-", 1)[-1], spec))
     return drawn

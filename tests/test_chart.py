@@ -50,3 +50,16 @@ def test_an_unknown_selection_mode_is_refused():
     at = AppTest.from_string(SCRIPT.replace('selection_mode="points"', 'selection_mode="circle"'), default_timeout=60)
     at.run()
     assert at.exception and "circle" in at.exception[0].message
+
+
+def test_the_payload_is_json_with_the_figure_spliced_in_whole():
+    import json
+
+    import plotly.graph_objects as go
+
+    from pages import _chart
+
+    fig = go.Figure(go.Heatmap(z=[[1.5, None]], text=[['a "quoted" cell', "−"]]), layout=dict(title="x,\"themes\":"))
+    payload = json.loads(_chart._payload(fig.to_json(), {"displayModeBar": False}, ["points"]))
+    assert payload["figure"] == json.loads(fig.to_json()) and payload["themes"] == _chart.THEMES
+    assert (payload["config"], payload["select"], payload["height"]) == ({"displayModeBar": False}, ["points"], 450)
