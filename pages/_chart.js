@@ -66,7 +66,8 @@ function selection(event, modes) {
 const FULLSCREEN = {
   name: "fullscreen", title: "Full screen (Esc leaves)",
   icon: {width: 1000, height: 1000,
-         path: "M0 0h350v100H100v250H0zM650 0h350v350H900V100H650zM0 650h100v250h250v100H0zM900 650h100v350H650V900h250z"},
+         path: "M0 0h350v100H100v250H0zM650 0h350v350H900V100H650z" +   // four corners
+               "M0 650h100v250h250v100H0zM900 650h100v350H650V900h250z"},
   click: (gd) => (document.fullscreenElement ? document.exitFullscreen() : gd.requestFullscreen()),
 };
 

@@ -1,7 +1,7 @@
 """A figure with its export menu: PNG and SVG for slides, its data as CSV, the view's settings.
 
-Pages call :func:`chart` instead of ``st.plotly_chart`` (it draws with :func:`pages._chart.plotly_chart`).  Under the figure, a compact
-"Export" popover offers:
+Pages call :func:`chart` instead of ``st.plotly_chart`` (it draws with
+:func:`pages._chart.plotly_chart`).  Under the figure, a compact "Export" popover offers:
 
 * PNG / SVG at a slide's size (1600 x 900, or twice as sharp), drawn by plotly.js in the
   system's Chromium (:func:`rlcore.export.figure_image`).  Each is made on the click
