@@ -1,0 +1,99 @@
+"""The app's chart element (``pages/_chart.py``, plotly.js's cartesian bundle) against
+``st.plotly_chart`` (Streamlit's full plotly bundle), in Chromium: the Maze page's two value maps
+(four-room, log scale, greedy arrows) in a browser context that has never seen the app, as a
+student's first lecture link.  Time from the request to both maps drawn, the two kinds
+alternated on one server.
+
+    /work/.venv/bin/python bench/bench_chart.py [--runs 6]
+
+Prints each kind's times, their medians and the ratio.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import socket
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+import urllib.request
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent.parent
+sys.path.insert(0, str(ROOT / "bench"))
+
+from _app_server import launch_chromium  # noqa: E402
+
+#: Both maps drawn by ``st.plotly_chart`` (``?draw=streamlit``) or by the element (``?draw=element``).
+PAIR_APP = f'''
+import sys
+sys.path.insert(0, {str(ROOT)!r})
+import streamlit as st
+from pages import _chart, _ui
+from rlcore import plots
+
+choice = _ui.EnvChoice("four-room")
+mdp = _ui.load(choice)[0]
+draw = st.query_params.get("draw", "element")
+for column, policy in zip(st.columns(2), ("random", "optimal")):
+    fig = plots.value_map(mdp, _ui.values(choice, policy), policy, "log", kinds=_ui.kinds(choice),
+                          greedy=_ui.greedy(choice, policy))
+    with column:
+        (st.plotly_chart if draw == "streamlit" else _chart.plotly_chart)(fig, key=f"map_{{policy}}")
+'''
+DRAWN = "() => [...document.querySelectorAll('.js-plotly-plot')].filter(e => e._fullData).length >= 2"
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser()
+    parser.add_argument("--runs", type=int, default=6)
+    args = parser.parse_args()
+    from playwright.sync_api import sync_playwright
+
+    print(f"load average {os.getloadavg()[0]:.1f} on {os.cpu_count()} cores")
+    with tempfile.TemporaryDirectory() as folder, socket.socket() as s:
+        (Path(folder) / "app.py").write_text(PAIR_APP)
+        (Path(folder) / "static").symlink_to(ROOT / "static")      # the app's static folder, served
+        s.bind(("127.0.0.1", 0))
+        port = s.getsockname()[1]
+        s.close()
+        proc = subprocess.Popen([sys.executable, "-m", "streamlit", "run", "app.py", "--server.headless", "true",
+                                 "--server.port", str(port), "--server.address", "127.0.0.1",
+                                 "--server.enableStaticServing", "true", "--browser.gatherUsageStats", "false"],
+                                cwd=folder, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+        url = f"http://127.0.0.1:{port}"
+        try:
+            for _ in range(120):
+                try:
+                    urllib.request.urlopen(f"{url}/_stcore/health", timeout=2)
+                    break
+                except OSError:
+                    time.sleep(0.5)
+            times = {"streamlit": [], "element": []}
+            with sync_playwright() as p:
+                browser = launch_chromium(p)
+                for run in range(args.runs + 1):                # run 0 warms the server's caches
+                    for kind in times:
+                        context = browser.new_context(viewport={"width": 1280, "height": 720})
+                        page = context.new_page()
+                        start = time.time()
+                        page.goto(f"{url}/?draw={kind}", timeout=120_000)
+                        page.wait_for_function(DRAWN, timeout=120_000, polling=20)
+                        if run:
+                            times[kind].append(time.time() - start)
+                        context.close()
+                browser.close()
+        finally:
+            proc.terminate()
+            proc.wait(timeout=20)
+    for kind, ts in times.items():
+        print(f"{kind:10s} " + " ".join(f"{t:.2f}" for t in ts) + f"  median {statistics.median(ts):.2f} s")
+    ratio = statistics.median(times["streamlit"]) / statistics.median(times["element"])
+    print(f"st.plotly_chart / element: {ratio:.2f}x")
+
+
+if __name__ == "__main__":
+    main()
