@@ -2,6 +2,7 @@
 Streamlit's theme, and without Streamlit's own plotly bundle."""
 
 import json
+import re
 import subprocess
 import sys
 import time
@@ -39,9 +40,13 @@ def test_a_page_draws_its_charts_with_the_cartesian_bundle_and_streamlits_theme(
             "   font: e._fullLayout.font.family, paper: e._fullLayout.paper_bgcolor,"
             "   width: e.getBoundingClientRect().width, types: e._fullData.map(t => t.type)}))})")
         browser.close()
-    assert "plotly-cartesian-4.1.1.min.js" in scripts
+    import plotly.offline
+
+    bundle = re.search(r'const BUNDLE = "[^"]*/([^"/]+)"', (ROOT / "pages" / "_chart.js").read_text()).group(1)
+    assert bundle in scripts
     assert not [s for s in scripts if s.startswith("PlotlyChart.")]          # Streamlit's 4.7 MB bundle
-    assert drawn["version"] == "4.1.1" and set(drawn["traces"]) == _chart.CARTESIAN_TRACES
+    assert drawn["version"] == plotly.offline.get_plotlyjs_version()
+    assert set(drawn["traces"]) == _chart.CARTESIAN_TRACES
     for chart in drawn["charts"]:
         assert "Source Sans" in chart["font"] and chart["paper"] == "#FFFFFF"
         assert chart["width"] > 200 and set(chart["types"]) <= {"heatmap", "scatter", "bar"}
