@@ -1,7 +1,7 @@
 // A plotly chart drawn with the cartesian bundle of plotly.js (static/, 1.5 MB) instead of
 // Streamlit's own full bundle (4.7 MB): a new browser compiles it in a third of the time.
-// Python side and the reasons: pages/_chart.py.  `data`: JSON bytes of {figure, themes: {light,
-// dark}, config, select: the selection modes ([] for none), height}.
+// Python side and the reasons: pages/_chart.py.  `data`: JSON bytes of {figure, figure_id (its
+// digest), themes: {light, dark}, config, select: the selection modes ([] for none), height}.
 const BUNDLE = "app/static/plotly-cartesian-4.1.1.min.js";
 
 function loadPlotly() {
@@ -35,15 +35,36 @@ function themeBase(node) {
 }
 
 // Streamlit's placeholder template (colours #000001...) becomes the template Streamlit's own
-// charts resolve it to in the page's theme; a figure with a template of its own keeps it.
-function themed(layout, themes, base) {
+// charts resolve it to in the page's theme, and the title is bold as Streamlit makes it (also
+// each animation frame's title); a figure with a template of its own keeps its look.
+function themed(figure, themes, base) {
+  const layout = figure.layout || {};
   const colorway = ((layout.template || {}).layout || {}).colorway || [];
-  if (!layout.template || colorway[0] === "#000001") layout.template = themes[base];
+  if (layout.template && colorway[0] !== "#000001") return layout;
+  layout.template = themes[base];
+  for (const l of [layout, ...(figure.frames || []).map((f) => f.layout || {})]) {
+    if (typeof l.title === "string") l.title = {text: l.title};
+    if (l.title && l.title.text && !l.title.text.startsWith("<b>")) l.title.text = "<b>" + l.title.text + "</b>";
+  }
   return layout;
 }
 
-// Streamlit's selection event (st.plotly_chart's on_select): points with snake_case keys.
-function selection(event, modes) {
+// As st.plotly_chart: with a selection asked for, hover on the closest point, clicks select
+// points unless the figure drags a box or a lasso, and drag pans unless only areas are asked for;
+// a figure's own settings stay.
+function selectionLayout(layout, modes) {
+  if (layout.hovermode === undefined) layout.hovermode = "closest";
+  if (layout.dragmode === undefined) {
+    layout.dragmode = modes.includes("points") ? "pan" : modes.includes("box") ? "select" : "lasso";
+  }
+  if (layout.clickmode === undefined) {
+    layout.clickmode = ["select", "lasso"].includes(layout.dragmode) ? "event" : "event+select";
+  }
+}
+
+// Streamlit's selection event (st.plotly_chart's on_select): points with snake_case keys, and
+// the figure they were selected on (pages/_chart.py's selection drops a selection on another).
+function selection(event, modes, figureId) {
   const points = ((event && event.points) || []).map((p) => {
     const point = {curve_number: p.curveNumber, point_number: p.pointNumber, point_index: p.pointIndex,
                    x: p.x, y: p.y};
@@ -59,7 +80,7 @@ function selection(event, modes) {
   if (event && event.lassoPoints && modes.includes("lasso")) {
     lasso.push({xref: "x", yref: "y", x: event.lassoPoints.x, y: event.lassoPoints.y});
   }
-  return {points, point_indices: points.map((p) => p.point_index), box, lasso};
+  return {points, point_indices: points.map((p) => p.point_index), box, lasso, figure: figureId};
 }
 
 // st.plotly_chart's "fullscreen" control, for a projector: the chart fills the screen.
@@ -87,27 +108,32 @@ export default function (component) {
     parentElement.appendChild(el);
   }
   const figure = data.figure;
-  const layout = themed(figure.layout || {}, data.themes, themeBase(parentElement));
+  const layout = themed(figure, data.themes, themeBase(parentElement));
   const modes = data.select || [];
-  if (modes.length) {   // as st.plotly_chart does when a selection is asked for
-    layout.clickmode = "event+select";
-    layout.hovermode = "closest";
-    if (layout.dragmode === undefined) layout.dragmode = "pan";
-  }
+  if (modes.length) selectionLayout(layout, modes);
   el.style.height = (layout.height || data.height) + "px";
   el.style.width = layout.width ? layout.width + "px" : "100%";
   const remove = ["sendChartToCloud"];
   if (!modes.includes("box")) remove.push("select2d");
   if (!modes.includes("lasso")) remove.push("lasso2d");
-  const config = Object.assign({displaylogo: false, responsive: true, modeBarButtonsToRemove: remove,
-                                modeBarButtonsToAdd: [FULLSCREEN]}, data.config || {});
+  const given = data.config || {};   // a page's buttons add to these, as with st.plotly_chart
+  const config = Object.assign({displaylogo: false, responsive: true}, given, {
+    modeBarButtonsToRemove: [...remove, ...(given.modeBarButtonsToRemove || [])],
+    modeBarButtonsToAdd: [FULLSCREEN, ...(given.modeBarButtonsToAdd || [])],
+  });
   el.__rlcoreSize = {width: layout.width || null, height: layout.height || null};
   loadPlotly().then((Plotly) => {
+    if (!el.isConnected) return null;   // unmounted while plotly.js loaded: nothing to draw, nothing to leak
     const drawn = Plotly.react(el, {data: figure.data || [], layout, frames: figure.frames || [], config});
     if (!el.__rlcoreListening) {
       el.__rlcoreListening = true;
-      const report = (event) => {
-        if (el.__rlcoreModes.length) setStateValue("selection", selection(event, el.__rlcoreModes));
+      const report = (event) => {   // a selection the page already has would only rerun it
+        if (!el.__rlcoreModes.length) return;
+        const chosen = selection(event, el.__rlcoreModes, el.__rlcoreFigure);
+        const text = JSON.stringify(chosen);
+        if (text === el.__rlcoreSent) return;
+        el.__rlcoreSent = text;
+        setStateValue("selection", chosen);
       };
       el.on("plotly_selected", report);
       el.on("plotly_deselect", () => report(null));
@@ -117,6 +143,7 @@ export default function (component) {
       el.addEventListener("fullscreenchange", () => onFullscreenChange(Plotly, el));
     }
     el.__rlcoreModes = modes;
+    el.__rlcoreFigure = data.figure_id;
     return drawn;
   }, (err) => {
     el.textContent = "This chart could not be drawn (" + err.message + "). Start the app from its folder " +

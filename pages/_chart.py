@@ -16,9 +16,11 @@ It keeps what ``st.plotly_chart`` gives the pages:
   Chromium test checks that they still are what Streamlit draws), the page's one chosen by its
   background colour;
 * the selection: ``on_select`` ("rerun" or a callback) and ``selection_mode`` as in
-  ``st.plotly_chart``; the selection is in ``st.session_state[key]["selection"]`` with
-  ``points`` (``curve_number``, ``point_index``, ``x``, ``y``, ``customdata``), ``box`` and
-  ``lasso``, and Streamlit's click, drag and toolbar settings for it;
+  ``st.plotly_chart``, and Streamlit's click, drag and toolbar settings for it.  Pages read it
+  with :func:`selection` (``points`` with ``curve_number``, ``point_index``, ``x``, ``y``,
+  ``customdata``; ``box``; ``lasso``).  As with ``st.plotly_chart``, whose selection belongs to
+  one figure, a selection made on a figure the chart no longer shows is empty: a page's state
+  never follows points of a maze or an embedding that has since changed;
 * animation frames, ``config``, a figure's own height (450 px otherwise) and width.
 
 A figure with a trace outside the bundle (a table) goes to ``st.plotly_chart``.
@@ -26,6 +28,8 @@ A figure with a trace outside the bundle (a table) goes to ``st.plotly_chart``.
 
 from __future__ import annotations
 
+import copy
+import hashlib
 import json
 from pathlib import Path
 
@@ -39,6 +43,8 @@ CARTESIAN_TRACES = frozenset({"scatter", "bar", "heatmap", "box", "histogram", "
 DEFAULT_HEIGHT = 450
 SELECTION_MODES = ("points", "box", "lasso")
 EMPTY_SELECTION = {"points": [], "point_indices": [], "box": [], "lasso": []}
+#: ``st.session_state[DRAWN_KEY][key]``: the digest of the figure chart ``key`` last drew.
+DRAWN_KEY = "_chart_drawn"
 THEMES = json.loads((_HERE.parent / "assets" / "streamlit_plotly_theme.json").read_text())
 _THEMES_JSON = json.dumps(THEMES, separators=(",", ":")).encode()
 _ELEMENT = st.components.v2.component("rlcore_chart", js=(_HERE / "_chart.js").read_text(), isolate_styles=False)
@@ -56,34 +62,57 @@ def _modes(selection_mode) -> list[str]:
     return modes
 
 
+def _digest(figure_json: str) -> str:
+    return hashlib.blake2b(figure_json.encode(), digest_size=8).hexdigest()
+
+
+def selection(key: str) -> dict:
+    """The selection on chart ``key`` (``points``, ``point_indices``, ``box``, ``lasso``), or
+    an empty one when it was made on a figure other than the one the chart shows now.
+
+    A page reads it before it draws the chart: "now" is the figure the last run drew, the one
+    the user saw and clicked."""
+    chosen = (st.session_state.get(key) or {}).get("selection") or {}
+    drawn = st.session_state.get(DRAWN_KEY, {}).get(key)
+    if drawn is None or chosen.get("figure") != drawn:
+        return copy.deepcopy(EMPTY_SELECTION)
+    return {name: chosen.get(name) or [] for name in EMPTY_SELECTION}
+
+
 def _no_callback() -> None:
     """``on_select="rerun"``: the selection reruns the page, nothing else."""
 
 
-def _payload(figure_json: str, config: dict, modes: list[str]) -> bytes:
+def _payload(figure_json: str, config: dict, modes: list[str], figure_id: str = "") -> bytes:
     """The element's data as JSON bytes, the figure's JSON spliced in as it is.
 
     Bytes, because Streamlit forwards them untouched: a dict would be searched for data
     frames, which imports pandas in the script's thread, and plotly's serialiser in another
     session's thread then finds pandas half imported (an AttributeError seen under load)."""
-    rest = json.dumps({"config": config, "select": modes, "height": DEFAULT_HEIGHT}, separators=(",", ":"))
+    rest = json.dumps({"figure_id": figure_id, "config": config, "select": modes, "height": DEFAULT_HEIGHT},
+                      separators=(",", ":"))
     return b'{"figure":' + figure_json.encode() + b',"themes":' + _THEMES_JSON + b"," + rest[1:].encode()
 
 
 def plotly_chart(fig, key: str, on_select="ignore", selection_mode=SELECTION_MODES, config: dict | None = None,
                  width="stretch"):
     """``st.plotly_chart(fig, key=key, ...)`` on the cartesian bundle; returns
-    ``{"selection": ...}`` when a selection is asked for (``{}`` otherwise)."""
+    ``{"selection": ...}`` (:func:`selection`, for the figure drawn now) when a selection is
+    asked for, ``{}`` otherwise.  ``on_select``: "ignore", "rerun" or a callable."""
+    if not (on_select in ("ignore", "rerun") or callable(on_select)):
+        raise ValueError(f'on_select must be "ignore", "rerun" or a callable, not {on_select!r}')
     if not _trace_types(fig) <= CARTESIAN_TRACES:
         kwargs = {} if on_select == "ignore" else dict(on_select=on_select, selection_mode=selection_mode)
         return st.plotly_chart(fig, key=key, config=config, width=width, **kwargs)
     modes = [] if on_select == "ignore" else _modes(selection_mode)
-    data = _payload(fig.to_json(), config or {}, modes)
+    figure_json = fig.to_json()
+    figure_id = _digest(figure_json)
+    data = _payload(figure_json, config or {}, modes, figure_id)
     if not modes:
         _ELEMENT(key=key, data=data, width=width)
         return {}
     callback = _no_callback if on_select == "rerun" else on_select
-    result = _ELEMENT(key=key, data=data, width=width, default={"selection": EMPTY_SELECTION},
-                      on_selection_change=callback)
-    return {"selection": result.get("selection") or EMPTY_SELECTION}
+    _ELEMENT(key=key, data=data, width=width, default={"selection": EMPTY_SELECTION}, on_selection_change=callback)
+    st.session_state.setdefault(DRAWN_KEY, {})[key] = figure_id
+    return {"selection": selection(key)}
 

@@ -92,7 +92,7 @@ def samples_widgets(key: str, walks: int, length: int) -> tuple[int, int]:
 
 def selected_state(chart_key: str, last_key: str, allowed) -> int | None:
     """The state of a new click on a clickable map (None if nothing new was clicked)."""
-    points = (st.session_state.get(chart_key) or {}).get("selection", {}).get("points", [])
+    points = _chart.selection(chart_key)["points"]
     clicked = [int(p["customdata"]) for p in points if p.get("customdata") is not None]
     if not clicked:
         st.session_state[last_key] = None

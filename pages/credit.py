@@ -151,7 +151,7 @@ def open_world_view() -> None:
     st.subheader("The expected trace of a state (eq. 6.6)")
     names = mdp.state_names()
     cells = [s for s in range(mdp.n_states) if not mdp.terminal[s]]
-    clicked = (st.session_state.get("cr_trace") or {}).get("selection", {}).get("points", [])
+    clicked = _chart.selection("cr_trace")["points"]
     clicked = [int(p["customdata"]) for p in clicked if p.get("customdata") in cells]
     if clicked and clicked != st.session_state.get("credit_last_click"):  # a new click on the map picks the state
         st.session_state["cr_state"] = clicked[0]

@@ -68,7 +68,7 @@ def window_origin(h: int, w: int) -> tuple[int, int]:
 
 def on_select(chart_key: str) -> None:
     """Paint the clicked or boxed cells with the palette's kind."""
-    cells = _editing.cells_from_selection((st.session_state.get(chart_key) or {}).get("selection"))
+    cells = _editing.cells_from_selection(_chart.selection(chart_key))
     if cells:
         try:
             _editing.click(st.session_state, cells, st.session_state.get("edit_kind", "#"))

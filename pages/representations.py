@@ -9,7 +9,7 @@ import streamlit as st
 from sklearn.decomposition import PCA
 
 import rlcore
-from pages import _export, _tour_banner, _ui
+from pages import _chart, _export, _tour_banner, _ui
 from rlcore import FeatureSpec, InputError, budgets, plots
 from rlcore.maze import room_labels
 
@@ -238,8 +238,7 @@ def pca_view() -> None:
                          key="repr_pca_colour")
     colour = room_labels(maze) if colour_by == "room" else V
     highlight = sorted({int(p["customdata"]) for k, *_ in shown
-                        for p in ((st.session_state.get(f"repr_pca_pick_{k}") or {}).get("selection", {})
-                                  .get("points", [])) if "customdata" in p})
+                        for p in _chart.selection(f"repr_pca_pick_{k}")["points"] if "customdata" in p})
     scatter_cols = st.columns(len(shown) + (0 if compare else 1))
     for col, (k, spec, phi, _) in zip(scatter_cols, shown):
         with col:

@@ -37,7 +37,7 @@ def test_a_page_draws_its_charts_with_the_cartesian_bundle_and_streamlits_theme(
         drawn = page.evaluate(
             "() => ({version: window.Plotly.version, traces: Object.keys(window.Plotly.PlotSchema.get().traces),"
             " charts: [...document.querySelectorAll('.js-plotly-plot')].map(e => ({"
-            "   font: e._fullLayout.font.family, paper: e._fullLayout.paper_bgcolor,"
+            "   font: e._fullLayout.font.family, paper: e._fullLayout.paper_bgcolor, title: e.layout.title.text,"
             "   width: e.getBoundingClientRect().width, types: e._fullData.map(t => t.type)}))})")
         browser.close()
     import plotly.offline
@@ -49,6 +49,7 @@ def test_a_page_draws_its_charts_with_the_cartesian_bundle_and_streamlits_theme(
     assert set(drawn["traces"]) == _chart.CARTESIAN_TRACES
     for chart in drawn["charts"]:
         assert "Source Sans" in chart["font"] and chart["paper"] == "#FFFFFF"
+        assert chart["title"].startswith("<b>") and chart["title"].endswith("</b>")   # bold, as Streamlit's
         assert chart["width"] > 200 and set(chart["types"]) <= {"heatmap", "scatter", "bar"}
 
 

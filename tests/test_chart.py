@@ -63,3 +63,28 @@ def test_the_payload_is_json_with_the_figure_spliced_in_whole():
     payload = json.loads(_chart._payload(fig.to_json(), {"displayModeBar": False}, ["points"]))
     assert payload["figure"] == json.loads(fig.to_json()) and payload["themes"] == _chart.THEMES
     assert (payload["config"], payload["select"], payload["height"]) == ({"displayModeBar": False}, ["points"], 450)
+
+
+def test_a_selection_belongs_to_the_figure_it_was_made_on(monkeypatch):
+    """As with st.plotly_chart (whose element id holds the figure): once the chart draws another
+    figure, the old selection reads as empty, so no page acts on points of a changed figure."""
+    from pages import _chart
+
+    state = {"pick": {"selection": {"points": [{"customdata": 9}], "point_indices": [3], "box": [], "lasso": [],
+                                    "figure": "f1"}},
+             _chart.DRAWN_KEY: {"pick": "f1"}}
+    monkeypatch.setattr(_chart.st, "session_state", state)
+    assert _chart.selection("pick")["points"] == [{"customdata": 9}] and _chart.selection("pick")["point_indices"] == [3]
+    state[_chart.DRAWN_KEY]["pick"] = "f2"                      # the chart now shows another figure
+    empty = _chart.selection("pick")
+    assert empty == _chart.EMPTY_SELECTION
+    empty["points"].append("x")                                  # a page's change stays its own
+    assert _chart.selection("pick") == _chart.EMPTY_SELECTION and _chart.selection("other") == _chart.EMPTY_SELECTION
+    del state[_chart.DRAWN_KEY]["pick"]                          # never drawn in this session
+    assert _chart.selection("pick") == _chart.EMPTY_SELECTION
+
+
+def test_on_select_must_be_ignore_rerun_or_a_callable():
+    at = AppTest.from_string(SCRIPT.replace('on_select="rerun"', 'on_select="rerum"'), default_timeout=60)
+    at.run()
+    assert at.exception and "rerum" in at.exception[0].message
