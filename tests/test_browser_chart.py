@@ -159,3 +159,32 @@ def test_in_streamlits_dark_theme_the_charts_are_dark_too():
                               " [e._fullLayout.paper_bgcolor, e._fullLayout.font.color])")
         browser.close()
     assert drawn == [[dark["paper_bgcolor"], dark["font"]["color"]]] * 2 and dark["paper_bgcolor"] != "#FFFFFF"
+
+
+def test_points_picked_on_the_pca_stay_with_their_maze(server):  # noqa: F811
+    """A PCA point picked on the four-room, then a smaller maze in the sidebar: the pick belonged
+    to the four-room's figure, so the new maze's page draws without it (it once kept the
+    four-room's state numbers, past the small maze's states)."""
+    pca = "[...document.querySelectorAll('.js-plotly-plot')].find(e => (e.layout.title.text || '').includes('PCA of'))"
+    with sync_playwright() as p:
+        browser = p.chromium.launch(executable_path=CHROMIUM, args=FLAGS)
+        page = browser.new_context(viewport={"width": 1280, "height": 900}).new_page()
+        page.goto(f"{server}/representations?env=four-room&repr_tab=2-D%20PCA%20of%20the%20features")
+        page.wait_for_function(f"() => {{ const e = {pca}; return e && e._fullData; }}", timeout=90_000)
+        page.evaluate(f"() => {pca}.scrollIntoView()")
+        page.wait_for_timeout(500)
+        traces = page.evaluate(f"() => {pca}.data.length")
+        x, y = page.evaluate(f"""() => {{ const e = {pca}, xa = e._fullLayout.xaxis, ya = e._fullLayout.yaxis;
+            const box = e.getBoundingClientRect(), t = e._fullData[0];
+            return [box.left + xa._offset + xa.l2p(t.x[0]), box.top + ya._offset + ya.l2p(t.y[0])]; }}""")
+        page.mouse.click(x, y)
+        page.wait_for_function(f"() => {{ const e = {pca}; return e && e.data.length > {traces}; }}", timeout=30_000)
+        page.get_by_role("combobox", name="Preset").click()
+        page.get_by_role("option").filter(has_text="two-room-small").first.click()
+        page.get_by_text("Representations — two-room-small").wait_for(timeout=60_000)
+        page.wait_for_function(f"() => {{ const e = {pca}; return e && e._fullData; }}", timeout=60_000)
+        page.wait_for_timeout(1500)
+        errors = page.locator("[data-testid=stException]").count()
+        after = page.evaluate(f"() => {pca}.data.length")
+        browser.close()
+    assert errors == 0 and after == traces              # drawn, and with no pick carried over
