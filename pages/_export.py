@@ -125,8 +125,8 @@ def _open_uploaded_page() -> None:
 
 
 def chart(fig, key: str, data: dict | None = None, page: str | None = None, **plotly_chart_kwargs):
-    """``st.plotly_chart(fig, key=key, ...)`` (:func:`pages._chart.plotly_chart`) with an export menu under it;
-    returns its value.
+    """:func:`pages._chart.plotly_chart` (``fig``, ``key`` and its ``on_select``, ``selection_mode``,
+    ``config``, ``width``) with an export menu under it; returns its value.
 
     ``data`` (column name -> equal-length sequence) is the CSV offered instead of the
     traces' arrays: e.g. a map's values themselves where the colours are on a log scale.
