@@ -467,16 +467,22 @@ def _style_axes(fig: go.Figure, mdp: FiniteMDP, n_panels: int, rows: int = 1) ->
                                             scaleanchor=f"x{suffix}", constrain="domain")
 
 
+#: A map's plot area around its cells: the page's own background (white in the light theme and
+#: in exports, dark in Streamlit's dark theme), not a white frame.
+MAP_BACKGROUND = "rgba(0,0,0,0)"
+
+
 def _finish(fig: go.Figure, title: str, height: int, *, extra_top: int = 0, bottom: int = 10,
-            keep_select: bool = False, **layout) -> go.Figure:
+            keep_select: bool = False, plot_bgcolor: str = "white", **layout) -> go.Figure:
     """The layout every figure shares: the toolbar on a row of its own above the title.
 
     ``extra_top`` makes room for subplot titles under the main title; ``keep_select``
-    keeps the box / lasso selection buttons (for scatters that select points).
+    keeps the box / lasso selection buttons (for scatters that select points).  Curves are
+    drawn on white (their colours are chosen for it); maps pass :data:`MAP_BACKGROUND`.
     """
     remove = [b for b in TOOLBAR_REMOVE if not (keep_select and b in ("lasso2d", "select2d"))]
     fig.update_layout(
-        height=height, plot_bgcolor="white",
+        height=height, plot_bgcolor=plot_bgcolor,
         margin=dict(l=10, r=10, t=TOOLBAR_PX + (TITLE_PX if title else 0) + extra_top, b=bottom),
         title=dict(text=title, x=0.0, xref="paper", xanchor="left", y=1 - TOOLBAR_PX / height,
                    yref="container", yanchor="top", font=dict(size=16)),
@@ -494,7 +500,7 @@ def state_map(mdp: FiniteMDP, per_state: np.ndarray, title: str = "", height: in
     if as_image:     # over every trace (layer "above"); each arrow stays in its cell, clear of the marks
         fig.add_layout_image(arrow_image(mdp, policy, kwargs.get("kinds")))
     below = kwargs["colourbar_below"] and kwargs.get("showscale", True)
-    _finish(fig, title, height, bottom=50 if below else 10)
+    _finish(fig, title, height, bottom=50 if below else 10, plot_bgcolor=MAP_BACKGROUND)
     _style_axes(fig, mdp, 1)
     return fig
 
@@ -523,7 +529,7 @@ def state_maps(mdp: FiniteMDP, panels: list[tuple[str, np.ndarray]], cols: int |
         for trace in state_traces(mdp, values, showscale=show, colourbar_below=True, colourbar=bar, **kwargs):
             fig.add_trace(trace, row=r + 1, col=c + 1)
     bottom = 50 if colourbars else 10
-    _finish(fig, title, height or 320 * rows, extra_top=22, bottom=bottom)
+    _finish(fig, title, height or 320 * rows, extra_top=22, bottom=bottom, plot_bgcolor=MAP_BACKGROUND)
     _style_axes(fig, mdp, rows * cols, rows)
     return fig
 
@@ -877,7 +883,7 @@ def animated_state_maps(mdp: FiniteMDP, values: np.ndarray, titles: list[str], f
     at = slider_frames(n_frames, start)
     steps = [dict(method="animate", label=frame_labels[f], args=show(f)) for f in at]
     fig.update_layout(
-        height=height, margin=dict(l=10, r=10, t=70, b=110), plot_bgcolor="white",
+        height=height, margin=dict(l=10, r=10, t=70, b=110), plot_bgcolor=MAP_BACKGROUND,
         title=dict(text=title_text(start), x=0.0, xanchor="left", y=0.98, yanchor="top", yref="container",
                    font=dict(size=14)),   # the theme's colour: readable in the dark theme too
         updatemenus=[still, dict(moving, buttons=moving_buttons(start, opening=True))],
