@@ -138,7 +138,7 @@ export default function (component) {
       el.on("plotly_selected", report);
       el.on("plotly_deselect", () => report(null));
       // A column that changes width without the window (the sidebar folding) resizes the chart.
-      el.__rlcoreResize = new ResizeObserver(() => Plotly.Plots.resize(el));
+      el.__rlcoreResize = new ResizeObserver(() => Plotly.Plots.resize(el).catch(() => {}));   // hidden: no size
       el.__rlcoreResize.observe(el);
       el.addEventListener("fullscreenchange", () => onFullscreenChange(Plotly, el));
     }
