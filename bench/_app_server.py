@@ -1,5 +1,5 @@
-"""The app on a free port for the browser benches: ``with app_server() as url: ...``, and
-Debian's Chromium as the tests start it (headless, no sandbox, no GPU, no background network)."""
+"""The app on a free port for the browser benches and tests: ``with app_server() as url: ...``,
+and Debian's Chromium as the tests start it (headless, no sandbox, no GPU, no background network)."""
 
 from __future__ import annotations
 
@@ -17,15 +17,18 @@ CHROMIUM_FLAGS = ["--headless", "--no-sandbox", "--disable-gpu", "--disable-back
 
 
 @contextmanager
-def app_server(timeout: float = 60.0):
+def app_server(timeout: float = 60.0, folder: Path = ROOT, flags: tuple[str, ...] = ()):
     """Start ``streamlit run app.py`` (the real entry point, so pages run under its view-state
-    mechanism) and yield its URL once it answers its health check; stop it afterwards."""
+    mechanism) and yield its URL once it answers its health check; stop it afterwards.
+
+    ``folder``: where ``app.py`` is (another app for a bench or a test); ``flags``: more of
+    ``streamlit run``'s options (``--theme.base dark``, say)."""
     with socket.socket() as s:
         s.bind(("127.0.0.1", 0))
         port = s.getsockname()[1]
     proc = subprocess.Popen([sys.executable, "-m", "streamlit", "run", "app.py", "--server.headless", "true",
                              "--server.port", str(port), "--server.address", "127.0.0.1",
-                             "--browser.gatherUsageStats", "false"], cwd=ROOT,
+                             "--browser.gatherUsageStats", "false", *flags], cwd=folder,
                             stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     url = f"http://127.0.0.1:{port}"
     try:

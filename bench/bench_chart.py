@@ -13,19 +13,16 @@ from __future__ import annotations
 
 import argparse
 import os
-import socket
 import statistics
-import subprocess
 import sys
 import tempfile
 import time
-import urllib.request
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT / "bench"))
 
-from _app_server import launch_chromium  # noqa: E402
+from _app_server import app_server, launch_chromium  # noqa: E402
 
 #: Both maps drawn by ``st.plotly_chart`` (``?draw=streamlit``) or by the element (``?draw=element``).
 PAIR_APP = f'''
@@ -54,41 +51,24 @@ def main() -> None:
     from playwright.sync_api import sync_playwright
 
     print(f"load average {os.getloadavg()[0]:.1f} on {os.cpu_count()} cores")
-    with tempfile.TemporaryDirectory() as folder, socket.socket() as s:
+    with tempfile.TemporaryDirectory() as folder:
         (Path(folder) / "app.py").write_text(PAIR_APP)
         (Path(folder) / "static").symlink_to(ROOT / "static")      # the app's static folder, served
-        s.bind(("127.0.0.1", 0))
-        port = s.getsockname()[1]
-        s.close()
-        proc = subprocess.Popen([sys.executable, "-m", "streamlit", "run", "app.py", "--server.headless", "true",
-                                 "--server.port", str(port), "--server.address", "127.0.0.1",
-                                 "--server.enableStaticServing", "true", "--browser.gatherUsageStats", "false"],
-                                cwd=folder, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-        url = f"http://127.0.0.1:{port}"
-        try:
-            for _ in range(120):
-                try:
-                    urllib.request.urlopen(f"{url}/_stcore/health", timeout=2)
-                    break
-                except OSError:
-                    time.sleep(0.5)
+        with app_server(folder=Path(folder), flags=("--server.enableStaticServing", "true")) as url, \
+                sync_playwright() as p:
             times = {"streamlit": [], "element": []}
-            with sync_playwright() as p:
-                browser = launch_chromium(p)
-                for run in range(args.runs + 1):                # run 0 warms the server's caches
-                    for kind in times:
-                        context = browser.new_context(viewport={"width": 1280, "height": 720})
-                        page = context.new_page()
-                        start = time.time()
-                        page.goto(f"{url}/?draw={kind}", timeout=120_000)
-                        page.wait_for_function(DRAWN, timeout=120_000, polling=20)
-                        if run:
-                            times[kind].append(time.time() - start)
-                        context.close()
-                browser.close()
-        finally:
-            proc.terminate()
-            proc.wait(timeout=20)
+            browser = launch_chromium(p)
+            for run in range(args.runs + 1):                # run 0 warms the server's caches
+                for kind in times:
+                    context = browser.new_context(viewport={"width": 1280, "height": 720})
+                    page = context.new_page()
+                    start = time.time()
+                    page.goto(f"{url}/?draw={kind}", timeout=120_000)
+                    page.wait_for_function(DRAWN, timeout=120_000, polling=20)
+                    if run:
+                        times[kind].append(time.time() - start)
+                    context.close()
+            browser.close()
     for kind, ts in times.items():
         print(f"{kind:10s} " + " ".join(f"{t:.2f}" for t in ts) + f"  median {statistics.median(ts):.2f} s")
     ratio = statistics.median(times["streamlit"]) / statistics.median(times["element"])

@@ -3,18 +3,17 @@ Streamlit's theme, and without Streamlit's own plotly bundle."""
 
 import json
 import re
-import subprocess
-import sys
-import time
-import urllib.request
-from contextlib import contextmanager
 
 import pytest
 from playwright.sync_api import sync_playwright
 
+from bench._app_server import app_server
 from pages import _chart
 from streamlit_theme import THEME_FILE, drawn_themes
-from test_browser import CHROMIUM, FLAGS, ROOT, free_port, server  # noqa: F401 - the fixture: a fresh server
+from test_browser import CHROMIUM, FLAGS, ROOT, server  # noqa: F401 - the fixture: a fresh server
+
+#: A page's first two charts drawn by plotly.js.
+TWO_DRAWN = "() => [...document.querySelectorAll('.js-plotly-plot')].filter(e => e._fullData).length >= 2"
 
 
 def test_the_theme_copy_is_what_streamlit_draws_its_charts_with():
@@ -32,8 +31,7 @@ def test_a_page_draws_its_charts_with_the_cartesian_bundle_and_streamlits_theme(
         scripts = []
         page.on("response", lambda r: scripts.append(r.url.rsplit("/", 1)[-1]) if r.url.endswith(".js") else None)
         page.goto(f"{server}/{path}")
-        page.wait_for_function("() => [...document.querySelectorAll('.js-plotly-plot')].filter(e => e._fullData)"
-                               ".length >= 2", timeout=90_000)
+        page.wait_for_function(TWO_DRAWN, timeout=90_000)
         drawn = page.evaluate(
             "() => ({version: window.Plotly.version, traces: Object.keys(window.Plotly.PlotSchema.get().traces),"
             " charts: [...document.querySelectorAll('.js-plotly-plot')].map(e => ({"
@@ -58,8 +56,7 @@ def test_the_toolbars_full_screen_button_fills_the_screen_and_esc_gives_the_page
         browser = p.chromium.launch(executable_path=CHROMIUM, args=FLAGS)
         page = browser.new_context(viewport={"width": 1280, "height": 900}).new_page()
         page.goto(f"{server}/maze")
-        page.wait_for_function("() => [...document.querySelectorAll('.js-plotly-plot')].filter(e => e._fullData)"
-                               ".length >= 2", timeout=90_000)
+        page.wait_for_function(TWO_DRAWN, timeout=90_000)
         chart = page.locator(".js-plotly-plot").first
         before = chart.evaluate("e => [e._fullLayout.width, e._fullLayout.height]")
         chart.hover()
@@ -87,8 +84,7 @@ def test_dragging_a_box_on_the_editor_paints_the_cells_inside_it(server):  # noq
         browser = p.chromium.launch(executable_path=CHROMIUM, args=FLAGS)
         page = browser.new_context(viewport={"width": 1280, "height": 900}).new_page()
         page.goto(f"{server}/editor?env=two-room-small")
-        drawn = "() => [...document.querySelectorAll('.js-plotly-plot')].filter(e => e._fullData).length >= 2"
-        page.wait_for_function(drawn, timeout=90_000)
+        page.wait_for_function(TWO_DRAWN, timeout=90_000)
         before = page.evaluate(values)
         page.get_by_role("radiogroup", name="Mouse").get_by_text("drag a box").click()
         page.wait_for_function("() => [...document.querySelectorAll('.js-plotly-plot')][0]._fullLayout.dragmode"
@@ -112,31 +108,9 @@ def test_dragging_a_box_on_the_editor_paints_the_cells_inside_it(server):  # noq
     assert not box & walls[0] and walls[1] == walls[0] | box      # the four cells, and only they, are walls
 
 
-@contextmanager
-def app_with(*flags):
-    """app.py on a server of its own started with ``flags``; yields its URL."""
-    port = free_port()
-    proc = subprocess.Popen([sys.executable, "-m", "streamlit", "run", "app.py", "--server.headless", "true",
-                             "--server.port", str(port), "--server.address", "127.0.0.1",
-                             "--browser.gatherUsageStats", "false", *flags],
-                            cwd=ROOT, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-    try:
-        url = f"http://127.0.0.1:{port}"
-        for _ in range(120):
-            try:
-                urllib.request.urlopen(f"{url}/_stcore/health", timeout=2)
-                break
-            except OSError:
-                time.sleep(0.5)
-        yield url
-    finally:
-        proc.terminate()
-        proc.wait(timeout=20)
-
-
 def test_without_static_serving_each_chart_says_why_it_is_not_drawn():
     """Started without .streamlit/config.toml's static serving (from another folder, say)."""
-    with app_with("--server.enableStaticServing", "false") as url, sync_playwright() as p:
+    with app_server(flags=("--server.enableStaticServing", "false")) as url, sync_playwright() as p:
         browser = p.chromium.launch(executable_path=CHROMIUM, args=FLAGS)
         page = browser.new_page()
         page.goto(f"{url}/maze")
@@ -149,12 +123,11 @@ def test_without_static_serving_each_chart_says_why_it_is_not_drawn():
 
 def test_in_streamlits_dark_theme_the_charts_are_dark_too():
     dark = _chart.THEMES["dark"]["layout"]
-    with app_with("--theme.base", "dark") as url, sync_playwright() as p:
+    with app_server(flags=("--theme.base", "dark")) as url, sync_playwright() as p:
         browser = p.chromium.launch(executable_path=CHROMIUM, args=FLAGS)
         page = browser.new_page()
         page.goto(f"{url}/maze")
-        page.wait_for_function("() => [...document.querySelectorAll('.js-plotly-plot')].filter(e => e._fullData)"
-                               ".length >= 2", timeout=90_000)
+        page.wait_for_function(TWO_DRAWN, timeout=90_000)
         drawn = page.evaluate("() => [...document.querySelectorAll('.js-plotly-plot')].map(e =>"
                               " [e._fullLayout.paper_bgcolor, e._fullLayout.font.color])")
         browser.close()
