@@ -393,6 +393,7 @@ _PROBABILITY = dict(kind=float, low=0.0, high=1.0)
 #: the open one is view state (a link can open a tab, the tour too).
 CREDIT_TABS = tuple(widgets.CREDIT_TABS.values())
 REPR_TABS = tuple(widgets.REPR_TABS.values())
+CONTROL_TABS = tuple(widgets.CONTROL_TABS.values())
 #: Link settings with fixed bounds, declared as a method declares its hyperparameters
 #: (:class:`rlcore.Param`) with the bounds of their widgets (the sidebar's and the credit
 #: page's; tests/test_links.py compares each with its widget).  Settings not listed here
@@ -413,6 +414,7 @@ LINK_SETTINGS = {p.name: p for p in (
     rlcore.Param("repr_policy", "random", "", str, choices=("random", "optimal")),
     rlcore.Param("cr_tab", CREDIT_TABS[0], "", str, choices=CREDIT_TABS),
     rlcore.Param("repr_tab", REPR_TABS[0], "", str, choices=REPR_TABS),
+    rlcore.Param("ctl_tab", CONTROL_TABS[0], "", str, choices=CONTROL_TABS),
 )}
 #: ``<owner>_<method>_<name>``: a method's widgets on the Representations (repr_0, repr_1)
 #: and Control (ctl, ctl_mt) pages (:func:`param_widgets` and the dimension slider).

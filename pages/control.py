@@ -1,9 +1,9 @@
 """Control: GRPI (thesis Alg. 1, §4.3) learns a policy from samples and a learned representation.
 
-Three tabs: one GRPI run on the sidebar's maze (policy, values, steps to the goal, sample
-coverage, a rollout from a clicked cell); Fig 4.8's steps-to-goal against d (a small
-sweep through rlcore.run_sweep, in chunks a rerun can stop); and §5.4's several tasks
-sharing one representation.
+Three tabs, of which only the open one runs: one GRPI run on the sidebar's maze (policy,
+values, steps to the goal, sample coverage, a rollout from a clicked cell); Fig 4.8's
+steps-to-goal against d (a small sweep through rlcore.run_sweep, in chunks a rerun can
+stop, going on while its tab is open); and §5.4's several tasks sharing one representation.
 """
 
 from __future__ import annotations
@@ -241,11 +241,35 @@ def multitask_tab(maze) -> None:
                 key=f"control_mt_policy_{j}", page="control")
 
 
-learn_tab, fig_tab, task_tab = st.tabs(["Learn a policy (Alg. 1)", "Steps vs d (Fig 4.8)",
-                                        "Several tasks, one representation (§5.4)"])
+def draw_sweep(job: dict, chart_slot, note_slot) -> None:
+    """The Fig 4.8 figure of the runs finished so far (:func:`rlcore.plots_control.sweep_figure`);
+    once every run is finished, with the export menu (its settings file makes the same figure:
+    ``python -m rlcore export --figure control_sweep_chart``), in ``chart_slot``; its notes in ``note_slot``."""
+    methods_, dims_, runs_ = job["spec"][1], job["spec"][2], job["spec"][3]
+    values = np.array([np.nan if v is None else v for v in job["results"]]).reshape(len(methods_), len(dims_), runs_)
+    done = sum(v is not None for v in job["results"])
+    fig = plots_control.sweep_figure([rlcore.REGISTRY[m].label for m in methods_], dims_, values, done,
+                                     cc.optimal_steps(job["spec"][0]), HORIZON, job["spec"][0].label)
+    if done == len(job["results"]):
+        with chart_slot.container():
+            _export.chart(fig, key="control_sweep_chart", page="control")
+    else:  # a key per progress step: the placeholder is redrawn several times in one run
+        with chart_slot.container():
+            _chart.plotly_chart(fig, key=f"control_sweep_partial_{done}")
+    failed = [f"{rlcore.REGISTRY[c['config'].method].label} d = {c['config'].dim}"
+              for c, v in zip(job["configs"], job["results"]) if v is not None and np.isnan(v)]
+    notes = []
+    if failed:
+        notes.append("Not learnable (gaps): " + ", ".join(sorted(set(failed))) +
+                     " — d above the states the samples visited, or no sample reached the goal.")
+    if job["stopped"] and done < len(job["results"]):
+        notes.append(f"Cancelled after {done} of {len(job['results'])} runs: press **Run sweep** to start again "
+                     "(finished runs come back at once from the cache).")
+    note_slot.caption(" ".join(notes))
 
-# ---------------------------------------------------------------- one GRPI run
-with learn_tab:
+
+def learn_view() -> None:
+    """The first tab: one GRPI run (Alg. 1) and its figures (:func:`plots_control.grpi_figures`)."""
     c1, c2, c3, c4 = st.columns([1.3, 1.2, 1, 1])
     with c1:
         name = st.selectbox("Representation", methods, index=methods.index(DEFAULT.method), key="ctl_method",
@@ -361,8 +385,9 @@ with learn_tab:
             st.caption(f"Press ▶ play. The optimal policy needs {learned.optimal_expected[start]:.1f} steps from "
                        f"{names[start]} on average; a move fails (the agent stays) with probability 0.1.")
 
-# ---------------------------------------------------------------- Fig 4.8
-with fig_tab:
+
+def sweep_view() -> None:
+    """The second tab: Fig 4.8, GRPI's steps to the goal against d, computed here while the tab is open."""
     st.markdown("Fig 4.8 of the thesis: the average steps to the goal of GRPI's policy as d grows, for several "
                 "representations (mean ± standard error over runs; run r uses seed + r for every method and d, "
                 "so the curves are paired). Each run is the **exact** expected figure of §4.3.1's evaluation.")
@@ -402,66 +427,47 @@ with fig_tab:
     sweep_bar = st.empty()
     sweep_chart = st.empty()
     sweep_note = st.empty()
-
-
-def draw_sweep(job: dict) -> None:
-    """The Fig 4.8 figure of the runs finished so far (:func:`rlcore.plots_control.sweep_figure`);
-    once every run is finished, with the export menu (its settings file makes the same figure:
-    ``python -m rlcore export --figure control_sweep_chart``)."""
-    methods_, dims_, runs_ = job["spec"][1], job["spec"][2], job["spec"][3]
-    values = np.array([np.nan if v is None else v for v in job["results"]]).reshape(len(methods_), len(dims_), runs_)
-    done = sum(v is not None for v in job["results"])
-    fig = plots_control.sweep_figure([rlcore.REGISTRY[m].label for m in methods_], dims_, values, done,
-                                     cc.optimal_steps(job["spec"][0]), HORIZON, job["spec"][0].label)
-    if done == len(job["results"]):
-        with sweep_chart.container():
-            _export.chart(fig, key="control_sweep_chart", page="control")
-    else:  # a key per progress step: the placeholder is redrawn several times in one run
-        with sweep_chart.container():
-            _chart.plotly_chart(fig, key=f"control_sweep_partial_{done}")
-    failed = [f"{rlcore.REGISTRY[c['config'].method].label} d = {c['config'].dim}"
-              for c, v in zip(job["configs"], job["results"]) if v is not None and np.isnan(v)]
-    notes = []
-    if failed:
-        notes.append("Not learnable (gaps): " + ", ".join(sorted(set(failed))) +
-                     " — d above the states the samples visited, or no sample reached the goal.")
-    if job["stopped"] and done < len(job["results"]):
-        notes.append(f"Cancelled after {done} of {len(job['results'])} runs: press **Run sweep** to start again "
-                     "(finished runs come back at once from the cache).")
-    sweep_note.caption(" ".join(notes))
-
-
-with fig_tab:
     if job is not None and job["spec"] == sweep_spec:
-        draw_sweep(job)
+        draw_sweep(job, sweep_chart, sweep_note)
     elif job is not None:
         st.info("The settings changed since the last sweep: press **Run sweep** to compute these.")
     else:
         st.info("Choose representations and dimensions and press **Run sweep**; each run takes well under a "
                 "second for PVFs on the small mazes, a few seconds for node2vec.")
 
-# ---------------------------------------------------------------- §5.4 multi-task
-with task_tab:
+    # Last, after the tab's figures, so the page is usable while it runs: a rerun (any click,
+    # Cancel included) interrupts it at the next progress update, the finished runs stay, and
+    # it goes on whenever this tab is open again.
+    if job is not None and job["spec"] == sweep_spec and not job["stopped"] and None in job["results"]:
+        pending = [i for i, v in enumerate(job["results"]) if v is None]
+        total = len(job["results"])
+        for chunk_start in range(0, len(pending), fig_runs):
+            chunk = pending[chunk_start:chunk_start + fig_runs]
+            done_before = total - len(pending) + chunk_start
+            sweep_bar.progress(done_before / total, text=f"Run {done_before + 1} of {total}")
+            results = rlcore.run_sweep(
+                cc.sweep_point, [dict(choice=choice, **job["configs"][i]) for i in chunk],
+                progress=lambda k, n, b=done_before: sweep_bar.progress((b + k) / total, text=f"Run {b + k} of {total}"))
+            for i, value in zip(chunk, results):
+                job["results"][i] = value
+            draw_sweep(job, sweep_chart, sweep_note)
+        sweep_bar.empty()
+
+
+def tasks_view() -> None:
+    """The third tab: §5.4's tasks sharing one representation (:func:`multitask_tab`)."""
     maze = _ui.load(choice)[1]
     if maze is None:
         st.info("The multi-task tab places goals and danger cells on a maze: pick a maze preset or draw one.")
     else:
         multitask_tab(maze)
 
-# ---------------------------------------------------------------- the sweep runs last
-# After every tab has drawn, so the page is usable while it runs; a rerun (any click,
-# Stop included) interrupts it at the next progress update and the finished runs stay.
-if job is not None and job["spec"] == sweep_spec and not job["stopped"] and None in job["results"]:
-    pending = [i for i, v in enumerate(job["results"]) if v is None]
-    total = len(job["results"])
-    for chunk_start in range(0, len(pending), fig_runs):
-        chunk = pending[chunk_start:chunk_start + fig_runs]
-        done_before = total - len(pending) + chunk_start
-        sweep_bar.progress(done_before / total, text=f"Run {done_before + 1} of {total}")
-        results = rlcore.run_sweep(
-            cc.sweep_point, [dict(choice=choice, **job["configs"][i]) for i in chunk],
-            progress=lambda k, n, b=done_before: sweep_bar.progress((b + k) / total, text=f"Run {b + k} of {total}"))
-        for i, value in zip(chunk, results):
-            job["results"][i] = value
-        draw_sweep(job)
-    sweep_bar.empty()
+
+# Only the open tab runs (a tab change reruns): the others' widgets and figures would cost
+# every rerun of this page, on the server and in the browser (a new browser's first visit
+# also fetched the code of their widgets), for nothing on screen.
+for tab, view in zip(st.tabs(list(_ui.CONTROL_TABS), key="ctl_tab", on_change="rerun"),
+                     (learn_view, sweep_view, tasks_view)):
+    with tab:
+        if tab.open:
+            view()

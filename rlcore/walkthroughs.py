@@ -26,7 +26,7 @@ from .credit.engine import rmse
 from .environments import PRESETS, load_env
 from .representations import REGISTRY, FeatureSpec, compute_features
 from .maze import DOORWAY, room_labels
-from .widgets import CREDIT_ENVS, CREDIT_SCHEDULES, CREDIT_TABS, CREDIT_VIEWS, REPR_TABS
+from .widgets import CONTROL_TABS, CREDIT_ENVS, CREDIT_SCHEDULES, CREDIT_TABS, CREDIT_VIEWS, REPR_TABS
 from .solvers import state_values
 
 
@@ -521,7 +521,7 @@ CHAPTERS = {c.key: c for c in (
              CONTROL_PAGE, {"env_preset": CONTROL["preset"], **method_state("ctl", CONTROL["method"], CONTROL["dim"], GRPI_SET, seed=False),
                             "ctl_walks": CONTROL["walks"],
                             "ctl_length": CONTROL["length"], "ctl_seed": CONTROL["seed"], "ctl_graph": "estimated",
-                            "ctl_on_goal": "reset"},
+                            "ctl_on_goal": "reset", "ctl_tab": CONTROL_TABS["learn"]},
              ("ctl_policy_map", "control_optimal_map", "control_steps_bars"),
              "How many more steps than the optimal policy does GRPI's policy take, on average?",
              ("fewer than 5", "5 to 20", "more than 20"), grpi_answer, press="ctl_learn"),

@@ -9,6 +9,7 @@ from streamlit.testing.v1 import AppTest
 
 import rlcore
 from pages._ui import EnvChoice
+from rlcore.widgets import CONTROL_TABS
 from rlcore.control import GRPIConfig, expected_steps, grpi, optimal_actions, steps_to_goal
 from charts import charts
 
@@ -16,9 +17,11 @@ PAGE = str(Path(__file__).resolve().parent.parent / "pages" / "control.py")
 DRAWN = "\n".join(["#########", "#...#...#", "#.......#", "#...#..G#", "#########"])
 
 
-def page(choice: EnvChoice) -> AppTest:
+def page(choice: EnvChoice, tab: str = "learn") -> AppTest:
+    """The page on ``choice``, with its tab ``tab`` open (a key of CONTROL_TABS: only the open tab runs)."""
     at = AppTest.from_file(PAGE, default_timeout=120)
     at.session_state["env_choice"] = choice
+    at.session_state["ctl_tab"] = CONTROL_TABS[tab]
     at.run()
     assert not at.exception, at.exception
     return at
@@ -150,7 +153,7 @@ def test_bad_inputs_are_errors_and_the_page_stays_usable(method, dim, walks, len
 
 
 def test_the_fig48_tab_sweeps_through_run_sweep_with_paired_seeds():
-    at = page(EnvChoice("two-room-small"))
+    at = page(EnvChoice("two-room-small"), "sweep")
     at.multiselect(key="ctl_fig_methods").set_value(["pvf", "random"])
     at.multiselect(key="ctl_fig_dims").set_value([5, 10])
     at.number_input(key="ctl_fig_runs").set_value(2)
@@ -171,7 +174,7 @@ def test_the_fig48_tab_sweeps_through_run_sweep_with_paired_seeds():
 
 
 def test_cancel_keeps_the_finished_runs_and_computes_no_more():
-    at = page(EnvChoice("two-room-small"))
+    at = page(EnvChoice("two-room-small"), "sweep")
     at.multiselect(key="ctl_fig_methods").set_value(["pvf"])
     at.multiselect(key="ctl_fig_dims").set_value([5, 10])
     at.number_input(key="ctl_fig_runs").set_value(1)
@@ -187,8 +190,32 @@ def test_cancel_keeps_the_finished_runs_and_computes_no_more():
     assert any("Cancelled after 1 of 2 runs" in c.value for c in at.caption)
 
 
+def test_a_sweep_pauses_on_another_tab_and_goes_on_when_its_tab_opens_again():
+    # Through app.py, which keeps the settings of widgets a run does not draw (a closed tab's).
+    at = AppTest.from_file(str(Path(PAGE).parent.parent / "app.py"), default_timeout=120)
+    at.query_params.update({"env": "two-room-small", "ctl_tab": CONTROL_TABS["sweep"], "ctl_fig_methods": '["pvf"]',
+                            "ctl_fig_dims": "[5,10]", "ctl_fig_runs": "1"})
+    at.run()
+    at.switch_page("pages/control.py")
+    at.run()
+    at.button(key="ctl_fig_run").click()
+    at.run()
+    finished = list(at.session_state["control_sweep"]["results"])
+    at.session_state["control_sweep"]["results"][1] = None   # as if the tab change had interrupted it
+    at.session_state["ctl_tab"] = CONTROL_TABS["learn"]
+    at.run()
+    assert not at.exception
+    assert at.session_state["control_sweep"]["results"][1] is None       # nothing computed out of sight
+    assert not any(c.key.startswith("control_sweep") for c in charts(at))
+    at.session_state["ctl_tab"] = CONTROL_TABS["sweep"]
+    at.run()
+    assert not at.exception
+    assert at.session_state["control_sweep"]["results"] == finished
+    assert figure(at, "(2 of 2 runs)")
+
+
 def test_the_fig48_tab_refuses_a_sweep_over_budget():
-    at = page(EnvChoice("four-room"))
+    at = page(EnvChoice("four-room"), "sweep")
     at.multiselect(key="ctl_fig_methods").set_value(["struc2vec", "node2vec"])
     at.multiselect(key="ctl_fig_dims").set_value(list((5, 10, 20, 30, 40, 50, 60, 70, 80, 100)))
     at.number_input(key="ctl_fig_runs").set_value(20)
@@ -202,7 +229,7 @@ def test_the_fig48_tab_refuses_a_sweep_over_budget():
 def test_the_multitask_tab_shares_one_representation_across_tasks():
     from rlcore.control.multitask import FOUR_ROOM_TASKS, run_tasks, section54_config
 
-    at = page(EnvChoice("four-room"))
+    at = page(EnvChoice("four-room"), "tasks")
     at.slider(key="ctl_mt_state2vec_dim").set_value(20)
     at.number_input(key="ctl_mt_explore_walks").set_value(60)
     at.number_input(key="ctl_mt_seed").set_value(2)
@@ -221,7 +248,7 @@ def test_the_multitask_tab_shares_one_representation_across_tasks():
 
 
 def test_a_task_without_a_goal_is_an_error():
-    at = page(EnvChoice("four-room"))
+    at = page(EnvChoice("four-room"), "tasks")
     at.session_state["control_tasks"]["tasks"][0]["goals"] = []
     at.button(key="ctl_mt_learn_go").click()
     at.run()

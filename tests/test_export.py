@@ -550,10 +550,16 @@ def test_cli_recomputes_the_credit_pages_multichain_figures(app_py_runs_first, t
 
 
 def test_cli_recomputes_the_control_pages_preview_and_fig48_sweep(app_py_runs_first, tmp_path, capsys):
+    from pages import _ui
+
     link = {"env": "two-room-small", "ctl_fig_methods": '["pvf","random"]', "ctl_fig_dims": "[10,5]",
-            "ctl_fig_runs": "2", "ctl_fig_walks": "40", "ctl_fig_length": "60", "ctl_fig_seed": "4"}
-    figures, view, _ = _page_view(link, "control", click="ctl_fig_run")
+            "ctl_fig_runs": "2", "ctl_fig_walks": "40", "ctl_fig_length": "60", "ctl_fig_seed": "4",
+            "ctl_tab": _ui.CONTROL_TABS[1]}
+    figures, view, at = _page_view(link, "control", click="ctl_fig_run")
     assert view.settings["ctl_fig_dims"] == [10, 5] and view.settings["ctl_fig_seed"] == 4
+    at.session_state["ctl_tab"] = _ui.CONTROL_TABS[0]          # only the open tab draws its figures
+    at.run()
+    figures.update({c.key: c.figure for c in charts(at)})
     _same_csv(tmp_path, capsys, view, figures, "control_preview")
     rows = _same_csv(tmp_path, capsys, view, figures, "control_sweep_chart")
     # each point is the mean of the runs with seeds 4 and 5, each the exact average steps of the
@@ -654,8 +660,10 @@ def test_a_charts_page_is_the_page_of_its_keys_prefix():
 def test_cli_and_page_refuse_the_same_sweep_by_the_same_estimate(app_py_runs_first, tmp_path, capsys):
     import re
 
+    from pages import _ui
+
     link = {"env": "four-room", "ctl_fig_methods": '["struc2vec"]', "ctl_fig_dims": "[5,10,20,30,40]",
-            "ctl_fig_runs": "20", "ctl_fig_walks": "300"}
+            "ctl_fig_runs": "20", "ctl_fig_walks": "300", "ctl_tab": _ui.CONTROL_TABS[1]}
     at = AppTest.from_file(APP, default_timeout=240)
     at.query_params.update(link)
     at.run()

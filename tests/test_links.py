@@ -215,15 +215,16 @@ def test_the_declared_link_bounds_are_the_widgets_own():
     widgets, tab_labels = {}, []
     # Each credit tab runs only when open: open each in turn.
     for page, link in [("pages/credit.py", {"cr_tab": tab}) for tab in _ui.CREDIT_TABS] + [
-            ("pages/representations.py", {})]:
+            ("pages/representations.py", {}), ("pages/control.py", {})]:
         at = opened({"env_own_gamma": "false", **link}, page)
         assert not at.exception, link
         widgets.update({w.key: w for kind in ("slider", "number_input", "select_slider", "checkbox", "radio")
                         for w in getattr(at, kind) if w.key})
         tab_labels.append(tuple(t.label for t in at.tabs))
     assert tab_labels[0] == tab_labels[1] == _ui.CREDIT_TABS and tab_labels[2] == _ui.REPR_TABS
+    assert tab_labels[3] == _ui.CONTROL_TABS
     for key, rule in _ui.LINK_SETTINGS.items():
-        if key in ("cr_tab", "repr_tab"):
+        if key in ("cr_tab", "repr_tab", "ctl_tab"):
             continue                                           # the tabs' labels, checked above
         widget = widgets[key]
         if rule.choices is not None:
