@@ -135,10 +135,11 @@ def open_world_view() -> None:
     fig = plots.animated_state_maps(mdp, frames.values, frames.labels, labels, paths=paths,
                                     marked=np.flatnonzero(frames.marked), zrange=(bottom, top),
                                     duration_ms=int(1000 / fps), kinds=_ui.kinds(choice),
-                                    start=int(np.argmax(frames.marked)))      # the first reward's frame
+                                    start=int(np.argmax(frames.marked)) if steps_view else len(labels) - 1)
     _chart.plotly_chart(fig, key="cr_anim", config=NO_TOOLBAR)
     _export.animation_exports(frames, mdp, labels, fps, (bottom, top), key="cr_anim")
-    st.caption("The animation opens on the first reward's frame; |◀ reset goes to the first frame. The "
+    st.caption("The animation opens on " + ("the first reward's frame" if steps_view else "the run's last episode")
+               + "; |◀ reset goes to the first frame. The "
                "buttons and the slider run in the browser. ★ marks a frame where a reward arrived"
                + ("; the pink line is the current episode's recent path." if steps_view else
                   " (since the previous frame).") + " One colour scale for the three learners.")

@@ -73,7 +73,7 @@ def _maze_mdp(preset: str):
 
 # --------------------------------------------------------------------- Chapter 4
 @functools.lru_cache(maxsize=None)
-def rooms_ratio(preset: str = "two-room") -> Answer:
+def rooms_ratio(preset: str = "two-room-small") -> Answer:
     """Mean random-policy V of the rooms without the goal over that of the goal's room."""
     mdp, maze = _maze_mdp(preset)
     v = state_values(mdp, "random")
@@ -177,9 +177,10 @@ def node2vec_vs_pvf() -> Answer:
     found = lower_mse("four-room", "pvf", "node2vec", 20)
     caveat = None
     if found.correct != 1:
-        caveat = ("Chapters 4-5 find node2vec ahead of PVFs at low d (Fig 4.11, §4.4); on this small maze at "
-                  "d = 20 with one seed it is not clearly ahead: the four-room's value function is smooth "
-                  "enough for 20 Laplacian eigenvectors, and node2vec's skip-gram training adds its own noise.")
+        where = "it is behind" if found.correct == 0 else "it is not clearly ahead"
+        caveat = (f"Chapters 4-5 find node2vec ahead of PVFs at low d (Fig 4.11, §4.4); on this small maze at "
+                  f"d = 20 with one seed {where}: the four-room's value function is smooth enough for 20 "
+                  "Laplacian eigenvectors, and node2vec's skip-gram training adds its own noise.")
     return Answer(found.correct, found.text, caveat)
 
 
@@ -404,12 +405,13 @@ def method_state(prefix: str, method: str, dim: int, skip: tuple = (), seed: boo
 
 
 def _repr(first: tuple, second: tuple | None = None, tab: str = "curve", **extra) -> dict:
-    """The Representations page on ``first = (method, dim)`` (and ``second``, compared), its ``tab`` open."""
+    """The Representations page on ``first = (method, dim)`` (and ``second``, compared), its ``tab`` open;
+    ``extra`` settings last, over the methods' defaults (e.g. the second PVF's estimated graph)."""
     state = {**_REPR_BASE, "repr_compare": second is not None, "repr_tab": REPR_TABS[tab],
-             **method_state("repr_0", *first), **extra}
+             **method_state("repr_0", *first)}
     if second is not None:
         state.update(method_state("repr_1", *second))
-    return state
+    return {**state, **extra}
 _CREDIT_STATE = {"cr_env": CREDIT_ENVS[0], "cr_n": CREDIT["n_episodes"], "cr_seed": CREDIT["seed"],
                  "cr_lam": CREDIT["lam"], "cr_eta": CREDIT["eta"], "cr_alpha_kind": CREDIT_SCHEDULES[0],
                  "cr_beta_same": True, "cr_view": CREDIT_VIEWS[0], "cr_window": CREDIT_WINDOW,
@@ -419,10 +421,11 @@ BANDS = ("less than 2×", "2× to 10×", "more than 10×")
 CHAPTERS = {c.key: c for c in (
     Chapter("ch4", "Chapter 4: graphs, proto-value functions, the estimated graph", (
         Step("Values diffuse from the reward",
-             "On the two-room (Fig 4.3) the random policy's value is the reward diffused through the graph of "
-             "states: smooth inside a room, with a step at the wall. This geometry is what a good representation "
-             "should capture (§4.1). Look at the left map, *Random policy V*, against *Optimal V\\**.",
-             MAZE, {"env_preset": "two-room", "maze_value_scale": "log"}, ("maze_random", "maze_optimal"),
+             "On the small two-room of Fig 4.2 (its values: Fig 4.3) the random policy's value is the reward "
+             "diffused through the graph of states: smooth inside a room, with a step at the wall. This geometry "
+             "is what a good representation should capture (§4.1). Look at the left map, *Random policy V*, "
+             "against *Optimal V\\**.",
+             MAZE, {"env_preset": "two-room-small", "maze_value_scale": "log"}, ("maze_random", "maze_optimal"),
              "How much of the goal room's mean value V does the other room keep, under the random policy?",
              ("more than 50 %", "10 % to 50 %", "less than 10 %"), rooms_ratio),
         Step("The Laplacian's eigenvectors",
@@ -474,8 +477,10 @@ CHAPTERS = {c.key: c for c in (
              "Which fits the random policy's V better at d = 20?",
              ("state2vec", "node2vec", "about the same (within 10 %)"), state2vec_vs_node2vec),
         Step("The successor representation",
-             "The SR Ψ = (I − γP)⁻¹ (eq. 5.13) counts discounted future visits; its leading eigenvectors are "
-             "PVFs' (Theorem 1 of the thesis, for a symmetric P). Left SR features, right PVFs, d = 20.",
+             "The SR Ψ = (I − γP)⁻¹ (eq. 5.13) counts discounted future visits. Theorem 1 (§3.4.3) ties its "
+             "eigenvectors to PVFs: here a move into a wall stays put, so the random policy's P is symmetric, "
+             "I − P is the graph's Laplacian and Ψ's leading eigenvectors are its smoothest ones, the PVFs "
+             "(except near the absorbing goal). Left SR features, right PVFs, d = 20: compare their galleries.",
              REPR, _repr(("sr", 20), ("pvf", 20), env_preset="four-room", tab="gallery"),
              ("repr_chart_fit_0_0", "repr_chart_fit_1_0", "repr_chart_gallery_0"),
              "Which fits the random policy's V better at d = 20?",

@@ -54,8 +54,8 @@ def closer(a, b, tol):
 
 
 def rooms_ratio():
-    mdp, maze = rlcore.load_env("two-room"), rlcore.PRESETS["two-room"].maze()
-    v, labels = random_v("two-room"), room_labels(maze)
+    mdp, maze = rlcore.load_env("two-room-small"), rlcore.PRESETS["two-room-small"].maze()
+    v, labels = random_v("two-room-small"), room_labels(maze)
     goal = labels[np.flatnonzero(mdp.terminal)[0]]
     ratio = v[(labels != goal) & (labels != DOORWAY)].mean() / v[(labels == goal) & ~mdp.terminal].mean()
     return 2 - band(ratio, (0.1, 0.5))
@@ -191,6 +191,14 @@ def check_step(at, chapter, k):
     assert not at.exception
     shown = " ".join(s.value for s in at.success)
     assert f"**{step.choices[EXPECTED[chapter, k]()]}**" in shown, (chapter, k, shown)
+    if step.page == wt.REPR and "MSE" in shown:
+        # the errors the answer quotes are those the page's metrics show, left to right (the same
+        # settings on both: a step's own setting overwritten by a default would differ here)
+        pos = 0
+        for metric in at.metric:
+            found = shown.find(metric.value, pos)
+            assert found >= 0, (chapter, k, metric.label, metric.value, shown)
+            pos = found + len(metric.value)
     return step
 
 
