@@ -662,10 +662,18 @@ _WIDGETS = ("stSlider", "stSelectbox", "stRadio", "stCheckbox", "stNumberInput",
             "stSegmentedControl", "stPills", "stFormSubmitButton", "stForm")
 
 
+#: Containers of controls, each in a wrapper of its own: hidden with it (an expander or a popover
+#: of hidden widgets would show as an empty box); of a page's tabs only the open one's content shows.
+_CONTROL_BOXES = ("stExpander", "stPopover")
+
+
 def lecture_style() -> None:
-    """Hide the sidebar and every widget: students see the figures the link shows."""
+    """Hide the sidebar and every control: students see the figures the link shows."""
     hidden = ", ".join([f"div.stElementContainer:has(.{w})" for w in _WIDGETS] +
-                       ["section[data-testid='stSidebar']", "[data-testid='stSidebarCollapsedControl']",
+                       [f"div[data-testid='stLayoutWrapper']:has(> .{w}), div.stElementContainer:has(> .{w}), .{w}"
+                        for w in _CONTROL_BOXES] +
+                       ["[data-testid='stTabs'] [role='tablist']",
+                        "section[data-testid='stSidebar']", "[data-testid='stSidebarCollapsedControl']",
                         "[data-testid='stExpandSidebarButton']", "div[data-testid='stToolbar']"])
     st.html(f"<style>{hidden} {{display: none !important;}}</style>")
 
