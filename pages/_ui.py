@@ -72,6 +72,8 @@ threadpool_limits(limits=1, user_api="blas")
 #: Size limit (bytes) of a maze file or of the Draw box's text: the parser's own limit
 #: (:data:`rlcore.MAX_TEXT_CHARS`), so 10,000 cells with CRLF and trailing spaces fit.
 MAX_UPLOAD_BYTES = rlcore.MAX_TEXT_CHARS
+#: The uploaders' own limit is in whole megabytes (1 is the least): the help states the real one.
+UPLOAD_HELP = f"A maze in the text format (as the editor downloads it), at most {MAX_UPLOAD_BYTES // 1000} kB."
 BLANK_MAZE = "\n".join(["##########"] + ["#........#"] * 7 + ["#.......G#", "##########"])
 
 
@@ -202,7 +204,8 @@ def environment_sidebar() -> None:
             else:
                 choice = EnvChoice(None, text=text, name="drawn maze", gamma=gamma)
         elif source == "Upload":
-            upload = st.file_uploader("Maze file (.txt)", type=["txt"], key="maze_upload")
+            upload = st.file_uploader("Maze file (.txt)", type=["txt"], key="maze_upload", max_upload_size=1,
+                                      help=UPLOAD_HELP)
             if upload is not None:
                 raw = upload.getvalue()
                 if len(raw) > MAX_UPLOAD_BYTES:

@@ -186,7 +186,7 @@ with left:
                            key="edit_download_go", icon=":material/download:")
     with up:
         st.file_uploader("Upload a maze file", type=["txt"], key="edit_upload", on_change=upload,
-                         label_visibility="collapsed")
+                         label_visibility="collapsed", max_upload_size=1, help=_ui.UPLOAD_HELP)
 
 with right:
     policy = st.radio("Values of", ["random", "optimal"], key="edit_policy", horizontal=True,
@@ -204,7 +204,8 @@ with right:
     before, after = ss.get("editor_before"), ss.get("editor_after")
     if before is not None and after == text and before != text:
         changes = changed_cells(before, text)
-        listed = ", ".join(f"({r},{c}) {a}→{b}" for r, c, a, b in changes[:8])
+        # cell characters as code: in markdown two "~" (difficult cells) strike the text between them through
+        listed = ", ".join(f"({r},{c}) `{a}`→`{b}`" for r, c, a, b in changes[:8])
         more = f" and {len(changes) - 8} more" if len(changes) > 8 else ""
         try:
             old = rlcore.parse_maze(before, "before")

@@ -12,6 +12,7 @@ import rlcore
 from pages import _chart, _export, _tour_banner, _ui
 from rlcore import FeatureSpec, InputError, budgets, plots
 from rlcore.maze import room_labels
+from rlcore.representations.pvf import DENSE_LIMIT as PVF_DENSE_LIMIT
 
 _ui.require_app()
 _tour_banner.show("pages/representations.py")
@@ -170,7 +171,11 @@ def curve_view() -> None:
     chosen = list(dict.fromkeys([m for m in names_shown if m != "onehot"] + others))
     if not chosen:
         st.info("One-hot features fit every value function exactly: add representations to see their curves.")
-    top = min([rlcore.REGISTRY[m].max_dim(mdp, rlcore.REGISTRY[m].defaults()) for m in chosen] + [MAX_APP_DIM // 2])
+    # Nested bases (PVFs) are one build for the whole curve, and on small graphs one dense
+    # eigendecomposition gives every d at once: those curves go as far as the slider.
+    cheap = all(rlcore.REGISTRY[m].nested for m in chosen) and mdp.n_states <= PVF_DENSE_LIMIT
+    cap = MAX_APP_DIM if cheap else MAX_APP_DIM // 2
+    top = min([rlcore.REGISTRY[m].max_dim(mdp, rlcore.REGISTRY[m].defaults()) for m in chosen] + [cap])
     step = max(rlcore.REGISTRY[m].dim_step for m in chosen) if chosen else 1
     dims = np.unique(np.linspace(step, top, min(CURVE_POINTS, top)) // step * step).astype(int)
     above = {spec.method: spec for _, spec, _, _ in reversed(shown)}  # the left one wins a tie
@@ -225,10 +230,16 @@ def curve_view() -> None:
         colours = {label(name): plots.method_colour(name) for name in chosen}
         current = [(label(spec.method), spec.dim, fit.mse) for _, spec, _, fit in shown
                    if label(spec.method) in series]
-        _export.chart(plots.mse_curves(dims, series, mdp.n_states, colours=colours, current=current),
-                      key="repr_chart_curve")
-        st.caption("Diamonds and dotted lines: the representations and dimensions chosen above. An exact fit "
-                   "(MSE at round-off, as at d = |S|) is an open triangle on the bottom of the axis.")
+        fig = plots.mse_curves(dims, series, mdp.n_states, colours=colours, current=current)
+        _export.chart(fig, key="repr_chart_curve")
+        notes = ["Diamonds and dotted lines: the representations and dimensions chosen above."]
+        if any(trace.name.endswith(": exact fit") for trace in fig.data):
+            notes.append("An open triangle on the bottom of the axis is an exact fit (MSE at round-off, as at "
+                         "d = |S|).")
+        if dims[-1] < mdp.n_states:
+            notes.append(f"The curves stop at d = {dims[-1]} to keep this page quick: fit a larger d with the "
+                         "slider above, or from the command line (python -m rlcore fit).")
+        st.caption(" ".join(notes))
 
 
 def pca_view() -> None:

@@ -68,8 +68,8 @@ def rollout_animation(mdp: FiniteMDP, values: np.ndarray, policy: np.ndarray, pa
     """One rollout ``path`` (states, start first) animated over the value map with the
     arrows of ``policy`` (``S x A``, as :func:`rlcore.plots.state_map`): frame ``t`` shows
     the agent after ``t`` steps and the trail so far.  Play / pause and the slider run in
-    the browser."""
-    fig = state_map(mdp, values, title, height=height, kinds=kinds, policy=policy)
+    the browser.  The colour bar stands at the right: below the map the buttons would cover it."""
+    fig = state_map(mdp, values, title, height=height, kinds=kinds, policy=policy, colourbar_below=False)
     xs, ys = mdp.coords[path, 1].astype(float), mdp.coords[path, 0].astype(float)
     fig.add_trace(go.Scatter(x=xs[:1], y=ys[:1], mode="lines", line=dict(color=AGENT_COLOUR, width=3),
                              hoverinfo="skip", showlegend=False, name="trail"))
@@ -143,9 +143,8 @@ def grpi_figures(mdp: FiniteMDP, learned, optimal_values: np.ndarray, dim: int, 
         "control_optimal_map": state_map(mdp, optimal_values, "optimal policy over V* (from the true model)",
                                          kinds=kinds, policy=as_policy_matrix(learned.optimal_policy, S, A)),
         "control_steps_bars": steps_bars(report.exact_avg_steps, report.avg_steps, report.optimal_avg_steps, horizon),
-        "control_steps_map": state_map(mdp, learned.expected, "expected steps to the goal from each cell "
-                                       "(learned policy)", kinds=kinds, colourscale="YlOrRd",
-                                       zrange=(0.0, float(horizon))),
+        "control_steps_map": state_map(mdp, learned.expected, "learned policy: expected steps to the goal",
+                                       kinds=kinds, colourscale="YlOrRd", zrange=(0.0, float(horizon))),
         "control_coverage": coverage_map(mdp, learned.visits, f"sample coverage: {seen} of {live.size} cells visited",
                                          kinds=kinds),
         "control_rollout": rollout_animation(mdp, learned.values, policy, path,

@@ -79,7 +79,7 @@ def test_a_click_edit_reaches_every_page():
     assert not at.exception and not at.error
     edited = paint(TWO, [(1, 2)], "X")
     assert at.session_state["env_choice"].text == edited
-    assert any("(1,2) .→X" in c.value for c in at.caption)  # the change is listed under its map
+    assert any("(1,2) `.`→`X`" in c.value for c in at.caption)  # the change is listed under its map
     mdp = rlcore.maze_to_mdp(rlcore.parse_maze(edited))
     v = rlcore.random_policy_values(mdp)
     assert v.min() < v_before.min()  # a danger cell lowers the values around it
@@ -92,6 +92,14 @@ def test_a_click_edit_reaches_every_page():
     at.run()
     assert at.title[0].value == "Maze & values — drawn maze"
     assert f"min {v.min():.3g}" in " ".join(c.value for c in at.caption)
+
+
+def test_difficult_cells_are_listed_as_code_not_as_markdown_strikethrough():
+    at = editor()
+    assert _editing.click(at.session_state, [(1, 1), (1, 2)], "~")
+    at.run()
+    listed = next(c.value for c in at.caption if c.value.startswith("Last change"))
+    assert "(1,1) `.`→`~`, (1,2) `.`→`~`" in listed, listed
 
 
 def test_undo_and_redo():

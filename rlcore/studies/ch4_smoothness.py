@@ -132,15 +132,20 @@ def table_figure(data: dict) -> go.Figure:
              f"{data['true_with_thesis_weights']:.2f}", "-", "-"),
             ("Complete unit-weight graph", f"{data['complete_unit_graph']:.2f}",
              f"{data['normalised']['complete_unit_graph']:.4f}", "-")]
+    # Type a projector shows from the back of a room; the first column, of words, aligned left.
     fig = go.Figure(go.Table(
-        header=dict(values=["graph", "V*ᵀ L V* (measured)", "normalised", "thesis (its own maze)"]),
-        cells=dict(values=[list(col) for col in zip(*rows)]),
+        columnwidth=[2.4, 1.5, 1.0, 1.6],
+        header=dict(values=["<b>graph</b>", "<b>V*ᵀ L V* (measured)</b>", "<b>normalised</b>",
+                            "<b>thesis (its own maze)</b>"], font=dict(size=16), height=36,
+                    align=["left", "center"]),
+        cells=dict(values=[list(col) for col in zip(*rows)], font=dict(size=16), height=36,
+                   align=["left", "center"]),
     ))
     if "ratio_by_reading" in data:
         readings = "; ".join(f"{k} {v['mean']:.2f}" for k, v in data["ratio_by_reading"].items())
         fig.add_annotation(text=f"ratio G^ / G by reading: {readings}", showarrow=False, x=0.5, y=-0.05,
                            xref="paper", yref="paper")
-    fig.update_layout(title=f"Table 4.1 on {data['env']}: {data['settings']['n_runs']} estimated graphs of "
+    fig.update_layout(height=380, margin=dict(l=10, r=20, t=60, b=40), title=f"Table 4.1 on {data['env']}: {data['settings']['n_runs']} estimated graphs of "
                             f"{data['settings']['n_episodes']} episodes; ratio {data['ratio']:.2f} "
                             f"(thesis {data['thesis']['ratio']:.2f})")
     return fig
