@@ -33,7 +33,7 @@ from ..approximation import least_squares_fit
 from ..representations import REGISTRY, FeatureSpec, compute_features
 from ..plots import PALETTE, curves
 from ..solvers import random_policy_values
-from ..sweep import grid, run_sweep
+from ..sweep import run_sweep
 from . import Study, register_study
 from ._common import SECTION51_NODE2VEC, one_blas_thread, run_seeds, section51_env, spread
 
