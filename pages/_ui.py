@@ -24,6 +24,7 @@ from threadpoolctl import threadpool_limits
 
 import rlcore
 from rlcore import FeatureSpec, InputError, widgets
+from rlcore.control.steps_sweep import FIG_DIMS
 from rlcore.maze import cell_kinds
 from rlcore.maze_edit import grid_rows, pack_maze, unpack_maze
 
@@ -391,6 +392,11 @@ class LinkState:
 MAX_APP_DIM = 200
 #: Largest whole number a Streamlit number input holds (JavaScript's safe integers).
 MAX_WIDGET_INT = 2 ** 53 - 1
+#: Control's sample widgets (N walks, T steps) take at most this many.
+MAX_SAMPLES = 10_000
+#: View state that is not a widget's: Control showed a GRPI run / a finished Fig 4.8 sweep at its
+#: settings, so a link of that view computes it again on arrival.
+SHOWN_KEYS = ("ctl_shown", "ctl_fig_shown")
 _PROBABILITY = dict(kind=float, low=0.0, high=1.0)
 #: The tabs of the pages whose tabs run only when open (``st.tabs(..., on_change="rerun")``);
 #: the open one is view state (a link can open a tab, the tour too).
@@ -418,7 +424,22 @@ LINK_SETTINGS = {p.name: p for p in (
     rlcore.Param("cr_tab", CREDIT_TABS[0], "", str, choices=CREDIT_TABS),
     rlcore.Param("repr_tab", REPR_TABS[0], "", str, choices=REPR_TABS),
     rlcore.Param("ctl_tab", CONTROL_TABS[0], "", str, choices=CONTROL_TABS),
+    # Control: only its open tab runs, so a link's values for another tab's widgets are checked
+    # here, not by widgets the link's first run does not draw.
+    rlcore.Param("ctl_graph", "estimated", "", str, choices=("estimated", "true")),
+    rlcore.Param("ctl_on_goal", "reset", "", str, choices=("reset", "stop")),
+    *[rlcore.Param(f"{tab}_{n}", 100, "", int, low=1, high=MAX_SAMPLES)
+      for tab in ("ctl", "ctl_fig", "ctl_mt") for n in ("walks", "length")],
+    *[rlcore.Param(f"{tab}_seed", 0, "", int, low=0, high=MAX_WIDGET_INT) for tab in ("ctl", "ctl_fig", "ctl_mt")],
+    rlcore.Param("ctl_fig_runs", 3, "", int, low=1, high=20),
+    rlcore.Param("ctl_mt_explore_walks", 300, "", int, low=1, high=5000),
+    rlcore.Param("ctl_mt_explore_length", 100, "", int, low=1, high=5000),
+    rlcore.Param("ctl_mt_tool", widgets.CONTROL_TOOLS[0], "", str, choices=widgets.CONTROL_TOOLS),
+    # Not widgets: the view showed a run, a finished sweep, at its settings (the page redoes them).
+    *[rlcore.Param(key, False, "", bool) for key in SHOWN_KEYS],
 )}
+#: Link settings that are lists (multiselects): their options; a value is a list of distinct ones.
+LINK_LISTS = {"ctl_fig_methods": tuple(sorted(rlcore.REGISTRY)), "ctl_fig_dims": FIG_DIMS}
 #: ``<owner>_<method>_<name>``: a method's widgets on the Representations (repr_0, repr_1)
 #: and Control (ctl, ctl_mt) pages (:func:`param_widgets` and the dimension slider).
 _METHOD_KEY = re.compile(r"(repr_[0-9]{1,2}|ctl_mt|ctl)_([a-z0-9]{1,20})_([a-z0-9_]{1,40})")
@@ -461,6 +482,12 @@ def decode_param(key: str, text: str):
     if not LINK_KEY.fullmatch(key) or NOT_LINKED.fullmatch(key):
         raise InputError(f"unknown setting {key[:40]!r}")
     value = decode_value(text)
+    if key in LINK_LISTS:
+        options = LINK_LISTS[key]
+        if not isinstance(value, list) or len(set(map(str, value))) < len(value) or \
+                not all(type(v) is type(options[0]) and v in options for v in value):
+            raise InputError(f"{key} must be a list of distinct options of its control, not {text[:40]!r}")
+        return value
     rule = link_rule(key)
     if rule is None:
         return value
@@ -665,17 +692,19 @@ _WIDGETS = ("stSlider", "stSelectbox", "stRadio", "stCheckbox", "stNumberInput",
             "stSegmentedControl", "stPills", "stFormSubmitButton", "stForm")
 
 
-#: Containers of controls, each in a wrapper of its own: hidden with it (an expander or a popover
-#: of hidden widgets would show as an empty box); of a page's tabs only the open one's content shows.
-_CONTROL_BOXES = ("stExpander", "stPopover")
-
-
 def lecture_style() -> None:
-    """Hide the sidebar and every control: students see the figures the link shows."""
+    """Hide the sidebar and every control: students see the figures the link shows.
+
+    Also the boxes that hold controls, each in a wrapper of its own (they would show as empty
+    boxes): every pop-over (their content is drawn only when open), the expanders with a setting
+    inside (not those of text: the maze's, the Studies page's numbers), and the tab bar (the
+    link's tab stays open)."""
+    # settings, not buttons: the Maze page's text box would vanish on opening (its download button)
+    widgets_ = ", ".join(f".{w}" for w in _WIDGETS if "Button" not in w and w != "stPageLink")
     hidden = ", ".join([f"div.stElementContainer:has(.{w})" for w in _WIDGETS] +
-                       [f"div[data-testid='stLayoutWrapper']:has(> .{w}), div.stElementContainer:has(> .{w}), .{w}"
-                        for w in _CONTROL_BOXES] +
-                       ["[data-testid='stTabs'] [role='tablist']",
+                       [f"div[data-testid='stLayoutWrapper']:has(> .stExpander :is({widgets_}))",
+                        "div.stElementContainer:has(> .stPopover)", ".stPopover",
+                        "[data-testid='stTabs'] [role='tablist']",
                         "section[data-testid='stSidebar']", "[data-testid='stSidebarCollapsedControl']",
                         "[data-testid='stExpandSidebarButton']", "div[data-testid='stToolbar']"])
     st.html(f"<style>{hidden} {{display: none !important;}}</style>")

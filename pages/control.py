@@ -16,7 +16,7 @@ import streamlit as st
 import rlcore
 from pages import _control_cache as cc
 from pages import _chart, _export, _tour_banner, _ui
-from rlcore import GRPIConfig, InputError, plots, plots_control
+from rlcore import GRPIConfig, InputError, plots, plots_control, widgets
 from rlcore.control import HORIZON, as_policy_matrix, steps_sweep
 from rlcore.control.cost import grpi_seconds, solve_seconds
 from rlcore.control.multitask import (
@@ -83,9 +83,9 @@ def dimension_widget(name: str, key: str, default: int, params: dict) -> int:
 
 
 def samples_widgets(key: str, walks: int, length: int) -> tuple[int, int]:
-    n = int(st.number_input("N walks", min_value=1, max_value=10_000, value=walks, step=10, key=f"{key}_walks",
-                            help="Walks of the random policy collected (§4.3.1: 100)."))
-    t = int(st.number_input("T steps per walk", min_value=1, max_value=10_000, value=length, step=10,
+    n = int(st.number_input("N walks", min_value=1, max_value=_ui.MAX_SAMPLES, value=walks, step=10,
+                            key=f"{key}_walks", help="Walks of the random policy collected (§4.3.1: 100)."))
+    t = int(st.number_input("T steps per walk", min_value=1, max_value=_ui.MAX_SAMPLES, value=length, step=10,
                             key=f"{key}_length", help="Steps per walk (§4.3.1: 100)."))
     return n, t
 
@@ -104,7 +104,7 @@ def selected_state(chart_key: str, last_key: str, allowed) -> int | None:
 
 
 # §5.4's tasks: edited in the session state, one dict per task.
-TOOLS = ("goal (+100, ends the episode)", "danger (-10)", "clear")
+TOOLS = widgets.CONTROL_TOOLS
 KIND_COLOURS = [[0.0, "#e4572e"], [0.5, "#f4f4f4"], [1.0, "#2ca02c"]]
 
 
@@ -291,6 +291,10 @@ def learn_view() -> None:
         n_walks, length = samples_widgets("ctl", DEFAULT.num_walks, DEFAULT.walk_length)
     with c4:
         learn_clicked = st.button("Learn", type="primary", key="ctl_learn_go", use_container_width=True)
+    # A link of a view that showed a run (ctl_shown) learns on arrival, as its author pressed Learn:
+    # the same settings give the same run, from the server's cache (the lecture view has no button).
+    if st.session_state.get("ctl_shown") and st.session_state.get("control_learned") is None:
+        learn_clicked = True
 
     config = None
     try:
@@ -311,6 +315,7 @@ def learn_view() -> None:
     if learned_key is not None and learned_key[0] != choice:  # the sidebar's maze changed
         learned_key = None
     learned = None
+    st.session_state["ctl_shown"] = False
     if learned_key is None:
         st.info("Choose a representation, d and the sample budget, then press **Learn**. Below: what the "
                 "learner should find, the optimal policy and its values V*.")
@@ -353,6 +358,7 @@ def learn_view() -> None:
         figures = plots_control.grpi_figures(mdp, learned, _ui.values(choice, "optimal"), shown.dim, start, path,
                                              kinds=kinds, horizon=HORIZON)
         current = config is not None and (shown, learned_key[2]) == (config, seed)
+        st.session_state["ctl_shown"] = current
 
         def draw(key: str, **kwargs) -> None:
             """A figure of the run, with the export menu while the widgets are the run's settings
@@ -407,6 +413,10 @@ def sweep_view() -> None:
                                  help="Cancels after the current run; the finished points stay.")
     sweep_spec = (choice, tuple(fig_methods), tuple(sorted(fig_dims)), fig_runs, fig_walks, fig_length, fig_seed)
     job = st.session_state.get("control_sweep")
+    # A link of a view that showed a finished sweep (ctl_fig_shown) runs it on arrival (cached runs
+    # come back at once), as its author pressed Run sweep.
+    if st.session_state.get("ctl_fig_shown") and job is None:
+        run_sweep_clicked = True
     if run_sweep_clicked:
         try:
             if not fig_methods or not fig_dims:
@@ -447,11 +457,13 @@ def sweep_view() -> None:
             sweep_bar.progress(done_before / total, text=f"Run {done_before + 1} of {total}")
             results = rlcore.run_sweep(
                 cc.sweep_point, [dict(choice=choice, **job["configs"][i]) for i in chunk],
-                progress=lambda k, n, b=done_before: sweep_bar.progress((b + k) / total, text=f"Run {b + k} of {total}"))
+                progress=lambda k, n, b=done_before: sweep_bar.progress((b + k) / total,
+                                                                        text=f"Run {b + k} of {total}"))
             for i, value in zip(chunk, results):
                 job["results"][i] = value
             draw_sweep(job, sweep_chart, sweep_note)
         sweep_bar.empty()
+    st.session_state["ctl_fig_shown"] = job is not None and job["spec"] == sweep_spec and None not in job["results"]
 
 
 def tasks_view() -> None:

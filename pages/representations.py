@@ -171,8 +171,9 @@ def curve_view() -> None:
     chosen = list(dict.fromkeys([m for m in names_shown if m != "onehot"] + others))
     if not chosen:
         st.info("One-hot features fit every value function exactly: add representations to see their curves.")
-    # Nested bases (PVFs) are one build for the whole curve, and on small graphs one dense
-    # eigendecomposition gives every d at once: those curves go as far as the slider.
+    # Nested bases are one build for the whole curve, and on graphs within PVFs' dense limit one
+    # decomposition gives every d at once (NetMF, the other nested basis, factorises a dense
+    # matrix anyway): those curves go as far as the slider.
     cheap = all(rlcore.REGISTRY[m].nested for m in chosen) and mdp.n_states <= PVF_DENSE_LIMIT
     cap = MAX_APP_DIM if cheap else MAX_APP_DIM // 2
     top = min([rlcore.REGISTRY[m].max_dim(mdp, rlcore.REGISTRY[m].defaults()) for m in chosen] + [cap])
@@ -237,8 +238,9 @@ def curve_view() -> None:
             notes.append("An open triangle on the bottom of the axis is an exact fit (MSE at round-off, as at "
                          "d = |S|).")
         if dims[-1] < mdp.n_states:
-            notes.append(f"The curves stop at d = {dims[-1]} to keep this page quick: fit a larger d with the "
-                         "slider above, or from the command line (python -m rlcore fit).")
+            notes.append(f"The curves stop at d = {dims[-1]} to keep this page quick: fit a larger d "
+                         + ("with the slider above or " if dims[-1] < MAX_APP_DIM else "")
+                         + "from the command line (python -m rlcore fit).")
         st.caption(" ".join(notes))
 
 

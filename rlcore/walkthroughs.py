@@ -421,10 +421,10 @@ BANDS = ("less than 2×", "2× to 10×", "more than 10×")
 CHAPTERS = {c.key: c for c in (
     Chapter("ch4", "Chapter 4: graphs, proto-value functions, the estimated graph", (
         Step("Values diffuse from the reward",
-             "On the small two-room of Fig 4.2 (its values: Fig 4.3) the random policy's value is the reward "
-             "diffused through the graph of states: smooth inside a room, with a step at the wall. This geometry "
-             "is what a good representation should capture (§4.1). Look at the left map, *Random policy V*, "
-             "against *Optimal V\\**.",
+             "On the small two-room of Fig 4.2 (Fig 4.3 draws its true values) the random policy's value is "
+             "the reward diffused through the graph of states: smooth inside a room, with a step at the wall. "
+             "This geometry is what a good representation should capture (§4.1). Look at the left map, "
+             "*Random policy V*, against *Optimal V\\**.",
              MAZE, {"env_preset": "two-room-small", "maze_value_scale": "log"}, ("maze_random", "maze_optimal"),
              "How much of the goal room's mean value V does the other room keep, under the random policy?",
              ("more than 50 %", "10 % to 50 %", "less than 10 %"), rooms_ratio),

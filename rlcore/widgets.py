@@ -10,6 +10,8 @@ REPR_TABS = {"curve": "MSE vs dimension", "pca": "2-D PCA of the features", "gal
 CREDIT_TABS = {"maps": "Open world and mazes (Fig 6.1-6.2)", "chain": "Multi-chain (Fig 6.3-6.6)"}
 CONTROL_TABS = {"learn": "Learn a policy (Alg. 1)", "sweep": "Steps vs d (Fig 4.8)",
                 "tasks": "Several tasks, one representation (§5.4)"}
+#: The Control page's §5.4 editing tools (its radio, and the links that set it).
+CONTROL_TOOLS = ("goal (+100, ends the episode)", "danger (-10)", "clear")
 
 #: The Credit page's options: its environments, step-size schedules (thesis §6.4.1, §6.4.2),
 #: frame views, strides and speeds (frames per second of the play button).

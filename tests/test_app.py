@@ -184,22 +184,33 @@ def test_mse_curves_of_several_methods_on_one_plot():
 
 
 def test_a_pvf_curve_on_a_small_maze_reaches_the_exact_fit_at_the_number_of_states():
-    at = fresh("difficult-rooms")                            # 117 states: over the curves of 100 points
+    at = fresh("difficult-rooms")                            # 117 states: more than a curve's 100 dimensions
     at.switch_page("pages/representations.py")
     at.run()
     assert not at.exception and not at.error
-    curve = next(c.figure for c in charts(at) if c.key == "repr_chart_curve")
-    pvf = next(t for t in curve["data"] if t["name"] == "Proto-value functions")
     mdp = rlcore.load_env("difficult-rooms")
-    assert max(rlcore.export._array(pvf["x"])) == rlcore.REGISTRY["pvf"].max_dim(mdp, {}) >= mdp.n_states - 1
+
+    def pvf_dims():
+        curve = next(c.figure for c in charts(at) if c.key == "repr_chart_curve")
+        pvf = next(t for t in curve["data"] if t["name"] == "Proto-value functions")
+        return max(rlcore.export._array(pvf["x"])), curve
+
+    top, curve = pvf_dims()
+    assert top == rlcore.REGISTRY["pvf"].max_dim(mdp, {}) >= mdp.n_states - 1
     assert any(t["name"].endswith(": exact fit") for t in curve["data"])   # d = |S|: V in the span
     assert any("open triangle" in c.value for c in at.caption)
-    # With a method that trains once per d the curves stop at 100, and the caption says so
+    # A method that trains once per d on the plot: the curves stop at 100, and the caption says so
+    at.multiselect(key="repr_curve_methods").set_value(["random"]).run()
+    at.button(key="repr_curve_go").click().run()
+    assert not at.exception and not at.error
+    assert pvf_dims()[0] == 100
+    assert any("The curves stop at d = 100" in c.value for c in at.caption)
+    assert not any("open triangle" in c.value for c in at.caption)
+    # A graph over 600 states: a PVF curve alone stops at 100 too
     at = fresh("three-room")
     at.switch_page("pages/representations.py")
     at.run()
     assert any("The curves stop at d = 100" in c.value for c in at.caption)
-    assert not any("open triangle" in c.value for c in at.caption)
 
 
 def test_a_shared_link_opens_the_same_features():

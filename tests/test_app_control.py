@@ -214,6 +214,38 @@ def test_a_sweep_pauses_on_another_tab_and_goes_on_when_its_tab_opens_again():
     assert figure(at, "(2 of 2 runs)")
 
 
+def app_on(link: dict) -> AppTest:
+    """The Control page through app.py (links, view state) opened on ``link``."""
+    at = AppTest.from_file(str(Path(PAGE).parent.parent / "app.py"), default_timeout=120)
+    at.query_params.update(link)
+    at.run()
+    at.switch_page("pages/control.py")
+    at.run()
+    assert not at.exception and not at.error, [e.value for e in at.error]
+    return at
+
+
+def test_a_link_of_a_learned_run_or_a_finished_sweep_shows_them_in_a_new_session():
+    # (AppTest runs the page alone after the first switch, so the links are written out here;
+    # app.py writes the same view state into the URL.)
+    at = app_on({"env": "two-room-small"})
+    assert at.session_state["ctl_shown"] is False
+    at.button(key="ctl_learn_go").click().run()
+    metrics = [m.value for m in at.metric]
+    assert metrics and at.session_state["ctl_shown"] is True
+    again = app_on({"env": "two-room-small", "ctl_shown": "true"})   # another browser: nobody presses Learn
+    assert [m.value for m in again.metric] == metrics
+    assert app_on({"env": "two-room-small", "ctl_shown": "false"}).metric == []
+
+    sweep = {"env": "two-room-small", "ctl_tab": CONTROL_TABS["sweep"], "ctl_fig_methods": '["pvf"]',
+             "ctl_fig_dims": "[5,10]", "ctl_fig_runs": "1"}
+    at = app_on(sweep)
+    at.button(key="ctl_fig_run").click().run()
+    drawn = figure(at, "(2 of 2 runs)")
+    assert at.session_state["ctl_fig_shown"] is True
+    assert figure(app_on({**sweep, "ctl_fig_shown": "true"}), "(2 of 2 runs)")["data"] == drawn["data"]
+
+
 def test_the_fig48_tab_refuses_a_sweep_over_budget():
     at = page(EnvChoice("four-room"), "sweep")
     at.multiselect(key="ctl_fig_methods").set_value(["struc2vec", "node2vec"])

@@ -75,6 +75,7 @@ def test_a_lecture_link_hides_the_controls(server, browser, tmp_path):
     assert not page.locator("[data-testid='stSidebar']").is_visible()
     assert not page.get_by_text("Greedy-policy arrows").is_visible()
     assert page.locator(".js-plotly-plot").first.is_visible()
+    assert page.get_by_text("Maze text").is_visible()          # an expander of text, not of controls
     # Neither a box of controls (an expander, a popover) nor the tabs: the view the link opened
     for path, box in (("representations", "stExpander"), ("control", "stPopover")):
         page.goto(f"{server}/{path}?env=two-room&lecture=1", timeout=60_000)

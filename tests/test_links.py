@@ -1,5 +1,6 @@
 """Links: the view state round-trips through the URL; hostile links open the default view."""
 
+import json
 import math
 import re
 from pathlib import Path
@@ -213,19 +214,23 @@ def test_the_link_dimension_cap_is_the_pages_slider_cap():
 def test_the_declared_link_bounds_are_the_widgets_own():
     """LINK_SETTINGS against the widgets as drawn: min, max and options of each control."""
     widgets, tab_labels = {}, []
-    # Each credit tab runs only when open: open each in turn.
+    # Each credit and control tab runs only when open: open each in turn.
     for page, link in [("pages/credit.py", {"cr_tab": tab}) for tab in _ui.CREDIT_TABS] + [
-            ("pages/representations.py", {}), ("pages/control.py", {})]:
+            ("pages/representations.py", {})] + [("pages/control.py", {"ctl_tab": tab}) for tab in _ui.CONTROL_TABS]:
         at = opened({"env_own_gamma": "false", **link}, page)
         assert not at.exception, link
-        widgets.update({w.key: w for kind in ("slider", "number_input", "select_slider", "checkbox", "radio")
+        widgets.update({w.key: w for kind in ("slider", "number_input", "select_slider", "checkbox", "radio",
+                                              "multiselect")
                         for w in getattr(at, kind) if w.key})
         tab_labels.append(tuple(t.label for t in at.tabs))
     assert tab_labels[0] == tab_labels[1] == _ui.CREDIT_TABS and tab_labels[2] == _ui.REPR_TABS
-    assert tab_labels[3] == _ui.CONTROL_TABS
+    assert tab_labels[3] == tab_labels[4] == tab_labels[5] == _ui.CONTROL_TABS
+    for key, options in _ui.LINK_LISTS.items():                # as drawn: methods by their labels
+        shown = [rlcore.REGISTRY[o].label if o in rlcore.REGISTRY else str(o) for o in options]
+        assert list(widgets[key].options) == shown, key
     for key, rule in _ui.LINK_SETTINGS.items():
-        if key in ("cr_tab", "repr_tab", "ctl_tab"):
-            continue                                           # the tabs' labels, checked above
+        if key in ("cr_tab", "repr_tab", "ctl_tab") + _ui.SHOWN_KEYS:
+            continue                                           # the tabs' labels, checked above; no widget
         widget = widgets[key]
         if rule.choices is not None:
             assert tuple(widget.options) == tuple(map(str, rule.choices)), key
@@ -240,11 +245,16 @@ def test_the_declared_link_bounds_are_the_widgets_own():
     {"cr_lam": "0.5", "cr_seed": "3", "mc_m": "16", "mc_n": "32", "mc_k": "2048", "mc_seeds": "1"},
     {"env_own_gamma": "false", "env_gamma": "1.0", "repr_policy": "optimal"},
     {"repr_0_node2vec_graph": "true", "repr_0_node2vec_p": "4", "repr_0_node2vec_num_walks": "3.0"},
+    {"ctl_fig_runs": "20", "ctl_fig_walks": "10000", "ctl_mt_explore_walks": "5000", "ctl_on_goal": "stop",
+     "ctl_fig_dims": "[100,5]", "ctl_fig_methods": '["sr","pvf"]'},
 ])
 def test_settings_within_their_bounds_are_accepted_and_typed_as_their_widget(params):
     link = _ui.read_link(params)
     assert not link.problems
     for key, value in link.values.items():
+        if key in _ui.LINK_LISTS:
+            assert value == json.loads(params[key])
+            continue
         assert isinstance(value, _ui.link_rule(key).kind) and not (isinstance(value, float) and math.isnan(value))
     assert _ui.read_link({"repr_0_node2vec_p": "4"}).values["repr_0_node2vec_p"] == 4.0
     assert type(_ui.read_link({"repr_0_node2vec_p": "4"}).values["repr_0_node2vec_p"]) is float
@@ -256,6 +266,11 @@ def test_settings_within_their_bounds_are_accepted_and_typed_as_their_widget(par
     {"env_gamma": "0"}, {"env_gamma": "1.01"}, {"env_own_gamma": "1"}, {"repr_policy": "greedy"},
     {"repr_0_method": "evil"}, {"ctl_method": "nope"}, {"repr_0_pvf_seed": "-3"},
     {"ctl_node2vec_walk_length": "0"}, {"ctl_mt_state2vec_discount": "nan"},
+    # Control's tabs run only when open: a closed tab's settings are checked here or nowhere
+    {"ctl_fig_runs": "50"}, {"ctl_fig_walks": "0"}, {"ctl_walks": "10001"}, {"ctl_seed": "-1"},
+    {"ctl_mt_explore_length": "5001"}, {"ctl_mt_tool": "wall"}, {"ctl_graph": "guessed"},
+    {"ctl_fig_dims": "[7]"}, {"ctl_fig_dims": "[5,5]"}, {"ctl_fig_dims": "5"}, {"ctl_fig_dims": '["5"]'},
+    {"ctl_fig_methods": '["pvf","nope"]'}, {"ctl_fig_methods": "pvf"},
 ])
 def test_out_of_range_settings_are_refused_before_any_widget_sees_them(params):
     assert _ui.read_link(params).problems

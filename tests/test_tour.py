@@ -195,6 +195,7 @@ def check_step(at, chapter, k):
         # the errors the answer quotes are those the page's metrics show, left to right (the same
         # settings on both: a step's own setting overwritten by a default would differ here)
         pos = 0
+        assert at.metric, (chapter, k)
         for metric in at.metric:
             found = shown.find(metric.value, pos)
             assert found >= 0, (chapter, k, metric.label, metric.value, shown)

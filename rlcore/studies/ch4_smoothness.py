@@ -145,7 +145,8 @@ def table_figure(data: dict) -> go.Figure:
         readings = "; ".join(f"{k} {v['mean']:.2f}" for k, v in data["ratio_by_reading"].items())
         fig.add_annotation(text=f"ratio G^ / G by reading: {readings}", showarrow=False, x=0.5, y=-0.05,
                            xref="paper", yref="paper")
-    fig.update_layout(height=380, margin=dict(l=10, r=20, t=60, b=40), title=f"Table 4.1 on {data['env']}: {data['settings']['n_runs']} estimated graphs of "
+    fig.update_layout(height=380, margin=dict(l=10, r=20, t=60, b=40),
+                      title=f"Table 4.1 on {data['env']}: {data['settings']['n_runs']} estimated graphs of "
                             f"{data['settings']['n_episodes']} episodes; ratio {data['ratio']:.2f} "
                             f"(thesis {data['thesis']['ratio']:.2f})")
     return fig
