@@ -24,7 +24,9 @@ from .credit import animation_frames, expected_traces, multichain_history, per_v
 from .credit.animation import sample_episodes
 from .credit.engine import rmse
 from .environments import PRESETS, load_env
+from .graphs import ground_truth_graph
 from .representations import REGISTRY, FeatureSpec, compute_features
+from .representations.common import state_graph
 from .maze import DOORWAY, room_labels
 from .widgets import CONTROL_TABS, CREDIT_ENVS, CREDIT_SCHEDULES, CREDIT_TABS, CREDIT_VIEWS, REPR_TABS
 from .solvers import state_values
@@ -152,10 +154,16 @@ def graph_fit(preset: str = "four-room", dim: int = 20, walks: int = 20, steps: 
             f"{steps} steps (seed 0).")
     caveat = None
     if est < true / 1.1:
-        caveat = ("The estimated graph fits better here, though it knows less: its edges have unit weight "
-                  "(Alg. 1), while the true graph weights each edge by its transition probability, so a "
-                  "wall-bumping cell has a heavy self-loop there; the two Laplacians have different "
-                  "eigenvectors, and the estimated one's happen to suit this value function.")
+        # the graph the features were built on: state_graph with the features' generator (compute_features)
+        drawn = state_graph(mdp, spec.kwargs, np.random.default_rng(spec.seed)).toarray() > 0
+        exact = ground_truth_graph(mdp).toarray() > 0
+        missed, edges = int((exact & ~drawn).sum()) // 2, int(exact.sum()) // 2
+        weights = np.unique(ground_truth_graph(mdp).data.round(6))
+        scale = (f"the true graph's edges all weigh {weights[0]:g}, the estimate's 1, which scales the Laplacian "
+                 "without changing its eigenvectors; " if weights.size == 1 else "")
+        caveat = (f"The estimated graph fits better here, though it knows less: {scale}the {walks} walks never "
+                  f"crossed {missed} of the maze's {edges} edges. Cutting them changes the smoothest eigenvectors, "
+                  "and on this maze the cut happens to suit the value function: one seed, not a rule.")
     return Answer(correct, text, caveat)
 
 

@@ -260,3 +260,27 @@ def test_the_td_et_step_says_when_the_thesis_does_not_reproduce():
     warned = " ".join(w.value for w in at.warning)
     assert f"{err[1]:.3g}" in " ".join(s.value for s in at.success) and f"{err[2]:.3g}" in at.success[0].value
     assert ("contradicts the thesis" in warned) == bool(err[2] >= err[1])
+
+
+def test_the_estimated_graph_caveat_names_the_cause_the_numbers_show():
+    """The estimate beats the true graph only through the edges its walks missed: the true graph
+    with those edges cut fits exactly as well (dense eigenvectors here, not the app's solver)."""
+    import scipy.sparse as sp
+
+    answer = wt.graph_fit()
+    mdp = rlcore.load_env("four-room")
+    W = rlcore.ground_truth_graph(mdp).toarray()
+    spec = FeatureSpec.of("pvf", 20, 0, graph="estimated", sample_walks=20, sample_steps=100)
+    phi = rlcore.compute_features(mdp, spec)
+    walked = rlcore.estimated_graph(mdp.n_states, rlcore.random_walks(mdp, 20, 100, np.random.default_rng(0)))
+    cut = np.where(walked.toarray() > 0, W, 0.0)
+    v = random_v("four-room")
+
+    def fit(A):
+        _, vecs = np.linalg.eigh(rlcore.laplacian(sp.csr_matrix(A)).toarray())
+        return rlcore.least_squares_fit(vecs[:, :20], v).mse
+
+    assert fit(cut) == pytest.approx(rlcore.least_squares_fit(phi, v).mse, rel=1e-6)
+    assert fit(cut) < fit(W) / 1.1 and answer.caveat is not None
+    missed = int(((W > 0) & (cut == 0)).sum()) // 2
+    assert f"never crossed {missed} of the maze's {int((W > 0).sum()) // 2} edges" in answer.caveat
