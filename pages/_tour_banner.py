@@ -14,7 +14,7 @@ from pathlib import Path
 
 import streamlit as st
 
-from rlcore.walkthroughs import CHAPTERS, Chapter, Step, control_config
+from rlcore.walkthroughs import CHAPTERS, Chapter, Step
 
 ACTIVE, GOTO, REVEALED, PRESS = "tour_at", "tour_goto", "tour_revealed", "tour_press"
 PAGE_TITLES = {"pages/maze.py": "Maze & values", "pages/editor.py": "Maze editor",
@@ -55,12 +55,12 @@ def _reveal(where: tuple) -> None:
 
 def _press(step: Step) -> None:
     """Perform the step's page action once on arrival; ``ctl_learn``: the Control page's Learn
-    button, i.e. its ``control_learned`` = (environment, GRPIConfig, seed) at the step's settings."""
+    button at the step's settings, by the page's own rule for a view that showed a run
+    (``ctl_shown`` with no run yet: it learns, as on a link of such a view)."""
     ss = st.session_state
     if step.press == "ctl_learn":
-        method = ss["ctl_method"]
-        config = control_config(method, ss[f"ctl_{method}_dim"], ss["ctl_walks"], ss["ctl_length"])
-        ss["control_learned"] = (ss["env_choice"], config, ss["ctl_seed"])
+        ss.pop("control_learned", None)
+        ss["ctl_shown"] = True
 
 
 def show(page: str) -> None:
