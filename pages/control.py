@@ -434,10 +434,11 @@ def sweep_view() -> None:
             st.error(str(err))
     if stop_clicked and job is not None:
         job["stopped"] = True
+    ours = job is not None and job["spec"] == sweep_spec      # the sweep of the settings shown
     sweep_bar = st.empty()
     sweep_chart = st.empty()
     sweep_note = st.empty()
-    if job is not None and job["spec"] == sweep_spec:
+    if ours:
         draw_sweep(job, sweep_chart, sweep_note)
     elif job is not None:
         st.info("The settings changed since the last sweep: press **Run sweep** to compute these.")
@@ -448,7 +449,7 @@ def sweep_view() -> None:
     # Last, after the tab's figures, so the page is usable while it runs: a rerun (any click,
     # Cancel included) interrupts it at the next progress update, the finished runs stay, and
     # it goes on whenever this tab is open again.
-    if job is not None and job["spec"] == sweep_spec and not job["stopped"] and None in job["results"]:
+    if ours and not job["stopped"] and None in job["results"]:
         pending = [i for i, v in enumerate(job["results"]) if v is None]
         total = len(job["results"])
         for chunk_start in range(0, len(pending), fig_runs):
@@ -463,7 +464,7 @@ def sweep_view() -> None:
                 job["results"][i] = value
             draw_sweep(job, sweep_chart, sweep_note)
         sweep_bar.empty()
-    st.session_state["ctl_fig_shown"] = job is not None and job["spec"] == sweep_spec and None not in job["results"]
+    st.session_state["ctl_fig_shown"] = ours and None not in job["results"]
 
 
 def tasks_view() -> None:

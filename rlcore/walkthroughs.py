@@ -156,9 +156,10 @@ def graph_fit(preset: str = "four-room", dim: int = 20, walks: int = 20, steps: 
     if est < true / 1.1:
         # the graph the features were built on: state_graph with the features' generator (compute_features)
         drawn = state_graph(mdp, spec.kwargs, np.random.default_rng(spec.seed)).toarray() > 0
-        exact = ground_truth_graph(mdp).toarray() > 0
+        W = ground_truth_graph(mdp)
+        exact = W.toarray() > 0
         missed, edges = int((exact & ~drawn).sum()) // 2, int(exact.sum()) // 2
-        weights = np.unique(ground_truth_graph(mdp).data.round(6))
+        weights = np.unique(W.data.round(6))
         scale = (f"the true graph's edges all weigh {weights[0]:g}, the estimate's 1, which scales the Laplacian "
                  "without changing its eigenvectors; " if weights.size == 1 else "")
         caveat = (f"The estimated graph fits better here, though it knows less: {scale}the {walks} walks never "
