@@ -6,7 +6,7 @@ the sidebar environment picker, run the page, then mirror the view in the URL.
 
 import streamlit as st
 
-from pages import _ui
+from appkit import ui
 from rlcore import InputError, svg_map
 
 st.set_page_config(page_title="Data-efficient RL, explored", page_icon=":material/explore:", layout="wide")
@@ -41,21 +41,21 @@ def home():
         "without controls."
     )
     # The environment at a glance, as a picture: a chart would wait for plotly.js (see
-    # _ui.load_chart_code), the slowest part of a fresh tab.
-    choice = st.session_state.get("env_choice") or _ui.EnvChoice("four-room")
+    # ui.load_chart_code), the slowest part of a fresh tab.
+    choice = st.session_state.get("env_choice") or ui.EnvChoice("four-room")
     try:
-        mdp = _ui.load(choice)[0]
+        mdp = ui.load(choice)[0]
     except InputError as err:
         st.caption(f"The sidebar's environment is not usable yet: {err}")
         return
-    v = _ui.values(choice, "random")      # a problem the solver refuses is shown as on every page
+    v = ui.values(choice, "random")      # a problem the solver refuses is shown as on every page
     left, _ = st.columns([3, 2])
     with left:
-        st.image(svg_map.state_map_svg(mdp, v, f"{choice.label}: the random policy's values", kinds=_ui.kinds(choice),
+        st.image(svg_map.state_map_svg(mdp, v, f"{choice.label}: the random policy's values", kinds=ui.kinds(choice),
                                        scale="log"))
         st.caption("Bright cells are close to the goal. *Maze & values* explains this map; the sidebar changes "
                    "the environment.")
-    _ui.load_chart_code()
+    ui.load_chart_code()
 
 
 PAGES = [
@@ -70,31 +70,31 @@ PAGES = [
     st.Page("pages/deep.py", title="Deep traces", icon=":material/neurology:"),
 ]
 
-_ui.restore_state()
-lecture = _ui.lecture_mode()
-with _ui.link_guard():
-    _ui.mono_style()
+ui.restore_state()
+lecture = ui.lecture_mode()
+with ui.link_guard():
+    ui.mono_style()
     if lecture:
-        _ui.lecture_style()
+        ui.lecture_style()
     page = st.navigation(PAGES, position="hidden" if lecture else "sidebar")
-    _ui.environment_sidebar()
-    _ui.show_link_notice()
+    ui.environment_sidebar()
+    ui.show_link_notice()
     with st.sidebar:
         # Drawn only while open: the links are code blocks, and Streamlit's code block brings
         # 1.5 MB of syntax highlighter that a fresh tab would otherwise load and run (~0.7 s here).
-        share = st.expander("Share this view", icon=":material/link:", key=_ui.SHARE_OPEN_KEY, on_change="rerun")
+        share = st.expander("Share this view", icon=":material/link:", key=ui.SHARE_OPEN_KEY, on_change="rerun")
         share_slot = share.empty()
 
     def write_share_links():
         if share.open:
             with share_slot.container():
-                _ui.share_links(page.url_path)
+                ui.share_links(page.url_path)
 
     write_share_links()
     try:
-        with _ui.running_page():
+        with ui.running_page():
             page.run()
     finally:
-        _ui.check_link_values(page.url_path)
+        ui.check_link_values(page.url_path)
     write_share_links()
-    _ui.write_link(page.url_path)
+    ui.write_link(page.url_path)

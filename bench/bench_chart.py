@@ -1,4 +1,4 @@
-"""The app's chart element (``pages/_chart.py``, plotly.js's cartesian bundle) against
+"""The app's chart element (``appkit/chart.py``, plotly.js's cartesian bundle) against
 ``st.plotly_chart`` (Streamlit's full plotly bundle), in Chromium: the Maze page's two value maps
 (four-room, log scale, greedy arrows) in a browser context that has never seen the app, as a
 student's first lecture link.  Time from the request to both maps drawn, the two kinds
@@ -29,17 +29,17 @@ PAIR_APP = f'''
 import sys
 sys.path.insert(0, {str(ROOT)!r})
 import streamlit as st
-from pages import _chart, _ui
+from appkit import chart, ui
 from rlcore import plots
 
-choice = _ui.EnvChoice("four-room")
-mdp = _ui.load(choice)[0]
+choice = ui.EnvChoice("four-room")
+mdp = ui.load(choice)[0]
 draw = st.query_params.get("draw", "element")
 for column, policy in zip(st.columns(2), ("random", "optimal")):
-    fig = plots.value_map(mdp, _ui.values(choice, policy), policy, "log", kinds=_ui.kinds(choice),
-                          greedy=_ui.greedy(choice, policy))
+    fig = plots.value_map(mdp, ui.values(choice, policy), policy, "log", kinds=ui.kinds(choice),
+                          greedy=ui.greedy(choice, policy))
     with column:
-        (st.plotly_chart if draw == "streamlit" else _chart.plotly_chart)(fig, key=f"map_{{policy}}")
+        (st.plotly_chart if draw == "streamlit" else chart.plotly_chart)(fig, key=f"map_{{policy}}")
 '''
 DRAWN = "() => [...document.querySelectorAll('.js-plotly-plot')].filter(e => e._fullData).length >= 2"
 

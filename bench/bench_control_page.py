@@ -30,7 +30,7 @@ from threadpoolctl import threadpool_limits  # noqa: E402
 
 import rlcore  # noqa: E402
 from _app_server import app_server, launch_chromium  # noqa: E402
-from pages._control_cache import run_grpi  # noqa: E402
+from appkit.control_cache import run_grpi  # noqa: E402
 from rlcore.control.cost import grpi_seconds  # noqa: E402
 from rlcore.control import GRPIConfig, grpi, optimal_actions  # noqa: E402
 

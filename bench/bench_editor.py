@@ -17,7 +17,7 @@ def server_side(preset: str, clicks: int = 6) -> list[float]:
     from streamlit.runtime.pages_manager import PagesManager
     from streamlit.testing.v1 import AppTest
 
-    from pages import _editing
+    from appkit import editing
 
     init = PagesManager.__init__
 
@@ -33,7 +33,7 @@ def server_side(preset: str, clicks: int = 6) -> list[float]:
     at.run()
     times = []
     for i in range(clicks):
-        _editing.click(at.session_state, [(2, 2 + (i // 2) % 2)], "#" if i % 2 == 0 else ".")
+        editing.click(at.session_state, [(2, 2 + (i // 2) % 2)], "#" if i % 2 == 0 else ".")
         start = time.perf_counter()
         at.run()
         times.append(time.perf_counter() - start)

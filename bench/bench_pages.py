@@ -1,7 +1,7 @@
 """Every page on every thesis grid preset and a drawn 12x12 maze, in Chromium, as a class uses
 the app: one tab per environment (opened on its link, on the About page: its text, its map (a
-picture), and plotly.js (the cartesian bundle, ``pages/_chart.py``) loaded after them while the reader
-reads (``_ui.load_chart_code``: fetched and compiled, ~0.7-1.0 s after the map on this 2-core machine)),
+picture), and plotly.js (the cartesian bundle, ``appkit/chart.py``) loaded after them while the reader
+reads (``ui.load_chart_code``: fetched and compiled, ~0.7-1.0 s after the map on this 2-core machine)),
 then each page through the sidebar: the time from the click to its figures drawn and the app
 idle, the first time (the server computes) and again after a visit elsewhere (the server's caches
 answer).  Issue 8's targets: under 3 s the first time, under 1 s cached.
@@ -126,7 +126,7 @@ def main() -> None:
             page.wait_for_function("() => [...document.querySelectorAll('[data-testid=stImage] img')]"
                                    ".some(i => i.complete && i.naturalWidth > 0)", timeout=180_000)
             about = time.time() - start
-            charts = idle(page, start, 1)         # the hidden chart (_ui.load_chart_code): plotly.js ready
+            charts = idle(page, start, 1)         # the hidden chart (ui.load_chart_code): plotly.js ready
             time.sleep(READING_SECONDS)
             opened = open_page(page, "Maze & values", 2)
             print(f"{'(tab opened)':16s} {env:16s} {about:6.2f}s          (About's text {text:.2f} s, its map "

@@ -33,7 +33,7 @@ def best_of(fn, repeats: int = 5) -> tuple[float, str]:
 
 
 def main() -> None:
-    from pages import _ui
+    from appkit import ui
 
     three_room = rlcore.PRESETS["three-room"].maze().text
     mazes = {
@@ -67,7 +67,7 @@ def main() -> None:
     for name, params in links.items():
         start = time.perf_counter()
         for _ in range(5):
-            link = _ui.read_link(params)
+            link = ui.read_link(params)
         t = (time.perf_counter() - start) / 5
         print(f"{name:44s} {len(params):>11,d} {t * 1e3:>8.2f} ms  {'; '.join(link.problems)[:60] or 'none'}")
 

@@ -14,8 +14,8 @@ import numpy as np
 import streamlit as st
 
 import rlcore
-from pages import _control_cache as cc
-from pages import _chart, _export, _tour_banner, _ui
+from appkit import control_cache as cc
+from appkit import chart, downloads, tour_banner, ui
 from rlcore import GRPIConfig, InputError, plots, plots_control, widgets
 from rlcore.control import HORIZON, as_policy_matrix, steps_sweep
 from rlcore.control.cost import grpi_seconds, solve_seconds
@@ -24,8 +24,8 @@ from rlcore.control.multitask import (
 )
 from rlcore.environments import load_maze
 from rlcore.maze import cell_kinds
-_ui.require_app()
-_tour_banner.show("pages/control.py")
+ui.require_app()
+tour_banner.show("pages/control.py")
 
 #: Hyperparameters GRPI sets itself: the graph (its own widget) and the samples it learns from (D).
 GRPI_SET = ("graph", "sample_walks", "sample_steps")
@@ -37,7 +37,7 @@ FIG_DIMS = steps_sweep.FIG_DIMS
 MAX_SWEEP_SECONDS = steps_sweep.MAX_SWEEP_SECONDS
 MAX_TASKS = 6
 
-choice, mdp = _ui.current_env()
+choice, mdp = ui.current_env()
 st.title(f"Control with GRPI — {choice.label}")
 st.markdown(
     "**GRPI** (Alg. 1 of the thesis, §4.3) learns to reach the goal without knowing the maze: it "
@@ -54,7 +54,7 @@ if problem is None and 2 * solve_seconds(mdp) > cc.BUDGET_SECONDS:
 if problem:
     st.error(problem)
     st.stop()
-kinds = _ui.kinds(choice)
+kinds = ui.kinds(choice)
 methods = sorted(rlcore.REGISTRY)
 live = np.flatnonzero(~mdp.terminal)
 names = mdp.state_names()
@@ -83,16 +83,16 @@ def dimension_widget(name: str, key: str, default: int, params: dict) -> int:
 
 
 def samples_widgets(key: str, walks: int, length: int) -> tuple[int, int]:
-    n = int(st.number_input("N walks", min_value=1, max_value=_ui.MAX_SAMPLES, value=walks, step=10,
+    n = int(st.number_input("N walks", min_value=1, max_value=ui.MAX_SAMPLES, value=walks, step=10,
                             key=f"{key}_walks", help="Walks of the random policy collected (§4.3.1: 100)."))
-    t = int(st.number_input("T steps per walk", min_value=1, max_value=_ui.MAX_SAMPLES, value=length, step=10,
+    t = int(st.number_input("T steps per walk", min_value=1, max_value=ui.MAX_SAMPLES, value=length, step=10,
                             key=f"{key}_length", help="Steps per walk (§4.3.1: 100)."))
     return n, t
 
 
 def selected_state(chart_key: str, last_key: str, allowed) -> int | None:
     """The state of a new click on a clickable map (None if nothing new was clicked)."""
-    points = _chart.selection(chart_key)["points"]
+    points = chart.selection(chart_key)["points"]
     clicked = [int(p["customdata"]) for p in points if p.get("customdata") is not None]
     if not clicked:
         st.session_state[last_key] = None
@@ -167,7 +167,7 @@ def multitask_tab(maze) -> None:
                 task["goals"].append(cell)
             elif tool == TOOLS[1] and not was_danger:
                 task["dangers"].append(cell)
-        _export.chart(plots.state_map(mdp, task_map_values(task), f"task {task['name']}: green goal, red danger",
+        downloads.chart(plots.state_map(mdp, task_map_values(task), f"task {task['name']}: green goal, red danger",
                                       colourscale=KIND_COLOURS, zrange=(-1.0, 1.0), showscale=False,
                                       clickable=True, height=380),
                       key="ctl_mt_map", page="control", on_select="rerun", selection_mode="points")
@@ -181,7 +181,7 @@ def multitask_tab(maze) -> None:
                                    format_func=lambda n: rlcore.REGISTRY[n].label,
                                    help="§5.4 uses state2vec (state-action embeddings, eq. 5.12).")
             with st.popover("Hyperparameters", use_container_width=True):
-                mt_params = _ui.param_widgets(grpi_method(mt_name), "ctl_mt")
+                mt_params = ui.param_widgets(grpi_method(mt_name), "ctl_mt")
             mt_dim = dimension_widget(mt_name, "ctl_mt", 100, mt_params)
             mt_seed = int(st.number_input("Seed", min_value=0, value=0, key="ctl_mt_seed"))
         with r2:
@@ -221,7 +221,7 @@ def multitask_tab(maze) -> None:
                 f"{learned_tasks[3]} × {learned_tasks[4]} exploration steps and shared by the "
                 f"{len(result.outcomes)} tasks; each task's LSPI saw its own {shown.num_walks} episodes.")
     outcomes = result.outcomes
-    _export.chart(plots_control.task_returns([f"task {o.task.name}" for o in outcomes],
+    downloads.chart(plots_control.task_returns([f"task {o.task.name}" for o in outcomes],
                                              [o.average_return for o in outcomes],
                                              [o.optimal_return for o in outcomes]), key="control_mt_returns",
                   page="control")
@@ -234,7 +234,7 @@ def multitask_tab(maze) -> None:
     columns = st.columns(2)
     for j, o in enumerate(outcomes):
         with columns[j % 2]:
-            _export.chart(plots.state_map(
+            downloads.chart(plots.state_map(
                 o.mdp, o.q.max(axis=1), f"task {o.task.name}: reward {o.average_return:.1f} "
                 f"(optimal {o.optimal_return:.1f})", kinds=cell_kinds(task_maze(layout, o.task)),
                 policy=as_policy_matrix(o.policy, o.mdp.n_states, o.mdp.n_actions), height=380),
@@ -252,10 +252,10 @@ def draw_sweep(job: dict, chart_slot, note_slot) -> None:
                                      cc.optimal_steps(job["spec"][0]), HORIZON, job["spec"][0].label)
     if done == len(job["results"]):
         with chart_slot.container():
-            _export.chart(fig, key="control_sweep_chart", page="control")
+            downloads.chart(fig, key="control_sweep_chart", page="control")
     else:  # a key per progress step: the placeholder is redrawn several times in one run
         with chart_slot.container():
-            _chart.plotly_chart(fig, key=f"control_sweep_partial_{done}")
+            chart.plotly_chart(fig, key=f"control_sweep_partial_{done}")
     failed = [f"{rlcore.REGISTRY[c['config'].method].label} d = {c['config'].dim}"
               for c, v in zip(job["configs"], job["results"]) if v is not None and np.isnan(v)]
     notes = []
@@ -282,7 +282,7 @@ def learn_view() -> None:
             on_goal = st.radio("At the goal", ["reset", "stop"], key="ctl_on_goal", horizontal=True,
                                help="reset: restart from a random cell and go on (§4.3.1); stop: end the walk.")
             st.markdown(f"**{rlcore.REGISTRY[name].label} hyperparameters**")
-            params = _ui.param_widgets(grpi_method(name), "ctl")
+            params = ui.param_widgets(grpi_method(name), "ctl")
     with c2:
         dim = dimension_widget(name, "ctl", DEFAULT.dim, params)
         seed = int(st.number_input("Seed", min_value=0, value=0, step=1, key="ctl_seed",
@@ -319,7 +319,7 @@ def learn_view() -> None:
     if learned_key is None:
         st.info("Choose a representation, d and the sample budget, then press **Learn**. Below: what the "
                 "learner should find, the optimal policy and its values V*.")
-        _export.chart(plots_control.preview_map(mdp, _ui.values(choice, "optimal"), _ui.greedy(choice, "optimal"),
+        downloads.chart(plots_control.preview_map(mdp, ui.values(choice, "optimal"), ui.greedy(choice, "optimal"),
                                                 kinds=kinds), key="control_preview", page="control")
     else:
         try:
@@ -355,7 +355,7 @@ def learn_view() -> None:
             st.session_state["ctl_start"] = int(live[0])
         start = st.session_state["ctl_start"]
         path = cc.rollout_path(*learned_key, start)
-        figures = plots_control.grpi_figures(mdp, learned, _ui.values(choice, "optimal"), shown.dim, start, path,
+        figures = plots_control.grpi_figures(mdp, learned, ui.values(choice, "optimal"), shown.dim, start, path,
                                              kinds=kinds, horizon=HORIZON)
         current = config is not None and (shown, learned_key[2]) == (config, seed)
         st.session_state["ctl_shown"] = current
@@ -364,9 +364,9 @@ def learn_view() -> None:
             """A figure of the run, with the export menu while the widgets are the run's settings
             (the menu's settings file then makes the same figure: ``python -m rlcore export``)."""
             if current:
-                _export.chart(figures[key], key=key, page="control", **kwargs)
+                downloads.chart(figures[key], key=key, page="control", **kwargs)
             else:
-                _chart.plotly_chart(figures[key], key=key, **kwargs)
+                chart.plotly_chart(figures[key], key=key, **kwargs)
 
         left, right = st.columns(2)
         with left:
@@ -469,7 +469,7 @@ def sweep_view() -> None:
 
 def tasks_view() -> None:
     """The third tab: §5.4's tasks sharing one representation (:func:`multitask_tab`)."""
-    maze = _ui.load(choice)[1]
+    maze = ui.load(choice)[1]
     if maze is None:
         st.info("The multi-task tab places goals and danger cells on a maze: pick a maze preset or draw one.")
     else:
@@ -479,7 +479,7 @@ def tasks_view() -> None:
 # Only the open tab runs (a tab change reruns): the others' widgets and figures would cost
 # every rerun of this page, on the server and in the browser (a new browser's first visit
 # also fetched the code of their widgets), for nothing on screen.
-for tab, view in zip(st.tabs(list(_ui.CONTROL_TABS), key="ctl_tab", on_change="rerun"),
+for tab, view in zip(st.tabs(list(ui.CONTROL_TABS), key="ctl_tab", on_change="rerun"),
                      (learn_view, sweep_view, tasks_view)):
     with tab:
         if tab.open:

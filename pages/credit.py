@@ -3,13 +3,13 @@
 import numpy as np
 import streamlit as st
 
-from pages import _chart, _export, _tour_banner, _ui
+from appkit import chart, downloads, tour_banner, ui
 from rlcore import InputError, export, multichain_mdp, plots
 from rlcore.credit import animation, constant, per_episode, per_visit, rmse
 from rlcore.widgets import CREDIT_ENVS, CREDIT_SCHEDULES, CREDIT_SPEEDS, CREDIT_STRIDES, CREDIT_VIEWS
 
-_ui.require_app()
-_tour_banner.show("pages/credit.py")
+ui.require_app()
+tour_banner.show("pages/credit.py")
 
 st.title("Credit assignment: TD(λ) versus expected traces")
 st.markdown(
@@ -25,7 +25,7 @@ def schedule_controls(prefix: str, label: str, default: int = 0):
     try:
         return _schedule(prefix, label, default)
     except InputError as err:
-        _ui.show_error(err)
+        ui.show_error(err)
 
 
 def _schedule(prefix: str, label: str, default: int):
@@ -52,8 +52,8 @@ def open_world_view() -> None:
                          help="The open world: the agent moves right or down at random; the bottom-right cell "
                               "ends the episode with +1 w.p. 0.2.")
         open_world = where == CREDIT_ENVS[0]
-        choice = _ui.EnvChoice("open-world") if open_world else _ui.current_env()[0]
-        mdp = _ui.load(choice)[0]
+        choice = ui.EnvChoice("open-world") if open_world else ui.current_env()[0]
+        mdp = ui.load(choice)[0]
         # Random-walk episodes in a maze are ~50x longer than in the open world: fewer by default.
         default = ("cr_n", 100) if open_world else ("cr_n_env", 20 if mdp.n_states <= 1000 else 10)
         st.session_state.setdefault(*default)
@@ -75,9 +75,9 @@ def open_world_view() -> None:
         return
     try:
         with st.spinner("Running the three learners…"):
-            summary, opening, opening_window = _ui.credit_views(choice, n_episodes, seed, lam, eta, alpha, beta)
+            summary, opening, opening_window = ui.credit_views(choice, n_episodes, seed, lam, eta, alpha, beta)
     except InputError as err:
-        _ui.show_error(err)
+        ui.show_error(err)
 
     rewarded = summary.reward_episodes
     first_rewarded = int(rewarded[0]) if rewarded.size else None
@@ -118,10 +118,10 @@ def open_world_view() -> None:
     try:
         frames = animation.shown_frames(
             (summary, opening, opening_window), steps_view, (lo, hi), None if stride == "auto" else int(stride),
-            lambda w, every: _ui.credit_frames(choice, n_episodes, seed, lam, eta, alpha, beta, window=w,
+            lambda w, every: ui.credit_frames(choice, n_episodes, seed, lam, eta, alpha, beta, window=w,
                                               stride=every))
     except InputError as err:
-        _ui.show_error(err)
+        ui.show_error(err)
     paths = [frames.trajectory(f) for f in range(len(frames.episode))] if steps_view else None
     labels = export.animation_labels(frames)             # what `rlcore export` labels them
     if frames.stride > 1:
@@ -134,10 +134,10 @@ def open_world_view() -> None:
                 f"{first_rewarded + 1}.")
     fig = plots.animated_state_maps(mdp, frames.values, frames.labels, labels, paths=paths,
                                     marked=np.flatnonzero(frames.marked), zrange=(bottom, top),
-                                    duration_ms=int(1000 / fps), kinds=_ui.kinds(choice),
+                                    duration_ms=int(1000 / fps), kinds=ui.kinds(choice),
                                     start=int(np.argmax(frames.marked)) if steps_view else len(labels) - 1)
-    _chart.plotly_chart(fig, key="cr_anim", config=NO_TOOLBAR)
-    _export.animation_exports(frames, mdp, labels, fps, (bottom, top), key="cr_anim")
+    chart.plotly_chart(fig, key="cr_anim", config=NO_TOOLBAR)
+    downloads.animation_exports(frames, mdp, labels, fps, (bottom, top), key="cr_anim")
     st.caption("The animation opens on " + ("the first reward's frame" if steps_view else "the run's last episode")
                + "; |◀ reset goes to the first frame. The "
                "buttons and the slider run in the browser. ★ marks a frame where a reward arrived"
@@ -152,7 +152,7 @@ def open_world_view() -> None:
     st.subheader("The expected trace of a state (eq. 6.6)")
     names = mdp.state_names()
     cells = [s for s in range(mdp.n_states) if not mdp.terminal[s]]
-    clicked = _chart.selection("cr_trace")["points"]
+    clicked = chart.selection("cr_trace")["points"]
     clicked = [int(p["customdata"]) for p in clicked if p.get("customdata") in cells]
     if clicked and clicked != st.session_state.get("credit_last_click"):  # a new click on the map picks the state
         st.session_state["cr_state"] = clicked[0]
@@ -165,23 +165,23 @@ def open_world_view() -> None:
                               "an estimate of the discounted, λ-weighted visits of its predecessors.")
     learned = summary.expected_trace(state) if summary.expected_traces is not None else None
     try:
-        exact = _ui.exact_expected_traces(choice, lam)(state)
+        exact = ui.exact_expected_traces(choice, lam)(state)
     except InputError as err:
         exact, exact_error = None, str(err)
-    figures = plots.expected_trace_maps(mdp, state, learned, exact, n_episodes, kinds=_ui.kinds(choice))
+    figures = plots.expected_trace_maps(mdp, state, learned, exact, n_episodes, kinds=ui.kinds(choice))
     left, right = st.columns(2)
     with left:
         if learned is None:
             st.info(f"ET's learned traces are kept up to {animation.KEEP_TRACES_BYTES // 2**20} MB; these episodes "
                     "visit too many states for that: use fewer episodes to see them.")
         else:
-            _export.chart(figures["cr_trace"], key="cr_trace", on_select="rerun", selection_mode="points",
+            downloads.chart(figures["cr_trace"], key="cr_trace", on_select="rerun", selection_mode="points",
                           config=NO_TOOLBAR)
     with right:
         if exact is None:
             st.info(exact_error)
         else:
-            _export.chart(figures["cr_trace_exact"], key="cr_trace_exact", config=NO_TOOLBAR)
+            downloads.chart(figures["cr_trace_exact"], key="cr_trace_exact", config=NO_TOOLBAR)
 
 
 def multichain_view() -> None:
@@ -199,21 +199,21 @@ def multichain_view() -> None:
         mc_seeds = int(st.number_input("seeds", min_value=1, max_value=20, value=5, key="mc_seeds"))
     try:
         with st.spinner("Running TD(λ) and ET(λ) on the multi-chain…"):
-            hist = _ui.multichain_history(m, n, mc_lam, mc_eta, mc_alpha, mc_episodes, mc_seeds)
+            hist = ui.multichain_history(m, n, mc_lam, mc_eta, mc_alpha, mc_episodes, mc_seeds)
     except InputError as err:
-        _ui.show_error(err)
+        ui.show_error(err)
     figures = plots.multichain_figures(multichain_mdp(m, n), hist, m, n, mc_episodes, mc_seeds)
     left, right = st.columns(2)
     for col, k in ((left, 0), (right, 1)):
         with col:
-            _export.chart(figures[f"mc_graph_{k}"], key=f"mc_graph_{k}")
-    _export.chart(figures["mc_rmse"], key="mc_rmse")
-    _export.chart(figures["mc_chains"], key="mc_chains")
+            downloads.chart(figures[f"mc_graph_{k}"], key=f"mc_graph_{k}")
+    downloads.chart(figures["mc_rmse"], key="mc_rmse")
+    downloads.chart(figures["mc_chains"], key="mc_chains")
 
 
 # Only the open tab runs (a tab change reruns): the other tab's learners and figures would
 # cost every rerun of this page, on the server and in the browser, for nothing on screen.
-open_tab, chain_tab = st.tabs(list(_ui.CREDIT_TABS), key="cr_tab", on_change="rerun")
+open_tab, chain_tab = st.tabs(list(ui.CREDIT_TABS), key="cr_tab", on_change="rerun")
 with open_tab:
     if open_tab.open:
         open_world_view()

@@ -3,14 +3,14 @@
 import numpy as np
 import streamlit as st
 
-from pages import _export, _tour_banner, _ui
+from appkit import downloads, tour_banner, ui
 from rlcore import InputError
 from rlcore.deep.config import GAME_NAMES, INSTALL_HINT, jax_installed
 from rlcore.deep.render import frame_rgb
 from rlcore.studies.ch6_deep import SETTINGS, curves_figure, run_curves, stored_figures, summary
 
-_ui.require_app()
-_tour_banner.show("pages/deep.py")
+ui.require_app()
+tour_banner.show("pages/deep.py")
 
 MAX_FRAMES = 20_000
 
@@ -45,13 +45,13 @@ if not stored:
 if "deep_curves" in stored:
     data, fig = stored["deep_curves"]
     st.markdown(f"**Fig 6.7: {', '.join(g.replace('_', ' ') for g in data['games'])} at each step size**")
-    _export.chart(fig, key="deep_curves", page="deep", width="stretch")
+    downloads.chart(fig, key="deep_curves", page="deep", width="stretch")
     st.caption(_about(data))
 if "deep_curves_best" in stored:
     data, fig = stored["deep_curves_best"]
     st.markdown(f"**Fig 6.8: {', '.join(g.replace('_', ' ') for g in data['games'])}, each at the step size with "
                 "the best final QET(λ) return**")
-    _export.chart(fig, key="deep_curves_best", page="deep", width="stretch")
+    downloads.chart(fig, key="deep_curves_best", page="deep", width="stretch")
     st.caption(_about(data))
 
 st.subheader("Start a short run")
@@ -78,7 +78,7 @@ else:
                 st.error(str(err))
             else:
                 bar.empty()
-                _export.chart(curves_figure(data), key="deep_run", page="deep", width="stretch")
+                downloads.chart(curves_figure(data), key="deep_run", page="deep", width="stretch")
                 st.caption(summary(data))
 
 

@@ -7,13 +7,13 @@ import plotly.graph_objects as go
 import streamlit as st
 
 import rlcore
-from pages import _chart, _editing, _export, _tour_banner, _ui
-from pages._editing import EDIT_WINDOW
+from appkit import chart, editing, downloads, tour_banner, ui
+from appkit.editing import EDIT_WINDOW
 from rlcore import InputError, plots
 from rlcore.maze_edit import changed_cells, grid_rows, resize, value_change
 
-_ui.require_app()
-_tour_banner.show("pages/editor.py")
+ui.require_app()
+tour_banner.show("pages/editor.py")
 
 #: The palette: cell character, label, colour on the grid.
 KINDS = {"#": ("wall", "#3b3b3b"), ".": ("free", "#f4f4f4"), "~": ("difficult access", "#9fd3ff"),
@@ -68,10 +68,10 @@ def window_origin(h: int, w: int) -> tuple[int, int]:
 
 def on_select(chart_key: str) -> None:
     """Paint the clicked or boxed cells with the palette's kind."""
-    cells = _editing.cells_from_selection(_chart.selection(chart_key))
+    cells = editing.cells_from_selection(chart.selection(chart_key))
     if cells:
         try:
-            _editing.click(st.session_state, cells, st.session_state.get("edit_kind", "#"))
+            editing.click(st.session_state, cells, st.session_state.get("edit_kind", "#"))
         except InputError as err:
             st.session_state["editor_error"] = str(err)
 
@@ -79,13 +79,13 @@ def on_select(chart_key: str) -> None:
 def load_preset() -> None:
     name = st.session_state.get("edit_start", "four-room")
     st.session_state["env_preset"] = name
-    _editing.set_maze(st.session_state, _ui.preset_text(name) if name != "blank" else _ui.BLANK_MAZE)
+    editing.set_maze(st.session_state, ui.preset_text(name) if name != "blank" else ui.BLANK_MAZE)
 
 
 def do_resize() -> None:
     ss = st.session_state
     try:
-        _editing.set_maze(ss, resize(_editing.current_text(ss), int(ss["edit_rows"]), int(ss["edit_cols"])))
+        editing.set_maze(ss, resize(editing.current_text(ss), int(ss["edit_rows"]), int(ss["edit_cols"])))
     except InputError as err:
         ss["editor_error"] = str(err)
 
@@ -96,18 +96,18 @@ def upload() -> None:
     if file is None:
         return
     raw = file.getvalue()
-    if len(raw) > _ui.MAX_UPLOAD_BYTES:
-        ss["editor_error"] = f"The file is larger than {_ui.MAX_UPLOAD_BYTES // 1000} kB."
+    if len(raw) > ui.MAX_UPLOAD_BYTES:
+        ss["editor_error"] = f"The file is larger than {ui.MAX_UPLOAD_BYTES // 1000} kB."
         return
     try:
-        _editing.set_maze(ss, "\n".join(grid_rows(raw.decode("utf-8", errors="replace"))))
+        editing.set_maze(ss, "\n".join(grid_rows(raw.decode("utf-8", errors="replace"))))
     except InputError as err:
         ss["editor_error"] = str(err)
 
 
 st.title("Maze editor")
-lecture = _ui.lecture_mode()
-text = _editing.current_text(st.session_state)
+lecture = ui.lecture_mode()
+text = editing.current_text(st.session_state)
 try:
     rows = grid_rows(text)
 except InputError as err:
@@ -140,10 +140,10 @@ with tools[1]:
     st.button("Load", key="edit_load_go", on_click=load_preset, width="stretch",
               help="Replace the maze by the chosen preset (undo brings it back).")
 with tools[2]:
-    st.button("Undo", key="edit_undo_go", on_click=_editing.undo, args=(ss,), disabled=not ss.get("editor_undo"),
+    st.button("Undo", key="edit_undo_go", on_click=editing.undo, args=(ss,), disabled=not ss.get("editor_undo"),
               icon=":material/undo:", width="stretch")
 with tools[3]:
-    st.button("Redo", key="edit_redo_go", on_click=_editing.redo, args=(ss,), disabled=not ss.get("editor_redo"),
+    st.button("Redo", key="edit_redo_go", on_click=editing.redo, args=(ss,), disabled=not ss.get("editor_redo"),
               icon=":material/redo:", width="stretch")
 with tools[4]:
     st.number_input("rows", min_value=1, max_value=rlcore.MAX_CELLS, step=1, key="edit_rows",
@@ -175,9 +175,9 @@ with left:
         r0 = c0 = 0
         st.caption(walls)
     if lecture:
-        _chart.plotly_chart(editor_figure(rows, origin=(r0, c0)), key=chart_key)
+        chart.plotly_chart(editor_figure(rows, origin=(r0, c0)), key=chart_key)
     else:
-        _chart.plotly_chart(editor_figure(rows, box=ss["edit_mouse"] == "drag a box", origin=(r0, c0)),
+        chart.plotly_chart(editor_figure(rows, box=ss["edit_mouse"] == "drag a box", origin=(r0, c0)),
                             key=chart_key, on_select=functools.partial(on_select, chart_key),
                             selection_mode=("points", "box"))
     down, up = st.columns(2)
@@ -186,7 +186,7 @@ with left:
                            key="edit_download_go", icon=":material/download:")
     with up:
         st.file_uploader("Upload a maze file", type=["txt"], key="edit_upload", on_change=upload,
-                         label_visibility="collapsed", max_upload_size=1, help=_ui.UPLOAD_HELP)
+                         label_visibility="collapsed", max_upload_size=1, help=ui.UPLOAD_HELP)
 
 with right:
     policy = st.radio("Values of", ["random", "optimal"], key="edit_policy", horizontal=True,
@@ -194,13 +194,13 @@ with right:
     choice = ss.get("env_choice")
     try:
         maze = rlcore.parse_maze(text, "drawn maze")
-        mdp, _ = _ui.load(choice)
+        mdp, _ = ui.load(choice)
     except InputError as err:
         st.error(str(err))
         st.stop()
-    v = _ui.values(choice, policy)
-    _export.chart(plots.editor_value_map(mdp, v, policy, st.session_state.get("maze_value_scale", "log"),
-                                         kinds=_ui.kinds(choice)), key="edit_values", page="editor")
+    v = ui.values(choice, policy)
+    downloads.chart(plots.editor_value_map(mdp, v, policy, st.session_state.get("maze_value_scale", "log"),
+                                         kinds=ui.kinds(choice)), key="edit_values", page="editor")
     before, after = ss.get("editor_before"), ss.get("editor_after")
     if before is not None and after == text and before != text:
         changes = changed_cells(before, text)
@@ -209,15 +209,15 @@ with right:
         more = f" and {len(changes) - 8} more" if len(changes) > 8 else ""
         try:
             old = rlcore.parse_maze(before, "before")
-            old_choice = _ui.EnvChoice(None, text=before, name="drawn maze", gamma=choice.gamma)
-            delta = value_change(old, _ui.values(old_choice, policy), maze, v)
+            old_choice = ui.EnvChoice(None, text=before, name="drawn maze", gamma=choice.gamma)
+            delta = value_change(old, ui.values(old_choice, policy), maze, v)
         except InputError:
             st.caption(f"Last change: {listed}{more}. The maze before it was not a valid environment.")
         else:
             span = float(np.nanmax(np.abs(delta))) if np.isfinite(delta).any() else 0.0
             moved = [s for s, cell in enumerate(maze.cells()) if cell in {(r, c) for r, c, _, _ in changes}]
-            _export.chart(plots.state_map(mdp, delta, "change of the values since the last edit",
-                                          kinds=_ui.kinds(choice), colourscale=plots.DIVERGING, zmid=0.0,
+            downloads.chart(plots.state_map(mdp, delta, "change of the values since the last edit",
+                                          kinds=ui.kinds(choice), colourscale=plots.DIVERGING, zmid=0.0,
                                           zrange=(-span or -1.0, span or 1.0), highlight=moved, height=330),
                           key="edit_delta", page="editor")
             st.caption(f"Last change: {listed}{more}. Largest change of a value: {span:.3g} "

@@ -2,13 +2,13 @@
 
 import streamlit as st
 
-from pages import _export, _tour_banner, _ui
+from appkit import downloads, tour_banner, ui
 from rlcore import plots
 
-_ui.require_app()
-_tour_banner.show("pages/maze.py")
+ui.require_app()
+tour_banner.show("pages/maze.py")
 
-choice, mdp = _ui.current_env()
+choice, mdp = ui.current_env()
 st.title(f"Maze & values — {choice.label}")
 st.caption(f"{mdp.n_states} states, {mdp.n_actions} actions, γ = {mdp.gamma:g}. "
            "Values are exact (sparse linear solve for the random policy, policy iteration for the optimal one).")
@@ -22,20 +22,20 @@ with scale_col:
     scale = st.radio("Colour scale", list(plots.VALUE_SCALES), horizontal=True, key="maze_value_scale",
                      help="log: symmetric log, four decades below the largest value, so the random policy's "
                           "diffusion away from the goal shows; quantile: colour by rank.")
-kinds = _ui.kinds(choice)
+kinds = ui.kinds(choice)
 left, right = st.columns(2)
 for column, policy in ((left, "random"), (right, "optimal")):
     with column:
-        v = _ui.values(choice, policy)
-        pi = _ui.greedy(choice, policy) if arrows else None
-        _export.chart(plots.value_map(mdp, v, policy, scale, kinds=kinds, greedy=pi), key=f"maze_{policy}",
+        v = ui.values(choice, policy)
+        pi = ui.greedy(choice, policy) if arrows else None
+        downloads.chart(plots.value_map(mdp, v, policy, scale, kinds=kinds, greedy=pi), key=f"maze_{policy}",
                       data={"state": mdp.state_names(), "value": v})
         st.caption(f"min {v.min():.3g}, max {v.max():.3g}, mean {v.mean():.3g}")
 
 if mdp.grid_shape is not None and kinds is not None:
     st.markdown("Walls dark grey · ★ goal (+100, terminal) · ✕ danger (−10) · ○ start · "
                 "open squares: difficult access (a move in succeeds w.p. 0.2 instead of 0.9).")
-maze = _ui.load(choice)[1]
+maze = ui.load(choice)[1]
 if maze is not None:
     text = st.expander("Maze text", key="_maze_text_open", on_change="rerun")
     if text.open:                      # a code block loads Streamlit's syntax highlighter: only when asked

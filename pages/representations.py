@@ -9,13 +9,13 @@ import streamlit as st
 from sklearn.decomposition import PCA
 
 import rlcore
-from pages import _chart, _export, _tour_banner, _ui
+from appkit import chart, downloads, tour_banner, ui
 from rlcore import FeatureSpec, InputError, budgets, plots
 from rlcore.maze import room_labels
 from rlcore.representations.pvf import DENSE_LIMIT as PVF_DENSE_LIMIT
 
-_ui.require_app()
-_tour_banner.show("pages/representations.py")
+ui.require_app()
+tour_banner.show("pages/representations.py")
 
 GALLERY = 8
 CURVE_POINTS = 10
@@ -23,7 +23,7 @@ CURVE_POINTS = 10
 #: on the largest mazes (README, "Size limits").
 MAX_APP_DIM = 200
 
-choice, mdp = _ui.current_env()
+choice, mdp = ui.current_env()
 st.title(f"Representations — {choice.label}")
 methods = sorted(rlcore.REGISTRY)
 
@@ -48,7 +48,7 @@ def method_controls(k: int, default: str) -> FeatureSpec | None:
     method = rlcore.REGISTRY[name]
     st.caption(method.description)
     with st.expander("Hyperparameters", expanded=False):
-        params = _ui.param_widgets(method, key)
+        params = ui.param_widgets(method, key)
         seed = int(st.number_input("seed", min_value=0, value=0, step=1, key=f"{key}_{name}_seed",
                                    help="Seed of the method's random generator: same seed, same features."))
     try:
@@ -75,7 +75,7 @@ def method_controls(k: int, default: str) -> FeatureSpec | None:
 
 def cached(spec: FeatureSpec) -> bool:
     """True when the features of ``spec`` on this environment are in the app's cache: they cost nothing."""
-    return _ui.features.key(choice, spec) in _ui.features.cache
+    return ui.features.key(choice, spec) in ui.features.cache
 
 
 def build(spec: FeatureSpec) -> np.ndarray | None:
@@ -90,7 +90,7 @@ def build(spec: FeatureSpec) -> np.ndarray | None:
         return None
     try:
         with st.spinner(f"Computing {spec.method} features…"):
-            return _ui.features(choice, spec)
+            return ui.features(choice, spec)
     except InputError as err:
         st.error(str(err))
         return None
@@ -109,14 +109,14 @@ with scale_col:
 with compare_col:
     compare = st.toggle("Compare two methods", key="repr_compare",
                         help="Side by side in every tab: fit, MSE curves, PCA and basis functions.")
-V = _ui.values(choice, target)
-kinds = _ui.kinds(choice)
+V = ui.values(choice, target)
+kinds = ui.kinds(choice)
 n_columns = 2 if compare else 1
 
 if compare:  # the target once, above the two representations
     _, mid, _ = st.columns([1, 2, 1])
     with mid:
-        _export.chart(plots.state_map(mdp, V, f"true V ({target} policy)", kinds=kinds, height=330,
+        downloads.chart(plots.state_map(mdp, V, f"true V ({target} policy)", kinds=kinds, height=330,
                                       scale=value_scale), key="repr_chart_true")
 
 shown = []  # (column index, spec, features, fit) of each representation that could be built
@@ -132,7 +132,7 @@ for k, col in enumerate(st.columns(n_columns) if compare else [st.container()]):
         maps = plots.fit_maps(mdp, V, fit.fitted, value_scale, kinds=kinds, compare=compare)
         for j, (sub, fig) in enumerate(zip(st.columns(len(maps)), maps)):
             with sub:
-                _export.chart(fig, key=f"repr_chart_fit_{k}_{j}")
+                downloads.chart(fig, key=f"repr_chart_fit_{k}_{j}")
 
 if not shown:
     st.stop()
@@ -209,7 +209,7 @@ def curve_view() -> None:
             continue
         if method.nested:
             try:
-                full = _ui.features(choice, FeatureSpec(base.method, int(dims[-1]), base.seed, base.params))
+                full = ui.features(choice, FeatureSpec(base.method, int(dims[-1]), base.seed, base.params))
                 series[method.label] = rlcore.mse_by_dimension(full, V, dims)
             except InputError as err:
                 skipped.append(f"{base.method}: {err}")
@@ -218,7 +218,7 @@ def curve_view() -> None:
         for j, d in enumerate(dims):
             progress.progress((i + j / len(dims)) / len(bases), text=f"{base.method}: d = {d}")
             try:
-                feats = _ui.features(choice, FeatureSpec(base.method, int(d), base.seed, base.params))
+                feats = ui.features(choice, FeatureSpec(base.method, int(d), base.seed, base.params))
                 mses.append(rlcore.least_squares_fit(feats, V).mse)
             except InputError as err:  # e.g. a Krylov space shorter than d: a gap in the curve
                 mses.append(np.nan)
@@ -232,7 +232,7 @@ def curve_view() -> None:
         current = [(label(spec.method), spec.dim, fit.mse) for _, spec, _, fit in shown
                    if label(spec.method) in series]
         fig = plots.mse_curves(dims, series, mdp.n_states, colours=colours, current=current)
-        _export.chart(fig, key="repr_chart_curve")
+        downloads.chart(fig, key="repr_chart_curve")
         notes = ["Diamonds and dotted lines: the representations and dimensions chosen above."]
         if any(trace.name.endswith(": exact fit") for trace in fig.data):
             notes.append("An open triangle on the bottom of the axis is an exact fit (MSE at round-off, as at "
@@ -246,12 +246,12 @@ def curve_view() -> None:
 
 def pca_view() -> None:
     """Fig 5.2-style 2-D PCA of each representation's features, linked to a map of the picked states."""
-    maze = _ui.load(choice)[1]
+    maze = ui.load(choice)[1]
     colour_by = st.radio("Colour by", ["value", "room"] if maze is not None else ["value"], horizontal=True,
                          key="repr_pca_colour")
     colour = room_labels(maze) if colour_by == "room" else V
     highlight = sorted({int(p["customdata"]) for k, *_ in shown
-                        for p in _chart.selection(f"repr_pca_pick_{k}")["points"] if "customdata" in p})
+                        for p in chart.selection(f"repr_pca_pick_{k}")["points"] if "customdata" in p})
     scatter_cols = st.columns(len(shown) + (0 if compare else 1))
     for col, (k, spec, phi, _) in zip(scatter_cols, shown):
         with col:
@@ -263,11 +263,11 @@ def pca_view() -> None:
                                           f"PCA of {label(spec.method)} (d = {spec.dim})",
                                           categorical=colour_by == "room", highlight=highlight, scale=value_scale,
                                           height=400)
-            _export.chart(fig, key=f"repr_pca_pick_{k}", on_select="rerun", selection_mode=("points", "box", "lasso"))
+            downloads.chart(fig, key=f"repr_pca_pick_{k}", on_select="rerun", selection_mode=("points", "box", "lasso"))
     st.caption("Click or box-select points to highlight their cells on the map.")
     map_col = st.columns([1, 2, 1])[1] if compare else scatter_cols[-1]
     with map_col:
-        _export.chart(plots.state_map(mdp, V, "selected states", kinds=kinds, highlight=highlight,
+        downloads.chart(plots.state_map(mdp, V, "selected states", kinds=kinds, highlight=highlight,
                                       scale=value_scale, height=400 if not compare else 330),
                       key="repr_chart_pca_map")
 
@@ -275,7 +275,7 @@ def pca_view() -> None:
 def gallery_view() -> None:
     """Fig 4.4-style basis functions of each representation, one map per feature."""
     for k, spec, phi, _ in shown:
-        _export.chart(plots.basis_gallery(mdp, phi, label(spec.method), kinds=kinds, n_shown=GALLERY),
+        downloads.chart(plots.basis_gallery(mdp, phi, label(spec.method), kinds=kinds, n_shown=GALLERY),
                       key=f"repr_chart_gallery_{k}")
     st.caption("Each feature on its own diverging scale: red positive, blue negative, white 0; "
                "a constant feature is one colour.")
@@ -285,7 +285,7 @@ def gallery_view() -> None:
 
 # Only the open tab runs (a tab change reruns): the other two tabs' figures would cost every
 # rerun of this page, on the server and in the browser, for nothing on screen.
-for tab, view in zip(st.tabs(list(_ui.REPR_TABS), key="repr_tab", on_change="rerun"),
+for tab, view in zip(st.tabs(list(ui.REPR_TABS), key="repr_tab", on_change="rerun"),
                      (curve_view, pca_view, gallery_view)):
     with tab:
         if tab.open:

@@ -4,14 +4,14 @@ import re
 
 import streamlit as st
 
-from pages import _export, _tour_banner, _ui
+from appkit import downloads, tour_banner, ui
 from rlcore.budgets import BUDGET_SECONDS
 from rlcore.studies import STUDIES
 from rlcore.studies.costs import study_seconds
 from rlcore.studies.verdicts import describe, study_verdicts
 
-_ui.require_app()
-_tour_banner.show("pages/studies.py")
+ui.require_app()
+tour_banner.show("pages/studies.py")
 
 st.title("Studies: the thesis's figures, recomputed")
 st.markdown("Each study is a function of `rlcore` that returns the figure's numbers; the same data is "
@@ -63,11 +63,11 @@ linked = st.session_state.get("study_shown", False) and quick
 if fits and (run or key in done or linked):
     st.session_state["study_shown"] = True
     with st.spinner(f"Running {study_id}…"):
-        data = _ui.study_data(study_id, quick, seed)
+        data = ui.study_data(study_id, quick, seed)
     done[key] = True
     with left:
         st.markdown(f"**Measured here:** {study.summary(data)}")
-    _export.chart(study.figure(data), key=f"study_fig_{study_id}")
+    downloads.chart(study.figure(data), key=f"study_fig_{study_id}")
     with st.expander("The numbers (JSON)"):
         st.json(data, expanded=False)
 elif fits:

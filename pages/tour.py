@@ -1,11 +1,11 @@
 """Guided tour: one walkthrough per thesis chapter; each step opens a page on the settings that
-make its point, with its text, a question and Back / Next on that page (pages/_tour_banner.py).
+make its point, with its text, a question and Back / Next on that page (appkit/tour_banner.py).
 The steps and the computations that answer their questions are in rlcore.walkthroughs."""
 
 import streamlit as st
 
-from pages import _tour_banner as banner
-from pages import _ui
+from appkit import tour_banner as banner
+from appkit import ui
 from rlcore.walkthroughs import CHAPTERS
 
 #: Every step whose page exists, in order, as (chapter key, index); STEPS: their title, page and settings.
@@ -13,7 +13,7 @@ ORDER = banner.order()
 STEPS = [dict(title=CHAPTERS[c].steps[k].title, text=CHAPTERS[c].steps[k].text, page=CHAPTERS[c].steps[k].page,
               state=CHAPTERS[c].steps[k].state) for c, k in ORDER]
 
-_ui.require_app()
+ui.require_app()
 banner.show("pages/tour.py")
 st.title("Guided tour")
 st.markdown("One walkthrough per chapter of the thesis, for a class. Each step opens a page on the settings "
@@ -34,4 +34,4 @@ for chapter in CHAPTERS.values():
                               args=(chapter.key, k), use_container_width=True)
                 else:
                     st.caption(f"needs the {banner.PAGE_TITLES.get(step.page, step.page)} page")
-_ui.load_chart_code()
+ui.load_chart_code()

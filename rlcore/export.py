@@ -12,7 +12,7 @@ The GIF does not go through the browser: each frame's value maps are coloured wi
 (the figures' Viridis scale, the same walls) and written by Pillow, a few milliseconds per
 frame.
 
-No Streamlit here: the app (pages/_export.py) and the CLI (``python -m rlcore export``) both
+No Streamlit here: the app (appkit/downloads.py) and the CLI (``python -m rlcore export``) both
 call these functions.
 """
 
@@ -426,7 +426,7 @@ def read_settings(text: str | bytes) -> ViewSettings:
 
     Only the document's shape is checked here (JSON, kind, version, page, an environment,
     plain values); what each value may be is checked by whoever applies it: the app through
-    its link mechanism (pages/_ui.py ``read_link``, the widgets), the CLI by the view it draws.
+    its link mechanism (appkit/ui.py ``read_link``, the widgets), the CLI by the view it draws.
     """
     if isinstance(text, bytes):
         if len(text) > MAX_SETTINGS_BYTES:

@@ -7,7 +7,7 @@ the pages' plotly chart keys), and a predict-then-reveal question whose answer i
 down.  Where the computed numbers contradict the thesis's story, the :class:`Answer`
 carries a ``caveat`` that says so and why (also computed).
 
-Pure data and rlcore: no Streamlit (the banner that shows a step is pages/_tour_banner.py).
+Pure data and rlcore: no Streamlit (the banner that shows a step is appkit/tour_banner.py).
 Answers are cached per process (same settings, same numbers: every function is seeded).
 """
 

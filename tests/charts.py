@@ -1,4 +1,4 @@
-"""The charts an AppTest run drew: by ``pages._chart.plotly_chart`` (a custom component,
+"""The charts an AppTest run drew: by ``appkit.chart.plotly_chart`` (a custom component,
 which AppTest lists as an unknown element) or by ``st.plotly_chart``."""
 
 import json
@@ -24,7 +24,7 @@ def charts(at) -> list[DrawnChart]:
         if getattr(node, "type", None) == "plotly_chart":
             drawn.append(DrawnChart(proto.id.rsplit("-", 1)[-1], proto.spec))
         elif getattr(proto, "component_name", None) == "rlcore_chart":
-            payload = proto.bytes               # {"figure": <the figure's JSON>,"themes":...} (pages/_chart.py)
+            payload = proto.bytes               # {"figure": <the figure's JSON>,"themes":...} (appkit/chart.py)
             spec = payload[len(b'{"figure":'):payload.rindex(b',"themes":')].decode()
             drawn.append(DrawnChart(proto.id.rsplit("-", 1)[-1], spec))
     return drawn

@@ -23,7 +23,7 @@ def app_py_runs_first(monkeypatch):
     """AppTest resets Streamlit's legacy-multipage flag before every run, so with a
     ``pages/`` folder a switched-to page runs on its own, without app.py (no sidebar,
     no link state).  The server leaves that mode on its first run
-    (pages._ui._leave_legacy_multipage_mode, tested in a real browser); with this
+    (appkit.ui._leave_legacy_multipage_mode, tested in a real browser); with this
     fixture AppTest runs as the server then does: app.py on every run."""
     from streamlit.runtime.pages_manager import PagesManager
 

@@ -1,5 +1,5 @@
 """The plotly templates Streamlit's frontend draws its charts with, in its light and its dark
-theme, read from a plain ``st.plotly_chart`` in Chromium.  ``pages/_chart.py`` draws with a copy
+theme, read from a plain ``st.plotly_chart`` in Chromium.  ``appkit/chart.py`` draws with a copy
 of them, ``assets/streamlit_plotly_theme.json``; ``python tests/streamlit_theme.py`` rewrites that
 copy (after a Streamlit upgrade), and ``tests/test_browser_chart.py`` checks that it is current."""
 

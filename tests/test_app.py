@@ -7,7 +7,7 @@ import pytest
 from streamlit.testing.v1 import AppTest
 
 import rlcore
-from pages import _ui
+from appkit import ui
 from charts import charts
 
 APP = str(Path(__file__).resolve().parent.parent / "app.py")
@@ -149,7 +149,7 @@ def test_credit_page_animates_the_three_learners_and_the_multichain():
     title = next(c for c in charts(at) if c.key == "cr_anim").figure["layout"]["title"]["text"]
     n_frames = title.split(" of ")[1].split(":")[0]
     assert title.startswith(f"<b>frame {n_frames} of {n_frames}:")    # episodes: opens on the run's end
-    at.session_state["cr_tab"] = _ui.CREDIT_TABS[1]
+    at.session_state["cr_tab"] = ui.CREDIT_TABS[1]
     at.run()
     assert not at.exception and not at.error
     keys = {c.key for c in charts(at)}
@@ -246,7 +246,7 @@ def test_the_guided_tour_opens_each_step_on_its_settings():
 
 @pytest.mark.parametrize("page", ["pages/maze.py", "pages/representations.py"])
 def test_gamma_one_without_a_reachable_terminal_is_an_error_not_a_traceback(page):
-    from pages._ui import EnvChoice
+    from appkit.ui import EnvChoice
 
     at = AppTest.from_file(str(Path(__file__).resolve().parent.parent / page), default_timeout=120)
     at.session_state["env_choice"] = EnvChoice("torus", gamma=1.0)  # a ring with no terminal state

@@ -8,7 +8,7 @@ import pytest
 from streamlit.testing.v1 import AppTest
 
 import rlcore
-from pages._ui import EnvChoice
+from appkit.ui import EnvChoice
 from rlcore.widgets import CONTROL_TABS
 from rlcore.control import GRPIConfig, expected_steps, grpi, optimal_actions, steps_to_goal
 from charts import charts

@@ -7,7 +7,7 @@ import pytest
 from streamlit.testing.v1 import AppTest
 
 import rlcore
-from pages import _editing
+from appkit import editing
 from rlcore import InputError
 from rlcore.maze_edit import changed_cells, grid_rows, paint, resize, value_change
 from charts import charts
@@ -71,10 +71,10 @@ def test_a_click_edit_reaches_every_page():
     v_before = rlcore.random_policy_values(rlcore.load_env("two-room-small"))
     # What the chart's on_select callback does with a click on cell (1, 2).
     selection = {"points": [{"x": 2, "y": 1, "curve_number": 1, "point_index": 10}], "box": [], "lasso": []}
-    cells = _editing.cells_from_selection(selection)
+    cells = editing.cells_from_selection(selection)
     assert cells == [(1, 2)]
     at.session_state["edit_kind"] = "X"
-    assert _editing.click(at.session_state, cells, "X")
+    assert editing.click(at.session_state, cells, "X")
     at.run()
     assert not at.exception and not at.error
     edited = paint(TWO, [(1, 2)], "X")
@@ -96,7 +96,7 @@ def test_a_click_edit_reaches_every_page():
 
 def test_difficult_cells_are_listed_as_code_not_as_markdown_strikethrough():
     at = editor()
-    assert _editing.click(at.session_state, [(1, 1), (1, 2)], "~")
+    assert editing.click(at.session_state, [(1, 1), (1, 2)], "~")
     at.run()
     listed = next(c.value for c in at.caption if c.value.startswith("Last change"))
     assert "(1,1) `.`→`~`, (1,2) `.`→`~`" in listed, listed
@@ -104,9 +104,9 @@ def test_difficult_cells_are_listed_as_code_not_as_markdown_strikethrough():
 
 def test_undo_and_redo():
     at = editor()
-    _editing.click(at.session_state, [(1, 1)], "#")
+    editing.click(at.session_state, [(1, 1)], "#")
     at.run()
-    _editing.click(at.session_state, [(1, 2)], "#")
+    editing.click(at.session_state, [(1, 2)], "#")
     at.run()
     assert grid_rows(at.session_state["env_choice"].text)[1][:3] == "###"
     at.button(key="edit_undo_go").click().run()
@@ -125,7 +125,7 @@ def test_resize_and_load_buttons_and_an_invalid_drawing_is_an_error():
     assert not at.exception
     assert grid_rows(at.session_state["env_choice"].text)[0] == "#" * 12
     goal = next((r, c) for r, row in enumerate(grid_rows(TWO)) for c, ch in enumerate(row) if ch == "G")
-    _editing.click(at.session_state, [(goal[0], goal[1])], ".")  # no goal left
+    editing.click(at.session_state, [(goal[0], goal[1])], ".")  # no goal left
     at.run()
     assert not at.exception and any("no goal" in e.value for e in at.error)
     at.selectbox(key="edit_start").set_value("four-room")
@@ -135,7 +135,7 @@ def test_resize_and_load_buttons_and_an_invalid_drawing_is_an_error():
 
 
 def test_a_large_maze_is_drawn_and_clicked_a_window_at_a_time():
-    from pages._editing import EDIT_WINDOW
+    from appkit.editing import EDIT_WINDOW
 
     at = editor("three-room")                                  # 50 x 100 cells
     h, w = rlcore.PRESETS["three-room"].maze().shape
@@ -157,7 +157,7 @@ def test_a_large_maze_is_drawn_and_clicked_a_window_at_a_time():
     # a click on the window's cell (row 10, col 60) paints that cell of the whole maze
     rows = rlcore.PRESETS["three-room"].maze().text.splitlines()
     assert rows[10][60] == "."
-    assert _editing.click(at.session_state, _editing.cells_from_selection(
+    assert editing.click(at.session_state, editing.cells_from_selection(
         {"points": [{"x": 60, "y": 10, "curve_number": 1}]}), "X")
     at.run()
     assert not at.exception and not at.error

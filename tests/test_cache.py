@@ -1,4 +1,4 @@
-"""The app's byte-bounded caches (pages/_cache.py): sizes counted, bounds kept, Streamlit's semantics."""
+"""The app's byte-bounded caches (appkit/cache.py): sizes counted, bounds kept, Streamlit's semantics."""
 
 import re
 import threading
@@ -10,8 +10,8 @@ import numpy as np
 import pytest
 import scipy.sparse as sp
 
-from pages import _cache, _control_cache, _ui
-from pages._cache import ByteLRU, bounded, nbytes
+from appkit import cache, control_cache, downloads, ui
+from appkit.cache import ByteLRU, bounded, nbytes
 
 ROOT = Path(__file__).resolve().parent.parent
 MB = 2**20
@@ -105,16 +105,20 @@ def test_sessions_asking_for_the_same_missing_result_compute_it_once():
 
 
 def test_every_app_cache_is_byte_bounded_and_the_readme_states_their_total():
-    wrappers = [_ui.load, _ui.parsed_maze, _ui._exact_values, _ui.greedy, _ui.features, _ui.study_data,
-                _ui.credit_views, _ui.credit_frames,
-                _ui.multichain_history, _ui.exact_expected_traces, _control_cache.learn,
-                _control_cache.rollout_path, _control_cache.exact_steps, _control_cache.optimal_steps,
-                _control_cache.shared_task_features, _control_cache.run_tasks]
-    assert all(isinstance(w.cache, ByteLRU) for w in wrappers)
-    for path in ("pages/_ui.py", "pages/_control_cache.py", "pages/credit.py", "pages/representations.py"):
+    wrappers = [ui.load, ui.parsed_maze, ui._exact_values, ui.greedy, ui.features, ui.study_data,
+                ui.credit_views, ui.credit_frames,
+                ui.multichain_history, ui.exact_expected_traces, control_cache.learn,
+                control_cache.rollout_path, control_cache.exact_steps, control_cache.optimal_steps,
+                control_cache.shared_task_features, control_cache.run_tasks]
+    stores = [w.cache for w in wrappers] + [downloads._IMAGES]     # the exports' rendered images
+    assert all(isinstance(s, ByteLRU) for s in stores)
+    for path in ("appkit/ui.py", "appkit/control_cache.py", "pages/credit.py", "pages/representations.py"):
         assert not re.search(r"st\.cache_(data|resource)\(", (ROOT / path).read_text()), path
-    total = sum(w.cache.max_bytes for w in wrappers)
-    assert total == _cache.total_max_bytes() - sum(c.max_bytes for n, c in _cache.CACHES.items()
+    # One byte-bounded LRU, ByteLRU: no second one written by hand beside it.
+    for path in [p for p in [*ROOT.glob("appkit/*.py"), *ROOT.glob("pages/*.py")] if p.name != "cache.py"]:
+        assert not re.search(r"OrderedDict|lru_cache", path.read_text()), path
+    total = sum(s.max_bytes for s in stores)
+    assert total == cache.total_max_bytes() - sum(c.max_bytes for n, c in cache.CACHES.items()
                                                     if n.startswith("test."))
     row = next(line for line in (ROOT / "README.md").read_text().splitlines() if line.startswith("| app caches"))
     assert f"{total // MB:,} MB" in row
@@ -123,10 +127,10 @@ def test_every_app_cache_is_byte_bounded_and_the_readme_states_their_total():
 def test_a_feature_cache_keeps_real_feature_matrices_within_its_bytes():
     import rlcore
 
-    choice = _ui.EnvChoice("four-room")
+    choice = ui.EnvChoice("four-room")
     store = ByteLRU("test.features", 200_000)                    # room for a few 104 x d matrices
     for d in range(1, 40):
         spec = rlcore.FeatureSpec.of("random", d, seed=d)
-        phi = store.get_or_compute((choice, spec), lambda: rlcore.compute_features(_ui.load(choice)[0], spec))
+        phi = store.get_or_compute((choice, spec), lambda: rlcore.compute_features(ui.load(choice)[0], spec))
         assert phi.shape == (104, d) and store.bytes <= store.max_bytes
     assert 0 < len(store) < 39

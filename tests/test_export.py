@@ -155,7 +155,7 @@ DRAWN = "#######\n#..#..#\n#.~#X.#\n#.....#\n#S...G#\n#######"
 
 
 def test_settings_json_round_trips_through_the_apps_link_mechanism(app_py_runs_first):
-    from pages import _export, _ui
+    from appkit import downloads, ui
 
     at = AppTest.from_file(APP, default_timeout=120)
     at.query_params.update({"maze": rlcore.pack_maze(DRAWN), "maze_value_scale": "quantile", "maze_arrows": "false",
@@ -166,30 +166,30 @@ def test_settings_json_round_trips_through_the_apps_link_mechanism(app_py_runs_f
     assert not at.exception and not at.warning
     params = {k: v for k, v in at.query_params.items()}      # the view, as the page's link
     params = {k: v[0] if isinstance(v, list) else v for k, v in params.items()}
-    view = _export.settings_of_params("maze", params)
+    view = downloads.settings_of_params("maze", params)
     assert view.maze == DRAWN and view.settings["maze_value_scale"] == "quantile"
     assert view.settings["maze_arrows"] is False and view.settings["env_gamma"] == 0.8
     back = export.read_settings(view.to_json().encode())
     assert back == view
-    again = _export.settings_params(back)
+    again = downloads.settings_params(back)
     assert again == params
-    link = _ui.read_link(again)
+    link = ui.read_link(again)
     assert not link.problems
     for key in ("maze_value_scale", "maze_arrows", "env_gamma", "env_own_gamma"):
         assert link.values[key] == at.session_state[key]
 
 
 def test_bad_settings_are_refused_like_a_bad_link():
-    from pages import _export, _ui
+    from appkit import downloads, ui
 
     good = export.ViewSettings("maze", {"maze_value_scale": "log"}, env="two-room")
-    assert not _ui.read_link(_export.settings_params(good)).problems
+    assert not ui.read_link(downloads.settings_params(good)).problems
     for bad in (export.ViewSettings("maze", {"no_such_key": 1}, env="two-room"),
                 export.ViewSettings("maze", {}, env="no-such-maze"),
                 export.ViewSettings("maze", {"maze_value_scale": "x" * 300}, env="two-room"),
                 export.ViewSettings("maze", {}, maze="#G#\n#.")):
         try:
-            problems = _ui.read_link(_export.settings_params(bad)).problems
+            problems = ui.read_link(downloads.settings_params(bad)).problems
         except rlcore.InputError:
             problems = ("refused",)
         assert problems, bad
@@ -317,7 +317,7 @@ def test_cli_bad_settings_exit_2_with_one_line(tmp_path, capsys, content, extra,
 def test_cli_recomputes_every_representations_figure_as_the_page_draws_it(app_py_runs_first, tmp_path, capsys):
     import plotly.io as pio
 
-    from pages import _export, _ui
+    from appkit import downloads, ui
     from rlcore.commands.export import representation_figures
 
     link = {"env": "two-room-small", "repr_0_method": "random", "repr_0_random_dim": "6", "repr_0_random_seed": "3",
@@ -327,13 +327,13 @@ def test_cli_recomputes_every_representations_figure_as_the_page_draws_it(app_py
     at.run()
     at.switch_page("pages/representations.py")
     page = {}
-    for tab in _ui.REPR_TABS:                                   # only the open tab draws its figures
+    for tab in ui.REPR_TABS:                                   # only the open tab draws its figures
         at.session_state["repr_tab"] = tab
         at.run()
         assert not at.exception
         page.update({c.key: pio.from_json(c.spec) for c in charts(at)})
     params = {k: v[0] if isinstance(v, list) else v for k, v in at.query_params.items()}
-    view = _export.settings_of_params("representations", params)
+    view = downloads.settings_of_params("representations", params)
     keys = representation_figures(view.settings)
     assert set(keys) <= set(page) and len(keys) == 5
     path = tmp_path / "view.json"
@@ -358,7 +358,7 @@ def test_cli_refuses_a_representation_it_cannot_build(tmp_path, capsys):
 def _page_view(link: dict, page: str, click: str | None = None):
     """Drive ``pages/<page>.py`` in AppTest from a link (and a button click), then return its
     plotly figures' JSON documents by key and the view's settings as the export menu writes them."""
-    from pages import _export
+    from appkit import downloads
 
     at = AppTest.from_file(APP, default_timeout=240)
     at.query_params.update(link)
@@ -371,7 +371,7 @@ def _page_view(link: dict, page: str, click: str | None = None):
     assert not at.exception and not at.error, [e.value for e in at.error]
     figures = {c.key: c.figure for c in charts(at)}
     params = {k: v[0] if isinstance(v, list) else v for k, v in at.query_params.items()}
-    return figures, _export.settings_of_params(page, params), at
+    return figures, downloads.settings_of_params(page, params), at
 
 
 def _export_cli(tmp_path, capsys, view, key, suffix="csv"):
@@ -432,11 +432,11 @@ def _frames_of(spec: dict) -> np.ndarray:
 ])
 def test_cli_recomputes_the_credit_animation_as_the_page_draws_it(app_py_runs_first, tmp_path, capsys, link):
     figures, view, at = _page_view(link, "credit")
-    from pages import _ui
+    from appkit import ui
 
     for key, text in link.items():
         if key.startswith("cr_"):                             # the settings file carries the view
-            assert view.settings[key] == _ui.decode_value(text), key
+            assert view.settings[key] == ui.decode_value(text), key
     spec = figures["cr_anim"]
     page = _frames_of(spec)                                   # colour levels (one byte a cell), as drawn
     labels = [s["label"].removeprefix("★ ") for s in spec["layout"]["sliders"][0]["steps"]]
@@ -529,9 +529,9 @@ def test_cli_recomputes_the_credit_pages_expected_trace_maps(app_py_runs_first, 
 
 
 def test_cli_recomputes_the_credit_pages_multichain_figures(app_py_runs_first, tmp_path, capsys):
-    from pages import _ui
+    from appkit import ui
 
-    link = {"cr_tab": _ui.CREDIT_TABS[1], "mc_m": "2", "mc_n": "3", "mc_k": "30", "mc_seeds": "2", "mc_lam": "0.7",
+    link = {"cr_tab": ui.CREDIT_TABS[1], "mc_m": "2", "mc_n": "3", "mc_k": "30", "mc_seeds": "2", "mc_lam": "0.7",
             "mc_alpha_kind": "constant", "mc_alpha_value": "0.3"}
     figures, view, _ = _page_view(link, "credit")
     assert view.settings["mc_k"] == 30 and view.settings["mc_alpha_value"] == 0.3
@@ -550,14 +550,14 @@ def test_cli_recomputes_the_credit_pages_multichain_figures(app_py_runs_first, t
 
 
 def test_cli_recomputes_the_control_pages_preview_and_fig48_sweep(app_py_runs_first, tmp_path, capsys):
-    from pages import _ui
+    from appkit import ui
 
     link = {"env": "two-room-small", "ctl_fig_methods": '["pvf","random"]', "ctl_fig_dims": "[10,5]",
             "ctl_fig_runs": "2", "ctl_fig_walks": "40", "ctl_fig_length": "60", "ctl_fig_seed": "4",
-            "ctl_tab": _ui.CONTROL_TABS[1]}
+            "ctl_tab": ui.CONTROL_TABS[1]}
     figures, view, at = _page_view(link, "control", click="ctl_fig_run")
     assert view.settings["ctl_fig_dims"] == [10, 5] and view.settings["ctl_fig_seed"] == 4
-    at.session_state["ctl_tab"] = _ui.CONTROL_TABS[0]          # only the open tab draws its figures
+    at.session_state["ctl_tab"] = ui.CONTROL_TABS[0]          # only the open tab draws its figures
     at.run()
     figures.update({c.key: c.figure for c in charts(at)})
     _same_csv(tmp_path, capsys, view, figures, "control_preview")
@@ -595,7 +595,7 @@ def test_cli_recomputes_the_studies_pages_figure(app_py_runs_first, tmp_path, ca
 # --- Every figure the app exports is recomputed by the CLI or refused with a reason ---------
 
 def _chart_keys(source: str) -> set[str]:
-    """The keys (``*`` for a formatted part) of every ``_export.chart`` / ``_export.animation_exports``
+    """The keys (``*`` for a formatted part) of every ``downloads.chart`` / ``downloads.animation_exports``
     call in a page's source; a key that is a parameter of the enclosing function is resolved to the
     literal first arguments of that function's calls in the same page."""
     import ast
@@ -613,7 +613,7 @@ def _chart_keys(source: str) -> set[str]:
     keys = set()
     for call in ast.walk(tree):
         if not (isinstance(call, ast.Call) and isinstance(call.func, ast.Attribute)
-                and isinstance(call.func.value, ast.Name) and call.func.value.id == "_export"
+                and isinstance(call.func.value, ast.Name) and call.func.value.id == "downloads"
                 and call.func.attr in ("chart", "animation_exports")):
             continue
         key = next(k.value for k in call.keywords if k.arg == "key")
@@ -636,8 +636,9 @@ def test_every_chart_the_pages_export_is_recomputed_or_refused():
 
     from rlcore.commands.export import FIGURES, REFUSED, figure_matches
 
-    pages = Path(APP).parent / "pages"
-    found = {key for path in sorted(pages.glob("*.py")) for key in _chart_keys(path.read_text())}
+    root = Path(APP).parent
+    found = {key for path in sorted([*root.glob("pages/*.py"), *root.glob("appkit/*.py")])
+             for key in _chart_keys(path.read_text())}
     table = [k for keys in FIGURES.values() for k in keys] + list(REFUSED)
     assert len(table) == len(set(table))
     assert {"cr_trace", "mc_rmse", "control_mt_returns", "control_sweep_chart", "study_fig_*"} <= found
@@ -648,22 +649,22 @@ def test_every_chart_the_pages_export_is_recomputed_or_refused():
 
 
 def test_a_charts_page_is_the_page_of_its_keys_prefix():
-    from pages import _export, _ui
+    from appkit import downloads, ui
 
     # the editor's link also carries the Maze page's keys: they stay the Maze page's
-    assert _ui.PAGE_PREFIXES["editor"] == ("edit", "maze")
-    assert _export.page_of("maze_random") == "maze" and _export.page_of("edit_values") == "editor"
-    for page, prefixes in _ui.PAGE_PREFIXES.items():
-        assert _export.page_of(f"{prefixes[0]}_x") == page, page
+    assert ui.PAGE_PREFIXES["editor"] == ("edit", "maze")
+    assert downloads.page_of("maze_random") == "maze" and downloads.page_of("edit_values") == "editor"
+    for page, prefixes in ui.PAGE_PREFIXES.items():
+        assert downloads.page_of(f"{prefixes[0]}_x") == page, page
 
 
 def test_cli_and_page_refuse_the_same_sweep_by_the_same_estimate(app_py_runs_first, tmp_path, capsys):
     import re
 
-    from pages import _ui
+    from appkit import ui
 
     link = {"env": "four-room", "ctl_fig_methods": '["struc2vec"]', "ctl_fig_dims": "[5,10,20,30,40]",
-            "ctl_fig_runs": "20", "ctl_fig_walks": "300", "ctl_tab": _ui.CONTROL_TABS[1]}
+            "ctl_fig_runs": "20", "ctl_fig_walks": "300", "ctl_tab": ui.CONTROL_TABS[1]}
     at = AppTest.from_file(APP, default_timeout=240)
     at.query_params.update(link)
     at.run()

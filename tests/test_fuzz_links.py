@@ -1,6 +1,6 @@
 """The link decoder under generated hostile input (Hypothesis; profiles in tests/conftest.py).
 
-``read_link`` on any dict of strings returns a :class:`pages._ui.LinkState` and never
+``read_link`` on any dict of strings returns a :class:`appkit.ui.LinkState` and never
 raises; what it accepts passes the registry's checks and reads back the same; every
 encodable value round-trips through its link text; a packed maze comes back as it was,
 and any other token is an InputError.
@@ -12,7 +12,7 @@ import string
 from hypothesis import example, given, strategies as st
 
 import rlcore
-from pages import _ui
+from appkit import ui
 from rlcore import InputError
 from rlcore.maze_edit import grid_rows, pack_maze, unpack_maze
 
@@ -20,7 +20,7 @@ METHOD_KEYS = sorted(
     [f"{owner}_{m}_{p.name}" for owner in ("repr_0", "repr_1", "ctl") for m in rlcore.REGISTRY
      for p in rlcore.REGISTRY[m].params]
     + [f"repr_0_{m}_{name}" for m in rlcore.REGISTRY for name in ("dim", "seed")])
-KNOWN_KEYS = sorted(set(METHOD_KEYS) | set(_ui.LINK_SETTINGS) | _ui.LINK_PARAMS | _ui.STREAMLIT_PARAMS |
+KNOWN_KEYS = sorted(set(METHOD_KEYS) | set(ui.LINK_SETTINGS) | ui.LINK_PARAMS | ui.STREAMLIT_PARAMS |
                     {"repr_0_method", "ctl_method", "cr_window", "maze_arrows", "env_source", "maze_text_x",
                      "cr_run", "__class__", ""})
 #: Texts that are numbers at the edges of what a widget holds, or look like numbers and are not.
@@ -55,7 +55,7 @@ def maze_tokens() -> st.SearchStrategy[str]:
 
 
 def links() -> st.SearchStrategy[dict]:
-    key = st.one_of(st.sampled_from(KNOWN_KEYS), st.from_regex(_ui.LINK_KEY, fullmatch=True), st.text(max_size=20))
+    key = st.one_of(st.sampled_from(KNOWN_KEYS), st.from_regex(ui.LINK_KEY, fullmatch=True), st.text(max_size=20))
     plain = st.dictionaries(key, link_texts(), max_size=8)
     with_env = st.fixed_dictionaries({}, optional={"env": st.sampled_from(sorted(rlcore.PRESETS) + ["nowhere"]),
                                                    "maze": maze_tokens(), "method": st.text(max_size=10) | st.sampled_from(sorted(rlcore.REGISTRY)),
@@ -69,8 +69,8 @@ def links() -> st.SearchStrategy[dict]:
 @example(params={"env": "four-room", "dim": "1" + "0" * 5000})
 @example(params={"method": "graphwave", "dim": "3"})
 def test_read_link_never_raises_and_what_it_accepts_reads_back(params):
-    link = _ui.read_link(params)
-    assert isinstance(link, _ui.LinkState)
+    link = ui.read_link(params)
+    assert isinstance(link, ui.LinkState)
     assert all(isinstance(p, str) and p for p in link.problems)
     if link.problems:
         assert link.values == {} and not link.lecture
@@ -81,28 +81,28 @@ def test_read_link_never_raises_and_what_it_accepts_reads_back(params):
             continue
         if key in ("env_source", "env_preset"):
             continue
-        rule = _ui.link_rule(key)
+        rule = ui.link_rule(key)
         if rule is not None:
             assert rule.check(value) == value  # within the registry's (or the widget's) bounds
         if isinstance(value, float):
             assert math.isfinite(value)
-        text = _ui.encode_value(value)
-        assert text is not None and _ui.decode_param(key, text) == value
+        text = ui.encode_value(value)
+        assert text is not None and ui.decode_param(key, text) == value
 
 
 @given(params=st.dictionaries(st.text(max_size=30), st.text(max_size=30), max_size=6))
 def test_read_link_on_arbitrary_text_dicts(params):
-    assert isinstance(_ui.read_link(params), _ui.LinkState)
+    assert isinstance(ui.read_link(params), ui.LinkState)
 
 
 @given(key=st.sampled_from(KNOWN_KEYS) | st.text(max_size=30), text=link_texts())
 def test_decode_param_returns_a_checked_value_or_an_input_error(key, text):
     try:
-        value = _ui.decode_param(key, text)
+        value = ui.decode_param(key, text)
     except InputError as err:
         assert str(err)
         return
-    rule = _ui.link_rule(key)
+    rule = ui.link_rule(key)
     if rule is not None:
         assert rule.check(value) == value
 
@@ -110,14 +110,14 @@ def test_decode_param_returns_a_checked_value_or_an_input_error(key, text):
 @given(text=link_texts())
 def test_decode_value_is_total_and_idempotent(text):
     try:
-        value = _ui.decode_value(text)
+        value = ui.decode_value(text)
     except InputError:
         return
-    again = _ui.encode_value(value)
+    again = ui.encode_value(value)
     if again is None:  # a list written longer than it came ("[1e5]" -> [100000.0])
         assert isinstance(value, list), value
         return
-    assert _same_value(_ui.decode_value(again), value)
+    assert _same_value(ui.decode_value(again), value)
 
 
 def _same_value(a, b) -> bool:
@@ -137,25 +137,25 @@ SCALARS = st.one_of(st.booleans(), st.integers(-10 ** 16, 10 ** 16), st.floats()
 @example(value="9" * 200)
 @example(value=["\x7f"])
 def test_every_encodable_value_round_trips(value):
-    text = _ui.encode_value(value)
+    text = ui.encode_value(value)
     if text is None:
         scalar_reasons = (
             isinstance(value, float) and not math.isfinite(value),
             isinstance(value, int) and not isinstance(value, bool) and abs(value) >= 10 ** 15,
-            isinstance(value, str) and (not value.isprintable() or len(value) >= _ui.MAX_VALUE_CHARS),
+            isinstance(value, str) and (not value.isprintable() or len(value) >= ui.MAX_VALUE_CHARS),
             isinstance(value, (list, tuple)),
         )
         assert any(scalar_reasons), value
         return
-    assert len(text) <= _ui.MAX_VALUE_CHARS
-    assert _same_value(_ui.decode_value(text), value)
+    assert len(text) <= ui.MAX_VALUE_CHARS
+    assert _same_value(ui.decode_value(text), value)
 
 
 @given(value=st.one_of(st.booleans(), st.integers(-10 ** 14, 10 ** 14),
                        st.floats(allow_nan=False, allow_infinity=False),
                        st.text(alphabet=string.printable.strip() + "λ²√", max_size=150)))
 def test_small_plain_values_are_always_encodable(value):
-    assert _same_value(_ui.decode_value(_ui.encode_value(value)), value)
+    assert _same_value(ui.decode_value(ui.encode_value(value)), value)
 
 
 @given(rows=st.integers(1, 40), cols=st.integers(1, 40), data=st.data())
@@ -192,18 +192,18 @@ def valid_settings(draw) -> dict:
             value = draw(st.floats(p.low if p.low is not None else -1e6, p.high if p.high is not None else 1e6,
                                    exclude_min=p.low_open))
         values[f"repr_0_{name}_{p.name}"] = value
-    values[f"repr_0_{name}_dim"] = draw(st.integers(0, (_ui.MAX_APP_DIM - method.min_dim) // method.dim_step)
+    values[f"repr_0_{name}_dim"] = draw(st.integers(0, (ui.MAX_APP_DIM - method.min_dim) // method.dim_step)
                                         ) * method.dim_step + method.min_dim
     values[f"repr_0_{name}_seed"] = draw(st.integers(0, 10 ** 12))
     values["cr_lam"] = draw(st.floats(0, 1))
-    values["mc_m"] = draw(st.sampled_from(_ui.LINK_SETTINGS["mc_m"].choices))
+    values["mc_m"] = draw(st.sampled_from(ui.LINK_SETTINGS["mc_m"].choices))
     return values
 
 
 @given(values=valid_settings(), env=st.sampled_from(sorted(rlcore.PRESETS)))
 def test_a_link_of_valid_settings_opens_with_exactly_those_settings(values, env):
-    params = {"env": env, **{k: _ui.encode_value(v) for k, v in values.items()}}
-    link = _ui.read_link(params)
+    params = {"env": env, **{k: ui.encode_value(v) for k, v in values.items()}}
+    link = ui.read_link(params)
     assert not link.problems, link.problems
     assert link.values == {"env_source": "Preset", "env_preset": env, **values}
     assert all(type(link.values[k]) is type(v) for k, v in values.items())

@@ -9,7 +9,7 @@ import pytest
 from streamlit.testing.v1 import AppTest
 
 import rlcore
-from pages import _ui
+from appkit import ui
 from rlcore import InputError
 from rlcore.maze_edit import MAX_PACKED_CHARS, pack_maze, unpack_maze
 from charts import charts
@@ -36,7 +36,7 @@ def opened(params: dict, page: str | None = None) -> AppTest:
 @pytest.mark.parametrize("value", [True, False, 0, -3, 17, 0.9, 1e-5, "pvf", "true", "10", "'x", "[a]",
                                    "1/√k per episode (thesis §6.4.1)", (1, 10), ["pvf", "random"], [0.5, 2]])
 def test_every_widget_value_round_trips_through_its_link_text(value):
-    back = _ui.decode_value(_ui.encode_value(value))
+    back = ui.decode_value(ui.encode_value(value))
     assert back == (list(value) if isinstance(value, tuple) else value)
     assert type(back) is (list if isinstance(value, tuple) else type(value))
 
@@ -149,7 +149,7 @@ def test_the_old_short_link_still_opens():
 def test_lecture_link_hides_the_controls_and_the_share_control_writes_both_links():
     at = opened({"env": "two-room"}, "pages/maze.py")
     assert not at.get("code")                   # closed, the share expander draws no code block
-    at.session_state[_ui.SHARE_OPEN_KEY] = True
+    at.session_state[ui.SHARE_OPEN_KEY] = True
     at.run()
     links = [c.value for c in at.get("code") if "?" in c.value]
     assert any("lecture=1" in link for link in links) and any("lecture" not in link for link in links)
@@ -168,7 +168,7 @@ def test_a_megabyte_link_opens_the_default_view():
     assert at.title[0].value == "Representations — four-room"
 
 
-# --- Every link setting through one checked decoder (pages._ui.decode_param) -----------------
+# --- Every link setting through one checked decoder (appkit.ui.decode_param) -----------------
 
 HOSTILE_NUMBERS = ["nan", "inf", "-inf", "1e308", "-1", "0", "0.5", "1000000000", "2.5"]
 
@@ -180,56 +180,56 @@ def test_a_linked_hyperparameter_passes_exactly_when_the_registry_check_passes(m
     for p in rlcore.REGISTRY[method].params:
         key = f"repr_0_{method}_{p.name}"
         for text in HOSTILE_NUMBERS + list(p.choices or ()):
-            problems = _ui.read_link({"env": "four-room", key: text}).problems
+            problems = ui.read_link({"env": "four-room", key: text}).problems
             try:
-                want = p.check(_ui.decode_value(text) if p.choices is None else text)
+                want = p.check(ui.decode_value(text) if p.choices is None else text)
             except InputError as err:
                 assert problems and str(err).rstrip(".") in problems[0], (key, text, problems)
             else:
                 assert not problems, (key, text, problems)
-                assert _ui.read_link({key: text}).values[key] == want
+                assert ui.read_link({key: text}).values[key] == want
 
 
 @pytest.mark.parametrize("method", sorted(rlcore.REGISTRY))
 def test_a_linked_dimension_lies_within_the_slider_and_on_its_step(method):
     m = rlcore.REGISTRY[method]
-    good = [m.min_dim, m.min_dim + m.dim_step, _ui.MAX_APP_DIM - (_ui.MAX_APP_DIM - m.min_dim) % m.dim_step]
-    bad = [str(d) for d in (m.min_dim - 1, 0, -5, _ui.MAX_APP_DIM + 1, 10 ** 9)] + ["1" + "0" * 5000]
+    good = [m.min_dim, m.min_dim + m.dim_step, ui.MAX_APP_DIM - (ui.MAX_APP_DIM - m.min_dim) % m.dim_step]
+    bad = [str(d) for d in (m.min_dim - 1, 0, -5, ui.MAX_APP_DIM + 1, 10 ** 9)] + ["1" + "0" * 5000]
     for dim in good:
-        assert _ui.read_link({"method": method, "dim": str(dim)}).values[f"repr_0_{method}_dim"] == dim
+        assert ui.read_link({"method": method, "dim": str(dim)}).values[f"repr_0_{method}_dim"] == dim
     for dim in bad + ([str(m.min_dim + 1)] if m.dim_step > 1 else []):
-        assert _ui.read_link({"method": method, "dim": dim}).problems, dim
-        assert _ui.read_link({f"repr_1_{method}_dim": dim}).problems, dim
+        assert ui.read_link({"method": method, "dim": dim}).problems, dim
+        assert ui.read_link({f"repr_1_{method}_dim": dim}).problems, dim
     for text in ["nan", "²", "1.5", "true", "[10]", "ten"]:
-        assert _ui.read_link({f"repr_0_{method}_dim": text}).problems, text
+        assert ui.read_link({f"repr_0_{method}_dim": text}).problems, text
 
 
 def test_the_link_dimension_cap_is_the_pages_slider_cap():
     root = Path(__file__).resolve().parent.parent / "pages"
     for page in ("representations.py", "control.py"):
         found = re.search(r"^MAX_APP_DIM = (\d+)", (root / page).read_text(), re.M)
-        assert found and int(found[1]) == _ui.MAX_APP_DIM, page
+        assert found and int(found[1]) == ui.MAX_APP_DIM, page
 
 
 def test_the_declared_link_bounds_are_the_widgets_own():
     """LINK_SETTINGS against the widgets as drawn: min, max and options of each control."""
     widgets, tab_labels = {}, []
     # Each credit and control tab runs only when open: open each in turn.
-    for page, link in [("pages/credit.py", {"cr_tab": tab}) for tab in _ui.CREDIT_TABS] + [
-            ("pages/representations.py", {})] + [("pages/control.py", {"ctl_tab": tab}) for tab in _ui.CONTROL_TABS]:
+    for page, link in [("pages/credit.py", {"cr_tab": tab}) for tab in ui.CREDIT_TABS] + [
+            ("pages/representations.py", {})] + [("pages/control.py", {"ctl_tab": tab}) for tab in ui.CONTROL_TABS]:
         at = opened({"env_own_gamma": "false", **link}, page)
         assert not at.exception, link
         widgets.update({w.key: w for kind in ("slider", "number_input", "select_slider", "checkbox", "radio",
                                               "multiselect")
                         for w in getattr(at, kind) if w.key})
         tab_labels.append(tuple(t.label for t in at.tabs))
-    assert tab_labels[0] == tab_labels[1] == _ui.CREDIT_TABS and tab_labels[2] == _ui.REPR_TABS
-    assert tab_labels[3] == tab_labels[4] == tab_labels[5] == _ui.CONTROL_TABS
-    for key, options in _ui.LINK_LISTS.items():                # as drawn: methods by their labels
+    assert tab_labels[0] == tab_labels[1] == ui.CREDIT_TABS and tab_labels[2] == ui.REPR_TABS
+    assert tab_labels[3] == tab_labels[4] == tab_labels[5] == ui.CONTROL_TABS
+    for key, options in ui.LINK_LISTS.items():                # as drawn: methods by their labels
         shown = [rlcore.REGISTRY[o].label if o in rlcore.REGISTRY else str(o) for o in options]
         assert list(widgets[key].options) == shown, key
-    for key, rule in _ui.LINK_SETTINGS.items():
-        if key in ("cr_tab", "repr_tab", "ctl_tab") + _ui.SHOWN_KEYS:
+    for key, rule in ui.LINK_SETTINGS.items():
+        if key in ("cr_tab", "repr_tab", "ctl_tab") + ui.SHOWN_KEYS:
             continue                                           # the tabs' labels, checked above; no widget
         widget = widgets[key]
         if rule.choices is not None:
@@ -238,7 +238,7 @@ def test_the_declared_link_bounds_are_the_widgets_own():
             lo = widget.min if hasattr(widget, "min") else None
             assert lo == rule.low, (key, lo, rule.low)
             hi = widget.max
-            assert (hi == rule.high) or (rule.high == _ui.MAX_WIDGET_INT and hi in (None, rule.high)), (key, hi)
+            assert (hi == rule.high) or (rule.high == ui.MAX_WIDGET_INT and hi in (None, rule.high)), (key, hi)
 
 
 @pytest.mark.parametrize("params", [
@@ -249,15 +249,15 @@ def test_the_declared_link_bounds_are_the_widgets_own():
      "ctl_fig_dims": "[100,5]", "ctl_fig_methods": '["sr","pvf"]'},
 ])
 def test_settings_within_their_bounds_are_accepted_and_typed_as_their_widget(params):
-    link = _ui.read_link(params)
+    link = ui.read_link(params)
     assert not link.problems
     for key, value in link.values.items():
-        if key in _ui.LINK_LISTS:
+        if key in ui.LINK_LISTS:
             assert value == json.loads(params[key])
             continue
-        assert isinstance(value, _ui.link_rule(key).kind) and not (isinstance(value, float) and math.isnan(value))
-    assert _ui.read_link({"repr_0_node2vec_p": "4"}).values["repr_0_node2vec_p"] == 4.0
-    assert type(_ui.read_link({"repr_0_node2vec_p": "4"}).values["repr_0_node2vec_p"]) is float
+        assert isinstance(value, ui.link_rule(key).kind) and not (isinstance(value, float) and math.isnan(value))
+    assert ui.read_link({"repr_0_node2vec_p": "4"}).values["repr_0_node2vec_p"] == 4.0
+    assert type(ui.read_link({"repr_0_node2vec_p": "4"}).values["repr_0_node2vec_p"]) is float
 
 
 @pytest.mark.parametrize("params", [
@@ -273,7 +273,7 @@ def test_settings_within_their_bounds_are_accepted_and_typed_as_their_widget(par
     {"ctl_fig_methods": '["pvf","nope"]'}, {"ctl_fig_methods": "pvf"},
 ])
 def test_out_of_range_settings_are_refused_before_any_widget_sees_them(params):
-    assert _ui.read_link(params).problems
+    assert ui.read_link(params).problems
 
 
 # --- The sidebar's Draw box and upload (issue 11, item 7) ---------------------------------------
@@ -295,7 +295,7 @@ def test_cr_only_line_ends_in_the_draw_box_read_as_in_the_cli():
     at = drawn(CR_DRAWN)
     assert not at.error
     assert unpack_maze(dict(at.query_params)["maze"]) == DRAWN  # the link carries the rows as read
-    mdp, maze = _ui.load(at.session_state["env_choice"])
+    mdp, maze = ui.load(at.session_state["env_choice"])
     assert maze.rows == rlcore.parse_maze(DRAWN).rows
 
 
@@ -317,7 +317,7 @@ def test_a_huge_paste_is_refused_before_parsing(monkeypatch):
     at = drawn(huge)
     assert any("bytes; at most 64,000" in e.value for e in at.error), [e.value for e in at.error]
     assert len(huge) not in calls
-    assert at.session_state["env_choice"] == _ui.EnvChoice("four-room")  # the preset meanwhile, said so
+    assert at.session_state["env_choice"] == ui.EnvChoice("four-room")  # the preset meanwhile, said so
     assert "maze" not in dict(at.query_params)
 
 
@@ -335,7 +335,7 @@ def test_an_uploaded_maze_with_a_bom_cr_or_trailing_blanks_opens(content):
     assert not at.exception and not at.error, [e.value for e in at.error]
     choice = at.session_state["env_choice"]
     assert choice.name == "mine"
-    assert _ui.load(choice)[1].rows == rlcore.parse_maze(DRAWN).rows
+    assert ui.load(choice)[1].rows == rlcore.parse_maze(DRAWN).rows
     assert unpack_maze(dict(at.query_params)["maze"]) == DRAWN
 
 
@@ -343,10 +343,10 @@ def test_an_oversized_upload_is_refused_with_a_message():
     at = opened({})
     at.session_state["env_source"] = "Upload"
     at.run()
-    at.file_uploader(key="maze_upload").upload("big.txt", b"#" * (_ui.MAX_UPLOAD_BYTES + 1), "text/plain").run()
+    at.file_uploader(key="maze_upload").upload("big.txt", b"#" * (ui.MAX_UPLOAD_BYTES + 1), "text/plain").run()
     assert not at.exception
     assert any("larger than 64 kB" in e.value for e in at.error)
-    assert at.session_state["env_choice"] == _ui.EnvChoice("four-room")
+    assert at.session_state["env_choice"] == ui.EnvChoice("four-room")
 
 
 def test_an_uploaded_binary_file_named_txt_gets_a_clear_message():
@@ -369,4 +369,4 @@ def test_an_uploaded_binary_file_named_txt_gets_a_clear_message():
     ("http://host/maze?env=x", "maze", "http://host/maze"),
 ])
 def test_share_link_address(browser_url, url_path, expected):
-    assert _ui.page_url(browser_url, url_path) == expected
+    assert ui.page_url(browser_url, url_path) == expected

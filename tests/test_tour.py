@@ -11,7 +11,7 @@ from streamlit.runtime.pages_manager import PagesManager
 from streamlit.testing.v1 import AppTest
 
 import rlcore
-from pages import _tour_banner as banner
+from appkit import tour_banner as banner
 from rlcore import FeatureSpec, walkthroughs as wt
 from rlcore.maze import DOORWAY, room_labels
 from charts import charts
@@ -25,7 +25,7 @@ def navigation_mode(monkeypatch):
 
     AppTest resets Streamlit's legacy ``pages/`` flag before each run, so a page switch would run
     the page file without app.py (no sidebar, a stale environment); in a real session
-    ``pages._ui`` clears that flag on the first run.  Do the same here."""
+    ``appkit.ui`` clears that flag on the first run.  Do the same here."""
     original = PagesManager.__init__
 
     def init(self, *args, **kwargs):

@@ -43,7 +43,7 @@ from ._shared import check_budget
 NAME = "export"
 HELP = ("recompute a view from the app's settings file (JSON) and write its figure as PNG, SVG or CSV "
         "(the credit animation as GIF or CSV)")
-#: Every figure the app exports (``pages/_export.chart``'s keys), by page: the ones the CLI
+#: Every figure the app exports (``pages/downloads.chart``'s keys), by page: the ones the CLI
 #: recomputes from a settings file.  ``*`` stands for an index or a name the view fixes
 #: (:func:`view_figures`: the Representations page's compare mode, the Studies page's study).
 #: tests/test_export.py checks that every key the pages can produce is here or in :data:`REFUSED`.
@@ -229,7 +229,7 @@ def _schedule(settings: dict, prefix: str, default: int):
 def _credit_run(view) -> dict:
     """The Credit page's first tab for these settings: its environment and learners' settings
     (the page's defaults) and :func:`rlcore.credit.animation_views`' learning pass, as the page
-    makes it (``_ui.credit_views``)."""
+    makes it (``ui.credit_views``)."""
     from ..credit import animation
 
     s = view.settings

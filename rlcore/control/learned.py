@@ -1,7 +1,7 @@
 """One GRPI run as the Control page shows it (thesis Alg. 1, §4.3.1): the learned policy, its
 evaluation (§4.3.1 step 4) beside the optimal policy's, the samples' coverage, and a rollout.
 
-No Streamlit: the page's cached wrappers (pages/_control_cache.py) and ``python -m rlcore
+No Streamlit: the page's cached wrappers (appkit/control_cache.py) and ``python -m rlcore
 export`` (a Control view recomputed from its settings file) compute the same numbers, with
 one Generator as the CLI's ``grpi`` command: ``rng = default_rng(seed)``, then
 ``grpi(mdp, config, rng)``, then ``steps_to_goal(..., rng)``.

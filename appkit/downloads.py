@@ -1,14 +1,14 @@
 """A figure with its export menu: PNG and SVG for slides, its data as CSV, the view's settings.
 
 Pages call :func:`chart` instead of ``st.plotly_chart`` (it draws with
-:func:`pages._chart.plotly_chart`).  Under the figure, a compact "Export" popover offers:
+:func:`appkit.chart.plotly_chart`).  Under the figure, a compact "Export" popover offers:
 
 * PNG / SVG at a slide's size (1600 x 900, or twice as sharp), drawn by plotly.js in the
   system's Chromium (:func:`rlcore.export.figure_image`).  Each is made on the click
   (Streamlit's deferred download data, so a rerun costs nothing) and kept in a small cache
   keyed by the figure's JSON, bounded in bytes;
 * the figure's data as CSV (its traces' x / y / z, or the table the page passes);
-* the page's settings as JSON (the link's keys, :func:`pages._ui.link_params`, plus the maze),
+* the page's settings as JSON (the link's keys, :func:`appkit.ui.link_params`, plus the maze),
   and an upload that restores such a file through the link's own checks (:func:`apply_settings`).
   The same file drives ``python -m rlcore export --settings view.json --out fig.png``.
 """
@@ -16,13 +16,12 @@ Pages call :func:`chart` instead of ``st.plotly_chart`` (it draws with
 from __future__ import annotations
 
 import hashlib
-import threading
-from collections import OrderedDict
 
 import streamlit as st
 
 import rlcore
-from pages import _chart, _ui
+from appkit import cache, ui
+from appkit.chart import plotly_chart
 from rlcore import InputError, export
 
 #: Bytes of rendered images kept (all sessions of the server together).
@@ -30,27 +29,19 @@ CACHE_BYTES = 64 * 2**20
 SIZES = {"slide 1600×900": 1.0, "sharp slide 3200×1800": 2.0}
 DRAWN_ON_CLICK = ("Drawn when you click, by plotly in the system's Chromium: about a second, a few seconds "
                   "on the largest mazes (the button spins meanwhile).")
-_cache: OrderedDict = OrderedDict()
-_cache_lock = threading.Lock()
+#: Rendered images keyed by the figure's JSON digest: one of the app's byte-bounded caches.
+_IMAGES = cache.ByteLRU("appkit.downloads.images", CACHE_BYTES)
+cache.CACHES[_IMAGES.name] = _IMAGES
 #: A chart key's page, from its prefix (keys are the pages' own: maze_..., repr_..., cr_...).  A
 #: page may also carry another page's keys in its link (the editor the Maze page's colour scale):
 #: the prefix stays the first page's that lists it.
-_PAGE_OF_PREFIX = {p: page for page, prefixes in reversed(_ui.PAGE_PREFIXES.items()) for p in prefixes}
+_PAGE_OF_PREFIX = {p: page for page, prefixes in reversed(ui.PAGE_PREFIXES.items()) for p in prefixes}
 
 
 def _cached_image(fig, fmt: str, scale: float) -> bytes:
     """The figure's image, from the cache when the same figure was drawn before."""
     digest = hashlib.sha256(f"{fmt} {scale} ".encode() + fig.to_json().encode()).hexdigest()
-    with _cache_lock:
-        if digest in _cache:
-            _cache.move_to_end(digest)
-            return _cache[digest]
-    data = export.figure_image(fig, fmt, scale=scale)
-    with _cache_lock:
-        _cache[digest] = data
-        while sum(len(v) for v in _cache.values()) > CACHE_BYTES and len(_cache) > 1:
-            _cache.popitem(last=False)
-    return data
+    return _IMAGES.get_or_compute(digest, lambda: export.figure_image(fig, fmt, scale=scale))
 
 
 def _deferred(make):
@@ -66,17 +57,17 @@ def _deferred(make):
 
 def page_of(key: str) -> str:
     """The URL path of the page a widget key belongs to (``maze_random`` -> ``maze``)."""
-    return _PAGE_OF_PREFIX.get(_ui._key_prefix(key), "")
+    return _PAGE_OF_PREFIX.get(ui._key_prefix(key), "")
 
 
 def view_settings(page: str) -> export.ViewSettings:
     """The current view of ``page`` as a settings document (:func:`settings_of_params`)."""
-    return settings_of_params(page, _ui.link_params(page))
+    return settings_of_params(page, ui.link_params(page))
 
 
 def settings_of_params(page: str, params: dict) -> export.ViewSettings:
-    """A link's query parameters (:func:`pages._ui.link_params`) as a settings document, decoded."""
-    settings = {k: _ui.decode_value(v) for k, v in params.items() if k not in _ui.LINK_PARAMS}
+    """A link's query parameters (:func:`appkit.ui.link_params`) as a settings document, decoded."""
+    settings = {k: ui.decode_value(v) for k, v in params.items() if k not in ui.LINK_PARAMS}
     maze = rlcore.unpack_maze(params["maze"]) if "maze" in params else None
     return export.ViewSettings(page, settings, env=params.get("env"), maze=maze)
 
@@ -85,7 +76,7 @@ def settings_params(view: export.ViewSettings) -> dict:
     """A settings document as a link's query parameters (the same encoding, the same checks)."""
     params = {"env": view.env} if view.env is not None else {"maze": rlcore.pack_maze(view.maze)}
     for key, value in view.settings.items():
-        text = _ui.encode_value(value)
+        text = ui.encode_value(value)
         if text is None:
             raise InputError(f"{key[:40]}: a value with no link form")
         params[key] = text
@@ -95,8 +86,8 @@ def settings_params(view: export.ViewSettings) -> dict:
 def apply_settings(upload_key: str) -> None:
     """Uploader callback: restore a settings file as a link would be restored, or say why not.
 
-    Nothing changes unless every value passes :func:`pages._ui.read_link`; the widgets then
-    check them as they check a link's (:func:`pages._ui.check_link_values`).
+    Nothing changes unless every value passes :func:`appkit.ui.read_link`; the widgets then
+    check them as they check a link's (:func:`appkit.ui.check_link_values`).
     """
     ss = st.session_state
     upload = ss.get(upload_key)
@@ -104,7 +95,7 @@ def apply_settings(upload_key: str) -> None:
         return
     try:
         view = export.read_settings(upload.getvalue())
-        link = _ui.read_link(settings_params(view))
+        link = ui.read_link(settings_params(view))
         problems = link.problems
     except InputError as err:
         problems = (str(err).rstrip("."),)
@@ -120,12 +111,12 @@ def apply_settings(upload_key: str) -> None:
 
 def _open_uploaded_page() -> None:
     page = st.session_state.pop("_export_open_page", None)
-    if page and page in _ui.PAGE_PREFIXES:
+    if page and page in ui.PAGE_PREFIXES:
         st.switch_page(f"pages/{page}.py")
 
 
 def chart(fig, key: str, data: dict | None = None, page: str | None = None, **plotly_chart_kwargs):
-    """:func:`pages._chart.plotly_chart` (``fig``, ``key`` and its ``on_select``, ``selection_mode``,
+    """:func:`appkit.chart.plotly_chart` (``fig``, ``key`` and its ``on_select``, ``selection_mode``,
     ``config``, ``width``) with an export menu under it; returns its value.
 
     ``data`` (column name -> equal-length sequence) is the CSV offered instead of the
@@ -135,8 +126,8 @@ def chart(fig, key: str, data: dict | None = None, page: str | None = None, **pl
     link keys, so it names itself).
     """
     _open_uploaded_page()
-    event = _chart.plotly_chart(fig, key=key, **plotly_chart_kwargs)
-    if _ui.lecture_mode():
+    event = plotly_chart(fig, key=key, **plotly_chart_kwargs)
+    if ui.lecture_mode():
         return event
     page = page or page_of(key)
     with st.popover("Export", icon=":material/download:", key=f"_export_{key}"):
@@ -167,7 +158,7 @@ def chart(fig, key: str, data: dict | None = None, page: str | None = None, **pl
 def animation_exports(frames, mdp: rlcore.FiniteMDP, labels: list[str], fps: float, zrange, key: str) -> None:
     """An "Export animation" popover: the frames as a GIF (:func:`rlcore.export.animation_gif`)
     and their values as CSV, both made on the click."""
-    if _ui.lecture_mode():
+    if ui.lecture_mode():
         return
     with st.popover("Export animation", icon=":material/download:", key=f"_export_{key}"):
         gif, csv_col = st.columns(2)

@@ -7,7 +7,7 @@ cartesian (heatmaps, scatters, bars), and plotly.js's cartesian bundle (1.5 MB, 
 version, 4.1.1, as the plotly package's) compiles in 0.4-0.5 s.  So the pages draw their
 charts with :func:`plotly_chart`, a Streamlit custom component (``st.components.v2``) that
 loads that bundle from the app's static folder (``static/``, served because
-``.streamlit/config.toml`` says so) and calls ``Plotly.react`` (``pages/_chart.js``).
+``.streamlit/config.toml`` says so) and calls ``Plotly.react`` (``appkit/chart.js``).
 
 It keeps what ``st.plotly_chart`` gives the pages:
 
@@ -47,7 +47,7 @@ EMPTY_SELECTION = {"points": [], "point_indices": [], "box": [], "lasso": []}
 DRAWN_KEY = "_chart_drawn"
 THEMES = json.loads((_HERE.parent / "assets" / "streamlit_plotly_theme.json").read_text())
 _THEMES_JSON = json.dumps(THEMES, separators=(",", ":")).encode()
-_ELEMENT = st.components.v2.component("rlcore_chart", js=(_HERE / "_chart.js").read_text(), isolate_styles=False)
+_ELEMENT = st.components.v2.component("rlcore_chart", js=(_HERE / "chart.js").read_text(), isolate_styles=False)
 
 
 def _trace_types(fig) -> set[str]:

@@ -4,7 +4,7 @@ The editor page calls these from widget callbacks, which run before the script b
 so they may set the sidebar's widgets (its source and its drawn maze).
 """
 
-from pages import _ui
+from appkit import ui
 from rlcore.maze_edit import paint
 
 UNDO_DEPTH = 50
@@ -20,10 +20,10 @@ def _get(ss, key, default=None):
 
 def current_text(ss) -> str:
     """The maze being edited: the sidebar's drawn or uploaded one, or its preset's layout."""
-    choice = _get(ss, "env_choice") or _ui.EnvChoice("four-room")
+    choice = _get(ss, "env_choice") or ui.EnvChoice("four-room")
     if choice.preset is None:
         return choice.text or ""
-    return _ui.preset_text(choice.preset)
+    return ui.preset_text(choice.preset)
 
 
 def set_maze(ss, text: str, record: bool = True) -> None:
@@ -34,8 +34,8 @@ def set_maze(ss, text: str, record: bool = True) -> None:
         ss["editor_redo"] = []
     ss["editor_before"], ss["editor_after"] = before, text
     ss["env_source"] = "Draw / edit"
-    ss[_ui.draft_key(_get(ss, "env_preset", "four-room"))] = text
-    ss["env_choice"] = _ui.EnvChoice(None, text=text, name="drawn maze", gamma=_get(ss, "env_choice").gamma
+    ss[ui.draft_key(_get(ss, "env_preset", "four-room"))] = text
+    ss["env_choice"] = ui.EnvChoice(None, text=text, name="drawn maze", gamma=_get(ss, "env_choice").gamma
                                      if _get(ss, "env_choice") else None)
     ss["editor_chart"] = _get(ss, "editor_chart", 0) + 1  # a fresh chart: no stale selection
 

@@ -1,8 +1,8 @@
 """Cached wrappers of the Control page: GRPI (thesis Alg. 1, §4.3), its evaluation
 (§4.3.1 step 4), the Fig 4.8 sweep and the multi-task runs of §5.4.
 
-As in :mod:`pages._ui`, every cached function takes only hashable arguments (an
-:class:`~pages._ui.EnvChoice`, a :class:`~rlcore.GRPIConfig`, a seed, a start state, a
+As in :mod:`appkit.ui`, every cached function takes only hashable arguments (an
+:class:`~appkit.ui.EnvChoice`, a :class:`~rlcore.GRPIConfig`, a seed, a start state, a
 maze layout and its tasks), so a rerun with the same inputs costs nothing.  The
 estimate :func:`rlcore.control.cost.grpi_seconds` lets the page refuse, before it starts, a
 run that would hold the server longer than :data:`BUDGET_SECONDS` without progress.
@@ -13,7 +13,7 @@ from __future__ import annotations
 import numpy as np
 import streamlit as st
 
-from pages import _cache, _ui
+from appkit import cache, ui
 from rlcore import FiniteMDP, InputError
 from rlcore.control import HORIZON, GRPIConfig
 from rlcore.control import learned, steps_sweep
@@ -43,15 +43,15 @@ def check_budget(seconds: float, what: str) -> None:
 
 # ---- one GRPI run -------------------------------------------------------------------
 
-def optimal_policy(choice: _ui.EnvChoice) -> np.ndarray:
+def optimal_policy(choice: ui.EnvChoice) -> np.ndarray:
     """:func:`rlcore.control.optimal_actions` from the app's cached greedy policy of ``V*``."""
-    return np.argmax(_ui.greedy(choice, "optimal"), axis=1)
+    return np.argmax(ui.greedy(choice, "optimal"), axis=1)
 
 
-@_cache.bounded(64 * _cache.MB)
-def learn(choice: _ui.EnvChoice, config: GRPIConfig, seed: int) -> Learned:
+@cache.bounded(64 * cache.MB)
+def learn(choice: ui.EnvChoice, config: GRPIConfig, seed: int) -> Learned:
     """:func:`run_grpi` on the chosen environment, with a progress bar while it runs."""
-    mdp = _ui.load(choice)[0]
+    mdp = ui.load(choice)[0]
     # Created inside the cached function, so a cache hit replays it and its final
     # empty() together: nothing is left on screen either way.
     bar = st.empty()
@@ -62,34 +62,34 @@ def learn(choice: _ui.EnvChoice, config: GRPIConfig, seed: int) -> Learned:
         bar.empty()
 
 
-@_cache.bounded(8 * _cache.MB)
-def rollout_path(choice: _ui.EnvChoice, config: GRPIConfig, seed: int, start: int,
+@cache.bounded(8 * cache.MB)
+def rollout_path(choice: ui.EnvChoice, config: GRPIConfig, seed: int, start: int,
                  horizon: int = HORIZON) -> np.ndarray:
     """:func:`rlcore.control.learned.rollout_path` of the learned greedy policy from ``start``."""
-    return learned.rollout_path(_ui.load(choice)[0], learn(choice, config, seed).policy, seed, start, horizon)
+    return learned.rollout_path(ui.load(choice)[0], learn(choice, config, seed).policy, seed, start, horizon)
 
 
 # ---- Fig 4.8: a sweep over d ------------------------------------------------------
 
-@_cache.bounded(4 * _cache.MB)
-def exact_steps(choice: _ui.EnvChoice, config: GRPIConfig, seed: int) -> float:
+@cache.bounded(4 * cache.MB)
+def exact_steps(choice: ui.EnvChoice, config: GRPIConfig, seed: int) -> float:
     """:func:`rlcore.control.steps_sweep.exact_avg_steps` on the sidebar's environment, kept."""
-    return steps_sweep.exact_avg_steps(_ui.load(choice)[0], config, seed)
+    return steps_sweep.exact_avg_steps(ui.load(choice)[0], config, seed)
 
 
-def sweep_point(choice: _ui.EnvChoice, config: GRPIConfig, seed: int) -> float:
+def sweep_point(choice: ui.EnvChoice, config: GRPIConfig, seed: int) -> float:
     """The task :func:`rlcore.run_sweep` evaluates: one run of one method at one ``d``."""
     return exact_steps(choice, config, seed)
 
 
-@_cache.bounded(1 * _cache.MB)
-def optimal_steps(choice: _ui.EnvChoice) -> float:
-    return steps_sweep.avg_steps(_ui.load(choice)[0], optimal_policy(choice))
+@cache.bounded(1 * cache.MB)
+def optimal_steps(choice: ui.EnvChoice) -> float:
+    return steps_sweep.avg_steps(ui.load(choice)[0], optimal_policy(choice))
 
 
 # ---- §5.4: several tasks, one representation ----------------------------------------
 
-@_cache.bounded(32 * _cache.MB)
+@cache.bounded(32 * cache.MB)
 def shared_task_features(layout, config: GRPIConfig, n_walks: int, walk_length: int, seed: int) -> np.ndarray:
     """The representation learned once on the exploration MDP of ``layout``, with the
     Generator :func:`rlcore.control.multitask.run_tasks` would use for it (its first spawn)."""
@@ -100,7 +100,7 @@ def shared_task_features(layout, config: GRPIConfig, n_walks: int, walk_length: 
                            config.construction)
 
 
-@_cache.bounded(64 * _cache.MB)
+@cache.bounded(64 * cache.MB)
 def run_tasks(layout, tasks: tuple, config: GRPIConfig, n_walks: int, walk_length: int, seed: int):
     """GRPI on every task with the shared features: :func:`rlcore.control.multitask.run_tasks`."""
     from rlcore.control.multitask import run_tasks as run

@@ -10,7 +10,7 @@ listed in :data:`CACHES`, so the memory all of them can hold is
 :func:`total_max_bytes` (README, "Size limits").
 
 Like Streamlit's caches: one store per process shared by every session, keyed by the
-arguments (hashable ones: an :class:`~pages._ui.EnvChoice`, a spec, numbers, strings),
+arguments (hashable ones: an :class:`~appkit.ui.EnvChoice`, a spec, numbers, strings),
 exceptions are not cached (``st.stop`` and ``InputError`` pass through), and with
 ``copy=True`` (as ``st.cache_data``) each caller gets its own deep copy, with
 ``copy=False`` (as ``st.cache_resource``) the stored object itself.  Unlike them, a

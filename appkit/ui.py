@@ -28,7 +28,7 @@ from rlcore.control.steps_sweep import FIG_DIMS
 from rlcore.maze import cell_kinds
 from rlcore.maze_edit import grid_rows, pack_maze, unpack_maze
 
-from pages import _cache, _chart
+from appkit import cache, chart
 
 
 #: Marked by app.py around ``page.run()``: a page run without the mark was not started by app.py.
@@ -92,7 +92,7 @@ class EnvChoice:
         return self.preset or self.name
 
 
-@_cache.bounded(64 * _cache.MB, copy=False)
+@cache.bounded(64 * cache.MB, copy=False)
 def load(choice: EnvChoice):
     """``(mdp, maze or None)``; raises InputError for a bad maze."""
     if choice.preset is not None:
@@ -107,7 +107,7 @@ def load(choice: EnvChoice):
     return rlcore.maze_to_mdp(maze, dyn), maze
 
 
-@_cache.bounded(16 * _cache.MB, copy=False)
+@cache.bounded(16 * cache.MB, copy=False)
 def parsed_maze(text: str, name: str) -> "rlcore.Maze | InputError":
     """:func:`rlcore.parse_maze`'s answer, the maze or the InputError it raised, kept: a text
     that fails is not parsed again on every rerun (the page and the sidebar both ask)."""
@@ -117,7 +117,7 @@ def parsed_maze(text: str, name: str) -> "rlcore.Maze | InputError":
         return err
 
 
-@_cache.bounded(16 * _cache.MB)
+@cache.bounded(16 * cache.MB)
 def _exact_values(choice: EnvChoice, policy: str) -> np.ndarray:
     return rlcore.state_values(load(choice)[0], policy)
 
@@ -131,13 +131,13 @@ def values(choice: EnvChoice, policy: str) -> np.ndarray:
         show_error(err)
 
 
-@_cache.bounded(16 * _cache.MB)
+@cache.bounded(16 * cache.MB)
 def greedy(choice: EnvChoice, policy: str) -> np.ndarray:
     mdp = load(choice)[0]
     return rlcore.greedy_policy(mdp, values(choice, policy))
 
 
-@_cache.bounded(192 * _cache.MB)
+@cache.bounded(192 * cache.MB)
 def features(choice: EnvChoice, spec: FeatureSpec) -> np.ndarray:
     return rlcore.compute_features(load(choice)[0], spec)
 
@@ -724,7 +724,7 @@ def load_chart_code() -> None:
     """An empty chart out of sight, once a session, at the end of a page without charts
     (About, whose map is a picture, and the tour).
 
-    The charts' plotly.js (:mod:`pages._chart`, 1.5 MB; 0.4-0.5 s with compiling it on this
+    The charts' plotly.js (:mod:`appkit.chart`, 1.5 MB; 0.4-0.5 s with compiling it on this
     2-core machine, 1-2 s for Streamlit's own bundle) is fetched when a chart first arrives in
     a tab.  A tab opened on About or the tour loads it while the reader reads, not after the
     click to the first page with a chart.  It comes last because compiling the bundle holds
@@ -737,7 +737,7 @@ def load_chart_code() -> None:
     st.html(f"<style>.st-key-{CHART_CODE_KEY} {{position: absolute; left: -10000px; width: 40px; height: 40px;"
             " overflow: hidden;}</style>")
     with st.container(key=CHART_CODE_KEY):
-        _chart.plotly_chart(go.Figure(layout=dict(width=40, height=40, margin=dict(l=0, r=0, t=0, b=0))),
+        chart.plotly_chart(go.Figure(layout=dict(width=40, height=40, margin=dict(l=0, r=0, t=0, b=0))),
                             key="_chart_code_chart", width="content", config={"staticPlot": True})
 
 
@@ -769,14 +769,14 @@ def param_widgets(method: rlcore.Method, key: str) -> dict:
     return out
 
 
-@_cache.bounded(64 * _cache.MB)
+@cache.bounded(64 * cache.MB)
 def study_data(study_id: str, quick: bool, seed: int) -> dict:
     from rlcore.studies import get_study
 
     return get_study(study_id).run(quick=quick, seed=seed)
 
 
-@_cache.bounded(128 * _cache.MB, copy=False)
+@cache.bounded(128 * cache.MB, copy=False)
 def credit_views(choice: EnvChoice, n_episodes: int, seed: int, lam: float, eta: float, alpha, beta):
     """``(episodes, steps, window)`` of :func:`rlcore.credit.animation_views`: what the credit
     page opens on, both views from one learning pass; read-only.
@@ -791,7 +791,7 @@ def credit_views(choice: EnvChoice, n_episodes: int, seed: int, lam: float, eta:
                            alpha=alpha, beta=beta)
 
 
-@_cache.bounded(64 * _cache.MB, copy=False)
+@cache.bounded(64 * cache.MB, copy=False)
 def credit_frames(choice: EnvChoice, n_episodes: int, seed: int, lam: float, eta: float, alpha, beta,
                   window: tuple[int, int], stride: int | None = None):
     """The steps view of another window or stride than the page opens on
@@ -803,14 +803,14 @@ def credit_frames(choice: EnvChoice, n_episodes: int, seed: int, lam: float, eta
                             alpha=alpha, beta=beta, view="steps", window=window, stride=stride)
 
 
-@_cache.bounded(192 * _cache.MB)
+@cache.bounded(192 * cache.MB)
 def multichain_history(m: int, n: int, lam: float, eta: float, alpha, n_episodes: int, n_seeds: int) -> dict:
     from rlcore.credit import multichain_history as history
 
     return history(m=m, n=n, lam=lam, eta=eta, alpha=alpha, n_episodes=n_episodes, seeds=range(n_seeds))
 
 
-@_cache.bounded(64 * _cache.MB, copy=False)
+@cache.bounded(64 * cache.MB, copy=False)
 def exact_expected_traces(choice: EnvChoice, lam: float):
     """``state -> z(state)`` of eq. 6.6 (a sparse LU factor kept per environment and lambda)."""
     from rlcore.credit import exact_expected_trace

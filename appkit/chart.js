@@ -1,6 +1,6 @@
 // A plotly chart drawn with the cartesian bundle of plotly.js (static/, 1.5 MB) instead of
 // Streamlit's own full bundle (4.7 MB): a new browser compiles it in a third of the time.
-// Python side and the reasons: pages/_chart.py.  `data`: JSON bytes of {figure, figure_id (its
+// Python side and the reasons: appkit/chart.py.  `data`: JSON bytes of {figure, figure_id (its
 // digest), themes: {light, dark}, config, select: the selection modes ([] for none), height}.
 const BUNDLE = "app/static/plotly-cartesian-4.1.1.min.js";
 
@@ -63,7 +63,7 @@ function selectionLayout(layout, modes) {
 }
 
 // Streamlit's selection event (st.plotly_chart's on_select): points with snake_case keys, and
-// the figure they were selected on (pages/_chart.py's selection drops a selection on another).
+// the figure they were selected on (appkit/chart.py's selection drops a selection on another).
 function selection(event, modes, figureId) {
   const points = ((event && event.points) || []).map((p) => {
     const point = {curve_number: p.curveNumber, point_number: p.pointNumber, point_index: p.pointIndex,
@@ -100,7 +100,7 @@ function onFullscreenChange(Plotly, el) {
 
 export default function (component) {
   const {parentElement, setStateValue} = component;
-  const data = JSON.parse(new TextDecoder().decode(component.data));   // pages/_chart.py's _payload
+  const data = JSON.parse(new TextDecoder().decode(component.data));   // appkit/chart.py's _payload
   let el = parentElement.querySelector(".rlcore-chart");
   if (!el) {
     el = document.createElement("div");
