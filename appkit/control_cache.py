@@ -15,12 +15,11 @@ import streamlit as st
 
 from appkit import cache, ui
 from rlcore import FiniteMDP, InputError
+from rlcore.budgets import BUDGET_SECONDS
 from rlcore.control import HORIZON, GRPIConfig
 from rlcore.control import learned, steps_sweep
 from rlcore.control.learned import Learned, run_grpi
 
-#: Longest a single computation may hold the server without reporting progress (seconds).
-BUDGET_SECONDS = 10.0
 
 
 def unusable(mdp: FiniteMDP) -> str | None:

@@ -23,12 +23,11 @@ from streamlit.runtime.pages_manager import PagesManager
 from threadpoolctl import threadpool_limits
 
 import rlcore
-from rlcore import FeatureSpec, InputError, widgets
-from rlcore.control.steps_sweep import FIG_DIMS
+from rlcore import FeatureSpec, InputError, views
 from rlcore.maze import cell_kinds
 from rlcore.maze_edit import grid_rows, pack_maze, unpack_maze
 
-from appkit import cache, chart
+from appkit import cache, chart, widgets
 
 
 #: Marked by app.py around ``page.run()``: a page run without the mark was not started by app.py.
@@ -175,8 +174,6 @@ def environment_sidebar() -> None:
     # Defaults live in the session state (not in value=), so that writing the state
     # back (restore_state) never conflicts with a widget default.
     st.session_state.setdefault("env_preset", "four-room")
-    st.session_state.setdefault("env_own_gamma", True)
-    st.session_state.setdefault("env_gamma", 0.9)
     with st.sidebar:
         st.header("Environment")
         source = st.radio("Source", SOURCES, horizontal=True, key="env_source",
@@ -184,12 +181,8 @@ def environment_sidebar() -> None:
                                "(# . ~ G X S).")
         preset = st.selectbox("Preset", presets, key="env_preset",
                               format_func=lambda n: f"{n} — {rlcore.PRESETS[n].description}")
-        own_gamma = st.checkbox("Environment's own discount", key="env_own_gamma",
-                                help="0.9 for mazes and graphs (§4.3.1, §5.1); 1 for the open world and multi-chain (§6.4).")
-        gamma = None
-        if not own_gamma:
-            gamma = st.number_input("Discount γ", min_value=0.0, max_value=1.0, step=0.05,
-                                    key="env_gamma", help="Must be in (0, 1].")
+        own_gamma = widgets.setting(views.SIDEBAR, "env_own_gamma")
+        gamma = None if own_gamma else widgets.setting(views.SIDEBAR, "env_gamma")
         choice = EnvChoice(preset, gamma=gamma)
         if source == "Draw / edit":
             st.page_link("pages/editor.py", label="Open the maze editor", icon=":material/edit_square:")
@@ -269,8 +262,7 @@ def preset_text(preset: str) -> str:
 #   (Representations), cr_/mc_ (Credit assignment), study_/st_ (Studies), ctl_ (Control).
 LINK_KEY = re.compile(r"(env|maze|edit|repr?\d*|pca|curve|cr|mc|study|st|ctl)_[A-Za-z0-9_.-]{1,60}")
 #: Each page's prefixes (by its URL path): the keys its link carries, beside the env_ ones.
-PAGE_PREFIXES = {"maze": ("maze",), "editor": ("edit", "maze"), "representations": ("rep", "repr", "pca", "curve"),
-                 "credit": ("cr", "mc"), "studies": ("study", "st"), "control": ("ctl",)}
+PAGE_PREFIXES = {v.path: v.prefixes for v in views.VIEWS.values() if v.path and v.path not in ("deep", "tour")}
 #: Keys with a prefix that are not view state: buttons and uploaders (keys ending _go, _run,
 #: _btn, _upload; Streamlit refuses to set them; tests/test_widget_keys.py checks every page),
 #: the sidebar's drafts and its uploader (the link carries the maze itself), the
@@ -387,59 +379,23 @@ class LinkState:
     problems: tuple = ()
 
 
-#: The dimension slider's top on every page (MAX_APP_DIM of pages/representations.py and
-#: pages/control.py; tests/test_links.py checks they agree).
-MAX_APP_DIM = 200
-#: Largest whole number a Streamlit number input holds (JavaScript's safe integers).
-MAX_WIDGET_INT = 2 ** 53 - 1
-#: Control's sample widgets (N walks, T steps) take at most this many.
-MAX_SAMPLES = 10_000
+#: The declared settings' limits (:mod:`rlcore.views`), named here for the widgets that use them.
+MAX_APP_DIM, MAX_WIDGET_INT, MAX_WALKS = views.MAX_APP_DIM, views.MAX_WIDGET_INT, views.MAX_WALKS
 #: View state that is not a widget's: Control showed a GRPI run / a finished Fig 4.8 sweep at its
 #: settings, so a link of that view computes it again on arrival.
-SHOWN_KEYS = ("ctl_shown", "ctl_fig_shown")
-_PROBABILITY = dict(kind=float, low=0.0, high=1.0)
+SHOWN_KEYS = tuple(s.name for s in views.SETTINGS.values() if s.widget == "state")
 #: The tabs of the pages whose tabs run only when open (``st.tabs(..., on_change="rerun")``);
 #: the open one is view state (a link can open a tab, the tour too).
-CREDIT_TABS = tuple(widgets.CREDIT_TABS.values())
-REPR_TABS = tuple(widgets.REPR_TABS.values())
-CONTROL_TABS = tuple(widgets.CONTROL_TABS.values())
-#: Link settings with fixed bounds, declared as a method declares its hyperparameters
-#: (:class:`rlcore.Param`) with the bounds of their widgets (the sidebar's and the credit
-#: page's; tests/test_links.py compares each with its widget).  Settings not listed here
-#: and not a method's (:func:`link_rule`) are checked by their widgets when drawn
-#: (:func:`link_guard`, :func:`check_link_values`).
-LINK_SETTINGS = {p.name: p for p in (
-    rlcore.Param("env_own_gamma", True, "", bool),
-    rlcore.Param("env_gamma", 0.9, "", float, low=0.0, high=1.0, low_open=True),
-    rlcore.Param("cr_lam", 0.9, "", **_PROBABILITY),
-    rlcore.Param("cr_eta", 0.0, "", **_PROBABILITY),
-    rlcore.Param("mc_lam", 0.9, "", **_PROBABILITY),
-    rlcore.Param("mc_eta", 0.0, "", **_PROBABILITY),
-    rlcore.Param("cr_seed", 0, "", int, low=0, high=MAX_WIDGET_INT),
-    rlcore.Param("mc_m", 8, "", int, choices=(1, 2, 4, 8, 16, 32, 64, 128)),
-    rlcore.Param("mc_n", 4, "", int, low=1, high=32),
-    rlcore.Param("mc_k", 256, "", int, low=1, high=2048),
-    rlcore.Param("mc_seeds", 5, "", int, low=1, high=20),
-    rlcore.Param("repr_policy", "random", "", str, choices=("random", "optimal")),
-    rlcore.Param("cr_tab", CREDIT_TABS[0], "", str, choices=CREDIT_TABS),
-    rlcore.Param("repr_tab", REPR_TABS[0], "", str, choices=REPR_TABS),
-    rlcore.Param("ctl_tab", CONTROL_TABS[0], "", str, choices=CONTROL_TABS),
-    # Control: only its open tab runs, so a link's values for another tab's widgets are checked
-    # here, not by widgets the link's first run does not draw.
-    rlcore.Param("ctl_graph", "estimated", "", str, choices=("estimated", "true")),
-    rlcore.Param("ctl_on_goal", "reset", "", str, choices=("reset", "stop")),
-    *[rlcore.Param(f"{tab}_{n}", 100, "", int, low=1, high=MAX_SAMPLES)
-      for tab in ("ctl", "ctl_fig", "ctl_mt") for n in ("walks", "length")],
-    *[rlcore.Param(f"{tab}_seed", 0, "", int, low=0, high=MAX_WIDGET_INT) for tab in ("ctl", "ctl_fig", "ctl_mt")],
-    rlcore.Param("ctl_fig_runs", 3, "", int, low=1, high=20),
-    rlcore.Param("ctl_mt_explore_walks", 300, "", int, low=1, high=5000),
-    rlcore.Param("ctl_mt_explore_length", 100, "", int, low=1, high=5000),
-    rlcore.Param("ctl_mt_tool", widgets.CONTROL_TOOLS[0], "", str, choices=widgets.CONTROL_TOOLS),
-    # Not widgets: the view showed a run, a finished sweep, at its settings (the page redoes them).
-    *[rlcore.Param(key, False, "", bool) for key in SHOWN_KEYS],
-)}
+CREDIT_TABS = views.CREDIT.setting("cr_tab").choices
+REPR_TABS = views.REPRESENTATIONS.setting("repr_tab").choices
+CONTROL_TABS = views.CONTROL.setting("ctl_tab").choices
+#: Link settings with fixed bounds: every view's declared settings (:mod:`rlcore.views`), which
+#: the widgets are drawn from (appkit/widgets.py).  Settings not declared there and not a
+#: method's (:func:`link_rule`) are checked by their widgets when drawn (:func:`link_guard`,
+#: :func:`check_link_values`).
+LINK_SETTINGS = {k: s for k, s in views.SETTINGS.items() if s.widget != "multiselect"}
 #: Link settings that are lists (multiselects): their options; a value is a list of distinct ones.
-LINK_LISTS = {"ctl_fig_methods": tuple(sorted(rlcore.REGISTRY)), "ctl_fig_dims": FIG_DIMS}
+LINK_LISTS = {k: s.choices for k, s in views.SETTINGS.items() if s.widget == "multiselect"}
 #: ``<owner>_<method>_<name>``: a method's widgets on the Representations (repr_0, repr_1)
 #: and Control (ctl, ctl_mt) pages (:func:`param_widgets` and the dimension slider).
 _METHOD_KEY = re.compile(r"(repr_[0-9]{1,2}|ctl_mt|ctl)_([a-z0-9]{1,20})_([a-z0-9_]{1,40})")

@@ -15,24 +15,21 @@ import streamlit as st
 
 import rlcore
 from appkit import control_cache as cc
-from appkit import chart, downloads, tour_banner, ui
-from rlcore import GRPIConfig, InputError, plots, plots_control, widgets
+from appkit import chart, downloads, tour_banner, ui, widgets
+from rlcore import GRPIConfig, InputError, plots, plots_control
 from rlcore.control import HORIZON, as_policy_matrix, steps_sweep
 from rlcore.control.cost import grpi_seconds, solve_seconds
 from rlcore.control.multitask import (
-    EXPLORATION_LENGTH, EXPLORATION_WALKS, FOUR_ROOM_TASKS, Task, neutral_layout, section54_config, task_maze,
+    FOUR_ROOM_TASKS, Task, neutral_layout, section54_config, task_maze,
 )
+from rlcore import views
 from rlcore.environments import load_maze
+from rlcore.views import CONTROL, CONTROL_OWN_PARAMS
 from rlcore.maze import cell_kinds
 ui.require_app()
 tour_banner.show("pages/control.py")
 
-#: Hyperparameters GRPI sets itself: the graph (its own widget) and the samples it learns from (D).
-GRPI_SET = ("graph", "sample_walks", "sample_steps")
-#: Largest d offered: keeps LSPI's k = 4 d system small (README, "Size limits").
-MAX_APP_DIM = 200
 DEFAULT = GRPIConfig()
-FIG_DIMS = steps_sweep.FIG_DIMS
 #: The Fig 4.8 tab refuses sweeps estimated above this (they run in chunks with progress).
 MAX_SWEEP_SECONDS = steps_sweep.MAX_SWEEP_SECONDS
 MAX_TASKS = 6
@@ -63,7 +60,7 @@ names = mdp.state_names()
 def grpi_method(name: str) -> rlcore.Method:
     """The registry's method with only the hyperparameters a GRPI run lets the user set."""
     method = rlcore.REGISTRY[name]
-    return replace(method, params=tuple(p for p in method.params if p.name not in GRPI_SET))
+    return replace(method, params=tuple(p for p in method.params if p.name not in CONTROL_OWN_PARAMS))
 
 
 def dimension_widget(name: str, key: str, default: int, params: dict) -> int:
@@ -72,9 +69,9 @@ def dimension_widget(name: str, key: str, default: int, params: dict) -> int:
         st.caption(f"One-hot features have d = {mdp.n_states}, one per state (tabular LSPI).")
         return mdp.n_states
     try:
-        top = min(method.max_dim(mdp, params), MAX_APP_DIM)
+        top = min(method.max_dim(mdp, params), views.MAX_APP_DIM)
     except InputError:
-        top = MAX_APP_DIM
+        top = views.MAX_APP_DIM
     top = max(top, method.min_dim)
     value = min(max(default - default % method.dim_step, method.min_dim), top)
     return int(st.slider("Dimension d", min_value=method.min_dim, max_value=top, value=value,
@@ -82,12 +79,8 @@ def dimension_widget(name: str, key: str, default: int, params: dict) -> int:
                          help="Features per state (state2vec: per state-action pair). LSPI fits 4 d weights."))
 
 
-def samples_widgets(key: str, walks: int, length: int) -> tuple[int, int]:
-    n = int(st.number_input("N walks", min_value=1, max_value=ui.MAX_SAMPLES, value=walks, step=10,
-                            key=f"{key}_walks", help="Walks of the random policy collected (§4.3.1: 100)."))
-    t = int(st.number_input("T steps per walk", min_value=1, max_value=ui.MAX_SAMPLES, value=length, step=10,
-                            key=f"{key}_length", help="Steps per walk (§4.3.1: 100)."))
-    return n, t
+def samples_widgets(key: str) -> tuple[int, int]:
+    return widgets.setting(CONTROL, f"{key}_walks"), widgets.setting(CONTROL, f"{key}_length")
 
 
 def selected_state(chart_key: str, last_key: str, allowed) -> int | None:
@@ -104,7 +97,7 @@ def selected_state(chart_key: str, last_key: str, allowed) -> int | None:
 
 
 # §5.4's tasks: edited in the session state, one dict per task.
-TOOLS = widgets.CONTROL_TOOLS
+TOOLS = views.CONTROL_TOOLS
 KIND_COLOURS = [[0.0, "#e4572e"], [0.5, "#f4f4f4"], [1.0, "#2ca02c"]]
 
 
@@ -144,7 +137,7 @@ def multitask_tab(maze) -> None:
         k = st.radio("Task", list(range(len(tasks))), format_func=lambda i: f"task {tasks[i]['name']}",
                      horizontal=True, key="ctl_mt_task")
         k = min(k, len(tasks) - 1)
-        tool = st.radio("Tool", TOOLS, horizontal=True, key="ctl_mt_tool")
+        tool = widgets.setting(CONTROL, "ctl_mt_tool")
         b1, b2, b3 = st.columns(3)
         if b1.button("Add task", key="ctl_mt_add_go", use_container_width=True, disabled=len(tasks) >= MAX_TASKS):
             used = {t["name"] for t in tasks}
@@ -183,15 +176,11 @@ def multitask_tab(maze) -> None:
             with st.popover("Hyperparameters", use_container_width=True):
                 mt_params = ui.param_widgets(grpi_method(mt_name), "ctl_mt")
             mt_dim = dimension_widget(mt_name, "ctl_mt", 100, mt_params)
-            mt_seed = int(st.number_input("Seed", min_value=0, value=0, key="ctl_mt_seed"))
+            mt_seed = widgets.setting(CONTROL, "ctl_mt_seed")
         with r2:
-            explore_walks = int(st.number_input("Exploration walks", min_value=1, max_value=5000,
-                                                value=EXPLORATION_WALKS, key="ctl_mt_explore_walks",
-                                                help="Reward-free random walks the representation learns from (§5.4: 300)."))
-            explore_length = int(st.number_input("Exploration walk length", min_value=1, max_value=5000,
-                                                 value=EXPLORATION_LENGTH, key="ctl_mt_explore_length",
-                                                 help="§5.4: 100."))
-            task_walks, task_length = samples_widgets("ctl_mt", 50, 200)
+            explore_walks = widgets.setting(CONTROL, "ctl_mt_explore_walks")
+            explore_length = widgets.setting(CONTROL, "ctl_mt_explore_length")
+            task_walks, task_length = samples_widgets("ctl_mt")
         st.caption("Per task: N episodes of the random policy of at most T steps, ending at the goal (§5.4: 50 × 200).")
         mt_clicked = st.button("Learn every task", type="primary", key="ctl_mt_learn_go", use_container_width=True)
     if mt_clicked:
@@ -277,18 +266,15 @@ def learn_view() -> None:
         st.caption(rlcore.REGISTRY[name].description)
     with c4:
         with st.popover("More settings", use_container_width=True):
-            graph = st.radio("State graph", ["estimated", "true"], key="ctl_graph", horizontal=True,
-                             help="Estimated: the graph of the collected samples (Alg. 1). True: the maze's.")
-            on_goal = st.radio("At the goal", ["reset", "stop"], key="ctl_on_goal", horizontal=True,
-                               help="reset: restart from a random cell and go on (§4.3.1); stop: end the walk.")
+            graph = widgets.setting(CONTROL, "ctl_graph")
+            on_goal = widgets.setting(CONTROL, "ctl_on_goal")
             st.markdown(f"**{rlcore.REGISTRY[name].label} hyperparameters**")
             params = ui.param_widgets(grpi_method(name), "ctl")
     with c2:
         dim = dimension_widget(name, "ctl", DEFAULT.dim, params)
-        seed = int(st.number_input("Seed", min_value=0, value=0, step=1, key="ctl_seed",
-                                   help="Same seed, same walks, features and rollouts."))
+        seed = widgets.setting(CONTROL, "ctl_seed")
     with c3:
-        n_walks, length = samples_widgets("ctl", DEFAULT.num_walks, DEFAULT.walk_length)
+        n_walks, length = samples_widgets("ctl")
     with c4:
         learn_clicked = st.button("Learn", type="primary", key="ctl_learn_go", use_container_width=True)
     # A link of a view that showed a run (ctl_shown) learns on arrival, as its author pressed Learn:
@@ -399,15 +385,13 @@ def sweep_view() -> None:
                 "so the curves are paired). Each run is the **exact** expected figure of §4.3.1's evaluation.")
     f1, f2, f3 = st.columns([2, 2, 1])
     with f1:
-        fig_methods = st.multiselect("Representations", methods, default=["pvf", "random"], key="ctl_fig_methods",
-                                     format_func=lambda n: rlcore.REGISTRY[n].label)
-        fig_dims = st.multiselect("Dimensions d", FIG_DIMS, default=[10, 20, 30, 50], key="ctl_fig_dims")
+        fig_methods = widgets.setting(CONTROL, "ctl_fig_methods", format_func=lambda n: rlcore.REGISTRY[n].label)
+        fig_dims = widgets.setting(CONTROL, "ctl_fig_dims")
     with f2:
-        fig_runs = int(st.number_input("Runs per point", min_value=1, max_value=20, value=3, key="ctl_fig_runs",
-                                       help="§4.3.1 averages 20 runs; a few are enough to see the trend here."))
-        fig_walks, fig_length = samples_widgets("ctl_fig", DEFAULT.num_walks, DEFAULT.walk_length)
+        fig_runs = widgets.setting(CONTROL, "ctl_fig_runs")
+        fig_walks, fig_length = samples_widgets("ctl_fig")
     with f3:
-        fig_seed = int(st.number_input("First seed", min_value=0, value=0, key="ctl_fig_seed"))
+        fig_seed = widgets.setting(CONTROL, "ctl_fig_seed")
         run_sweep_clicked = st.button("Run sweep", type="primary", key="ctl_fig_run", use_container_width=True)
         stop_clicked = st.button("Cancel sweep", key="ctl_fig_stop_go", use_container_width=True,
                                  help="Cancels after the current run; the finished points stay.")
@@ -479,7 +463,7 @@ def tasks_view() -> None:
 # Only the open tab runs (a tab change reruns): the others' widgets and figures would cost
 # every rerun of this page, on the server and in the browser (a new browser's first visit
 # also fetched the code of their widgets), for nothing on screen.
-for tab, view in zip(st.tabs(list(ui.CONTROL_TABS), key="ctl_tab", on_change="rerun"),
+for tab, view in zip(widgets.tabs(CONTROL, "ctl_tab"),
                      (learn_view, sweep_view, tasks_view)):
     with tab:
         if tab.open:

@@ -3,10 +3,10 @@
 import numpy as np
 import streamlit as st
 
-from appkit import chart, downloads, tour_banner, ui
+from appkit import chart, downloads, tour_banner, ui, widgets
 from rlcore import InputError, export, multichain_mdp, plots
 from rlcore.credit import animation, constant, per_episode, per_visit, rmse
-from rlcore.widgets import CREDIT_ENVS, CREDIT_SCHEDULES, CREDIT_SPEEDS, CREDIT_STRIDES, CREDIT_VIEWS
+from rlcore.views import CREDIT, CREDIT_ENVS, CREDIT_SCHEDULES, CREDIT_STRIDES, CREDIT_VIEWS, maze_episodes
 
 ui.require_app()
 tour_banner.show("pages/credit.py")
@@ -20,23 +20,20 @@ st.markdown(
 )
 
 
-def schedule_controls(prefix: str, label: str, default: int = 0):
+def schedule_controls(prefix: str):
     """A step-size schedule from the widgets; a bad one shows st.error and ends the run."""
     try:
-        return _schedule(prefix, label, default)
+        return _schedule(prefix)
     except InputError as err:
         ui.show_error(err)
 
 
-def _schedule(prefix: str, label: str, default: int):
-    kind = st.selectbox(f"{label} schedule", CREDIT_SCHEDULES, index=default, key=f"{prefix}_kind",
-                        help="k is the episode number; n(s) counts visits to the state, the current one included.")
+def _schedule(prefix: str):
+    kind = widgets.setting(CREDIT, f"{prefix}_kind")
     if kind == CREDIT_SCHEDULES[1]:
-        return constant(st.number_input(f"{label}", min_value=0.0, max_value=1.0, value=0.1, step=0.01,
-                                        key=f"{prefix}_value", format="%.3f"))
+        return constant(widgets.setting(CREDIT, f"{prefix}_value"))
     if kind == CREDIT_SCHEDULES[2]:
-        return per_visit(st.number_input("exponent d", min_value=0.0, max_value=1.0, value=0.8, step=0.05,
-                                         key=f"{prefix}_d"))
+        return per_visit(widgets.setting(CREDIT, f"{prefix}_d"))
     return per_episode()
 
 
@@ -48,27 +45,23 @@ def open_world_view() -> None:
     """Fig 6.1-6.2: the three learners animated on the open world or the sidebar's grid."""
     c1, c2, c3 = st.columns(3)
     with c1:
-        where = st.radio("Environment", CREDIT_ENVS, key="cr_env",
-                         help="The open world: the agent moves right or down at random; the bottom-right cell "
-                              "ends the episode with +1 w.p. 0.2.")
+        where = widgets.setting(CREDIT, "cr_env", horizontal=False)
         open_world = where == CREDIT_ENVS[0]
         choice = ui.EnvChoice("open-world") if open_world else ui.current_env()[0]
         mdp = ui.load(choice)[0]
         # Random-walk episodes in a maze are ~50x longer than in the open world: fewer by default.
-        default = ("cr_n", 100) if open_world else ("cr_n_env", 20 if mdp.n_states <= 1000 else 10)
-        st.session_state.setdefault(*default)
-        n_episodes = int(st.number_input("episodes", min_value=1, max_value=2000, step=10,
-                                         key="cr_n" if open_world else "cr_n_env",
-                                         help=f"Learning is limited to about {animation.LEARN_SECONDS:g} s per "
-                                              "run; the page says how many episodes fit."))
-        seed = int(st.number_input("seed", min_value=0, value=0, step=1, key="cr_seed"))
+        if open_world:
+            n_episodes = widgets.setting(CREDIT, "cr_n")
+        else:
+            n_episodes = widgets.draw(maze_episodes(mdp.n_states))
+        seed = widgets.setting(CREDIT, "cr_seed")
     with c2:
-        lam = st.slider("λ", 0.0, 1.0, 0.9, 0.05, key="cr_lam")
-        eta = st.slider("η (ET only; η = 1 is TD(λ))", 0.0, 1.0, 0.0, 0.05, key="cr_eta")
+        lam = widgets.setting(CREDIT, "cr_lam")
+        eta = widgets.setting(CREDIT, "cr_eta")
     with c3:
-        alpha = schedule_controls("cr_alpha", "α")
-        beta_same = st.checkbox("β follows α", value=True, key="cr_beta_same")
-        beta = None if beta_same else schedule_controls("cr_beta", "β")
+        alpha = schedule_controls("cr_alpha")
+        beta_same = widgets.setting(CREDIT, "cr_beta_same")
+        beta = None if beta_same else schedule_controls("cr_beta")
 
     if mdp.grid_shape is None:
         st.info("Animations draw grid environments; for the multi-chain use the next tab.")
@@ -90,8 +83,7 @@ def open_world_view() -> None:
 
     v1, v2, v3 = st.columns([2, 2, 1])
     with v1:
-        view = st.radio("Frames", CREDIT_VIEWS,
-                        key="cr_view", help="Steps: how each reward spreads. Episodes: how the values converge.")
+        view = widgets.setting(CREDIT, "cr_view", horizontal=False)
     steps_view = view == CREDIT_VIEWS[0]
     with v2:
         # The window follows the first reward whenever the episodes change (a new seed, environment or
@@ -114,7 +106,7 @@ def open_world_view() -> None:
                                   help="Rewards and episode ends always get a frame; 'auto' shows every step "
                                        f"when the window has at most {animation.MAX_FRAMES} of them.")
     with v3:
-        fps = st.select_slider("speed (frames/s)", CREDIT_SPEEDS, value=8, key="cr_speed")
+        fps = widgets.setting(CREDIT, "cr_speed")
     try:
         frames = animation.shown_frames(
             (summary, opening, opening_window), steps_view, (lo, hi), None if stride == "auto" else int(stride),
@@ -188,15 +180,15 @@ def multichain_view() -> None:
     """Fig 6.3-6.6: TD(λ) and ET(λ) on the multi-chain, values and RMSE over episodes."""
     c1, c2, c3 = st.columns(3)
     with c1:
-        m = st.select_slider("chains m", [1, 2, 4, 8, 16, 32, 64, 128], value=8, key="mc_m")
-        n = int(st.number_input("chain length n", min_value=1, max_value=32, value=4, key="mc_n"))
+        m = widgets.setting(CREDIT, "mc_m")
+        n = widgets.setting(CREDIT, "mc_n")
     with c2:
-        mc_lam = st.slider("λ", 0.0, 1.0, 0.9, 0.05, key="mc_lam")
-        mc_eta = st.slider("η (ET)", 0.0, 1.0, 0.0, 0.05, key="mc_eta")
+        mc_lam = widgets.setting(CREDIT, "mc_lam")
+        mc_eta = widgets.setting(CREDIT, "mc_eta")
     with c3:
-        mc_alpha = schedule_controls("mc_alpha", "α", default=2)
-        mc_episodes = int(st.number_input("episodes", min_value=1, max_value=2048, value=256, key="mc_k"))
-        mc_seeds = int(st.number_input("seeds", min_value=1, max_value=20, value=5, key="mc_seeds"))
+        mc_alpha = schedule_controls("mc_alpha")
+        mc_episodes = widgets.setting(CREDIT, "mc_k")
+        mc_seeds = widgets.setting(CREDIT, "mc_seeds")
     try:
         with st.spinner("Running TD(λ) and ET(λ) on the multi-chain…"):
             hist = ui.multichain_history(m, n, mc_lam, mc_eta, mc_alpha, mc_episodes, mc_seeds)
@@ -213,7 +205,7 @@ def multichain_view() -> None:
 
 # Only the open tab runs (a tab change reruns): the other tab's learners and figures would
 # cost every rerun of this page, on the server and in the browser, for nothing on screen.
-open_tab, chain_tab = st.tabs(list(ui.CREDIT_TABS), key="cr_tab", on_change="rerun")
+open_tab, chain_tab = widgets.tabs(CREDIT, "cr_tab")
 with open_tab:
     if open_tab.open:
         open_world_view()

@@ -2,8 +2,9 @@
 
 import streamlit as st
 
-from appkit import downloads, tour_banner, ui
+from appkit import downloads, tour_banner, ui, widgets
 from rlcore import plots
+from rlcore.views import MAZE
 
 ui.require_app()
 tour_banner.show("pages/maze.py")
@@ -13,15 +14,11 @@ st.title(f"Maze & values — {choice.label}")
 st.caption(f"{mdp.n_states} states, {mdp.n_actions} actions, γ = {mdp.gamma:g}. "
            "Values are exact (sparse linear solve for the random policy, policy iteration for the optimal one).")
 
-st.session_state.setdefault("maze_value_scale", "log")
 arrows_col, scale_col = st.columns([1, 2])
 with arrows_col:
-    arrows = st.toggle("Greedy-policy arrows", value=True, key="maze_arrows",
-                       help="The greedy action of each cell with respect to the value function shown.")
+    arrows = widgets.setting(MAZE, "maze_arrows")
 with scale_col:
-    scale = st.radio("Colour scale", list(plots.VALUE_SCALES), horizontal=True, key="maze_value_scale",
-                     help="log: symmetric log, four decades below the largest value, so the random policy's "
-                          "diffusion away from the goal shows; quantile: colour by rank.")
+    scale = widgets.setting(MAZE, "maze_value_scale")
 kinds = ui.kinds(choice)
 left, right = st.columns(2)
 for column, policy in ((left, "random"), (right, "optimal")):

@@ -9,19 +9,16 @@ import streamlit as st
 from sklearn.decomposition import PCA
 
 import rlcore
-from appkit import chart, downloads, tour_banner, ui
+from appkit import chart, downloads, tour_banner, ui, widgets
 from rlcore import FeatureSpec, InputError, budgets, plots
+from rlcore.views import GALLERY, MAX_APP_DIM, REPRESENTATIONS
 from rlcore.maze import room_labels
 from rlcore.representations.pvf import DENSE_LIMIT as PVF_DENSE_LIMIT
 
 ui.require_app()
 tour_banner.show("pages/representations.py")
 
-GALLERY = 8
 CURVE_POINTS = 10
-#: Largest dimension offered by the slider and the curves: keeps a rerun interactive
-#: on the largest mazes (README, "Size limits").
-MAX_APP_DIM = 200
 
 choice, mdp = ui.current_env()
 st.title(f"Representations — {choice.label}")
@@ -98,17 +95,11 @@ def build(spec: FeatureSpec) -> np.ndarray | None:
 
 policy_col, scale_col, compare_col = st.columns([1, 1.3, 1.2])
 with policy_col:
-    target = st.radio("Fit the values of", ["random", "optimal"], horizontal=True, key="repr_policy",
-                      help="Least squares (eq. 4.10) against the exact value function of this policy.")
+    target = widgets.setting(REPRESENTATIONS, "repr_policy")
 with scale_col:
-    value_scale = st.radio("Value colour scale", list(plots.VALUE_SCALES), index=1, horizontal=True,
-                           key="repr_value_scale",
-                           help="log: symmetric log, four decades below the largest value, so the random "
-                                "policy's diffusion away from the goal shows; quantile: colour by rank. "
-                                "Errors stay on a linear scale centred at 0.")
+    value_scale = widgets.setting(REPRESENTATIONS, "repr_value_scale")
 with compare_col:
-    compare = st.toggle("Compare two methods", key="repr_compare",
-                        help="Side by side in every tab: fit, MSE curves, PCA and basis functions.")
+    compare = widgets.setting(REPRESENTATIONS, "repr_compare")
 V = ui.values(choice, target)
 kinds = ui.kinds(choice)
 n_columns = 2 if compare else 1
@@ -285,7 +276,7 @@ def gallery_view() -> None:
 
 # Only the open tab runs (a tab change reruns): the other two tabs' figures would cost every
 # rerun of this page, on the server and in the browser, for nothing on screen.
-for tab, view in zip(st.tabs(list(ui.REPR_TABS), key="repr_tab", on_change="rerun"),
+for tab, view in zip(widgets.tabs(REPRESENTATIONS, "repr_tab"),
                      (curve_view, pca_view, gallery_view)):
     with tab:
         if tab.open:

@@ -41,6 +41,7 @@ from .representations.successor import successor_matrix
 from .representations.vgae import loss_and_gradients, train_vgae
 from .skipgram import cooccurrence_counts, sgns_from_counts, skipgram_embedding
 from .sweep import grid, run_sweep
+from .views import VIEWS, Setting, View
 from .walks import WalkGraph, check_walk_params, node2vec_walks
 from .sampling import TransitionTable, Transitions, episodes, random_walks, sample_actions
 from .solvers import (

@@ -49,7 +49,7 @@ METHOD_COLOURS = {
 #: Spread below which a quantity counts as constant, relative to max(1, its magnitude).
 CONSTANT_TOL = 1e-9
 #: Named colour scales for values; ``"diverging"`` is for signed quantities.
-VALUE_SCALES = ("linear", "log", "quantile")
+from .views import VALUE_SCALES  # noqa: E402  (declared with the views that offer them)
 #: Decades the symmetric-log scale shows below the largest magnitude (linear below that).
 LOG_DECADES = 4
 #: An MSE this far below the largest on a curve is an exact fit up to round-off.

@@ -28,7 +28,7 @@ from .graphs import ground_truth_graph
 from .representations import REGISTRY, FeatureSpec, compute_features
 from .representations.common import state_graph
 from .maze import DOORWAY, room_labels
-from .widgets import CONTROL_TABS, CREDIT_ENVS, CREDIT_SCHEDULES, CREDIT_TABS, CREDIT_VIEWS, REPR_TABS
+from .views import CONTROL_OWN_PARAMS, CONTROL_TABS, CREDIT_ENVS, CREDIT_SCHEDULES, CREDIT_TABS, CREDIT_VIEWS, REPR_TABS
 from .solvers import state_values
 
 
@@ -358,15 +358,12 @@ def multichain_answer() -> Answer:
 CONTROL = dict(preset="two-room", method="pvf", dim=20, walks=100, length=100, seed=0)
 
 
-#: Hyperparameters the Control page sets itself, not through the method's widgets.
-GRPI_SET = ("graph", "sample_walks", "sample_steps")
-
 
 def control_config(method: str, dim: int, walks: int, length: int):
     """The GRPIConfig the Control page builds from its widgets at their defaults."""
     from .control import GRPIConfig
 
-    params = {p.name: p.default for p in REGISTRY[method].params if p.name not in GRPI_SET}
+    params = {p.name: p.default for p in REGISTRY[method].params if p.name not in CONTROL_OWN_PARAMS}
     return GRPIConfig.of(method, dim, params, graph="estimated", num_walks=walks, walk_length=length,
                          on_goal="reset")
 
@@ -532,7 +529,7 @@ CHAPTERS = {c.key: c for c in (
              "GRPI (Alg. 1, §4.3) collects 100 random walks of 100 steps on the two-room, estimates the graph, "
              "takes d = 20 PVFs of it and runs LSPI. The metrics compare the learned policy's expected steps "
              "to the goal with the optimal policy's; the maps show both policies.",
-             CONTROL_PAGE, {"env_preset": CONTROL["preset"], **method_state("ctl", CONTROL["method"], CONTROL["dim"], GRPI_SET, seed=False),
+             CONTROL_PAGE, {"env_preset": CONTROL["preset"], **method_state("ctl", CONTROL["method"], CONTROL["dim"], CONTROL_OWN_PARAMS, seed=False),
                             "ctl_walks": CONTROL["walks"],
                             "ctl_length": CONTROL["length"], "ctl_seed": CONTROL["seed"], "ctl_graph": "estimated",
                             "ctl_on_goal": "reset", "ctl_tab": CONTROL_TABS["learn"]},

@@ -145,7 +145,7 @@ def test_credit_page_animates_the_three_learners_and_the_multichain():
     assert any("non-zero rewards" in c.value for c in at.caption)
     title = next(c for c in charts(at) if c.key == "cr_anim").figure["layout"]["title"]["text"]
     assert "★" in title                                  # steps: opens on the first reward's frame
-    at.radio(key="cr_view").set_value(rlcore.widgets.CREDIT_VIEWS[1]).run()
+    at.radio(key="cr_view").set_value(rlcore.views.CREDIT_VIEWS[1]).run()
     title = next(c for c in charts(at) if c.key == "cr_anim").figure["layout"]["title"]["text"]
     n_frames = title.split(" of ")[1].split(":")[0]
     assert title.startswith(f"<b>frame {n_frames} of {n_frames}:")    # episodes: opens on the run's end

@@ -9,7 +9,7 @@ from streamlit.testing.v1 import AppTest
 
 import rlcore
 from appkit.ui import EnvChoice
-from rlcore.widgets import CONTROL_TABS
+from rlcore.views import CONTROL_TABS
 from rlcore.control import GRPIConfig, expected_steps, grpi, optimal_actions, steps_to_goal
 from charts import charts
 

@@ -204,23 +204,25 @@ def test_a_linked_dimension_lies_within_the_slider_and_on_its_step(method):
         assert ui.read_link({f"repr_0_{method}_dim": text}).problems, text
 
 
-def test_the_link_dimension_cap_is_the_pages_slider_cap():
-    root = Path(__file__).resolve().parent.parent / "pages"
-    for page in ("representations.py", "control.py"):
-        found = re.search(r"^MAX_APP_DIM = (\d+)", (root / page).read_text(), re.M)
-        assert found and int(found[1]) == ui.MAX_APP_DIM, page
-
-
 def test_the_declared_link_bounds_are_the_widgets_own():
-    """LINK_SETTINGS against the widgets as drawn: min, max and options of each control."""
+    """The declared settings (rlcore.views) against the widgets as drawn: min, max and options of each control,
+    and every declared setting drawn by some view (a setting drawn only under a condition is opened so)."""
     widgets, tab_labels = {}, []
+    schedules = rlcore.views.CREDIT_SCHEDULES
     # Each credit and control tab runs only when open: open each in turn.
     for page, link in [("pages/credit.py", {"cr_tab": tab}) for tab in ui.CREDIT_TABS] + [
-            ("pages/representations.py", {})] + [("pages/control.py", {"ctl_tab": tab}) for tab in ui.CONTROL_TABS]:
+            ("pages/representations.py", {})] + [("pages/control.py", {"ctl_tab": tab}) for tab in ui.CONTROL_TABS] + [
+            ("pages/credit.py", {"cr_alpha_kind": "'" + schedules[1], "cr_beta_same": "false",
+                                 "cr_beta_kind": "'" + schedules[2], "cr_env": "'" + rlcore.views.CREDIT_ENVS[1],
+                                 "env": "two-room-small"}),
+            ("pages/credit.py", {"cr_alpha_kind": "'" + schedules[2], "cr_beta_same": "false",
+                                 "cr_beta_kind": "'" + schedules[1]}),
+            ("pages/credit.py", {"cr_tab": ui.CREDIT_TABS[1], "mc_alpha_kind": "'" + schedules[1]}),
+            ("pages/maze.py", {})]:
         at = opened({"env_own_gamma": "false", **link}, page)
         assert not at.exception, link
         widgets.update({w.key: w for kind in ("slider", "number_input", "select_slider", "checkbox", "radio",
-                                              "multiselect")
+                                              "multiselect", "toggle", "selectbox")
                         for w in getattr(at, kind) if w.key})
         tab_labels.append(tuple(t.label for t in at.tabs))
     assert tab_labels[0] == tab_labels[1] == ui.CREDIT_TABS and tab_labels[2] == ui.REPR_TABS

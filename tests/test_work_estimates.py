@@ -185,7 +185,7 @@ def test_state2vec_over_budget_is_refused_before_any_walk():
 def test_state2vec_budget_admits_the_thesis_settings_at_the_largest_dimension():
     """§5.4: 300 walks of 100 steps, 5 samples, 5 epochs, 5 negatives; d = 200 (the app's largest)."""
     seconds, memory = state2vec_cost(300 * 100, 4514 * 4, 200)
-    from rlcore.representations.state2vec import BUDGET_BYTES as S2V_BYTES, BUDGET_SECONDS as S2V_SECONDS
+    from rlcore.representations.state2vec import BUDGET_BYTES as S2V_BYTES, TRAINING_BUDGET_SECONDS as S2V_SECONDS
     assert seconds <= S2V_SECONDS and memory <= S2V_BYTES
 
 

@@ -12,15 +12,15 @@ from ..representations import REGISTRY, FeatureSpec, get_method
 #: The CLI's budget of one command, checked on an estimate before the work starts: the README's
 #: 1 GB per request, and 10 minutes (a command is a batch job, not a server worker held for 10 s).
 BUDGET_BYTES = 2**30
-BUDGET_SECONDS = 600.0
+CLI_BUDGET_SECONDS = 600.0
 
 
 def check_budget(what: str, seconds: float, memory: float, advice: str) -> None:
     """InputError, with the estimate, when ``seconds`` or ``memory`` (bytes) is over the budget."""
-    if seconds <= BUDGET_SECONDS and memory <= BUDGET_BYTES:
+    if seconds <= CLI_BUDGET_SECONDS and memory <= BUDGET_BYTES:
         return
     raise InputError(f"{what} would take about {_seconds(seconds)} and {_bytes(memory)}, over the CLI's budget "
-                     f"of {BUDGET_SECONDS / 60:g} minutes and {_bytes(BUDGET_BYTES)}: {advice}.")
+                     f"of {CLI_BUDGET_SECONDS / 60:g} minutes and {_bytes(BUDGET_BYTES)}: {advice}.")
 
 
 def _seconds(seconds: float) -> str:

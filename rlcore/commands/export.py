@@ -37,7 +37,10 @@ from ..budgets import BUDGET_SECONDS
 from ..control.cost import grpi_seconds, solve_seconds
 from ..plots import MULTICHAIN_FIGURES
 from ..plots_control import GRPI_FIGURES
-from ..widgets import CREDIT_ENVS, CREDIT_SCHEDULES, CREDIT_SPEEDS, CREDIT_STRIDES, CREDIT_VIEWS
+from ..views import (
+    CONTROL_OWN_PARAMS, CREDIT_ENVS, CREDIT_SCHEDULES, CREDIT_STRIDES, CREDIT_VIEWS, GALLERY, MAX_APP_DIM, SETTINGS,
+    maze_episodes,
+)
 from ._shared import check_budget
 
 NAME = "export"
@@ -82,9 +85,6 @@ def figure_matches(pattern: str, key: str) -> bool:
     return fnmatchcase(key, pattern)
 
 
-#: As on the Representations page: its first basis functions, and its largest dimension.
-GALLERY = 8
-MAX_APP_DIM = 200
 
 
 def add_arguments(p):
@@ -110,13 +110,26 @@ def _setting(settings: dict, key: str, default, kind, allowed=None):
     return value
 
 
+def _declared(settings: dict, key: str, decl=None):
+    """The value of the declared setting ``key`` (:data:`rlcore.views.SETTINGS`, or ``decl`` where the
+    default depends on the environment: its default when the file leaves it out), checked by its
+    declaration, as the link reader checks it."""
+    decl = decl or SETTINGS[key]
+    value = settings.get(key, decl.default)
+    if decl.kind is float and isinstance(value, int) and not isinstance(value, bool):
+        value = float(value)
+    if not isinstance(value, decl.kind) or (decl.kind is not bool and isinstance(value, bool)):
+        raise InputError(f"{key} must be {decl.kind.__name__}, not {value!r:.40}.")
+    return decl.check(value)
+
+
 def _environment(view):
     """``(mdp, maze or None)`` of the settings' environment and discount (the sidebar's)."""
     from .. import maze as maze_module
 
     gamma = None
-    if not _setting(view.settings, "env_own_gamma", True, bool):
-        gamma = _setting(view.settings, "env_gamma", 0.9, float)
+    if not _declared(view.settings, "env_own_gamma"):
+        gamma = _declared(view.settings, "env_gamma")
         if not 0.0 < gamma <= 1.0:
             raise InputError(f"env_gamma must be in (0, 1], not {gamma}.")
     if view.maze is not None:
@@ -131,7 +144,7 @@ def _environment(view):
 
 def representation_figures(settings: dict) -> tuple[str, ...]:
     """The Representations page's figure keys for these settings (one or two representations)."""
-    compare = _setting(settings, "repr_compare", False, bool)
+    compare = _declared(settings, "repr_compare")
     keys = ["repr_chart_true"] if compare else []
     for k in range(2 if compare else 1):
         keys += [f"repr_chart_fit_{k}_{j}" for j in range(2 if compare else 3)]
@@ -169,9 +182,9 @@ def _representations_figure(view, key: str):
     s = view.settings
     mdp, maze = _environment(view)
     kinds = cell_kinds(maze) if maze is not None else None
-    target = _setting(s, "repr_policy", "random", str, ("random", "optimal"))
-    scale = _setting(s, "repr_value_scale", list(plots.VALUE_SCALES)[1], str, plots.VALUE_SCALES)
-    compare = _setting(s, "repr_compare", False, bool)
+    target = _declared(s, "repr_policy")
+    scale = _declared(s, "repr_value_scale")
+    compare = _declared(s, "repr_compare")
     V = state_values(mdp, target)
     if key == "repr_chart_true":
         return plots.state_map(mdp, V, f"true V ({target} policy)", kinds=kinds, height=330, scale=scale)
@@ -200,29 +213,15 @@ def _representations_figure(view, key: str):
 ANIMATION = "cr_anim"
 
 
-def _fraction(settings: dict, key: str, default: float) -> float:
-    value = _setting(settings, key, default, float)
-    if not 0.0 <= value <= 1.0:
-        raise InputError(f"{key} must be in [0, 1], not {value}.")
-    return value
-
-
-def _whole(settings: dict, key: str, default: int, low: int, high: int) -> int:
-    value = _setting(settings, key, default, int)
-    if not low <= value <= high:
-        raise InputError(f"{key} must be a whole number in {low}..{high}, not {value}.")
-    return value
-
-
-def _schedule(settings: dict, prefix: str, default: int):
+def _schedule(settings: dict, prefix: str):
     """A step-size schedule of the Credit page's widgets ``<prefix>_kind``, ``_value``, ``_d``."""
     from ..credit import constant, per_episode, per_visit
 
-    kind = _setting(settings, f"{prefix}_kind", CREDIT_SCHEDULES[default], str, CREDIT_SCHEDULES)
+    kind = _declared(settings, f"{prefix}_kind")
     if kind == CREDIT_SCHEDULES[1]:
-        return constant(_fraction(settings, f"{prefix}_value", 0.1))
+        return constant(_declared(settings, f"{prefix}_value"))
     if kind == CREDIT_SCHEDULES[2]:
-        return per_visit(_fraction(settings, f"{prefix}_d", 0.8))
+        return per_visit(_declared(settings, f"{prefix}_d"))
     return per_episode()
 
 
@@ -233,20 +232,17 @@ def _credit_run(view) -> dict:
     from ..credit import animation
 
     s = view.settings
-    open_world = _setting(s, "cr_env", CREDIT_ENVS[0], str, CREDIT_ENVS) == CREDIT_ENVS[0]
+    open_world = _declared(s, "cr_env") == CREDIT_ENVS[0]
     if open_world:
         mdp, maze = load_env("open-world"), None
     else:
         mdp, maze = _environment(view)
     if mdp.grid_shape is None:
         raise InputError("The Credit page's first tab draws grid environments; these settings' environment is a graph.")
-    if open_world:
-        n_episodes = _whole(s, "cr_n", 100, 1, 2000)
-    else:
-        n_episodes = _whole(s, "cr_n_env", 20 if mdp.n_states <= 1000 else 10, 1, 2000)
-    run = dict(n_episodes=n_episodes, seed=_whole(s, "cr_seed", 0, 0, 2**31 - 1), lam=_fraction(s, "cr_lam", 0.9),
-               eta=_fraction(s, "cr_eta", 0.0), alpha=_schedule(s, "cr_alpha", 0),
-               beta=None if _setting(s, "cr_beta_same", True, bool) else _schedule(s, "cr_beta", 0))
+    n_episodes = _declared(s, "cr_n") if open_world else _declared(s, "cr_n_env", maze_episodes(mdp.n_states))
+    run = dict(n_episodes=n_episodes, seed=_declared(s, "cr_seed"), lam=_declared(s, "cr_lam"),
+               eta=_declared(s, "cr_eta"), alpha=_schedule(s, "cr_alpha"),
+               beta=None if _declared(s, "cr_beta_same") else _schedule(s, "cr_beta"))
     summary, opening, opening_window = animation.animation_views(mdp, **run)
     return dict(mdp=mdp, maze=maze, run=run, summary=summary, opening=opening, opening_window=opening_window)
 
@@ -259,11 +255,11 @@ def credit_animation(view):
     from ..export import animation_labels, animation_zrange
 
     s = view.settings
-    steps_view = _setting(s, "cr_view", CREDIT_VIEWS[0], str, CREDIT_VIEWS) == CREDIT_VIEWS[0]
+    steps_view = _declared(s, "cr_view") == CREDIT_VIEWS[0]
     stride = s.get("cr_stride", "auto")
     if stride not in CREDIT_STRIDES or isinstance(stride, bool):
         raise InputError(f"cr_stride must be one of {', '.join(map(str, CREDIT_STRIDES))}, not {stride!r:.40}.")
-    fps = _setting(s, "cr_speed", 8, int, CREDIT_SPEEDS)
+    fps = _declared(s, "cr_speed")
     credit = _credit_run(view)
     mdp, run, n_episodes, opening_window = credit["mdp"], credit["run"], credit["run"]["n_episodes"], \
         credit["opening_window"]
@@ -303,8 +299,6 @@ def credit_trace_figures(view) -> dict:
                                      kinds=kinds)
 
 
-#: The Credit page's multi-chain widgets' choices (pages/credit.py ``multichain_view``).
-CHAIN_COUNTS = (1, 2, 4, 8, 16, 32, 64, 128)
 
 
 def multichain_figures(view) -> dict:
@@ -316,11 +310,11 @@ def multichain_figures(view) -> dict:
     from ..environments import multichain_mdp
 
     s = view.settings
-    m = _setting(s, "mc_m", 8, int, CHAIN_COUNTS)
-    n = _whole(s, "mc_n", 4, 1, 32)
-    lam, eta = _fraction(s, "mc_lam", 0.9), _fraction(s, "mc_eta", 0.0)
-    alpha = _schedule(s, "mc_alpha", 2)
-    n_episodes, n_seeds = _whole(s, "mc_k", 256, 1, 2048), _whole(s, "mc_seeds", 5, 1, 20)
+    m = _declared(s, "mc_m")
+    n = _declared(s, "mc_n")
+    lam, eta = _declared(s, "mc_lam"), _declared(s, "mc_eta")
+    alpha = _schedule(s, "mc_alpha")
+    n_episodes, n_seeds = _declared(s, "mc_k"), _declared(s, "mc_seeds")
     history = multichain_history(m=m, n=n, lam=lam, eta=eta, alpha=alpha, n_episodes=n_episodes,
                                  seeds=range(n_seeds))
     return plots.multichain_figures(multichain_mdp(m, n), history, m, n, n_episodes, n_seeds)
@@ -340,10 +334,6 @@ def animation_data(view, fmt: str) -> bytes:
 
 
 # --- The Control page's GRPI run -----------------------------------------------------------
-#: Hyperparameters GRPI sets itself, so the Control page offers no widget for them
-#: (pages/control.py ``GRPI_SET``), and its largest dimension.
-GRPI_SET = ("graph", "sample_walks", "sample_steps")
-CONTROL_MAX_DIM = 200
 
 
 def grpi_config(mdp, settings: dict):
@@ -355,24 +345,24 @@ def grpi_config(mdp, settings: dict):
     default = GRPIConfig()
     name = _setting(settings, "ctl_method", default.method, str, sorted(REGISTRY))
     method = REGISTRY[name]
-    params = {p.name: settings.get(f"ctl_{name}_{p.name}", p.default) for p in method.params if p.name not in GRPI_SET}
+    params = {p.name: settings.get(f"ctl_{name}_{p.name}", p.default) for p in method.params if p.name not in CONTROL_OWN_PARAMS}
     if name == "onehot":
         dim = mdp.n_states
     else:
         try:
-            top = min(method.max_dim(mdp, params), CONTROL_MAX_DIM)
+            top = min(method.max_dim(mdp, params), MAX_APP_DIM)
         except InputError:
-            top = CONTROL_MAX_DIM
+            top = MAX_APP_DIM
         top = max(top, method.min_dim)
         dim = _setting(settings, f"ctl_{name}_dim",
                        min(max(default.dim - default.dim % method.dim_step, method.min_dim), top), int)
         if not method.min_dim <= dim <= top:
             raise InputError(f"ctl_{name}_dim must be in {method.min_dim}..{top} here, not {dim}.")
-    seed = _whole(settings, "ctl_seed", 0, 0, 2**31 - 1)
-    config = GRPIConfig.of(name, dim, params, graph=_setting(settings, "ctl_graph", "estimated", str, ("estimated", "true")),
-                           num_walks=_whole(settings, "ctl_walks", default.num_walks, 1, 10_000),
-                           walk_length=_whole(settings, "ctl_length", default.walk_length, 1, 10_000),
-                           on_goal=_setting(settings, "ctl_on_goal", "reset", str, ("reset", "stop")))
+    seed = _declared(settings, "ctl_seed")
+    config = GRPIConfig.of(name, dim, params, graph=_declared(settings, "ctl_graph"),
+                           num_walks=_declared(settings, "ctl_walks"),
+                           walk_length=_declared(settings, "ctl_length"),
+                           on_goal=_declared(settings, "ctl_on_goal"))
     # N x T is bounded by GRPIConfig itself; the run is estimated as the page estimates it, and
     # the figures solve the maze twice (the optimal policy and V*), which the page has cached.
     check_budget(f"GRPI with {name} features of d = {dim}", grpi_seconds(mdp, config) + 2 * solve_seconds(mdp), 0,
@@ -449,10 +439,10 @@ def control_sweep_figure(view):
         raise InputError(f"ctl_fig_dims must be a list of distinct dimensions of {', '.join(map(str, FIG_DIMS))}, "
                          f"not {dims!r:.60}.")
     default = GRPIConfig()
-    runs = _whole(s, "ctl_fig_runs", 3, 1, 20)
-    base = GRPIConfig(num_walks=_whole(s, "ctl_fig_walks", default.num_walks, 1, 10_000),
-                      walk_length=_whole(s, "ctl_fig_length", default.walk_length, 1, 10_000))
-    seed = _whole(s, "ctl_fig_seed", 0, 0, 2**31 - 1)
+    runs = _declared(s, "ctl_fig_runs")
+    base = GRPIConfig(num_walks=_declared(s, "ctl_fig_walks"),
+                      walk_length=_declared(s, "ctl_fig_length"))
+    seed = _declared(s, "ctl_fig_seed")
     configs = sweep_runs(list(methods), sorted(dims), runs, base, seed)
     each = [grpi_seconds(mdp, c["config"]) for c in configs]
     if max(each) > BUDGET_SECONDS or sum(each) > MAX_SWEEP_SECONDS:
@@ -547,12 +537,12 @@ def view_figure(view, figure: str | None = None):
     from ..solvers import greedy_policy, state_values
 
     mdp, maze = _environment(view)
-    scale = _setting(s, "maze_value_scale", "log", str, plots.VALUE_SCALES)
+    scale = _declared(s, "maze_value_scale")
     kinds = cell_kinds(maze) if maze is not None else None
     if view.page == "editor":
         policy = _setting(s, "edit_policy", "random", str, ("random", "optimal"))
         return key, plots.editor_value_map(mdp, state_values(mdp, policy), policy, scale, kinds=kinds)
-    arrows = _setting(s, "maze_arrows", True, bool)
+    arrows = _declared(s, "maze_arrows")
     policy = key.removeprefix("maze_")
     v = state_values(mdp, policy)
     return key, plots.value_map(mdp, v, policy, scale, kinds=kinds, greedy=greedy_policy(mdp, v) if arrows else None)

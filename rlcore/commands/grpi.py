@@ -21,7 +21,7 @@ import numpy as np
 from ..control import GRPIConfig, grpi, steps_to_goal
 from ..control.collection import ON_GOAL
 from ..control.evaluation import HORIZON, check_horizon
-from ..control.grpi import GRAPHS, SAMPLINGS
+from ..control.grpi import GRAPHS, GRPI_OWN_PARAMS, SAMPLINGS
 from ..errors import InputError
 from ._shared import add_env_arguments, add_feature_arguments, feature_spec, load, states_json
 
@@ -32,7 +32,7 @@ DEFAULT = GRPIConfig()
 #: The method hyperparameters whose names GRPI's own flags use.
 RENAME = {"num_walks": "embed_num_walks", "walk_length": "embed_walk_length"}
 #: Set by GRPI itself: the graph (--graph) and the samples it is estimated from (the collected D).
-OMIT = ("graph", "sample_walks", "sample_steps")
+OMIT = GRPI_OWN_PARAMS
 
 
 def add_arguments(p):

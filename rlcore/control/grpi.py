@@ -46,6 +46,9 @@ from .qlearning import ALPHA, EPOCHS, linear_q_learning
 
 #: Most transitions one run may collect (bounded work: ~1 s of sampling).
 MAX_SAMPLES = 1_000_000
+#: A representation's hyperparameters that GRPI sets itself: the state graph (its own setting) and
+#: the samples the graph is estimated from (the collected D), so neither the CLI nor the app offers them.
+GRPI_OWN_PARAMS = ("graph", "sample_walks", "sample_steps")
 SAMPLINGS = ("auto", "random", "node2vec")
 EMBED_ON = ("samples", "own")
 LEARNERS = ("lspi", "qlearning")

@@ -45,7 +45,7 @@ and the restarted walk is a new trajectory (no neighbours across the reset).
 walks x length x samples x epochs x (1 + negative) x d, so :func:`state2vec_cost` estimates
 the seconds and bytes of a training from the corpus size and the settings, and
 :func:`check_state2vec_budget` refuses (InputError, the estimate in the message) what exceeds
-:data:`BUDGET_SECONDS` or :data:`BUDGET_BYTES`, for the app and the CLI alike.
+:data:`TRAINING_BUDGET_SECONDS` or :data:`BUDGET_BYTES`, for the app and the CLI alike.
 
 **State features** (for value fitting): ``phi(s) = sum_a pi(a|s) Phi(s, a)`` over the
 pairs that occur in the data, ``pi`` renormalised over them (the features of
@@ -90,7 +90,7 @@ PAIR_BYTES = 16
 DRAW_BYTES = 72
 #: One training's budget (the README's limits table): the thesis's §5.4 settings (300 walks of
 #: 100 steps, 5 epochs) at d = 200 on the largest maze fit; a request that does not is refused.
-BUDGET_SECONDS = 60.0
+TRAINING_BUDGET_SECONDS = 60.0
 BUDGET_BYTES = 2**30
 
 
@@ -218,12 +218,12 @@ def check_state2vec_budget(n_tokens: int, vocabulary: int, dim: int, negative: i
                            epochs: int = 5, track_loss: bool = False) -> None:
     """InputError, with the estimate, when :func:`state2vec_cost` exceeds the budget."""
     seconds, memory = state2vec_cost(n_tokens, vocabulary, dim, negative, samples, epochs, track_loss)
-    if seconds <= BUDGET_SECONDS and memory <= BUDGET_BYTES:
+    if seconds <= TRAINING_BUDGET_SECONDS and memory <= BUDGET_BYTES:
         return
     raise InputError(
         f"state2vec on {n_tokens:,} trajectory steps x {samples} samples x {epochs} epochs x "
         f"{1 + negative} contexts at d = {dim} would take about {seconds:,.0f} s and {memory / 2**20:,.0f} MB, "
-        f"over its budget of {BUDGET_SECONDS:g} s and {BUDGET_BYTES / 2**20:,.0f} MB: use fewer or shorter "
+        f"over its budget of {TRAINING_BUDGET_SECONDS:g} s and {BUDGET_BYTES / 2**20:,.0f} MB: use fewer or shorter "
         "walks, fewer epochs, samples or negatives, or a smaller dimension.")
 
 

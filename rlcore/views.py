@@ -1,0 +1,263 @@
+"""The app's views declared once: each screen's settings, tabs, bounds and defaults.
+
+A view is what a page shows and what a link, a settings file, ``rlcore export`` and the
+guided tour name: its settings are :class:`Setting` records (a :class:`rlcore.Param` with
+a label and a widget kind), declared here the way a representation declares its
+hyperparameters.  The pages draw their widgets from these records (appkit/widgets.py),
+the link reader checks a link's values against them, a link carries only the settings
+that differ from their defaults, and the tour and ``export`` use the same names and
+choices, so a bound or a label changed here changes all of them.
+
+Settings that are not declared here are a method's hyperparameters (declared by the
+method itself, :mod:`rlcore.representations.registry`) and a few widgets whose bounds
+depend on the environment (the Representations dimension slider, the editor's window),
+which their widgets check when drawn.
+
+No Streamlit: rlcore knows the views by name, never the app's widgets.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, replace
+from typing import Any
+
+from .control.collection import ON_GOAL
+from .control.grpi import GRPI_OWN_PARAMS, GRPIConfig
+from .control.multitask import EXPLORATION_LENGTH, EXPLORATION_WALKS
+from .control.steps_sweep import FIG_DIMS
+from .representations.registry import Param
+
+#: Largest dimension the app offers (the Representations and Control sliders, their links and
+#: ``export``): keeps a rerun interactive on the largest mazes and LSPI's 4 d system small
+#: (README, "Size limits").
+MAX_APP_DIM = 200
+#: Basis functions shown by the Representations page's gallery (and ``export``'s).
+GALLERY = 8
+#: Largest whole number a number input holds (JavaScript's safe integers): a seed's top.
+MAX_WIDGET_INT = 2 ** 53 - 1
+#: Control's sample widgets (N walks, T steps) take at most this many.
+MAX_WALKS = 10_000
+
+
+@dataclass(frozen=True)
+class Setting(Param):
+    """A view's setting: a :class:`Param` (kind, default, bounds, choices, help) with the
+    label and the kind of widget that shows it.
+
+    ``widget`` is one of ``slider``, ``select_slider``, ``number``, ``radio``, ``selectbox``,
+    ``checkbox``, ``toggle``, ``multiselect``, ``tabs`` (the page's tab bar) or ``state``
+    (no widget: view state the page keeps, e.g. "a run was shown").  ``step`` is a slider's
+    or a number input's step.  A ``multiselect``'s default is a tuple of its choices.
+    """
+
+    label: str = ""
+    widget: str = "number"
+    step: float | None = None
+    format: str | None = None
+
+    def check(self, value: Any) -> Any:
+        if self.widget == "multiselect":
+            if not isinstance(value, (list, tuple)) or len(set(value)) != len(value) \
+                    or not all(v in self.choices for v in value):
+                raise ValueError
+            return list(value)
+        return super().check(value)
+
+
+@dataclass(frozen=True)
+class View:
+    """One screen: its URL path, its page file, the key prefixes of its settings, its settings."""
+
+    path: str
+    page: str
+    title: str
+    prefixes: tuple
+    settings: tuple = ()
+
+    def __post_init__(self):
+        names = [s.name for s in self.settings]
+        assert len(names) == len(set(names)), f"{self.path}: a setting declared twice"
+        assert all(n.split("_")[0] in self.prefixes for n in names), f"{self.path}: a setting without its prefix"
+
+    def setting(self, name: str) -> Setting | None:
+        return next((s for s in self.settings if s.name == name), None)
+
+    def defaults(self) -> dict:
+        return {s.name: s.default for s in self.settings}
+
+
+def _tabs(name: str, labels: dict) -> Setting:
+    choices = tuple(labels.values())
+    return Setting(name, choices[0], "the open tab (only it runs)", str, choices=choices, widget="tabs")
+
+
+def _probability(name: str, default: float, label: str, help: str = "") -> Setting:
+    return Setting(name, default, help, float, low=0.0, high=1.0, label=label, widget="slider", step=0.05)
+
+
+def _seed(name: str, label: str = "seed", help: str = "") -> Setting:
+    return Setting(name, 0, help, int, low=0, high=MAX_WIDGET_INT, label=label, step=1)
+
+
+# ------------------------------------------------------------------ the sidebar's environment
+SIDEBAR = View("", "app.py", "Environment", ("env",), (
+    Setting("env_own_gamma", True, "0.9 for mazes and graphs (§4.3.1, §5.1); 1 for the open world and "
+            "multi-chain (§6.4).", bool, label="Environment's own discount", widget="checkbox"),
+    Setting("env_gamma", 0.9, "Must be in (0, 1].", float, low=0.0, high=1.0, low_open=True,
+            label="Discount γ", step=0.05),
+))
+
+# ------------------------------------------------------------------ Maze & values
+#: The value maps' colour scales (:func:`rlcore.plots.value_colour_scale`).
+VALUE_SCALES = ("linear", "log", "quantile")
+MAZE = View("maze", "pages/maze.py", "Maze & values", ("maze",), (
+    Setting("maze_arrows", True, "The greedy action of each cell with respect to the value function shown.",
+            bool, label="Greedy-policy arrows", widget="toggle"),
+    Setting("maze_value_scale", "log", "log: symmetric log, four decades below the largest value, so the random "
+            "policy's diffusion away from the goal shows; quantile: colour by rank.", str, choices=VALUE_SCALES,
+            label="Colour scale", widget="radio"),
+))
+
+# ------------------------------------------------------------------ Maze editor
+EDITOR = View("editor", "pages/editor.py", "Maze editor", ("edit", "maze"))
+
+# ------------------------------------------------------------------ Representations
+REPR_TABS = {"curve": "MSE vs dimension", "pca": "2-D PCA of the features", "gallery": "Basis functions"}
+REPRESENTATIONS = View("representations", "pages/representations.py", "Representations",
+                       ("rep", "repr", "pca", "curve"), (
+    Setting("repr_policy", "random", "Least squares (eq. 4.10) against the exact value function of this policy.",
+            str, choices=("random", "optimal"), label="Fit the values of", widget="radio"),
+    Setting("repr_value_scale", "log", "log: symmetric log, four decades below the largest value, so the random "
+            "policy's diffusion away from the goal shows; quantile: colour by rank. Errors stay on a linear "
+            "scale centred at 0.", str, choices=VALUE_SCALES, label="Value colour scale", widget="radio"),
+    Setting("repr_compare", False, "Side by side in every tab: fit, MSE curves, PCA and basis functions.", bool,
+            label="Compare two methods", widget="toggle"),
+    _tabs("repr_tab", REPR_TABS),
+))
+
+# ------------------------------------------------------------------ Control (GRPI)
+CONTROL_TABS = {"learn": "Learn a policy (Alg. 1)", "sweep": "Steps vs d (Fig 4.8)",
+                "tasks": "Several tasks, one representation (§5.4)"}
+#: The §5.4 tab's editing tools (its radio, and the links that set it).
+CONTROL_TOOLS = ("goal (+100, ends the episode)", "danger (-10)", "clear")
+#: Hyperparameters the Control page sets itself, not through the method's widgets (GRPI's own).
+CONTROL_OWN_PARAMS = GRPI_OWN_PARAMS
+_GRPI = GRPIConfig()
+
+
+def _samples(tab: str, walks: int = _GRPI.num_walks, length: int = _GRPI.walk_length) -> tuple:
+    return (Setting(f"{tab}_walks", walks, "Walks of the random policy collected (§4.3.1: 100).", int, low=1,
+                    high=MAX_WALKS, label="N walks", step=10),
+            Setting(f"{tab}_length", length, "Steps per walk (§4.3.1: 100).", int, low=1, high=MAX_WALKS,
+                    label="T steps per walk", step=10))
+
+
+def _control_settings(methods: tuple) -> tuple:
+    return (
+        _tabs("ctl_tab", CONTROL_TABS),
+        Setting("ctl_graph", _GRPI.graph, "Estimated: the graph of the collected samples (Alg. 1). True: the maze's.",
+                str, choices=("estimated", "true"), label="State graph", widget="radio"),
+        Setting("ctl_on_goal", _GRPI.on_goal, "reset: restart from a random cell and go on (§4.3.1); stop: end the "
+                "walk.", str, choices=ON_GOAL, label="At the goal", widget="radio"),
+        *_samples("ctl"), _seed("ctl_seed", "Seed", "Same seed, same walks, features and rollouts."),
+        *_samples("ctl_fig"), _seed("ctl_fig_seed", "First seed"),
+        Setting("ctl_fig_runs", 3, "§4.3.1 averages 20 runs; a few are enough to see the trend here.", int, low=1,
+                high=20, label="Runs per point"),
+        Setting("ctl_fig_methods", ("pvf", "random"), "", str, choices=methods, label="Representations",
+                widget="multiselect"),
+        Setting("ctl_fig_dims", (10, 20, 30, 50), "", int, choices=FIG_DIMS, label="Dimensions d",
+                widget="multiselect"),
+        *_samples("ctl_mt", 50, 200), _seed("ctl_mt_seed", "Seed"),
+        Setting("ctl_mt_explore_walks", EXPLORATION_WALKS, "Reward-free random walks the representation learns from "
+                "(§5.4: 300).", int, low=1, high=5000, label="Exploration walks"),
+        Setting("ctl_mt_explore_length", EXPLORATION_LENGTH, "§5.4: 100.", int, low=1, high=5000,
+                label="Exploration walk length"),
+        Setting("ctl_mt_tool", CONTROL_TOOLS[0], "", str, choices=CONTROL_TOOLS, label="Tool", widget="radio"),
+        # Not widgets: the view showed a run, a finished sweep, at its settings (the page redoes them).
+        Setting("ctl_shown", False, "", bool, widget="state"),
+        Setting("ctl_fig_shown", False, "", bool, widget="state"),
+    )
+
+
+# ------------------------------------------------------------------ Credit assignment
+CREDIT_TABS = {"maps": "Open world and mazes (Fig 6.1-6.2)", "chain": "Multi-chain (Fig 6.3-6.6)"}
+CREDIT_ENVS = ("open world (Fig 6.1)", "the sidebar's environment")
+#: Step-size schedules (thesis §6.4.1, §6.4.2).
+CREDIT_SCHEDULES = ("1/√k per episode (thesis §6.4.1)", "constant", "n(s)^-d per visit (thesis §6.4.2)")
+CREDIT_VIEWS = ("every step of a window of episodes", "one frame per episode (its end)")
+CREDIT_STRIDES = ("auto", 1, 2, 5, 10, 20, 50, 100)
+#: Frames per second of the animation's play button.
+CREDIT_SPEEDS = (1, 2, 4, 8, 16, 32)
+MULTICHAIN_CHAINS = (1, 2, 4, 8, 16, 32, 64, 128)
+#: Most episodes one credit run learns from (the page also stops at its time budget).
+MAX_CREDIT_EPISODES = 2000
+
+
+def _schedule(prefix: str, label: str, default: int) -> tuple:
+    """A step-size schedule's widgets: its kind, a constant's value, a per-visit exponent."""
+    return (Setting(f"{prefix}_kind", CREDIT_SCHEDULES[default], "k is the episode number; n(s) counts visits to the "
+                    "state, the current one included.", str, choices=CREDIT_SCHEDULES, label=f"{label} schedule",
+                    widget="selectbox"),
+            Setting(f"{prefix}_value", 0.1, "", float, low=0.0, high=1.0, label=label, step=0.01, format="%.3f"),
+            Setting(f"{prefix}_d", 0.8, "", float, low=0.0, high=1.0, label="exponent d", step=0.05))
+
+
+def _episodes(name: str, default: int) -> Setting:
+    return Setting(name, default, "Learning stops at the page's time budget per run; the page says how many "
+                   "episodes fit.", int, low=1, high=MAX_CREDIT_EPISODES, label="episodes", step=10)
+
+
+def maze_episodes(n_states: int) -> Setting:
+    """The Credit page's episodes on a maze: fewer by default on a large one (its episodes are longer)."""
+    return replace(CREDIT.setting("cr_n_env"), default=20 if n_states <= 1000 else 10)
+
+
+CREDIT = View("credit", "pages/credit.py", "Credit assignment", ("cr", "mc"), (
+    _tabs("cr_tab", CREDIT_TABS),
+    Setting("cr_env", CREDIT_ENVS[0], "The open world: the agent moves right or down at random; the bottom-right "
+            "cell ends the episode with +1 w.p. 0.2.", str, choices=CREDIT_ENVS, label="Environment",
+            widget="radio"),
+    _episodes("cr_n", 100),
+    # Random-walk episodes in a maze are ~50x longer than in the open world: fewer by default.
+    _episodes("cr_n_env", 20),
+    _seed("cr_seed"),
+    *_schedule("cr_alpha", "α", 0),
+    Setting("cr_beta_same", True, "", bool, label="β follows α", widget="checkbox"),
+    *_schedule("cr_beta", "β", 0),
+    Setting("cr_view", CREDIT_VIEWS[0], "Steps: how each reward spreads. Episodes: how the values converge.", str,
+            choices=CREDIT_VIEWS, label="Frames", widget="radio"),
+    Setting("cr_speed", 8, "", int, choices=CREDIT_SPEEDS, label="speed (frames/s)", widget="select_slider"),
+    _probability("cr_lam", 0.9, "λ"),
+    _probability("cr_eta", 0.0, "η (ET only; η = 1 is TD(λ))"),
+    _probability("mc_lam", 0.9, "λ"),
+    _probability("mc_eta", 0.0, "η (ET)"),
+    Setting("mc_m", 8, "", int, choices=MULTICHAIN_CHAINS, label="chains m", widget="select_slider"),
+    Setting("mc_n", 4, "", int, low=1, high=32, label="chain length n"),
+    *_schedule("mc_alpha", "α", 2),
+    Setting("mc_k", 256, "", int, low=1, high=2048, label="episodes"),
+    Setting("mc_seeds", 5, "", int, low=1, high=20, label="seeds"),
+))
+
+# ------------------------------------------------------------------ Studies, deep traces, tour
+STUDIES = View("studies", "pages/studies.py", "Studies", ("study", "st"))
+DEEP = View("deep", "pages/deep.py", "Deep traces", ("deep",))
+TOUR = View("tour", "pages/tour.py", "Guided tour", ("tour",))
+
+
+def _control_view() -> View:
+    from .representations import REGISTRY
+
+    return View("control", "pages/control.py", "Control (GRPI)", ("ctl",), _control_settings(tuple(sorted(REGISTRY))))
+
+
+CONTROL = _control_view()
+#: Every view by its URL path (the sidebar's is ``""``: its settings belong to every view).
+VIEWS = {v.path: v for v in (SIDEBAR, MAZE, EDITOR, REPRESENTATIONS, CONTROL, CREDIT, STUDIES, DEEP, TOUR)}
+#: Every declared setting by name (names are unique across views: a prefix is one view's).
+SETTINGS = {s.name: s for v in VIEWS.values() for s in v.settings}
+assert len(SETTINGS) == sum(len(v.settings) for v in VIEWS.values()), "a setting declared in two views"
+
+
+def view_of_page(page: str) -> View:
+    """The view a page file shows (``pages/credit.py`` -> :data:`CREDIT`)."""
+    return next(v for v in VIEWS.values() if v.page == page)
