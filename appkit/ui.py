@@ -607,9 +607,36 @@ def link_params(url_path: str, lecture: bool = False) -> dict:
         params["maze"] = token
     prefixes = ("env",) + PAGE_PREFIXES.get(url_path, ())
     for key in sorted(k for k in ss if isinstance(k, str)):
-        if _key_prefix(key) in prefixes and is_view_state(key, ss[key]):
+        if _key_prefix(key) in prefixes and is_view_state(key, ss[key]) and not _left_out(key, ss[key], ss):
             params[key] = encode_value(ss[key])
     return params
+
+
+#: The method each method-widget owner starts on (the Representations page's two, Control's two tabs).
+OWNER_METHODS = {"repr_0": "pvf", "repr_1": "node2vec", "ctl": "pvf", "ctl_mt": "state2vec"}
+
+
+def _left_out(key: str, value, ss) -> bool:
+    """True for a setting a link need not carry: a declared setting at its default, a method's
+    hyperparameter at the method's default (or its seed at 0), and any setting of a method that its
+    owner does not show now (another method's, or the second representation's when not compared)."""
+    if key in views.SETTINGS:
+        return _same(value, views.SETTINGS[key].default)
+    found = _METHOD_KEY.fullmatch(key) or _METHOD_CHOICE.fullmatch(key)
+    if found is None:
+        return False
+    owner = found[1]
+    if owner == "repr_1" and not ss.get("repr_compare", False):
+        return True
+    shown = ss.get(f"{owner}_method", OWNER_METHODS.get(owner))
+    if _METHOD_CHOICE.fullmatch(key):
+        return _same(value, OWNER_METHODS.get(owner))
+    if found[2] != shown:
+        return True
+    if found[3] == "seed":
+        return _same(value, 0)
+    rule = link_rule(key)
+    return found[3] != "dim" and rule is not None and _same(value, rule.default)
 
 
 def write_link(url_path: str) -> None:

@@ -155,10 +155,7 @@ def budget_share(specs: list[FeatureSpec]) -> tuple[float, dict[str, float]]:
 
 def curve_view() -> None:
     """Fig 4.6-style MSE against d of the representations shown and any added ones."""
-    others = st.multiselect("More representations on the plot", [m for m in methods if m != "onehot"],
-                            format_func=label, key="repr_curve_methods",
-                            help="At their default settings; the representations above are always on the "
-                                 "plot, at the settings chosen there.")
+    others = widgets.setting(REPRESENTATIONS, "repr_curve_methods", format_func=label)
     chosen = list(dict.fromkeys([m for m in names_shown if m != "onehot"] + others))
     if not chosen:
         st.info("One-hot features fit every value function exactly: add representations to see their curves.")

@@ -25,6 +25,7 @@ from .control.collection import ON_GOAL
 from .control.grpi import GRPI_OWN_PARAMS, GRPIConfig
 from .control.multitask import EXPLORATION_LENGTH, EXPLORATION_WALKS
 from .control.steps_sweep import FIG_DIMS
+from .representations import REGISTRY
 from .representations.registry import Param
 
 #: Largest dimension the app offers (the Representations and Control sliders, their links and
@@ -133,6 +134,9 @@ REPRESENTATIONS = View("representations", "pages/representations.py", "Represent
     Setting("repr_compare", False, "Side by side in every tab: fit, MSE curves, PCA and basis functions.", bool,
             label="Compare two methods", widget="toggle"),
     _tabs("repr_tab", REPR_TABS),
+    Setting("repr_curve_methods", (), "At their default settings; the representations above are always on the "
+            "plot, at the settings chosen there.", str, choices=tuple(m for m in sorted(REGISTRY) if m != "onehot"), label="More representations on the plot",
+            widget="multiselect"),
 ))
 
 # ------------------------------------------------------------------ Control (GRPI)
@@ -244,13 +248,7 @@ DEEP = View("deep", "pages/deep.py", "Deep traces", ("deep",))
 TOUR = View("tour", "pages/tour.py", "Guided tour", ("tour",))
 
 
-def _control_view() -> View:
-    from .representations import REGISTRY
-
-    return View("control", "pages/control.py", "Control (GRPI)", ("ctl",), _control_settings(tuple(sorted(REGISTRY))))
-
-
-CONTROL = _control_view()
+CONTROL = View("control", "pages/control.py", "Control (GRPI)", ("ctl",), _control_settings(tuple(sorted(REGISTRY))))
 #: Every view by its URL path (the sidebar's is ``""``: its settings belong to every view).
 VIEWS = {v.path: v for v in (SIDEBAR, MAZE, EDITOR, REPRESENTATIONS, CONTROL, CREDIT, STUDIES, DEEP, TOUR)}
 #: Every declared setting by name (names are unique across views: a prefix is one view's).

@@ -8,7 +8,7 @@ import pytest
 from playwright.sync_api import sync_playwright
 
 from bench._app_server import app_server
-from appkit import chart
+from appkit import chart as chart_element
 from streamlit_theme import THEME_FILE, drawn_themes
 from test_browser import CHROMIUM, FLAGS, ROOT, server  # noqa: F401 - the fixture: a fresh server
 
@@ -44,7 +44,7 @@ def test_a_page_draws_its_charts_with_the_cartesian_bundle_and_streamlits_theme(
     assert bundle in scripts
     assert not [s for s in scripts if s.startswith("PlotlyChart.")]          # Streamlit's 4.7 MB bundle
     assert drawn["version"] == plotly.offline.get_plotlyjs_version()
-    assert set(drawn["traces"]) == chart.CARTESIAN_TRACES
+    assert set(drawn["traces"]) == chart_element.CARTESIAN_TRACES
     for chart in drawn["charts"]:
         assert "Source Sans" in chart["font"] and chart["paper"] == "#FFFFFF"
         assert chart["title"].startswith("<b>") and chart["title"].endswith("</b>")   # bold, as Streamlit's
@@ -122,7 +122,7 @@ def test_without_static_serving_each_chart_says_why_it_is_not_drawn():
 
 
 def test_in_streamlits_dark_theme_the_charts_are_dark_too():
-    dark = chart.THEMES["dark"]["layout"]
+    dark = chart_element.THEMES["dark"]["layout"]
     with app_server(flags=("--theme.base", "dark")) as url, sync_playwright() as p:
         browser = p.chromium.launch(executable_path=CHROMIUM, args=FLAGS)
         page = browser.new_page()

@@ -81,6 +81,35 @@ def test_a_drawn_maze_and_the_page_settings_round_trip_to_the_same_numbers():
     assert mse == f"{rlcore.least_squares_fit(phi, rlcore.optimal_values(mdp)).mse:.4g}"
 
 
+TWELVE = "\n".join(["############", "#S.........#", *["#..........#"] * 3, "#####.######",
+                    *["#..........#"] * 4, "#.........G#", "############"])
+
+
+def test_a_link_carries_only_the_open_views_changed_settings_and_stays_short():
+    """A 12 x 12 drawn maze, a short session across methods: the link is at most 400 characters,
+    holds the shown method's settings only, and reopens on the same numbers."""
+    from urllib.parse import urlencode
+
+    at = opened({}, "pages/representations.py")
+    at.session_state["env_source"] = "Draw / edit"
+    at.session_state["maze_text_four-room"] = TWELVE
+    at.run()
+    for name in ("node2vec", "struc2vec", "graphwave", "sr"):      # each method's widgets drawn once
+        at.selectbox(key="repr_0_method").set_value(name).run()
+    at.selectbox(key="repr_0_method").set_value("node2vec").run()
+    at.number_input(key="repr_0_node2vec_q").set_value(2.0).run()
+    at.slider(key="repr_0_node2vec_dim").set_value(12).run()
+    assert not at.exception and not at.error
+    params = dict(at.query_params)
+    link = "http://localhost:8501/representations?" + urlencode(params)
+    assert len(link) <= 400, link
+    assert set(params) == {"maze", "repr_0_method", "repr_0_node2vec_q", "repr_0_node2vec_dim"}, params
+    mse = at.metric[0].value
+    again = opened(params, "pages/representations.py")
+    assert again.session_state["env_choice"].text == TWELVE and again.metric[0].value == mse
+    assert again.number_input(key="repr_0_node2vec_q").value == 2.0
+
+
 def test_page_settings_survive_a_visit_to_another_page():
     at = opened({"env": "four-room"}, "pages/representations.py")
     at.selectbox(key="repr_0_method").set_value("node2vec").run()
