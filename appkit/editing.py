@@ -35,8 +35,10 @@ def set_maze(ss, text: str, record: bool = True) -> None:
     ss["editor_before"], ss["editor_after"] = before, text
     ss["env_source"] = "Draw / edit"
     ss[ui.draft_key(_get(ss, "env_preset", "four-room"))] = text
-    ss["env_choice"] = ui.EnvChoice(None, text=text, name="drawn maze", gamma=_get(ss, "env_choice").gamma
-                                     if _get(ss, "env_choice") else None)
+    choice = ui.EnvChoice(None, text=text, name="drawn maze", gamma=_get(ss, "env_choice").gamma
+                          if _get(ss, "env_choice") else None)
+    ui.follow_own_maze(ss, choice)
+    ss["env_choice"] = choice
     ss["editor_chart"] = _get(ss, "editor_chart", 0) + 1  # a fresh chart: no stale selection
 
 

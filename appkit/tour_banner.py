@@ -5,7 +5,9 @@ settings, questions and the functions that compute their answers) are data in
 :mod:`rlcore.walkthroughs`; this module only draws the current step and moves between
 steps.  Session keys (``tour_*``, outside the link's prefixes, so never in a link):
 ``tour_at`` = (chapter key, step index) of the walkthrough in progress, ``tour_goto``
-= the page a button asked for, ``tour_revealed`` = the steps whose answer is shown.
+= the page a button asked for, ``tour_revealed`` = the steps whose answer is shown,
+``tour_saved`` = the user's environment and view settings from before the tour, which
+ending the tour brings back (a drawn maze included).
 """
 
 from __future__ import annotations
@@ -14,9 +16,10 @@ from pathlib import Path
 
 import streamlit as st
 
+from appkit import ui
 from rlcore.walkthroughs import CHAPTERS, Chapter, Step
 
-ACTIVE, GOTO, REVEALED, PRESS = "tour_at", "tour_goto", "tour_revealed", "tour_press"
+ACTIVE, GOTO, REVEALED, PRESS, SAVED = "tour_at", "tour_goto", "tour_revealed", "tour_press", "tour_saved"
 PAGE_TITLES = {"pages/maze.py": "Maze & values", "pages/editor.py": "Maze editor",
                "pages/representations.py": "Representations", "pages/credit.py": "Credit assignment",
                "pages/studies.py": "Studies", "pages/control.py": "Control"}
@@ -37,6 +40,8 @@ def go(chapter: str, k: int) -> None:
     """Button callback: set the step's settings (allowed before the rerun) and ask for its page."""
     step = CHAPTERS[chapter].steps[k]
     ss = st.session_state
+    if ACTIVE not in ss:                 # the tour starts: keep what the user had, for its end
+        ss[SAVED] = _view_state(ss)
     ss["env_source"] = "Preset"
     ss.update(step.state)
     ss[ACTIVE] = (chapter, k)
@@ -45,8 +50,22 @@ def go(chapter: str, k: int) -> None:
         ss[PRESS] = (chapter, k)
 
 
+def _view_state(ss) -> dict:
+    """The session's environment (source, preset, drawn mazes, the choice) and every view's settings."""
+    return {k: ss[k] for k in list(ss) if isinstance(k, str) and ui.LINK_KEY.fullmatch(k)
+            and not ui.NOT_SETTABLE.fullmatch(k)}
+
+
 def end() -> None:
-    st.session_state.pop(ACTIVE, None)
+    """Button callback: end the tour and bring back the environment and settings from before it."""
+    ss = st.session_state
+    ss.pop(ACTIVE, None)
+    saved = ss.pop(SAVED, None)
+    if saved is None:
+        return
+    for key in set(_view_state(ss)) - set(saved):      # set by the tour's steps only
+        ss.pop(key, None)
+    ss.update(saved)
 
 
 def _reveal(where: tuple) -> None:
@@ -104,7 +123,8 @@ def _banner(chapter: Chapter, k: int, step: Step) -> None:
                 st.button("← Back", key="tour_back", disabled=here == 0, on_click=go, args=steps[max(here - 1, 0)])
                 st.button("Next →", key="tour_next", disabled=here == len(steps) - 1, on_click=go,
                           args=steps[min(here + 1, len(steps) - 1)], type="primary")
-                st.button("End the tour", key="tour_end", on_click=end, help="The settings of the step stay.")
+                st.button("End the tour", key="tour_end", on_click=end,
+                          help="Your environment and settings from before the tour come back.")
         with ask_col:
             _question(chapter.key, k)
 

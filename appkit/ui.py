@@ -217,7 +217,17 @@ def environment_sidebar() -> None:
             except InputError as err:
                 st.error(str(err))
         st.caption(f"Mazes up to {rlcore.MAX_CELLS:,} cells.")
+    follow_own_maze(st.session_state, choice)
     st.session_state["env_choice"] = choice
+
+
+def follow_own_maze(ss, choice: EnvChoice) -> None:
+    """When the environment becomes the user's own maze (drawn, typed or uploaded), the Credit page
+    learns on it: its environment setting turns to the sidebar's, unless a link set it."""
+    before = ss.get("env_choice")
+    if choice.preset is None and (before is None or before.preset is not None) \
+            and "cr_env" not in ss.get("_link_values", {}):
+        ss["cr_env"] = views.credit_env_default(own_maze=True)
 
 
 SOURCES = ["Preset", "Draw / edit", "Upload"]
@@ -620,6 +630,9 @@ def _left_out(key: str, value, ss) -> bool:
     """True for a setting a link need not carry: a declared setting at its default, a method's
     hyperparameter at the method's default (or its seed at 0), and any setting of a method that its
     owner does not show now (another method's, or the second representation's when not compared)."""
+    if key == "cr_env":           # its default follows the environment (follow_own_maze)
+        choice = ss.get("env_choice") or EnvChoice("four-room")
+        return _same(value, views.credit_env_default(own_maze=choice.preset is None))
     if key in views.SETTINGS:
         return _same(value, views.SETTINGS[key].default)
     found = _METHOD_KEY.fullmatch(key) or _METHOD_CHOICE.fullmatch(key)

@@ -78,8 +78,11 @@ def on_select(chart_key: str) -> None:
 
 def load_preset() -> None:
     name = st.session_state.get("edit_start", "four-room")
+    if name == "blank":                 # not a preset: the sidebar keeps its own, the drawn maze is the room
+        editing.set_maze(st.session_state, ui.BLANK_MAZE)
+        return
     st.session_state["env_preset"] = name
-    editing.set_maze(st.session_state, ui.preset_text(name) if name != "blank" else ui.BLANK_MAZE)
+    editing.set_maze(st.session_state, ui.preset_text(name))
 
 
 def do_resize() -> None:

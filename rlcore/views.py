@@ -206,6 +206,11 @@ def _schedule(prefix: str, label: str, default: int) -> tuple:
             Setting(f"{prefix}_d", 0.8, "", float, low=0.0, high=1.0, label="exponent d", step=0.05))
 
 
+def credit_env_default(own_maze: bool) -> str:
+    """The Credit page's environment: the open world of Fig 6.1, or the user's own maze once there is one."""
+    return CREDIT_ENVS[1] if own_maze else CREDIT_ENVS[0]
+
+
 def _episodes(name: str, default: int) -> Setting:
     return Setting(name, default, "Learning stops at the page's time budget per run; the page says how many "
                    "episodes fit.", int, low=1, high=MAX_CREDIT_EPISODES, label="episodes", step=10)

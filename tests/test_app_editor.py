@@ -163,3 +163,48 @@ def test_a_large_maze_is_drawn_and_clicked_a_window_at_a_time():
     assert not at.exception and not at.error
     assert at.session_state["env_choice"].text.splitlines()[10][60] == "X"
     assert any("rows 7–46, columns 55–94" in c.value for c in at.caption)
+
+
+def test_a_drawn_maze_is_the_credit_pages_environment_and_survives_the_tour():
+    """The session's environment belongs to every page: Credit opens on a drawn maze, and the guided
+    tour, which sets each step's preset, gives the drawn maze and the settings back when it ends."""
+    from rlcore import views
+
+    at = editor()
+    assert editing.click(at.session_state, [(1, 2)], "X")
+    at.run()
+    edited = paint(TWO, [(1, 2)], "X")
+    at.switch_page("pages/representations.py")
+    at.run()
+    at.radio(key="repr_policy").set_value("optimal").run()
+    at.switch_page("pages/credit.py")
+    at.run()
+    assert not at.exception and not at.error
+    assert at.radio(key="cr_env").value == views.CREDIT_ENVS[1]
+    assert at.session_state["env_choice"].text == edited
+    assert at.number_input(key="cr_n_env").value == 20            # the maze's episodes, not the open world's
+
+    at.switch_page("pages/tour.py")
+    at.run()
+    at.button(key="tour_0").click().run()                         # the tour's first step: a preset
+    assert not at.exception
+    assert at.session_state["env_choice"].preset is not None
+    at.button(key="tour_end").click().run()
+    assert not at.exception and not at.error
+    assert at.session_state["env_choice"].text == edited
+    assert at.session_state["repr_policy"] == "optimal"
+    assert at.session_state["cr_env"] == views.CREDIT_ENVS[1]
+
+
+def test_the_editors_blank_start_is_a_room_without_interior_walls():
+    at = editor("four-room")
+    at.selectbox(key="edit_start").set_value("blank")
+    at.button(key="edit_load_go").click().run()
+    assert not at.exception and not at.error
+    rows = grid_rows(at.session_state["env_choice"].text)
+    assert all(ch != "#" for row in rows[1:-1] for ch in row[1:-1])
+    assert at.session_state["env_choice"].text != rlcore.PRESETS["four-room"].maze().text
+    at.switch_page("pages/maze.py")
+    at.run()
+    assert not at.exception and not at.error
+    assert at.session_state["env_choice"].text == "\n".join(rows)
