@@ -6,7 +6,7 @@ the sidebar environment picker, run the page, then mirror the view in the URL.
 
 import streamlit as st
 
-from appkit import ui
+from appkit import ui, widgets
 from rlcore import InputError, svg_map
 
 st.set_page_config(page_title="Data-efficient RL, explored", page_icon=":material/explore:", layout="wide")
@@ -91,10 +91,14 @@ with ui.link_guard():
                 ui.share_links(page.url_path)
 
     write_share_links()
+    widgets.start_run()
+    settings_line = st.empty() if lecture else None
     try:
         with ui.running_page():
             page.run()
     finally:
         ui.check_link_values(page.url_path)
+    if settings_line is not None:     # the controls are hidden: say which settings the figures show
+        settings_line.caption(widgets.settings_line(ui.environment_label()))
     write_share_links()
     ui.write_link(page.url_path)

@@ -154,6 +154,12 @@ def show_error(err: Exception) -> None:
     st.stop()
 
 
+def environment_label() -> str:
+    """The session's environment in words: its name, and the discount when it is not its own."""
+    choice = st.session_state.get("env_choice") or EnvChoice("four-room")
+    return choice.label + (f" (γ = {choice.gamma:g})" if choice.gamma is not None else "")
+
+
 def current_env() -> tuple[EnvChoice, rlcore.FiniteMDP]:
     """The environment chosen in the sidebar, loaded; shows st.error on a bad maze."""
     choice = st.session_state.get("env_choice") or EnvChoice("four-room")
@@ -693,14 +699,15 @@ def lecture_style() -> None:
 
     Also the boxes that hold controls, each in a wrapper of its own (they would show as empty
     boxes): every pop-over (their content is drawn only when open), the expanders with a setting
-    inside (not those of text: the maze's, the Studies page's numbers), and the tab bar (the
-    link's tab stays open)."""
+    inside (not those of text: the maze's, the Studies page's numbers), the tab bar (the
+    link's tab stays open) and the captions about controls (:func:`appkit.widgets.control_caption`);
+    app.py states the settings in use in one line instead."""
     # settings, not buttons: the Maze page's text box would vanish on opening (its download button)
     widgets_ = ", ".join(f".{w}" for w in _WIDGETS if "Button" not in w and w != "stPageLink")
     hidden = ", ".join([f"div.stElementContainer:has(.{w})" for w in _WIDGETS] +
                        [f"div[data-testid='stLayoutWrapper']:has(> .stExpander :is({widgets_}))",
                         "div.stElementContainer:has(> .stPopover)", ".stPopover",
-                        "[data-testid='stTabs'] [role='tablist']",
+                        "[data-testid='stTabs'] [role='tablist']", f"div[class*='st-key-{widgets.CONTROL_CAPTION}_']",
                         "section[data-testid='stSidebar']", "[data-testid='stSidebarCollapsedControl']",
                         "[data-testid='stExpandSidebarButton']", "div[data-testid='stToolbar']"])
     st.html(f"<style>{hidden} {{display: none !important;}}</style>")

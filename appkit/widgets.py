@@ -15,6 +15,54 @@ import streamlit as st
 
 from rlcore.views import MAX_WIDGET_INT, Setting, View
 
+#: Session key of the settings this run drew, in order: ``(label, value as shown)``; the lecture
+#: view states them in one line (:func:`settings_line`), since its widgets are hidden.
+SHOWN = "_settings_shown"
+
+
+#: Containers of the captions that belong to controls (hidden with them in a lecture view).
+CONTROL_CAPTION = "control_caption"
+
+
+def start_run() -> None:
+    """app.py, before the page runs: this run has shown no settings yet."""
+    st.session_state[SHOWN] = []
+    st.session_state[CONTROL_CAPTION] = 0
+
+
+def control_caption(text: str, info: bool = False) -> None:
+    """A caption (``info``: a notice) about the controls beside it (what they will cost, why one is
+    missing, which button to press): a lecture view, which hides the controls, hides it too (its
+    container's class names it)."""
+    n = st.session_state.get(CONTROL_CAPTION, 0)
+    st.session_state[CONTROL_CAPTION] = n + 1
+    with st.container(key=f"{CONTROL_CAPTION}_{n}"):
+        (st.info if info else st.caption)(text)
+
+
+def note(label: str, value: Any) -> None:
+    """Record a setting in use that the page drew itself (a method, its dimension)."""
+    shown = st.session_state.setdefault(SHOWN, [])
+    text = _shown(value)
+    if (label, text) not in shown:
+        shown.append((label, text))
+
+
+def _shown(value: Any) -> str:
+    if isinstance(value, bool):
+        return "on" if value else "off"
+    if isinstance(value, float):
+        return f"{value:g}"
+    if isinstance(value, (list, tuple)):
+        return ", ".join(map(str, value)) or "none"
+    return str(value)
+
+
+def settings_line(environment: str) -> str:
+    """The settings in use, in one line: the environment, then each setting the run drew."""
+    parts = [environment] + [f"{label} {text}" for label, text in st.session_state.get(SHOWN, [])]
+    return "Settings: " + " · ".join(parts)
+
 
 def setting(view: View, name: str, format_func: Callable | None = None, disabled: bool = False,
             label: str | None = None, horizontal: bool = True) -> Any:
@@ -30,7 +78,16 @@ def setting(view: View, name: str, format_func: Callable | None = None, disabled
 
 def draw(decl: Setting, format_func: Callable | None = None, disabled: bool = False, label: str | None = None,
          horizontal: bool = True):
-    """The widget of ``decl`` (its ``widget`` kind), keyed by its name."""
+    """The widget of ``decl`` (its ``widget`` kind), keyed by its name; its value is noted for the
+    settings line (not a disabled one's: it is not in use)."""
+    value = _widget(decl, format_func, disabled, label, horizontal)
+    if not disabled:
+        note(decl.label if label is None else label, format_func(value) if format_func and decl.widget != "multiselect"
+             else [format_func(v) for v in value] if format_func else value)
+    return value
+
+
+def _widget(decl: Setting, format_func, disabled: bool, label: str | None, horizontal: bool):
     default = list(decl.default) if decl.widget == "multiselect" else decl.default
     st.session_state.setdefault(decl.name, default)
     common = dict(key=decl.name, help=decl.help or None, disabled=disabled)
@@ -69,4 +126,5 @@ def tabs(view: View, name: str):
     """The view's tab bar (``st.tabs`` that reruns on a change, so that only the open tab runs)."""
     decl = view.setting(name)
     st.session_state.setdefault(decl.name, decl.default)
+    note("tab", st.session_state[decl.name])
     return st.tabs(list(decl.choices), key=decl.name, on_change="rerun")

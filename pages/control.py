@@ -181,7 +181,8 @@ def multitask_tab(maze) -> None:
             explore_walks = widgets.setting(CONTROL, "ctl_mt_explore_walks")
             explore_length = widgets.setting(CONTROL, "ctl_mt_explore_length")
             task_walks, task_length = samples_widgets("ctl_mt")
-        st.caption("Per task: N episodes of the random policy of at most T steps, ending at the goal (§5.4: 50 × 200).")
+        widgets.control_caption("Per task: N episodes of the random policy of at most T steps, ending at the goal "
+                                "(§5.4: 50 × 200).")
         mt_clicked = st.button("Learn every task", type="primary", key="ctl_mt_learn_go", use_container_width=True)
     if mt_clicked:
         try:
@@ -197,7 +198,7 @@ def multitask_tab(maze) -> None:
             st.error(str(err))
     learned_tasks = st.session_state.get("control_mt_learned")
     if learned_tasks is None or learned_tasks[0] != layout:
-        st.info("Place the goals and dangers, then press **Learn every task**.")
+        widgets.control_caption("Place the goals and dangers, then press **Learn every task**.", info=True)
         return
     try:
         result = cc.run_tasks(*learned_tasks)
@@ -272,6 +273,8 @@ def learn_view() -> None:
             params = ui.param_widgets(grpi_method(name), "ctl")
     with c2:
         dim = dimension_widget(name, "ctl", DEFAULT.dim, params)
+        widgets.note("representation", rlcore.REGISTRY[name].label)
+        widgets.note("d", dim)
         seed = widgets.setting(CONTROL, "ctl_seed")
     with c3:
         n_walks, length = samples_widgets("ctl")
@@ -288,7 +291,7 @@ def learn_view() -> None:
                                on_goal=on_goal)
         estimate = grpi_seconds(mdp, config)
         with c4:
-            st.caption(f"{n_walks * length:,} samples · about {estimate:.1f} s")
+            widgets.control_caption(f"{n_walks * length:,} samples · about {estimate:.1f} s")
         if learn_clicked:
             cc.check_budget(estimate, "GRPI run")
             st.session_state["control_learned"] = (choice, config, seed)
@@ -303,8 +306,8 @@ def learn_view() -> None:
     learned = None
     st.session_state["ctl_shown"] = False
     if learned_key is None:
-        st.info("Choose a representation, d and the sample budget, then press **Learn**. Below: what the "
-                "learner should find, the optimal policy and its values V*.")
+        widgets.control_caption("Choose a representation, d and the sample budget, then press **Learn**. Below: what "
+                                "the learner should find, the optimal policy and its values V*.", info=True)
         downloads.chart(plots_control.preview_map(mdp, ui.values(choice, "optimal"), ui.greedy(choice, "optimal"),
                                                 kinds=kinds), key="control_preview", page="control")
     else:
@@ -425,10 +428,11 @@ def sweep_view() -> None:
     if ours:
         draw_sweep(job, sweep_chart, sweep_note)
     elif job is not None:
-        st.info("The settings changed since the last sweep: press **Run sweep** to compute these.")
+        widgets.control_caption("The settings changed since the last sweep: press **Run sweep** to compute these.",
+                                info=True)
     else:
-        st.info("Choose representations and dimensions and press **Run sweep**; each run takes well under a "
-                "second for PVFs on the small mazes, a few seconds for node2vec.")
+        widgets.control_caption("Choose representations and dimensions and press **Run sweep**; each run takes well "
+                                "under a second for PVFs on the small mazes, a few seconds for node2vec.", info=True)
 
     # Last, after the tab's figures, so the page is usable while it runs: a rerun (any click,
     # Cancel included) interrupts it at the next progress update, the finished runs stay, and

@@ -100,7 +100,7 @@ def open_world_view() -> None:
             lo, hi = st.slider("episodes shown", 1, n_episodes, key="cr_window", disabled=not steps_view)
         else:  # a slider needs two ends: with one episode there is nothing to choose
             lo = hi = 1
-            st.caption("Episodes shown: the only one, episode 1.")
+            widgets.control_caption("Episodes shown: the only one, episode 1.")
         stride = st.select_slider("one frame every … steps", CREDIT_STRIDES, value="auto", key="cr_stride",
                                   disabled=not steps_view,
                                   help="Rewards and episode ends always get a frame; 'auto' shows every step "

@@ -63,6 +63,8 @@ def method_controls(k: int, default: str) -> FeatureSpec | None:
         dim = st.slider("Dimension d", min_value=method.min_dim, max_value=top,
                         value=max(method.min_dim, min(10, top)), step=method.dim_step, key=f"{key}_{name}_dim",
                         help=f"At most {top} here.")
+    widgets.note("representation" if k == 0 else "and", label(name))
+    widgets.note("d" if k == 0 else "its d", dim)
     try:
         return FeatureSpec.of(name, dim, seed, **params)
     except InputError as err:
