@@ -23,7 +23,7 @@ from ..errors import InputError
 from ..mdp import FiniteMDP
 from ..solvers import policy_evaluation
 from .features import SparseFeatures
-from .learners import DIVERGENCE_LIMIT, TraceConfig, TraceLearner, batch_kind
+from .learners import DIVERGENCE_LIMIT, TraceConfig, TraceLearner, batch_kind, check_path
 from .trajectories import EpisodeStreams, sample_streams
 
 #: Largest expected-trace array of one batch, in bytes; larger sweeps run in chunks.
@@ -117,14 +117,16 @@ def run_on_streams(learner: TraceLearner, streams: EpisodeStreams, stream_of_run
     """Feed run ``b`` the stream ``stream_of_run[b]``, step by step.
 
     ``on_episode_end(learner, runs, episode)`` is called after the last transition
-    of an episode with the mask of the runs that finished one.
+    of an episode with the mask of the runs that finished one.  A learner on the reference
+    path counts its own visits and reads the streams in float64.
     """
-    step_sizes = StreamStepSizes(learner, streams, stream_of_run)
+    reference = learner.path == "reference"
+    step_sizes = None if reference else StreamStepSizes(learner, streams, stream_of_run)
     padded = not streams.active.all()
     # Rewards and discounts in the learner's float type: a float32 learner then computes
     # delta_t and alpha_t delta_t in float32 too (mixed float32 x float64 products cost
     # several times the float32 ones on the B x d arrays).
-    dtype = learner.w.dtype
+    dtype = np.float64 if reference else learner.w.dtype
     reward, discount = streams.r.astype(dtype, copy=False), streams.discount.astype(dtype, copy=False)
     with np.errstate(over="ignore", invalid="ignore"):
         for t0 in range(0, streams.n_steps, BLOCK):
@@ -135,14 +137,14 @@ def run_on_streams(learner: TraceLearner, streams: EpisodeStreams, stream_of_run
                 for a in (streams.s, reward, discount, streams.s_next, streams.first, streams.last,
                           streams.active))
             every_start, some_start = first.all(axis=1), first.any(axis=1)
-            alpha, beta = step_sizes.block(t0, t1)
+            alpha, beta = (None, None) if reference else step_sizes.block(t0, t1)
             for i in range(t1 - t0):
                 if every_start[i]:
                     learner.begin_episode()
                 elif some_start[i]:
                     learner.begin_episode(first[i])
                 learner.step(s[i], r[i], disc[i], s_next[i], active[i] if padded else None,
-                             alpha[i], None if beta is None else beta[i])
+                             None if alpha is None else alpha[i], None if beta is None else beta[i])
                 if on_episode_end is not None and last[i].any():
                     on_episode_end(learner, last[i], streams.episode[stream_of_run, t0 + i])
 
@@ -154,10 +156,12 @@ def _chunks(n_runs: int, dim: int, expected: bool, itemsize: int) -> list[slice]
 
 
 def _run_batches(run_configs: list[TraceConfig], stream_of_run: np.ndarray, streams: EpisodeStreams,
-                 n_states: int, features: SparseFeatures | None, dtype, recorder=None) -> np.ndarray:
+                 n_states: int, features: SparseFeatures | None, dtype, recorder=None,
+                 path: str = "fast") -> np.ndarray:
     """Final values (``R x S``) of runs ``r`` (config ``run_configs[r]`` on stream
     ``stream_of_run[r]``), grouped into batched learners of one kind and chunked to
-    :data:`THETA_BUDGET`.  ``recorder(runs)`` gives the ``on_episode_end`` hook of a chunk."""
+    :data:`THETA_BUDGET`.  ``recorder(runs)`` gives the ``on_episode_end`` hook of a chunk;
+    ``path`` is the learners' update path (:data:`rlcore.credit.learners.PATHS`)."""
     dim = n_states if features is None else features.dim
     itemsize = np.dtype(dtype).itemsize
     if any(c.algo == "et" for c in run_configs) and dim * dim * itemsize > THETA_BUDGET:
@@ -173,7 +177,7 @@ def _run_batches(run_configs: list[TraceConfig], stream_of_run: np.ndarray, stre
         runs = np.array(members)[np.argsort(stream_of_run[members], kind="stable")]
         for part in _chunks(runs.size, dim, algo == "et", itemsize):
             chunk = runs[part]
-            learner = TraceLearner([run_configs[r] for r in chunk], n_states, features, dtype)
+            learner = TraceLearner([run_configs[r] for r in chunk], n_states, features, dtype, path)
             run_on_streams(learner, streams, stream_of_run[chunk], None if recorder is None else recorder(chunk))
             values[chunk] = learner.values()
     return values
@@ -184,7 +188,8 @@ def _diverged(values: np.ndarray) -> np.ndarray:
         return ~np.isfinite(values).all(axis=1) | (np.abs(values) > DIVERGENCE_LIMIT).any(axis=1)
 
 
-def _check(configs, seeds):
+def _check(configs, seeds, path):
+    check_path(path)
     if not seeds:
         raise InputError("Give at least one seed.")
     if not configs:
@@ -195,14 +200,16 @@ def run_prediction(mdp: FiniteMDP, configs: list[TraceConfig], seeds, n_episodes
                    features: SparseFeatures | None = None, policy: np.ndarray | None = None,
                    record_curves: bool = False, max_steps: int = 1000,
                    streams: EpisodeStreams | None = None, record_values: bool = False,
-                   dtype=np.float64) -> PredictionResult:
+                   dtype=np.float64, path: str = "fast") -> PredictionResult:
     """Every config on the episodes of every seed; see the module docstring.
 
     ``record_curves`` keeps the RMSE after every episode, ``record_values`` the values
-    (``R x K x S``, small problems); ``dtype`` is the learners' float type.
+    (``R x K x S``, small problems); ``dtype`` is the learners' float type; ``path`` how
+    they compute their updates (:data:`rlcore.credit.learners.PATHS`: ``"reference"`` runs
+    the pure functions of :mod:`rlcore.credit.reference`).
     """
     seeds = list(seeds)
-    _check(configs, seeds)
+    _check(configs, seeds, path)
     pi = mdp.uniform_policy() if policy is None else np.asarray(policy, dtype=float)
     true_values = policy_evaluation(mdp, pi)
     if streams is None:
@@ -224,6 +231,6 @@ def run_prediction(mdp: FiniteMDP, configs: list[TraceConfig], seeds, n_episodes
 
     run_configs = [c for c in configs for _ in seeds]
     values = _run_batches(run_configs, np.tile(np.arange(n_seeds), len(configs)), streams, S, features, dtype,
-                          recorder if record_curves or record_values else None)
+                          recorder if record_curves or record_values else None, path)
     return PredictionResult(list(configs), seeds, values, rmse(values, true_values, mdp.terminal),
                             _diverged(values), curves, true_values, history)

@@ -34,6 +34,20 @@ resets every trace):
 Step sizes follow :mod:`rlcore.credit.schedules`; visit counts ``n_t(s)`` are kept
 per state (also with features), the visit counted before the step.
 
+:mod:`rlcore.credit.reference` states each update as a pure function of one transition.
+``path`` (:data:`PATHS`) chooses how a learner computes it:
+
+* ``"fast"`` (default): every shortcut that applies.  Tabular traces are updated on the
+  states of the current episode only (the trace is zero elsewhere), and ET's update of
+  ``z(S_t)`` on that support touches only the columns that can be non-zero;
+* ``"support"``: the episode support without ET's column restriction (full rows of ``z``;
+  the column restriction gives these numbers bit for bit);
+* ``"dense"``: every update on the full ``B x d`` arrays;
+* ``"reference"``: the pure functions of :mod:`rlcore.credit.reference`, one run at a time,
+  in float64, counting their own visits (slow; for tests and for checking a result).
+
+The paths agree to rounding (the tests step them side by side on random MDPs).
+
 Two readings of the step size (``step_size``, :data:`STEP_SIZES`), which differ only
 for visit-count schedules (with a constant or per-episode schedule the count is the
 same for every weight, and the readings coincide):
@@ -60,6 +74,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..errors import InputError
+from . import reference
 from .features import SparseFeatures, tabular_features
 from .schedules import Schedule, ScheduleArrays, per_episode, resolve_beta
 
@@ -68,6 +83,8 @@ TRACES = ("accumulating", "replacing")
 TARGETS = ("instantaneous", "mixture")
 #: Readings of a visit-count step size (module docstring): one scalar per step, or one per weight.
 STEP_SIZES = ("per-step", "per-weight")
+#: How a learner computes its updates (module docstring): all agree to rounding.
+PATHS = ("fast", "support", "dense", "reference")
 
 #: Tabular traces are updated on the states of the current episode only while an
 #: episode has visited at most ``n_states / SUPPORT_RATIO`` of them (then densely):
@@ -86,6 +103,13 @@ COLUMN_MIN_DIM = 100
 #: Values beyond this magnitude count as diverged (no return in the thesis's
 #: environments comes within orders of magnitude of it).
 DIVERGENCE_LIMIT = 1e6
+
+
+def check_path(path: str) -> str:
+    """``path`` if it is one of :data:`PATHS`, else an InputError naming them."""
+    if path not in PATHS:
+        raise InputError(f"The update path must be one of {', '.join(PATHS)}; got {path!r}.")
+    return path
 
 
 def _unit_interval(name: str, value: float) -> float:
@@ -157,11 +181,13 @@ class TraceLearner:
     """
 
     def __init__(self, configs: list[TraceConfig], n_states: int, features: SparseFeatures | None = None,
-                 dtype=np.float64):
+                 dtype=np.float64, path: str = "fast"):
         """``dtype`` float32 halves the memory traffic of large sweeps (values of order 10
-        keep about 6 significant digits, far below the errors being measured)."""
+        keep about 6 significant digits, far below the errors being measured); ``path``
+        is one of :data:`PATHS` (module docstring)."""
         if not configs:
             raise InputError("Give at least one learner configuration.")
+        self.path = check_path(path)
         kinds = {batch_kind(c) for c in configs}
         if len(kinds) != 1:
             raise ValueError("a TraceLearner batch needs one algo, trace, target and step-size reading; "
@@ -203,7 +229,7 @@ class TraceLearner:
             self._step = np.zeros((B, d), dtype)
         # Episode support (tabular TD, and ET with eta = 0 and the instantaneous target):
         # the states visited in the current episode, where alone the trace is non-zero.
-        self._support_cap = n_states // SUPPORT_RATIO if self._identity else 0
+        self._support_cap = n_states // SUPPORT_RATIO if self._identity and path in ("fast", "support") else 0
         if self.expected and not (self._pure_expected and self.target == "instantaneous"):
             self._support_cap = 0
         if self._support_cap >= 2:
@@ -213,8 +239,8 @@ class TraceLearner:
             self._support_len = np.zeros(B, dtype=int)
             self._support_longest = 0           # max(_support_len), kept as a Python int
         # ET on the support: which columns of z(s) some run may have made non-zero, per state.
-        self._columns_seen = (np.zeros((n_states, d), bool)
-                              if self.expected and self._support_cap >= 2 and d >= COLUMN_MIN_DIM else None)
+        self._columns_seen = (np.zeros((n_states, d), bool) if path == "fast" and self.expected
+                              and self._support_cap >= 2 and d >= COLUMN_MIN_DIM else None)
         if self._columns_seen is not None:
             self._n_columns = np.zeros(n_states, dtype=int)   # columns seen per state (row sums)
             self._state_marks = np.zeros(n_states, bool)     # the batch's current states
@@ -230,6 +256,9 @@ class TraceLearner:
         self._decay = np.zeros(B, dtype)        # gamma_t lambda, the next step's trace decay (0 at a start)
         self.delta = np.zeros(B, dtype)
         self.alpha_used = np.zeros(B, dtype)
+        if path == "reference":
+            self._runs = [reference.initial_state(c, n_states, d) for c in configs]
+            self._dense_features = self.features.dense()
 
     # -- reading the state -------------------------------------------------
     def values(self) -> np.ndarray:
@@ -275,6 +304,10 @@ class TraceLearner:
     def begin_episode(self, runs: np.ndarray | None = None) -> None:
         """Start a new episode in ``runs`` (a boolean mask; default all): traces reset, ``k += 1``."""
         every = runs is None
+        if self.path == "reference":
+            for b in range(self.n_runs) if every else np.flatnonzero(runs):
+                self._publish(b, reference.begin_episode(self._runs[b]))
+            return
         runs = slice(None) if every else runs
         self._decay[runs] = 0.0
         self.episode[runs] += 1
@@ -299,8 +332,14 @@ class TraceLearner:
         (their step sizes are zero); used to pad runs of unequal length.  ``alpha``
         and ``beta`` may be given precomputed (a sweep computes the schedules of all
         steps at once from the episode streams, :class:`rlcore.credit.engine.StreamStepSizes`);
-        otherwise :meth:`step_sizes` counts the visit and evaluates them.
+        otherwise :meth:`step_sizes` counts the visit and evaluates them.  The reference path
+        counts its own visits and takes no step sizes.
         """
+        if self.path == "reference":
+            if alpha is not None or beta is not None:
+                raise ValueError("the reference path evaluates its own step sizes; pass none")
+            self._reference_step(s, r, discount, s_next, active)
+            return
         if self._identity:                 # S_t's position in the flat B x d arrays, used again below
             here = self._row_starts + s
             v, v_next = self._w_flat.take(here), self._w_flat.take(self._row_starts + s_next)
@@ -323,6 +362,25 @@ class TraceLearner:
         # lambda gamma_{t+1}, in the learners' float type (a new array: ``decay`` is not written)
         self._decay = np.multiply(self.lam, discount, dtype=self.w.dtype)
         self.delta, self.alpha_used = delta, alpha
+
+    def _reference_step(self, s, r, discount, s_next, active) -> None:
+        """Each active run's transition through :func:`rlcore.credit.reference.step`."""
+        self.alpha_used[:] = 0.0
+        for b, config in enumerate(self.configs):
+            if active is None or active[b]:
+                transition = reference.Transition(int(s[b]), float(r[b]), float(discount[b]), int(s_next[b]))
+                self._publish(b, reference.step(self._runs[b], transition, config, self._dense_features))
+
+    def _publish(self, b: int, state: reference.TraceState) -> None:
+        """Keep run ``b``'s reference state and show it in the batch's arrays (``w``, ``e``, ``y``, ...)."""
+        self._runs[b] = state
+        self.w[b], self.e[b], self.visits[b], self.episode[b] = state.w, state.e, state.visits, state.episode
+        self.delta[b], self.alpha_used[b] = state.delta, state.alpha
+        if self.expected:
+            self.y[b], self.theta[:, b, :] = state.y, state.theta.T
+        if self.step_size == "per-weight":
+            self.weight_visits[b] = state.feature_visits
+            self.weight_alpha[b] = reference.weight_step_sizes(self.configs[b], state.alpha, state.feature_visits)
 
     def _count_weights(self, s, here, alpha) -> None:
         """Per-weight reading: count the active features of ``S_t`` and refresh their ``alpha_i``.
