@@ -76,3 +76,19 @@ def test_chain_states_take_the_per_run_support_columns(monkeypatch):
     # Per episode: start, 4 chain states (own support), then the bottleneck (the chains of every seed).
     assert calls["support"] == 2 * 5 * n_episodes
     assert calls["union"] <= 2 * n_episodes
+
+
+def test_column_restricted_et_equals_full_rows_when_episodes_revisit_states():
+    """A revisit repeats a state in the episode support: the per-run support columns hold every
+    column seen in z(S_t) only when S_t has as many columns seen as the support has distinct states
+    (counting the repeats took steps without the columns of earlier episodes).  One run per batch:
+    with several, every run must meet the condition at once, which hides the case."""
+    from test_credit_reference import random_mdp
+    for seed in (0, 1):
+        mdp = random_mdp(np.random.default_rng(seed), 120)              # cyclic: episodes revisit states
+        assert mdp.n_states >= learners.COLUMN_MIN_DIM
+        for config in CONFIGS + [et(0.7, per_episode(), beta=per_visit(1.0))]:
+            fast = run_prediction(mdp, [config], [seed + 1], 12, max_steps=60, path="fast")
+            rows = run_prediction(mdp, [config], [seed + 1], 12, max_steps=60, path="support")
+            np.testing.assert_array_equal(fast.values, rows.values)
+            assert np.abs(fast.values).max() > 0.1

@@ -3,6 +3,7 @@
 * :mod:`.schedules` - step sizes: constant, 1/sqrt(k) per episode, n_t(s)^-d per visit;
 * :mod:`.features` - tabular and sparse linear features, the multi-chain features of §6.4.2;
 * :mod:`.learners` - TD(lambda) and ET(lambda, eta) (Alg. 2, eq. 6.2-6.3, 6.8), batched;
+* :mod:`.reference` - the same updates as pure functions of one transition (``path="reference"``);
 * :mod:`.trajectories` - episode streams per seed (on :func:`rlcore.sampling.episodes`);
 * :mod:`.engine` - vectorised sweeps over seeds and hyperparameters, RMSE;
 * :mod:`.theory` - expected traces (eq. 6.6) and TD(lambda) fixed points in closed form;
@@ -10,6 +11,7 @@
 * :mod:`.animation` - precomputed frames for the app.
 """
 
+from . import reference
 from .animation import (Frames, animation_frames, animation_views, default_window, exact_expected_trace,
                         multichain_cost, multichain_history, shown_frames)
 from .control import ControlConfig, ControlResult, QLearner, run_control

@@ -244,6 +244,9 @@ class TraceLearner:
         if self._columns_seen is not None:
             self._n_columns = np.zeros(n_states, dtype=int)   # columns seen per state (row sums)
             self._state_marks = np.zeros(n_states, bool)     # the batch's current states
+            # The distinct states of each run's support (a revisit repeats a state in it).
+            self._in_support = np.zeros(B * n_states, bool)   # flat B x S, at ``here``
+            self._support_distinct = np.zeros(B, dtype=int)
         if self.step_size == "per-weight":
             # alpha_i per weight, refreshed where a feature is active (its count changed);
             # runs whose schedule does not count visits use the step's scalar everywhere.
@@ -315,6 +318,9 @@ class TraceLearner:
             self.e[runs] = 0.0
             self._support_len[runs] = 0
             self._support_longest = 0 if every else int(self._support_len.max())
+            if self._columns_seen is not None:
+                self._in_support.reshape(self.n_runs, -1)[runs] = False
+                self._support_distinct[runs] = 0
 
     def step_sizes(self, s: np.ndarray) -> tuple[np.ndarray, np.ndarray | None]:
         """Count the visit to ``S_t`` (before the step) and return ``(alpha_t, beta_t)`` per run."""
@@ -462,9 +468,13 @@ class TraceLearner:
             room = n < self._support_cap
             self._support_at[rows[room], n[room]] = here[room]
             n[room] += 1
+            if self._columns_seen is not None:
+                self._count_distinct(here[room])
             return False
         self._support_flat[self._support_starts + n] = here
         n += 1
+        if self._columns_seen is not None:
+            self._count_distinct(here)
         self._support_longest += 1
         # Flat indices into the B x d arrays (e, w): one-dimensional gathers are the cheap ones.
         at_support = self._support_at[:, : self._support_longest]
@@ -502,13 +512,20 @@ class TraceLearner:
         self._apply(column, coef[:, 0])
         return True
 
+    def _count_distinct(self, here) -> None:
+        """Count ``S_t`` (at ``here``, flat ``B x S``) among its run's distinct support states if new there."""
+        fresh = ~self._in_support.take(here)
+        self._in_support[here] = True
+        self._support_distinct[(here // self.n_states)[fresh]] += 1     # here = b S + S_t
+
     def _mark_columns(self, s, at_support) -> bool:
         """Mark the support's columns as seen in ``z(S_t)``; True when every run's support holds
         every column ever seen in its ``z(S_t)`` (then no other column of it can be non-zero).
 
         A run's first ``n`` support entries are the states it visited in the episode (with
-        repeats on a revisit), all marked seen: when ``S_t`` has exactly ``n`` columns seen, they
-        are those ``n`` states, distinct, and the slots after them repeat some of them.
+        repeats on a revisit), all marked seen: when ``S_t`` has exactly as many columns seen
+        as the support has distinct states, they are those states (the slots after the first
+        ``n`` repeat some of them).
         """
         seen = self._columns_seen.reshape(-1)
         at = (s * self.dim - self._row_starts)[:, None] + at_support        # (S_t, support state)
@@ -517,7 +534,7 @@ class TraceLearner:
             seen[at] = True
             changed = np.unique(s[fresh.any(axis=1)])
             self._n_columns[changed] = self._columns_seen[changed].sum(axis=1)
-        return bool((self._n_columns.take(s) == self._support_len).all())
+        return bool((self._n_columns.take(s) == self._support_distinct).all())
 
     def _support_column_step(self, s, at, at_support, beta, coef) -> None:
         """:meth:`_column_step` with each run's own support as its columns (when
