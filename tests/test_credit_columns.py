@@ -12,31 +12,29 @@ CONFIGS = [et(0.9, per_visit(0.8)), et(0.5, per_visit(0.3), trace="replacing"), 
            et(0.9, per_episode())]
 
 
-def _both(monkeypatch, mdp, configs, **kwargs):
+def _both(mdp, configs, **kwargs):
     fast = run_prediction(mdp, configs, [0, 1, 2], **kwargs)
-    with monkeypatch.context() as patch:
-        patch.setattr(learners, "COLUMN_MIN_DIM", 10 ** 9)          # never restrict to columns
-        full = run_prediction(mdp, configs, [0, 1, 2], **kwargs)
+    full = run_prediction(mdp, configs, [0, 1, 2], path="support", **kwargs)     # never restrict to columns
     return fast, full
 
 
 @pytest.mark.parametrize("step_size", ["per-step", "per-weight"])
 @pytest.mark.parametrize("dtype", [np.float32, np.float64])
-def test_column_restricted_et_equals_full_rows_on_the_multichain(monkeypatch, step_size, dtype):
+def test_column_restricted_et_equals_full_rows_on_the_multichain(step_size, dtype):
     configs = [et(c.lam, c.alpha, beta=c.beta, trace=c.trace, step_size=step_size) for c in CONFIGS]
     mdp = multichain_mdp(64, 4)                                     # 259 states: the column path runs
     assert mdp.n_states >= learners.COLUMN_MIN_DIM
-    fast, full = _both(monkeypatch, mdp, configs, n_episodes=60, dtype=dtype, record_curves=True)
+    fast, full = _both(mdp, configs, n_episodes=60, dtype=dtype, record_curves=True)
     np.testing.assert_array_equal(fast.values, full.values)
     assert np.array_equal(np.signbit(fast.values), np.signbit(full.values))
     np.testing.assert_array_equal(fast.curves, full.curves)
     assert np.abs(fast.values).max() > 0.1
 
 
-def test_column_restricted_et_equals_full_rows_on_long_open_world_episodes(monkeypatch):
+def test_column_restricted_et_equals_full_rows_on_long_open_world_episodes():
     mdp = open_world_mdp(size=15)                                    # episodes outgrow the support
     assert mdp.n_states >= learners.COLUMN_MIN_DIM
-    fast, full = _both(monkeypatch, mdp, CONFIGS, n_episodes=8, max_steps=150)
+    fast, full = _both(mdp, CONFIGS, n_episodes=8, max_steps=150)
     np.testing.assert_array_equal(fast.values, full.values)
     assert np.abs(fast.values).max() > 0.01
 
@@ -45,8 +43,8 @@ def test_trace_after_a_column_step_is_z_of_the_state():
     """y_t = z(S_t) (eta = 0) is read back from Theta, equal to the full-row learner's y_t."""
     mdp = multichain_mdp(64, 4)
     streams = sample_streams(mdp, 5, seed_generators([3]))
-    a, b = TraceLearner([et(0.9, per_visit(0.5))], mdp.n_states), TraceLearner([et(0.9, per_visit(0.5))], mdp.n_states)
-    b._columns_seen = None                                           # the full-row path
+    a = TraceLearner([et(0.9, per_visit(0.5))], mdp.n_states)
+    b = TraceLearner([et(0.9, per_visit(0.5))], mdp.n_states, path="support")      # the full-row path
     for t in range(streams.n_steps):
         cols = [np.array([getattr(streams, k)[0, t]]) for k in ("s", "r", "discount", "s_next")]
         for lrn in (a, b):
@@ -92,3 +90,27 @@ def test_column_restricted_et_equals_full_rows_when_episodes_revisit_states():
             rows = run_prediction(mdp, [config], [seed + 1], 12, max_steps=60, path="support")
             np.testing.assert_array_equal(fast.values, rows.values)
             assert np.abs(fast.values).max() > 0.1
+
+
+@pytest.mark.parametrize("dtype", [np.float32, np.float64])
+def test_column_restricted_et_stepped_directly_equals_full_rows_bit_for_bit(dtype):
+    """Stepped outside the engine (float64 rewards and step sizes into a float32 learner, as the
+    credit page does), on revisiting episodes: the per-run column step rounds its update to the
+    learner's type before adding it, as the full rows do."""
+    from test_credit_reference import random_mdp
+    mdp = random_mdp(np.random.default_rng(1), 120)
+    streams = sample_streams(mdp, 12, seed_generators([2]), max_steps=60)
+    config = et(0.7, per_episode(), beta=per_visit(1.0))
+    a = TraceLearner([config], mdp.n_states, dtype=dtype)
+    b = TraceLearner([config], mdp.n_states, dtype=dtype, path="support")
+    for t in range(streams.n_steps):
+        if not streams.active[0, t]:
+            break
+        cols = [np.array([getattr(streams, k)[0, t]]) for k in ("s", "r", "discount", "s_next")]
+        for lrn in (a, b):
+            if streams.first[0, t]:
+                lrn.begin_episode()
+            lrn.step(*cols)
+        np.testing.assert_array_equal(a.w, b.w)
+    np.testing.assert_array_equal(a.theta, b.theta)
+    assert np.abs(a.w).max() > 0.1

@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from rlcore.credit import (
-    TraceLearner, constant, et, expected_traces, per_episode, per_visit, run_prediction,
+    TraceLearner, constant, et, expected_traces, per_episode, per_visit, reference, run_prediction,
     sample_streams, sparse_from_dense, td,
 )
 from rlcore.credit.engine import seed_generators, visit_counts
@@ -64,44 +64,9 @@ def test_single_deterministic_path_makes_et_equal_td():
     assert np.abs(a2.w - b2.w).max() > 1e-3
 
 
-def _reference_td_lambda(mdp, trans, lam, d):
-    """Textbook tabular TD(lambda), accumulating traces, alpha = n(s)^-d, one loop per step."""
-    V = np.zeros(mdp.n_states)
-    n = np.zeros(mdp.n_states)
-    e = np.zeros(mdp.n_states)
-    for i in range(len(trans)):
-        if i == 0 or trans.episode[i] != trans.episode[i - 1]:
-            e[:] = 0.0
-        s, s2 = trans.s[i], trans.s_next[i]
-        n[s] += 1
-        delta = trans.r[i] + trans.discount[i] * V[s2] - V[s]
-        e *= lam * mdp.gamma
-        e[s] += 1
-        V += n[s] ** -d * delta * e
-    return V
-
-
-def _reference_et(mdp, trans, lam, eta, beta_const, alpha_const, X):
-    """Alg. 2 with the mixture of eq. 6.3, dense matrices: Theta (d x d), z = Theta x."""
-    dim = X.shape[1]
-    w = np.zeros(dim)
-    Theta = np.zeros((dim, dim))
-    e = np.zeros(dim)
-    y = np.zeros(dim)
-    for i in range(len(trans)):
-        if i == 0 or trans.episode[i] != trans.episode[i - 1]:
-            e[:] = 0.0
-            y[:] = 0.0
-        x, x2 = X[trans.s[i]], X[trans.s_next[i]]
-        delta = trans.r[i] + trans.discount[i] * w @ x2 - w @ x
-        e = mdp.gamma * lam * e + x
-        Theta += beta_const * np.outer(e - Theta @ x, x)
-        y = (1 - eta) * (Theta @ x) + eta * (mdp.gamma * lam * y + x)
-        w += alpha_const * delta * y
-    return X @ w
-
-
 def test_engine_matches_independent_reference_implementations():
+    """The engine against Alg. 2's loop over the pure updates of rlcore.credit.reference: tabular
+    TD(lambda) with alpha = n(s)^-d, ET(lambda, eta) with linear features, tabular ET."""
     mdp = multichain_mdp(3, 2)
     rng = np.random.default_rng(7)
     trans = episodes(mdp, 40, 100, rng)
@@ -112,22 +77,24 @@ def test_engine_matches_independent_reference_implementations():
     row = lambda a: np.asarray(a)[None, :]
     streams = EpisodeStreams(row(trans.s), row(trans.r), row(trans.s_next), row(trans.discount),
                              row(first), row(last), row(np.ones(len(trans), bool)), row(trans.episode))
-    res = run_prediction(mdp, [td(0.7, per_visit(0.8))], [0], 40, streams=streams)
-    np.testing.assert_allclose(res.values[0], _reference_td_lambda(mdp, trans, 0.7, 0.8), atol=1e-10)
+    eps = reference.split_episodes(trans)
+    reference_values = lambda config, X: X @ reference.run_episodes(config, eps, X).w
+    config = td(0.7, per_visit(0.8))
+    res = run_prediction(mdp, [config], [0], 40, streams=streams)
+    np.testing.assert_allclose(res.values[0], reference_values(config, np.eye(mdp.n_states)), atol=1e-10)
 
     X = np.random.default_rng(3).integers(0, 2, size=(mdp.n_states, 4)).astype(float)
     X[:, 0] = 1.0
     X[-1] = 0.0
     sparse = sparse_from_dense(X)
     assert sparse.index.shape[1] > 1        # the general (non one-hot) path
-    ref = _reference_et(mdp, trans, 0.8, 0.3, 0.05, 0.02, X)
-    res = run_prediction(mdp, [et(0.8, constant(0.02), eta=0.3, beta=constant(0.05))], [0], 40,
-                         features=sparse, streams=streams)
-    np.testing.assert_allclose(res.values[0], ref, atol=1e-10)
-    # Tabular ET against the dense reference with identity features.
-    ref_tab = _reference_et(mdp, trans, 0.8, 0.0, 0.1, 0.1, np.eye(mdp.n_states))
-    res = run_prediction(mdp, [et(0.8, constant(0.1))], [0], 40, streams=streams)
-    np.testing.assert_allclose(res.values[0], ref_tab, atol=1e-10)
+    config = et(0.8, constant(0.02), eta=0.3, beta=constant(0.05))
+    res = run_prediction(mdp, [config], [0], 40, features=sparse, streams=streams)
+    np.testing.assert_allclose(res.values[0], reference_values(config, X), atol=1e-10)
+    # Tabular ET against the reference with identity features.
+    config = et(0.8, constant(0.1))
+    res = run_prediction(mdp, [config], [0], 40, streams=streams)
+    np.testing.assert_allclose(res.values[0], reference_values(config, np.eye(mdp.n_states)), atol=1e-10)
 
 
 def test_visit_counts_count_the_current_visit():
@@ -196,16 +163,14 @@ def test_same_seed_same_curves_and_other_seed_other_curves():
 
 
 @pytest.mark.parametrize("env", ["multichain", "open-world", "maze"])
-def test_episode_support_path_matches_dense_updates(env, monkeypatch):
+def test_episode_support_path_matches_dense_updates(env):
     """The tabular update restricted to the episode's states equals the dense update."""
-    from rlcore.credit import learners
     from rlcore.environments import load_env
     mdp = {"multichain": lambda: multichain_mdp(20, 3), "open-world": lambda: open_world_mdp(size=6),
            "maze": lambda: load_env("two-room-small")}[env]()
     configs = [td(0.9, per_visit(0.8)), td(0.5, per_visit(0.5), trace="replacing"), et(0.9, per_visit(0.8)),
                et(0.8, per_episode(), trace="replacing")]
     fast = run_prediction(mdp, configs, [0, 1], 30, max_steps=200)
-    monkeypatch.setattr(learners, "SUPPORT_RATIO", 10 ** 9)      # support too small: always dense
-    dense = run_prediction(mdp, configs, [0, 1], 30, max_steps=200)
+    dense = run_prediction(mdp, configs, [0, 1], 30, max_steps=200, path="dense")
     np.testing.assert_allclose(fast.values, dense.values, rtol=0, atol=1e-9)
     assert np.abs(fast.values).max() > 0.1

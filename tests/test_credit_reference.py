@@ -167,20 +167,12 @@ def test_run_prediction_paths_equal_the_reference_path(dtype, tol):
         np.testing.assert_allclose(res.curves, ref.curves, rtol=tol, atol=tol)
 
 
-def _episodes_of(trans):
-    """A :class:`rlcore.sampling.Transitions` record split into episodes of ``reference.Transition``."""
-    ends = np.flatnonzero(np.diff(trans.episode)) + 1
-    steps = [reference.Transition(int(s), float(r), float(g), int(s2))
-             for s, r, g, s2 in zip(trans.s, trans.r, trans.discount, trans.s_next)]
-    return [steps[a:b] for a, b in zip(np.r_[0, ends], np.r_[ends, len(steps)])]
-
-
 def test_algorithm_2_loop_is_the_reference_learner_on_the_same_episodes():
     mdp = random_mdp(np.random.default_rng(8), 20)
     trans = episodes(mdp, 30, 50, np.random.default_rng(8))
     X = random_features(np.random.default_rng(9), mdp.n_states, 5)
     config = et(0.8, constant(0.05), eta=0.3, beta=constant(0.1))
-    state = reference.run_episodes(config, _episodes_of(trans), X)
+    state = reference.run_episodes(config, reference.split_episodes(trans), X)
     lrn = TraceLearner([config], mdp.n_states, sparse_from_dense(X))      # the fast path
     for i in range(len(trans)):
         if i == 0 or trans.episode[i] != trans.episode[i - 1]:
@@ -195,7 +187,7 @@ def test_reference_tabular_expected_trace_is_the_empirical_mean_of_the_traces_pr
     """beta = n_t(s)^-1: z(s) is the mean of the instantaneous traces e_t seen in s (Prop. 2),
     computed here by hand from the reference's own e_t."""
     mdp = random_mdp(np.random.default_rng(4), 10)
-    trans_eps = _episodes_of(episodes(mdp, 40, 30, np.random.default_rng(4)))
+    trans_eps = reference.split_episodes(episodes(mdp, 40, 30, np.random.default_rng(4)))
     X = np.eye(mdp.n_states)
     config = et(0.8, constant(0.1), beta=per_visit(1.0))
     state = reference.initial_state(config, *X.shape)
@@ -222,7 +214,7 @@ def test_reference_path_gives_the_hand_computed_weights():
 def test_reference_mixture_trace_with_eta_one_is_td_lambda():
     """eq. 6.3 with eta = 1: y_t = e_t, whatever Theta learned (the reference's own ET and TD)."""
     mdp = random_mdp(np.random.default_rng(6), 12)
-    eps = _episodes_of(episodes(mdp, 30, 40, np.random.default_rng(6)))
+    eps = reference.split_episodes(episodes(mdp, 30, 40, np.random.default_rng(6)))
     X = np.eye(mdp.n_states)
     a = reference.run_episodes(td(0.9, per_visit(0.7)), eps, X)
     b = reference.run_episodes(et(0.9, per_visit(0.7), eta=1.0), eps, X)

@@ -57,14 +57,12 @@ def test_readings_coincide_when_the_schedule_does_not_count_visits(schedule):
     np.testing.assert_allclose(a.values, b.values, rtol=0, atol=1e-12)
 
 
-def test_engine_support_and_dense_paths_and_learner_replay_agree_per_weight(monkeypatch):
-    from rlcore.credit import learners
+def test_engine_support_and_dense_paths_and_learner_replay_agree_per_weight():
     mdp = multichain_mdp(20, 3)
     configs = [td(0.9, per_visit(0.8), step_size="per-weight"), et(0.9, per_visit(0.8), step_size="per-weight"),
                et(0.8, per_visit(0.5), eta=0.5, step_size="per-weight")]
     fast = run_prediction(mdp, configs, [0, 1], 30)
-    monkeypatch.setattr(learners, "SUPPORT_RATIO", 10 ** 9)
-    dense = run_prediction(mdp, configs, [0, 1], 30)
+    dense = run_prediction(mdp, configs, [0, 1], 30, path="dense")
     np.testing.assert_allclose(fast.values, dense.values, rtol=0, atol=1e-9)
     # The engine (precomputed per-step alphas) against the learner counting for itself.
     streams = _stream(mdp, 30, seed=fast.seeds[0])

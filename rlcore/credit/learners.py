@@ -549,7 +549,7 @@ class TraceLearner:
         z *= (1.0 - beta)[:, None]
         z += beta[:, None] * self._e_flat.take(at_support)
         theta[block] = z
-        update = z * coef
+        update = (z * coef).astype(self.w.dtype, copy=False)
         if self.step_size == "per-weight":
             update *= self.weight_alpha.reshape(-1)[at_support]
         self._w_flat[at_support] += update

@@ -216,6 +216,15 @@ def step(state: TraceState, transition: Transition, config: TraceConfig, feature
     return update(state, transition, config, features)
 
 
+def split_episodes(transitions) -> list[list[Transition]]:
+    """The transitions of each episode, in order, from a :class:`rlcore.sampling.Transitions` record
+    (arrays ``s, r, discount, s_next`` and the episode number ``episode`` of each transition)."""
+    ends = np.flatnonzero(np.diff(transitions.episode)) + 1
+    steps = [Transition(int(s), float(r), float(g), int(s2)) for s, r, g, s2 in
+             zip(transitions.s, transitions.r, transitions.discount, transitions.s_next)]
+    return [steps[a:b] for a, b in zip(np.r_[0, ends], np.r_[ends, len(steps)])]
+
+
 def run_episodes(config: TraceConfig, episodes: Iterable[Iterable[Transition]], features: np.ndarray) -> TraceState:
     """Alg. 2 (for ``config.algo == "et"``; the same loop runs TD(lambda))::
 
@@ -226,7 +235,8 @@ def run_episodes(config: TraceConfig, episodes: Iterable[Iterable[Transition]], 
         6-10:  delta, e, Theta, w                   step (et_step: lines 7-10)
         13: return w
 
-    ``episodes`` yields each episode's transitions in order; ``features`` is ``S x d``.
+    ``episodes`` yields each episode's transitions in order (:func:`split_episodes`);
+    ``features`` is ``S x d``.
     """
     features = np.asarray(features, dtype=float)
     state = initial_state(config, *features.shape)
