@@ -244,9 +244,10 @@ class TraceLearner:
         if self._columns_seen is not None:
             self._n_columns = np.zeros(n_states, dtype=int)   # columns seen per state (row sums)
             self._state_marks = np.zeros(n_states, bool)     # the batch's current states
-            # The distinct states of each run's support (a revisit repeats a state in it).
-            self._in_support = np.zeros(B * n_states, bool)   # flat B x S, at ``here``
-            self._support_distinct = np.zeros(B, dtype=int)
+            # Which states each run's support holds (flat B x S, at ``here``) and how many of its
+            # entries repeat one (a revisit appends its state again).
+            self._in_support = np.zeros(B * n_states, bool)
+            self._support_repeats = np.zeros(B, dtype=int)
         if self.step_size == "per-weight":
             # alpha_i per weight, refreshed where a feature is active (its count changed);
             # runs whose schedule does not count visits use the step's scalar everywhere.
@@ -320,7 +321,7 @@ class TraceLearner:
             self._support_longest = 0 if every else int(self._support_len.max())
             if self._columns_seen is not None:
                 self._in_support.reshape(self.n_runs, -1)[runs] = False
-                self._support_distinct[runs] = 0
+                self._support_repeats[runs] = 0
 
     def step_sizes(self, s: np.ndarray) -> tuple[np.ndarray, np.ndarray | None]:
         """Count the visit to ``S_t`` (before the step) and return ``(alpha_t, beta_t)`` per run."""
@@ -469,12 +470,14 @@ class TraceLearner:
             self._support_at[rows[room], n[room]] = here[room]
             n[room] += 1
             if self._columns_seen is not None:
-                self._count_distinct(here[room])
+                self._support_repeats[room] += self._in_support.take(here[room])
+                self._in_support[here[room]] = True
             return False
         self._support_flat[self._support_starts + n] = here
         n += 1
         if self._columns_seen is not None:
-            self._count_distinct(here)
+            self._support_repeats += self._in_support.take(here)
+            self._in_support[here] = True
         self._support_longest += 1
         # Flat indices into the B x d arrays (e, w): one-dimensional gathers are the cheap ones.
         at_support = self._support_at[:, : self._support_longest]
@@ -512,12 +515,6 @@ class TraceLearner:
         self._apply(column, coef[:, 0])
         return True
 
-    def _count_distinct(self, here) -> None:
-        """Count ``S_t`` (at ``here``, flat ``B x S``) among its run's distinct support states if new there."""
-        fresh = ~self._in_support.take(here)
-        self._in_support[here] = True
-        self._support_distinct[(here // self.n_states)[fresh]] += 1     # here = b S + S_t
-
     def _mark_columns(self, s, at_support) -> bool:
         """Mark the support's columns as seen in ``z(S_t)``; True when every run's support holds
         every column ever seen in its ``z(S_t)`` (then no other column of it can be non-zero).
@@ -534,7 +531,8 @@ class TraceLearner:
             seen[at] = True
             changed = np.unique(s[fresh.any(axis=1)])
             self._n_columns[changed] = self._columns_seen[changed].sum(axis=1)
-        return bool((self._n_columns.take(s) == self._support_distinct).all())
+        distinct = self._support_len - self._support_repeats
+        return bool((self._n_columns.take(s) == distinct).all())
 
     def _support_column_step(self, s, at, at_support, beta, coef) -> None:
         """:meth:`_column_step` with each run's own support as its columns (when
