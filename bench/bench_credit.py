@@ -8,8 +8,10 @@
    equations (1-D numpy arrays per run, Python scalars; the strongest plain baseline).
    The plain loops time a measured subset - for every m, one TD and one ET
    configuration on one seed, all 1024 episodes - and extrapolate linearly to the 480
-   runs per m; the output says so.  All use the same pre-sampled episodes (sampling
-   is timed separately).  Wall and CPU seconds are printed, and the speed-ups in both:
+   runs per m; the output says so.  The reference path (``path="reference"``: the pure
+   functions of rlcore.credit.reference, one run at a time) is timed on the same two runs
+   for m <= 16, what checking a result with it costs.  All use the same pre-sampled episodes
+   (sampling is timed separately).  Wall and CPU seconds are printed, and the speed-ups in both:
    on a shared machine the CPU-second ratio is the steadier one.
 2. The credit page's runs on the open world, every maze preset and a drawn 12x12 maze
    (``--animation`` runs only these, ``--sweep`` only part 1).
@@ -21,6 +23,7 @@ from __future__ import annotations
 
 import argparse
 import os
+from dataclasses import fields
 import resource
 import sys
 import time
@@ -30,7 +33,8 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 
-from rlcore.credit import TraceLearner, animation_frames, et, per_visit, run_prediction, sample_streams, td  # noqa: E402
+from rlcore.credit import (EpisodeStreams, TraceLearner, animation_frames, et, per_visit, run_prediction,  # noqa: E402
+                           sample_streams, td)
 from rlcore.credit.engine import seed_generators  # noqa: E402
 from rlcore import PRESETS, GridDynamics, load_env, maze_to_mdp, parse_maze  # noqa: E402
 from rlcore.environments import multichain_mdp, open_world_mdp  # noqa: E402
@@ -58,6 +62,16 @@ def plain_loop(mdp, config, streams, seed_index: int) -> float:
         if first[t]:
             learner.begin_episode()
         learner.step(*(np.array([c[t]]) for c in cols))
+    return time.perf_counter() - start
+
+
+def reference_runs(mdp, streams, seed_index: int) -> float:
+    """Seconds of TD(0.9) and ET(0.9) (alpha = n(s)^-0.8) on stream ``seed_index`` through
+    ``run_prediction(..., path="reference")``."""
+    one = EpisodeStreams(*(getattr(streams, f.name)[seed_index:seed_index + 1] for f in fields(EpisodeStreams)))
+    start = time.perf_counter()
+    run_prediction(mdp, [td(0.9, per_visit(0.8)), et(0.9, per_visit(0.8))], [0], EPISODES, streams=one,
+                   path="reference")
     return time.perf_counter() - start
 
 
@@ -142,6 +156,10 @@ def main():
         lean_cpu_total += sum(cpu) * runs_per_m / 2
     print(f"  plain per-step loop of TraceLearner: measured {2 * len(MS)} runs in {measured:.2f} s; "
           f"extrapolated linearly to all {len(MS) * runs_per_m} runs: {plain_total:.1f} s")
+    checked = [m for m in MS if m <= 16]
+    seconds = {m: reference_runs(multichain_mdp(m, 4), streams[m], 0) for m in checked}
+    print("  reference path, the same two runs (TD and ET, one seed): "
+          + ", ".join(f"m = {m} {s:.2f} s" for m, s in seconds.items()))
     print(f"  lean hand-written loop: measured {2 * len(MS)} runs in {lean_measured:.2f} s; "
           f"extrapolated linearly: {lean_total:.1f} s wall ({lean_cpu:.2f} s CPU measured, {lean_cpu_total:.1f} s "
           "CPU extrapolated)")
