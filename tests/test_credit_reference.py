@@ -99,7 +99,8 @@ def _assert_same(fast, ref, runs, active):
 
 def lockstep(mdp, configs, seed, n_episodes, features=None, max_steps=60):
     """Step the reference learner, each fast path batched and each run alone on the fast path,
-    run ``b`` on stream ``b``, comparing after every transition; returns the reference learner."""
+    run ``b`` on stream ``b``, comparing after every transition; returns the reference learner and
+    the batched fast-path learners by path."""
     B, S = len(configs), mdp.n_states
     streams = sample_streams(mdp, n_episodes, seed_generators(range(seed, seed + B)), max_steps=max_steps)
     assert not streams.active.all()                   # unequal lengths: the padding is exercised
