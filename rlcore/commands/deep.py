@@ -8,20 +8,19 @@ without it the command says so and exits with status 2.
 """
 
 import math
-import pickle
 import warnings
+from dataclasses import asdict
 from pathlib import Path
 
 import numpy as np
 
+from ..deep import checkpoint as checkpoint_file
 from ..deep.config import GAME_NAMES, TRANSFORMS, algo_config, check_lrs, require_jax
 from ..errors import InputError
 
 NAME = "deep"
 HELP = "deep Q(lambda) / QET(lambda) on a MinAtar game (JAX): learning curves as JSON"
 MAX_RUN_FRAMES = 50_000_000        # frames x seeds x learning rates
-#: What :func:`rlcore.deep.runner.save_checkpoint` writes.
-CHECKPOINT_KEYS = {"config", "lrs", "seeds", "bin_frames", "carry", "returns", "episodes"}
 
 
 def add_arguments(p):
@@ -53,21 +52,12 @@ def curves_json(curves, lrs) -> dict:
             "episodes": curves.episodes.sum(axis=-1).astype(int).tolist()}
 
 
-def _check_checkpoint(path: str | None) -> None:
-    """A checkpoint that exists must be a readable pickle (the runner resumes from it)."""
-    if path is None or not Path(path).exists():
-        return
-    if not Path(path).is_file():
-        raise InputError(f"The checkpoint {path} is not a file.")
-    try:
-        with open(path, "rb") as f:
-            state = pickle.load(f)
-    except OSError as err:
-        raise InputError(f"Cannot read the checkpoint {path}: {err.strerror}.") from None
-    except Exception:           # whatever unpickling bytes that are not a checkpoint raises
-        raise InputError(f"{path} is not a checkpoint of this command (remove it to start afresh).") from None
-    if not isinstance(state, dict) or not CHECKPOINT_KEYS <= set(state):
-        raise InputError(f"{path} is not a checkpoint of this command (remove it to start afresh).")
+def _check_checkpoint(path: str | None, settings: dict) -> None:
+    """A checkpoint that exists must be one of this run (:func:`rlcore.deep.checkpoint.read`: data
+    only, its settings and arrays checked), before JAX is loaded; the runner checks its state's
+    every array again against what the settings make."""
+    if path is not None and (Path(path).exists() or Path(path).is_symlink()):
+        checkpoint_file.read(path, settings)
 
 
 def run(args):
@@ -88,11 +78,11 @@ def run(args):
     if args.frames % bin_frames:
         raise InputError(f"--frames ({args.frames}) must be a multiple of --bin ({bin_frames}).")
     cfg = algo_config(args.algo, args.game, lam=args.lam, beta=args.beta, expected_transform=args.expected_transform)
-    _check_checkpoint(args.checkpoint)         # numpy arrays only: no JAX needed to read it
+    seeds = range(args.seed, args.seed + args.seeds)
+    _check_checkpoint(args.checkpoint, checkpoint_file.run_settings(asdict(cfg), lrs, seeds, bin_frames))
     require_jax()
     from ..deep.runner import train
 
-    seeds = range(args.seed, args.seed + args.seeds)
     curves = train(cfg, lrs, seeds, args.frames, bin_frames=bin_frames, checkpoint=args.checkpoint)
     return {"game": args.game, "algo": cfg.label, "eta": cfg.eta, "lam": cfg.lam, "seeds": list(seeds),
             "bin_frames": bin_frames, **curves_json(curves, lrs)}

@@ -10,12 +10,12 @@ returns of the episodes that ended in the bin and their number, so a run of ``F`
 returns ``S x K x F / bin_frames`` arrays whatever the episode lengths.  Runs of the same
 seed share their initial network and game keys across step sizes and algorithms (paired
 comparisons).  :func:`train` runs in chunks of bins and can save the whole state after
-each chunk (:func:`save_checkpoint`) and resume from it, bit for bit.
+each chunk (:func:`save_checkpoint`, arrays and JSON settings: :mod:`rlcore.deep.checkpoint`)
+and resume from it, bit for bit.
 """
 
 from __future__ import annotations
 
-import pickle
 from dataclasses import asdict
 from functools import partial
 from pathlib import Path
@@ -26,7 +26,7 @@ import jax.numpy as jnp
 import numpy as np
 
 from ..errors import InputError
-from . import agent, minatar, network
+from . import agent, checkpoint as checkpoint_file, minatar, network
 from .config import DeepConfig, check_lrs
 
 
@@ -114,24 +114,26 @@ def init_runs(cfg: DeepConfig, n_lrs: int, seeds):
     return jax.tree.map(lambda x: jnp.repeat(x[:, None], n_lrs, axis=1), carry)
 
 
+def _settings(cfg: DeepConfig, lrs, seeds, bin_frames: int) -> dict:
+    return checkpoint_file.run_settings(asdict(cfg), lrs, seeds, bin_frames)
+
+
 def save_checkpoint(path, cfg: DeepConfig, lrs, seeds, bin_frames: int, carry: Carry, curves: Curves) -> None:
-    """Everything needed to resume: settings, the full carry and the curves so far."""
-    state = {"config": asdict(cfg), "lrs": list(lrs), "seeds": list(seeds), "bin_frames": bin_frames,
-             "carry": jax.tree.map(np.asarray, carry), "returns": curves.returns, "episodes": curves.episodes}
-    path = Path(path)
-    tmp = path.with_suffix(path.suffix + ".tmp")
-    with open(tmp, "wb") as f:
-        pickle.dump(state, f)
-    tmp.replace(path)
+    """Everything needed to resume: settings, the full carry and the curves so far (written whole)."""
+    checkpoint_file.write(path, _settings(cfg, lrs, seeds, bin_frames), jax.tree.leaves(jax.tree.map(np.asarray, carry)),
+                          curves.returns, curves.episodes)
 
 
 def _load_checkpoint(path, cfg, lrs, seeds, bin_frames):
-    with open(path, "rb") as f:
-        state = pickle.load(f)
-    if (state["config"], state["lrs"], state["seeds"], state["bin_frames"]) != (asdict(cfg), list(lrs), list(seeds),
-                                                                                 bin_frames):
-        raise InputError(f"The checkpoint {path} was written by a run with other settings.")
-    return jax.tree.map(jnp.asarray, state["carry"]), state["returns"], state["episodes"]
+    """The carry and curves of ``path``, every array checked against what these settings make."""
+    expected = jax.eval_shape(lambda: init_runs(cfg, len(lrs), jnp.asarray(seeds)))
+    specs, treedef = jax.tree.flatten(expected)
+    saved = checkpoint_file.read(path, _settings(cfg, lrs, seeds, bin_frames), [(s.shape, s.dtype) for s in specs])
+    carry = jax.tree.unflatten(treedef, saved.leaves)
+    if not np.all(carry.frames == saved.bins * bin_frames):
+        raise InputError(f"{path} is not a checkpoint of this command (its frame counters disagree with its curves; "
+                         "remove it to start afresh).")
+    return jax.tree.map(jnp.asarray, carry), saved.returns, saved.episodes
 
 
 def train(cfg: DeepConfig, lrs, seeds, frames: int, bin_frames: int = 1000, chunk_bins: int = 50,

@@ -76,7 +76,7 @@ def run_curves(games, lrs, seeds, frames: int, bin_frames: int, window: int, pro
         checkpoint = None
         if checkpoints is not None:
             checkpoints.mkdir(parents=True, exist_ok=True)
-            checkpoint = checkpoints / f"{game}-{algo}.pkl"
+            checkpoint = checkpoints / f"{game}-{algo}.npz"
         curves = train(cfg, lrs, seeds, frames, bin_frames=bin_frames, progress=step, checkpoint=checkpoint)
         per_seed = curves.mean_return(window)                     # S x K x points
         entry = out["games"].setdefault(game, {"frames": curves.frames(window).tolist(), "algos": {}})
