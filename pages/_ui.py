@@ -27,6 +27,7 @@ from rlcore import FeatureSpec, InputError, widgets
 from rlcore.control.steps_sweep import FIG_DIMS
 from rlcore.maze import cell_kinds
 from rlcore.maze_edit import grid_rows, pack_maze, unpack_maze
+from rlcore.text import markdown_literal
 
 from pages import _cache, _chart
 
@@ -744,7 +745,7 @@ def load_chart_code() -> None:
 def show_link_notice() -> None:
     notice = st.session_state.pop("_link_notice", None)
     if notice:
-        st.warning(notice, icon=":material/link_off:")
+        st.warning(markdown_literal(notice), icon=":material/link_off:")  # it quotes the link's text
 
 
 def param_widgets(method: rlcore.Method, key: str) -> dict:

@@ -24,6 +24,7 @@ from rlcore.control.multitask import (
 )
 from rlcore.environments import load_maze
 from rlcore.maze import cell_kinds
+from rlcore.text import markdown_literal
 _ui.require_app()
 _tour_banner.show("pages/control.py")
 
@@ -38,7 +39,7 @@ MAX_SWEEP_SECONDS = steps_sweep.MAX_SWEEP_SECONDS
 MAX_TASKS = 6
 
 choice, mdp = _ui.current_env()
-st.title(f"Control with GRPI — {choice.label}")
+st.title(f"Control with GRPI — {markdown_literal(choice.label)}")
 st.markdown(
     "**GRPI** (Alg. 1 of the thesis, §4.3) learns to reach the goal without knowing the maze: it "
     "**collects** N random walks of T steps, **learns a representation** φ of dimension d from them, "
@@ -47,7 +48,8 @@ st.markdown(
 )
 problem = cc.unusable(mdp)
 if problem is None and 2 * solve_seconds(mdp) > cc.BUDGET_SECONDS:
-    problem = (f"{choice.label} has {mdp.n_states:,} states: the exact optimal policy this page compares against "
+    problem = (f"{markdown_literal(choice.label)} has {mdp.n_states:,} states: the exact optimal policy this page "
+               "compares against "
                f"would take about {2 * solve_seconds(mdp):.0f} s to compute here, over the page's "
                f"{cc.BUDGET_SECONDS:.0f} s limit. The Control page takes mazes up to about 1,600 cells; run larger "
                "ones from the command line (python -m rlcore grpi --maze ...).")

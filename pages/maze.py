@@ -4,12 +4,13 @@ import streamlit as st
 
 from pages import _export, _tour_banner, _ui
 from rlcore import plots
+from rlcore.text import markdown_literal
 
 _ui.require_app()
 _tour_banner.show("pages/maze.py")
 
 choice, mdp = _ui.current_env()
-st.title(f"Maze & values — {choice.label}")
+st.title(f"Maze & values — {markdown_literal(choice.label)}")
 st.caption(f"{mdp.n_states} states, {mdp.n_actions} actions, γ = {mdp.gamma:g}. "
            "Values are exact (sparse linear solve for the random policy, policy iteration for the optimal one).")
 

@@ -13,6 +13,7 @@ from pages import _chart, _export, _tour_banner, _ui
 from rlcore import FeatureSpec, InputError, budgets, plots
 from rlcore.maze import room_labels
 from rlcore.representations.pvf import DENSE_LIMIT as PVF_DENSE_LIMIT
+from rlcore.text import markdown_literal
 
 _ui.require_app()
 _tour_banner.show("pages/representations.py")
@@ -24,7 +25,7 @@ CURVE_POINTS = 10
 MAX_APP_DIM = 200
 
 choice, mdp = _ui.current_env()
-st.title(f"Representations — {choice.label}")
+st.title(f"Representations — {markdown_literal(choice.label)}")
 methods = sorted(rlcore.REGISTRY)
 
 

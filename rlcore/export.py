@@ -34,6 +34,7 @@ import numpy as np
 import plotly.graph_objects as go
 
 from .errors import InputError
+from .maze import maze_rows
 from .plots import COLOUR_LEVELS, WALL_COLOUR, colour_levels, colour_table, hex_rgb
 
 #: Presentation size of an exported figure (pixels, 16:9) and the largest accepted.
@@ -424,9 +425,11 @@ def _plain_json(value) -> bool:
 def read_settings(text: str | bytes) -> ViewSettings:
     """Parse a settings file (:meth:`ViewSettings.to_json`); :class:`InputError` for anything else.
 
-    Only the document's shape is checked here (JSON, kind, version, page, an environment,
-    plain values); what each value may be is checked by whoever applies it: the app through
-    its link mechanism (pages/_ui.py ``read_link``, the widgets), the CLI by the view it draws.
+    The document's shape is checked here (JSON, kind, version, page, an environment, plain
+    values) and the maze's rows as every other door checks them (:func:`rlcore.maze.maze_rows`:
+    known cells, a rectangle, the size limit; a non-ASCII or control character is refused); what
+    each value may be is checked by whoever applies it: the app through its link mechanism
+    (pages/_ui.py ``read_link``, the widgets), the CLI by the view it draws.
     """
     if isinstance(text, bytes):
         if len(text) > MAX_SETTINGS_BYTES:
@@ -469,4 +472,5 @@ def read_settings(text: str | bytes) -> ViewSettings:
             maze = "\n".join(maze)
         if not isinstance(maze, str):
             raise InputError("\"maze\" must be the maze's rows (a list of strings).")
+        maze = "\n".join(maze_rows(maze))
     return ViewSettings(page, settings, env=env, maze=maze)

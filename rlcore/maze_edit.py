@@ -91,8 +91,15 @@ def value_change(before: Maze, v_before: np.ndarray, after: Maze, v_after: np.nd
 
 
 def pack_maze(text: str) -> str:
-    """A maze text as a compact link-safe token: zlib, then unpadded base64url."""
-    return base64.urlsafe_b64encode(zlib.compress(text.encode("ascii"), 9)).rstrip(b"=").decode("ascii")
+    """A maze text as a compact link-safe token: zlib, then unpadded base64url.
+
+    Any ASCII text packs (the link's reader, :func:`unpack_maze` then :func:`grid_rows`, checks
+    the cells); anything else is no maze and raises :class:`InputError`."""
+    try:
+        raw = text.encode("ascii")
+    except UnicodeEncodeError as err:
+        raise InputError(f"A maze is ASCII text (# . ~ G X S), not {text[err.start]!r}.") from None
+    return base64.urlsafe_b64encode(zlib.compress(raw, 9)).rstrip(b"=").decode("ascii")
 
 
 def unpack_maze(token: str, max_cells: int = MAX_CELLS) -> str:

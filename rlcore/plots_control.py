@@ -12,6 +12,7 @@ import plotly.graph_objects as go
 
 from .mdp import FiniteMDP
 from .plots import PALETTE, curves, state_map
+from .text import html_literal
 
 LEARNED_COLOUR = PALETTE[0]
 OPTIMAL_COLOUR = PALETTE[2]
@@ -176,4 +177,4 @@ def sweep_figure(labels: list[str], dims, values: np.ndarray, done: int, optimal
             spread = np.nanstd(values[k], axis=1, ddof=1)
         errors[label] = np.where(counts > 1, spread / np.sqrt(np.maximum(counts, 1)), 0.0)
     return steps_vs_dim(list(dims), means, errors, optimal, horizon,
-                        f"Average steps to the goal vs d on {env_label} ({done} of {values.size} runs)")
+                        f"Average steps to the goal vs d on {html_literal(env_label)} ({done} of {values.size} runs)")

@@ -11,15 +11,18 @@ Every seed gives both algorithms the same initial network and game keys (paired)
 verdict compares the area under the curve (mean return over the whole run) and the
 final-window return, paired by seed.
 
-A full fig6.7 run (``quick=False``) also stores its data, small, in
-``assets/deep/curves.json``, which the app's Deep traces page shows (a full fig6.8 run
-in ``curves-fig6.8.json``).  Needs the deep stack (requirements-deep.txt).
+The curves of full runs shipped with rlcore (``assets/deep/curves.json`` for fig6.7,
+``curves-fig6.8.json`` for fig6.8) are read-only data: a full run (``quick=False``) writes its
+own, small, to the user's cache (:func:`results_dir`, with its checkpoints; ``reproduce --out``
+writes it where the user says), never into the checkout or the package.  The app's Deep traces
+page and ``rlcore export`` show the user's run where there is one, the shipped one otherwise,
+and say which (:func:`load_stored`).  Needs the deep stack (requirements-deep.txt).
 """
 
 from __future__ import annotations
 
 import json
-import os
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -27,6 +30,8 @@ import plotly.graph_objects as go
 from plotly.subplots import make_subplots
 
 from ..deep.config import algo_config, require_jax
+from ..errors import InputError
+from ..files import cache_dir, cache_root, write_atomic
 from . import Study, register_study
 
 DATA_DIR = Path(__file__).resolve().parents[2] / "assets" / "deep"
@@ -43,6 +48,8 @@ SETTINGS = {
 FIG6_8_FULL = {"frames": 50_000, "seeds": 5, "lrs": (3e-4, 1e-3), "bin": 1_000, "window": 5}
 STORED = "curves.json"      # fig6.7's full run, which the page shows (and fig6.8's rule on it, without fig6.8's run)
 STORED_FIG6_8 = "curves-fig6.8.json"
+#: Largest stored-curves file read (the shipped ones are a few kB).
+MAX_STORED_BYTES = 4_000_000
 
 
 def _paired(a: np.ndarray, b: np.ndarray) -> dict:
@@ -53,9 +60,14 @@ def _paired(a: np.ndarray, b: np.ndarray) -> dict:
 
 
 def checkpoint_dir(study_id: str) -> Path:
-    """Where a full run keeps its checkpoints (one per game and algorithm), outside the repository."""
-    cache = Path(os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache")
-    return cache / "rlcore" / "deep" / study_id
+    """Where a full run keeps its checkpoints (one per game and algorithm): the user's cache,
+    created private and refused if another user could write there (:func:`rlcore.files.cache_dir`)."""
+    return cache_dir("deep", study_id)
+
+
+def results_dir(create: bool = True) -> Path:
+    """Where a full run writes its curves for the app (``curves.json``, ...): the user's cache."""
+    return cache_dir("deep", "results", create=create)
 
 
 def run_curves(games, lrs, seeds, frames: int, bin_frames: int, window: int, progress=None,
@@ -124,8 +136,7 @@ def _run(quick: bool, seed: int, games=FIG6_7_GAMES, stored: str = STORED, progr
                                            checkpoint_dir(f"{study_id}-seed{seed}-heldout"))
     data["quick"] = quick
     if not quick:
-        DATA_DIR.mkdir(parents=True, exist_ok=True)
-        (DATA_DIR / stored).write_text(json.dumps(_rounded(data)))
+        write_atomic(results_dir() / stored, json.dumps(_rounded(data)))
     return data
 
 
@@ -139,24 +150,116 @@ def _rounded(obj):
     return obj
 
 
-def load_stored(name: str = STORED) -> dict | None:
-    """The data of the last full run (fig6.7's, or ``STORED_FIG6_8``), or None if none is stored."""
-    path = DATA_DIR / name
-    return json.loads(path.read_text()) if path.exists() else None
+@dataclass(frozen=True)
+class StoredRun:
+    """The curves of a full run, and where they come from: the user's own run (in their cache)
+    or the one shipped with rlcore."""
+
+    data: dict
+    path: Path
+    yours: bool
+
+    @property
+    def source(self) -> str:
+        return (f"your full run ({self.path})" if self.yours else
+                f"the run shipped with rlcore ({self.path.parent.name}/{self.path.name})")
+
+
+def load_stored(name: str = STORED) -> StoredRun | None:
+    """The last full run of fig6.7 (or ``STORED_FIG6_8``): the user's own if their cache holds
+    one, else the shipped one, else None.  A file that is not a run's curves (truncated, damaged,
+    too large) raises :class:`InputError` naming it."""
+    mine = results_dir(create=False) / name            # its folders checked before a file in them is read
+    if mine.exists() or mine.is_symlink():
+        return StoredRun(_read_run(mine), mine, True)
+    shipped = DATA_DIR / name
+    return StoredRun(_read_run(shipped), shipped, False) if shipped.exists() else None
+
+
+def _read_run(path: Path) -> dict:
+    def damaged(why: str) -> InputError:
+        return InputError(f"The stored deep run {path} cannot be shown: {why}. "
+                          + ("Remove it, or run python -m rlcore reproduce again." if path.is_relative_to(cache_root())
+                             else "Reinstall rlcore or restore the file."))
+
+    try:
+        with open(path, "rb") as f:
+            raw = f.read(MAX_STORED_BYTES + 1)
+    except OSError as err:
+        raise damaged(err.strerror or "it cannot be read") from None
+    if len(raw) > MAX_STORED_BYTES:
+        raise damaged(f"it is larger than {MAX_STORED_BYTES // 1_000_000} MB")
+    try:
+        data = json.loads(raw.decode("utf-8"))
+    except (UnicodeDecodeError, ValueError, RecursionError):
+        raise damaged("it is not JSON (cut short?)") from None
+    problem = _run_problem(data)
+    if problem:
+        raise damaged(problem)
+    return data
+
+
+def _run_problem(data) -> str | None:
+    """What keeps ``data`` from being drawn and summarised (:func:`curves_figure`, :func:`summary`), or None."""
+    if not isinstance(data, dict) or not isinstance(data.get("games"), dict) or not data["games"]:
+        return "it has no games"
+    lrs = data.get("lrs")
+    if not (isinstance(lrs, list) and lrs and all(isinstance(x, (int, float)) for x in lrs)):
+        return "its step sizes are missing"
+    for key in ("frames_per_run", "bin_frames", "window"):
+        if not isinstance(data.get(key), int):
+            return f"its {key} is missing"
+    if not (isinstance(data.get("seeds"), list) and data["seeds"]):
+        return "its seeds are missing"
+    for game, entry in data["games"].items():
+        if not isinstance(entry, dict) or not isinstance(entry.get("frames"), list):
+            return f"{str(game)[:30]} has no frames"
+        n = len(entry["frames"])
+        if entry.get("best_lr") not in lrs:
+            return f"{str(game)[:30]}'s best step size is not one of its step sizes"
+        algos = entry.get("algos")
+        if not isinstance(algos, dict) or set(COLORS) - set(algos):
+            return f"{str(game)[:30]} lacks an algorithm"
+        for label in COLORS:
+            for key in ("mean", "stderr"):
+                rows = algos[label].get(key) if isinstance(algos[label], dict) else None
+                if not (isinstance(rows, list) and len(rows) == len(lrs) and all(
+                        isinstance(r, list) and len(r) == n and all(v is None or isinstance(v, (int, float))
+                                                                    for v in r) for r in rows)):
+                    return f"{str(game)[:30]}'s {label} {key} is not one curve per step size"
+        verdict = entry.get("verdict")
+        if not isinstance(verdict, list) or not all(_verdict_ok(v) for v in verdict):
+            return f"{str(game)[:30]}'s verdict is damaged"
+    held = data.get("heldout")
+    if held is not None and not (isinstance(held, dict) and isinstance(held.get("seeds"), list) and held["seeds"]
+                                 and isinstance(held.get("games"), dict)
+                                 and all(_verdict_ok(v) for v in held["games"].values())):
+        return "its held-out verdicts are damaged"
+    return None
+
+
+def _verdict_ok(v) -> bool:
+    """A verdict :func:`summary` can write: numbers where it prints them."""
+    number = lambda x: isinstance(x, (int, float)) and not isinstance(x, bool)
+    return isinstance(v, dict) and number(v.get("lr")) and all(
+        isinstance(v.get(k), dict) and all(number(v[k].get(f)) for f in ("diff", "stderr"))
+        and isinstance(v[k].get("n"), int) for k in ("auc", "final"))
 
 
 def stored_figures() -> dict:
     """The stored runs as the Deep traces page and ``rlcore export`` show them:
-    ``{"deep_curves": (fig6.7's data, every game and step size), "deep_curves_best": (the data,
-    each game at its best step size)}``; the best-step-size curves come from fig6.8's full run
-    (four games) when it is stored, else from fig6.7's.  Missing runs are left out."""
+    ``{"deep_curves": (fig6.7's data, every game and step size, where it comes from),
+    "deep_curves_best": (the data, each game at its best step size, where from)}``; the
+    best-step-size curves come from fig6.8's full run (four games) when there is one, else from
+    fig6.7's (:func:`load_stored`: the user's run first).  Missing runs are left out; a damaged
+    file raises :class:`InputError`."""
     fig6_7 = load_stored()
     best = load_stored(STORED_FIG6_8) or fig6_7
     out = {}
     if fig6_7 is not None:
-        out["deep_curves"] = (fig6_7, curves_figure(fig6_7))
+        out["deep_curves"] = (fig6_7.data, curves_figure(fig6_7.data), fig6_7.source)
     if best is not None:
-        out["deep_curves_best"] = (best, curves_figure(best, best_only=True))
+        out["deep_curves_best"] = (best.data, curves_figure(best.data, best_only=True), best.source)
     return out
 
 
