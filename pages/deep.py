@@ -8,6 +8,7 @@ from rlcore import InputError
 from rlcore.deep.config import GAME_NAMES, INSTALL_HINT, jax_installed
 from rlcore.deep.render import frame_rgb
 from rlcore.studies.ch6_deep import SETTINGS, curves_figure, run_curves, stored_figures, summary
+from rlcore.text import markdown_literal
 
 _ui.require_app()
 _tour_banner.show("pages/deep.py")
@@ -39,20 +40,24 @@ def _about(data: dict) -> str:
             f"in windows of {data['bin_frames'] * data['window']:,} frames. Paired by seed: {summary(data)}")
 
 
-stored = stored_figures()
+try:
+    stored = stored_figures()
+except InputError as err:                 # a damaged file: say which, and go on with the page
+    st.error(markdown_literal(str(err)))
+    stored = {}
 if not stored:
-    st.warning("No stored run: `python -m rlcore reproduce fig6.7` writes assets/deep/curves.json.")
+    st.warning("No stored run: `python -m rlcore reproduce fig6.7` writes one to your cache.")
 if "deep_curves" in stored:
-    data, fig = stored["deep_curves"]
+    data, fig, source = stored["deep_curves"]
     st.markdown(f"**Fig 6.7: {', '.join(g.replace('_', ' ') for g in data['games'])} at each step size**")
     _export.chart(fig, key="deep_curves", page="deep", width="stretch")
-    st.caption(_about(data))
+    st.caption(f"{_about(data)} Shown: {markdown_literal(source)}.")
 if "deep_curves_best" in stored:
-    data, fig = stored["deep_curves_best"]
+    data, fig, source = stored["deep_curves_best"]
     st.markdown(f"**Fig 6.8: {', '.join(g.replace('_', ' ') for g in data['games'])}, each at the step size with "
                 "the best final QET(λ) return**")
     _export.chart(fig, key="deep_curves_best", page="deep", width="stretch")
-    st.caption(_about(data))
+    st.caption(f"{_about(data)} Shown: {markdown_literal(source)}.")
 
 st.subheader("Start a short run")
 if not have_jax:

@@ -7,7 +7,7 @@ import streamlit as st
 from pages import _export, _tour_banner, _ui
 from rlcore.budgets import BUDGET_SECONDS
 from rlcore.studies import STUDIES
-from rlcore.studies.costs import study_seconds
+from rlcore.studies.costs import study_seconds, within_budget
 from rlcore.studies.verdicts import describe, study_verdicts
 
 _ui.require_app()
@@ -40,7 +40,7 @@ with right:
     seed = int(st.number_input("Root seed", min_value=0, value=0, step=1, key="study_seed"))
     # Estimated before any work (rlcore.studies.costs: from this machine's measured seconds).
     estimate = study_seconds(study_id, quick)
-    fits = estimate is not None and not estimate.at_least and estimate.seconds <= BUDGET_SECONDS
+    fits = within_budget(estimate)
     run = st.button(f"Run the study ({estimate.describe()})" if fits else "Run the study", type="primary",
                     key="study_run", disabled=not fits)
     if not fits:

@@ -15,11 +15,16 @@ import re
 import string
 
 _CONTROL = re.compile(r"[\x00-\x1f\x7f-\x9f\u2028\u2029]")
-_PUNCTUATION = re.compile("([" + re.escape(string.punctuation) + "])")
+#: Punctuation that means something inside a line of Markdown (or starts HTML, an entity, maths);
+#: the rest (``- . , / ? ; ' " %``) only at the start of a line, where :func:`markdown_literal`
+#: escapes whatever comes first.
+_INERT = "-.,/?;'\"%"
+_PUNCTUATION = re.compile("([" + re.escape("".join(c for c in string.punctuation if c not in _INERT)) + "])")
 #: Where GitHub-flavoured Markdown finds a link in plain text (``http://``, ``www.``, ``a@b.c``)
 #: and Streamlit a shortcode (``:smile:``): a word joiner (U+2060, invisible) after each of these
 #: characters stops both, which backslash escapes do not.
-_AUTOLINK = re.compile(r"[:.@]|w(?=ww\\\.)", re.IGNORECASE)
+_AUTOLINK = re.compile(r"[:.@]|w(?=ww\\?\.)", re.IGNORECASE)
+_LIST_START = re.compile(r"(\d+)\.")
 
 
 def visible(text: str) -> str:
@@ -30,10 +35,15 @@ def visible(text: str) -> str:
 def markdown_literal(text: str) -> str:
     """``text`` for a Markdown element (``st.title``, ``st.caption``, ``st.error``): shown literally.
 
-    Every ASCII punctuation character is backslash-escaped (Markdown, HTML, ``$`` maths), and an
-    invisible word joiner follows ``: . @`` and the first ``w`` of ``www.`` so that no web address or e-mail becomes a link and
-    no Streamlit shortcode (``:smile:``, ``:red[...]``) forms (checked in Chromium)."""
-    return _AUTOLINK.sub("\\g<0>\u2060", _PUNCTUATION.sub(r"\\\1", visible(text)))
+    ASCII punctuation is backslash-escaped (Markdown, HTML, ``$`` maths; CommonMark reads ``\\x``
+    as ``x`` for any punctuation ``x``), and an invisible word joiner follows ``: . @`` and the
+    first ``w`` of ``www.``, so that no web address or e-mail becomes a link and no Streamlit
+    shortcode (``:smile:``, ``:red[...]``) forms (checked in Chromium)."""
+    text = _PUNCTUATION.sub(r"\\\1", visible(text))
+    if text and text[0] in _INERT:               # "- x" or "+ x" would start a list
+        text = "\\" + text
+    text = _LIST_START.sub(r"\1\\.", text, count=1) if _LIST_START.match(text) else text   # "1. x" too
+    return _AUTOLINK.sub("\\g<0>\u2060", text)
 
 
 def html_literal(text: str) -> str:

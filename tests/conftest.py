@@ -1,5 +1,8 @@
+import atexit
 import os
+import shutil
 import sys
+import tempfile
 from pathlib import Path
 
 import pytest
@@ -16,6 +19,13 @@ if str(ROOT) not in sys.path:
 settings.register_profile("ci", max_examples=300, deadline=1000, derandomize=True, database=None)
 settings.register_profile("full", max_examples=2500, deadline=1000, database=None)
 settings.load_profile(os.environ.get("HYPOTHESIS_PROFILE", "ci"))
+
+# The tests never read or write the user's cache (~/.cache/rlcore: their own deep runs and
+# checkpoints, which the Deep traces page would show): a fresh one for the session, inherited
+# by the subprocesses and servers the tests start.
+_CACHE = tempfile.mkdtemp(prefix="rlcore-test-cache-")
+os.environ["XDG_CACHE_HOME"] = _CACHE
+atexit.register(shutil.rmtree, _CACHE, ignore_errors=True)
 
 
 @pytest.fixture

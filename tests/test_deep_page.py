@@ -33,6 +33,7 @@ def test_best_step_size_curves_come_from_fig6_8s_run_when_it_is_stored(tmp_path,
                 "games": {g: entry for g in games}}
 
     monkeypatch.setattr(ch6_deep, "DATA_DIR", tmp_path)
+    monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path / "cache"))
     assert ch6_deep.stored_figures() == {}
     (tmp_path / ch6_deep.STORED).write_text(json.dumps(run(["breakout", "space_invaders"])))
     stored = ch6_deep.stored_figures()

@@ -15,8 +15,8 @@ the Maze & values page's maps; the Representations page's fit maps, basis functi
 frames' values in CSV, :func:`credit_animation`), its expected-trace maps
 (:func:`credit_trace_figures`) and its multi-chain figures (:func:`multichain_figures`); the
 Control page's GRPI run (:func:`control_figures`), its map before a run and its Fig 4.8 sweep
-(:func:`control_sweep_figure`, within the page's budget); a study's figure; the Deep traces
-page's stored curves.  :data:`REFUSED` lists the app's other figures (they depend on clicks a
+(:func:`control_sweep_figure`, within the page's budget); a study's figure (within the Studies
+page's budget); the Deep traces page's stored curves.  :data:`REFUSED` lists the app's other figures (they depend on clicks a
 settings file does not hold, or on long runs) with the reason, given as the one-line error.
 Output format from the file's extension: .png, .svg, .csv, and .gif for the credit animation::
 
@@ -32,6 +32,7 @@ import numpy as np
 
 from ..environments import PRESETS, load_env
 from ..errors import InputError
+from ..files import write_atomic
 from ..export import FORMATS, MAX_SETTINGS_BYTES, figure_csv, figure_image, image_size, read_settings
 from ..budgets import BUDGET_SECONDS
 from ..control.cost import grpi_seconds, solve_seconds
@@ -510,8 +511,8 @@ def deep_figures() -> dict:
 
     stored = stored_figures()
     if not stored:
-        raise InputError("No stored deep run: python -m rlcore reproduce fig6.7 writes assets/deep/curves.json.")
-    return {key: fig for key, (_, fig) in stored.items()}
+        raise InputError("No stored deep run: python -m rlcore reproduce fig6.7 writes one to your cache.")
+    return {key: fig for key, (_, fig, _) in stored.items()}
 
 
 def view_figure(view, figure: str | None = None):
@@ -540,7 +541,10 @@ def view_figure(view, figure: str | None = None):
     if view.page == "studies":
         from ..studies import STUDIES
 
+        from ..studies.costs import check_study_budget
+
         study_id, quick, seed = _study(s)
+        check_study_budget(study_id, quick, seed)      # the Studies page's limit: a full study is run on purpose
         study = STUDIES[study_id]
         return key, study.figure(study.run(quick=quick, seed=seed))
     from ..maze import cell_kinds
@@ -587,7 +591,7 @@ def run(args):
         data = (figure_csv(fig).encode("utf-8") if fmt == "csv" else
                 figure_image(fig, fmt, width=args.width, height=args.height, scale=args.scale))
     try:
-        out.write_bytes(data)
+        write_atomic(out, data)              # whole or not at all: a new temporary file, renamed
     except OSError as err:
         raise InputError(f"Cannot write {args.out}: {err.strerror}.") from None
     return {"out": str(out), "page": view.page, "figure": key, "format": fmt, "bytes": len(data)}

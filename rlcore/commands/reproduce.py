@@ -1,4 +1,7 @@
-"""``reproduce``: run a thesis study, write DIR/ID.json (numbers) and DIR/ID.html (figure)."""
+"""``reproduce``: run a thesis study, write DIR/ID.json (numbers) and DIR/ID.html (figure).
+
+Each file is written whole (:func:`rlcore.files.atomic_file`): a run stopped while writing
+leaves the previous file, never half of one."""
 
 import json
 from pathlib import Path
@@ -6,6 +9,7 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import InputError
+from ..files import atomic_file, write_atomic
 
 NAME = "reproduce"
 HELP = "reproduce a figure or table of the thesis as data (JSON) and a plotly figure (HTML)"
@@ -46,8 +50,9 @@ def run(args):
     out = Path(args.out)
     try:
         out.mkdir(parents=True, exist_ok=True)
-        (out / f"{study.id}.json").write_text(json.dumps(data, default=_plain))
-        study.figure(data).write_html(out / f"{study.id}.html", include_plotlyjs=True)
+        write_atomic(out / f"{study.id}.json", json.dumps(data, default=_plain))
+        with atomic_file(out / f"{study.id}.html", "w") as f:
+            study.figure(data).write_html(f, include_plotlyjs=True)
     except OSError as err:
         raise InputError(f"Cannot write to {out}: {err}.") from err
     return {"id": study.id, "json": str(out / f"{study.id}.json"), "html": str(out / f"{study.id}.html"),

@@ -162,7 +162,7 @@ class StoredRun:
     @property
     def source(self) -> str:
         return (f"your full run ({self.path})" if self.yours else
-                f"the run shipped with rlcore ({self.path.parent.name}/{self.path.name})")
+                f"the run shipped with rlcore (assets/deep/{self.path.name})")
 
 
 def load_stored(name: str = STORED) -> StoredRun | None:

@@ -46,3 +46,27 @@ def study_seconds(study_id: str, quick: bool) -> RunEstimate | None:
     if isinstance(value, str):                           # ">60": stopped at the bench's timeout
         return RunEstimate(float(value.lstrip(">")) * MARGIN + BASE_SECONDS, at_least=True)
     return RunEstimate(float(value) * MARGIN + BASE_SECONDS)
+
+
+def within_budget(estimate: RunEstimate | None) -> bool:
+    """Whether the app (the Studies page) runs a study of this estimate: timed here, and at most
+    :data:`rlcore.budgets.BUDGET_SECONDS`."""
+    from ..budgets import BUDGET_SECONDS
+
+    return estimate is not None and not estimate.at_least and estimate.seconds <= BUDGET_SECONDS
+
+
+def check_study_budget(study_id: str, quick: bool, seed: int) -> None:
+    """:class:`InputError` for a study run the Studies page would not start (:func:`within_budget`),
+    with the ``reproduce`` command that runs it on purpose: a settings file is data, and the run
+    it implies goes through the page's limit (``rlcore export``)."""
+    from ..budgets import BUDGET_SECONDS
+    from ..errors import InputError
+
+    estimate = study_seconds(study_id, quick)
+    if within_budget(estimate):
+        return
+    command = f"python -m rlcore reproduce {study_id}{' --quick' if quick else ''} --seed {seed} --out DIR"
+    raise InputError(("This study has not been timed here" if estimate is None else
+                      f"This study takes {estimate.describe()}") + f", over the {BUDGET_SECONDS:.0f} s the app and "
+                     f"export run on their own; run it on purpose: {command}")
