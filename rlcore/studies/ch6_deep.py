@@ -126,9 +126,10 @@ def heldout_verdicts(data: dict, seeds, checkpoints: Path | None = None) -> dict
     return {"seeds": list(seeds), "games": games}
 
 
-def _run(quick: bool, seed: int, games=FIG6_7_GAMES, stored: str = STORED, progress=None, full=None,
+def _run(quick: bool, seed: int, games=None, stored: str = STORED, progress=None, full=None,
          study_id: str = "fig6.7", heldout: bool = False) -> dict:
     s = SETTINGS[True] if quick else full or SETTINGS[False]
+    games = FIG6_7_GAMES if games is None else games
     data = run_curves(games, s["lrs"], range(seed, seed + s["seeds"]), s["frames"], s["bin"], s["window"], progress,
                       checkpoints=None if quick else checkpoint_dir(f"{study_id}-seed{seed}"))
     if heldout and not quick:            # the next seeds, at the step sizes these chose
