@@ -25,6 +25,7 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
+from rlcore.files import write_atomic  # noqa: E402
 from rlcore.studies import STUDIES  # noqa: E402
 from rlcore.studies.costs import COSTS_FILE  # noqa: E402
 
@@ -72,7 +73,7 @@ def main() -> None:
                     f">{args.timeout:g}")
     print(f"load average {os.getloadavg()[0]:.1f}")
     if args.write:
-        COSTS_FILE.write_text(json.dumps(dict(sorted(costs.items())), indent=1) + "\n")
+        write_atomic(COSTS_FILE, json.dumps(dict(sorted(costs.items())), indent=1) + "\n")
         print(f"written: {COSTS_FILE}")
 
 

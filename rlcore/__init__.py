@@ -26,6 +26,7 @@ from .environments import (
     open_grid_maze, open_world_mdp, three_room_maze, torus_mdp, tree_mdp,
 )
 from .errors import InputError
+from .files import atomic_file, cache_dir, write_atomic
 from .graphs import estimated_graph, ground_truth_graph, laplacian, smoothness
 from .maze import (DOORWAY, MAX_CELLS, MAX_TEXT_CHARS, GridDynamics, Maze, cell_kinds, doorway_cells, maze_rows,
                    maze_to_mdp, parse_maze, room_labels)
@@ -41,6 +42,7 @@ from .representations.successor import successor_matrix
 from .representations.vgae import loss_and_gradients, train_vgae
 from .skipgram import cooccurrence_counts, sgns_from_counts, skipgram_embedding
 from .sweep import grid, run_sweep
+from .text import html_literal, markdown_literal
 from .walks import WalkGraph, check_walk_params, node2vec_walks
 from .sampling import TransitionTable, Transitions, episodes, random_walks, sample_actions
 from .solvers import (
