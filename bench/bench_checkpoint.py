@@ -4,8 +4,8 @@ For a full run's state (fig6.8's: 5 seeds x 2 step sizes, QET(lambda), whose exp
 matrix grows with |A|^2; one game per line) prints the file's size, the seconds to save it
 (:func:`rlcore.deep.runner.save_checkpoint`: ``np.savez`` into a new temporary file, fsync,
 rename) and to read it back with every check (:func:`rlcore.deep.runner._load_checkpoint`,
-``jax.eval_shape`` of the settings included), beside ``pickle.dump`` / ``pickle.load`` of the
-same state (the old format, written in place without fsync).  A run saves once per chunk of 50
+``jax.eval_shape`` of the settings included), beside ``pickle.dumps`` / ``pickle.loads`` of the
+same state in memory (the old format's serialisation, without the disk; no file is unpickled).  A run saves once per chunk of 50
 bins (50,000 frames at fig6.8's ``--bin 1000``).  Best of ``--repeats``; the machine is shared.
 
     python bench/bench_checkpoint.py [--games breakout seaquest] [--repeats 3]
@@ -47,7 +47,7 @@ def main() -> None:
     parser.add_argument("--repeats", type=int, default=3)
     args = parser.parse_args()
     lrs, seeds, bin_frames, bins = [3e-4, 1e-3], list(range(5)), 1000, 50
-    print(f"{'game':<15} {'MB':>7} {'save s':>8} {'read s':>8} {'pickle save':>12} {'pickle read':>12}")
+    print(f"{'game':<15} {'MB':>7} {'save s':>8} {'read s':>8} {'dumps s':>12} {'loads s':>12}")
     for game in args.games:
         cfg = algo_config("qet", game)
         carry = runner.init_runs(cfg, len(lrs), jnp.asarray(seeds))
@@ -55,22 +55,17 @@ def main() -> None:
         curves = runner.Curves(np.zeros((5, 2, bins)), np.zeros((5, 2, bins)), bin_frames)
         carry = carry._replace(frames=jnp.full_like(carry.frames, bins * bin_frames))
         with tempfile.TemporaryDirectory() as folder:
-            path, old = Path(folder) / "run.npz", Path(folder) / "run.pkl"
+            path = Path(folder) / "run.npz"
             save = best(lambda: runner.save_checkpoint(path, cfg, lrs, seeds, bin_frames, carry, curves), args.repeats)
             read = best(lambda: jax.block_until_ready(runner._load_checkpoint(path, cfg, lrs, seeds, bin_frames)[0]),
                         args.repeats)
             state = {"config": asdict(cfg), "lrs": lrs, "seeds": seeds, "bin_frames": bin_frames,
                      "carry": jax.tree.map(np.asarray, carry), "returns": curves.returns, "episodes": curves.episodes}
 
-            def pickle_save():
-                with open(old, "wb") as f:
-                    pickle.dump(state, f)
-
-            def pickle_read():
-                with open(old, "rb") as f:
-                    jax.block_until_ready(jax.tree.map(jnp.asarray, pickle.load(f)["carry"]))
-
-            p_save, p_read = best(pickle_save, args.repeats), best(pickle_read, args.repeats)
+            blob = pickle.dumps(state)
+            p_save = best(lambda: pickle.dumps(state), args.repeats)
+            p_read = best(lambda: jax.block_until_ready(jax.tree.map(jnp.asarray, pickle.loads(blob)["carry"])),
+                          args.repeats)
             size = path.stat().st_size / 1e6
         print(f"{game:<15} {size:>7.1f} {save:>8.3f} {read:>8.3f} {p_save:>12.3f} {p_read:>12.3f}")
 

@@ -109,6 +109,10 @@ def _damaged(path: Path, saved_path: Path, kind: str) -> Path:
             leaves[0] = np.zeros(leaves[0].shape[:-1] + (leaves[0].shape[-1] + 1,), leaves[0].dtype)
         elif kind == "wrong settings":
             settings["seeds"] = [5, 6]
+        elif kind == "pickle inside":                      # an object array: numpy would unpickle it
+            arrays["carry_000"] = np.array([Payload()], dtype=object)
+            np.savez(path, **arrays)
+            return path
         elif kind == "other version":
             checkpoint.write(path, settings, leaves, returns, episodes)
             with np.load(path, allow_pickle=False) as npz:
@@ -125,7 +129,7 @@ def _damaged(path: Path, saved_path: Path, kind: str) -> Path:
     ("truncated", "not a checkpoint"), ("zero bytes", "not a checkpoint"), ("not a zip", "not a checkpoint"),
     ("wrong-shape curves", "returns are float64[1, 1, 3], this run's float64[2, 1, 3]"), ("forged returns", "out of range"),
     ("wrong-shape state", "part 0 of its state"), ("wrong settings", "other settings"),
-    ("other version", "format version 99"),
+    ("other version", "format version 99"), ("pickle inside", "not a checkpoint"),
 ])
 def test_a_file_that_is_not_this_runs_checkpoint_gets_one_line(in_tmp, capsys, saved, kind, message):
     path = _damaged(in_tmp / "run.npz", saved[0], kind)
@@ -133,6 +137,7 @@ def test_a_file_that_is_not_this_runs_checkpoint_gets_one_line(in_tmp, capsys, s
     assert main(CLI + ["--checkpoint", str(path)]) == 2
     assert message in one_line_error(capsys)
     assert path.read_bytes() == before                         # refused, not overwritten
+    assert not (in_tmp / "EXECUTED").exists()
 
 
 def test_a_checkpoint_resumes_to_the_uninterrupted_curves(in_tmp, capsys, saved):
