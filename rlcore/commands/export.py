@@ -15,8 +15,8 @@ the Maze & values page's maps; the Representations page's fit maps, basis functi
 frames' values in CSV, :func:`credit_animation`), its expected-trace maps
 (:func:`credit_trace_figures`) and its multi-chain figures (:func:`multichain_figures`); the
 Control page's GRPI run (:func:`control_figures`), its map before a run and its Fig 4.8 sweep
-(:func:`control_sweep_figure`, within the page's budget); a study's figure (within the Studies
-page's budget); the Deep traces page's stored curves.  :data:`REFUSED` lists the app's other figures (they depend on clicks a
+(:func:`control_sweep_figure`, within the page's budget); a study's figure; the Deep traces
+page's stored curves.  :data:`REFUSED` lists the app's other figures (they depend on clicks a
 settings file does not hold, or on long runs) with the reason, given as the one-line error.
 Output format from the file's extension: .png, .svg, .csv, and .gif for the credit animation::
 
@@ -540,7 +540,6 @@ def view_figure(view, figure: str | None = None):
         return key, deep_figures()[key]
     if view.page == "studies":
         from ..studies import STUDIES
-
         from ..studies.costs import check_study_budget
 
         study_id, quick, seed = _study(s)
