@@ -26,6 +26,7 @@ import rlcore
 from rlcore import FeatureSpec, InputError, views
 from rlcore.maze import cell_kinds
 from rlcore.maze_edit import grid_rows, pack_maze, unpack_maze
+from rlcore.text import markdown_literal
 
 from appkit import cache, chart, widgets
 
@@ -747,7 +748,7 @@ def load_chart_code() -> None:
 def show_link_notice() -> None:
     notice = st.session_state.pop("_link_notice", None)
     if notice:
-        st.warning(notice, icon=":material/link_off:")
+        st.warning(markdown_literal(notice), icon=":material/link_off:")  # it quotes the link's text
 
 
 def param_widgets(method: rlcore.Method, key: str) -> dict:

@@ -4,13 +4,14 @@ import streamlit as st
 
 from appkit import downloads, tour_banner, ui, widgets
 from rlcore import plots
+from rlcore.text import markdown_literal
 from rlcore.views import MAZE
 
 ui.require_app()
 tour_banner.show("pages/maze.py")
 
 choice, mdp = ui.current_env()
-st.title(f"Maze & values — {choice.label}")
+st.title(f"Maze & values — {markdown_literal(choice.label)}")
 st.caption(f"{mdp.n_states} states, {mdp.n_actions} actions, γ = {mdp.gamma:g}. "
            "Values are exact (sparse linear solve for the random policy, policy iteration for the optimal one).")
 

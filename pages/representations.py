@@ -14,6 +14,7 @@ from rlcore import FeatureSpec, InputError, budgets, plots
 from rlcore.views import GALLERY, MAX_APP_DIM, REPRESENTATIONS
 from rlcore.maze import room_labels
 from rlcore.representations.pvf import DENSE_LIMIT as PVF_DENSE_LIMIT
+from rlcore.text import markdown_literal
 
 ui.require_app()
 tour_banner.show("pages/representations.py")
@@ -21,7 +22,7 @@ tour_banner.show("pages/representations.py")
 CURVE_POINTS = 10
 
 choice, mdp = ui.current_env()
-st.title(f"Representations — {choice.label}")
+st.title(f"Representations — {markdown_literal(choice.label)}")
 methods = sorted(rlcore.REGISTRY)
 
 

@@ -32,6 +32,7 @@ import numpy as np
 
 from ..environments import PRESETS, load_env
 from ..errors import InputError
+from ..files import write_atomic
 from ..export import FORMATS, MAX_SETTINGS_BYTES, figure_csv, figure_image, image_size, read_settings
 from ..budgets import BUDGET_SECONDS
 from ..control.cost import grpi_seconds, solve_seconds
@@ -500,8 +501,8 @@ def deep_figures() -> dict:
 
     stored = stored_figures()
     if not stored:
-        raise InputError("No stored deep run: python -m rlcore reproduce fig6.7 writes assets/deep/curves.json.")
-    return {key: fig for key, (_, fig) in stored.items()}
+        raise InputError("No stored deep run: python -m rlcore reproduce fig6.7 writes one to your cache.")
+    return {key: fig for key, (_, fig, _) in stored.items()}
 
 
 def view_figure(view, figure: str | None = None):
@@ -529,8 +530,10 @@ def view_figure(view, figure: str | None = None):
         return key, deep_figures()[key]
     if view.page == "studies":
         from ..studies import STUDIES
+        from ..studies.costs import check_study_budget
 
         study_id, quick, seed = _study(s)
+        check_study_budget(study_id, quick, seed)      # the Studies page's limit: a full study is run on purpose
         study = STUDIES[study_id]
         return key, study.figure(study.run(quick=quick, seed=seed))
     from ..maze import cell_kinds
@@ -577,7 +580,7 @@ def run(args):
         data = (figure_csv(fig).encode("utf-8") if fmt == "csv" else
                 figure_image(fig, fmt, width=args.width, height=args.height, scale=args.scale))
     try:
-        out.write_bytes(data)
+        write_atomic(out, data)              # whole or not at all: a new temporary file, renamed
     except OSError as err:
         raise InputError(f"Cannot write {args.out}: {err.strerror}.") from None
     return {"out": str(out), "page": view.page, "figure": key, "format": fmt, "bytes": len(data)}
