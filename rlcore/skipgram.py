@@ -38,6 +38,10 @@ from .adam import adam_step
 from .errors import InputError
 
 
+#: Fills the end of a walk shorter than its row (walks of different lengths in one array).
+PAD = -1
+
+
 def stable_hash(text: str) -> int:
     """A process-independent string hash for gensim's ``hashfxn``."""
     return zlib.crc32(text.encode("utf-8"))
@@ -45,7 +49,8 @@ def stable_hash(text: str) -> int:
 
 def skipgram_embedding(walks: np.ndarray, n_nodes: int, dim: int, window: int, epochs: int,
                        negative: int, rng: np.random.Generator, sample: float = 1e-3) -> np.ndarray:
-    """``n_nodes x dim`` input vectors learned from ``walks`` (rows of node indices).
+    """``n_nodes x dim`` input vectors learned from ``walks`` (rows of node indices, walks
+    shorter than the row padded at the end with ``PAD``).
 
     Nodes that appear in no walk get zero rows.
     """
@@ -59,8 +64,9 @@ def skipgram_embedding(walks: np.ndarray, n_nodes: int, dim: int, window: int, e
     walks = np.asarray(walks)
     if walks.size == 0:
         return features
+    sentences = [row[row != PAD].tolist() for row in walks] if (walks == PAD).any() else walks.tolist()
     model = Word2Vec(
-        walks.tolist(), vector_size=int(dim), window=int(window), epochs=int(epochs),
+        sentences, vector_size=int(dim), window=int(window), epochs=int(epochs),
         negative=int(negative), min_count=0, sg=1, hs=0, sample=sample, workers=1,
         seed=int(rng.integers(2**31 - 1)), hashfxn=stable_hash,
     )
@@ -112,18 +118,20 @@ def cooccurrence_counts(walks: np.ndarray, n_nodes: int, window: int, sample: fl
     ``#(i, j) = sum_r omega_r * (number of times j is r steps before or after i) * k_i k_j``,
     with ``omega_r`` of :func:`window_weights` and ``k`` the keep probabilities of
     :func:`keep_probability` (the expectation of word2vec's down-sampling, the window not
-    stretched over dropped tokens).  Also returns the token counts of every node.
+    stretched over dropped tokens).  Also returns the token counts of every node.  ``PAD``
+    entries (the end of a walk shorter than its row) are no token and pair with nothing.
     """
     import scipy.sparse as sp
 
     walks = np.asarray(walks, dtype=np.int64)
-    tokens = np.bincount(walks.ravel(), minlength=n_nodes).astype(float)
+    real = walks != PAD
+    tokens = np.bincount(walks[real], minlength=n_nodes).astype(float)
     keep = keep_probability(tokens / max(tokens.sum(), 1.0), sample)
     dense = n_nodes * n_nodes <= min(DENSE_COUNTS_LIMIT, walks.size)
     total = np.zeros(n_nodes * n_nodes) if dense else None
     C = sp.csr_matrix((n_nodes, n_nodes))
     for r, weight in enumerate(window_weights(window)[: max(walks.shape[1] - 1, 0)], start=1):
-        keys = (walks[:, :-r] * n_nodes + walks[:, r:]).ravel()  # j r steps after i: key i n + j
+        keys = (walks[:, :-r] * n_nodes + walks[:, r:])[real[:, :-r] & real[:, r:]]  # j r after i: i n + j
         if dense:
             total += weight * np.bincount(keys, minlength=total.size)
         else:

@@ -26,6 +26,16 @@ approach is the ``netmf`` method.
 
 States with no edge (on the estimated graph: states the samples never reached) start no
 walk and appear in none, so they get all-zero feature rows: the fit predicts 0 there.
+
+**Which walks** (``corpus``, a reading of §4.3.1: "In the case of node2vec, we reuse the
+samples set to derive the node neighbourhoods used in the objective function"):
+``"graph"`` (the default of the value fits, §5.1: ``num_walks`` fresh eq.-4.5 walks from every
+state of the state graph) or ``"samples"`` (GRPI's default,
+:data:`rlcore.control.grpi.TEXT_READINGS`: the skip-gram corpus is the sample set's own
+trajectories, :func:`sample_walks`, exactly as collected, a failed move repeating its state;
+``p``, ``q``, ``num_walks``, ``walk_length`` and the graph then play no part in the
+embedding, and without ``data`` the trajectories are the ``sample_walks`` random walks the
+estimated graph would be built from).
 """
 
 from __future__ import annotations
@@ -33,8 +43,8 @@ from __future__ import annotations
 import numpy as np
 
 from ..mdp import FiniteMDP
-from ..sampling import Transitions
-from ..skipgram import cooccurrence_counts, sgns_from_counts, skipgram_embedding
+from ..sampling import Transitions, random_walks
+from ..skipgram import PAD, cooccurrence_counts, sgns_from_counts, skipgram_embedding
 from ..walks import node2vec_walks
 from .common import GRAPH_PARAMS, state_graph
 from .registry import Method, Param, register
@@ -47,6 +57,11 @@ WALK_PARAMS = (
     Param("num_walks", 10, "Walks started from every state.", int, low=1, high=100),
     Param("walk_length", 10, "States per walk, the start included (§5.1: 10).", int, low=1, high=1000),
 )
+#: The corpus readings (module docstring).
+CORPORA = ("graph", "samples")
+CORPUS_PARAM = Param("corpus", "graph", "Skip-gram's walks: 'graph' (fresh eq.-4.5 walks on the state graph, §5.1) "
+                     "or 'samples' (the sample set's own trajectories, §4.3.1: 'we reuse the samples set'; "
+                     "p, q and the walk counts then play no part).", str, choices=CORPORA)
 SKIPGRAM_PARAMS = (
     Param("engine", "counts", "How skip-gram is trained: 'counts' (default: the SGNS objective summed over the "
           "walks' pair counts, full-batch steps on numpy/BLAS, rlcore.skipgram.sgns_from_counts) or 'gensim' "
@@ -62,13 +77,40 @@ SKIPGRAM_PARAMS = (
 )
 
 
+def sample_walks(data: Transitions) -> np.ndarray:
+    """The trajectories of a sample set as walks: rows of states, padded with ``PAD`` (-1).
+
+    A trajectory is a maximal run of transitions of one episode in which each starts where
+    the last ended (``s_(k+1) = s'_k``); it is ``s_first, ..., s_last, s'_last``.  A reset to a
+    random cell after the goal (``on_goal = "reset"``) starts a new one.
+    """
+    if len(data) == 0:
+        return np.zeros((0, 0), dtype=np.int64)
+    s, s_next, episode = np.asarray(data.s), np.asarray(data.s_next), np.asarray(data.episode)
+    breaks = np.flatnonzero((episode[1:] != episode[:-1]) | (s[1:] != s_next[:-1])) + 1
+    starts = np.r_[0, breaks]
+    ends = np.r_[breaks, s.size]                      # transitions starts[i] .. ends[i] - 1
+    lengths = ends - starts + 1
+    walks = np.full((starts.size, int(lengths.max())), PAD, dtype=np.int64)
+    row = np.repeat(np.arange(starts.size), ends - starts)
+    col = np.arange(s.size) - np.repeat(starts, ends - starts)
+    walks[row, col] = s
+    walks[np.arange(starts.size), lengths - 1] = s_next[ends - 1]
+    return walks
+
+
 def node2vec_features(mdp: FiniteMDP, dim: int, rng: np.random.Generator, params: dict,
                       data: Transitions | None = None) -> np.ndarray:
-    """Skip-gram embeddings of eq.-4.5 walks on the state graph; zero rows for isolated states."""
-    W = state_graph(mdp, params, rng, data)
-    connected = np.flatnonzero(np.diff(W.tocsr().indptr) > 0)
-    walks = node2vec_walks(W, params["num_walks"], params["walk_length"], params["p"], params["q"],
-                           rng, starts=connected)
+    """Skip-gram embeddings of eq.-4.5 walks on the state graph, or of the samples' own
+    trajectories (``corpus``); zero rows for states in no walk."""
+    if params["corpus"] == "samples":
+        samples = data if data is not None else random_walks(mdp, params["sample_walks"], params["sample_steps"], rng)
+        walks = sample_walks(samples)
+    else:
+        W = state_graph(mdp, params, rng, data)
+        connected = np.flatnonzero(np.diff(W.tocsr().indptr) > 0)
+        walks = node2vec_walks(W, params["num_walks"], params["walk_length"], params["p"], params["q"],
+                               rng, starts=connected)
     if params["engine"] == "gensim":
         return skipgram_embedding(walks, mdp.n_states, dim, params["window"], params["epochs"],
                                   params["negative"], rng)
@@ -83,5 +125,5 @@ NODE2VEC = register(Method(
                 "in-out q (§4.1.3.1, eq. 4.5).",
     build=node2vec_features,
     uses_data=True,
-    params=WALK_PARAMS + SKIPGRAM_PARAMS + GRAPH_PARAMS,
+    params=WALK_PARAMS + (CORPUS_PARAM,) + SKIPGRAM_PARAMS + GRAPH_PARAMS,
 ))
