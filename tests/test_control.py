@@ -258,9 +258,13 @@ def test_bad_configs_are_clear_errors(settings, match):
 
 
 def test_config_is_hashable_and_defaults_are_the_thesis(small):
-    a, b = GRPIConfig(), GRPIConfig.of("pvf", 30, {"laplacian": "combinatorial"})
+    # Alg. 1's text: the normalised Laplacian, episodes that stop at the goal, node2vec on the samples.
+    a, b = GRPIConfig(), GRPIConfig.of("pvf", 30, {"laplacian": "normalized"})
     assert a == b and hash(a) == hash(b)
-    assert (a.num_walks, a.walk_length, a.graph, a.on_goal) == (100, 100, "estimated", "reset")
+    assert a != GRPIConfig.of("pvf", 30, {"laplacian": "combinatorial"})
+    assert (a.num_walks, a.walk_length, a.graph, a.on_goal) == (100, 100, "estimated", "stop")
+    assert dict(GRPIConfig.of("node2vec", 30).params)["corpus"] == "samples"
+    assert (a.lspi_start, a.ties) == ("uniform", "keep")
     assert GRPIConfig.of("node2vec", 30).walk_sampling == "node2vec"
     assert GRPIConfig.of("node2vec", 30).walk_bias == (1.0, 4.0)
 

@@ -7,10 +7,33 @@
     4. pi = greedy(Phi theta)                                (evaluate: rlcore.control.evaluation)
 
 :class:`GRPIConfig` holds every setting, with §4.3.1's defaults in one place for the
-app, the CLI and the tests: 100 walks of 100 steps, reset to a random accessible cell on
-reaching the goal, the random policy (node2vec's eq.-4.5 walk for node2vec, with the
-method's ``p``, ``q``: 1 and 4 by default), the estimated graph of ``D``, LSPI with
-``eps = 0.01``, stopping distance ``1e-5`` and at most 20 iterations.  §5.4's
+app, the CLI and the tests: 100 walks of at most 100 steps, the random policy (node2vec's
+eq.-4.5 walk for node2vec, with the method's ``p``, ``q``: 1 and 4 by default), the
+estimated graph of ``D``, LSPI with ``eps = 0.01``, stopping distance ``1e-5`` and at
+most 20 iterations from the uniform random policy.
+
+**The text's readings are the defaults** where Alg. 1 speaks; each is a named setting and
+the other reading stays available (:data:`TODAYS_READINGS` names what the defaults were
+before, for paired reruns):
+
+* ``on_goal = "stop"``: Alg. 1 (§4.2 and §4.3) collects "N episodes ... for maximum T
+  steps (terminating earlier if it results in an absorbing goal state)", and §4.3.1 step 1
+  "each of length 100 (or terminating early when the goal state was reached)"; the same
+  step's "is randomly reset to an accessible interior state" is ``"reset"``;
+* PVFs on the normalised Laplacian (:data:`TEXT_READINGS`): Alg. 1 in §4.2, the RPI that
+  GRPI generalises and whose PVFs are §4.3.1's baseline, says "Compute the normalised
+  Laplacian L = D^-1/2 (D - W) D^-1/2" (the registry keeps §3.3.1's combinatorial one for
+  the value fits);
+* node2vec trained on the samples' own trajectories (``corpus = "samples"``): §4.3.1
+  step 2, "In the case of node2vec, we reuse the samples set to derive the node
+  neighbourhoods used in the objective function";
+* where the text is silent, today's choices stay: LSPI from the uniform random policy
+  (``lspi_start = "zero"``: from ``w = 0``, i.e. action 0 everywhere, as the reference LSPI
+  code), and a tie at the PVFs' cut kept as the solver picks it (``ties = "keep"``;
+  ``"eigenspace"`` takes the whole tied eigenspace, :mod:`rlcore.representations.pvf`).
+
+The result says how LSPI ended (converged, a cycle of policies and its length, or the cap:
+:func:`rlcore.control.lstd.lspi`) and, for PVFs, whether ``lambda_d = lambda_(d+1)`` (``tie``).  §5.4's
 collection is ``GRPIConfig(num_walks=50, walk_length=200, on_goal="stop")``; its
 pre-trained state2vec features are ``embed_on="own"`` (the method's own 300 walks of 100
 steps, not ``D``) or, to share one embedding across tasks, ``grpi(..., features=Phi)``.
@@ -29,19 +52,20 @@ most that many directions.  Fixed bases (one-hot, random, Krylov) are not checke
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Any, Callable
 
 import numpy as np
 
 from ..errors import InputError
 from ..mdp import FiniteMDP
-from ..representations import FeatureSpec, get_method
+from ..representations import FeatureSpec, Method, Param, get_method
 from ..representations.node2vec import WALK_PARAMS
+from ..representations.pvf import TIE_READINGS, CutTie, pvf_basis_of
 from ..sampling import Transitions
 from .collection import ON_GOAL, collect, states_seen
-from .features import CONSTRUCTIONS, resolve_construction, state_action_features
-from .lstd import EPSILON, MAX_ITERATIONS, TOL, greedy_actions, lspi, q_values
+from .features import CONSTRUCTIONS, block_features, resolve_construction, state_action_features
+from .lstd import EPSILON, MAX_ITERATIONS, STARTS, TOL, greedy_actions, initial_policy_of, lspi, q_values
 from .qlearning import ALPHA, EPOCHS, linear_q_learning
 
 #: Most transitions one run may collect (bounded work: ~1 s of sampling).
@@ -51,6 +75,16 @@ EMBED_ON = ("samples", "own")
 LEARNERS = ("lspi", "qlearning")
 GRAPHS = ("estimated", "true")
 _BIAS_DEFAULTS = {p.name: p.default for p in WALK_PARAMS}
+#: Method hyperparameters GRPI sets itself: the graph (``GRPIConfig.graph``) and the samples it is
+#: estimated from (the collected ``D``).
+SET_BY_GRPI = ("graph", "sample_walks", "sample_steps")
+#: GRPI's defaults for a method's hyperparameters where Alg. 1's text speaks (module docstring);
+#: the registry's defaults otherwise.
+TEXT_READINGS = {"pvf": {"laplacian": "normalized"}, "node2vec": {"corpus": "samples"}}
+#: The readings GRPI defaulted to before the text's (for paired reruns): config settings and,
+#: per method, hyperparameters.
+TODAYS_READINGS = {"on_goal": "reset", "params": {"pvf": {"laplacian": "combinatorial"},
+                                                   "node2vec": {"corpus": "graph"}}}
 
 #: ``progress(fraction in [0, 1], message)``.
 Progress = Callable[[float, str], None]
@@ -73,7 +107,8 @@ class GRPIConfig:
     """Every setting of one GRPI run (module docstring); frozen, hashable, validated when built.
 
     ``params`` are the representation's hyperparameters as sorted ``(name, value)`` pairs
-    (omitted ones take the method's defaults, so equal settings compare equal); the state
+    (omitted ones take GRPI's :data:`TEXT_READINGS`, then the method's defaults, so equal
+    settings compare equal); the state
     graph is ``graph``, not a hyperparameter here.  ``sampling = "auto"`` is node2vec's
     biased walk for node2vec and the random policy otherwise; ``construction`` is the
     state-action construction of :mod:`rlcore.control.features`.
@@ -86,7 +121,7 @@ class GRPIConfig:
     num_walks: int = 100
     walk_length: int = 100
     sampling: str = "auto"
-    on_goal: str = "reset"
+    on_goal: str = "stop"
     embed_on: str = "samples"
     construction: str = "auto"
     learner: str = "lspi"
@@ -95,9 +130,11 @@ class GRPIConfig:
     max_iterations: int = MAX_ITERATIONS
     alpha: float = ALPHA
     epochs: int = EPOCHS
+    lspi_start: str = "uniform"
+    ties: str = "keep"
 
     def __post_init__(self):
-        given = dict(self.params)
+        given = {**TEXT_READINGS.get(self.method, {}), **dict(self.params)}
         if "graph" in given:
             raise InputError("Set the state graph with GRPIConfig.graph, not as a method parameter.")
         _choice("graph", self.graph, GRAPHS)
@@ -106,6 +143,10 @@ class GRPIConfig:
         _choice("embed_on", self.embed_on, EMBED_ON)
         _choice("construction", self.construction, CONSTRUCTIONS)
         _choice("learner", self.learner, LEARNERS)
+        _choice("lspi_start", self.lspi_start, STARTS)
+        _choice("ties", self.ties, TIE_READINGS)
+        if self.ties != "keep" and self.method != "pvf":
+            raise InputError(f"ties = {self.ties!r} is a reading of the PVFs' eigenvectors; {self.method} has none.")
         resolve_construction(self.method, self.construction)
         spec = FeatureSpec(self.method, self.dim, 0, tuple(sorted(given.items())))
         object.__setattr__(self, "params", tuple((k, v) for k, v in spec.params if k != "graph"))
@@ -156,8 +197,10 @@ class GRPIConfig:
 class GRPIResult:
     """One GRPI run: the samples ``data``, the state-action ``features`` (row ``s * A + a``),
     ``theta``, ``q`` (``S x A``), the greedy ``policy`` (one action per state),
-    ``iterations`` (LSTDQ solves; Q-learning epochs), ``converged`` and
-    ``reward_samples`` (transitions of ``data`` with a nonzero reward)."""
+    ``iterations`` (LSPI iterations; Q-learning epochs), how LSPI ended (``ending``, one of
+    :data:`rlcore.control.lstd.ENDINGS`, ``cycle_length``; Q-learning: ``"converged"``),
+    ``reward_samples`` (transitions of ``data`` with a nonzero reward) and, for PVFs, the
+    ``tie`` at the cut (:class:`~rlcore.representations.pvf.CutTie`, None without one)."""
 
     data: Transitions
     features: np.ndarray
@@ -165,13 +208,28 @@ class GRPIResult:
     q: np.ndarray
     policy: np.ndarray
     iterations: int
-    converged: bool
+    ending: str
+    cycle_length: int
     reward_samples: int
+    tie: CutTie | None = None
+
+    @property
+    def converged(self) -> bool:
+        return self.ending == "converged"
 
     @property
     def values(self) -> np.ndarray:
         """``V(s) = max_a Q(s, a)``: the learned value map."""
         return self.q.max(axis=1)
+
+
+def grpi_method(name: str) -> Method:
+    """The registry's method as a GRPI run sets it: without :data:`SET_BY_GRPI`, with
+    :data:`TEXT_READINGS` as defaults (the Control page's widgets and the CLI's help)."""
+    method = get_method(name)
+    ours = TEXT_READINGS.get(name, {})
+    return replace(method, params=tuple(replace(p, default=ours.get(p.name, p.default))
+                                        for p in method.params if p.name not in SET_BY_GRPI))
 
 
 def _check_dimension(config: GRPIConfig, data: Transitions, n_actions: int) -> None:
@@ -199,27 +257,33 @@ def grpi(mdp: FiniteMDP, config: GRPIConfig, rng: np.random.Generator, features:
     data = collect(mdp, config.num_walks, config.walk_length, collect_rng, config.walk_sampling,
                    config.on_goal, p, q)
     A = mdp.n_actions
+    tie = None
     if features is None:
         report(0.1, f"Learning {config.method} features")
         if config.embed_on == "samples" and get_method(config.method).uses_data:
             _check_dimension(config, data, A)
         spec = config.feature_spec(int(embed_rng.integers(2**63 - 1)))
-        features = state_action_features(mdp, spec, data if config.embed_on == "samples" else None,
-                                         config.construction)
+        own = data if config.embed_on == "samples" else None
+        if config.method == "pvf":          # the basis with its tie report (same PVFs as the registry's)
+            basis = pvf_basis_of(mdp, spec, own, config.ties)
+            features, tie = block_features(basis.vectors, A), basis.tie
+        else:
+            features = state_action_features(mdp, spec, own, config.construction)
     features = np.asarray(features, dtype=float)
     if features.shape[0] != mdp.n_states * A:
         raise InputError(f"State-action features need {mdp.n_states * A} rows (S x A); got {features.shape[0]}.")
     if config.learner == "lspi":
         report(0.6, "LSPI")
         result = lspi(features, data, A, config.epsilon, config.tol, config.max_iterations,
+                      initial_policy_of(config.lspi_start, mdp.n_states, A),
                       progress=lambda k, n: report(0.6 + 0.4 * k / n, f"LSPI iteration {k}"))
         theta, q_sa, policy = result.theta, result.q, result.policy
-        iterations, converged = result.iterations, result.converged
+        iterations, ending, cycle = result.iterations, result.ending, result.cycle_length
     else:
         report(0.6, "Q-learning")
         theta = linear_q_learning(features, data, A, learn_rng, config.alpha, config.epochs)
         q_sa = q_values(features, theta, A)
-        policy, iterations, converged = greedy_actions(q_sa), config.epochs, True
+        policy, iterations, ending, cycle = greedy_actions(q_sa), config.epochs, "converged", 0
     report(1.0, "Done")
-    return GRPIResult(data, features, theta, q_sa, policy, iterations, converged,
-                      int(np.count_nonzero(data.r)))
+    return GRPIResult(data, features, theta, q_sa, policy, iterations, ending, cycle,
+                      int(np.count_nonzero(data.r)), tie)

@@ -17,6 +17,7 @@ from ..errors import InputError
 from ..mdp import FiniteMDP
 from ..sampling import TransitionTable
 from .evaluation import HORIZON, StepsReport, expected_steps, steps_to_goal
+from ..representations.pvf import CutTie
 from .grpi import GRPIConfig, grpi
 
 
@@ -25,7 +26,8 @@ class Learned:
     """What the Control page shows of one GRPI run: the greedy ``policy``, ``q`` (``S x A``), the
     :class:`~rlcore.control.StepsReport`, the exact expected steps ``E[min(T, HORIZON)]`` from every
     state under the learned (``expected``) and the optimal (``optimal_expected``) policy, how often
-    each state appears in ``D`` (``visits``, as ``s`` or ``s'``), and LSPI's bookkeeping."""
+    each state appears in ``D`` (``visits``, as ``s`` or ``s'``), LSPI's bookkeeping (how it
+    ended: ``ending``, ``cycle_length``) and the PVFs' ``tie`` at the cut (None without one)."""
 
     policy: np.ndarray
     q: np.ndarray
@@ -38,7 +40,26 @@ class Learned:
     goal_entries: int
     reward_samples: int
     iterations: int
-    converged: bool
+    ending: str
+    cycle_length: int
+    tie: CutTie | None
+
+    @property
+    def converged(self) -> bool:
+        return self.ending == "converged"
+
+    def notes(self) -> list[str]:
+        """What the page says about how the run ended: a cycle of LSPI's policies, a tie at the cut."""
+        out = []
+        if self.ending == "cycle":
+            out.append(f"LSPI's greedy policies cycled through {self.cycle_length} policies and never settled: "
+                       f"the policy shown is the one at the {self.iterations}-iteration cap (the cycle repeats for "
+                       "ever; try LSPI's start from zero weights, another seed or another d).")
+        if self.tie is not None:
+            out.append(f"Tied eigenvalues at the cut: {self.tie.describe()}, so the basis is one choice among many "
+                       f"(the solver's); the 'eigenspace' reading takes all {self.tie.last} tied-or-smoother "
+                       "eigenvectors instead.")
+        return out
 
     @property
     def values(self) -> np.ndarray:
@@ -68,7 +89,7 @@ def run_grpi(mdp: FiniteMDP, config: GRPIConfig, seed: int, optimal_policy: np.n
     return Learned(result.policy, result.q, report, expected_steps(mdp, result.policy), optimal_policy,
                    expected_steps(mdp, optimal_policy), visits, len(result.data),
                    int(np.count_nonzero(mdp.terminal[result.data.s_next])), result.reward_samples,
-                   result.iterations, result.converged)
+                   result.iterations, result.ending, result.cycle_length, result.tie)
 
 
 def rollout_path(mdp: FiniteMDP, policy: np.ndarray, seed: int, start: int, horizon: int = HORIZON) -> np.ndarray:

@@ -26,7 +26,8 @@ however many samples there are.
 ``theta_k = LSTDQ(pi_(k-1))``, ``pi_k = greedy(Phi theta_k)`` (ties to the lowest
 action), until ``||theta_k - theta_(k-1)||_2 < tol`` (Lagoudakis & Parr's criterion) or
 ``pi_k = pi_(k-1)`` (then ``theta`` cannot change again), at most ``max_iterations``
-LSTDQ solves.  The regulariser ``eps I`` of eq. 2.24 keeps ``M`` invertible where some
+iterations; a greedy policy that comes back after others is a cycle, reported as such
+(:func:`lspi`).  The regulariser ``eps I`` of eq. 2.24 keeps ``M`` invertible where some
 feature direction has no sample (an action never tried in a state, a state never
 seen); ``eps = 0`` with such a direction is a singular system and an
 :class:`~rlcore.errors.InputError`.  ``M`` is a sum over samples, so ``eps`` is
@@ -127,18 +128,39 @@ def greedy_actions(q: np.ndarray) -> np.ndarray:
     return np.argmax(q, axis=1)
 
 
+#: How LSPI ended: the policy (or the weights) stopped changing, a cycle of policies, the cap.
+ENDINGS = ("converged", "cycle", "cap")
+#: LSPI's first policy: the uniform random policy, or the greedy policy of zero weights (action 0 everywhere).
+STARTS = ("uniform", "zero")
+
+
 @dataclass(frozen=True, eq=False)
 class LSPIResult:
     """``theta``, its greedy ``policy`` (one action per state) and ``q`` (``S x A``);
-    ``iterations`` LSTDQ solves, ``converged`` False when the cap stopped it, and
-    ``changes[k]`` the number of states whose greedy action changed at iteration ``k + 1``."""
+    ``iterations`` LSPI iterations, ``ending`` one of :data:`ENDINGS` (``cycle_length`` the
+    number of distinct policies of the cycle, 0 without one), and ``changes[k]`` the number
+    of states whose greedy action changed at iteration ``k + 1``."""
 
     theta: np.ndarray
     policy: np.ndarray
     q: np.ndarray
     iterations: int
-    converged: bool
+    ending: str
+    cycle_length: int
     changes: tuple[int, ...]
+
+    @property
+    def converged(self) -> bool:
+        return self.ending == "converged"
+
+
+def initial_policy_of(start: str, n_states: int, n_actions: int) -> np.ndarray:
+    """LSPI's ``pi_0`` for a :data:`STARTS` reading: ``S x A`` uniform, or the actions of ``w = 0``."""
+    if start not in STARTS:
+        raise InputError(f"The LSPI start must be one of {', '.join(STARTS)}; got {start!r}.")
+    if start == "uniform":
+        return np.full((n_states, n_actions), 1.0 / n_actions)
+    return greedy_actions(np.zeros((n_states, n_actions)))
 
 
 def lspi(phi_sa: np.ndarray, data: Transitions, n_actions: int, epsilon: float = EPSILON, tol: float = TOL,
@@ -146,8 +168,16 @@ def lspi(phi_sa: np.ndarray, data: Transitions, n_actions: int, epsilon: float =
          progress=None) -> LSPIResult:
     """LSPI on the samples ``data`` with state-action features ``phi_sa`` (module docstring).
 
-    ``initial_policy`` defaults to the uniform random policy; ``progress(k, max_iterations)``
-    is called after each LSTDQ solve.
+    ``initial_policy`` (actions, or ``S x A`` probabilities) defaults to the uniform random
+    policy; ``progress(k, max_iterations)`` is called after each iteration.
+
+    **Cycles.** ``theta_(k+1) = LSTDQ(pi_k)`` depends on ``pi_k`` alone, so once a greedy
+    policy repeats (``pi_k = pi_j``, ``j < k - 1``; ``j = 0`` for a deterministic
+    ``pi_0``) the iterates repeat with period ``c = k - j`` for ever: the weights never settle
+    and only the cap stops it.  The cycle is reported (``ending = "cycle"``, ``cycle_length =
+    c``) and the remaining iterations up to the cap are replayed from the stored ones
+    (``theta_m = theta_(m - c)``, no LSTDQ solve), so the result is exactly the one the cap
+    gives, cheaper: no phase of the cycle is better than another without a model.
     """
     phi_sa = np.asarray(phi_sa, dtype=float)
     if phi_sa.shape[0] % n_actions:
@@ -156,18 +186,29 @@ def lspi(phi_sa: np.ndarray, data: Transitions, n_actions: int, epsilon: float =
         raise InputError(f"max_iterations must be at least 1, got {max_iterations}.")
     samples = SampleTable.of(data, n_actions)
     S = phi_sa.shape[0] // n_actions
-    policy = np.full((S, n_actions), 1.0 / n_actions) if initial_policy is None else initial_policy
+    policy = np.full((S, n_actions), 1.0 / n_actions) if initial_policy is None else np.asarray(initial_policy)
+    seen = {policy.astype(np.int64).tobytes(): 0} if policy.ndim == 1 else {}   # greedy policy -> iteration
     theta = lstdq(phi_sa, samples, policy, epsilon)
     actions = greedy_actions(q_values(phi_sa, theta, n_actions))
+    thetas, policies = [theta], [actions]                 # iterates 1, 2, ...: index k - 1
     changes: list[int] = []
-    converged = False
+    ending, cycle = "cap", 0
     iterations = 1
     if progress is not None:
         progress(iterations, max_iterations)
     while iterations < max_iterations:
-        new_theta = lstdq(phi_sa, samples, actions, epsilon)
-        new_actions = greedy_actions(q_values(phi_sa, new_theta, n_actions))
+        key = actions.astype(np.int64).tobytes()
+        if not cycle and key in seen:
+            cycle = iterations - seen[key]
+        seen.setdefault(key, iterations)
+        if cycle:                                         # replay: theta_(k+1) = theta_(k+1-c)
+            new_theta, new_actions = thetas[iterations - cycle], policies[iterations - cycle]
+        else:
+            new_theta = lstdq(phi_sa, samples, actions, epsilon)
+            new_actions = greedy_actions(q_values(phi_sa, new_theta, n_actions))
         iterations += 1
+        thetas.append(new_theta)
+        policies.append(new_actions)
         changes.append(int(np.count_nonzero(new_actions != actions)))
         distance = float(np.linalg.norm(new_theta - theta))
         theta, same = new_theta, np.array_equal(new_actions, actions)
@@ -175,6 +216,11 @@ def lspi(phi_sa: np.ndarray, data: Transitions, n_actions: int, epsilon: float =
         if progress is not None:
             progress(iterations, max_iterations)
         if same or distance < tol:
-            converged = True
+            ending = "converged"
             break
-    return LSPIResult(theta, actions, q_values(phi_sa, theta, n_actions), iterations, converged, tuple(changes))
+    if ending != "converged" and not cycle:              # a repeat at the cap itself
+        cycle = iterations - seen.get(actions.astype(np.int64).tobytes(), iterations)
+    if ending != "converged" and cycle:
+        ending = "cycle"
+    return LSPIResult(theta, actions, q_values(phi_sa, theta, n_actions), iterations, ending,
+                      cycle if ending == "cycle" else 0, tuple(changes))

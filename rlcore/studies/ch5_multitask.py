@@ -67,8 +67,8 @@ def multitask_returns(method: str, dim: int, seed: int, n_walks: int = 300, para
     maze, all_tasks = four_room()
     chosen = tuple(t for t in all_tasks if t.name in tasks)
     graph = {"graph": "estimated"} if method == "node2vec" else {}
-    if method == "node2vec":
-        params = {**RECORDED_NODE2VEC_ENGINE, **(params or {})}
+    if method == "node2vec":   # fig5.8 as recorded: node2vec's own walks on the traced graph (§5.4 says no more)
+        params = {**RECORDED_NODE2VEC_ENGINE, "corpus": "graph", **(params or {})}
     readings = lspi_readings or {"": {"epsilon": epsilon, "max_iterations": max_iterations}}
     out, features = {}, None
     for name, reading in readings.items():
