@@ -96,21 +96,27 @@ def test_fig48_quick_settings_cover_every_method_and_both_mazes():
 def test_a_reading_is_recorded_and_the_readings_figure_draws():
     default = ch4_grpi.run_fig48(quick=True, n_runs=1, methods=("pvf",), envs=("two-room",), n_jobs=1)
     normalised = ch4_grpi.run_fig48(quick=True, n_runs=1, methods=("pvf",), envs=("two-room",), n_jobs=1,
-                                    laplacian="normalized")
-    assert default["settings"]["reading"]["laplacian"] == "combinatorial"
-    assert normalised["settings"]["reading"] == dict(ch4_grpi.DEFAULT_READING, laplacian="normalized")
+                                    laplacian="combinatorial")
+    assert default["settings"]["reading"]["laplacian"] == "normalized"       # Alg. 1's text
+    assert normalised["settings"]["reading"] == dict(ch4_grpi.DEFAULT_READING, laplacian="combinatorial")
     data = _round_trip({"dims": default["dims"], "default": default,
-                        "variants": {"normalised Laplacian": {"reading": {"laplacian": "normalized"},
-                                                              "data": normalised}}})
+                        "variants": {"combinatorial Laplacian": {"reading": {"laplacian": "combinatorial"},
+                                                                 "data": normalised}}})
     assert get_study("fig4.8-readings").figure(data).data
-    assert "normalised Laplacian" in get_study("fig4.8-readings").summary(data)
+    assert "combinatorial Laplacian" in get_study("fig4.8-readings").summary(data)
 
 
-def test_fig410_quick_is_well_formed():
+def test_fig410_quick_is_well_formed_under_both_readings():
     pq = _round_trip(ch4_grpi.run_pq(quick=True, n_runs=1, pairs=((1.0, 4.0), (1.0, 1.0)), n_jobs=1))
-    assert set(pq["results"]["auto"]) == {"p=1, q=4", "p=1, q=1"}
-    assert pq["results"]["random_best"] in pq["results"]["random"]
-    assert pq["onehot"]["exact"]["mean"] == pytest.approx(pq["optimal"], abs=0.05)
+    assert set(pq["results"]) == {"text", "today"}
+    for name in ("text", "today"):
+        assert set(pq["results"][name]["auto"]) == {"p=1, q=4", "p=1, q=1"}
+        assert pq["results"][name]["random_best"] in pq["results"][name]["random"]
+        refs = pq["references"][name]
+        assert refs["onehot"]["exact"]["mean"] == pytest.approx(refs["optimal"], abs=0.05)
+    # node2vec on the random policy's samples uses neither p nor q: one run for every pair.
+    assert list(pq["results"]["text"]["random"]) == [ch4_grpi.PQ_UNUSED]
+    assert set(pq["results"]["today"]["random"]) == {"p=1, q=4", "p=1, q=1"}
     assert get_study("fig4.10").figure(pq).data
 
 

@@ -2,9 +2,11 @@
 
 Setting (§4.3.1): the 10x10 ``two-room`` (57 accessible cells) and ``obstacle-room`` (64
 accessible cells, 14 of them entered w.p. 0.2); GRPI (:func:`rlcore.control.grpi`) with
-``D`` = 100 walks of 100 steps reset to a random cell on reaching the goal, the random
-policy (node2vec's eq.-4.5 walk for node2vec, ``p = 1``, ``q = 4``), the graph estimated
-from ``D``, LSPI (eps 0.01, at most 20 iterations) on block features ``e_a (x) phi(s)``.
+``D`` = 100 episodes of at most 100 steps ending at the goal (Alg. 1), the random policy
+(node2vec's eq.-4.5 walk for node2vec, ``p = 1``, ``q = 4``), the graph estimated from
+``D``, PVFs on its normalised Laplacian (Alg. 1), node2vec trained on ``D``'s own
+trajectories (§4.3.1 step 2), LSPI (eps 0.01, at most 20 iterations, from the uniform
+random policy) on block features ``e_a (x) phi(s)``.
 The figure is the average over the accessible cells of the steps to the goal of the
 greedy policy, at most 100: the exact expectation (:func:`expected_steps`) as the main
 curve, one sampled rollout per cell (§4.3.1 step 4) beside it, and the optimal policy's
@@ -18,10 +20,19 @@ random give at most ``|S|``; for embeddings of ``D`` the features of the states 
 sees span at most ``|S|`` directions): such points are reported as undefined, not
 clipped.  On the two-room that is ``d = 60, 70``; on the obstacle-room ``d = 70``.
 
-**Readings** (named parameters of :func:`grpi_steps`, :func:`run_readings` runs them):
+**Readings** (named parameters of :func:`grpi_steps`, :func:`run_readings` runs them; the
+defaults are Alg. 1's text, :data:`TODAYS_READING` the defaults before it):
 
-* ``laplacian``: ``"combinatorial"`` (rlcore's PVF default) or ``"normalized"`` (Alg. 1
-  in §4.3 writes the normalised Laplacian);
+* ``laplacian``: ``"normalized"`` (Alg. 1 in §4.2 writes the normalised Laplacian) or
+  ``"combinatorial"``;
+* ``on_goal``: ``"stop"`` (Alg. 1: "terminating earlier if it results in an absorbing goal
+  state") or ``"reset"`` (§4.3.1: "is randomly reset to an accessible interior state");
+* ``corpus`` (node2vec only): ``"samples"`` (§4.3.1: "we reuse the samples set to derive
+  the node neighbourhoods") or ``"graph"`` (fresh eq.-4.5 walks on the estimated graph);
+* ``ties`` (PVFs only): ``"keep"`` the solver's eigenvectors at a tie ``lambda_d =
+  lambda_(d+1)``, or take the whole tied ``"eigenspace"``; every run records whether it
+  had a tie, and the summaries count them;
+* ``lspi_start``: ``"uniform"`` (the random policy) or ``"zero"`` (weights 0);
 * ``graph``: ``"estimated"`` from ``D`` (Alg. 1) or the ``"true"`` transition graph;
 * ``sampling``: ``"auto"`` (node2vec's biased walk for node2vec) or ``"random"``;
 * ``epsilon`` and ``max_iterations`` of LSPI (0.01 / 20 by default; the LSTDQ code of
@@ -34,9 +45,14 @@ clipped.  On the two-room that is ``d = 60, 70``; on the obstacle-room ``d = 70`
   1`` PVFs carry at most the constant on the accessible cells: this reading is the only
   one under which ``d = 70`` PVFs exist on a 57-cell maze.
 
+Every run records how LSPI ended (converged, a cycle of policies, the cap); the summaries
+give the share of runs at the cap and the share of those that cycled.
+
 Fig 4.10 (:func:`run_pq`): node2vec with several ``(p, q)`` on the two-room, the same
 runs; both collection readings (the method's own biased walk, or the random policy's
-``D`` shared by all ``(p, q)``).
+``D`` shared by all ``(p, q)``), under the text's readings and today's, paired.  With
+node2vec trained on the samples (the text's ``corpus``), ``p`` and ``q`` act only through
+the biased collection: on the random policy's ``D`` every pair is the same run, done once.
 """
 
 from __future__ import annotations
@@ -48,6 +64,7 @@ from plotly.subplots import make_subplots
 
 from ..control import GRPIConfig, accessible_states, collect, expected_steps, grpi, optimal_actions, rollout_steps
 from ..control.features import block_features
+from ..control.grpi import TODAYS_READINGS
 from ..errors import InputError
 from ..graphs import estimated_graph, ground_truth_graph, laplacian
 from ..plots import PALETTE
@@ -90,9 +107,12 @@ def all_cells_pvf(mdp, data, dim: int, normalized: bool) -> np.ndarray:
 
 
 def grpi_steps(env: str, method: str, dim: int, seed: int, params: dict | None = None,
-               laplacian: str = "combinatorial", graph: str = "estimated", sampling: str = "auto",
-               epsilon: float = 0.01, max_iterations: int = 20, graph_nodes: str = "accessible") -> dict:
-    """One GRPI run (module docstring): exact and sampled average steps to the goal.
+               laplacian: str = "normalized", graph: str = "estimated", sampling: str = "auto",
+               epsilon: float = 0.01, max_iterations: int = 20, graph_nodes: str = "accessible",
+               on_goal: str = "stop", corpus: str = "samples", ties: str = "keep",
+               lspi_start: str = "uniform") -> dict:
+    """One GRPI run (module docstring): exact and sampled average steps to the goal, how LSPI
+    ended and whether the PVFs had a tie at the cut.
 
     Returns ``{"defined": False, "reason": ...}`` where ``d`` cannot be had.
     """
@@ -101,14 +121,15 @@ def grpi_steps(env: str, method: str, dim: int, seed: int, params: dict | None =
     if method == "pvf":
         params["laplacian"] = laplacian
     if method == "node2vec":
-        params = {**RECORDED_NODE2VEC_ENGINE, **params}
+        params = {**RECORDED_NODE2VEC_ENGINE, "corpus": corpus, **params}
     if graph_nodes == "all cells" and method != "pvf":
         raise InputError("graph_nodes = 'all cells' is a reading of the PVFs only.")
     top = mdp.grid_shape[0] * mdp.grid_shape[1] if graph_nodes == "all cells" else mdp.n_states
     if dim > top:
         return {"defined": False, "reason": f"d = {dim} > {top} states"}
     config = GRPIConfig.of(method, dim, params, graph=graph, sampling=sampling, epsilon=epsilon,
-                           max_iterations=max_iterations)
+                           max_iterations=max_iterations, on_goal=on_goal, lspi_start=lspi_start,
+                           ties=ties if method == "pvf" else "keep")
     features = None
     if graph_nodes == "all cells":
         p, q = config.walk_bias
@@ -125,7 +146,8 @@ def grpi_steps(env: str, method: str, dim: int, seed: int, params: dict | None =
     sampled = rollout_steps(mdp, result.policy, _evaluation_rng(seed))
     return {"defined": True, "exact": exact, "sampled": float(sampled.mean()),
             "success": float((sampled < 100).mean()), "iterations": result.iterations,
-            "converged": result.converged, "reward_samples": result.reward_samples}
+            "converged": result.converged, "ending": result.ending, "cycle_length": result.cycle_length,
+            "tie": result.tie is not None, "reward_samples": result.reward_samples}
 
 
 def _stats(runs: list[dict], key: str) -> dict:
@@ -137,12 +159,16 @@ def _stats(runs: list[dict], key: str) -> dict:
 
 
 def summarise(runs: list[dict]) -> dict:
-    """Mean, s.e. (and sd) of the exact and sampled steps, LSPI's iterations and how often
-    it stopped at the cap, over the runs where ``d`` is defined."""
+    """Mean, s.e. (and sd) of the exact and sampled steps, LSPI's iterations, the share of
+    runs it stopped at the cap (``capped``) and of runs whose policies cycled (``cycled``,
+    part of ``capped``), and the number of runs with a tie at the PVFs' cut (``ties``), over
+    the runs where ``d`` is defined."""
     defined = [r for r in runs if r["defined"]]
     return {"exact": _stats(runs, "exact"), "sampled": _stats(runs, "sampled"),
             "iterations": _stats(runs, "iterations"),
             "capped": float(np.mean([not r["converged"] for r in defined])) if defined else None,
+            "cycled": float(np.mean([r["ending"] == "cycle" for r in defined])) if defined else None,
+            "ties": int(sum(r["tie"] for r in defined)),
             "undefined": sorted({r["reason"] for r in runs if not r["defined"]})}
 
 
@@ -150,7 +176,7 @@ def _references(env: str, seeds: list[int], n_jobs: int, **reading) -> dict:
     mdp = cached_env(env)
     starts = accessible_states(mdp)
     onehot = run_sweep(grpi_steps, [dict(env=env, method=ONEHOT, dim=mdp.n_states, seed=s,
-                                         **{k: v for k, v in reading.items() if k in ("epsilon", "max_iterations")})
+                                         **{k: v for k, v in reading.items() if k in ONEHOT_READINGS})
                                     for s in seeds], n_jobs=n_jobs)
     return {"optimal": float(expected_steps(mdp, optimal_actions(mdp))[starts].mean()),
             "onehot": summarise(onehot), "n_states": mdp.n_states, "grid_cells": int(np.prod(mdp.grid_shape))}
@@ -169,9 +195,16 @@ def good_from(dims: list[int], curve: list[dict], optimal: float, tolerance: flo
     return good
 
 
-#: The default of every reading (the keyword defaults of :func:`grpi_steps`).
-DEFAULT_READING = {"laplacian": "combinatorial", "graph": "estimated", "sampling": "auto", "epsilon": 0.01,
-                   "max_iterations": 20, "graph_nodes": "accessible"}
+#: The default of every reading (the keyword defaults of :func:`grpi_steps`): Alg. 1's text.
+DEFAULT_READING = {"laplacian": "normalized", "graph": "estimated", "sampling": "auto", "epsilon": 0.01,
+                   "max_iterations": 20, "graph_nodes": "accessible", "on_goal": "stop", "corpus": "samples",
+                   "ties": "keep", "lspi_start": "uniform"}
+#: The readings GRPI defaulted to before Alg. 1's text (rlcore.control.grpi.TODAYS_READINGS).
+TODAYS_READING = {"on_goal": TODAYS_READINGS["on_goal"],
+                  "laplacian": TODAYS_READINGS["params"]["pvf"]["laplacian"],
+                  "corpus": TODAYS_READINGS["params"]["node2vec"]["corpus"]}
+#: The readings that also change the one-hot reference (its samples and its LSPI).
+ONEHOT_READINGS = ("epsilon", "max_iterations", "on_goal", "lspi_start")
 #: "Good" in the verdicts: within this many steps of the optimal policy's average.
 GOOD_TOLERANCE = 2.0
 
@@ -200,18 +233,24 @@ def run_fig48(quick: bool = False, seed: int = 0, n_runs: int | None = None, met
         out[env] = {"curves": curves, **refs,
                     "good_from": {m: good_from(dims, curves[m], refs["optimal"], GOOD_TOLERANCE) for m in methods}}
     return {"dims": dims, "methods": list(methods), "envs": out, "seeds": seeds,
-            "settings": {"n_runs": n_runs, "seed": seed, "num_walks": 100, "walk_length": 100, "on_goal": "reset",
+            "settings": {"n_runs": n_runs, "seed": seed, "num_walks": 100, "walk_length": 100,
                          "node2vec": {"p": 1.0, "q": 4.0}, "horizon": 100, "quick_params": quick_params, "good_tolerance": GOOD_TOLERANCE,
                          "reading": {**DEFAULT_READING, **reading}}}
 
 
 #: The readings run both ways, as (name, methods it affects, {parameter: non-default value}).
+#: The first is today's defaults all at once; the next three flip one of them each.
 READINGS = (
-    ("normalised Laplacian", ("pvf",), {"laplacian": "normalized"}),
-    ("all cells (walls as isolated nodes)", ("pvf",), {"graph_nodes": "all cells"}),
-    ("all cells, normalised Laplacian", ("pvf",), {"graph_nodes": "all cells", "laplacian": "normalized"}),
-    ("true graph", ("pvf", "node2vec"), {"graph": "true"}),
+    ("today's defaults (combinatorial, reset, node2vec on graph walks)", ("pvf", "node2vec"), TODAYS_READING),
+    ("combinatorial Laplacian", ("pvf",), {"laplacian": "combinatorial"}),
+    ("reset at the goal", ("pvf", "node2vec"), {"on_goal": "reset"}),
+    ("node2vec on fresh graph walks", ("node2vec",), {"corpus": "graph"}),
     ("random-policy samples for node2vec", ("node2vec",), {"sampling": "random"}),
+    ("tied eigenspace taken whole", ("pvf",), {"ties": "eigenspace"}),
+    ("LSPI from zero weights", ("pvf", "node2vec"), {"lspi_start": "zero"}),
+    ("all cells (walls as isolated nodes)", ("pvf",), {"graph_nodes": "all cells"}),
+    ("all cells, combinatorial Laplacian", ("pvf",), {"graph_nodes": "all cells", "laplacian": "combinatorial"}),
+    ("true graph", ("pvf", "node2vec"), {"graph": "true"}),
     ("LSPI eps = 0.1", ("pvf", "node2vec"), {"epsilon": 0.1}),
     ("LSPI cap 100 iterations", ("pvf", "node2vec"), {"max_iterations": 100}),
 )
@@ -235,33 +274,56 @@ def run_readings(quick: bool = False, seed: int = 0, n_runs: int | None = None, 
             "settings": {"n_runs": n_runs, "seed": seed}}
 
 
+#: Fig 4.10's readings, paired on the same seeds: Alg. 1's text (the defaults) and today's.
+PQ_READINGS = {"text": {}, "today": TODAYS_READING}
+#: The random-policy arm's one curve when ``p`` and ``q`` play no part (node2vec trained on the samples).
+PQ_UNUSED = "p, q unused"
+
+
+def _pq_arm(reading: dict, sampling: str, pairs: tuple) -> tuple:
+    """The ``(p, q)`` pairs that are distinct runs: all, unless neither the collection (random
+    policy) nor the embedding (the samples' own trajectories) uses them."""
+    corpus = {**DEFAULT_READING, **reading}["corpus"]
+    return pairs[:1] if sampling == "random" and corpus == "samples" else pairs
+
+
 def run_pq(quick: bool = False, seed: int = 0, n_runs: int | None = None, env: str = "two-room",
-           pairs: tuple | None = None, n_jobs: int | None = None) -> dict:
-    """Fig 4.10: node2vec with several ``(p, q)``, collection by the biased walk and by the random policy."""
+           pairs: tuple | None = None, n_jobs: int | None = None, readings: dict | None = None) -> dict:
+    """Fig 4.10: node2vec with several ``(p, q)``, collection by the biased walk and by the random
+    policy, under each of ``readings`` (default :data:`PQ_READINGS`), paired on the same seeds."""
     n_runs = n_runs or (QUICK_RUNS if quick else N_RUNS)
     n_jobs = n_jobs or (1 if quick else -1)   # quick: no worker start-up
     pairs = tuple(pairs or (QUICK_PQ if quick else PQ_PAIRS))
+    readings = PQ_READINGS if readings is None else readings
     dims = list(QUICK_DIMS if quick else PQ_DIMS)
     seeds = run_seeds(seed, n_runs)
-    configs = grid(sampling=("auto", "random"), pq=pairs, dim=dims, seed=seeds)
+    configs = [dict(reading=name, sampling=sampling, pq=pq, dim=d, seed=s)
+               for name, reading in readings.items() for sampling in ("auto", "random")
+               for pq in _pq_arm(reading, sampling, pairs) for d in dims for s in seeds]
     results = run_sweep(grpi_steps, [dict(env=env, method="node2vec", dim=c["dim"], seed=c["seed"],
-                                          params={"p": c["pq"][0], "q": c["pq"][1]}, sampling=c["sampling"])
-                                     for c in configs], n_jobs=n_jobs)
-    refs = _references(env, seeds, n_jobs)
+                                          params={"p": c["pq"][0], "q": c["pq"][1]}, sampling=c["sampling"],
+                                          **readings[c["reading"]]) for c in configs], n_jobs=n_jobs)
     out = {}
-    for sampling in ("auto", "random"):
-        out[sampling] = {}
-        for pq in pairs:
-            out[sampling][f"p={pq[0]:g}, q={pq[1]:g}"] = [
-                summarise([r for c, r in zip(configs, results)
-                           if c["sampling"] == sampling and c["pq"] == pq and c["dim"] == d]) for d in dims]
-        # Which pair has the lowest mean exact steps, averaged over d.
-        means = {k: float(np.mean([p["exact"]["mean"] for p in v])) for k, v in out[sampling].items()}
-        out[sampling + "_best"] = min(means, key=means.get)
-        out[sampling + "_mean_over_d"] = means
-    return {"env": env, "dims": dims, "pairs": [list(p) for p in pairs], "results": out, **refs, "seeds": seeds,
-            "settings": {"n_runs": n_runs, "seed": seed, "collection": {"auto": "node2vec's biased walk (eq. 4.5)",
-                                                                         "random": "random policy"}}}
+    for name, reading in readings.items():
+        out[name] = {}
+        for sampling in ("auto", "random"):
+            arm = _pq_arm(reading, sampling, pairs)
+            out[name][sampling] = {}
+            for pq in arm:
+                label = PQ_UNUSED if len(arm) < len(pairs) else f"p={pq[0]:g}, q={pq[1]:g}"
+                out[name][sampling][label] = [
+                    summarise([r for c, r in zip(configs, results) if c["reading"] == name and
+                               c["sampling"] == sampling and c["pq"] == pq and c["dim"] == d]) for d in dims]
+            # Which pair has the lowest mean exact steps, averaged over d.
+            means = {k: float(np.mean([p["exact"]["mean"] for p in v])) for k, v in out[name][sampling].items()}
+            out[name][sampling + "_best"] = min(means, key=means.get)
+            out[name][sampling + "_mean_over_d"] = means
+    refs = {name: _references(env, seeds, n_jobs, **reading) for name, reading in readings.items()}
+    return {"env": env, "dims": dims, "pairs": [list(p) for p in pairs], "results": out, "references": refs,
+            "seeds": seeds,
+            "settings": {"n_runs": n_runs, "seed": seed, "readings": {k: {**DEFAULT_READING, **v}
+                                                                      for k, v in readings.items()},
+                         "collection": {"auto": "node2vec's biased walk (eq. 4.5)", "random": "random policy"}}}
 
 
 # ----------------------------------------------------------------------------- figures
@@ -301,10 +363,29 @@ def fig48_figure(data: dict) -> go.Figure:
     return fig
 
 
+def lspi_endings(curves: dict) -> dict:
+    """Per method, over every ``d``: runs at the cap, runs whose policies cycled, runs with a
+    tie at the PVFs' cut (counts)."""
+    out = {}
+    for method, points in curves.items():
+        n = [p["exact"]["n"] for p in points]
+        out[method] = {"runs": int(sum(n)),
+                       "capped": int(round(sum(k * (p["capped"] or 0) for k, p in zip(n, points)))),
+                       "cycled": int(round(sum(k * (p.get("cycled") or 0) for k, p in zip(n, points)))),
+                       "ties": int(sum(p.get("ties", 0) for p in points))}
+    return out
+
+
 def fig48_summary(data: dict) -> str:
-    return "; ".join(f"{env}: good (within {GOOD_TOLERANCE:g} of optimal {d['optimal']:.1f}) from "
+    parts = []
+    for env, d in data["envs"].items():
+        endings = lspi_endings(d["curves"])
+        parts.append(f"{env}: good (within {GOOD_TOLERANCE:g} of optimal {d['optimal']:.1f}) from "
                      + ", ".join(f"{m} {g if g is not None else 'never'}" for m, g in d["good_from"].items())
-                     for env, d in data["envs"].items())
+                     + " (LSPI at its cap / cycling / ties at the cut, of the runs: "
+                     + ", ".join(f"{m} {e['capped']}/{e['cycled']}/{e['ties']} of {e['runs']}"
+                                 for m, e in endings.items()) + ")")
+    return "; ".join(parts)
 
 
 def readings_figure(data: dict) -> go.Figure:
@@ -336,23 +417,29 @@ def readings_summary(data: dict) -> str:
 
 
 def pq_figure(data: dict) -> go.Figure:
-    fig = make_subplots(rows=1, cols=2, shared_yaxes=True, subplot_titles=[
-        "collected by node2vec's biased walk (eq. 4.5)", "collected by the random policy"])
-    for col, sampling in ((1, "auto"), (2, "random")):
-        for k, (name, stats) in enumerate(data["results"][sampling].items()):
-            _band(fig, data["dims"], stats, name, PALETTE[k % len(PALETTE)], 1, col, show=col == 1)
-        _reference_lines(fig, data["dims"], data, 1, col, show=col == 1)
+    names = list(data["results"])
+    fig = make_subplots(rows=len(names), cols=2, shared_yaxes=True, subplot_titles=[
+        f"{name} readings: {how}" for name in names
+        for how in ("collected by node2vec's biased walk (eq. 4.5)", "collected by the random policy")])
+    for row, name in enumerate(names, start=1):
+        for col, sampling in ((1, "auto"), (2, "random")):
+            for k, (label, stats) in enumerate(data["results"][name][sampling].items()):
+                _band(fig, data["dims"], stats, label, PALETTE[k % len(PALETTE)], row, col,
+                      show=row == 1 and col == 1)
+            _reference_lines(fig, data["dims"], data["references"][name], row, col, show=row == 1 and col == 1)
+        fig.update_yaxes(title_text="exact steps to goal (cap 100)", row=row, col=1)
     fig.update_xaxes(title_text="dimension d")
-    fig.update_yaxes(title_text="exact steps to goal (cap 100)", row=1, col=1)
     fig.update_layout(title=f"Fig 4.10: node2vec (p, q) on {data['env']} (mean ± s.e., "
-                            f"{data['settings']['n_runs']} runs)", height=420)
+                            f"{data['settings']['n_runs']} runs)", height=420 * len(names))
     return fig
 
 
 def pq_summary(data: dict) -> str:
-    r = data["results"]
-    return (f"lowest mean steps over d: {r['auto_best']} (biased-walk samples), {r['random_best']} "
-            f"(random-policy samples); optimal {data['optimal']:.1f}")
+    parts = []
+    for name, r in data["results"].items():
+        parts.append(f"{name} readings: lowest mean steps over d: {r['auto_best']} (biased-walk samples), "
+                     f"{r['random_best']} (random-policy samples); optimal {data['references'][name]['optimal']:.1f}")
+    return "; ".join(parts)
 
 
 register_study(Study(
@@ -363,8 +450,9 @@ register_study(Study(
 ))
 register_study(Study(
     id="fig4.8-readings", title="Fig 4.8 under the readings the text allows (Laplacian, graph, sampling, LSPI)",
-    claim="The verdict of Fig 4.8 for each reading of §4.3.1 (normalised Laplacian, the graph over all cells, the "
-          "true graph, random-policy samples for node2vec, LSPI's eps and iteration cap).",
+    claim="The verdict of Fig 4.8 for each reading of Alg. 1 / §4.3.1 (today's defaults: the combinatorial "
+          "Laplacian, walks reset at the goal, node2vec on fresh graph walks; a tie taken whole, LSPI from zero "
+          "weights, the graph over all cells, the true graph, random-policy samples for node2vec, LSPI's eps and cap).",
     run=one_blas_thread(run_readings), figure=readings_figure, summary=readings_summary,
 ))
 register_study(Study(
