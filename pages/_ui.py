@@ -427,7 +427,9 @@ LINK_SETTINGS = {p.name: p for p in (
     # Control: only its open tab runs, so a link's values for another tab's widgets are checked
     # here, not by widgets the link's first run does not draw.
     rlcore.Param("ctl_graph", "estimated", "", str, choices=("estimated", "true")),
-    rlcore.Param("ctl_on_goal", "reset", "", str, choices=("reset", "stop")),
+    rlcore.Param("ctl_on_goal", "stop", "", str, choices=("reset", "stop")),
+    rlcore.Param("ctl_lspi_start", "uniform", "", str, choices=("uniform", "zero")),
+    rlcore.Param("ctl_ties", "keep", "", str, choices=("keep", "eigenspace")),
     *[rlcore.Param(f"{tab}_{n}", 100, "", int, low=1, high=MAX_SAMPLES)
       for tab in ("ctl", "ctl_fig", "ctl_mt") for n in ("walks", "length")],
     *[rlcore.Param(f"{tab}_seed", 0, "", int, low=0, high=MAX_WIDGET_INT) for tab in ("ctl", "ctl_fig", "ctl_mt")],

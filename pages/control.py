@@ -18,6 +18,10 @@ from pages import _control_cache as cc
 from pages import _chart, _export, _tour_banner, _ui
 from rlcore import GRPIConfig, InputError, plots, plots_control, widgets
 from rlcore.control import HORIZON, as_policy_matrix, steps_sweep
+from rlcore.control.collection import ON_GOAL
+from rlcore.control.grpi import grpi_method   # the method's widgets, with GRPI's defaults (Alg. 1's text)
+from rlcore.control.lstd import STARTS
+from rlcore.representations.pvf import TIE_READINGS
 from rlcore.control.cost import grpi_seconds, solve_seconds
 from rlcore.control.multitask import (
     EXPLORATION_LENGTH, EXPLORATION_WALKS, FOUR_ROOM_TASKS, Task, neutral_layout, section54_config, task_maze,
@@ -27,8 +31,6 @@ from rlcore.maze import cell_kinds
 _ui.require_app()
 _tour_banner.show("pages/control.py")
 
-#: Hyperparameters GRPI sets itself: the graph (its own widget) and the samples it learns from (D).
-GRPI_SET = ("graph", "sample_walks", "sample_steps")
 #: Largest d offered: keeps LSPI's k = 4 d system small (README, "Size limits").
 MAX_APP_DIM = 200
 DEFAULT = GRPIConfig()
@@ -58,12 +60,6 @@ kinds = _ui.kinds(choice)
 methods = sorted(rlcore.REGISTRY)
 live = np.flatnonzero(~mdp.terminal)
 names = mdp.state_names()
-
-
-def grpi_method(name: str) -> rlcore.Method:
-    """The registry's method with only the hyperparameters a GRPI run lets the user set."""
-    method = rlcore.REGISTRY[name]
-    return replace(method, params=tuple(p for p in method.params if p.name not in GRPI_SET))
 
 
 def dimension_widget(name: str, key: str, default: int, params: dict) -> int:
@@ -279,8 +275,18 @@ def learn_view() -> None:
         with st.popover("More settings", use_container_width=True):
             graph = st.radio("State graph", ["estimated", "true"], key="ctl_graph", horizontal=True,
                              help="Estimated: the graph of the collected samples (Alg. 1). True: the maze's.")
-            on_goal = st.radio("At the goal", ["reset", "stop"], key="ctl_on_goal", horizontal=True,
-                               help="reset: restart from a random cell and go on (§4.3.1); stop: end the walk.")
+            on_goal = st.radio("At the goal", ON_GOAL, index=ON_GOAL.index(DEFAULT.on_goal), key="ctl_on_goal",
+                               horizontal=True, help="stop: end the walk (Alg. 1: 'terminating earlier'); "
+                                                     "reset: restart from a random cell and go on (§4.3.1).")
+            lspi_start = st.radio("LSPI starts from", STARTS, index=STARTS.index(DEFAULT.lspi_start),
+                                  key="ctl_lspi_start", horizontal=True,
+                                  help="uniform: the random policy; zero: weights 0 (action 0 everywhere).")
+            ties = DEFAULT.ties
+            if name == "pvf":
+                ties = st.radio("Tie at the cut", TIE_READINGS, index=TIE_READINGS.index(DEFAULT.ties),
+                                key="ctl_ties", horizontal=True,
+                                help="When lambda_d = lambda_(d+1): keep the solver's d eigenvectors, or take the "
+                                     "whole tied eigenspace (more than d).")
             st.markdown(f"**{rlcore.REGISTRY[name].label} hyperparameters**")
             params = _ui.param_widgets(grpi_method(name), "ctl")
     with c2:
@@ -299,7 +305,7 @@ def learn_view() -> None:
     config = None
     try:
         config = GRPIConfig.of(name, dim, params, graph=graph, num_walks=n_walks, walk_length=length,
-                               on_goal=on_goal)
+                               on_goal=on_goal, lspi_start=lspi_start, ties=ties)
         estimate = grpi_seconds(mdp, config)
         with c4:
             st.caption(f"{n_walks * length:,} samples · about {estimate:.1f} s")
@@ -345,8 +351,11 @@ def learn_view() -> None:
             f"**Steps to the goal** are averaged over every non-goal start cell, each walk cut at {HORIZON} steps "
             f"(a policy that never arrives counts {HORIZON}): *exact* is the expected figure computed from the "
             "true model, *sampled* is one actual rollout from each cell, so it scatters around the exact one. "
-            f"LSPI: {learned.iterations} iterations, {'converged' if learned.converged else 'stopped at the cap'}."
+            f"LSPI: {learned.iterations} iterations, "
+            f"{ {'converged': 'converged', 'cycle': 'cycling', 'cap': 'stopped at the cap'}[learned.ending]}."
         )
+        for note in learned.notes():
+            st.warning(note)
         st.session_state.setdefault("ctl_start", int(live[np.argmax(learned.optimal_expected[live])]))
         new = selected_state("ctl_policy_map", "control_last_click", set(live.tolist()))
         if new is not None:
