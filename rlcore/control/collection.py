@@ -30,7 +30,8 @@ Two behaviours ``pi_0`` and two ways of treating the goal:
   steps, as :func:`rlcore.sampling.episodes`.
 
 §4.3.1's text allows both readings ("each of length 100 (or terminating early when the
-goal state was reached)" and "is randomly reset"); the default is ``"reset"``.
+goal state was reached)" and "is randomly reset"); Alg. 1 (§4.2 and §4.3) says "terminating
+earlier", so GRPI's default is ``"stop"`` (:class:`rlcore.control.GRPIConfig`).
 """
 
 from __future__ import annotations
