@@ -89,6 +89,8 @@ def distinct_pairs(S: int, num_walks: int, walk_length: int, window: int) -> flo
 
 
 def _node2vec(S, d, p):
+    if p.get("corpus", "graph") == "samples":     # the samples' trajectories: ~sample_walks walks of sample_steps
+        p = {**p, "num_walks": p.get("sample_walks", 100) / max(S, 1), "walk_length": p.get("sample_steps", 100) + 1}
     tokens = S * p.get("num_walks", 10) * p.get("walk_length", 10)
     if p.get("engine", "counts") == "counts":
         pairs = distinct_pairs(S, p.get("num_walks", 10), p.get("walk_length", 10), p.get("window", 3))
