@@ -106,6 +106,30 @@ def test_learn_shows_rlcore_grpi_for_the_same_config_and_seed():
     np.testing.assert_allclose(z[mdp.coords[:, 0], mdp.coords[:, 1]], expected_steps(mdp, result.policy))
 
 
+def test_the_page_learns_with_alg1s_defaults_and_says_when_lspi_cycled_or_the_pvfs_tied():
+    at = page(EnvChoice("two-room"))
+    set_method(at, "pvf", dim=10, walks=100, length=100, seed=14)
+    assert at.selectbox(key="ctl_pvf_laplacian").value == "normalized"       # Alg. 1's, not the registry's
+    assert at.radio(key="ctl_on_goal").value == "stop"
+    at.selectbox(key="ctl_pvf_laplacian").set_value("combinatorial")
+    at.radio(key="ctl_on_goal").set_value("reset")
+    at.button(key="ctl_learn_go").click()
+    at.run()
+    assert not at.exception and not at.error
+    result = grpi(rlcore.load_env("two-room"), GRPIConfig.of("pvf", 10, {"laplacian": "combinatorial"},
+                                                             on_goal="reset"), np.random.default_rng(14))
+    assert (result.ending, result.cycle_length) == ("cycle", 2)
+    assert any("cycled through 2 policies" in w.value for w in at.warning)
+    # The drawn mirror-symmetric rooms: lambda_4 = lambda_5 on the true graph's normalised Laplacian.
+    at = page(EnvChoice(None, text=DRAWN, name="drawn maze"))
+    set_method(at, "pvf", dim=4, walks=50, length=50)
+    at.radio(key="ctl_graph").set_value("true")
+    at.button(key="ctl_learn_go").click()
+    at.run()
+    assert not at.exception and not at.error
+    assert any("Tied eigenvalues at the cut" in w.value and "lambda_4 = lambda_5" in w.value for w in at.warning)
+
+
 def test_a_million_samples_on_the_four_room_are_learned_not_refused():
     """The largest sample budget (N x T = 10^6, GRPIConfig's limit) runs in ~2 s here, so the
     page's cost estimate (rlcore.control.cost.grpi_seconds) must keep it under the 10 s budget."""
