@@ -17,6 +17,8 @@ from .control import (
     intended_moves, linear_q_learning, lspi, lstd, lstdq, node2vec_samples, optimal_actions, q_values,
     rollout_returns, rollout_steps, state_action_features, states_seen, steps_to_goal, tabular_q_learning,
 )
+from .control.grpi import TEXT_READINGS, TODAYS_READINGS, grpi_method
+from .control.lstd import initial_policy_of
 from .control.multitask import (
     FOUR_ROOM_TASKS, MultiTaskResult, Task, TaskOutcome, exploration_mdp, four_room, optimal_return, run_tasks,
     section54_config, shared_features, task_maze, task_mdp, task_mdps,
@@ -35,7 +37,8 @@ from .representations import REGISTRY, FeatureSpec, Method, Param, compute_featu
 from .representations.state2vec import state2vec_cost
 from .representations.graphwave import characteristic_function, graphwave_embedding
 from .representations.krylov import bellman_error_basis, krylov_basis
-from .representations.pvf import fix_signs, smallest_eigenpairs
+from .representations.pvf import CutTie, PVFBasis, cut_tie, fix_signs, pvf_basis, pvf_basis_of, smallest_eigenpairs
+from .representations.node2vec import sample_walks
 from .representations.state2vec import corpus_from_transitions, corpus_from_walks, expected_loss, state_action_embeddings, train_state2vec
 from .representations.successor import successor_matrix
 from .representations.vgae import loss_and_gradients, train_vgae

@@ -18,13 +18,15 @@ from .multitask import (
     FOUR_ROOM_TASKS, MultiTaskResult, Task, TaskOutcome, exploration_mdp, four_room, optimal_return, run_tasks,
     section54_config, shared_features, task_maze, task_mdp, task_mdps,
 )
-from .lstd import LSPIResult, SampleTable, as_policy_matrix, greedy_actions, lspi, lstd, lstdq, q_values
+from .lstd import (
+    LSPIResult, SampleTable, as_policy_matrix, greedy_actions, initial_policy_of, lspi, lstd, lstdq, q_values,
+)
 from .qlearning import linear_q_learning, tabular_q_learning
 
 __all__ = [
     "FOUR_ROOM_TASKS", "HORIZON", "GRPIConfig", "GRPIResult", "LSPIResult", "SampleTable", "StepsReport", "accessible_states",
     "as_policy_matrix", "average_return", "block_features", "collect", "expected_return", "expected_steps",
-    "greedy_actions", "grpi", "intended_moves", "linear_q_learning", "lspi", "lstd", "lstdq", "MultiTaskResult", "Task", "TaskOutcome",
+    "greedy_actions", "grpi", "initial_policy_of", "intended_moves", "linear_q_learning", "lspi", "lstd", "lstdq", "MultiTaskResult", "Task", "TaskOutcome",
     "exploration_mdp", "four_room", "optimal_return", "run_tasks", "section54_config", "shared_features", "task_maze",
     "task_mdp", "task_mdps",
     "node2vec_samples", "optimal_actions", "q_values", "rollout_returns", "rollout_steps",
