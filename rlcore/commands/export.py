@@ -340,9 +340,7 @@ def animation_data(view, fmt: str) -> bytes:
 
 
 # --- The Control page's GRPI run -----------------------------------------------------------
-#: Hyperparameters GRPI sets itself, so the Control page offers no widget for them
-#: (pages/control.py ``GRPI_SET``), and its largest dimension.
-GRPI_SET = ("graph", "sample_walks", "sample_steps")
+#: The Control page's largest dimension.
 CONTROL_MAX_DIM = 200
 
 
@@ -352,10 +350,14 @@ def grpi_config(mdp, settings: dict):
     from ..control import GRPIConfig
     from ..representations import REGISTRY
 
+    from ..control.grpi import grpi_method
+    from ..control.lstd import STARTS
+    from ..representations.pvf import TIE_READINGS
+
     default = GRPIConfig()
     name = _setting(settings, "ctl_method", default.method, str, sorted(REGISTRY))
-    method = REGISTRY[name]
-    params = {p.name: settings.get(f"ctl_{name}_{p.name}", p.default) for p in method.params if p.name not in GRPI_SET}
+    method = grpi_method(name)      # the page's widgets: GRPI's own settings left out, Alg. 1's defaults
+    params = {p.name: settings.get(f"ctl_{name}_{p.name}", p.default) for p in method.params}
     if name == "onehot":
         dim = mdp.n_states
     else:
@@ -372,7 +374,10 @@ def grpi_config(mdp, settings: dict):
     config = GRPIConfig.of(name, dim, params, graph=_setting(settings, "ctl_graph", "estimated", str, ("estimated", "true")),
                            num_walks=_whole(settings, "ctl_walks", default.num_walks, 1, 10_000),
                            walk_length=_whole(settings, "ctl_length", default.walk_length, 1, 10_000),
-                           on_goal=_setting(settings, "ctl_on_goal", "reset", str, ("reset", "stop")))
+                           on_goal=_setting(settings, "ctl_on_goal", default.on_goal, str, ("reset", "stop")),
+                           lspi_start=_setting(settings, "ctl_lspi_start", default.lspi_start, str, STARTS),
+                           ties=_setting(settings, "ctl_ties", default.ties, str, TIE_READINGS) if name == "pvf"
+                           else default.ties)
     # N x T is bounded by GRPIConfig itself; the run is estimated as the page estimates it, and
     # the figures solve the maze twice (the optimal policy and V*), which the page has cached.
     check_budget(f"GRPI with {name} features of d = {dim}", grpi_seconds(mdp, config) + 2 * solve_seconds(mdp), 0,
