@@ -111,7 +111,9 @@ class GRPIConfig:
     settings compare equal); the state
     graph is ``graph``, not a hyperparameter here.  ``sampling = "auto"`` is node2vec's
     biased walk for node2vec and the random policy otherwise; ``construction`` is the
-    state-action construction of :mod:`rlcore.control.features`.
+    state-action construction of :mod:`rlcore.control.features`; ``lspi_start`` LSPI's first
+    policy (:data:`rlcore.control.lstd.STARTS`) and ``ties`` what the PVFs do at a tie at the
+    cut (:data:`rlcore.representations.pvf.TIE_READINGS`, PVFs only).
     """
 
     method: str = "pvf"
