@@ -59,7 +59,7 @@ import numpy as np
 
 from ..errors import InputError
 from ..mdp import FiniteMDP
-from ..representations import FeatureSpec, Method, Param, get_method
+from ..representations import FeatureSpec, Method, get_method
 from ..representations.node2vec import WALK_PARAMS
 from ..representations.pvf import TIE_READINGS, CutTie, pvf_basis_of
 from ..sampling import Transitions
