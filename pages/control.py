@@ -18,13 +18,14 @@ from appkit import control_cache as cc
 from appkit import chart, downloads, tour_banner, ui, widgets
 from rlcore import GRPIConfig, InputError, plots, plots_control
 from rlcore.control import HORIZON, as_policy_matrix, steps_sweep
+from rlcore.control.grpi import grpi_method   # the method's widgets, with GRPI's defaults (Alg. 1's text)
 from rlcore.control.cost import grpi_seconds, solve_seconds
 from rlcore.control.multitask import (
     FOUR_ROOM_TASKS, Task, neutral_layout, section54_config, task_maze,
 )
 from rlcore import views
 from rlcore.environments import load_maze
-from rlcore.views import CONTROL, CONTROL_OWN_PARAMS
+from rlcore.views import CONTROL
 from rlcore.maze import cell_kinds
 from rlcore.text import markdown_literal
 ui.require_app()
@@ -57,12 +58,6 @@ kinds = ui.kinds(choice)
 methods = sorted(rlcore.REGISTRY)
 live = np.flatnonzero(~mdp.terminal)
 names = mdp.state_names()
-
-
-def grpi_method(name: str) -> rlcore.Method:
-    """The registry's method with only the hyperparameters a GRPI run lets the user set."""
-    method = rlcore.REGISTRY[name]
-    return replace(method, params=tuple(p for p in method.params if p.name not in CONTROL_OWN_PARAMS))
 
 
 def dimension_widget(name: str, key: str, default: int, params: dict) -> int:
@@ -271,6 +266,8 @@ def learn_view() -> None:
         with st.popover("More settings", use_container_width=True):
             graph = widgets.setting(CONTROL, "ctl_graph")
             on_goal = widgets.setting(CONTROL, "ctl_on_goal")
+            lspi_start = widgets.setting(CONTROL, "ctl_lspi_start")
+            ties = widgets.setting(CONTROL, "ctl_ties") if name == "pvf" else DEFAULT.ties
             st.markdown(f"**{rlcore.REGISTRY[name].label} hyperparameters**")
             params = ui.param_widgets(grpi_method(name), "ctl")
     with c2:
@@ -290,7 +287,7 @@ def learn_view() -> None:
     config = None
     try:
         config = GRPIConfig.of(name, dim, params, graph=graph, num_walks=n_walks, walk_length=length,
-                               on_goal=on_goal)
+                               on_goal=on_goal, lspi_start=lspi_start, ties=ties)
         estimate = grpi_seconds(mdp, config)
         with c4:
             widgets.control_caption(f"{n_walks * length:,} samples · about {estimate:.1f} s")
@@ -336,8 +333,11 @@ def learn_view() -> None:
             f"**Steps to the goal** are averaged over every non-goal start cell, each walk cut at {HORIZON} steps "
             f"(a policy that never arrives counts {HORIZON}): *exact* is the expected figure computed from the "
             "true model, *sampled* is one actual rollout from each cell, so it scatters around the exact one. "
-            f"LSPI: {learned.iterations} iterations, {'converged' if learned.converged else 'stopped at the cap'}."
+            f"LSPI: {learned.iterations} iterations, "
+            f"{ {'converged': 'converged', 'cycle': 'cycling', 'cap': 'stopped at the cap'}[learned.ending]}."
         )
+        for note in learned.notes():
+            st.warning(note)
         st.session_state.setdefault("ctl_start", int(live[np.argmax(learned.optimal_expected[live])]))
         new = selected_state("ctl_policy_map", "control_last_click", set(live.tolist()))
         if new is not None:

@@ -22,10 +22,12 @@ from dataclasses import dataclass, replace
 from typing import Any
 
 from .control.collection import ON_GOAL
-from .control.grpi import GRPI_OWN_PARAMS, GRPIConfig
+from .control.grpi import GRPIConfig
+from .control.lstd import STARTS
 from .control.multitask import EXPLORATION_LENGTH, EXPLORATION_WALKS
 from .control.steps_sweep import FIG_DIMS
 from .representations import REGISTRY
+from .representations.pvf import TIE_READINGS
 from .representations.registry import Param
 
 #: Largest dimension the app offers (the Representations and Control sliders, their links and
@@ -144,8 +146,6 @@ CONTROL_TABS = {"learn": "Learn a policy (Alg. 1)", "sweep": "Steps vs d (Fig 4.
                 "tasks": "Several tasks, one representation (§5.4)"}
 #: The §5.4 tab's editing tools (its radio, and the links that set it).
 CONTROL_TOOLS = ("goal (+100, ends the episode)", "danger (-10)", "clear")
-#: Hyperparameters the Control page sets itself, not through the method's widgets (GRPI's own).
-CONTROL_OWN_PARAMS = GRPI_OWN_PARAMS
 _GRPI = GRPIConfig()
 
 
@@ -161,8 +161,13 @@ def _control_settings(methods: tuple) -> tuple:
         _tabs("ctl_tab", CONTROL_TABS),
         Setting("ctl_graph", _GRPI.graph, "Estimated: the graph of the collected samples (Alg. 1). True: the maze's.",
                 str, choices=("estimated", "true"), label="State graph", widget="radio"),
-        Setting("ctl_on_goal", _GRPI.on_goal, "reset: restart from a random cell and go on (§4.3.1); stop: end the "
-                "walk.", str, choices=ON_GOAL, label="At the goal", widget="radio"),
+        Setting("ctl_on_goal", _GRPI.on_goal, "stop: end the walk (Alg. 1: 'terminating earlier'); reset: restart "
+                "from a random cell and go on (§4.3.1).", str, choices=ON_GOAL, label="At the goal", widget="radio"),
+        Setting("ctl_lspi_start", _GRPI.lspi_start, "uniform: the random policy; zero: weights 0 (action 0 everywhere).",
+                str, choices=STARTS, label="LSPI starts from", widget="radio"),
+        Setting("ctl_ties", _GRPI.ties, "When lambda_d = lambda_(d+1): keep the solver's d eigenvectors, or take the "
+                "whole tied eigenspace (more than d).", str, choices=TIE_READINGS, label="Tie at the cut",
+                widget="radio"),
         *_samples("ctl"), _seed("ctl_seed", "Seed", "Same seed, same walks, features and rollouts."),
         *_samples("ctl_fig"), _seed("ctl_fig_seed", "First seed"),
         Setting("ctl_fig_runs", 3, "§4.3.1 averages 20 runs; a few are enough to see the trend here.", int, low=1,

@@ -19,7 +19,7 @@ SOURCES = sorted([ROOT / "app.py", *ROOT.glob("pages/*.py"), *ROOT.glob("appkit/
 #: Names that used to be defined in two to four modules.
 ONCE = ("MAX_APP_DIM", "GALLERY", "BUDGET_SECONDS", "MAX_WALKS", "MAX_WIDGET_INT", "FIG_DIMS", "VALUE_SCALES",
         "CREDIT_TABS", "REPR_TABS", "CONTROL_TABS", "CONTROL_TOOLS", "CREDIT_ENVS", "CREDIT_SCHEDULES",
-        "CREDIT_VIEWS", "CREDIT_STRIDES", "CREDIT_SPEEDS", "GRPI_OWN_PARAMS")
+        "CREDIT_VIEWS", "CREDIT_STRIDES", "CREDIT_SPEEDS", "SET_BY_GRPI")
 
 
 def literal_definitions(path: Path) -> set[str]:

@@ -39,7 +39,7 @@ from ..control.cost import grpi_seconds, solve_seconds
 from ..plots import MULTICHAIN_FIGURES
 from ..plots_control import GRPI_FIGURES
 from ..views import (
-    CONTROL_OWN_PARAMS, CREDIT_ENVS, CREDIT_SCHEDULES, CREDIT_STRIDES, CREDIT_VIEWS, GALLERY, MAX_APP_DIM, SETTINGS,
+    CREDIT_ENVS, CREDIT_SCHEDULES, CREDIT_STRIDES, CREDIT_VIEWS, GALLERY, MAX_APP_DIM, SETTINGS,
     maze_episodes,
 )
 from ._shared import check_budget
@@ -343,10 +343,12 @@ def grpi_config(mdp, settings: dict):
     from ..control import GRPIConfig
     from ..representations import REGISTRY
 
+    from ..control.grpi import grpi_method
+
     default = GRPIConfig()
     name = _setting(settings, "ctl_method", default.method, str, sorted(REGISTRY))
-    method = REGISTRY[name]
-    params = {p.name: settings.get(f"ctl_{name}_{p.name}", p.default) for p in method.params if p.name not in CONTROL_OWN_PARAMS}
+    method = grpi_method(name)      # the page's widgets: GRPI's own settings left out, Alg. 1's defaults
+    params = {p.name: settings.get(f"ctl_{name}_{p.name}", p.default) for p in method.params}
     if name == "onehot":
         dim = mdp.n_states
     else:
@@ -363,7 +365,9 @@ def grpi_config(mdp, settings: dict):
     config = GRPIConfig.of(name, dim, params, graph=_declared(settings, "ctl_graph"),
                            num_walks=_declared(settings, "ctl_walks"),
                            walk_length=_declared(settings, "ctl_length"),
-                           on_goal=_declared(settings, "ctl_on_goal"))
+                           on_goal=_declared(settings, "ctl_on_goal"),
+                           lspi_start=_declared(settings, "ctl_lspi_start"),
+                           ties=_declared(settings, "ctl_ties") if name == "pvf" else default.ties)
     # N x T is bounded by GRPIConfig itself; the run is estimated as the page estimates it, and
     # the figures solve the maze twice (the optimal policy and V*), which the page has cached.
     check_budget(f"GRPI with {name} features of d = {dim}", grpi_seconds(mdp, config) + 2 * solve_seconds(mdp), 0,
