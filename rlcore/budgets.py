@@ -41,6 +41,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Iterable, Mapping
 
+from .errors import InputError
+
 #: Longest one request may hold the server (seconds; README, "Size limits").
 BUDGET_SECONDS = 10.0
 #: Estimates agree with the measured seconds within this factor at the benchmark's sizes
@@ -173,3 +175,26 @@ def work_seconds(n_states: int, builds: Iterable[tuple[str, int, Mapping]]) -> W
     for method, dim, params in builds:
         by_method[method] = by_method.get(method, 0.0) + feature_seconds(method, n_states, dim, params)
     return WorkEstimate(sum(by_method.values()), tuple(by_method.items()))
+
+
+# --- The command line's budget -----------------------------------------------------------
+#: The CLI's budget of one command, checked on an estimate before the work starts: the README's
+#: 1 GB per request, and 10 minutes (a command is a batch job, not a server worker held for 10 s).
+BUDGET_BYTES = 2**30
+CLI_BUDGET_SECONDS = 600.0
+
+
+def check_budget(what: str, seconds: float, memory: float, advice: str) -> None:
+    """InputError, with the estimate, when ``seconds`` or ``memory`` (bytes) is over the budget."""
+    if seconds <= CLI_BUDGET_SECONDS and memory <= BUDGET_BYTES:
+        return
+    raise InputError(f"{what} would take about {_seconds(seconds)} and {_bytes(memory)}, over the CLI's budget "
+                     f"of {CLI_BUDGET_SECONDS / 60:g} minutes and {_bytes(BUDGET_BYTES)}: {advice}.")
+
+
+def _seconds(seconds: float) -> str:
+    return f"{seconds:,.0f} s" if seconds < 3600 else f"{seconds / 3600:,.0f} hours"
+
+
+def _bytes(memory: float) -> str:
+    return f"{memory / 2**20:,.0f} MB" if memory < 2**30 else f"{memory / 2**30:,.1f} GB"

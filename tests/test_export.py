@@ -318,7 +318,7 @@ def test_cli_recomputes_every_representations_figure_as_the_page_draws_it(app_py
     import plotly.io as pio
 
     from appkit import downloads, ui
-    from rlcore.commands.export import representation_figures
+    from rlcore.views.representations import figure_keys
 
     link = {"env": "two-room-small", "repr_0_method": "random", "repr_0_random_dim": "6", "repr_0_random_seed": "3",
             "repr_policy": "optimal", "repr_value_scale": "linear", "repr_pca_colour": "room"}
@@ -334,7 +334,7 @@ def test_cli_recomputes_every_representations_figure_as_the_page_draws_it(app_py
         page.update({c.key: pio.from_json(c.spec) for c in charts(at)})
     params = {k: v[0] if isinstance(v, list) else v for k, v in at.query_params.items()}
     view = downloads.settings_of_params("representations", params)
-    keys = representation_figures(view.settings)
+    keys = figure_keys(view)
     assert set(keys) <= set(page) and len(keys) == 5
     path = tmp_path / "view.json"
     path.write_text(view.to_json())

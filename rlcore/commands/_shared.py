@@ -4,32 +4,11 @@ from __future__ import annotations
 
 import argparse
 
+from ..budgets import BUDGET_BYTES, CLI_BUDGET_SECONDS, check_budget  # noqa: F401 - the commands' budget
 from ..environments import load_env
 from ..errors import InputError
 from ..mdp import FiniteMDP
 from ..representations import REGISTRY, FeatureSpec, get_method
-
-#: The CLI's budget of one command, checked on an estimate before the work starts: the README's
-#: 1 GB per request, and 10 minutes (a command is a batch job, not a server worker held for 10 s).
-BUDGET_BYTES = 2**30
-CLI_BUDGET_SECONDS = 600.0
-
-
-def check_budget(what: str, seconds: float, memory: float, advice: str) -> None:
-    """InputError, with the estimate, when ``seconds`` or ``memory`` (bytes) is over the budget."""
-    if seconds <= CLI_BUDGET_SECONDS and memory <= BUDGET_BYTES:
-        return
-    raise InputError(f"{what} would take about {_seconds(seconds)} and {_bytes(memory)}, over the CLI's budget "
-                     f"of {CLI_BUDGET_SECONDS / 60:g} minutes and {_bytes(BUDGET_BYTES)}: {advice}.")
-
-
-def _seconds(seconds: float) -> str:
-    return f"{seconds:,.0f} s" if seconds < 3600 else f"{seconds / 3600:,.0f} hours"
-
-
-def _bytes(memory: float) -> str:
-    return f"{memory / 2**20:,.0f} MB" if memory < 2**30 else f"{memory / 2**30:,.1f} GB"
-
 
 def add_env_arguments(p: argparse.ArgumentParser, gamma: bool = True) -> None:
     p.add_argument("--maze", required=True, help="a preset name or the path of a maze file")

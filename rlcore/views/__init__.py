@@ -21,14 +21,14 @@ from __future__ import annotations
 from dataclasses import dataclass, replace
 from typing import Any
 
-from .control.collection import ON_GOAL
-from .control.grpi import GRPIConfig
-from .control.lstd import STARTS
-from .control.multitask import EXPLORATION_LENGTH, EXPLORATION_WALKS
-from .control.steps_sweep import FIG_DIMS
-from .representations import REGISTRY
-from .representations.pvf import TIE_READINGS
-from .representations.registry import Param
+from ..control.collection import ON_GOAL
+from ..control.grpi import GRPIConfig
+from ..control.lstd import STARTS
+from ..control.multitask import EXPLORATION_LENGTH, EXPLORATION_WALKS
+from ..control.steps_sweep import FIG_DIMS
+from ..representations import REGISTRY
+from ..representations.pvf import TIE_READINGS
+from ..representations.registry import Param
 
 #: Largest dimension the app offers (the Representations and Control sliders, their links and
 #: ``export``): keeps a rerun interactive on the largest mazes and LSPI's 4 d system small
@@ -264,6 +264,16 @@ VIEWS = {v.path: v for v in (SIDEBAR, MAZE, EDITOR, REPRESENTATIONS, CONTROL, CR
 #: Every declared setting by name (names are unique across views: a prefix is one view's).
 SETTINGS = {s.name: s for v in VIEWS.values() for s in v.settings}
 assert len(SETTINGS) == sum(len(v.settings) for v in VIEWS.values()), "a setting declared in two views"
+
+
+def pipeline(path: str):
+    """The module that computes and draws the figures of the view at ``path`` (``rlcore.views.maze``,
+    ``...credit`` ...), imported when first asked for: the declarations stay light to import."""
+    import importlib
+
+    if path not in VIEWS or not path:
+        raise KeyError(path)
+    return importlib.import_module(f"{__name__}.{path}")
 
 
 def view_of_page(page: str) -> View:

@@ -1,0 +1,127 @@
+"""The Credit view's figures from its settings: the animation of the three learners (Fig 6.1-6.2), the
+expected-trace maps (eq. 6.6) and the multi-chain figures (Fig 6.3-6.6), learned as the page learns them."""
+
+from __future__ import annotations
+
+from ..environments import load_env
+from ..errors import InputError
+from . import CREDIT_ENVS, CREDIT_STRIDES, CREDIT_VIEWS, maze_episodes
+from .reading import declared, environment, schedule, setting
+
+#: The animation's key in the app; it exports as a GIF or as its frames' values (CSV).
+ANIMATION = "cr_anim"
+
+def credit_run(view) -> dict:
+    """The Credit page's first tab for these settings: its environment and learners' settings
+    (the page's defaults) and :func:`rlcore.credit.animation_views`' learning pass, as the page
+    makes it (``ui.credit_views``)."""
+    from ..credit import animation
+
+    s = view.settings
+    open_world = declared(s, "cr_env") == CREDIT_ENVS[0]
+    if open_world:
+        mdp, maze = load_env("open-world"), None
+    else:
+        mdp, maze = environment(view)
+    if mdp.grid_shape is None:
+        raise InputError("The Credit page's first tab draws grid environments; these settings' environment is a graph.")
+    n_episodes = declared(s, "cr_n") if open_world else declared(s, "cr_n_env", maze_episodes(mdp.n_states))
+    run = dict(n_episodes=n_episodes, seed=declared(s, "cr_seed"), lam=declared(s, "cr_lam"),
+               eta=declared(s, "cr_eta"), alpha=schedule(s, "cr_alpha"),
+               beta=None if declared(s, "cr_beta_same") else schedule(s, "cr_beta"))
+    summary, opening, opening_window = animation.animation_views(mdp, **run)
+    return dict(mdp=mdp, maze=maze, run=run, summary=summary, opening=opening, opening_window=opening_window)
+
+
+def credit_animation(view):
+    """``(mdp, frames, labels, fps, zrange)``: the Credit page's animation (its first tab) for
+    these settings, learned as the page learns it (:func:`rlcore.credit.animation_views`, and
+    :func:`rlcore.credit.animation_frames` for another window or stride than it opens on)."""
+    from ..credit import animation
+    from ..export import animation_labels, animation_zrange
+
+    s = view.settings
+    steps_view = declared(s, "cr_view") == CREDIT_VIEWS[0]
+    stride = s.get("cr_stride", "auto")
+    if stride not in CREDIT_STRIDES or isinstance(stride, bool):
+        raise InputError(f"cr_stride must be one of {', '.join(map(str, CREDIT_STRIDES))}, not {stride!r:.40}.")
+    fps = declared(s, "cr_speed")
+    credit = credit_run(view)
+    mdp, run, n_episodes, opening_window = credit["mdp"], credit["run"], credit["run"]["n_episodes"], \
+        credit["opening_window"]
+    window = s.get("cr_window", list(opening_window))
+    if not (isinstance(window, list) and len(window) == 2 and all(type(w) is int for w in window)
+            and 1 <= window[0] <= window[1] <= n_episodes):
+        raise InputError(f"cr_window must be two episodes [first, last] in 1..{n_episodes}, not {window!r:.40}.")
+    frames = animation.shown_frames(
+        (credit["summary"], credit["opening"], opening_window), steps_view, tuple(window),
+        None if stride == "auto" else stride,
+        lambda w, every: animation.animation_frames(mdp, **run, view="steps", window=w, stride=every))
+    return mdp, frames, animation_labels(frames), float(fps), animation_zrange(frames.values)
+
+
+def trace_figures(view) -> dict:
+    """The Credit page's maps of the expected trace of the state ``cr_state`` (default: the
+    last non-terminal one, as the page's), :func:`rlcore.plots.expected_trace_maps`: ET's
+    learned ``z`` after the run (:func:`credit_run`) and the exact one of eq. 6.6
+    (:func:`rlcore.credit.exact_expected_trace`).  A map the page cannot draw is refused with its reason."""
+    from .. import plots
+    from ..credit import animation, exact_expected_trace
+    from ..maze import cell_kinds
+
+    credit = credit_run(view)
+    mdp, summary = credit["mdp"], credit["summary"]
+    cells = [s for s in range(mdp.n_states) if not mdp.terminal[s]]
+    state = setting(view.settings, "cr_state", cells[-1], int)
+    if state not in cells:
+        raise InputError(f"cr_state must be a non-terminal state of the environment (0..{mdp.n_states - 1}), "
+                         f"not {state}.")
+    if summary.expected_traces is None:
+        raise InputError(f"ET's learned traces are kept up to {animation.KEEP_TRACES_BYTES // 2**20} MB; these "
+                         "episodes visit too many states for that: use fewer episodes (cr_n / cr_n_env).")
+    exact = exact_expected_trace(mdp, credit["run"]["lam"])(state)
+    kinds = cell_kinds(credit["maze"]) if credit["maze"] is not None else None
+    return plots.expected_trace_maps(mdp, state, summary.expected_trace(state), exact, credit["run"]["n_episodes"],
+                                     kinds=kinds)
+
+
+def multichain_figures(view) -> dict:
+    """The Credit page's multi-chain figures for these settings (``mc_...``, the page's defaults):
+    :func:`rlcore.credit.multichain_history` (refused over its budget, as on the page) drawn by
+    :func:`rlcore.plots.multichain_figures`."""
+    from .. import plots
+    from ..credit import multichain_history
+    from ..environments import multichain_mdp
+
+    s = view.settings
+    m = declared(s, "mc_m")
+    n = declared(s, "mc_n")
+    lam, eta = declared(s, "mc_lam"), declared(s, "mc_eta")
+    alpha = schedule(s, "mc_alpha")
+    n_episodes, n_seeds = declared(s, "mc_k"), declared(s, "mc_seeds")
+    history = multichain_history(m=m, n=n, lam=lam, eta=eta, alpha=alpha, n_episodes=n_episodes,
+                                 seeds=range(n_seeds))
+    return plots.multichain_figures(multichain_mdp(m, n), history, m, n, n_episodes, n_seeds)
+
+
+def animation_data(view, fmt: str) -> bytes:
+    """The Credit page's animation as the app's "Export animation" makes it: a GIF
+    (:func:`rlcore.export.animation_gif`) or its frames' values (:func:`rlcore.export.frames_csv`)."""
+    from ..export import animation_gif, frames_csv
+
+    if fmt not in ("gif", "csv"):
+        raise InputError(f"The credit animation ({ANIMATION}) exports as .gif or .csv, not .{fmt}.")
+    mdp, frames, labels, fps, zrange = credit_animation(view)
+    if fmt == "csv":
+        return frames_csv(frames, mdp.state_names(), labels).encode("utf-8")
+    return animation_gif(frames, mdp.grid_shape, mdp.coords, labels=labels, fps=fps, zrange=zrange)
+
+
+def figure(view, key: str):
+    """The Credit view's plotly figure ``key``: an expected-trace map or a multi-chain figure (the
+    animation is not a plotly figure here: :func:`animation_data`)."""
+    if key == ANIMATION:
+        raise InputError(f"The credit animation ({ANIMATION}) exports as .gif or .csv.")
+    if key.startswith("cr_trace"):
+        return trace_figures(view)[key]
+    return multichain_figures(view)[key]

@@ -1,0 +1,65 @@
+"""Reading a view's settings (a link's or a settings file's, decoded) the way its page reads its widgets.
+
+Every value is checked: a declared setting by its declaration (:data:`rlcore.views.SETTINGS`), the
+others (a method's choice, its dimension, a clicked state) by the rule given here, so that a
+settings file gets the same one-line message a link would."""
+
+from __future__ import annotations
+
+from ..environments import PRESETS, load_env
+from ..errors import InputError
+from . import CREDIT_SCHEDULES, SETTINGS
+
+def setting(settings: dict, key: str, default, kind, allowed=None):
+    value = settings.get(key, default)
+    if kind is float and isinstance(value, int) and not isinstance(value, bool):
+        value = float(value)
+    if not isinstance(value, kind) or (kind is int and isinstance(value, bool)):
+        raise InputError(f"{key} must be {kind.__name__}, not {value!r:.40}.")
+    if allowed is not None and value not in allowed:
+        raise InputError(f"{key} must be one of {', '.join(map(str, allowed))}, not {value!r:.40}.")
+    return value
+
+
+def declared(settings: dict, key: str, decl=None):
+    """The value of the declared setting ``key`` (:data:`rlcore.views.SETTINGS`, or ``decl`` where the
+    default depends on the environment: its default when the file leaves it out), checked by its
+    declaration, as the link reader checks it."""
+    decl = decl or SETTINGS[key]
+    value = settings.get(key, decl.default)
+    if decl.kind is float and isinstance(value, int) and not isinstance(value, bool):
+        value = float(value)
+    if not isinstance(value, decl.kind) or (decl.kind is not bool and isinstance(value, bool)):
+        raise InputError(f"{key} must be {decl.kind.__name__}, not {value!r:.40}.")
+    return decl.check(value)
+
+
+def environment(view):
+    """``(mdp, maze or None)`` of the settings' environment and discount (the sidebar's)."""
+    from .. import maze as maze_module
+
+    gamma = None
+    if not declared(view.settings, "env_own_gamma"):
+        gamma = declared(view.settings, "env_gamma")
+        if not 0.0 < gamma <= 1.0:
+            raise InputError(f"env_gamma must be in (0, 1], not {gamma}.")
+    if view.maze is not None:
+        maze = maze_module.parse_maze(view.maze, "maze")
+        dyn = maze_module.GridDynamics() if gamma is None else maze_module.GridDynamics(gamma=gamma)
+        return maze_module.maze_to_mdp(maze, dyn), maze
+    if view.env not in PRESETS:
+        raise InputError(f"Unknown environment {view.env[:40]!r}; one of {', '.join(PRESETS)}.")
+    preset = PRESETS[view.env]
+    return load_env(view.env, gamma), (preset.maze() if preset.maze is not None else None)
+
+
+def schedule(settings: dict, prefix: str):
+    """A step-size schedule of the Credit page's widgets ``<prefix>_kind``, ``_value``, ``_d``."""
+    from ..credit import constant, per_episode, per_visit
+
+    kind = declared(settings, f"{prefix}_kind")
+    if kind == CREDIT_SCHEDULES[1]:
+        return constant(declared(settings, f"{prefix}_value"))
+    if kind == CREDIT_SCHEDULES[2]:
+        return per_visit(declared(settings, f"{prefix}_d"))
+    return per_episode()

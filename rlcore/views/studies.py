@@ -1,0 +1,31 @@
+"""The Studies view's figure from its settings: the chosen study, run at its settings (quick or full)."""
+
+from __future__ import annotations
+
+from .reading import setting
+
+def study_settings(settings: dict):
+    """``(study_id, quick, seed)`` of the Studies page's settings."""
+    from ..studies import STUDIES
+
+    study_id = setting(settings, "study_id", sorted(STUDIES)[0], str, list(STUDIES))
+    quick = setting(settings, "study_quick", True, bool)
+    seed = setting(settings, "study_seed", 0, int)
+    if seed < 0:
+        raise InputError(f"study_seed must be at least 0, not {seed}.")
+    return study_id, quick, seed
+
+
+def figure_keys(view) -> tuple:
+    return (f"study_fig_{study_settings(view.settings)[0]}",)
+
+
+def figure(view, key: str):
+    """The chosen study's figure, within the Studies page's cost limit (a full study is run on purpose)."""
+    from ..studies import STUDIES
+    from ..studies.costs import check_study_budget
+
+    study_id, quick, seed = study_settings(view.settings)
+    check_study_budget(study_id, quick, seed)
+    study = STUDIES[study_id]
+    return study.figure(study.run(quick=quick, seed=seed))
