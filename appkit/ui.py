@@ -142,6 +142,27 @@ def features(choice: EnvChoice, spec: FeatureSpec) -> np.ndarray:
     return rlcore.compute_features(load(choice)[0], spec)
 
 
+@cache.bounded(64 * cache.MB, copy=False)
+def _view_data(path: str, choice: EnvChoice, settings: tuple):
+    return views.pipeline(path).compute(load(choice), dict(settings))
+
+
+def view_data(view: "views.View", choice: EnvChoice, settings: dict):
+    """The data of ``view`` on ``choice`` at ``settings`` (its pipeline's ``compute``, kept in the
+    app's cache keyed by the settings it reads); a problem it refuses is shown with st.error and
+    ends the run.  Read-only: the figures are drawn from it on every rerun."""
+    try:
+        return _view_data(view.path, choice, tuple(sorted(settings.items())))
+    except InputError as err:
+        show_error(err)
+
+
+def view_settings(view: "views.View") -> dict:
+    """The values of the view's declared settings in this session (their defaults where not set)."""
+    ss = st.session_state
+    return {s.name: ss.get(s.name, s.default) for s in view.settings if s.widget not in ("tabs", "state")}
+
+
 def kinds(choice: EnvChoice) -> np.ndarray | None:
     maze = load(choice)[1]
     if maze is None:

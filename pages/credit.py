@@ -4,8 +4,9 @@ import numpy as np
 import streamlit as st
 
 from appkit import chart, downloads, tour_banner, ui, widgets
-from rlcore import InputError, export, multichain_mdp, plots
+from rlcore import InputError, export, plots
 from rlcore.credit import animation, constant, per_episode, per_visit, rmse
+from rlcore.views import credit as credit_view
 from rlcore.views import CREDIT, CREDIT_ENVS, CREDIT_SCHEDULES, CREDIT_STRIDES, CREDIT_VIEWS, maze_episodes
 
 ui.require_app()
@@ -189,12 +190,13 @@ def multichain_view() -> None:
         mc_alpha = schedule_controls("mc_alpha")
         mc_episodes = widgets.setting(CREDIT, "mc_k")
         mc_seeds = widgets.setting(CREDIT, "mc_seeds")
+    run = credit_view.multichain_settings(ui.view_settings(CREDIT))     # the widgets' values, as export reads them
     try:
         with st.spinner("Running TD(λ) and ET(λ) on the multi-chain…"):
             hist = ui.multichain_history(m, n, mc_lam, mc_eta, mc_alpha, mc_episodes, mc_seeds)
     except InputError as err:
         ui.show_error(err)
-    figures = plots.multichain_figures(multichain_mdp(m, n), hist, m, n, mc_episodes, mc_seeds)
+    figures = credit_view.multichain_draw(run, hist)
     left, right = st.columns(2)
     for col, k in ((left, 0), (right, 1)):
         with col:

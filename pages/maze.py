@@ -3,7 +3,7 @@
 import streamlit as st
 
 from appkit import downloads, tour_banner, ui, widgets
-from rlcore import plots
+from rlcore.views import maze as maze_view
 from rlcore.text import markdown_literal
 from rlcore.views import MAZE
 
@@ -17,17 +17,18 @@ st.caption(f"{mdp.n_states} states, {mdp.n_actions} actions, γ = {mdp.gamma:g}.
 
 arrows_col, scale_col = st.columns([1, 2])
 with arrows_col:
-    arrows = widgets.setting(MAZE, "maze_arrows")
+    widgets.setting(MAZE, "maze_arrows")
 with scale_col:
-    scale = widgets.setting(MAZE, "maze_value_scale")
+    widgets.setting(MAZE, "maze_value_scale")
 kinds = ui.kinds(choice)
+settings = ui.view_settings(MAZE)
+data = ui.view_data(MAZE, choice, settings)
+figures = maze_view.figures(ui.load(choice), settings, data)
 left, right = st.columns(2)
 for column, policy in ((left, "random"), (right, "optimal")):
     with column:
-        v = ui.values(choice, policy)
-        pi = ui.greedy(choice, policy) if arrows else None
-        downloads.chart(plots.value_map(mdp, v, policy, scale, kinds=kinds, greedy=pi), key=f"maze_{policy}",
-                      data={"state": mdp.state_names(), "value": v})
+        v = data[policy][0]
+        downloads.chart(figures[f"maze_{policy}"], key=f"maze_{policy}", data={"state": mdp.state_names(), "value": v})
         st.caption(f"min {v.min():.3g}, max {v.max():.3g}, mean {v.mean():.3g}")
 
 if mdp.grid_shape is not None and kinds is not None:

@@ -85,23 +85,31 @@ def trace_figures(view) -> dict:
                                      kinds=kinds)
 
 
-def multichain_figures(view) -> dict:
-    """The Credit page's multi-chain figures for these settings (``mc_...``, the page's defaults):
-    :func:`rlcore.credit.multichain_history` (refused over its budget, as on the page) drawn by
-    :func:`rlcore.plots.multichain_figures`."""
+def multichain_settings(settings: dict) -> dict:
+    """The multi-chain tab's settings (``mc_...``, the page's defaults), checked by their declarations:
+    the keyword arguments of :func:`rlcore.credit.multichain_history` (without the seeds' range)."""
+    return dict(m=declared(settings, "mc_m"), n=declared(settings, "mc_n"), lam=declared(settings, "mc_lam"),
+                eta=declared(settings, "mc_eta"), alpha=schedule(settings, "mc_alpha"),
+                n_episodes=declared(settings, "mc_k"), n_seeds=declared(settings, "mc_seeds"))
+
+
+def multichain_draw(run: dict, history: dict) -> dict:
+    """The multi-chain figures (:func:`rlcore.plots.multichain_figures`) of ``run``'s learning ``history``."""
     from .. import plots
-    from ..credit import multichain_history
     from ..environments import multichain_mdp
 
-    s = view.settings
-    m = declared(s, "mc_m")
-    n = declared(s, "mc_n")
-    lam, eta = declared(s, "mc_lam"), declared(s, "mc_eta")
-    alpha = schedule(s, "mc_alpha")
-    n_episodes, n_seeds = declared(s, "mc_k"), declared(s, "mc_seeds")
-    history = multichain_history(m=m, n=n, lam=lam, eta=eta, alpha=alpha, n_episodes=n_episodes,
-                                 seeds=range(n_seeds))
-    return plots.multichain_figures(multichain_mdp(m, n), history, m, n, n_episodes, n_seeds)
+    return plots.multichain_figures(multichain_mdp(run["m"], run["n"]), history, run["m"], run["n"],
+                                    run["n_episodes"], run["n_seeds"])
+
+
+def multichain_figures(view) -> dict:
+    """The Credit page's multi-chain figures for these settings: :func:`rlcore.credit.multichain_history`
+    (refused over its budget, as on the page) drawn by :func:`multichain_draw`."""
+    from ..credit import multichain_history
+
+    run = multichain_settings(view.settings)
+    history = multichain_history(**{k: v for k, v in run.items() if k != "n_seeds"}, seeds=range(run["n_seeds"]))
+    return multichain_draw(run, history)
 
 
 def animation_data(view, fmt: str) -> bytes:
