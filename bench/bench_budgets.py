@@ -4,6 +4,7 @@ app runs, after a warm-up call), the estimate, and their ratio.
 
     python bench/bench_budgets.py            # rooms up to 24 x 24 (576 states)
     python bench/bench_budgets.py --large    # and 40 x 40, 70 x 70 where a method allows
+    python bench/bench_budgets.py --quick    # a 6 x 6 room only, d = 4 (checks the script runs)
 
 Ends with the Representations page's worst case of issue 11 (a 100 x 100 maze, node2vec,
 state2vec and GraphWave at ten dimensions each, 531 s of server CPU when it was
@@ -41,9 +42,11 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--large", action="store_true", help="also 40 x 40 and 70 x 70 rooms")
     parser.add_argument("--methods", default=",".join(sorted(budgets.COSTS)))
+    parser.add_argument("--quick", action="store_true", help="a 6 x 6 room only, d = 4: a few seconds (CI)")
     args = parser.parse_args()
     threadpool_limits(limits=1, user_api="blas")
-    sides = [8, 16, 24] + ([40, 70] if args.large else [])
+    sides = [6] if args.quick else [8, 16, 24] + ([40, 70] if args.large else [])
+    dims = (4,) if args.quick else (4, 40)          # even: GraphWave's come in pairs
     print(f"{'method':<10} {'S':>5} {'d':>4} {'measured s':>11} {'estimate s':>11} {'ratio':>7}")
     worst = 1.0
     for method in args.methods.split(","):
@@ -53,7 +56,7 @@ def main() -> None:
             mdp = room(side)
             if mdp.n_states > LIMITS.get(method, 5000):
                 continue
-            for dim in (mdp.n_states,) if method == "onehot" else (4, 40):   # even: GraphWave's come in pairs
+            for dim in (mdp.n_states,) if method == "onehot" else dims:
                 spec = rlcore.FeatureSpec.of(method, min(dim, mdp.n_states))
                 try:
                     seconds = measure(mdp, spec)

@@ -4,7 +4,7 @@
 student's first lecture link.  Time from the request to both maps drawn, the two kinds
 alternated on one server.
 
-    /work/.venv/bin/python bench/bench_chart.py [--runs 6]
+    /work/.venv/bin/python bench/bench_chart.py [--runs 6 | --quick]
 
 Prints each kind's times, their medians and the ratio.
 """
@@ -47,7 +47,10 @@ DRAWN = "() => [...document.querySelectorAll('.js-plotly-plot')].filter(e => e._
 def main() -> None:
     parser = argparse.ArgumentParser()
     parser.add_argument("--runs", type=int, default=6)
+    parser.add_argument("--quick", action="store_true", help="one run of each kind (checks the script runs, CI)")
     args = parser.parse_args()
+    if args.quick:
+        args.runs = 1
     from playwright.sync_api import sync_playwright
 
     print(f"load average {os.getloadavg()[0]:.1f} on {os.cpu_count()} cores")

@@ -6,11 +6,12 @@ interaction over ~10 s without progress, which the page enforces with
 ``rlcore.control.cost.grpi_seconds`` (it refuses runs estimated over 10 s), so the
 estimate must not be far below the measured time.
 
-    /work/.venv/bin/python bench/bench_control_page.py [--browser] [--repeat 3]
+    /work/.venv/bin/python bench/bench_control_page.py [--browser] [--repeat 3] [--quick]
 
 Prints, per environment and method, the estimate, the best and median measured time of
 ``run_grpi`` (GRPI + evaluation, one BLAS thread) and their ratio; with ``--browser``, the
 wall time of each interaction of a lecturer's visit in headless Chromium at 1280 x 720.
+``--quick`` times a few small cases once (the script's check in CI); the browser visit is the same.
 """
 
 from __future__ import annotations
@@ -43,6 +44,9 @@ CASES += [("four-room", "pvf", 30, 1000, 1000), ("four-room", "onehot", None, 10
           ("four-room", "random", 100, 1000, 1000), ("difficult-rooms", "pvf", 50, 1000, 1000),
           ("open 40x40", "pvf", 30, 300, 1000), ("open 40x40", "pvf", 100, 1000, 1000),
           ("open 40x40", "random", 200, 1000, 1000)]
+#: ``--quick``: the same kinds of case (a method with d, one-hot, a refusal by rlcore) on tiny mazes.
+QUICK_CASES = [("two-room-small", m, 4, 10, 20) for m in ("pvf", "random", "node2vec")]
+QUICK_CASES += [("two-room-small", "onehot", None, 10, 20), ("two-room-small", "pvf", 40, 2, 5)]
 OPEN_40 = "\n".join(["#" * 42] + ["#" + "." * 40 + "#"] * 39 + ["#" + "." * 39 + "G#", "#" * 42])
 
 
@@ -50,12 +54,12 @@ def load(env: str):
     return rlcore.maze_to_mdp(rlcore.parse_maze(OPEN_40), rlcore.GridDynamics()) if env == "open 40x40" else rlcore.load_env(env)
 
 
-def estimates(repeat: int) -> None:
+def estimates(repeat: int, cases: list) -> None:
     # Warm up imports (gensim) outside the timings.
     mdp = rlcore.load_env("two-room-small")
     grpi(mdp, GRPIConfig.of("node2vec", 10, num_walks=5, walk_length=20), np.random.default_rng(9))
     print(f"{'env':11s} {'method':10s} {'d':>4s} {'N x T':>9s} {'estimate':>9s} {'best':>7s} {'median':>7s} ratio")
-    for env, method, dim, n, t in CASES:
+    for env, method, dim, n, t in cases:
         mdp = load(env)
         config = GRPIConfig.of(method, dim or mdp.n_states, num_walks=n, walk_length=t)
         guess = grpi_seconds(mdp, config)
@@ -122,10 +126,11 @@ def main() -> None:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--repeat", type=int, default=3)
     p.add_argument("--browser", action="store_true", help="also time the page in headless Chromium")
+    p.add_argument("--quick", action="store_true", help="a few tiny cases, once each: seconds (CI)")
     args = p.parse_args()
     print(f"load average {os.getloadavg()[0]:.1f} on {os.cpu_count()} cores")
     with threadpool_limits(1, user_api="blas"):
-        estimates(args.repeat)
+        estimates(1 if args.quick else args.repeat, QUICK_CASES if args.quick else CASES)
     if args.browser:
         browser()
 

@@ -14,7 +14,10 @@
 2. The credit page's runs on the open world, every maze preset and a drawn 12x12 maze
    (``--animation`` runs only these, ``--sweep`` only part 1).
 
-Usage: python bench/bench_credit.py [--jobs 2] [--animation | --sweep]
+Usage: python bench/bench_credit.py [--jobs 2] [--animation | --sweep] [--quick]
+
+``--quick``: the same runs at tiny sizes (m = 1, 2; 2 seeds; 16 episodes; the open world, the
+two-room-small and the drawn maze for 5 episodes), a few seconds: the script's check in CI.
 """
 
 from __future__ import annotations
@@ -40,6 +43,8 @@ from rlcore.sweep import run_sweep  # noqa: E402
 MS = (1, 2, 4, 8, 16, 32, 64, 128)
 SEEDS = list(range(10))
 EPISODES = 1024
+QUICK_MS, QUICK_SEEDS, QUICK_EPISODES = (1, 2), [0, 1], 16
+QUICK_ENVS, QUICK_ANIMATION_EPISODES = ("open-world", "two-room-small", "drawn 12x12"), 5
 
 
 def configs():
@@ -89,13 +94,17 @@ def lean_loop(n_states: int, streams, seed_index: int, lam: float, d: float, exp
 
 
 def main():
+    global MS, SEEDS, EPISODES
     parser = argparse.ArgumentParser()
     parser.add_argument("--jobs", type=int, default=2, help="workers for the run_sweep variant (default 2)")
     parser.add_argument("--animation", action="store_true", help="only the credit page's runs")
     parser.add_argument("--sweep", action="store_true", help="only the Fig 6.4 sweep")
+    parser.add_argument("--quick", action="store_true", help="tiny sizes, a few seconds (CI)")
     args = parser.parse_args()
+    if args.quick:
+        MS, SEEDS, EPISODES = QUICK_MS, QUICK_SEEDS, QUICK_EPISODES
     if args.animation:
-        animation_bench()
+        animation_bench(args.quick)
         return
     cfgs = configs()
     runs_per_m = len(cfgs) * len(SEEDS)
@@ -152,10 +161,10 @@ def main():
     print(f"  speed-up, run_sweep variant: {plain_total / swept:.0f}x vs the TraceLearner loop, "
           f"{lean_total / swept:.1f}x vs the lean loop (wall; load average now {os.getloadavg()[0]:.1f})")
     if not args.sweep:
-        animation_bench()
+        animation_bench(args.quick)
 
 
-def animation_bench():
+def animation_bench(quick: bool = False):
     """The credit page's computations (rlcore side): per environment, the summary run (values at
     episode ends, learning every episode) and the window run (every step of the episodes around
     the first reward), with the frames' bytes and the budget's estimate beside the measured time."""
@@ -166,6 +175,8 @@ def animation_bench():
     envs.update({name: (load_env(name), 20 if load_env(name).n_states <= 1000 else 10)
                  for name, preset in PRESETS.items() if preset.maze is not None})
     envs["drawn 12x12"] = (maze_to_mdp(parse_maze(maze_12), GridDynamics()), 20)
+    if quick:
+        envs = {name: (envs[name][0], QUICK_ANIMATION_EPISODES) for name in QUICK_ENVS}
     animation_frames(open_world_mdp(), 5, 0)                             # warm-up (imports, caches)
     print("Credit page runs (TD(0) | TD(0.9) | ET(0.9), page defaults):")
     for name, (mdp, n) in envs.items():
