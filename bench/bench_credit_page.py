@@ -7,7 +7,9 @@ seen (cached).  Prints each interaction's wall time, the frames kept and their b
 and any error shown (a refusal over budget is an error, and is printed as such).
 The server side only: the browser's plotly rendering comes on top (see the report).
 
-Usage: python bench/bench_credit_page.py [--env NAME ...]
+Usage: python bench/bench_credit_page.py [--env NAME ...] [--quick]
+
+``--quick``: the open world, the smallest preset and the drawn maze only (seconds; CI).
 """
 
 from __future__ import annotations
@@ -26,6 +28,7 @@ import rlcore  # noqa: E402
 
 MAZE_12 = "\n".join(["############"] + ["#..........#"] * 9 + ["#.........G#", "############"])
 GRIDS = ["open-world"] + [n for n, p in rlcore.PRESETS.items() if p.maze is not None] + ["drawn 12x12"]
+QUICK_GRIDS = ["open-world", "two-room-small", "drawn 12x12"]
 
 
 def timed(at: AppTest, label: str, action=None) -> float:
@@ -78,9 +81,10 @@ def bench_env(name: str) -> dict:
 def main():
     parser = argparse.ArgumentParser()
     parser.add_argument("--env", nargs="*", default=GRIDS, help=f"among {', '.join(GRIDS)}")
+    parser.add_argument("--quick", action="store_true", help=f"only {', '.join(QUICK_GRIDS)} (CI)")
     args = parser.parse_args()
     worst = {}
-    for name in args.env:
+    for name in QUICK_GRIDS if args.quick else args.env:
         times = bench_env(name)
         worst[name] = max(times.values())
     print("slowest interaction per environment: " + ", ".join(f"{k} {v:.2f} s" for k, v in worst.items()))

@@ -13,7 +13,11 @@ the best of ``--repeats`` runs.
 fused update) on the same settings, each old figure measured right after the new one in
 a subprocess (same machine load), and prints the speed-ups.
 
-    python bench/bench_deep.py [--frames 2000] [--repeats 2] [--against b0c0ab5]
+    python bench/bench_deep.py [--frames 2000] [--repeats 2] [--against b0c0ab5] [--quick]
+
+``--quick``: 20 frames (5 in the Python loop), one run each, a 256 MB copy for memory: the
+script's check in CI (mostly JAX's compile time).  Without the optional deep stack
+(requirements-deep.txt) the script says so and exits with status 0.
 """
 
 from __future__ import annotations
@@ -31,8 +35,13 @@ ROOT = Path(__file__).resolve().parent.parent
 # the --against subprocess imports the old rlcore from the tree given after --tree
 sys.path.insert(0, sys.argv[sys.argv.index("--tree") + 1] if "--tree" in sys.argv else str(ROOT))
 
-import jax  # noqa: E402
-import jax.numpy as jnp  # noqa: E402
+try:
+    import jax  # noqa: E402
+    import jax.numpy as jnp  # noqa: E402
+    import optax  # noqa: E402, F401
+except ImportError as err:
+    print(f"bench_deep.py skipped: the deep stack is not installed ({err}); pip install -r requirements-deep.txt")
+    sys.exit(0)
 import numpy as np  # noqa: E402
 
 from rlcore.deep import runner  # noqa: E402
@@ -65,7 +74,7 @@ def loop_rate(cfg, frames: int, repeats: int) -> float:
         for _ in range(frames):
             c = one(c)
         jax.block_until_ready(c)
-    one(carry)
+    jax.block_until_ready(one(one(carry)))      # twice: the carry it returns may trace once more
     return frames / best_time(run, repeats)
 
 
@@ -118,7 +127,10 @@ def main(argv=None):
     p.add_argument("--against", metavar="REV", default=None, help="also time the rlcore of this git revision")
     p.add_argument("--one", nargs=2, metavar=("ALGO", "SEEDS"), help=argparse.SUPPRESS)
     p.add_argument("--tree", help=argparse.SUPPRESS)
+    p.add_argument("--quick", action="store_true", help="20 frames, one run: seconds (CI)")
     args = p.parse_args(argv)
+    if args.quick:
+        args.frames, args.loop_frames, args.repeats = 20, 5, 1
     if args.one:                                  # the subprocess of --against
         rate = scan_rate(algo_config(args.one[0], "breakout"), int(args.one[1]), args.frames, args.repeats)
         print(json.dumps({"rate": rate}))
@@ -142,8 +154,8 @@ def main(argv=None):
               f"python loop {loop:6.0f} steps/s (scan/loop {one / loop:4.1f}x)")
         print(f"{'':9s} state {b['state'] / 1e6:.2f} MB, traffic {b['traffic'] / 1e6:.2f} MB/step -> "
               f"{one * b['traffic'] / 1e9:.1f} GB/s at 1 seed, {ten * b['traffic'] / 1e9:.1f} GB/s at 10 seeds")
-    for label, n in (("2 MB (one learner, in L2)", 2 << 20), ("20 MB (ten learners, L3)", 20 << 20),
-                     ("1 GB (memory)", 1 << 30)):
+    memory = ("256 MB (memory)", 256 << 20) if args.quick else ("1 GB (memory)", 1 << 30)
+    for label, n in (("2 MB (one learner, in L2)", 2 << 20), ("20 MB (ten learners, L3)", 20 << 20), memory):
         print(f"copy bandwidth {label}: {copy_bandwidth(n):.1f} GB/s")
 
 

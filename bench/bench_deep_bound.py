@@ -14,7 +14,10 @@ Two measurements, each printed beside the JAX runner's own rate:
 
 The bound of a whole step is then ``seeds / (t_no_update + t_update_bound)``.
 
-    python bench/bench_deep_bound.py [--frames 2000] [--repeats 2]
+    python bench/bench_deep_bound.py [--frames 2000] [--repeats 2] [--quick]
+
+``--quick``: 20 frames, one run each: the script's check in CI (mostly JAX's compile time).
+Without the optional deep stack (requirements-deep.txt) the script says so and exits with status 0.
 """
 
 from __future__ import annotations
@@ -33,8 +36,14 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
-import jax  # noqa: E402
-import jax.numpy as jnp  # noqa: E402
+try:
+    import jax  # noqa: E402
+    import jax.numpy as jnp  # noqa: E402
+    import optax  # noqa: E402, F401
+except ImportError as err:
+    print(f"bench_deep_bound.py skipped: the deep stack is not installed ({err}); "
+          "pip install -r requirements-deep.txt")
+    sys.exit(0)
 
 from rlcore.deep import agent, network, runner  # noqa: E402
 from rlcore.deep.config import algo_config  # noqa: E402
@@ -102,7 +111,10 @@ def main(argv=None):
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--frames", type=int, default=2000, help="frames per timed run (default 2000)")
     p.add_argument("--repeats", type=int, default=2)
+    p.add_argument("--quick", action="store_true", help="20 frames, one run: seconds (CI)")
     args = p.parse_args(argv)
+    if args.quick:
+        args.frames, args.repeats = 20, 1
     print(f"jax {jax.__version__}, {SEEDS} seeds, {args.frames} frames, best of {args.repeats}, "
           f"load average {os.getloadavg()[0]:.1f}, {os.cpu_count()} CPUs")
     with tempfile.TemporaryDirectory() as tmp:
