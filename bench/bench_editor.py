@@ -1,6 +1,9 @@
 """Maze editor: time of one click, on the server (AppTest rerun) and in Chromium (click to
-redrawn value map).  Run from the repository root: python bench/bench_editor.py"""
+redrawn value map).  Run from the repository root: python bench/bench_editor.py [--quick]
 
+``--quick``: two clicks on the smallest preset only, on the server and in Chromium (CI)."""
+
+import argparse
 import os
 import sys
 import time
@@ -72,12 +75,21 @@ def browser(preset: str, shape: tuple[int, int], clicks: int = 6) -> list[float]
         return times
 
 
-if __name__ == "__main__":
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--quick", action="store_true", help="two clicks on two-room-small only (CI)")
+    args = parser.parse_args()
+    clicks = 2 if args.quick else 6
     print(f"load average {os.getloadavg()[0]:.1f} on {os.cpu_count()} cores")
-    for preset in ("two-room-small", "four-room", "three-room"):
-        t = server_side(preset)
+    for preset in ("two-room-small",) if args.quick else ("two-room-small", "four-room", "three-room"):
+        t = server_side(preset, clicks)
         print(f"server rerun after a click, {preset}: median {median(t) * 1000:.0f} ms, max {max(t) * 1000:.0f} ms")
-    for preset, shape in (("two-room-small", (7, 8)), ("four-room", (13, 13))):
-        t = browser(preset, shape)
+    shapes = {"two-room-small": (7, 8), "four-room": (13, 13)}
+    for preset, shape in list(shapes.items())[:1 if args.quick else None]:
+        t = browser(preset, shape, clicks)
         print(f"Chromium, click to redrawn maps, {preset}: median {median(t) * 1000:.0f} ms, "
               f"max {max(t) * 1000:.0f} ms (first {t[0] * 1000:.0f} ms)")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,7 +1,8 @@
 """node2vec's two skip-gram engines against each other: MSE against V and subspace angles.
 
 Run: ``/work/.venv/bin/python bench/bench_engine_agreement.py [--mazes four-room,two-room]
-[--dims 4,10,32,64] [--seeds 5]``.
+[--dims 4,10,32,64] [--seeds 5] [--quick]``; ``--quick``: two-room-small, d = 4 and 64 (more than its
+states: the line that says so), 2 seeds (CI).
 
 For each maze, d and seed 0..seeds-1: node2vec at its defaults (p = 1, q = 4, 10 walks x 10,
 window 3, 5 negatives; ground-truth graph) with the default count engine and with the gensim
@@ -40,7 +41,10 @@ def main() -> None:
     parser.add_argument("--mazes", default="four-room,two-room")
     parser.add_argument("--dims", default="4,10,32,64")
     parser.add_argument("--seeds", type=int, default=5)
+    parser.add_argument("--quick", action="store_true", help="two-room-small, d = 4 and 64, 2 seeds (CI)")
     args = parser.parse_args()
+    if args.quick:
+        args.mazes, args.dims, args.seeds = "two-room-small", "4,64", 2
     print(f"load average {os.getloadavg()[0]:.1f}; seeds 0..{args.seeds - 1}; cos: principal angles counts vs gensim")
     print("| maze | d | MSE counts | MSE gensim | MSE random | mean cos | min cos | mean cos random |")
     print("| --- | --- | --- | --- | --- | --- | --- | --- |")

@@ -12,7 +12,9 @@ against the CPU seconds of ``compute_features`` (one BLAS thread, as the app run
 warm-up; best of two below 2 s), from four-room to the three-room; ``--large`` adds the
 three-room at bench_walks.py's end-to-end settings.
 
-Usage: python bench/bench_estimates.py [--only node2vec] [--large]
+Usage: python bench/bench_estimates.py [--only node2vec] [--large] [--quick]
+
+``--quick``: every kind of case once at tiny sizes (two-room-small, a few episodes), for CI.
 """
 
 from __future__ import annotations
@@ -49,6 +51,12 @@ NODE2VEC_CASES = {
     "gensim": [("four-room", 10, {}), ("four-room", 52, {}), ("two-room", 32, {}), ("four-room", 20, {"window": 10}),
                ("three-room", 10, {"epochs": 1})],
 }
+#: ``--quick``: one case per engine on the smallest preset.
+QUICK_NODE2VEC_CASES = {"counts": [("two-room-small", 4, {})], "gensim": [("two-room-small", 4, {"epochs": 1})]}
+#: ``--quick``: (env, algorithm, episodes, seeds) of the credit runs; (walks, length, d, samples, epochs) of
+#: state2vec on two-room-small; (m, n) of the multi-chain.
+QUICK_CREDIT = [("multichain", "td", 20, 2), ("two-room-small", "et", 10, 2)]
+QUICK_STATE2VEC, QUICK_MULTICHAIN = [(20, 20, 4, 2, 1)], [(4, 4)]
 #: bench_walks.py's end-to-end spec (issue 10).
 END_TO_END = dict(num_walks=10, walk_length=80, window=10, epochs=1)
 
@@ -82,13 +90,13 @@ def cpu_seconds(mdp, spec) -> float:
     return min(runs)
 
 
-def bench_node2vec(large: bool) -> None:
+def bench_node2vec(large: bool, quick: bool = False) -> None:
     print(f"node2vec work estimate (CPU s, one BLAS thread); load average {os.getloadavg()[0]:.1f}")
     with threadpool_limits(limits=1, user_api="blas"):
         warm = load_env("two-room-small")
         for engine in NODE2VEC_CASES:
             compute_features(warm, FeatureSpec.of("node2vec", 4, engine=engine))
-        cases = [(e, *c) for e, cs in NODE2VEC_CASES.items() for c in cs]
+        cases = [(e, *c) for e, cs in (QUICK_NODE2VEC_CASES if quick else NODE2VEC_CASES).items() for c in cs]
         if large:
             cases += [("counts", "three-room", 64, END_TO_END), ("gensim", "three-room", 64, END_TO_END)]
         for engine, maze, dim, settings in cases:
@@ -105,17 +113,19 @@ def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--only", choices=("node2vec",), help="only node2vec's estimates")
     parser.add_argument("--large", action="store_true", help="also node2vec at the end-to-end settings")
+    parser.add_argument("--quick", action="store_true", help="tiny sizes, seconds (CI)")
     args = parser.parse_args()
     if args.only != "node2vec":
-        bench_credit_and_state2vec()
-    bench_node2vec(args.large)
+        bench_credit_and_state2vec(args.quick)
+    bench_node2vec(args.large, args.quick)
 
 
-def bench_credit_and_state2vec():
+def bench_credit_and_state2vec(quick: bool = False):
     alpha = Schedule("visits", 1.0, 0.5)
-    for env, algo, episodes, seeds in [("multichain", "td", 2000, 10), ("multichain", "et", 2000, 10),
-                                       ("two-room", "et", 100, 4), ("open-world", "td", 200, 10),
-                                       ("four-room", "td", 50, 4)]:
+    credit = QUICK_CREDIT if quick else [("multichain", "td", 2000, 10), ("multichain", "et", 2000, 10),
+                                         ("two-room", "et", 100, 4), ("open-world", "td", 200, 10),
+                                         ("four-room", "td", 50, 4)]
+    for env, algo, episodes, seeds in credit:
         mdp = load_env(env)
         config = td(0.9, alpha) if algo == "td" else et(0.9, alpha, 0.0)
         mean = expected_episode_length(mdp, None, 1000)
@@ -125,14 +135,16 @@ def bench_credit_and_state2vec():
         report(f"  sampler alone",
                sample_streams_cost(episodes, seeds, 1000, mean),
                measure(lambda: sample_streams(mdp, episodes, seed_generators(range(seeds)), None, 1000)))
-    mdp = load_env("four-room")
-    for walks, length, dim, samples, epochs in [(300, 100, 100, 5, 5), (300, 100, 10, 5, 5), (100, 100, 50, 10, 2)]:
+    maze = "two-room-small" if quick else "four-room"
+    mdp = load_env(maze)
+    state2vec = QUICK_STATE2VEC if quick else [(300, 100, 100, 5, 5), (300, 100, 10, 5, 5), (100, 100, 50, 10, 2)]
+    for walks, length, dim, samples, epochs in state2vec:
         corpus = corpus_from_walks(mdp, walks, length, np.random.default_rng(0))
-        report(f"state2vec four-room {walks}x{length} d={dim} samples={samples} epochs={epochs}",
+        report(f"state2vec {maze} {walks}x{length} d={dim} samples={samples} epochs={epochs}",
                state2vec_cost(corpus.tokens.size, corpus.vocabulary, dim, 5, samples, epochs),
                measure(lambda: train_state2vec(corpus, dim, np.random.default_rng(1), samples=samples,
                                                epochs=epochs)))
-    for m, n in [(64, 64), (256, 64)]:
+    for m, n in QUICK_MULTICHAIN if quick else [(64, 64), (256, 64)]:
         _, seconds, memory = multichain_mdp_cost(m, n)
         report(f"multichain_mdp({m}, {n})", (seconds, memory), measure(lambda: multichain_mdp(m, n)))
 

@@ -6,7 +6,9 @@ BLAS thread (on a loaded 2-core machine the default pool makes 100x100 dense alg
 up to 100x slower), and the MSE of the least-squares fit of the random policy's values
 (a sanity check that the features mean something).
 
-    /work/venv/bin/python bench/bench_methods.py [--maze four-room] [--dim 20] [--repeat 3]
+    /work/venv/bin/python bench/bench_methods.py [--maze four-room] [--dim 20] [--repeat 3] [--quick]
+
+``--quick``: two-room-small, d = 4, one run each (CI).
 """
 
 from __future__ import annotations
@@ -31,7 +33,10 @@ def main() -> None:
     p.add_argument("--maze", default="four-room")
     p.add_argument("--dim", type=int, default=20)
     p.add_argument("--repeat", type=int, default=3)
+    p.add_argument("--quick", action="store_true", help="two-room-small, d = 4, one run (CI)")
     args = p.parse_args()
+    if args.quick:
+        args.maze, args.dim, args.repeat = "two-room-small", 4, 1
     mdp = rlcore.load_env(args.maze)
     V = rlcore.state_values(mdp, "random")
     print(f"{args.maze}: {mdp.n_states} states, d = {args.dim}, best of {args.repeat}")

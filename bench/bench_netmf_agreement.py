@@ -1,6 +1,7 @@
 """NetMF against SGNS node2vec: subspace agreement and MSE-vs-d curves (REPRODUCTION.md, NetMF section).
 
-Run: ``/work/.venv/bin/python bench/bench_netmf_agreement.py [--maze four-room] [--seeds 3]``.
+Run: ``/work/.venv/bin/python bench/bench_netmf_agreement.py [--maze four-room] [--seeds 3] [--quick]``
+(``--quick``: two-room-small, d = 4 and 8, 2 seeds; CI).
 
 For each d: the principal angles between the column spans of NetMF's features and of
 node2vec's (gensim engine, the recorded studies' engine, pinned; and the 'counts' engine), printed
@@ -36,7 +37,10 @@ def main() -> None:
     parser.add_argument("--maze", default="four-room")
     parser.add_argument("--seeds", type=int, default=3)
     parser.add_argument("--dims", default="4,8,16,32,52")
+    parser.add_argument("--quick", action="store_true", help="two-room-small, d = 4 and 8, 2 seeds (CI)")
     args = parser.parse_args()
+    if args.quick:
+        args.maze, args.dims, args.seeds = "two-room-small", "4,8", 2
     mdp = load_env(args.maze)
     V = state_values(mdp, "random")
     print(f"{args.maze} ({mdp.n_states} states), defaults p = 1, q = 4, 10 walks x 10, window 3; "

@@ -1,7 +1,8 @@
 """Does the count engine's SGNS objective converge in its steps? (REPRODUCTION.md, node2vec section)
 
 Run: ``/work/.venv/bin/python bench/bench_sgns_convergence.py [--mazes four-room,two-room]
-[--dims 4,10,32] [--steps 50,100,200,400] [--seeds 0]``.
+[--dims 4,10,32] [--steps 50,100,200,400] [--seeds 0] [--quick]``; ``--quick``: two-room-small,
+d = 4, 10 and 20 steps (CI).
 
 For each maze, d and seed: node2vec's default walks (p = 1, q = 4, 10 walks x 10, window 3,
 5 negatives) reduced to their pair counts, then :func:`rlcore.skipgram.sgns_from_counts` for
@@ -37,7 +38,10 @@ def main() -> None:
     parser.add_argument("--seeds", default="0")
     parser.add_argument("--lrs", default="0.05", help="Adam's initial rates (comma-separated), each run over --steps")
     parser.add_argument("--every", type=int, default=5)
+    parser.add_argument("--quick", action="store_true", help="two-room-small, d = 4, 10 and 20 steps (CI)")
     args = parser.parse_args()
+    if args.quick:
+        args.mazes, args.dims, args.steps = "two-room-small", "4", "10,20"
     p = REGISTRY["node2vec"].defaults()
     for maze in args.mazes.split(","):
         mdp = load_env(maze)
