@@ -8,7 +8,10 @@ times slower), the LSPI iterations, the time of ``steps_to_goal`` (sampled rollo
 every state + the exact 100-step expectation + the optimal policy's), and the exact
 average steps to goal of the learned policy next to the optimal policy's (a sanity check).
 
-    /work/.venv/bin/python bench/bench_grpi.py [--maze four-room] [--dim 30] [--repeat 5]
+    /work/.venv/bin/python bench/bench_grpi.py [--maze four-room] [--dim 30] [--repeat 5] [--quick]
+
+A method whose samples visit fewer states than d is skipped with rlcore's reason.  ``--quick``:
+two-room-small, d = 4, 10 walks of 20 steps, one seed (CI).
 """
 
 from __future__ import annotations
@@ -46,16 +49,23 @@ def main() -> None:
     p.add_argument("--num-walks", type=int, default=100)
     p.add_argument("--walk-length", type=int, default=100)
     p.add_argument("--repeat", type=int, default=5)
+    p.add_argument("--quick", action="store_true", help="two-room-small, d = 4, 10 walks of 20 steps, one seed (CI)")
     args = p.parse_args()
+    if args.quick:
+        args.maze, args.dim, args.num_walks, args.walk_length, args.repeat = "two-room-small", 4, 10, 20, 1
     mdp = rlcore.load_env(args.maze)
     seeds = list(range(args.repeat))
-    # Warm up imports (gensim) and caches outside the timings.
-    grpi(mdp, GRPIConfig.of("node2vec", args.dim, num_walks=5, walk_length=20), np.random.default_rng(99))
+    # Warm up imports (gensim) and caches outside the timings; d = 2: its 100 samples visit few states.
+    grpi(mdp, GRPIConfig.of("node2vec", 2, num_walks=5, walk_length=20), np.random.default_rng(99))
     print(f"{args.maze}: {mdp.n_states} states, d = {args.dim}, {args.num_walks} walks of {args.walk_length} "
           f"steps, seeds {seeds[0]}..{seeds[-1]}")
     for method, target in TARGETS.items():
         config = GRPIConfig.of(method, args.dim, num_walks=args.num_walks, walk_length=args.walk_length)
-        pooled, _ = time_runs(mdp, config, seeds)
+        try:
+            pooled, _ = time_runs(mdp, config, seeds)
+        except rlcore.InputError as err:
+            print(f"{method:9s} skipped: {err}")
+            continue
         with threadpool_limits(1):
             single, results = time_runs(mdp, config, seeds)
             start = time.perf_counter()

@@ -8,7 +8,10 @@ time of this process and its workers, and, with ``--per-method``, the median wal
 one GRPI run per method (one process, one BLAS thread) so the full figure can be
 predicted from the quick one.
 
-    /work/.venv/bin/python bench/bench_grpi_studies.py [--full] [--per-method]
+    /work/.venv/bin/python bench/bench_grpi_studies.py [--full] [--per-method] [--quick]
+
+``--quick``: the quick study cut down further (two-room, PVF and random at d = 10, one run) and
+the per-method times on two-room at d = 10, one run each: seconds, the script's check in CI.
 """
 
 from __future__ import annotations
@@ -34,30 +37,34 @@ def cpu_seconds() -> float:
     return own.ru_utime + own.ru_stime + children.ru_utime + children.ru_stime
 
 
-def time_study(quick: bool) -> None:
+#: ``--quick``: the study's run cut down to this (``run_fig48``'s keywords).
+CUT_DOWN = dict(envs=("two-room",), methods=("pvf", "random"), dims=(10,), n_runs=1)
+
+
+def time_study(quick: bool, **cut_down) -> None:
     study = get_study("fig4.8")
     load, cpu, start = os.getloadavg(), cpu_seconds(), time.perf_counter()
-    data = study.run(quick=quick, seed=0)
+    data = study.run(quick=quick, seed=0, **cut_down)
     run_time = time.perf_counter() - start
     start = time.perf_counter()
     study.figure(data)
     figure_time = time.perf_counter() - start
     target = 60 if quick else 600
-    label = "quick" if quick else "full"
-    print(f"fig4.8 {label}: run {run_time:.1f} s + figure {figure_time:.2f} s (target {target} s: "
-          f"{'OK' if run_time + figure_time < target else 'SLOW'}); CPU {cpu_seconds() - cpu:.0f} s "
+    label = ("quick" if quick else "full") + (f" cut down to {cut_down}" if cut_down else "")
+    verdict = "no target" if cut_down else f"target {target} s: {'OK' if run_time + figure_time < target else 'SLOW'}"
+    print(f"fig4.8 {label}: run {run_time:.1f} s + figure {figure_time:.2f} s ({verdict}); CPU {cpu_seconds() - cpu:.0f} s "
           f"(this process; workers are counted when they exit); load {load[0]:.1f} before, "
           f"{os.getloadavg()[0]:.1f} after, {os.cpu_count()} cores")
     print(f"  {study.summary(data)}")
 
 
-def time_methods(repeat: int = 3) -> None:
+def time_methods(repeat: int = 3, cases=(("two-room", 30), ("obstacle-room", 50))) -> None:
     with threadpool_limits(limits=1, user_api="blas"):
         ch4_grpi.grpi_steps("two-room", "node2vec", 10, 0)  # imports gensim outside the timings
         for method in ch4_grpi.METHODS:
             times = []
             for seed in range(repeat):
-                for env, dim in (("two-room", 30), ("obstacle-room", 50)):
+                for env, dim in cases:
                     start = time.perf_counter()
                     ch4_grpi.grpi_steps(env, method, dim, seed)
                     times.append(time.perf_counter() - start)
@@ -68,7 +75,12 @@ def main() -> None:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--full", action="store_true", help="also time the full study (minutes)")
     p.add_argument("--per-method", action="store_true", help="median time of one run per method")
+    p.add_argument("--quick", action="store_true", help="cut down to seconds (CI)")
     args = p.parse_args()
+    if args.quick:
+        time_methods(1, (("two-room", 10),))
+        time_study(quick=True, **CUT_DOWN)
+        return
     if args.per_method:
         time_methods()
     time_study(quick=True)
