@@ -1,6 +1,7 @@
 """Benchmark: the Representations page answering node2vec and NetMF on the three-room (AppTest).
 
-Run: ``/work/.venv/bin/python bench/bench_node2vec_page.py [--gensim]``.
+Run: ``/work/.venv/bin/python bench/bench_node2vec_page.py [--gensim] [--quick]`` (``--quick``: the
+two-room-small instead of the three-room, the gensim engine too; CI).
 
 Opens the real app.py headless (streamlit's AppTest), picks the three-room preset and the
 Representations page, then times the rerun after choosing each method in the first panel
@@ -24,16 +25,17 @@ APP = str(Path(__file__).resolve().parent.parent / "app.py")
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--gensim", action="store_true", help="also node2vec with the gensim engine")
+    parser.add_argument("--quick", action="store_true", help="two-room-small, both engines (CI)")
     args = parser.parse_args()
     at = AppTest.from_file(APP, default_timeout=600)
     at.run()
-    at.sidebar.selectbox(key="env_preset").set_value("three-room")
+    at.sidebar.selectbox(key="env_preset").set_value("two-room-small" if args.quick else "three-room")
     at.run()
     at.switch_page("pages/representations.py")
     at.run()
     assert "NetMF (node2vec's matrix)" in at.selectbox(key="repr_0_method").options, "NetMF missing from the list"
     cases = [("netmf", {}), ("node2vec", {})]
-    if args.gensim:
+    if args.gensim or args.quick:
         cases.append(("node2vec", {"repr_0_node2vec_engine": "gensim"}))
     print(f"load average {os.getloadavg()[0]:.1f} (2 cores)")
     for method, widgets in cases:

@@ -6,10 +6,11 @@ then each page through the sidebar: the time from the click to its figures drawn
 idle, the first time (the server computes) and again after a visit elsewhere (the server's caches
 answer).  Issue 8's targets: under 3 s the first time, under 1 s cached.
 
-    /work/.venv/bin/python bench/bench_pages.py [--pages maze credit ...] [--envs four-room ...] [--links]
+    /work/.venv/bin/python bench/bench_pages.py [--pages maze credit ...] [--envs four-room ...] [--links] [--quick]
 
 Prints one row per page and environment, and the slowest of each kind.  ``--links`` opens each
-page's link in a browser that has never seen the app instead (:func:`links`).
+page's link in a browser that has never seen the app instead (:func:`links`).  ``--quick``: the Maze
+and Credit pages (Credit's switch to the maze included) on the two-room-small only; the script's check in CI.
 """
 
 from __future__ import annotations
@@ -99,7 +100,10 @@ def main() -> None:
     parser.add_argument("--pages", nargs="*", default=list(PAGES), choices=list(PAGES))
     parser.add_argument("--envs", nargs="*", default=ENVS, choices=ENVS)
     parser.add_argument("--links", action="store_true", help="open each page's link in a new browser instead")
+    parser.add_argument("--quick", action="store_true", help="Maze and Credit on the two-room-small only (CI)")
     args = parser.parse_args()
+    if args.quick:
+        args.envs, args.pages = ["two-room-small"], ["maze", "credit"]
     from playwright.sync_api import sync_playwright
 
     print(f"load average {os.getloadavg()[0]:.1f} on {os.cpu_count()} cores")
