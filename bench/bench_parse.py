@@ -3,11 +3,14 @@
 The robustness issue found two huge-line inputs that took over 5 s to refuse; here every input
 of the fuzz tests' kinds at its largest, timed (best of 5 runs), refused or accepted.
 
-    python bench/bench_parse.py
+    python bench/bench_parse.py [--quick]
+
+``--quick``: the same inputs (each takes milliseconds), one run each instead of the best of 5 (CI).
 """
 
 from __future__ import annotations
 
+import argparse
 import sys
 import time
 from pathlib import Path
@@ -35,6 +38,10 @@ def best_of(fn, repeats: int = 5) -> tuple[float, str]:
 def main() -> None:
     from pages import _ui
 
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--quick", action="store_true", help="one run of each input (CI)")
+    repeats = 1 if parser.parse_args().quick else 5
+
     three_room = rlcore.PRESETS["three-room"].maze().text
     mazes = {
         "10 MB on one line": "." * 10_000_000,
@@ -49,7 +56,7 @@ def main() -> None:
     }
     print(f"{'maze text':44s} {'chars':>11s} {'time':>10s}  outcome")
     for name, text in mazes.items():
-        t, outcome = best_of(lambda: parse_maze(text))
+        t, outcome = best_of(lambda: parse_maze(text), repeats)
         print(f"{name:44s} {len(text):>11,d} {t * 1e3:>8.2f} ms  {outcome}")
 
     bomb = pack_maze("#" * 400_000)
@@ -66,9 +73,9 @@ def main() -> None:
     print(f"\n{'link':44s} {'settings':>11s} {'time':>10s}  problems")
     for name, params in links.items():
         start = time.perf_counter()
-        for _ in range(5):
+        for _ in range(repeats):
             link = _ui.read_link(params)
-        t = (time.perf_counter() - start) / 5
+        t = (time.perf_counter() - start) / repeats
         print(f"{name:44s} {len(params):>11,d} {t * 1e3:>8.2f} ms  {'; '.join(link.problems)[:60] or 'none'}")
 
 

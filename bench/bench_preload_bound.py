@@ -5,19 +5,19 @@ every JavaScript chunk the page ends up using (``modulepreload``), or both, agai
 Streamlit serves it.  The app itself cannot do this (Streamlit serves index.html); if none of the
 variants is faster, the time left is Streamlit's and plotly.js's own work in that browser.
 
-    /work/.venv/bin/python bench/bench_preload_bound.py [PATH] [FIGURES] [RUNS]
+    /work/.venv/bin/python bench/bench_preload_bound.py [PATH] [FIGURES] [RUNS] [--quick]
 
-e.g. ``representations?env=four-room 3 6``.  Prints each run's seconds until FIGURES charts are
+e.g. ``representations?env=four-room 3 6``; ``--quick``: ``maze?env=two-room-small 2 1`` (CI).  Prints each run's seconds until FIGURES charts are
 drawn and the app is idle, then the medians.  A fulfilled page counts as public for Chromium's
 local network access checks, which would block its websocket: they are turned off here.
 """
 
 from __future__ import annotations
 
+import argparse
 import re
 import shutil
 import statistics
-import sys
 import time
 import urllib.request
 
@@ -36,9 +36,13 @@ def tags(kind: str, chunks: list[str]) -> str:
 
 
 def main() -> None:
-    path = sys.argv[1] if len(sys.argv) > 1 else "representations?env=four-room"
-    figures = int(sys.argv[2]) if len(sys.argv) > 2 else 3
-    runs = int(sys.argv[3]) if len(sys.argv) > 3 else 6
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("path", nargs="?", default="representations?env=four-room", help="the page's link")
+    parser.add_argument("figures", nargs="?", type=int, default=3, help="charts the page draws")
+    parser.add_argument("runs", nargs="?", type=int, default=6)
+    parser.add_argument("--quick", action="store_true", help="the Maze page on two-room-small, one run (CI)")
+    args = parser.parse_args()
+    path, figures, runs = ("maze?env=two-room-small", 2, 1) if args.quick else (args.path, args.figures, args.runs)
     flags = CHROMIUM_FLAGS + ["--disable-features=LocalNetworkAccessChecks,BlockInsecurePrivateNetworkRequests"]
     with app_server() as base, sync_playwright() as p:
         browser = p.chromium.launch(executable_path=shutil.which("chromium"), args=flags)

@@ -8,11 +8,15 @@ Prints, for each case, our time and the reference time with their ratio:
 * PVFs within 1.5x of a bare shift-invert ``eigsh`` on the same Laplacian and d, on
   the 100 x 50 three-room and a 316 x 316 open grid, with the subspaces compared.
 
-Run: python bench/bench_pvf.py [--dense]
+Run: python bench/bench_pvf.py [--dense] [--quick]
+
+``--quick``: two slider positions, PVFs at d = 10 of a 20 x 20 open maze, the two-room and a 40 x 40
+open grid: seconds, the script's check in CI.
 """
 
 from __future__ import annotations
 
+import argparse
 import sys
 import time
 from pathlib import Path
@@ -27,6 +31,10 @@ sys.path.insert(0, str(ROOT))
 import rlcore  # noqa: E402
 from rlcore import FeatureSpec, compute_features, laplacian  # noqa: E402
 
+#: The Representations page's dimension slider of its first panel on PVFs (``repr_<k>_<method>_dim``
+#: in pages/representations.py).
+DIM_SLIDER = "repr_0_pvf_dim"
+
 
 def best_of(fn, repeat=3):
     times = []
@@ -37,7 +45,7 @@ def best_of(fn, repeat=3):
     return min(times), out
 
 
-def slider_rerun() -> None:
+def slider_rerun(dims: list[int]) -> None:
     from streamlit.testing.v1 import AppTest
 
     at = AppTest.from_file(str(ROOT / "app.py"), default_timeout=120)
@@ -45,13 +53,13 @@ def slider_rerun() -> None:
     at.switch_page("pages/representations.py")
     at.run()
     times = []
-    for d in [12, 20, 35, 50, 12, 20, 35, 50]:
-        at.slider(key="rep0_pvf_dim").set_value(d)
+    for d in dims + dims:
+        at.slider(key=DIM_SLIDER).set_value(d)
         t = time.perf_counter()
         at.run()
         times.append(time.perf_counter() - t)
         assert not at.exception
-    first, warm = times[:4], times[4:]
+    first, warm = times[:len(dims)], times[len(dims):]
     print(f"slider rerun, four-room PVFs: first visit of each d {np.median(first):.3f} s (median), "
           f"revisits {np.median(warm):.3f} s (median) [target < 0.3 s]")
 
@@ -75,21 +83,26 @@ def compare_with_eigsh(name: str, mdp, d: int = 50) -> None:
           f"ratio {ours / ref:.2f} [target <= 1.5]; subspace cosines >= {overlap:.6f}")
 
 
-def main(dense: bool) -> None:
-    slider_rerun()
-    open_maze = rlcore.maze_to_mdp(rlcore.open_grid_maze(100, 100), rlcore.GridDynamics())
-    t, _ = best_of(lambda: compute_features(open_maze, FeatureSpec.of("pvf", 50)), 2)
-    print(f"PVF d=50 on a 100x100 open maze: {t:.3f} s [target < 1 s]")
-    if dense:
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--dense", action="store_true", help="also a dense eigh of the open maze (minutes)")
+    parser.add_argument("--quick", action="store_true", help="tiny sizes, seconds (CI)")
+    args = parser.parse_args()
+    side, d, three_room, big_side = (20, 10, "two-room", 40) if args.quick else (100, 50, "three-room", 316)
+    slider_rerun([4, 8] if args.quick else [12, 20, 35, 50])
+    open_maze = rlcore.maze_to_mdp(rlcore.open_grid_maze(side, side), rlcore.GridDynamics())
+    t, _ = best_of(lambda: compute_features(open_maze, FeatureSpec.of("pvf", d)), 2)
+    print(f"PVF d={d} on a {side}x{side} open maze: {t:.3f} s [target < 1 s]")
+    if args.dense:
         L = laplacian(rlcore.ground_truth_graph(open_maze)).toarray()
         t0 = time.perf_counter()
         np.linalg.eigh(L)
         dense_t = time.perf_counter() - t0
         print(f"  dense eigh of the same Laplacian: {dense_t:.1f} s (ratio {dense_t / t:.0f}x)")
-    compare_with_eigsh("three-room", rlcore.load_env("three-room"))
-    big = rlcore.maze_to_mdp(rlcore.open_grid_maze(316, 316), rlcore.GridDynamics())
-    compare_with_eigsh("316x316 open grid", big)
+    compare_with_eigsh(three_room, rlcore.load_env(three_room), d)
+    big = rlcore.maze_to_mdp(rlcore.open_grid_maze(big_side, big_side), rlcore.GridDynamics())
+    compare_with_eigsh(f"{big_side}x{big_side} open grid", big, d)
 
 
 if __name__ == "__main__":
-    main("--dense" in sys.argv)
+    main()
