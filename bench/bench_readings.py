@@ -6,11 +6,14 @@ once per reading; then a lean hand-written per-weight loop (1-D arrays, Python s
 ``alpha_i = n(i)^-d`` per weight) timed on one TD and one ET run per m and extrapolated
 linearly to 3840 runs.  Wall and CPU seconds are printed: the machine is shared.
 
-Usage: python bench/bench_readings.py
+Usage: python bench/bench_readings.py [--quick]
+
+``--quick``: m = 1, 2; 2 seeds; 16 episodes: seconds, the script's check in CI.
 """
 
 from __future__ import annotations
 
+import argparse
 import sys
 import time
 from pathlib import Path
@@ -28,6 +31,7 @@ from rlcore.studies.credit import EXPONENTS, LAMBDAS  # noqa: E402
 MS = (1, 2, 4, 8, 16, 32, 64, 128)
 SEEDS = list(range(10))
 EPISODES = 1024
+QUICK_MS, QUICK_SEEDS, QUICK_EPISODES = (1, 2), [0, 1], 16
 
 
 def lean_per_weight(n_states: int, streams, seed_index: int, lam: float, d: float, expected: bool) -> tuple:
@@ -61,6 +65,11 @@ def lean_per_weight(n_states: int, streams, seed_index: int, lam: float, d: floa
 
 
 def main():
+    global MS, SEEDS, EPISODES
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--quick", action="store_true", help="m = 1, 2; 2 seeds; 16 episodes (CI)")
+    if parser.parse_args().quick:
+        MS, SEEDS, EPISODES = QUICK_MS, QUICK_SEEDS, QUICK_EPISODES
     streams = {m: sample_streams(multichain_mdp(m, 4), EPISODES, seed_generators(SEEDS)) for m in MS}
     n_runs = 2 * len(LAMBDAS) * len(EXPONENTS) * len(SEEDS)
     print(f"Fig 6.4 sweep per reading: {len(MS) * n_runs} runs x {EPISODES} episodes (float32, one process)")

@@ -1,13 +1,14 @@
 """Benchmark: every study's run at its quick (and, with ``--full``, full) settings, timed.
 
-    /work/.venv/bin/python bench/bench_studies.py [--full] [--timeout 60] [--write]
+    /work/.venv/bin/python bench/bench_studies.py [--full] [--timeout 60] [--write] [--quick]
 
 Each run is a fresh ``python -m rlcore reproduce ID [--quick]`` process (nothing cached between
 studies, as on a fresh server), its wall and CPU seconds printed with the load average.  A run
 past ``--timeout`` seconds is stopped and recorded as longer than that.  ``--write`` stores the
 measured seconds in ``rlcore/studies/costs.json``, the table the Studies page estimates a run's
 time from (:func:`rlcore.studies.costs.study_seconds`); the interpreter's start-up and imports
-(the least of three runs, printed) are subtracted, since a server has them loaded.
+(the least of three runs, printed) are subtracted, since a server has them loaded.  ``--quick``:
+the cheapest study's quick run and one start-up (seconds; the script's check in CI; never written).
 """
 
 from __future__ import annotations
@@ -27,6 +28,9 @@ sys.path.insert(0, str(ROOT))
 
 from rlcore.studies import STUDIES  # noqa: E402
 from rlcore.studies.costs import COSTS_FILE  # noqa: E402
+
+#: ``--quick``: a study whose quick run takes a hundredth of a second (costs.json).
+QUICK_IDS = ["fig4.9"]
 
 
 def timed(args: list[str], timeout: float) -> tuple[float, float, bool]:
@@ -50,13 +54,17 @@ def main() -> None:
     parser.add_argument("--timeout", type=float, default=60.0, help="seconds before a run is stopped")
     parser.add_argument("--write", action="store_true", help=f"store the figures in {COSTS_FILE.name}")
     parser.add_argument("ids", nargs="*", help="studies to time (default all)")
+    parser.add_argument("--quick", action="store_true", help=f"only {' and '.join(QUICK_IDS)}, one start-up (CI)")
     args = parser.parse_args()
-    ids = args.ids or sorted(STUDIES)
+    if args.quick and (args.write or args.full):
+        parser.error("--quick times too little to store or to run full: drop --write and --full")
+    ids = QUICK_IDS if args.quick else args.ids or sorted(STUDIES)
+    starts = 1 if args.quick else 3
     print(f"load average {os.getloadavg()[0]:.1f} on {os.cpu_count()} cores")
     # The least of three: the first may also compile the modules' bytecode.
     start_up, start_cpu = min(timed(["-c", "import rlcore.studies, rlcore.commands.reproduce"], args.timeout)[:2]
-                              for _ in range(3))
-    print(f"start-up (interpreter + imports, least of 3): {start_up:.2f} s wall, {start_cpu:.2f} s CPU")
+                              for _ in range(starts))
+    print(f"start-up (interpreter + imports, least of {starts}): {start_up:.2f} s wall, {start_cpu:.2f} s CPU")
     costs = json.loads(COSTS_FILE.read_text()) if COSTS_FILE.exists() else {}
     settings = [("quick", ["--quick"])] + ([("full", [])] if args.full else [])
     print(f"{'study':14s} {'setting':8s} {'wall s':>8s} {'CPU s':>8s}")
