@@ -1,6 +1,6 @@
 """Benchmark: our node2vec walks and node2vec end to end against PecanPy 2.0.9 (+ gensim).
 
-Run: ``/work/.venv/bin/python bench/bench_walks.py [--quick | --end-to-end] [--repeats N]``.
+Run: ``/work/.venv/bin/python bench/bench_walks.py [--small | --end-to-end | --quick] [--repeats N]``.
 
 PecanPy pins numpy < 2, so it lives in its own virtual environment (never in
 requirements.txt)::
@@ -29,6 +29,9 @@ Figures printed:
 3. node2vec and struc2vec on four-room at their default settings.
 
 The machine's 2 cores are shared with other sessions: run twice and compare.
+
+``--small``: parts 1 (the 5,000-cell grid) and 3 only.  ``--quick``: all three parts at tiny sizes
+(a 10 x 20 grid, two-room-small, one run): seconds, the script's check in CI.
 """
 
 from __future__ import annotations
@@ -178,10 +181,10 @@ def timed(fn, *args, **kwargs):
 
 
 def bench_end_to_end(num_walks: int = 10, length: int = 80, dim: int = 64, window: int = 10,
-                     epochs: int = 1, negative: int = 5, repeats: int = 2) -> None:
-    mdp = load_env("three-room")
+                     epochs: int = 1, negative: int = 5, repeats: int = 2, maze: str = "three-room") -> None:
+    mdp = load_env(maze)
     W = ground_truth_graph(mdp)
-    print(f"\n== node2vec end to end: three-room ({mdp.n_states} states), {num_walks} walks x {length}, "
+    print(f"\n== node2vec end to end: {maze} ({mdp.n_states} states), {num_walks} walks x {length}, "
           f"d = {dim}, window {window}, {epochs} epoch, p = {P}, q = {Q}  (wall s / CPU s)")
     settings = dict(p=P, q=Q, num_walks=num_walks, walk_length=length, window=window, negative=negative)
     spec = FeatureSpec.of("node2vec", dim, 0, engine="gensim", epochs=epochs, **settings)
@@ -220,9 +223,9 @@ def bench_end_to_end(num_walks: int = 10, length: int = 80, dim: int = 64, windo
         print(f"  load average after PecanPy: {os.getloadavg()[0]:.1f}")
 
 
-def bench_four_room() -> None:
-    mdp = load_env("four-room")
-    print(f"\n== four-room ({mdp.n_states} states) at default settings, d = {mdp.n_states // 2}")
+def bench_four_room(maze: str = "four-room") -> None:
+    mdp = load_env(maze)
+    print(f"\n== {maze} ({mdp.n_states} states) at default settings, d = {mdp.n_states // 2}")
     for method in ("node2vec", "struc2vec"):
         times = []
         for seed in (0, 1):
@@ -234,15 +237,21 @@ def bench_four_room() -> None:
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--quick", action="store_true", help="only the 5,000-cell grid and four-room")
+    parser.add_argument("--small", action="store_true", help="only the 5,000-cell grid and four-room")
     parser.add_argument("--end-to-end", action="store_true", help="only the three-room end to end")
     parser.add_argument("--repeats", type=int, default=2, help="runs of each end-to-end case")
+    parser.add_argument("--quick", action="store_true", help="every part at tiny sizes, seconds (CI)")
     args = parser.parse_args()
+    if args.quick:
+        bench_walks(10, 20, 2, 10)
+        bench_end_to_end(num_walks=2, length=10, dim=4, window=3, repeats=1, maze="two-room-small")
+        bench_four_room("two-room-small")
+        return
     if args.end_to_end:
         bench_end_to_end(repeats=args.repeats)
         return
     bench_walks(50, 100, 10, 80)
-    if not args.quick:
+    if not args.small:
         bench_walks(250, 400, 1, 80)
         bench_end_to_end(repeats=args.repeats)
     bench_four_room()
