@@ -9,7 +9,7 @@ The server side only: the browser's plotly rendering comes on top (see the repor
 
 Usage: python bench/bench_credit_page.py [--env NAME ...] [--quick]
 
-``--quick``: the open world, the smallest preset and the drawn maze only (seconds; CI).
+``--quick``: the open world and the drawn maze only (seconds; CI).
 """
 
 from __future__ import annotations
@@ -28,7 +28,7 @@ import rlcore  # noqa: E402
 
 MAZE_12 = "\n".join(["############"] + ["#..........#"] * 9 + ["#.........G#", "############"])
 GRIDS = ["open-world"] + [n for n, p in rlcore.PRESETS.items() if p.maze is not None] + ["drawn 12x12"]
-QUICK_GRIDS = ["open-world", "two-room-small", "drawn 12x12"]
+QUICK_GRIDS = ["open-world", "drawn 12x12"]
 
 
 def timed(at: AppTest, label: str, action=None) -> float:

@@ -9,8 +9,9 @@ answer).  Issue 8's targets: under 3 s the first time, under 1 s cached.
     /work/.venv/bin/python bench/bench_pages.py [--pages maze credit ...] [--envs four-room ...] [--links] [--quick]
 
 Prints one row per page and environment, and the slowest of each kind.  ``--links`` opens each
-page's link in a browser that has never seen the app instead (:func:`links`).  ``--quick``: the Maze
-and Credit pages (Credit's switch to the maze included) on the two-room-small only; the script's check in CI.
+page's link in a browser that has never seen the app instead (:func:`links`).  ``--quick``: the
+two-room-small only, the Credit page only (its switch to the maze included; the Maze page opens first
+in every run); the script's check in CI.
 """
 
 from __future__ import annotations
@@ -100,10 +101,10 @@ def main() -> None:
     parser.add_argument("--pages", nargs="*", default=list(PAGES), choices=list(PAGES))
     parser.add_argument("--envs", nargs="*", default=ENVS, choices=ENVS)
     parser.add_argument("--links", action="store_true", help="open each page's link in a new browser instead")
-    parser.add_argument("--quick", action="store_true", help="Maze and Credit on the two-room-small only (CI)")
+    parser.add_argument("--quick", action="store_true", help="Credit on the two-room-small only (CI)")
     args = parser.parse_args()
     if args.quick:
-        args.envs, args.pages = ["two-room-small"], ["maze", "credit"]
+        args.envs, args.pages = ["two-room-small"], ["credit"]
     from playwright.sync_api import sync_playwright
 
     print(f"load average {os.getloadavg()[0]:.1f} on {os.cpu_count()} cores")

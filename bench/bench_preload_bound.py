@@ -7,7 +7,8 @@ variants is faster, the time left is Streamlit's and plotly.js's own work in tha
 
     /work/.venv/bin/python bench/bench_preload_bound.py [PATH] [FIGURES] [RUNS] [--quick]
 
-e.g. ``representations?env=four-room 3 6``; ``--quick``: ``maze?env=two-room-small 2 1`` (CI).  Prints each run's seconds until FIGURES charts are
+e.g. ``representations?env=four-room 3 6``; ``--quick``: ``maze?env=two-room-small 2 1``, the page as
+served and with both changes only (CI).  Prints each run's seconds until FIGURES charts are
 drawn and the app is idle, then the medians.  A fulfilled page counts as public for Chromium's
 local network access checks, which would block its websocket: they are turned off here.
 """
@@ -43,6 +44,7 @@ def main() -> None:
     parser.add_argument("--quick", action="store_true", help="the Maze page on two-room-small, one run (CI)")
     args = parser.parse_args()
     path, figures, runs = ("maze?env=two-room-small", 2, 1) if args.quick else (args.path, args.figures, args.runs)
+    variants = {name: VARIANTS[name] for name in ("as served", "both")} if args.quick else VARIANTS
     flags = CHROMIUM_FLAGS + ["--disable-features=LocalNetworkAccessChecks,BlockInsecurePrivateNetworkRequests"]
     with app_server() as base, sync_playwright() as p:
         browser = p.chromium.launch(executable_path=shutil.which("chromium"), args=flags)
@@ -54,9 +56,9 @@ def main() -> None:
         warm.close()
         index = urllib.request.urlopen(f"{base}/{path}").read().decode()
         page_path = re.compile(r".*/" + re.escape(path.split("?")[0]) + r"(\?.*)?$")
-        times = {name: [] for name in VARIANTS}
+        times = {name: [] for name in variants}
         for run in range(runs):
-            for name, kind in VARIANTS.items():
+            for name, kind in variants.items():
                 context = browser.new_context(viewport={"width": 1280, "height": 720})
                 page = context.new_page()
                 body = index.replace("</head>", tags(kind, chunks) + "</head>")
