@@ -32,7 +32,7 @@ def main() -> None:
     quick = parser.parse_args().quick
     presets, first, episodes, window = (("two-room-small",), "two-room-small", 5, (0, 4)) if quick else (
         ("four-room", "three-room"), "four-room", 100, (0, 19))
-    repeats = (lambda n: 1) if quick else (lambda n: n)
+    runs = 1 if quick else None                 # None: each measurement's own number of runs
     print(f"Chromium: {export.chromium_path()}")
     for preset in presets:
         mdp = rlcore.load_env(preset)
@@ -44,15 +44,15 @@ def main() -> None:
             cold, _ = timed(lambda: export.figure_image(fig, "png"))
             print(f"{preset:>12} ({mdp.n_states} states): first PNG 1600x900, Chromium's start included: {cold:.2f} s")
         for fmt, scale in (("png", 1.0), ("png", 2.0), ("svg", 1.0)):
-            t, data = timed(lambda: export.figure_image(fig, fmt, scale=scale), repeats=repeats(3))
+            t, data = timed(lambda: export.figure_image(fig, fmt, scale=scale), repeats=runs or 3)
             print(f"{preset:>12} ({mdp.n_states} states): {fmt} x{scale:g}, warm browser: {t * 1000:.0f} ms "
-                  f"(median of {repeats(3)}), {len(data) / 1000:.0f} kB")
-        t, text = timed(lambda: export.figure_csv(fig), repeats=repeats(5))
+                  f"(median of {runs or 3}), {len(data) / 1000:.0f} kB")
+        t, text = timed(lambda: export.figure_csv(fig), repeats=runs or 5)
         print(f"{preset:>12}: CSV of the figure's traces {t * 1000:.1f} ms, {len(text) / 1000:.0f} kB")
     world = rlcore.load_env("open-world")
     for view, kw in (("episodes", {}), ("steps", dict(window=window))):
         frames = rlcore.animation_frames(world, n_episodes=episodes, seed=0, view=view, **kw)
-        t, gif = timed(lambda: export.animation_gif(frames, world.grid_shape, world.coords), repeats=repeats(3))
+        t, gif = timed(lambda: export.animation_gif(frames, world.grid_shape, world.coords), repeats=runs or 3)
         n = frames.values.shape[0]
         print(f"open world, {view} view: GIF of {n} frames {t:.2f} s ({t / n * 1000:.1f} ms a frame), "
               f"{len(gif) / 1e6:.2f} MB")

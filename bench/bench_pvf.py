@@ -88,7 +88,7 @@ def main() -> None:
     parser.add_argument("--dense", action="store_true", help="also a dense eigh of the open maze (minutes)")
     parser.add_argument("--quick", action="store_true", help="tiny sizes, seconds (CI)")
     args = parser.parse_args()
-    side, d, three_room, big_side = (20, 10, "two-room", 40) if args.quick else (100, 50, "three-room", 316)
+    side, d, maze, big_side = (20, 10, "two-room", 40) if args.quick else (100, 50, "three-room", 316)
     slider_rerun([4, 8] if args.quick else [12, 20, 35, 50])
     open_maze = rlcore.maze_to_mdp(rlcore.open_grid_maze(side, side), rlcore.GridDynamics())
     t, _ = best_of(lambda: compute_features(open_maze, FeatureSpec.of("pvf", d)), 2)
@@ -99,7 +99,7 @@ def main() -> None:
         np.linalg.eigh(L)
         dense_t = time.perf_counter() - t0
         print(f"  dense eigh of the same Laplacian: {dense_t:.1f} s (ratio {dense_t / t:.0f}x)")
-    compare_with_eigsh(three_room, rlcore.load_env(three_room), d)
+    compare_with_eigsh(maze, rlcore.load_env(maze), d)
     big = rlcore.maze_to_mdp(rlcore.open_grid_maze(big_side, big_side), rlcore.GridDynamics())
     compare_with_eigsh(f"{big_side}x{big_side} open grid", big, d)
 
