@@ -35,7 +35,7 @@ FIGURES = {
     "bench_credit.py": [rf"speed-up, vectorised float32: {NUMBER}x", rf"run_sweep variant: {NUMBER}x",
                         rf"drawn 12x12 .* summary +{NUMBER} s .* window +{NUMBER} s"],
     "bench_credit_page.py": [rf"slowest interaction per environment: open-world {NUMBER} s, drawn 12x12 {NUMBER} s"],
-    "bench_deep.py": [rf"^QET\(0\.95\) +scan 1 seed +{NUMBER} steps/s .* scan/loop +{NUMBER}x",
+    "bench_deep.py": [rf"^QET\(0\.95\) +scan 1 seed +{NUMBER} steps/s .*\(scan/loop +{NUMBER}x\)",
                       rf"copy bandwidth 256 MB \(memory\): {NUMBER} GB/s"],
     "bench_deep_bound.py": [rf"^QET\(0\.95\): update alone, ideal C loop",
                             rf"bound of a whole step: {NUMBER} steps/s summed"],
