@@ -52,7 +52,8 @@ def time_study(quick: bool, **cut_down) -> None:
     target = 60 if quick else 600
     label = ("quick" if quick else "full") + (f" cut down to {cut_down}" if cut_down else "")
     verdict = "no target" if cut_down else f"target {target} s: {'OK' if run_time + figure_time < target else 'SLOW'}"
-    print(f"fig4.8 {label}: run {run_time:.1f} s + figure {figure_time:.2f} s ({verdict}); CPU {cpu_seconds() - cpu:.0f} s "
+    print(f"fig4.8 {label}: run {run_time:.1f} s + figure {figure_time:.2f} s ({verdict}); "
+          f"CPU {cpu_seconds() - cpu:.0f} s "
           f"(this process; workers are counted when they exit); load {load[0]:.1f} before, "
           f"{os.getloadavg()[0]:.1f} after, {os.cpu_count()} cores")
     print(f"  {study.summary(data)}")
