@@ -4,7 +4,7 @@ Pages call :func:`chart` instead of ``st.plotly_chart`` (it draws with
 :func:`appkit.chart.plotly_chart`).  Under the figure, a compact "Export" popover offers:
 
 * PNG / SVG at a slide's size (1600 x 900, or twice as sharp), drawn by plotly.js in the
-  system's Chromium (:func:`rlcore.export.figure_image`).  Each is made on the click
+  system's Chromium (:func:`rlcore.figure_files.figure_image`).  Each is made on the click
   (Streamlit's deferred download data, so a rerun costs nothing) and kept in a small cache
   keyed by the figure's JSON, bounded in bytes;
 * the figure's data as CSV (its traces' x / y / z, or the table the page passes);
@@ -22,7 +22,7 @@ import streamlit as st
 import rlcore
 from appkit import cache, ui
 from appkit.chart import plotly_chart
-from rlcore import InputError, export
+from rlcore import InputError, figure_files
 
 #: Bytes of rendered images kept (all sessions of the server together).
 CACHE_BYTES = 64 * 2**20
@@ -41,7 +41,7 @@ _PAGE_OF_PREFIX = {p: page for page, prefixes in reversed(ui.PAGE_PREFIXES.items
 def _cached_image(fig, fmt: str, scale: float) -> bytes:
     """The figure's image, from the cache when the same figure was drawn before."""
     digest = hashlib.sha256(f"{fmt} {scale} ".encode() + fig.to_json().encode()).hexdigest()
-    return _IMAGES.get_or_compute(digest, lambda: export.figure_image(fig, fmt, scale=scale))
+    return _IMAGES.get_or_compute(digest, lambda: figure_files.figure_image(fig, fmt, scale=scale))
 
 
 def _deferred(make):
@@ -60,19 +60,19 @@ def page_of(key: str) -> str:
     return _PAGE_OF_PREFIX.get(ui._key_prefix(key), "")
 
 
-def view_settings(page: str) -> export.ViewSettings:
+def view_settings(page: str) -> figure_files.ViewSettings:
     """The current view of ``page`` as a settings document (:func:`settings_of_params`)."""
     return settings_of_params(page, ui.link_params(page))
 
 
-def settings_of_params(page: str, params: dict) -> export.ViewSettings:
+def settings_of_params(page: str, params: dict) -> figure_files.ViewSettings:
     """A link's query parameters (:func:`appkit.ui.link_params`) as a settings document, decoded."""
     settings = {k: ui.decode_value(v) for k, v in params.items() if k not in ui.LINK_PARAMS}
     maze = rlcore.unpack_maze(params["maze"]) if "maze" in params else None
-    return export.ViewSettings(page, settings, env=params.get("env"), maze=maze)
+    return figure_files.ViewSettings(page, settings, env=params.get("env"), maze=maze)
 
 
-def settings_params(view: export.ViewSettings) -> dict:
+def settings_params(view: figure_files.ViewSettings) -> dict:
     """A settings document as a link's query parameters (the same encoding, the same checks)."""
     params = {"env": view.env} if view.env is not None else {"maze": rlcore.pack_maze(view.maze)}
     for key, value in view.settings.items():
@@ -94,7 +94,7 @@ def apply_settings(upload_key: str) -> None:
     if upload is None:
         return
     try:
-        view = export.read_settings(upload.getvalue())
+        view = figure_files.read_settings(upload.getvalue())
         link = ui.read_link(settings_params(view))
         problems = link.problems
     except InputError as err:
@@ -141,7 +141,7 @@ def chart(fig, key: str, data: dict | None = None, page: str | None = None, **pl
         svg.download_button("SVG", _deferred(lambda: _cached_image(fig, "svg", scale)), file_name=f"{key}.svg",
                             mime="image/svg+xml", on_click="ignore", key=f"_export_svg_{key}",
                             icon=":material/draw:", help=DRAWN_ON_CLICK)
-        csv_data = (lambda: export.table_csv(data)) if data is not None else (lambda: export.figure_csv(fig))
+        csv_data = (lambda: figure_files.table_csv(data)) if data is not None else (lambda: figure_files.figure_csv(fig))
         st.download_button("Data (CSV)", _deferred(lambda: csv_data().encode()), file_name=f"{key}.csv",
                            mime="text/csv", on_click="ignore", key=f"_export_csv_{key}", icon=":material/table:")
         st.download_button("Settings (JSON)", view_settings(page).to_json(), file_name=f"{page or 'view'}.json",
@@ -156,19 +156,19 @@ def chart(fig, key: str, data: dict | None = None, page: str | None = None, **pl
 
 
 def animation_exports(frames, mdp: rlcore.FiniteMDP, labels: list[str], fps: float, zrange, key: str) -> None:
-    """An "Export animation" popover: the frames as a GIF (:func:`rlcore.export.animation_gif`)
+    """An "Export animation" popover: the frames as a GIF (:func:`rlcore.figure_files.animation_gif`)
     and their values as CSV, both made on the click."""
     if ui.lecture_mode():
         return
     with st.popover("Export animation", icon=":material/download:", key=f"_export_{key}"):
         gif, csv_col = st.columns(2)
         gif.download_button(
-            "GIF", _deferred(lambda: export.animation_gif(frames, mdp.grid_shape, mdp.coords, labels=labels, fps=fps,
+            "GIF", _deferred(lambda: figure_files.animation_gif(frames, mdp.grid_shape, mdp.coords, labels=labels, fps=fps,
                                                           zrange=zrange)),
             file_name=f"{key}.gif", mime="image/gif", on_click="ignore", key=f"_export_gif_{key}",
             icon=":material/animated_images:", help=f"{len(labels)} frames at {fps:g} frames/s, looping.")
         csv_col.download_button(
-            "Data (CSV)", _deferred(lambda: export.frames_csv(frames, mdp.state_names(), labels).encode()),
+            "Data (CSV)", _deferred(lambda: figure_files.frames_csv(frames, mdp.state_names(), labels).encode()),
             file_name=f"{key}.csv", mime="text/csv", on_click="ignore", key=f"_export_csv_{key}",
             icon=":material/table:", help="One row per frame and state: each learner's value and the true value.")
         page = page_of(key)

@@ -8,7 +8,9 @@ rename) and to read it back with every check (:func:`rlcore.deep.runner._load_ch
 same state in memory (the old format's serialisation, without the disk; no file is unpickled).  A run saves once per chunk of 50
 bins (50,000 frames at fig6.8's ``--bin 1000``).  Best of ``--repeats``; the machine is shared.
 
-    python bench/bench_checkpoint.py [--games breakout seaquest] [--repeats 3]
+    python bench/bench_checkpoint.py [--games breakout seaquest] [--repeats 3] [--quick]
+
+``--quick``: one game, 2 seeds x 1 step size, 5 bins, once (tests/test_bench_quick.py).
 """
 
 from __future__ import annotations
@@ -24,8 +26,12 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
-import jax  # noqa: E402
-import jax.numpy as jnp  # noqa: E402
+try:
+    import jax  # noqa: E402
+    import jax.numpy as jnp  # noqa: E402
+except ImportError:
+    print("skipped: the deep stack is not installed (JAX); pip install -r requirements-deep.txt")
+    raise SystemExit(0)
 import numpy as np  # noqa: E402
 
 from rlcore.deep import runner  # noqa: E402
@@ -45,14 +51,18 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     parser.add_argument("--games", nargs="+", default=["breakout", "seaquest"])
     parser.add_argument("--repeats", type=int, default=3)
+    parser.add_argument("--quick", action="store_true", help="one game, 2 seeds, 1 step size, 5 bins, once")
     args = parser.parse_args()
     lrs, seeds, bin_frames, bins = [3e-4, 1e-3], list(range(5)), 1000, 50
+    if args.quick:
+        args.games, args.repeats, lrs, seeds, bins = args.games[:1], 1, lrs[:1], [0, 1], 5
     print(f"{'game':<15} {'MB':>7} {'save s':>8} {'read s':>8} {'dumps s':>12} {'loads s':>12}")
     for game in args.games:
         cfg = algo_config("qet", game)
         carry = runner.init_runs(cfg, len(lrs), jnp.asarray(seeds))
         jax.block_until_ready(carry)
-        curves = runner.Curves(np.zeros((5, 2, bins)), np.zeros((5, 2, bins)), bin_frames)
+        curves = runner.Curves(np.zeros((len(seeds), len(lrs), bins)), np.zeros((len(seeds), len(lrs), bins)),
+                               bin_frames)
         carry = carry._replace(frames=jnp.full_like(carry.frames, bins * bin_frames))
         with tempfile.TemporaryDirectory() as folder:
             path = Path(folder) / "run.npz"

@@ -4,7 +4,7 @@ import numpy as np
 import streamlit as st
 
 from appkit import chart, downloads, tour_banner, ui, widgets
-from rlcore import InputError, export, plots
+from rlcore import InputError, figure_files, plots
 from rlcore.credit import animation, constant, per_episode, per_visit, rmse
 from rlcore.views import credit as credit_view
 from rlcore.views import CREDIT, CREDIT_ENVS, CREDIT_SCHEDULES, CREDIT_STRIDES, CREDIT_VIEWS, maze_episodes
@@ -116,12 +116,12 @@ def open_world_view() -> None:
     except InputError as err:
         ui.show_error(err)
     paths = [frames.trajectory(f) for f in range(len(frames.episode))] if steps_view else None
-    labels = export.animation_labels(frames)             # what `rlcore export` labels them
+    labels = figure_files.animation_labels(frames)             # what `rlcore export` labels them
     if frames.stride > 1:
         st.caption(f"One frame every {frames.stride} {'steps' if steps_view else 'episodes'} "
                    f"({len(labels)} frames; at most {animation.frame_cap(int(np.prod(mdp.grid_shape)))} here)"
                    + (", plus every reward and episode end." if steps_view else "."))
-    bottom, top = export.animation_zrange(frames.values)
+    bottom, top = figure_files.animation_zrange(frames.values)
     if first_rewarded is not None and top == bottom == 0.0:
         st.info(f"No reward in these frames yet, so every value is 0: the first reward arrives in episode "
                 f"{first_rewarded + 1}.")

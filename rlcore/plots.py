@@ -710,7 +710,7 @@ def value_map(mdp: FiniteMDP, values: np.ndarray, policy: str, scale: str, kinds
     return state_map(mdp, values, VALUE_MAP_TITLES[policy], kinds=kinds, scale=scale, policy=greedy)
 
 
-#: Colour levels of an animation's maps (and of its GIF, :func:`rlcore.export.value_frames`):
+#: Colour levels of an animation's maps (and of its GIF, :func:`rlcore.figure_files.value_frames`):
 #: the values are sent to the browser as one byte per cell, a quarter of float32's bytes,
 #: which Streamlit's front end copies and scans several times per draw.  Viridis drawn in
 #: 252 steps is indistinguishable from the continuous scale on screen.

@@ -193,7 +193,7 @@ def test_a_pvf_curve_on_a_small_maze_reaches_the_exact_fit_at_the_number_of_stat
     def pvf_dims():
         curve = next(c.figure for c in charts(at) if c.key == "repr_chart_curve")
         pvf = next(t for t in curve["data"] if t["name"] == "Proto-value functions")
-        return max(rlcore.export._array(pvf["x"])), curve
+        return max(rlcore.figure_files._array(pvf["x"])), curve
 
     top, curve = pvf_dims()
     assert top == rlcore.REGISTRY["pvf"].max_dim(mdp, {}) >= mdp.n_states - 1

@@ -149,7 +149,7 @@ def test_a_large_maze_is_drawn_and_clicked_a_window_at_a_time():
     cells, click = grid.figure["data"]
     xs, ys = np.asarray(click["x"]), np.asarray(click["y"])
     if isinstance(click["x"], dict):                           # plotly's typed arrays
-        from rlcore.export import _array
+        from rlcore.figure_files import _array
 
         xs, ys = _array(click["x"]), _array(click["y"])
     assert xs.size == EDIT_WINDOW ** 2 and (xs.min(), xs.max()) == (55, 55 + EDIT_WINDOW - 1)

@@ -8,7 +8,7 @@ import jax.numpy as jnp  # noqa: E402
 import optax  # noqa: E402
 
 from rlcore.credit import ControlConfig  # noqa: E402
-from rlcore.credit.control import QLearner  # noqa: E402
+from rlcore.credit.q_lambda import QLearner  # noqa: E402
 from rlcore.deep import agent, minatar, network  # noqa: E402
 from rlcore.deep.config import DeepConfig  # noqa: E402
 from rlcore.environments import open_world_mdp  # noqa: E402

@@ -13,12 +13,12 @@ from PIL import Image
 from streamlit.testing.v1 import AppTest
 
 import rlcore
-from rlcore import export, plots
+from rlcore import figure_files, plots
 from rlcore.cli import main
 from charts import charts
 
 APP = str(Path(__file__).resolve().parent.parent / "app.py")
-needs_chromium = pytest.mark.skipif(export.chromium_path() is None, reason="no Chromium installed")
+needs_chromium = pytest.mark.skipif(figure_files.chromium_path() is None, reason="no Chromium installed")
 
 
 @pytest.fixture(scope="module")
@@ -31,19 +31,19 @@ def four_room():
 
 @needs_chromium
 def test_png_has_the_requested_size_and_is_not_blank(four_room):
-    png = export.figure_image(four_room[2], "png")
+    png = figure_files.figure_image(four_room[2], "png")
     image = np.asarray(Image.open(io.BytesIO(png)).convert("RGB"))
     assert image.shape == (900, 1600, 3)
     assert image.std() > 20                       # a heatmap, not a white page
     wall = np.all(image == [0x3B, 0x3B, 0x3B], axis=-1).mean()
     assert 0.05 < wall < 0.6                      # the maze's walls are drawn in their grey
-    sharp = export.figure_image(four_room[2], "png", width=400, height=300, scale=2)
+    sharp = figure_files.figure_image(four_room[2], "png", width=400, height=300, scale=2)
     assert Image.open(io.BytesIO(sharp)).size == (800, 600)
 
 
 @needs_chromium
 def test_svg_is_xml_with_the_title(four_room):
-    svg = export.figure_image(four_room[2], "svg")
+    svg = figure_files.figure_image(four_room[2], "svg")
     root = ET.fromstring(svg)
     assert root.tag.endswith("svg")
     texts = [t.text for t in root.iter() if t.tag.endswith("text") and t.text]
@@ -52,22 +52,22 @@ def test_svg_is_xml_with_the_title(four_room):
 
 def test_bad_image_requests_are_input_errors(four_room):
     with pytest.raises(rlcore.InputError):
-        export.figure_image(four_room[2], "jpeg")
+        figure_files.figure_image(four_room[2], "jpeg")
     with pytest.raises(rlcore.InputError):
-        export.figure_image(four_room[2], "png", width=10)
+        figure_files.figure_image(four_room[2], "png", width=10)
     with pytest.raises(rlcore.InputError):
-        export.figure_image(four_room[2], "png", scale=0)
+        figure_files.figure_image(four_room[2], "png", scale=0)
 
 
 def _read_csv(text):
     rows = list(csv.DictReader(io.StringIO(text)))
-    assert list(rows[0]) == list(export.CSV_COLUMNS)
+    assert list(rows[0]) == list(figure_files.CSV_COLUMNS)
     return rows
 
 
 def test_csv_round_trips_a_heatmaps_z_and_a_curves_x_y(four_room):
     mdp, v, fig = four_room
-    rows = [r for r in _read_csv(export.figure_csv(fig)) if r["name"] == "value"]
+    rows = [r for r in _read_csv(figure_files.figure_csv(fig)) if r["name"] == "value"]
     z = np.asarray(fig.data[[t.name for t in fig.data].index("value")].z, dtype=float)
     back = np.full(z.shape, np.nan)
     for r in rows:
@@ -79,14 +79,14 @@ def test_csv_round_trips_a_heatmaps_z_and_a_curves_x_y(four_room):
 
     x = np.array([1, 2, 4, 8])
     curve = plots.curves(x, {"a": np.array([0.5, 0.25, 1 / 3, np.nan])}, "t", "d", "MSE")
-    rows = [r for r in _read_csv(export.figure_csv(curve)) if r["name"] == "a"]
+    rows = [r for r in _read_csv(figure_files.figure_csv(curve)) if r["name"] == "a"]
     assert [int(r["x"]) for r in rows] == x.tolist()
     assert [float(r["y"]) if r["y"] else None for r in rows] == [0.5, 0.25, 1 / 3, None]
 
 
 def test_table_csv_keeps_the_values_not_the_colours(four_room):
     mdp, v, _ = four_room
-    rows = list(csv.DictReader(io.StringIO(export.table_csv({"state": mdp.state_names(), "value": v}))))
+    rows = list(csv.DictReader(io.StringIO(figure_files.table_csv({"state": mdp.state_names(), "value": v}))))
     assert [r["state"] for r in rows] == mdp.state_names()
     assert [float(r["value"]) for r in rows] == v.tolist()
 
@@ -104,7 +104,7 @@ def test_gif_has_a_frame_per_animation_frame_coloured_by_value(credit_frames):
     labels = [f"ep {int(e) + 1} · t {int(t)}" for e, t in zip(frames.episode, frames.step)]
     lo, hi = 0.0, float(frames.values.max())
     assert hi > 0
-    gif = Image.open(io.BytesIO(export.animation_gif(frames, mdp.grid_shape, mdp.coords, labels=labels,
+    gif = Image.open(io.BytesIO(figure_files.animation_gif(frames, mdp.grid_shape, mdp.coords, labels=labels,
                                                      zrange=(lo, hi), cell_px=10, fps=10)))
     assert gif.n_frames == n
     assert gif.info["duration"] == 100                       # 10 frames a second
@@ -116,20 +116,20 @@ def test_gif_has_a_frame_per_animation_frame_coloured_by_value(credit_frames):
                not np.array_equal(frames.values[f], frames.values[f + 1]))
     assert not np.array_equal(images[0], images[-1])
     # the centre of state s's cell in panel p of frame f has Viridis's colour of its value
-    lut = export.gif_palette()
+    lut = figure_files.gif_palette()
     h, w = mdp.grid_shape
     f, top, panel_w = n - 1, 22, w * 10 + 8
     for p in range(3):
         for s in np.flatnonzero(mdp.coords[:, 0] >= 0)[::7]:
             r, c = mdp.coords[s]
-            level = round((float(frames.values[f, p, s]) - lo) / (hi - lo) * (export.N_LEVELS - 1))
+            level = round((float(frames.values[f, p, s]) - lo) / (hi - lo) * (figure_files.N_LEVELS - 1))
             pixel = images[f][top + r * 10 + 5, p * panel_w + c * 10 + 5]
             assert tuple(pixel) == tuple(lut[level])
 
 
 def test_frames_csv_has_every_learners_value(credit_frames):
     mdp, frames = credit_frames
-    rows = list(csv.DictReader(io.StringIO(export.frames_csv(frames, mdp.state_names()))))
+    rows = list(csv.DictReader(io.StringIO(figure_files.frames_csv(frames, mdp.state_names()))))
     n_frames, _, n_states = frames.values.shape
     assert len(rows) == n_frames * n_states
     last = rows[-1]
@@ -142,11 +142,11 @@ def test_gif_refuses_too_many_frames(credit_frames):
     mdp, frames = credit_frames
 
     class Many:
-        values = np.zeros((export.MAX_GIF_FRAMES + 1, 3, mdp.n_states))
+        values = np.zeros((figure_files.MAX_GIF_FRAMES + 1, 3, mdp.n_states))
         labels = frames.labels
 
     with pytest.raises(rlcore.InputError):
-        export.animation_gif(Many, mdp.grid_shape, mdp.coords)
+        figure_files.animation_gif(Many, mdp.grid_shape, mdp.coords)
 
 
 # --- settings ---------------------------------------------------------------------------
@@ -169,7 +169,7 @@ def test_settings_json_round_trips_through_the_apps_link_mechanism(app_py_runs_f
     view = downloads.settings_of_params("maze", params)
     assert view.maze == DRAWN and view.settings["maze_value_scale"] == "quantile"
     assert view.settings["maze_arrows"] is False and view.settings["env_gamma"] == 0.8
-    back = export.read_settings(view.to_json().encode())
+    back = figure_files.read_settings(view.to_json().encode())
     assert back == view
     again = downloads.settings_params(back)
     assert again == params
@@ -182,40 +182,40 @@ def test_settings_json_round_trips_through_the_apps_link_mechanism(app_py_runs_f
 def test_bad_settings_are_refused_like_a_bad_link():
     from appkit import downloads, ui
 
-    good = export.ViewSettings("maze", {"maze_value_scale": "log"}, env="two-room")
+    good = figure_files.ViewSettings("maze", {"maze_value_scale": "log"}, env="two-room")
     assert not ui.read_link(downloads.settings_params(good)).problems
-    for bad in (export.ViewSettings("maze", {"no_such_key": 1}, env="two-room"),
-                export.ViewSettings("maze", {}, env="no-such-maze"),
-                export.ViewSettings("maze", {"maze_value_scale": "x" * 300}, env="two-room"),
-                export.ViewSettings("maze", {}, maze="#G#\n#.")):
+    for bad in (figure_files.ViewSettings("maze", {"no_such_key": 1}, env="two-room"),
+                figure_files.ViewSettings("maze", {}, env="no-such-maze"),
+                figure_files.ViewSettings("maze", {"maze_value_scale": "x" * 300}, env="two-room"),
+                figure_files.ViewSettings("maze", {}, maze="#G#\n#.")):
         try:
             problems = ui.read_link(downloads.settings_params(bad)).problems
         except rlcore.InputError:
             problems = ("refused",)
         assert problems, bad
-    for text in ("{bad", "[]", '{"kind": "x"}', json.dumps({"kind": export.SETTINGS_KIND, "version": 1,
+    for text in ("{bad", "[]", '{"kind": "x"}', json.dumps({"kind": figure_files.SETTINGS_KIND, "version": 1,
                                                             "page": "maze", "settings": {}}),
-                 json.dumps({"kind": export.SETTINGS_KIND, "version": 1, "page": "maze", "env": "four-room",
+                 json.dumps({"kind": figure_files.SETTINGS_KIND, "version": 1, "page": "maze", "env": "four-room",
                              "settings": {"maze_arrows": {"nested": 1}}}),
                  '{"kind": "rlcore view settings", "version": 1, "page": "maze", "env": "x", "settings": {"a": NaN}}'):
         with pytest.raises(rlcore.InputError):
-            export.read_settings(text)
+            figure_files.read_settings(text)
 
 
 def _settings_file(tmp_path, page="maze", **settings):
     path = tmp_path / "view.json"
-    path.write_text(export.ViewSettings(page, settings, env="two-room").to_json())
+    path.write_text(figure_files.ViewSettings(page, settings, env="two-room").to_json())
     return path
 
 
 def test_cli_recomputes_the_view_from_its_settings(tmp_path, capsys, four_room):
     path = tmp_path / "view.json"
-    path.write_text(export.ViewSettings("maze", {"maze_value_scale": "log", "maze_arrows": False},
+    path.write_text(figure_files.ViewSettings("maze", {"maze_value_scale": "log", "maze_arrows": False},
                                         env="four-room").to_json())
     out = tmp_path / "v.csv"
     assert main(["export", "--settings", str(path), "--out", str(out)]) == 0
     assert json.loads(capsys.readouterr().out)["figure"] == "maze_random"
-    assert out.read_text() == export.figure_csv(four_room[2])   # the same figure as the page draws
+    assert out.read_text() == figure_files.figure_csv(four_room[2])   # the same figure as the page draws
 
 
 @needs_chromium
@@ -228,7 +228,7 @@ def test_cli_writes_a_png(tmp_path, capsys):
 
 
 def _doc(page, env="two-room-small", **settings):
-    return json.dumps({"kind": export.SETTINGS_KIND, "version": 1, "page": page, "env": env, "settings": settings})
+    return json.dumps({"kind": figure_files.SETTINGS_KIND, "version": 1, "page": page, "env": env, "settings": settings})
 
 
 @pytest.mark.parametrize("content, extra, out, says", [
@@ -342,12 +342,12 @@ def test_cli_recomputes_every_representations_figure_as_the_page_draws_it(app_py
         out = tmp_path / f"{key}.csv"
         assert main(["export", "--settings", str(path), "--out", str(out), "--figure", key]) == 0
         assert json.loads(capsys.readouterr().out)["figure"] == key
-        assert out.read_text() == export.figure_csv(page[key]), key       # the same numbers as the page's
+        assert out.read_text() == figure_files.figure_csv(page[key]), key       # the same numbers as the page's
 
 
 def test_cli_refuses_a_representation_it_cannot_build(tmp_path, capsys):
     path = tmp_path / "view.json"
-    path.write_text(export.ViewSettings("representations", {"repr_0_method": "pvf", "repr_0_pvf_dim": 10_000},
+    path.write_text(figure_files.ViewSettings("representations", {"repr_0_method": "pvf", "repr_0_pvf_dim": 10_000},
                                         env="two-room-small").to_json())
     assert main(["export", "--settings", str(path), "--out", str(tmp_path / "x.csv")]) == 2
     assert "repr_0_pvf_dim" in capsys.readouterr().err
@@ -392,7 +392,7 @@ def test_cli_recomputes_the_editors_value_map_as_the_page_draws_it(app_py_runs_f
     assert view.maze == drawn and view.settings["maze_value_scale"] == "quantile"   # the scale it draws
     page = pio.from_json(json.dumps(figures["edit_values"]))
     out = _export_cli(tmp_path, capsys, view, "edit_values")
-    assert out.read_text() == export.figure_csv(page)                   # the same numbers as the page's
+    assert out.read_text() == figure_files.figure_csv(page)                   # the same numbers as the page's
     assert page.layout.title.text == "V* of this maze"                  # the optimal values, as chosen
     path = tmp_path / "view.json"
     assert main(["export", "--settings", str(path), "--out", str(tmp_path / "d.csv"), "--figure", "edit_delta"]) == 2
@@ -408,7 +408,7 @@ def test_cli_recomputes_the_maze_pages_maps_as_the_page_draws_them(app_py_runs_f
     for key in ("maze_random", "maze_optimal"):
         page = pio.from_json(json.dumps(figures[key]))
         out = _export_cli(tmp_path, capsys, view, key)
-        assert out.read_text() == export.figure_csv(page), key              # the same numbers as the page's
+        assert out.read_text() == figure_files.figure_csv(page), key              # the same numbers as the page's
     # gamma 0.8 is the one drawn (not the preset's 0.9): the random policy's V at the goal's
     # neighbours differs between the two, so a CLI that ignored env_gamma would fail above.
     v08 = rlcore.state_values(rlcore.load_env("two-room-small", 0.8), "random")
@@ -418,7 +418,7 @@ def test_cli_recomputes_the_maze_pages_maps_as_the_page_draws_them(app_py_runs_f
 
 def _frames_of(spec: dict) -> np.ndarray:
     """The page's animation values ``[frame, panel, row, col]`` (NaN off the grid) from its JSON."""
-    return np.stack([np.stack([export._array(d["z"]) for d in f["data"] if "z" in d]) for f in spec["frames"]])
+    return np.stack([np.stack([figure_files._array(d["z"]) for d in f["data"] if "z" in d]) for f in spec["frames"]])
 
 
 @pytest.mark.parametrize("link", [
@@ -452,11 +452,11 @@ def test_cli_recomputes_the_credit_animation_as_the_page_draws_it(app_py_runs_fi
     drawn = page[:, :, r, c].transpose(0, 2, 1)               # [frame, state, panel]
     # the page draws each value's step of the colour scale on the animation's range (the
     # GIF's steps, rlcore.plots.colour_levels); its colour bar is labelled in the values' units
-    zrange = export.animation_zrange(cli.astype(np.float32))
+    zrange = figure_files.animation_zrange(cli.astype(np.float32))
     np.testing.assert_array_equal(plots.colour_levels(cli[:, cells].astype(np.float32), zrange), drawn)
     assert drawn.max() > 0                                    # a reward was learned: not all zeros
     heatmap = next(t for t in spec["data"] if t["type"] == "heatmap" and "zmin" in t)
-    assert (heatmap["zmin"], heatmap["zmax"]) == (0, export.N_LEVELS - 1)
+    assert (heatmap["zmin"], heatmap["zmax"]) == (0, figure_files.N_LEVELS - 1)
     bar = next(t["colorbar"] for t in spec["data"] if t.get("showscale"))
     np.testing.assert_array_equal(plots.colour_levels([float(x) for x in bar["ticktext"]], zrange), bar["tickvals"])
     assert [rows[f * mdp.n_states]["label"] for f in range(n_frames)] == labels
@@ -469,7 +469,7 @@ def test_cli_recomputes_the_credit_animation_as_the_page_draws_it(app_py_runs_fi
     assert abs(gif.info["duration"] - 1000 / int(view.settings.get("cr_speed", 8))) < 10   # GIF: whole centiseconds
     h, w = mdp.grid_shape
     px = (gif.size[1] - 46) // h                              # the title row (22 px) and the scale's (24 px)
-    lut = export.gif_palette()
+    lut = figure_files.gif_palette()
     for f in (0, n_frames - 1):
         gif.seek(f)
         image = np.asarray(gif.convert("RGB"))
@@ -493,7 +493,7 @@ def test_cli_recomputes_the_control_pages_grpi_run_as_the_page_draws_it(app_py_r
     for key in GRPI_FIGURES:
         out = _export_cli(tmp_path, capsys, view, key)
         page = pio.from_json(json.dumps(figures[key]))
-        assert out.read_text() == export.figure_csv(page), key            # the same numbers as the page's
+        assert out.read_text() == figure_files.figure_csv(page), key            # the same numbers as the page's
     # the steps bars are the run's exact and sampled figures: the optimal one is the solver's
     bars = pio.from_json(json.dumps(figures["control_steps_bars"])).data[0]
     mdp = rlcore.load_env("two-room-small")
@@ -506,7 +506,7 @@ def _same_csv(tmp_path, capsys, view, figures, key):
     import plotly.io as pio
 
     out = _export_cli(tmp_path, capsys, view, key)
-    assert out.read_text() == export.figure_csv(pio.from_json(json.dumps(figures[key]))), key
+    assert out.read_text() == figure_files.figure_csv(pio.from_json(json.dumps(figures[key]))), key
     return list(csv.DictReader(io.StringIO(out.read_text())))
 
 
@@ -524,7 +524,7 @@ def test_cli_recomputes_the_credit_pages_expected_trace_maps(app_py_runs_first, 
     z = [rlcore.credit.exact_expected_trace(mdp, lam)(state) for lam in (0.7, 0.9)]
     assert not np.allclose(*z)
     heat = next(t for t in figures["cr_trace_exact"]["data"] if t["type"] == "heatmap" and "zmin" in t)
-    drawn = export._array(heat["z"])[mdp.coords[:, 0], mdp.coords[:, 1]]
+    drawn = figure_files._array(heat["z"])[mdp.coords[:, 0], mdp.coords[:, 1]]
     np.testing.assert_allclose(drawn, z[0], rtol=1e-6)
 
 
@@ -544,7 +544,7 @@ def test_cli_recomputes_the_credit_pages_multichain_figures(app_py_runs_first, t
                                             seeds=range(2))
     chain = rlcore.multichain_mdp(2, 3)
     nodes = next(t for t in figures["mc_graph_1"]["data"] if t.get("name") == "value")
-    drawn = np.asarray(export._array(nodes["customdata"]), float)
+    drawn = np.asarray(figure_files._array(nodes["customdata"]), float)
     assert drawn.shape == (chain.n_states,)
     np.testing.assert_allclose(drawn, hist["values"][1][-1], rtol=1e-6)
 

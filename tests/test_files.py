@@ -14,7 +14,7 @@ import pytest
 
 from rlcore import files
 from rlcore.cli import main
-from rlcore.export import ViewSettings
+from rlcore.figure_files import ViewSettings
 from rlcore.text import html_literal, markdown_literal, visible
 
 ROOT = Path(__file__).resolve().parent.parent

@@ -264,7 +264,7 @@ def test_only_grids_small_enough_to_click_get_a_click_layer():
 
 
 def test_the_animation_sends_colour_levels_under_its_walls():
-    from rlcore.export import _array
+    from rlcore.figure_files import _array
 
     mdp = rlcore.load_env("two-room-small")
     rng = np.random.default_rng(0)

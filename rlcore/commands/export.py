@@ -25,7 +25,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from ..errors import InputError
-from ..export import FORMATS, MAX_SETTINGS_BYTES, figure_csv, figure_image, image_size, read_settings
+from ..figure_files import FORMATS, MAX_SETTINGS_BYTES, figure_csv, figure_image, image_size, read_settings
 from ..files import write_atomic
 from ..plots import MULTICHAIN_FIGURES
 from ..plots_control import GRPI_FIGURES

@@ -5,7 +5,7 @@
 previous transition's discount (0 at the start of an episode):
 
 1. ``V' = max_a Q(S', a)`` and ``delta = R + gamma' V' - V`` (telescoping error;
-   §6.4.4's text uses ``gamma'``, as rlcore.credit.control does);
+   §6.4.4's text uses ``gamma'``, as rlcore.credit.q_lambda does);
 2. torso: ``e^xi = gamma lambda e^xi + grad_xi Q(S, A)`` (accumulating);
    head: ``e^w = gamma lambda y + grad_w Q(S, A)`` (Alg. 4 line 11);
 3. ``Delta = delta e + (V - Q(S, A)) grad Q(S, A)`` for both (Peng-style correction);

@@ -38,7 +38,7 @@ def credit_animation(view):
     these settings, learned as the page learns it (:func:`rlcore.credit.animation_views`, and
     :func:`rlcore.credit.animation_frames` for another window or stride than it opens on)."""
     from ..credit import animation
-    from ..export import animation_labels, animation_zrange
+    from ..figure_files import animation_labels, animation_zrange
 
     s = view.settings
     steps_view = declared(s, "cr_view") == CREDIT_VIEWS[0]
@@ -114,8 +114,8 @@ def multichain_figures(view) -> dict:
 
 def animation_data(view, fmt: str) -> bytes:
     """The Credit page's animation as the app's "Export animation" makes it: a GIF
-    (:func:`rlcore.export.animation_gif`) or its frames' values (:func:`rlcore.export.frames_csv`)."""
-    from ..export import animation_gif, frames_csv
+    (:func:`rlcore.figure_files.animation_gif`) or its frames' values (:func:`rlcore.figure_files.frames_csv`)."""
+    from ..figure_files import animation_gif, frames_csv
 
     if fmt not in ("gif", "csv"):
         raise InputError(f"The credit animation ({ANIMATION}) exports as .gif or .csv, not .{fmt}.")
