@@ -429,7 +429,7 @@ def read_settings(text: str | bytes) -> ViewSettings:
     values) and the maze's rows as every other door checks them (:func:`rlcore.maze.maze_rows`:
     known cells, a rectangle, the size limit; a non-ASCII or control character is refused); what
     each value may be is checked by whoever applies it: the app through its link mechanism
-    (pages/ui.py ``read_link``, the widgets), the CLI by the view it draws.
+    (appkit/ui.py ``read_link``, the widgets), the CLI by the view it draws.
     """
     if isinstance(text, bytes):
         if len(text) > MAX_SETTINGS_BYTES:
