@@ -26,6 +26,7 @@ NUMBER = r"\d[\d,]*(\.\d+)?"
 #: Per script, the lines of figures its quick run must print (each a regular expression, searched
 #: line by line).  A script not listed must print at least one time or ratio (GENERIC).
 FIGURES = {
+    "bench_checkpoint.py": [rf"^breakout +{NUMBER} +{NUMBER} +{NUMBER} +{NUMBER} +{NUMBER}$"],
     "bench_budgets.py": [rf"^state2vec +36 +4 +{NUMBER} +{NUMBER} +{NUMBER}$",
                          rf"worst factor between estimate and measurement .*: {NUMBER}",
                          rf"100 x 100 maze .* estimate {NUMBER} s"],
