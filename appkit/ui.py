@@ -207,8 +207,11 @@ def environment_sidebar() -> None:
         source = st.radio("Source", SOURCES, horizontal=True, key="env_source",
                           help="A preset of the thesis, a maze you draw (Maze editor) or type, or a maze file "
                                "(# . ~ G X S).")
-        preset = st.selectbox("Preset", presets, key="env_preset",
-                              format_func=lambda n: f"{n} — {rlcore.PRESETS[n].description}")
+        if source == "Preset":
+            preset = st.selectbox("Preset", presets, key="env_preset",
+                                  format_func=lambda n: f"{n} — {rlcore.PRESETS[n].description}")
+        else:   # the drawn or uploaded maze is in use: no preset box that would say otherwise
+            preset = st.session_state["env_preset"] if st.session_state["env_preset"] in presets else "four-room"
         own_gamma = widgets.setting(views.SIDEBAR, "env_own_gamma")
         gamma = None if own_gamma else widgets.setting(views.SIDEBAR, "env_gamma")
         choice = EnvChoice(preset, gamma=gamma)

@@ -73,7 +73,8 @@ def test_a_lecture_link_hides_the_controls(server, browser, tmp_path):
     plots_drawn(page, 2)
     page.screenshot(path=str(tmp_path / "lecture.png"))
     assert not page.locator("[data-testid='stSidebar']").is_visible()
-    assert not page.get_by_text("Greedy-policy arrows").is_visible()
+    assert not page.get_by_text("Greedy-policy arrows", exact=True).is_visible()      # the toggle, hidden
+    assert page.get_by_text("Settings: two-room · Greedy-policy arrows on · Colour scale log").is_visible()
     assert page.locator(".js-plotly-plot").first.is_visible()
     assert page.get_by_text("Maze text").is_visible()          # an expander of text, not of controls
     # Neither a box of controls (an expander, a popover) nor the tabs: the view the link opened
