@@ -4,7 +4,7 @@
 As in :mod:`appkit.ui`, every cached function takes only hashable arguments (an
 :class:`~appkit.ui.EnvChoice`, a :class:`~rlcore.GRPIConfig`, a seed, a start state, a
 maze layout and its tasks), so a rerun with the same inputs costs nothing.  The
-estimate :func:`rlcore.control.cost.grpi_seconds` lets the page refuse, before it starts, a
+estimate :func:`rlcore.budgets.grpi.grpi_seconds` lets the page refuse, before it starts, a
 run that would hold the server longer than :data:`BUDGET_SECONDS` without progress.
 """
 

@@ -3,7 +3,7 @@
 Targets (issue 7): GRPI with PVFs on four-room (d = 30, 100 x 100) well under 1 s; the
 page's first visit under 3 s and cached interactions under 1 s (four-room, PVF); no
 interaction over ~10 s without progress, which the page enforces with
-``rlcore.control.cost.grpi_seconds`` (it refuses runs estimated over 10 s), so the
+``rlcore.budgets.grpi.grpi_seconds`` (it refuses runs estimated over 10 s), so the
 estimate must not be far below the measured time.
 
     /work/.venv/bin/python bench/bench_control_page.py [--browser] [--repeat 3] [--quick]
@@ -32,7 +32,7 @@ from threadpoolctl import threadpool_limits  # noqa: E402
 import rlcore  # noqa: E402
 from _app_server import app_server, launch_chromium  # noqa: E402
 from appkit.control_cache import run_grpi  # noqa: E402
-from rlcore.control.cost import grpi_seconds  # noqa: E402
+from rlcore.budgets.grpi import grpi_seconds  # noqa: E402
 from rlcore.control import GRPIConfig, grpi, optimal_actions  # noqa: E402
 
 CASES = [("four-room", m, 30, 100, 100) for m in ("pvf", "random", "sr", "graphwave", "node2vec", "state2vec", "vgae")]

@@ -5,8 +5,8 @@
 Each run is a fresh ``python -m rlcore reproduce ID [--quick]`` process (nothing cached between
 studies, as on a fresh server), its wall and CPU seconds printed with the load average.  A run
 past ``--timeout`` seconds is stopped and recorded as longer than that.  ``--write`` stores the
-measured seconds in ``rlcore/studies/costs.json``, the table the Studies page estimates a run's
-time from (:func:`rlcore.studies.costs.study_seconds`); the interpreter's start-up and imports
+measured seconds in ``rlcore/budgets/studies.json``, the table the Studies page estimates a run's
+time from (:func:`rlcore.budgets.studies.study_seconds`); the interpreter's start-up and imports
 (the least of three runs, printed) are subtracted, since a server has them loaded.  ``--quick``:
 the cheapest study's quick run and one start-up (seconds; the script's check in CI; never written).
 """
@@ -28,7 +28,7 @@ sys.path.insert(0, str(ROOT))
 
 from rlcore.files import write_atomic  # noqa: E402
 from rlcore.studies import STUDIES  # noqa: E402
-from rlcore.studies.costs import COSTS_FILE  # noqa: E402
+from rlcore.budgets.studies import COSTS_FILE  # noqa: E402
 
 #: ``--quick``: a study whose quick run takes a hundredth of a second (costs.json).
 QUICK_IDS = ["fig4.9"]

@@ -19,7 +19,7 @@ from appkit import chart, downloads, tour_banner, ui, widgets
 from rlcore import GRPIConfig, InputError, plots, plots_control
 from rlcore.control import HORIZON, as_policy_matrix, steps_sweep
 from rlcore.control.grpi import grpi_method   # the method's widgets, with GRPI's defaults (Alg. 1's text)
-from rlcore.control.cost import grpi_seconds, solve_seconds
+from rlcore.budgets.grpi import grpi_seconds, solve_seconds
 from rlcore.control.multitask import (
     FOUR_ROOM_TASKS, Task, neutral_layout, section54_config, task_maze,
 )

@@ -7,7 +7,7 @@ import streamlit as st
 from appkit import downloads, tour_banner, ui
 from rlcore.budgets import BUDGET_SECONDS
 from rlcore.studies import STUDIES
-from rlcore.studies.costs import study_seconds, within_budget
+from rlcore.budgets.studies import study_seconds, within_budget
 from rlcore.studies.verdicts import describe, study_verdicts
 
 ui.require_app()
@@ -38,7 +38,7 @@ with right:
     quick = st.toggle("Quick settings", value=True, key="study_quick",
                       help="Fewer seeds, walks and dimensions: the same study, smaller.")
     seed = int(st.number_input("Root seed", min_value=0, value=0, step=1, key="study_seed"))
-    # Estimated before any work (rlcore.studies.costs: from this machine's measured seconds).
+    # Estimated before any work (rlcore.budgets.studies: from this machine's measured seconds).
     estimate = study_seconds(study_id, quick)
     fits = within_budget(estimate)
     run = st.button(f"Run the study ({estimate.describe()})" if fits else "Run the study", type="primary",

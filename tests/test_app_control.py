@@ -132,7 +132,7 @@ def test_the_page_learns_with_alg1s_defaults_and_says_when_lspi_cycled_or_the_pv
 
 def test_a_million_samples_on_the_four_room_are_learned_not_refused():
     """The largest sample budget (N x T = 10^6, GRPIConfig's limit) runs in ~2 s here, so the
-    page's cost estimate (rlcore.control.cost.grpi_seconds) must keep it under the 10 s budget."""
+    page's cost estimate (rlcore.budgets.grpi.grpi_seconds) must keep it under the 10 s budget."""
     at = page(EnvChoice("four-room"))
     set_method(at, "pvf", dim=30, walks=1000, length=1000)
     at.button(key="ctl_learn_go").click()

@@ -681,4 +681,4 @@ def test_cli_and_page_refuse_the_same_sweep_by_the_same_estimate(app_py_runs_fir
     cli_says = capsys.readouterr().err
     seconds = [re.search(r"This sweep would take about (\d+) s", said) for said in (page_says, cli_says)]
     assert all(seconds), (page_says, cli_says)
-    assert seconds[0][1] == seconds[1][1]           # one cost model: rlcore.control.cost.grpi_seconds
+    assert seconds[0][1] == seconds[1][1]           # one cost model: rlcore.budgets.grpi.grpi_seconds

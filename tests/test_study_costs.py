@@ -13,7 +13,7 @@ from streamlit.testing.v1 import AppTest
 
 from rlcore.budgets import BUDGET_SECONDS
 from rlcore.studies import STUDIES
-from rlcore.studies import costs
+from rlcore.budgets import studies as costs
 from charts import charts
 
 ROOT = Path(__file__).resolve().parent.parent

@@ -6,7 +6,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..budgets import BUDGET_SECONDS, check_budget
-from ..control.cost import grpi_seconds, solve_seconds
+from ..budgets.grpi import grpi_seconds, solve_seconds
 from ..errors import InputError
 from . import MAX_APP_DIM
 from .reading import declared, environment, setting
@@ -97,7 +97,7 @@ def sweep_figure(view):
     defaults): every run of :func:`rlcore.control.steps_sweep.sweep_runs` through
     :func:`rlcore.run_sweep`, drawn by :func:`rlcore.plots_control.sweep_figure`.  Refused, as on
     the page, when a run or the whole sweep is estimated over its budget (each run by the
-    page's :func:`rlcore.control.cost.grpi_seconds`, the sweep at most
+    page's :func:`rlcore.budgets.grpi.grpi_seconds`, the sweep at most
     :data:`~rlcore.control.steps_sweep.MAX_SWEEP_SECONDS`)."""
     from ..control import HORIZON, GRPIConfig
     from ..control.steps_sweep import FIG_DIMS, MAX_SWEEP_SECONDS, exact_avg_steps, optimal_avg_steps, sweep_runs

@@ -23,7 +23,7 @@ def figure_keys(view) -> tuple:
 def figure(view, key: str):
     """The chosen study's figure, within the Studies page's cost limit (a full study is run on purpose)."""
     from ..studies import STUDIES
-    from ..studies.costs import check_study_budget
+    from ..budgets.studies import check_study_budget
 
     study_id, quick, seed = study_settings(view.settings)
     check_study_budget(study_id, quick, seed)

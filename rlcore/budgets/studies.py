@@ -2,7 +2,7 @@
 
 A study's settings are fixed by ``quick`` (the seed changes no size), so its cost is a number per
 study and setting: the CPU seconds ``bench/bench_studies.py --write`` measured for a fresh process
-(net of start-up), kept in ``costs.json`` beside this module.  :func:`study_seconds` scales them
+(net of start-up), kept in ``studies.json`` beside this module.  :func:`study_seconds` scales them
 by :data:`MARGIN` and adds :data:`BASE_SECONDS`; the Studies page refuses a run whose estimate is
 over the app's budget (``rlcore.budgets.BUDGET_SECONDS``) and gives its ``reproduce`` command.
 """
@@ -14,7 +14,7 @@ from dataclasses import dataclass
 from functools import lru_cache
 from pathlib import Path
 
-COSTS_FILE = Path(__file__).with_name("costs.json")
+COSTS_FILE = Path(__file__).with_name("studies.json")
 #: Estimate = MARGIN x the CPU seconds measured on the quiet machine (runs varied by ~15% there)
 #: + BASE_SECONDS (drawing the figure, the JSON, and the noise of the ~2.7 s start-up the bench subtracts).
 MARGIN = 1.5
@@ -51,7 +51,7 @@ def study_seconds(study_id: str, quick: bool) -> RunEstimate | None:
 def within_budget(estimate: RunEstimate | None) -> bool:
     """Whether the app (the Studies page) runs a study of this estimate: timed here, and at most
     :data:`rlcore.budgets.BUDGET_SECONDS`."""
-    from ..budgets import BUDGET_SECONDS
+    from . import BUDGET_SECONDS
 
     return estimate is not None and not estimate.at_least and estimate.seconds <= BUDGET_SECONDS
 
@@ -60,7 +60,7 @@ def check_study_budget(study_id: str, quick: bool, seed: int) -> None:
     """:class:`InputError` for a study run the Studies page would not start (:func:`within_budget`),
     with the ``reproduce`` command that runs it on purpose: a settings file is data, and the run
     it implies goes through the page's limit (``rlcore export``)."""
-    from ..budgets import BUDGET_SECONDS
+    from . import BUDGET_SECONDS
     from ..errors import InputError
 
     estimate = study_seconds(study_id, quick)

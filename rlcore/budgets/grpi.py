@@ -20,8 +20,8 @@ and passes it to :func:`rlcore.control.learned.run_grpi`.
 from __future__ import annotations
 
 from ..mdp import FiniteMDP
-from .features import resolve_construction
-from .grpi import GRPIConfig
+from ..control.features import resolve_construction
+from ..control.grpi import GRPIConfig
 
 
 def solve_seconds(mdp: FiniteMDP) -> float:
@@ -64,7 +64,7 @@ def grpi_seconds(mdp: FiniteMDP, config: GRPIConfig, embedding: bool = True) -> 
 
 
 def _embedding_seconds(config: GRPIConfig, S: int) -> float:
-    from ..budgets import feature_seconds
+    from . import feature_seconds
     from ..representations import get_method
 
     method = get_method(config.method)

@@ -1,4 +1,7 @@
-"""Work estimates before work: the seconds a representation takes, from its inputs alone.
+"""Work estimates before work, all cost models in one place: the seconds a representation takes,
+from its inputs alone (this module), a GRPI run's (:mod:`rlcore.budgets.grpi`) and a study's
+(:mod:`rlcore.budgets.studies`), and the budgets they are held to (the app's one request, the CLI's
+one command).
 
 A request of the app may hold the server for at most :data:`BUDGET_SECONDS` (README,
 "Size limits").  :func:`feature_seconds` estimates the CPU seconds (one core, one BLAS
@@ -41,7 +44,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Iterable, Mapping
 
-from .errors import InputError
+from ..errors import InputError
 
 #: Longest one request may hold the server (seconds; README, "Size limits").
 BUDGET_SECONDS = 10.0
