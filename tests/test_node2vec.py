@@ -37,7 +37,8 @@ def test_the_grpi_and_multitask_studies_build_node2vec_with_gensim(monkeypatch):
         ch4_grpi.grpi_steps("two-room", "node2vec", 4, 0, params={"q": 1.0})
     with pytest.raises(_Built):
         ch5_multitask.multitask_returns("node2vec", 4, 0)
-    assert seen == [{"engine": "gensim", "q": 1.0}, {"engine": "gensim"}]
+    # Each also names its node2vec corpus: fig4.8 / 4.10 the text's (the samples), fig5.8 the recorded graph walks.
+    assert seen == [{"engine": "gensim", "corpus": "samples", "q": 1.0}, {"engine": "gensim", "corpus": "graph"}]
 
 
 @pytest.mark.parametrize("engine", ["counts", "gensim"])
