@@ -361,7 +361,9 @@ CONTROL = dict(preset="two-room", method="pvf", dim=20, walks=100, length=100, s
 
 
 def control_config(method: str, dim: int, walks: int, length: int):
-    """The GRPIConfig the Control page builds from its widgets at their defaults."""
+    """The GRPIConfig of the tour's Control step: the registry's hyperparameters and walks that reset at
+    the goal (the readings GRPI defaulted to before Alg. 1's text, :data:`rlcore.control.grpi.TODAYS_READINGS`),
+    which the step sets on the page's widgets, so that its answer is the page's run."""
     from .control import GRPIConfig
 
     params = {p.name: p.default for p in REGISTRY[method].params if p.name not in SET_BY_GRPI}
