@@ -65,32 +65,33 @@ def settings_line(environment: str) -> str:
 
 
 def setting(view: View, name: str, format_func: Callable | None = None, disabled: bool = False,
-            label: str | None = None, horizontal: bool = True) -> Any:
+            label: str | None = None, horizontal: bool = True, **layout) -> Any:
     """Draw the setting ``name`` of ``view`` as its widget and return its value (typed as declared).
 
     ``label`` replaces the declared label where the page words it for its context; ``horizontal``
-    lays a radio's options out in a row (the default) or a column."""
+    lays a radio's options out in a row (the default) or a column; ``layout`` goes to the widget as it is
+    (``label_visibility``, ``width``)."""
     decl = view.setting(name)
     if decl is None:
         raise KeyError(f"{name} is not a setting of the {view.title} view")
-    return draw(decl, format_func=format_func, disabled=disabled, label=label, horizontal=horizontal)
+    return draw(decl, format_func=format_func, disabled=disabled, label=label, horizontal=horizontal, **layout)
 
 
 def draw(decl: Setting, format_func: Callable | None = None, disabled: bool = False, label: str | None = None,
-         horizontal: bool = True):
+         horizontal: bool = True, **layout):
     """The widget of ``decl`` (its ``widget`` kind), keyed by its name; its value is noted for the
     settings line (not a disabled one's: it is not in use)."""
-    value = _widget(decl, format_func, disabled, label, horizontal)
+    value = _widget(decl, format_func, disabled, label, horizontal, layout)
     if not disabled:
         note(decl.label if label is None else label, format_func(value) if format_func and decl.widget != "multiselect"
              else [format_func(v) for v in value] if format_func else value)
     return value
 
 
-def _widget(decl: Setting, format_func, disabled: bool, label: str | None, horizontal: bool):
+def _widget(decl: Setting, format_func, disabled: bool, label: str | None, horizontal: bool, layout: dict):
     default = list(decl.default) if decl.widget == "multiselect" else decl.default
     st.session_state.setdefault(decl.name, default)
-    common = dict(key=decl.name, help=decl.help or None, disabled=disabled)
+    common = dict(key=decl.name, help=decl.help or None, disabled=disabled, **layout)
     text = decl.label if label is None else label
     if format_func is not None:
         common["format_func"] = format_func

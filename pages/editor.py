@@ -7,10 +7,11 @@ import plotly.graph_objects as go
 import streamlit as st
 
 import rlcore
-from appkit import chart, editing, downloads, tour_banner, ui
+from appkit import chart, downloads, editing, tour_banner, ui, widgets
 from appkit.editing import EDIT_WINDOW
 from rlcore import InputError, plots
 from rlcore.maze_edit import changed_cells, grid_rows, resize, value_change
+from rlcore.views import EDITOR
 
 ui.require_app()
 tour_banner.show("pages/editor.py")
@@ -120,25 +121,19 @@ except InputError as err:
 ss = st.session_state
 if rows is not None and ss.get("editor_shape") != (len(rows), len(rows[0])):
     ss["editor_shape"] = ss["edit_rows"], ss["edit_cols"] = len(rows), len(rows[0])
-ss.setdefault("edit_kind", "#")
-ss.setdefault("edit_start", "four-room")
-ss.setdefault("edit_policy", "random")
+for name in ("edit_kind", "edit_start", "edit_policy"):   # read by the callbacks before the widgets are drawn
+    ss.setdefault(name, EDITOR.setting(name).default)
 
 st.markdown("Pick a kind of cell, then **click** a cell, or choose *drag a box* and drag over several, to paint. "
             "Every page uses the maze drawn here; the text box in the sidebar takes a pasted maze.")
 paint_col, mouse_col = st.columns([3, 1])
 with paint_col:
-    st.radio("Paint", list(KINDS), key="edit_kind", horizontal=True,
-             format_func=lambda ch: f"{ch}  {KINDS[ch][0]}",
-             help="A maze has one start at most: painting S moves it. G is terminal (+100), X costs 10.")
+    widgets.setting(EDITOR, "edit_kind", format_func=lambda ch: f"{ch}  {KINDS[ch][0]}")
 with mouse_col:
-    ss.setdefault("edit_mouse", "click a cell")
-    st.radio("Mouse", ["click a cell", "drag a box"], key="edit_mouse", horizontal=True,
-             help="Click: one cell per click. Box: drag over a rectangle of cells to paint them all.")
+    widgets.setting(EDITOR, "edit_mouse")
 tools = st.columns([2, 1, 1, 1, 1, 1, 1])
 with tools[0]:
-    st.selectbox("Start from", ["blank"] + list(rlcore.MAZE_PRESETS), key="edit_start",
-                 label_visibility="collapsed", help="A preset maze of the thesis, or a blank room.")
+    widgets.setting(EDITOR, "edit_start", label_visibility="collapsed")
 with tools[1]:
     st.button("Load", key="edit_load_go", on_click=load_preset, width="stretch",
               help="Replace the maze by the chosen preset (undo brings it back).")
@@ -192,8 +187,7 @@ with left:
                          label_visibility="collapsed", max_upload_size=1, help=ui.UPLOAD_HELP)
 
 with right:
-    policy = st.radio("Values of", ["random", "optimal"], key="edit_policy", horizontal=True,
-                      help="The exact value function of the random policy or the optimal one.")
+    policy = widgets.setting(EDITOR, "edit_policy")
     choice = ss.get("env_choice")
     try:
         maze = rlcore.parse_maze(text, "drawn maze")

@@ -247,7 +247,7 @@ def test_the_declared_link_bounds_are_the_widgets_own():
             ("pages/credit.py", {"cr_alpha_kind": "'" + schedules[2], "cr_beta_same": "false",
                                  "cr_beta_kind": "'" + schedules[1]}),
             ("pages/credit.py", {"cr_tab": ui.CREDIT_TABS[1], "mc_alpha_kind": "'" + schedules[1]}),
-            ("pages/maze.py", {})]:
+            ("pages/maze.py", {}), ("pages/editor.py", {})]:
         at = opened({"env_own_gamma": "false", **link}, page)
         assert not at.exception, link
         widgets.update({w.key: w for kind in ("slider", "number_input", "select_slider", "checkbox", "radio",
@@ -263,8 +263,10 @@ def test_the_declared_link_bounds_are_the_widgets_own():
         if key in ("cr_tab", "repr_tab", "ctl_tab") + ui.SHOWN_KEYS:
             continue                                           # the tabs' labels, checked above; no widget
         widget = widgets[key]
-        if rule.choices is not None:
-            assert tuple(widget.options) == tuple(map(str, rule.choices)), key
+        if rule.choices is not None:     # as drawn: a format_func may follow each option (the editor's "#  wall")
+            shown = tuple(widget.options)
+            assert len(shown) == len(rule.choices) and all(
+                o == str(c) or o.startswith(f"{c} ") for o, c in zip(shown, rule.choices)), (key, shown)
         elif rule.kind in (int, float):
             lo = widget.min if hasattr(widget, "min") else None
             assert lo == rule.low, (key, lo, rule.low)

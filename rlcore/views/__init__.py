@@ -26,6 +26,7 @@ from ..control.grpi import GRPIConfig
 from ..control.lstd import STARTS
 from ..control.multitask import EXPLORATION_LENGTH, EXPLORATION_WALKS
 from ..control.steps_sweep import FIG_DIMS
+from ..environments import MAZE_PRESETS
 from ..representations import REGISTRY
 from ..representations.pvf import TIE_READINGS
 from ..representations.registry import Param
@@ -122,7 +123,18 @@ MAZE = View("maze", "pages/maze.py", "Maze & values", ("maze",), (
 ))
 
 # ------------------------------------------------------------------ Maze editor
-EDITOR = View("editor", "pages/editor.py", "Maze editor", ("edit", "maze"))
+#: The cells the editor paints (the maze format's characters, README "Mazes").
+EDITOR_KINDS = ("#", ".", "~", "G", "X", "S")
+EDITOR = View("editor", "pages/editor.py", "Maze editor", ("edit", "maze"), (
+    Setting("edit_kind", "#", "A maze has one start at most: painting S moves it. G is terminal (+100), X costs 10.",
+            str, choices=EDITOR_KINDS, label="Paint", widget="radio"),
+    Setting("edit_mouse", "click a cell", "Click: one cell per click. Box: drag over a rectangle of cells to paint "
+            "them all.", str, choices=("click a cell", "drag a box"), label="Mouse", widget="radio"),
+    Setting("edit_start", "four-room", "A preset maze of the thesis, or a blank room.", str,
+            choices=("blank",) + tuple(MAZE_PRESETS), label="Start from", widget="selectbox"),
+    Setting("edit_policy", "random", "The exact value function of the random policy or the optimal one.", str,
+            choices=("random", "optimal"), label="Values of", widget="radio"),
+))
 
 # ------------------------------------------------------------------ Representations
 REPR_TABS = {"curve": "MSE vs dimension", "pca": "2-D PCA of the features", "gallery": "Basis functions"}

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from .reading import declared, environment, setting
+from .reading import declared, environment
 
 FIGURES = ("edit_values",)
 
@@ -14,6 +14,6 @@ def figure(view, key: str):
 
     mdp, maze = environment(view)
     scale = declared(view.settings, "maze_value_scale")
-    policy = setting(view.settings, "edit_policy", "random", str, ("random", "optimal"))
+    policy = declared(view.settings, "edit_policy")
     return plots.editor_value_map(mdp, state_values(mdp, policy), policy, scale,
                                   kinds=cell_kinds(maze) if maze is not None else None)
