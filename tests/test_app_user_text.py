@@ -89,3 +89,33 @@ def test_a_truncated_stored_deep_run_gives_a_message_on_the_page(tmp_path, monke
         "python -m rlcore reproduce again.")]
     assert not charts(at)                     # nothing half-shown; the rest of the page still runs
     assert len(at.get("image")) > 0
+
+
+def test_a_full_study_settings_file_opens_the_view_and_runs_nothing(tmp_path, monkeypatch):
+    """A Studies settings file with full settings (fig6.7, whose checkpoint folder holds the
+    issue's crafted pickle) opens the Studies page on that study, which gives the command and
+    runs nothing, as for a full study chosen by hand."""
+    import os
+    import pickle
+
+    from rlcore.studies import ch6_deep
+
+    class Payload:
+        def __reduce__(self):
+            return (os.system, (f"touch {tmp_path / 'EXECUTED'}",))
+
+    monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path / "cache"))
+    (ch6_deep.checkpoint_dir("fig6.7-seed0") / "breakout-q.npz").write_bytes(pickle.dumps(Payload()))
+    monkeypatch.setattr(ch6_deep, "run_curves", lambda *a, **k: pytest.fail("a full study started"))
+    at = maze_page()
+    doc = {"kind": "rlcore view settings", "version": 1, "page": "studies", "env": "four-room",
+           "settings": {"study_id": "fig6.7", "study_quick": False}}
+    at.file_uploader(key="_export_upload_maze_random").upload("study.json", json.dumps(doc).encode(),
+                                                               "application/json").run()
+    at.run()
+    assert not at.exception and not at.error
+    assert at.title[0].value.startswith("Studies")
+    assert at.session_state["study_id"] == "fig6.7" and at.session_state["study_quick"] is False
+    assert any("python -m rlcore reproduce fig6.7 --seed 0 --out DIR" in i.value for i in at.info)
+    assert at.button(key="study_run").disabled
+    assert not (tmp_path / "EXECUTED").exists()
