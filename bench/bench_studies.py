@@ -30,7 +30,7 @@ from rlcore.files import write_atomic  # noqa: E402
 from rlcore.studies import STUDIES  # noqa: E402
 from rlcore.budgets.studies import COSTS_FILE  # noqa: E402
 
-#: ``--quick``: a study whose quick run takes a hundredth of a second (costs.json).
+#: ``--quick``: a study whose quick run takes a hundredth of a second (rlcore/budgets/studies.json).
 QUICK_IDS = ["fig4.9"]
 
 
