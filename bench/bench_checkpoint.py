@@ -19,7 +19,6 @@ import argparse
 import pickle
 import sys
 import tempfile
-import time
 from dataclasses import asdict
 from pathlib import Path
 
@@ -36,15 +35,7 @@ import numpy as np  # noqa: E402
 
 from rlcore.deep import runner  # noqa: E402
 from rlcore.deep.config import algo_config  # noqa: E402
-
-
-def best(fn, repeats: int) -> float:
-    times = []
-    for _ in range(repeats):
-        t = time.perf_counter()
-        fn()
-        times.append(time.perf_counter() - t)
-    return min(times)
+from bench_deep import best_time as best  # noqa: E402  (best of a few timed calls)
 
 
 def main() -> None:

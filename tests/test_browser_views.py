@@ -5,23 +5,13 @@ lists only pages (the Streamlit helpers live in appkit/, not pages/)."""
 import re
 import time
 
-import pytest
-from playwright.sync_api import sync_playwright
-
 import rlcore
 from bench._app_server import app_server
-from test_browser import CHROMIUM, FLAGS, server  # noqa: F401 - the fixture: a fresh server
+from test_browser import server  # noqa: F401 - the fixture: a fresh server
+from test_browser_editor import browser  # noqa: F401 - the fixture: one Chromium for the module
 from test_links import TWELVE
 
 METRICS = "() => [...document.querySelectorAll('[data-testid=stMetricValue]')].map(e => e.innerText)"
-
-
-@pytest.fixture(scope="module")
-def browser():
-    with sync_playwright() as p:
-        b = p.chromium.launch(executable_path=CHROMIUM, args=FLAGS)
-        yield b
-        b.close()
 
 
 def settled_metrics(page) -> list:
