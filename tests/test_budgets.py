@@ -2,48 +2,27 @@
 Representations page refusing, with the estimate, curves over the budget."""
 
 import re
-import time
 from pathlib import Path
 
 import pytest
 from streamlit.testing.v1 import AppTest
-from threadpoolctl import threadpool_limits
 
 import rlcore
 from rlcore import budgets
 from charts import charts
+from machine_speed import MEASURED, measured_case, room, speed
 
 APP = str(Path(__file__).resolve().parent.parent / "app.py")
 
 
-def room(side: int) -> rlcore.FiniteMDP:
-    rows = (["#" * (side + 2)] + ["#" + "." * side + "#"] * (side - 1) + ["#" + "." * (side - 1) + "G#"]
-            + ["#" * (side + 2)])
-    return rlcore.maze_to_mdp(rlcore.parse_maze("\n".join(rows)), rlcore.GridDynamics())
-
-
-# Small enough for the suite; big enough that each of these takes more than budgets.INSTANT.
-MEASURED = [("sr", 20, 10, {}), ("graphwave", 24, 10, {}), ("node2vec", 12, 10, {}),
-            ("state2vec", 8, 10, {"num_walks": 60}), ("vgae", 12, 10, {}), ("struc2vec", 8, 5, {}),
-            ("pvf", 24, 20, {}), ("krylov", 16, 10, {})]
-
-
-@pytest.mark.parametrize("method, side, dim, params", MEASURED)
-def test_the_estimate_is_within_its_stated_factor_of_the_measured_time(method, side, dim, params):
+@pytest.mark.parametrize("k", range(len(MEASURED)), ids=[m[0] for m in MEASURED])
+def test_the_estimate_is_within_its_stated_factor_of_the_measured_time(k):
     """CPU seconds of one build (one BLAS thread, after a warm-up), best of two, against the
-    estimate; both floored at budgets.INSTANT."""
-    mdp = room(side)
-    spec = rlcore.FeatureSpec.of(method, dim, **params)
-    with threadpool_limits(limits=1, user_api="blas"):
-        rlcore.compute_features(room(4), rlcore.FeatureSpec.of(method, 2))
-        measured = []
-        for _ in range(2):
-            start = time.process_time()
-            rlcore.compute_features(mdp, spec)
-            measured.append(time.process_time() - start)
-    seconds = max(min(measured), budgets.INSTANT)
-    estimate = max(budgets.feature_seconds(method, mdp.n_states, dim, spec.kwargs), budgets.INSTANT)
-    assert seconds / budgets.ACCURACY <= estimate <= seconds * budgets.ACCURACY, (seconds, estimate)
+    estimate at this machine's speed (tests/machine_speed.py); both floored at budgets.INSTANT."""
+    measured, estimate = measured_case(k, "cpu")
+    seconds = max(measured, budgets.INSTANT)
+    estimate = max(estimate * speed("cpu"), budgets.INSTANT)
+    assert seconds / budgets.ACCURACY <= estimate <= seconds * budgets.ACCURACY, (seconds, estimate, speed("cpu"))
 
 
 def test_estimates_grow_with_the_work():

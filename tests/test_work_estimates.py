@@ -32,6 +32,8 @@ from rlcore.errors import InputError
 from rlcore.representations import FeatureSpec, compute_features
 from rlcore.representations.state2vec import corpus_from_walks, state2vec_cost, train_state2vec
 
+from machine_speed import speed  # noqa: E402
+
 MEMORY_FACTOR = 2.0
 TIME_FACTOR = 10.0
 
@@ -59,7 +61,9 @@ def assert_memory_estimate(estimate: float, measured: float) -> None:
 
 
 def assert_time_estimate(estimate: float, measured: float) -> None:
-    assert measured / TIME_FACTOR <= estimate <= TIME_FACTOR * measured, (estimate, measured)
+    """Wall seconds against the estimate at this machine's speed (tests/machine_speed.py)."""
+    scaled = estimate * speed("wall")
+    assert measured / TIME_FACTOR <= scaled <= TIME_FACTOR * measured, (estimate, scaled, measured)
 
 
 def cli(argv):
