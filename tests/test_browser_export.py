@@ -42,5 +42,6 @@ def test_maze_page_downloads_a_png_and_the_settings(server, tmp_path):  # noqa: 
     image = np.asarray(Image.open(io.BytesIO(png.read_bytes())).convert("RGB"))
     assert image.shape == (900, 1600, 3) and image.std() > 20
     assert settings["page"] == "maze" and settings["env"] == "four-room"
-    assert settings["settings"]["maze_value_scale"] == "log"
+    # The view is at its defaults (the log scale, arrows on): the file, as a link, leaves them out.
+    assert "maze_value_scale" not in settings["settings"] and "maze_arrows" not in settings["settings"]
     assert linear
