@@ -59,8 +59,11 @@ def _shown(value: Any) -> str:
 
 
 def settings_line(environment: str) -> str:
-    """The settings in use, in one line: the environment, then each setting the run drew."""
-    parts = [environment] + [f"{label} {text}" for label, text in st.session_state.get(SHOWN, [])]
+    """The settings in use, in one line: the environment (unless the page drew its own "Environment"
+    setting, as Credit does), then each setting the run drew."""
+    shown = st.session_state.get(SHOWN, [])
+    own = any(label == "Environment" for label, _ in shown)
+    parts = ([] if own else [environment]) + [f"{label} {text}" for label, text in shown]
     return "Settings: " + " · ".join(parts)
 
 

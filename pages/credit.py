@@ -46,7 +46,9 @@ def open_world_view() -> None:
     """Fig 6.1-6.2: the three learners animated on the open world or the sidebar's grid."""
     c1, c2, c3 = st.columns(3)
     with c1:
-        where = widgets.setting(CREDIT, "cr_env", horizontal=False)
+        sidebar = ui.environment_label()
+        where = widgets.setting(CREDIT, "cr_env", horizontal=False,
+                                format_func=lambda e: f"{e} ({sidebar})" if e == CREDIT_ENVS[1] else e)
         open_world = where == CREDIT_ENVS[0]
         choice = ui.EnvChoice("open-world") if open_world else ui.current_env()[0]
         mdp = ui.load(choice)[0]
