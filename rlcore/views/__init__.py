@@ -29,6 +29,7 @@ from ..control.steps_sweep import FIG_DIMS
 from ..environments import MAZE_PRESETS
 from ..representations import REGISTRY
 from ..representations.pvf import TIE_READINGS
+from ..errors import InputError
 from ..representations.registry import Param
 
 #: Largest dimension the app offers (the Representations and Control sliders, their links and
@@ -60,10 +61,12 @@ class Setting(Param):
     format: str | None = None
 
     def check(self, value: Any) -> Any:
+        """As :meth:`Param.check`; a multiselect's value is a list of distinct choices."""
         if self.widget == "multiselect":
-            if not isinstance(value, (list, tuple)) or len(set(value)) != len(value) \
-                    or not all(v in self.choices for v in value):
-                raise ValueError
+            if not isinstance(value, (list, tuple)) or len(set(map(repr, value))) != len(value) \
+                    or not all(type(v) is self.kind and v in self.choices for v in value):
+                raise InputError(f"{self.name} must be a list of distinct values of {', '.join(map(str, self.choices))}, "
+                                 f"not {value!r:.60}.")
             return list(value)
         return super().check(value)
 

@@ -100,24 +100,17 @@ def sweep_figure(view):
     page's :func:`rlcore.budgets.grpi.grpi_seconds`, the sweep at most
     :data:`~rlcore.control.steps_sweep.MAX_SWEEP_SECONDS`)."""
     from ..control import HORIZON, GRPIConfig
-    from ..control.steps_sweep import FIG_DIMS, MAX_SWEEP_SECONDS, exact_avg_steps, optimal_avg_steps, sweep_runs
+    from ..control.steps_sweep import MAX_SWEEP_SECONDS, exact_avg_steps, optimal_avg_steps, sweep_runs
     from ..plots_control import sweep_figure
     from ..representations import REGISTRY
     from ..sweep import run_sweep
 
     s = view.settings
     mdp, _ = control_maze(view)
-    methods = s.get("ctl_fig_methods", ["pvf", "random"])
-    dims = s.get("ctl_fig_dims", [10, 20, 30, 50])
-    if not (isinstance(methods, list) and methods and all(isinstance(m, str) and m in REGISTRY for m in methods)
-            and len(set(methods)) == len(methods)):
-        raise InputError(f"ctl_fig_methods must be a list of distinct representations ({', '.join(sorted(REGISTRY))}), "
-                         f"not {methods!r:.60}.")
-    if not (isinstance(dims, list) and dims and all(type(d) is int and d in FIG_DIMS for d in dims)
-            and len(set(dims)) == len(dims)):
-        raise InputError(f"ctl_fig_dims must be a list of distinct dimensions of {', '.join(map(str, FIG_DIMS))}, "
-                         f"not {dims!r:.60}.")
-    default = GRPIConfig()
+    methods, dims = declared(s, "ctl_fig_methods"), declared(s, "ctl_fig_dims")
+    if not methods or not dims:
+        raise InputError("The sweep needs at least one representation (ctl_fig_methods) and one dimension "
+                         "(ctl_fig_dims).")
     runs = declared(s, "ctl_fig_runs")
     base = GRPIConfig(num_walks=declared(s, "ctl_fig_walks"),
                       walk_length=declared(s, "ctl_fig_length"))

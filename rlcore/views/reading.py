@@ -27,6 +27,8 @@ def declared(settings: dict, key: str, decl=None):
     declaration, as the link reader checks it."""
     decl = decl or SETTINGS[key]
     value = settings.get(key, decl.default)
+    if decl.widget == "multiselect":
+        return decl.check(value)
     if decl.kind is float and isinstance(value, int) and not isinstance(value, bool):
         value = float(value)
     if not isinstance(value, decl.kind) or (decl.kind is not bool and isinstance(value, bool)):

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from ..errors import InputError
 from .reading import setting
 
 def study_settings(settings: dict):
