@@ -167,9 +167,7 @@ def multitask_tab(maze) -> None:
         st.markdown("**Representation and samples**")
         r1, r2 = st.columns(2)
         with r1:
-            mt_name = st.selectbox("Representation", methods, index=methods.index("state2vec"), key="ctl_mt_method",
-                                   format_func=lambda n: rlcore.REGISTRY[n].label,
-                                   help="§5.4 uses state2vec (state-action embeddings, eq. 5.12).")
+            mt_name = widgets.setting(CONTROL, "ctl_mt_method", format_func=lambda n: rlcore.REGISTRY[n].label)
             with st.popover("Hyperparameters", use_container_width=True):
                 mt_params = ui.param_widgets(grpi_method(mt_name), "ctl_mt")
             mt_dim = dimension_widget(mt_name, "ctl_mt", 100, mt_params)
@@ -259,8 +257,7 @@ def learn_view() -> None:
     """The first tab: one GRPI run (Alg. 1) and its figures (:func:`plots_control.grpi_figures`)."""
     c1, c2, c3, c4 = st.columns([1.3, 1.2, 1, 1])
     with c1:
-        name = st.selectbox("Representation", methods, index=methods.index(DEFAULT.method), key="ctl_method",
-                            format_func=lambda n: rlcore.REGISTRY[n].label)
+        name = widgets.setting(CONTROL, "ctl_method", format_func=lambda n: rlcore.REGISTRY[n].label)
         st.caption(rlcore.REGISTRY[name].description)
     with c4:
         with st.popover("More settings", use_container_width=True):

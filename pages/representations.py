@@ -30,19 +30,10 @@ def label(name: str) -> str:
     return rlcore.REGISTRY[name].label
 
 
-# A shared link (?env=...&method=...&dim=...) opens the page on the same features.
-linked_method, linked_dim = st.query_params.get("method"), st.query_params.get("dim")
-if linked_method in methods and "repr_0_method" not in st.session_state:
-    st.session_state["repr_0_method"] = linked_method
-    if linked_dim and linked_dim.isdigit():
-        st.session_state[f"repr_0_{linked_method}_dim"] = int(linked_dim)
-
-
-def method_controls(k: int, default: str) -> FeatureSpec | None:
+def method_controls(k: int) -> FeatureSpec | None:
     """Widgets for the k-th representation; the spec, or None after showing an error."""
     key = f"repr_{k}"
-    name = st.selectbox("Representation", methods, index=methods.index(default), key=f"{key}_method",
-                        format_func=label)
+    name = widgets.setting(REPRESENTATIONS, f"{key}_method", format_func=label)
     method = rlcore.REGISTRY[name]
     st.caption(method.description)
     with st.expander("Hyperparameters", expanded=False):
@@ -116,7 +107,7 @@ if compare:  # the target once, above the two representations
 shown = []  # (column index, spec, features, fit) of each representation that could be built
 for k, col in enumerate(st.columns(n_columns) if compare else [st.container()]):
     with col:
-        spec = method_controls(k, "pvf" if k == 0 else "node2vec")
+        spec = method_controls(k)
         phi = None if spec is None else build(spec)
         if phi is None:
             continue
@@ -238,8 +229,9 @@ def curve_view() -> None:
 def pca_view() -> None:
     """Fig 5.2-style 2-D PCA of each representation's features, linked to a map of the picked states."""
     maze = ui.load(choice)[1]
-    colour_by = st.radio("Colour by", ["value", "room"] if maze is not None else ["value"], horizontal=True,
-                         key="repr_pca_colour")
+    if maze is None:                   # rooms are a maze's: a graph's points are coloured by value
+        st.session_state["repr_pca_colour"] = "value"
+    colour_by = widgets.setting(REPRESENTATIONS, "repr_pca_colour", disabled=maze is None)
     colour = room_labels(maze) if colour_by == "room" else V
     highlight = sorted({int(p["customdata"]) for k, *_ in shown
                         for p in chart.selection(f"repr_pca_pick_{k}")["points"] if "customdata" in p})

@@ -4,11 +4,12 @@ import re
 
 import streamlit as st
 
-from appkit import downloads, tour_banner, ui
+from appkit import downloads, tour_banner, ui, widgets
 from rlcore.budgets import BUDGET_SECONDS
 from rlcore.studies import STUDIES
 from rlcore.budgets.studies import study_seconds, within_budget
 from rlcore.studies.verdicts import describe, study_verdicts
+from rlcore.views import STUDIES as STUDIES_VIEW
 
 ui.require_app()
 tour_banner.show("pages/studies.py")
@@ -35,9 +36,8 @@ study_id = st.selectbox("Study", ids, format_func=lambda i: f"{i} — {STUDIES[i
 study = STUDIES[study_id]
 left, right = st.columns([2, 1])
 with right:
-    quick = st.toggle("Quick settings", value=True, key="study_quick",
-                      help="Fewer seeds, walks and dimensions: the same study, smaller.")
-    seed = int(st.number_input("Root seed", min_value=0, value=0, step=1, key="study_seed"))
+    quick = widgets.setting(STUDIES_VIEW, "study_quick")
+    seed = widgets.setting(STUDIES_VIEW, "study_seed")
     # Estimated before any work (rlcore.budgets.studies: from this machine's measured seconds).
     estimate = study_seconds(study_id, quick)
     fits = within_budget(estimate)

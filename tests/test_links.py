@@ -246,14 +246,15 @@ def test_the_declared_link_bounds_are_the_widgets_own():
             ("pages/credit.py", {"cr_alpha_kind": "'" + schedules[2], "cr_beta_same": "false",
                                  "cr_beta_kind": "'" + schedules[1]}),
             ("pages/credit.py", {"cr_tab": ui.CREDIT_TABS[1], "mc_alpha_kind": "'" + schedules[1]}),
-            ("pages/maze.py", {}), ("pages/editor.py", {})]:
+            ("pages/maze.py", {}), ("pages/editor.py", {}), ("pages/studies.py", {}),
+            ("pages/representations.py", {"repr_compare": "true", "repr_tab": "'" + ui.REPR_TABS[1]})]:
         at = opened({"env_own_gamma": "false", **link}, page)
         assert not at.exception, link
         widgets.update({w.key: w for kind in ("slider", "number_input", "select_slider", "checkbox", "radio",
                                               "multiselect", "toggle", "selectbox")
                         for w in getattr(at, kind) if w.key})
         tab_labels.append(tuple(t.label for t in at.tabs))
-    assert tab_labels[0] == tab_labels[1] == ui.CREDIT_TABS and tab_labels[2] == ui.REPR_TABS
+    assert tab_labels[0] == tab_labels[1] == ui.CREDIT_TABS and tab_labels[2] == tab_labels[-1] == ui.REPR_TABS
     assert tab_labels[3] == tab_labels[4] == tab_labels[5] == ui.CONTROL_TABS
     for key, options in ui.LINK_LISTS.items():                # as drawn: methods by their labels
         shown = [rlcore.REGISTRY[o].label if o in rlcore.REGISTRY else str(o) for o in options]
@@ -265,7 +266,8 @@ def test_the_declared_link_bounds_are_the_widgets_own():
         if rule.choices is not None:     # as drawn: a format_func may follow each option (the editor's "#  wall")
             shown = tuple(widget.options)
             assert len(shown) == len(rule.choices) and all(
-                o == str(c) or o.startswith(f"{c} ") for o, c in zip(shown, rule.choices)), (key, shown)
+                o == str(c) or o.startswith(f"{c} ") or c in rlcore.REGISTRY and o == rlcore.REGISTRY[c].label
+                for o, c in zip(shown, rule.choices)), (key, shown)
         elif rule.kind in (int, float):
             lo = widget.min if hasattr(widget, "min") else None
             assert lo == rule.low, (key, lo, rule.low)

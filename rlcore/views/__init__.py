@@ -151,6 +151,9 @@ REPRESENTATIONS = View("representations", "pages/representations.py", "Represent
     Setting("repr_compare", False, "Side by side in every tab: fit, MSE curves, PCA and basis functions.", bool,
             label="Compare two methods", widget="toggle"),
     _tabs("repr_tab", REPR_TABS),
+    *[Setting(f"repr_{k}_method", method, "", str, choices=tuple(sorted(REGISTRY)), label="Representation",
+              widget="selectbox") for k, method in enumerate(("pvf", "node2vec"))],
+    Setting("repr_pca_colour", "value", "", str, choices=("value", "room"), label="Colour by", widget="radio"),
     Setting("repr_curve_methods", (), "At their default settings; the representations above are always on the "
             "plot, at the settings chosen there.", str, choices=tuple(m for m in sorted(REGISTRY) if m != "onehot"), label="More representations on the plot",
             widget="multiselect"),
@@ -174,6 +177,9 @@ def _samples(tab: str, walks: int = _GRPI.num_walks, length: int = _GRPI.walk_le
 def _control_settings(methods: tuple) -> tuple:
     return (
         _tabs("ctl_tab", CONTROL_TABS),
+        Setting("ctl_method", _GRPI.method, "", str, choices=methods, label="Representation", widget="selectbox"),
+        Setting("ctl_mt_method", "state2vec", "§5.4 uses state2vec (state-action embeddings, eq. 5.12).", str,
+                choices=methods, label="Representation", widget="selectbox"),
         Setting("ctl_graph", _GRPI.graph, "Estimated: the graph of the collected samples (Alg. 1). True: the maze's.",
                 str, choices=("estimated", "true"), label="State graph", widget="radio"),
         Setting("ctl_on_goal", _GRPI.on_goal, "stop: end the walk (Alg. 1: 'terminating earlier'); reset: restart "
@@ -268,7 +274,11 @@ CREDIT = View("credit", "pages/credit.py", "Credit assignment", ("cr", "mc"), (
 ))
 
 # ------------------------------------------------------------------ Studies, deep traces, tour
-STUDIES = View("studies", "pages/studies.py", "Studies", ("study", "st"))
+STUDIES = View("studies", "pages/studies.py", "Studies", ("study", "st"), (
+    Setting("study_quick", True, "Fewer seeds, walks and dimensions: the same study, smaller.", bool,
+            label="Quick settings", widget="toggle"),
+    _seed("study_seed", "Root seed"),
+))
 DEEP = View("deep", "pages/deep.py", "Deep traces", ("deep",))
 TOUR = View("tour", "pages/tour.py", "Guided tour", ("tour",))
 

@@ -15,12 +15,11 @@ def grpi_config(mdp, settings: dict):
     """``(config, seed)`` of the Control page's "Learn a policy" widgets (``ctl_...``), with the
     page's defaults (§4.3.1's :class:`rlcore.GRPIConfig`, d = 30 or the method's largest)."""
     from ..control import GRPIConfig
-    from ..representations import REGISTRY
 
     from ..control.grpi import grpi_method
 
     default = GRPIConfig()
-    name = setting(settings, "ctl_method", default.method, str, sorted(REGISTRY))
+    name = declared(settings, "ctl_method")
     method = grpi_method(name)      # the page's widgets: GRPI's own settings left out, Alg. 1's defaults
     params = {p.name: settings.get(f"ctl_{name}_{p.name}", p.default) for p in method.params}
     if name == "onehot":

@@ -25,7 +25,7 @@ def feature_spec(mdp, settings: dict, k: int):
     hyperparameters), checked by the registry as the page's widgets are."""
     from ..representations import REGISTRY, FeatureSpec
 
-    name = setting(settings, f"repr_{k}_method", "pvf" if k == 0 else "node2vec", str, sorted(REGISTRY))
+    name = declared(settings, f"repr_{k}_method")
     method = REGISTRY[name]
     params = {p.name: settings.get(f"repr_{k}_{name}_{p.name}", p.default) for p in method.params}
     seed = setting(settings, f"repr_{k}_{name}_seed", 0, int)
@@ -68,7 +68,9 @@ def figure(view, key: str):
 
     if phi.shape[1] < 2:
         raise InputError(f"PCA of {label} needs at least two dimensions; this view has d = {spec.dim}.")
-    by_room = setting(s, "repr_pca_colour", "value", str, ("value", "room") if maze is not None else ("value",))
+    by_room = declared(s, "repr_pca_colour")
+    if by_room == "room" and maze is None:
+        raise InputError("repr_pca_colour = room needs a maze (its rooms); this view's environment is a graph.")
     colour = room_labels(maze) if by_room == "room" else V
     points = PCA(n_components=2).fit_transform(phi)
     return plots.embedding_scatter(np.asarray(points), colour, mdp.state_names(), f"PCA of {label} (d = {spec.dim})",

@@ -2,19 +2,14 @@
 
 from __future__ import annotations
 
-from ..errors import InputError
-from .reading import setting
+from .reading import declared, setting
 
 def study_settings(settings: dict):
     """``(study_id, quick, seed)`` of the Studies page's settings."""
     from ..studies import STUDIES
 
     study_id = setting(settings, "study_id", sorted(STUDIES)[0], str, list(STUDIES))
-    quick = setting(settings, "study_quick", True, bool)
-    seed = setting(settings, "study_seed", 0, int)
-    if seed < 0:
-        raise InputError(f"study_seed must be at least 0, not {seed}.")
-    return study_id, quick, seed
+    return study_id, declared(settings, "study_quick"), declared(settings, "study_seed")
 
 
 def figure_keys(view) -> tuple:
