@@ -544,7 +544,7 @@ def read_link(params: dict) -> LinkState:
     if method is not None:
         settings["repr_0_method"] = method
     if "dim" in params:
-        settings[f"repr_0_{method if method in rlcore.REGISTRY else 'pvf'}_dim"] = params["dim"]
+        settings[views.method_key("repr_0", method if method in rlcore.REGISTRY else "pvf", "dim")] = params["dim"]
     for key, text in settings.items():
         try:
             values[key] = decode_param(key, text)
@@ -779,7 +779,7 @@ def param_widgets(method: rlcore.Method, key: str) -> dict:
     """One widget per hyperparameter, defaults and help from the registry."""
     out = {}
     for p in method.params:
-        wkey = f"{key}_{method.name}_{p.name}"
+        wkey = views.method_key(key, method.name, p.name)
         if p.choices is not None:
             out[p.name] = st.selectbox(p.name, p.choices, index=p.choices.index(p.default), help=p.help, key=wkey)
         elif p.kind is bool:

@@ -29,11 +29,10 @@ ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
 import rlcore  # noqa: E402
-from rlcore import FeatureSpec, compute_features, laplacian  # noqa: E402
+from rlcore import FeatureSpec, compute_features, laplacian, views  # noqa: E402
 
-#: The Representations page's dimension slider of its first panel on PVFs (``repr_<k>_<method>_dim``
-#: in pages/representations.py).
-DIM_SLIDER = "repr_0_pvf_dim"
+#: The Representations page's dimension slider of its first panel on PVFs (:func:`rlcore.views.method_key`).
+DIM_SLIDER = views.method_key("repr_0", "pvf", "dim")      # the page's slider, named by its view
 
 
 def best_of(fn, repeat=3):

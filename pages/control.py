@@ -72,7 +72,7 @@ def dimension_widget(name: str, key: str, default: int, params: dict) -> int:
     top = max(top, method.min_dim)
     value = min(max(default - default % method.dim_step, method.min_dim), top)
     return int(st.slider("Dimension d", min_value=method.min_dim, max_value=top, value=value,
-                         step=method.dim_step, key=f"{key}_{name}_dim",
+                         step=method.dim_step, key=views.method_key(key, name, "dim"),
                          help="Features per state (state2vec: per state-action pair). LSPI fits 4 d weights."))
 
 

@@ -11,6 +11,7 @@ from sklearn.decomposition import PCA
 import rlcore
 from appkit import chart, downloads, tour_banner, ui, widgets
 from rlcore import FeatureSpec, InputError, budgets, plots
+from rlcore import views
 from rlcore.views import GALLERY, MAX_APP_DIM, REPRESENTATIONS
 from rlcore.maze import room_labels
 from rlcore.representations.pvf import DENSE_LIMIT as PVF_DENSE_LIMIT
@@ -38,7 +39,7 @@ def method_controls(k: int) -> FeatureSpec | None:
     st.caption(method.description)
     with st.expander("Hyperparameters", expanded=False):
         params = ui.param_widgets(method, key)
-        seed = int(st.number_input("seed", min_value=0, value=0, step=1, key=f"{key}_{name}_seed",
+        seed = int(st.number_input("seed", min_value=0, value=0, step=1, key=views.method_key(key, name, "seed"),
                                    help="Seed of the method's random generator: same seed, same features."))
     try:
         top = min(method.max_dim(mdp, params), MAX_APP_DIM)
@@ -53,7 +54,7 @@ def method_controls(k: int) -> FeatureSpec | None:
         st.caption(f"Dimension d = {dim}: the only one {label(name)} offers on this environment.")
     else:
         dim = st.slider("Dimension d", min_value=method.min_dim, max_value=top,
-                        value=max(method.min_dim, min(10, top)), step=method.dim_step, key=f"{key}_{name}_dim",
+                        value=max(method.min_dim, min(10, top)), step=method.dim_step, key=views.method_key(key, name, "dim"),
                         help=f"At most {top} here.")
     widgets.note("representation" if k == 0 else "and", label(name))
     widgets.note("d" if k == 0 else "its d", dim)

@@ -69,9 +69,9 @@ FIGURES = {
                        rf"^  struc2vec: {NUMBER}, {NUMBER} s"],
 }
 GENERIC = [rf"{NUMBER} ?(s|ms|x)\b"]
-#: Inherently over 20 s even quick, so only in ``-m slow`` runs: JAX compiles each jitted program
-#: (bench_deep.py 18-23 s, bench_deep_bound.py about 30 s on the 2 shared cores).
-SLOW = {"bench_deep.py", "bench_deep_bound.py"}
+#: Scripts too slow for every run, even quick, marked ``slow``: none.  The two deep scripts take
+#: 20-40 s quick (JAX compiles each jitted program), which CI affords so that they cannot rot either.
+SLOW: set[str] = set()
 TIMEOUT = 240
 
 

@@ -291,6 +291,13 @@ SETTINGS = {s.name: s for v in VIEWS.values() for s in v.settings}
 assert len(SETTINGS) == sum(len(v.settings) for v in VIEWS.values()), "a setting declared in two views"
 
 
+def method_key(owner: str, method: str, name: str) -> str:
+    """The session key (and link setting) of method ``method``'s setting ``name`` (a hyperparameter,
+    ``dim`` or ``seed``) as ``owner`` shows it: ``repr_0`` / ``repr_1`` (the Representations page's
+    two), ``ctl`` / ``ctl_mt`` (Control's run and §5.4's tasks); e.g. ``repr_0_pvf_dim``."""
+    return f"{owner}_{method}_{name}"
+
+
 def pipeline(path: str):
     """The module that computes and draws the figures of the view at ``path`` (``rlcore.views.maze``,
     ``...credit`` ...), imported when first asked for: the declarations stay light to import."""
