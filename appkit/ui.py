@@ -157,6 +157,14 @@ def view_data(view: "views.View", choice: EnvChoice, settings: dict):
         show_error(err)
 
 
+def session_settings(view: "views.View") -> dict:
+    """Every setting of ``view`` in this session, as a link or a settings file holds them: its declared
+    settings (their defaults where not set) and its methods' (``ctl_pvf_dim``, ...)."""
+    ss = st.session_state
+    mine = {k: ss[k] for k in ss if isinstance(k, str) and _key_prefix(k) in view.prefixes and is_view_state(k, ss[k])}
+    return {**view_settings(view), **mine}
+
+
 def view_settings(view: "views.View") -> dict:
     """The values of the view's declared settings in this session (their defaults where not set)."""
     ss = st.session_state

@@ -17,7 +17,7 @@ import rlcore
 from appkit import control_cache as cc
 from appkit import chart, downloads, tour_banner, ui, widgets
 from rlcore import GRPIConfig, InputError, plots, plots_control
-from rlcore.control import HORIZON, as_policy_matrix, steps_sweep
+from rlcore.control import HORIZON, as_policy_matrix
 from rlcore.control.grpi import grpi_method   # the method's widgets, with GRPI's defaults (Alg. 1's text)
 from rlcore.budgets.grpi import grpi_seconds, solve_seconds
 from rlcore.control.multitask import (
@@ -26,14 +26,13 @@ from rlcore.control.multitask import (
 from rlcore import views
 from rlcore.environments import load_maze
 from rlcore.views import CONTROL
+from rlcore.views import control as control_view
 from rlcore.maze import cell_kinds
 from rlcore.text import markdown_literal
 ui.require_app()
 tour_banner.show("pages/control.py")
 
 DEFAULT = GRPIConfig()
-#: The Fig 4.8 tab refuses sweeps estimated above this (they run in chunks with progress).
-MAX_SWEEP_SECONDS = steps_sweep.MAX_SWEEP_SECONDS
 MAX_TASKS = 6
 
 choice, mdp = ui.current_env()
@@ -261,10 +260,11 @@ def learn_view() -> None:
         st.caption(rlcore.REGISTRY[name].description)
     with c4:
         with st.popover("More settings", use_container_width=True):
-            graph = widgets.setting(CONTROL, "ctl_graph")
-            on_goal = widgets.setting(CONTROL, "ctl_on_goal")
-            lspi_start = widgets.setting(CONTROL, "ctl_lspi_start")
-            ties = widgets.setting(CONTROL, "ctl_ties") if name == "pvf" else DEFAULT.ties
+            widgets.setting(CONTROL, "ctl_graph")
+            widgets.setting(CONTROL, "ctl_on_goal")
+            widgets.setting(CONTROL, "ctl_lspi_start")
+            if name == "pvf":                 # a tie is a PVF basis's (grpi_config reads it for PVFs only)
+                widgets.setting(CONTROL, "ctl_ties")
             st.markdown(f"**{rlcore.REGISTRY[name].label} hyperparameters**")
             params = ui.param_widgets(grpi_method(name), "ctl")
     with c2:
@@ -283,8 +283,8 @@ def learn_view() -> None:
 
     config = None
     try:
-        config = GRPIConfig.of(name, dim, params, graph=graph, num_walks=n_walks, walk_length=length,
-                               on_goal=on_goal, lspi_start=lspi_start, ties=ties)
+        # The run of these settings as a link or a settings file names it (export makes the same one).
+        config, _ = control_view.grpi_config(mdp, ui.session_settings(CONTROL))
         estimate = grpi_seconds(mdp, config)
         with c4:
             widgets.control_caption(f"{n_walks * length:,} samples · about {estimate:.1f} s")
@@ -404,16 +404,8 @@ def sweep_view() -> None:
     if st.session_state.get("ctl_fig_shown") and job is None:
         run_sweep_clicked = True
     if run_sweep_clicked:
-        try:
-            if not fig_methods or not fig_dims:
-                raise InputError("Choose at least one representation and one dimension.")
-            base = GRPIConfig(num_walks=fig_walks, walk_length=fig_length)
-            configs = steps_sweep.sweep_runs(list(fig_methods), sorted(fig_dims), fig_runs, base, fig_seed)
-            each = [grpi_seconds(mdp, c["config"]) for c in configs]
-            cc.check_budget(max(each), "sweep's slowest run")
-            if sum(each) > MAX_SWEEP_SECONDS:
-                raise InputError(f"This sweep would take about {sum(each):.0f} s in all (over the page's "
-                                 f"{MAX_SWEEP_SECONDS:.0f} s): fewer runs, dimensions or representations.")
+        try:             # the sweep of these settings as a link or a settings file names it (export's too)
+            configs = control_view.sweep_configs(mdp, ui.session_settings(CONTROL))
             job = {"spec": sweep_spec, "configs": configs, "results": [None] * len(configs), "stopped": False}
             st.session_state["control_sweep"] = job
         except InputError as err:

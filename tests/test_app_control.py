@@ -279,7 +279,7 @@ def test_the_fig48_tab_refuses_a_sweep_over_budget():
     at.button(key="ctl_fig_run").click()
     at.run()
     assert not at.exception
-    assert any("in all" in e.value for e in at.error)
+    assert any("would take about" in e.value and "for a sweep" in e.value for e in at.error)   # export's message too
 
 
 def test_the_multitask_tab_shares_one_representation_across_tasks():

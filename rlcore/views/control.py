@@ -12,8 +12,10 @@ from . import MAX_APP_DIM
 from .reading import declared, environment, setting
 
 def grpi_config(mdp, settings: dict):
-    """``(config, seed)`` of the Control page's "Learn a policy" widgets (``ctl_...``), with the
-    page's defaults (§4.3.1's :class:`rlcore.GRPIConfig`, d = 30 or the method's largest)."""
+    """``(config, seed)`` of the Control page's "Learn a policy" settings (``ctl_...``: the page's
+    widgets, a link's or a settings file's), with the page's defaults (§4.3.1's
+    :class:`rlcore.GRPIConfig` with Alg. 1's readings, d = 30 or the method's largest).  The page
+    builds its run from this, ``export`` too (:func:`checked_config`)."""
     from ..control import GRPIConfig
 
     from ..control.grpi import grpi_method
@@ -41,10 +43,17 @@ def grpi_config(mdp, settings: dict):
                            on_goal=declared(settings, "ctl_on_goal"),
                            lspi_start=declared(settings, "ctl_lspi_start"),
                            ties=declared(settings, "ctl_ties") if name == "pvf" else default.ties)
-    # N x T is bounded by GRPIConfig itself; the run is estimated as the page estimates it, and
-    # the figures solve the maze twice (the optimal policy and V*), which the page has cached.
-    check_budget(f"GRPI with {name} features of d = {dim}", grpi_seconds(mdp, config) + 2 * solve_seconds(mdp), 0,
-                 f"reduce d, N x T or the ctl_{name}_... hyperparameters")
+    return config, seed
+
+
+def checked_config(mdp, settings: dict):
+    """:func:`grpi_config`, refused over the CLI's budget: N x T is bounded by GRPIConfig itself; the run
+    is estimated as the page estimates it, and the figures solve the maze twice (the optimal policy and
+    V*), which the page has cached."""
+    config, seed = grpi_config(mdp, settings)
+    check_budget(f"GRPI with {config.method} features of d = {config.dim}",
+                 grpi_seconds(mdp, config) + 2 * solve_seconds(mdp), 0,
+                 f"reduce d, N x T or the ctl_{config.method}_... hyperparameters")
     return config, seed
 
 
@@ -59,7 +68,7 @@ def figures(view) -> dict:
     from ..solvers import state_values
 
     mdp, maze = control_maze(view)
-    config, seed = grpi_config(mdp, view.settings)
+    config, seed = checked_config(mdp, view.settings)
     learned = run_grpi(mdp, config, seed, optimal_actions(mdp))
     live = np.flatnonzero(~mdp.terminal)
     start = setting(view.settings, "ctl_start", int(live[np.argmax(learned.optimal_expected[live])]), int)
@@ -91,6 +100,28 @@ def preview(view):
     return preview_map(mdp, values, greedy_policy(mdp, values), kinds=cell_kinds(maze) if maze is not None else None)
 
 
+def sweep_configs(mdp, settings: dict) -> list:
+    """Every run of the Fig 4.8 sweep of these settings (``ctl_fig_...``, the page's defaults):
+    :func:`rlcore.control.steps_sweep.sweep_runs`, refused (InputError) when a run is estimated over
+    the app's budget or the whole sweep over :data:`~rlcore.control.steps_sweep.MAX_SWEEP_SECONDS`
+    (each run by :func:`rlcore.budgets.grpi.grpi_seconds`).  The page runs these, ``export`` too."""
+    from ..control import GRPIConfig
+    from ..control.steps_sweep import MAX_SWEEP_SECONDS, sweep_runs
+
+    methods, dims = declared(settings, "ctl_fig_methods"), declared(settings, "ctl_fig_dims")
+    if not methods or not dims:
+        raise InputError("Choose at least one representation (ctl_fig_methods) and one dimension (ctl_fig_dims).")
+    base = GRPIConfig(num_walks=declared(settings, "ctl_fig_walks"), walk_length=declared(settings, "ctl_fig_length"))
+    configs = sweep_runs(list(methods), sorted(dims), declared(settings, "ctl_fig_runs"), base,
+                         declared(settings, "ctl_fig_seed"))
+    each = [grpi_seconds(mdp, c["config"]) for c in configs]
+    if max(each) > BUDGET_SECONDS or sum(each) > MAX_SWEEP_SECONDS:
+        raise InputError(f"This sweep would take about {sum(each):.0f} s (its slowest run "
+                         f"{max(each):.0f} s), over the Control page's {MAX_SWEEP_SECONDS:.0f} s for a sweep and "
+                         f"{BUDGET_SECONDS:.0f} s for a run: fewer runs, dimensions or representations.")
+    return configs
+
+
 def sweep_figure(view):
     """The Control page's Fig 4.8 sweep (its "Steps vs d" tab, ``ctl_fig_...`` with the page's
     defaults): every run of :func:`rlcore.control.steps_sweep.sweep_runs` through
@@ -98,31 +129,19 @@ def sweep_figure(view):
     the page, when a run or the whole sweep is estimated over its budget (each run by the
     page's :func:`rlcore.budgets.grpi.grpi_seconds`, the sweep at most
     :data:`~rlcore.control.steps_sweep.MAX_SWEEP_SECONDS`)."""
-    from ..control import HORIZON, GRPIConfig
-    from ..control.steps_sweep import MAX_SWEEP_SECONDS, exact_avg_steps, optimal_avg_steps, sweep_runs
+    from ..control import HORIZON
+    from ..control.steps_sweep import exact_avg_steps, optimal_avg_steps
     from ..plots_control import sweep_figure
     from ..representations import REGISTRY
     from ..sweep import run_sweep
 
     s = view.settings
     mdp, _ = control_maze(view)
-    methods, dims = declared(s, "ctl_fig_methods"), declared(s, "ctl_fig_dims")
-    if not methods or not dims:
-        raise InputError("The sweep needs at least one representation (ctl_fig_methods) and one dimension "
-                         "(ctl_fig_dims).")
-    runs = declared(s, "ctl_fig_runs")
-    base = GRPIConfig(num_walks=declared(s, "ctl_fig_walks"),
-                      walk_length=declared(s, "ctl_fig_length"))
-    seed = declared(s, "ctl_fig_seed")
-    configs = sweep_runs(list(methods), sorted(dims), runs, base, seed)
-    each = [grpi_seconds(mdp, c["config"]) for c in configs]
-    if max(each) > BUDGET_SECONDS or sum(each) > MAX_SWEEP_SECONDS:
-        raise InputError(f"This sweep would take about {sum(each):.0f} s (its slowest run "
-                         f"{max(each):.0f} s), over the Control page's {MAX_SWEEP_SECONDS:.0f} s for a sweep and "
-                         f"{BUDGET_SECONDS:.0f} s for a run: fewer runs, dimensions or representations.")
+    configs = sweep_configs(mdp, s)
+    methods, dims, runs = declared(s, "ctl_fig_methods"), sorted(declared(s, "ctl_fig_dims")), declared(s, "ctl_fig_runs")
     results = run_sweep(exact_avg_steps, [dict(mdp=mdp, **c) for c in configs])
     values = np.array(results, dtype=float).reshape(len(methods), len(dims), runs)
-    return sweep_figure([REGISTRY[m].label for m in methods], sorted(dims), values, len(results),
+    return sweep_figure([REGISTRY[m].label for m in methods], dims, values, len(results),
                         optimal_avg_steps(mdp), HORIZON, view.env or "maze")
 
 
