@@ -60,18 +60,20 @@ def open_world_view() -> None:
         seed = widgets.setting(CREDIT, "cr_seed")
     with c2:
         lam = widgets.setting(CREDIT, "cr_lam")
-        eta = widgets.setting(CREDIT, "cr_eta")
-    with c3:
-        alpha = schedule_controls("cr_alpha")
-        beta_same = widgets.setting(CREDIT, "cr_beta_same")
-        beta = None if beta_same else schedule_controls("cr_beta")
+        widgets.setting(CREDIT, "cr_eta")
+    with c3:                      # drawn (and a bad schedule shown) here; the run reads them below
+        schedule_controls("cr_alpha")
+        if not widgets.setting(CREDIT, "cr_beta_same"):
+            schedule_controls("cr_beta")
 
     if mdp.grid_shape is None:
         st.info("Animations draw grid environments; for the multi-chain use the next tab.")
         return
+    # The learners' settings as a link or a settings file names them (export reads the same).
+    run = credit_view.run_settings(ui.session_settings(CREDIT), mdp.n_states, open_world)
     try:
         with st.spinner("Running the three learners…"):
-            summary, opening, opening_window = ui.credit_views(choice, n_episodes, seed, lam, eta, alpha, beta)
+            summary, opening, opening_window = ui.credit_views(choice, **run)
     except InputError as err:
         ui.show_error(err)
 
@@ -113,8 +115,7 @@ def open_world_view() -> None:
     try:
         frames = animation.shown_frames(
             (summary, opening, opening_window), steps_view, (lo, hi), None if stride == "auto" else int(stride),
-            lambda w, every: ui.credit_frames(choice, n_episodes, seed, lam, eta, alpha, beta, window=w,
-                                              stride=every))
+            lambda w, every: ui.credit_frames(choice, **run, window=w, stride=every))
     except InputError as err:
         ui.show_error(err)
     paths = [frames.trajectory(f) for f in range(len(frames.episode))] if steps_view else None

@@ -11,6 +11,15 @@ from .reading import declared, environment, schedule, setting
 #: The animation's key in the app; it exports as a GIF or as its frames' values (CSV).
 ANIMATION = "cr_anim"
 
+def run_settings(settings: dict, n_states: int, open_world: bool) -> dict:
+    """The first tab's learning settings (``cr_...``, the page's defaults), checked by their declarations:
+    the keyword arguments of :func:`rlcore.credit.animation_views` (the page's run and export's alike)."""
+    n_episodes = declared(settings, "cr_n") if open_world else declared(settings, "cr_n_env", maze_episodes(n_states))
+    return dict(n_episodes=n_episodes, seed=declared(settings, "cr_seed"), lam=declared(settings, "cr_lam"),
+                eta=declared(settings, "cr_eta"), alpha=schedule(settings, "cr_alpha"),
+                beta=None if declared(settings, "cr_beta_same") else schedule(settings, "cr_beta"))
+
+
 def credit_run(view) -> dict:
     """The Credit page's first tab for these settings: its environment and learners' settings
     (the page's defaults) and :func:`rlcore.credit.animation_views`' learning pass, as the page
@@ -25,10 +34,7 @@ def credit_run(view) -> dict:
         mdp, maze = environment(view)
     if mdp.grid_shape is None:
         raise InputError("The Credit page's first tab draws grid environments; these settings' environment is a graph.")
-    n_episodes = declared(s, "cr_n") if open_world else declared(s, "cr_n_env", maze_episodes(mdp.n_states))
-    run = dict(n_episodes=n_episodes, seed=declared(s, "cr_seed"), lam=declared(s, "cr_lam"),
-               eta=declared(s, "cr_eta"), alpha=schedule(s, "cr_alpha"),
-               beta=None if declared(s, "cr_beta_same") else schedule(s, "cr_beta"))
+    run = run_settings(s, mdp.n_states, open_world)
     summary, opening, opening_window = animation.animation_views(mdp, **run)
     return dict(mdp=mdp, maze=maze, run=run, summary=summary, opening=opening, opening_window=opening_window)
 
