@@ -13,6 +13,7 @@ from appkit import chart, downloads, tour_banner, ui, widgets
 from rlcore import FeatureSpec, InputError, budgets, plots
 from rlcore import views
 from rlcore.views import GALLERY, MAX_APP_DIM, REPRESENTATIONS
+from rlcore.views import representations as repr_view
 from rlcore.maze import room_labels
 from rlcore.representations.pvf import DENSE_LIMIT as PVF_DENSE_LIMIT
 from rlcore.text import markdown_literal
@@ -39,8 +40,8 @@ def method_controls(k: int) -> FeatureSpec | None:
     st.caption(method.description)
     with st.expander("Hyperparameters", expanded=False):
         params = ui.param_widgets(method, key)
-        seed = int(st.number_input("seed", min_value=0, value=0, step=1, key=views.method_key(key, name, "seed"),
-                                   help="Seed of the method's random generator: same seed, same features."))
+        st.number_input("seed", min_value=0, value=0, step=1, key=views.method_key(key, name, "seed"),
+                        help="Seed of the method's random generator: same seed, same features.")
     try:
         top = min(method.max_dim(mdp, params), MAX_APP_DIM)
     except InputError as err:
@@ -58,8 +59,8 @@ def method_controls(k: int) -> FeatureSpec | None:
                         help=f"At most {top} here.")
     widgets.note("representation" if k == 0 else "and", label(name))
     widgets.note("d" if k == 0 else "its d", dim)
-    try:
-        return FeatureSpec.of(name, dim, seed, **params)
+    try:           # the features of these settings as a link or a settings file names them (export's too)
+        return repr_view.feature_spec(mdp, ui.session_settings(REPRESENTATIONS), k)
     except InputError as err:
         st.error(str(err))
         return None

@@ -32,7 +32,7 @@ def feature_spec(mdp, settings: dict, k: int):
     if name == "onehot":
         return FeatureSpec.of(name, mdp.n_states, seed, **params)
     top = min(method.max_dim(mdp, FeatureSpec.of(name, method.min_dim, seed, **params).kwargs), MAX_APP_DIM)
-    dim = setting(settings, f"repr_{k}_{name}_dim", min(10, top), int)
+    dim = setting(settings, f"repr_{k}_{name}_dim", max(method.min_dim, min(10, top)), int)
     if not method.min_dim <= dim <= max(top, method.min_dim):
         raise InputError(f"repr_{k}_{name}_dim must be in {method.min_dim}..{top} here, not {dim}.")
     return FeatureSpec.of(name, dim, seed, **params)
