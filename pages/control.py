@@ -65,11 +65,10 @@ def dimension_widget(name: str, key: str, default: int, params: dict) -> int:
         st.caption(f"One-hot features have d = {mdp.n_states}, one per state (tabular LSPI).")
         return mdp.n_states
     try:
-        top = min(method.max_dim(mdp, params), views.MAX_APP_DIM)
+        top = views.dimension_top(mdp, method, params)
     except InputError:
-        top = views.MAX_APP_DIM
-    top = max(top, method.min_dim)
-    value = min(max(default - default % method.dim_step, method.min_dim), top)
+        top = max(views.MAX_APP_DIM, method.min_dim)
+    value = views.default_dim(method, top, default)
     return int(st.slider("Dimension d", min_value=method.min_dim, max_value=top, value=value,
                          step=method.dim_step, key=views.method_key(key, name, "dim"),
                          help="Features per state (state2vec: per state-action pair). LSPI fits 4 d weights."))

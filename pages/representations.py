@@ -43,7 +43,7 @@ def method_controls(k: int) -> FeatureSpec | None:
         st.number_input("seed", min_value=0, value=0, step=1, key=views.method_key(key, name, "seed"),
                         help="Seed of the method's random generator: same seed, same features.")
     try:
-        top = min(method.max_dim(mdp, params), MAX_APP_DIM)
+        top = views.dimension_top(mdp, method, params)
     except InputError as err:
         st.error(str(err))
         return None
@@ -55,7 +55,8 @@ def method_controls(k: int) -> FeatureSpec | None:
         st.caption(f"Dimension d = {dim}: the only one {label(name)} offers on this environment.")
     else:
         dim = st.slider("Dimension d", min_value=method.min_dim, max_value=top,
-                        value=max(method.min_dim, min(10, top)), step=method.dim_step, key=views.method_key(key, name, "dim"),
+                        value=views.default_dim(method, top, 10), step=method.dim_step,
+                        key=views.method_key(key, name, "dim"),
                         help=f"At most {top} here.")
     widgets.note("representation" if k == 0 else "and", label(name))
     widgets.note("d" if k == 0 else "its d", dim)

@@ -298,6 +298,17 @@ def method_key(owner: str, method: str, name: str) -> str:
     return f"{owner}_{method}_{name}"
 
 
+def dimension_top(mdp, method, params: dict) -> int:
+    """The largest dimension the app offers for ``method`` on ``mdp``: the method's own largest
+    (``max_dim``, which may raise InputError) within :data:`MAX_APP_DIM`, and at least its smallest."""
+    return max(min(method.max_dim(mdp, params), MAX_APP_DIM), method.min_dim)
+
+
+def default_dim(method, top: int, preferred: int) -> int:
+    """The dimension a slider opens on: ``preferred`` on the method's step, within ``[min_dim, top]``."""
+    return min(max(preferred - preferred % method.dim_step, method.min_dim), top)
+
+
 def pipeline(path: str):
     """The module that computes and draws the figures of the view at ``path`` (``rlcore.views.maze``,
     ``...credit`` ...), imported when first asked for: the declarations stay light to import."""

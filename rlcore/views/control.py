@@ -8,8 +8,9 @@ import numpy as np
 from ..budgets import BUDGET_SECONDS, check_budget
 from ..budgets.grpi import grpi_seconds, solve_seconds
 from ..errors import InputError
-from . import MAX_APP_DIM
+from . import MAX_APP_DIM, default_dim, dimension_top, method_key
 from .reading import declared, environment, setting
+
 
 def grpi_config(mdp, settings: dict):
     """``(config, seed)`` of the Control page's "Learn a policy" settings (``ctl_...``: the page's
@@ -17,25 +18,23 @@ def grpi_config(mdp, settings: dict):
     :class:`rlcore.GRPIConfig` with Alg. 1's readings, d = 30 or the method's largest).  The page
     builds its run from this, ``export`` too (:func:`checked_config`)."""
     from ..control import GRPIConfig
-
     from ..control.grpi import grpi_method
 
     default = GRPIConfig()
     name = declared(settings, "ctl_method")
     method = grpi_method(name)      # the page's widgets: GRPI's own settings left out, Alg. 1's defaults
-    params = {p.name: settings.get(f"ctl_{name}_{p.name}", p.default) for p in method.params}
+    params = {p.name: settings.get(method_key("ctl", name, p.name), p.default) for p in method.params}
     if name == "onehot":
         dim = mdp.n_states
     else:
         try:
-            top = min(method.max_dim(mdp, params), MAX_APP_DIM)
+            top = dimension_top(mdp, method, params)
         except InputError:
-            top = MAX_APP_DIM
-        top = max(top, method.min_dim)
-        dim = setting(settings, f"ctl_{name}_dim",
-                       min(max(default.dim - default.dim % method.dim_step, method.min_dim), top), int)
+            top = max(MAX_APP_DIM, method.min_dim)
+        dim_key = method_key("ctl", name, "dim")
+        dim = setting(settings, dim_key, default_dim(method, top, default.dim), int)
         if not method.min_dim <= dim <= top:
-            raise InputError(f"ctl_{name}_dim must be in {method.min_dim}..{top} here, not {dim}.")
+            raise InputError(f"{dim_key} must be in {method.min_dim}..{top} here, not {dim}.")
     seed = declared(settings, "ctl_seed")
     config = GRPIConfig.of(name, dim, params, graph=declared(settings, "ctl_graph"),
                            num_walks=declared(settings, "ctl_walks"),

@@ -11,6 +11,7 @@ from .reading import declared, environment, schedule, setting
 #: The animation's key in the app; it exports as a GIF or as its frames' values (CSV).
 ANIMATION = "cr_anim"
 
+
 def run_settings(settings: dict, n_states: int, open_world: bool) -> dict:
     """The first tab's learning settings (``cr_...``, the page's defaults), checked by their declarations:
     the keyword arguments of :func:`rlcore.credit.animation_views` (the page's run and export's alike)."""

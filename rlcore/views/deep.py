@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from ..errors import InputError
 
+
 def figures() -> dict:
     """The Deep traces page's stored curves (:func:`rlcore.studies.ch6_deep.stored_figures`): every
     game and step size (``deep_curves``) and each game at its best step size (``deep_curves_best``)."""

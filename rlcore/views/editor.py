@@ -4,8 +4,6 @@ from __future__ import annotations
 
 from .reading import declared, environment
 
-FIGURES = ("edit_values",)
-
 
 def figure(view, key: str):
     from .. import plots

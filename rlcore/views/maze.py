@@ -10,8 +10,6 @@ from __future__ import annotations
 
 from .reading import declared, environment
 
-#: The view's figures, by key (its page's chart keys).
-FIGURES = ("maze_random", "maze_optimal")
 POLICIES = ("random", "optimal")
 
 

@@ -10,12 +10,20 @@ from ..environments import PRESETS, load_env
 from ..errors import InputError
 from . import CREDIT_SCHEDULES, SETTINGS
 
-def setting(settings: dict, key: str, default, kind, allowed=None):
-    value = settings.get(key, default)
+
+def _typed(key: str, value, kind):
+    """``value`` as ``kind``: a whole number stands for a float, a bool is never a number."""
     if kind is float and isinstance(value, int) and not isinstance(value, bool):
         value = float(value)
-    if not isinstance(value, kind) or (kind is int and isinstance(value, bool)):
+    if not isinstance(value, kind) or (kind is not bool and isinstance(value, bool)):
         raise InputError(f"{key} must be {kind.__name__}, not {value!r:.40}.")
+    return value
+
+
+def setting(settings: dict, key: str, default, kind, allowed=None):
+    """A setting that is not declared (a method's choice, its seed and dimension, a clicked state):
+    ``default`` when absent, of ``kind`` and among ``allowed`` when given."""
+    value = _typed(key, settings.get(key, default), kind)
     if allowed is not None and value not in allowed:
         raise InputError(f"{key} must be one of {', '.join(map(str, allowed))}, not {value!r:.40}.")
     return value
@@ -29,11 +37,7 @@ def declared(settings: dict, key: str, decl=None):
     value = settings.get(key, decl.default)
     if decl.widget == "multiselect":
         return decl.check(value)
-    if decl.kind is float and isinstance(value, int) and not isinstance(value, bool):
-        value = float(value)
-    if not isinstance(value, decl.kind) or (decl.kind is not bool and isinstance(value, bool)):
-        raise InputError(f"{key} must be {decl.kind.__name__}, not {value!r:.40}.")
-    return decl.check(value)
+    return decl.check(_typed(key, value, decl.kind))
 
 
 def environment(view):

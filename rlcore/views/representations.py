@@ -6,8 +6,9 @@ from __future__ import annotations
 import numpy as np
 
 from ..errors import InputError
-from . import GALLERY, MAX_APP_DIM
+from . import GALLERY, default_dim, dimension_top, method_key
 from .reading import declared, environment, setting
+
 
 def figure_keys(view) -> tuple[str, ...]:
     """The Representations page's figure keys for these settings (one or two representations)."""
@@ -27,14 +28,16 @@ def feature_spec(mdp, settings: dict, k: int):
 
     name = declared(settings, f"repr_{k}_method")
     method = REGISTRY[name]
-    params = {p.name: settings.get(f"repr_{k}_{name}_{p.name}", p.default) for p in method.params}
-    seed = setting(settings, f"repr_{k}_{name}_seed", 0, int)
+    owner = f"repr_{k}"
+    params = {p.name: settings.get(method_key(owner, name, p.name), p.default) for p in method.params}
+    seed = setting(settings, method_key(owner, name, "seed"), 0, int)
     if name == "onehot":
         return FeatureSpec.of(name, mdp.n_states, seed, **params)
-    top = min(method.max_dim(mdp, FeatureSpec.of(name, method.min_dim, seed, **params).kwargs), MAX_APP_DIM)
-    dim = setting(settings, f"repr_{k}_{name}_dim", max(method.min_dim, min(10, top)), int)
-    if not method.min_dim <= dim <= max(top, method.min_dim):
-        raise InputError(f"repr_{k}_{name}_dim must be in {method.min_dim}..{top} here, not {dim}.")
+    top = dimension_top(mdp, method, FeatureSpec.of(name, method.min_dim, seed, **params).kwargs)
+    dim_key = method_key(owner, name, "dim")
+    dim = setting(settings, dim_key, default_dim(method, top, 10), int)
+    if not method.min_dim <= dim <= top:
+        raise InputError(f"{dim_key} must be in {method.min_dim}..{top} here, not {dim}.")
     return FeatureSpec.of(name, dim, seed, **params)
 
 

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from .reading import declared, setting
 
+
 def study_settings(settings: dict):
     """``(study_id, quick, seed)`` of the Studies page's settings."""
     from ..studies import STUDIES
