@@ -52,8 +52,7 @@ def go(chapter: str, k: int) -> None:
 
 def _view_state(ss) -> dict:
     """The session's environment (source, preset, drawn mazes, the choice) and every view's settings."""
-    return {k: ss[k] for k in list(ss) if isinstance(k, str) and ui.LINK_KEY.fullmatch(k)
-            and not ui.NOT_SETTABLE.fullmatch(k)}
+    return {k: ss[k] for k in list(ss) if ui.is_settable_view_key(k)}
 
 
 def end() -> None:

@@ -332,6 +332,11 @@ _INT = re.compile(r"-?[0-9]{1,15}")
 _FLOAT = re.compile(r"-?(?:[0-9]{1,16}\.[0-9]{0,20}|\.[0-9]{1,20}|[0-9]{1,16}(?:\.[0-9]{0,20})?e[-+]?[0-9]{1,3})")
 
 
+def is_settable_view_key(key) -> bool:
+    """True for a session key of a view (its prefix) that the app may write (not a button's or an uploader's)."""
+    return isinstance(key, str) and LINK_KEY.fullmatch(key) is not None and not NOT_SETTABLE.fullmatch(key)
+
+
 def is_view_state(key, value) -> bool:
     """True for a session entry that is part of a view: a prefixed key with a plain value."""
     if not isinstance(key, str) or not LINK_KEY.fullmatch(key) or NOT_LINKED.fullmatch(key):
@@ -571,8 +576,7 @@ def restore_state() -> None:
     would reset a page's settings on a page switch; writing each value back keeps them.
     """
     ss = st.session_state
-    for key in [k for k in ss if isinstance(k, str) and LINK_KEY.fullmatch(k) and not NOT_SETTABLE.fullmatch(k)
-                and (encode_value(ss[k]) is not None or DRAFT_KEY.fullmatch(k))]:
+    for key in [k for k in ss if is_settable_view_key(k) and (encode_value(ss[k]) is not None or DRAFT_KEY.fullmatch(k))]:
         # Written back, a value also reaches a widget the browser has not drawn yet: a click
         # that interrupts a session's first run would otherwise leave the sidebar's text box
         # empty in the browser (a maze from a link, which has no link form as a value) and
