@@ -12,6 +12,7 @@ from appkit import ui
 from rlcore import InputError
 from rlcore.maze_edit import MAX_PACKED_CHARS, pack_maze, unpack_maze
 from charts import charts
+from golden_views import TWELVE  # a 12 x 12 two-room drawn maze
 
 pytestmark = pytest.mark.usefixtures("app_py_runs_first")
 APP = str(Path(__file__).resolve().parent.parent / "app.py")
@@ -80,8 +81,6 @@ def test_a_drawn_maze_and_the_page_settings_round_trip_to_the_same_numbers():
     assert mse == f"{rlcore.least_squares_fit(phi, rlcore.optimal_values(mdp)).mse:.4g}"
 
 
-TWELVE = "\n".join(["############", "#S.........#", *["#..........#"] * 3, "#####.######",
-                    *["#..........#"] * 4, "#.........G#", "############"])
 
 
 def test_a_link_carries_only_the_open_views_changed_settings_and_stays_short():
