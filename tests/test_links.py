@@ -81,8 +81,6 @@ def test_a_drawn_maze_and_the_page_settings_round_trip_to_the_same_numbers():
     assert mse == f"{rlcore.least_squares_fit(phi, rlcore.optimal_values(mdp)).mse:.4g}"
 
 
-
-
 def test_a_link_carries_only_the_open_views_changed_settings_and_stays_short():
     """A 12 x 12 drawn maze, a short session across methods: the link is at most 400 characters,
     holds the shown method's settings only, and reopens on the same numbers."""
