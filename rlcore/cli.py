@@ -1,23 +1,25 @@
 """``python -m rlcore``: JSON on stdout; bad input gives one line on stderr and status 2.
 
 Each subcommand is a module of :mod:`rlcore.commands` with ``NAME``, ``HELP``,
-``add_arguments(parser)`` and ``run(args) -> dict``; the parser is assembled from
-whatever modules that package holds.
+``add_arguments(parser)`` and ``run(args) -> dict``, listed in
+:data:`rlcore.commands.COMMANDS`.  Only the command being run is imported and given its
+flags; the others appear in ``--help`` by name and help line alone, so start-up costs
+numpy and that one command's modules.
 """
 
 from __future__ import annotations
 
 import argparse
 import functools
+import importlib
 import json
 import os
 import sys
 
 import numpy as np
 
-from . import commands
+from .commands import COMMANDS
 from .errors import InputError
-from .plugins import import_submodules
 
 
 class _Parser(argparse.ArgumentParser):
@@ -27,20 +29,28 @@ class _Parser(argparse.ArgumentParser):
         raise InputError(f"{self.prog}: {message}")
 
 
-def build_parser() -> argparse.ArgumentParser:
+def build_parser(command: str | None = None) -> argparse.ArgumentParser:
+    """The parser with every command listed; ``command`` (if any) gets its flags and its ``run``."""
     parser = _Parser(prog="python -m rlcore", description="Reproduce the thesis's computations as JSON.")
     sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
-    for module in import_submodules(commands.__name__, commands.__path__):
-        p = sub.add_parser(module.NAME, help=module.HELP, description=module.HELP)
-        module.add_arguments(p)
-        p.set_defaults(run=module.run)
+    for name, help_line in COMMANDS.items():
+        p = sub.add_parser(name, help=help_line, description=help_line)
+        if name == command:
+            module = importlib.import_module(f"{__package__}.commands.{name}")
+            module.add_arguments(p)
+            p.set_defaults(run=module.run)
     return parser
 
 
-@functools.lru_cache(maxsize=1)
-def _parser() -> argparse.ArgumentParser:
-    """The parser, built once per process (~50 ms: every command's flags); parsing leaves it as it was."""
-    return build_parser()
+def command_of(argv: list[str]) -> str | None:
+    """The command ``argv`` names: its first word that is not an option (the top level has only -h)."""
+    return next((word for word in argv if not word.startswith("-")), None)
+
+
+@functools.lru_cache(maxsize=None)
+def _parser(command: str | None) -> argparse.ArgumentParser:
+    """The parser for ``command``, built once per process; parsing leaves it as it was."""
+    return build_parser(command if command in COMMANDS else None)
 
 
 def _jsonable(obj):
@@ -55,7 +65,8 @@ def _jsonable(obj):
 
 def main(argv: list[str] | None = None) -> int:
     try:
-        args = _parser().parse_args(argv)
+        argv = sys.argv[1:] if argv is None else argv
+        args = _parser(command_of(argv)).parse_args(argv)
         result = args.run(args)
     except InputError as err:
         print(f"error: {err}", file=sys.stderr)

@@ -27,13 +27,15 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Callable
 
-import networkx as nx
 import numpy as np
-import scipy.sparse as sp
 
+from . import _lazy as lazy
 from .errors import InputError
 from .maze import MAX_CELLS, GridDynamics, Maze, max_text_chars, maze_to_mdp, parse_maze
 from .mdp import FiniteMDP
+
+nx = lazy.module("networkx")
+sp = lazy.module("scipy.sparse")
 
 MAZE_DIR = Path(__file__).resolve().parent.parent / "assets" / "mazes"
 

@@ -31,11 +31,13 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
-import plotly.graph_objects as go
 
+from . import _lazy as lazy
 from .errors import InputError
 from .maze import maze_rows
 from .plots import COLOUR_LEVELS, WALL_COLOUR, colour_levels, colour_table, hex_rgb
+
+go = lazy.module("plotly.graph_objects")
 
 #: Presentation size of an exported figure (pixels, 16:9) and the largest accepted.
 PRESENTATION = (1600, 900)

@@ -23,10 +23,12 @@
 from __future__ import annotations
 
 import numpy as np
-import scipy.sparse as sp
 
+from . import _lazy as lazy
 from .mdp import FiniteMDP
 from .sampling import Transitions
+
+sp = lazy.module("scipy.sparse")
 
 
 def ground_truth_graph(mdp: FiniteMDP) -> sp.csr_matrix:

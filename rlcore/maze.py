@@ -24,10 +24,12 @@ from collections import deque
 from dataclasses import dataclass
 
 import numpy as np
-import scipy.sparse as sp
 
+from . import _lazy as lazy
 from .errors import InputError
 from .mdp import FiniteMDP
+
+sp = lazy.module("scipy.sparse")
 
 WALL, FREE, DIFFICULT, GOAL, DANGER, START = "#", ".", "~", "G", "X", "S"
 CELL_CHARS = frozenset(WALL + FREE + DIFFICULT + GOAL + DANGER + START)

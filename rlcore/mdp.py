@@ -30,9 +30,11 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 import numpy as np
-import scipy.sparse as sp
 
+from . import _lazy as lazy
 from .errors import InputError
+
+sp = lazy.module("scipy.sparse")
 
 
 @dataclass(frozen=True, eq=False)

@@ -21,12 +21,11 @@ Colour conventions, the same on every page:
 from __future__ import annotations
 
 import base64
+import functools
 
 import numpy as np
-import plotly.graph_objects as go
-import scipy.sparse as sp
-from plotly.subplots import make_subplots
 
+from . import _lazy as lazy
 from .mdp import FiniteMDP
 
 WALL_COLOUR = "#3b3b3b"
@@ -50,6 +49,10 @@ METHOD_COLOURS = {
 CONSTANT_TOL = 1e-9
 #: Named colour scales for values; ``"diverging"`` is for signed quantities.
 from .views import VALUE_SCALES  # noqa: E402  (declared with the views that offer them)
+
+go = lazy.module("plotly.graph_objects")
+sp = lazy.module("scipy.sparse")
+make_subplots = lazy.function("plotly.subplots", "make_subplots")
 #: Decades the symmetric-log scale shows below the largest magnitude (linear below that).
 LOG_DECADES = 4
 #: An MSE this far below the largest on a curve is an exact fit up to round-off.
@@ -907,21 +910,32 @@ def slider_frames(n_frames: int, start: int = 0, most: int = SLIDER_STEPS) -> li
     return sorted(set(range(0, n_frames, stride)) | {n_frames - 1, start})
 
 
-class FramedFigure(go.Figure):
-    """A figure whose animation frames are kept as plain, unvalidated dicts.
+@functools.cache
+def _framed_figure_class() -> type:
+    """:class:`FramedFigure`'s class, defined on first use so that importing this module imports no plotly."""
 
-    ``to_dict`` (what ``plotly.io.to_json`` and ``st.plotly_chart`` read) adds them to the
-    validated data and layout; ``fig.frames`` stays empty.
-    """
+    class FramedFigure(go.Figure):
+        """A figure whose animation frames are kept as plain, unvalidated dicts.
 
-    def __init__(self, figure: go.Figure, frames: list[dict]):
-        super().__init__(figure.to_dict(), _validate=False)      # validated once already
-        self._raw_frames = frames
+        ``to_dict`` (what ``plotly.io.to_json`` and ``st.plotly_chart`` read) adds them to the
+        validated data and layout; ``fig.frames`` stays empty.
+        """
 
-    def to_dict(self) -> dict:
-        out = super().to_dict()
-        out["frames"] = self._raw_frames
-        return out
+        def __init__(self, figure: go.Figure, frames: list[dict]):
+            super().__init__(figure.to_dict(), _validate=False)      # validated once already
+            self._raw_frames = frames
+
+        def to_dict(self) -> dict:
+            out = super().to_dict()
+            out["frames"] = self._raw_frames
+            return out
+
+    return FramedFigure
+
+
+def FramedFigure(figure: go.Figure, frames: list[dict]) -> go.Figure:  # noqa: N802 - reads as the class it builds
+    """``figure`` with ``frames`` kept as plain dicts (see :func:`_framed_figure_class`)."""
+    return _framed_figure_class()(figure, frames)
 
 
 def typed_array(array: np.ndarray) -> dict:

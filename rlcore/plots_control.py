@@ -8,11 +8,13 @@ mazes.
 from __future__ import annotations
 
 import numpy as np
-import plotly.graph_objects as go
 
+from . import _lazy as lazy
 from .mdp import FiniteMDP
 from .plots import PALETTE, curves, state_map
 from .text import html_literal
+
+go = lazy.module("plotly.graph_objects")
 
 LEARNED_COLOUR = PALETTE[0]
 OPTIMAL_COLOUR = PALETTE[2]

@@ -24,12 +24,14 @@ the solvers would return arbitrary numbers, so they raise :class:`~rlcore.errors
 from __future__ import annotations
 
 import numpy as np
-import scipy.sparse as sp
-import scipy.sparse.linalg as spla
-from scipy.sparse.csgraph import breadth_first_order
 
+from . import _lazy as lazy
 from .errors import InputError
 from .mdp import FiniteMDP
+
+sp = lazy.module("scipy.sparse")
+spla = lazy.module("scipy.sparse.linalg")
+breadth_first_order = lazy.function("scipy.sparse.csgraph", "breadth_first_order")
 
 
 def states_without_terminal(mdp: FiniteMDP, moves: sp.spmatrix) -> np.ndarray:

@@ -15,7 +15,10 @@ from __future__ import annotations
 import itertools
 from typing import Any, Callable, Iterable
 
-from joblib import Parallel, delayed
+from . import _lazy as lazy
+
+Parallel = lazy.function("joblib", "Parallel")
+delayed = lazy.function("joblib", "delayed")
 
 
 def grid(**axes: Iterable) -> list[dict[str, Any]]:

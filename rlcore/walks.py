@@ -48,9 +48,11 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 import numpy as np
-import scipy.sparse as sp
 
+from . import _lazy as lazy
 from .errors import InputError
+
+sp = lazy.module("scipy.sparse")
 
 #: Walkers moved together; bounds memory and keeps the per-step arrays in cache.
 CHUNK = 1 << 16

@@ -37,11 +37,13 @@ earlier", so GRPI's default is ``"stop"`` (:class:`rlcore.control.GRPIConfig`).
 from __future__ import annotations
 
 import numpy as np
-import scipy.sparse as sp
 
+from .. import _lazy as lazy
 from ..errors import InputError
 from ..mdp import FiniteMDP
 from ..sampling import TransitionTable, Transitions, _cumulative, _draw, _inverse_cdf, episodes, random_walks
+
+sp = lazy.module("scipy.sparse")
 
 SAMPLINGS = ("random", "node2vec")
 ON_GOAL = ("reset", "stop")

@@ -28,15 +28,17 @@ from __future__ import annotations
 from dataclasses import dataclass, replace
 
 import numpy as np
-import scipy.sparse as sp
-import scipy.sparse.linalg as spla
 
+from .. import _lazy as lazy
 from ..errors import InputError
 from ..mdp import FiniteMDP
 from .engine import run_on_streams, seed_generators
 from .learners import TraceLearner, et, td
 from .schedules import Schedule, per_episode
 from .trajectories import EpisodeStreams, sample_streams
+
+sp = lazy.module("scipy.sparse")
+spla = lazy.module("scipy.sparse.linalg")
 
 #: Budgets of one run (one interaction of the credit page); see :func:`check_budget`.
 LEARN_SECONDS = 4.0

@@ -19,11 +19,13 @@ from dataclasses import dataclass
 
 import numpy as np
 
-import scipy.sparse as sp
 
+from .. import _lazy as lazy
 from ..errors import InputError
 from ..mdp import FiniteMDP
 from ..sampling import episodes
+
+sp = lazy.module("scipy.sparse")
 
 #: Bytes of the sampler's buffer per (episode, step) slot: :func:`rlcore.sampling.episodes` holds
 #: a dense ``max_steps x 5 x n_episodes`` float64 array and a ``max_steps x n_episodes`` bool mask

@@ -12,12 +12,14 @@ sample set ``data`` is given: then the graph is estimated from exactly those sam
 from __future__ import annotations
 
 import numpy as np
-import scipy.sparse as sp
 
+from .. import _lazy as lazy
 from ..graphs import estimated_graph, ground_truth_graph
 from ..mdp import FiniteMDP
 from ..sampling import Transitions, random_walks
 from .registry import Param
+
+sp = lazy.module("scipy.sparse")
 
 GRAPH_PARAMS = (
     Param("graph", "true", "State graph: 'true' (weighted by transition probabilities) or "

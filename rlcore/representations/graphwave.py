@@ -49,16 +49,18 @@ characteristic function at once, so memory stays ``O(N * block)``.
 from __future__ import annotations
 
 import numpy as np
-import scipy.sparse as sp
-import scipy.sparse.linalg as spla
-from scipy.special import ive
 
+from .. import _lazy as lazy
 from ..errors import InputError
 from ..graphs import laplacian
 from ..mdp import FiniteMDP
 from ..sampling import Transitions
 from .common import GRAPH_PARAMS, state_graph
 from .registry import Method, Param, register
+
+sp = lazy.module("scipy.sparse")
+spla = lazy.module("scipy.sparse.linalg")
+ive = lazy.function("scipy.special", "ive")
 
 #: Graphs up to this many nodes use a dense eigendecomposition of L.
 DENSE_LIMIT = 1500

@@ -30,11 +30,13 @@ no Krylov space: InputError too.
 from __future__ import annotations
 
 import numpy as np
-import scipy.sparse as sp
 
+from .. import _lazy as lazy
 from ..errors import InputError
 from ..mdp import FiniteMDP
 from .registry import Method, register
+
+sp = lazy.module("scipy.sparse")
 
 #: A new direction shorter than this (relative to the vector it came from) means breakdown.
 BREAKDOWN = 1e-9

@@ -39,11 +39,8 @@ tied singular values; on the estimated graph the samples follow the seed too.
 from __future__ import annotations
 
 import numpy as np
-import scipy.linalg
-import scipy.sparse as sp
-import scipy.sparse.linalg as spla
-from threadpoolctl import threadpool_limits
 
+from .. import _lazy as lazy
 from ..errors import InputError
 from ..mdp import FiniteMDP
 from ..sampling import Transitions
@@ -52,6 +49,11 @@ from ..walks import WalkGraph
 from .common import GRAPH_PARAMS, state_graph
 from .node2vec import SKIPGRAM_PARAMS, WALK_PARAMS
 from .registry import Method, Param, register
+
+scipy = lazy.module("scipy")
+sp = lazy.module("scipy.sparse")
+spla = lazy.module("scipy.sparse.linalg")
+threadpool_limits = lazy.function("threadpoolctl", "threadpool_limits")
 
 #: Largest state count: the PMI matrix and its SVD are ``n x n``.
 MAX_STATES = 6000

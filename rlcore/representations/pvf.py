@@ -33,15 +33,17 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-import scipy.sparse as sp
-import scipy.sparse.linalg as spla
 
+from .. import _lazy as lazy
 from ..errors import InputError
 from ..graphs import laplacian
 from ..mdp import FiniteMDP
 from ..sampling import Transitions
 from .common import GRAPH_PARAMS, state_graph
 from .registry import FeatureSpec, Method, Param, check_dimension, register
+
+sp = lazy.module("scipy.sparse")
+spla = lazy.module("scipy.sparse.linalg")
 
 #: Graphs up to this many nodes use the dense solver (faster there than ARPACK).
 DENSE_LIMIT = 600

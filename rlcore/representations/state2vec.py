@@ -58,13 +58,15 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-import scipy.sparse as sp
-from scipy.special import expit
 
+from .. import _lazy as lazy
 from ..errors import InputError
 from ..mdp import FiniteMDP
 from ..sampling import Transitions, random_walks
 from .registry import Method, Param, register
+
+sp = lazy.module("scipy.sparse")
+expit = lazy.function("scipy.special", "expit")
 
 #: Pairs per SGD step (their gradients are summed, Hogwild-style, as one update) ...
 BATCH = 2048

@@ -43,15 +43,17 @@ ignored: the method's degree sequences count neighbours.
 from __future__ import annotations
 
 import numpy as np
-import scipy.sparse as sp
-from scipy.sparse.csgraph import shortest_path
 
+from .. import _lazy as lazy
 from ..errors import InputError
 from ..mdp import FiniteMDP
 from ..sampling import Transitions
 from ..skipgram import skipgram_embedding
 from .common import GRAPH_PARAMS, state_graph
 from .registry import Method, Param, register
+
+sp = lazy.module("scipy.sparse")
+shortest_path = lazy.function("scipy.sparse.csgraph", "shortest_path")
 
 #: Largest number of connected states struc2vec accepts (all pairs, every layer: memory ~ K |S|^2).
 MAX_STATES = 1000

@@ -38,15 +38,17 @@ PVFs (largest entry positive).
 from __future__ import annotations
 
 import numpy as np
-import scipy.sparse as sp
-import scipy.sparse.linalg as spla
 
+from .. import _lazy as lazy
 from ..errors import InputError
 from ..mdp import FiniteMDP
 from ..sampling import Transitions, random_walks
 from ..solvers import successor_representation
 from .pvf import fix_signs
 from .registry import Method, Param, register
+
+sp = lazy.module("scipy.sparse")
+spla = lazy.module("scipy.sparse.linalg")
 
 #: Up to this many states Psi is formed densely.
 DENSE_LIMIT = 2000

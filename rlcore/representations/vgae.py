@@ -33,15 +33,17 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-import scipy.sparse as sp
-from scipy.special import expit
 
+from .. import _lazy as lazy
 from ..adam import adam_step
 from ..errors import InputError
 from ..mdp import FiniteMDP
 from ..sampling import Transitions
 from .common import GRAPH_PARAMS, state_graph
 from .registry import Method, Param, register
+
+sp = lazy.module("scipy.sparse")
+expit = lazy.function("scipy.special", "expit")
 
 PARAM_NAMES = ("W0", "W_mu", "W_sigma")
 
