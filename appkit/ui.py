@@ -20,7 +20,6 @@ import numpy as np
 import plotly.graph_objects as go
 import streamlit as st
 from streamlit.runtime.pages_manager import PagesManager
-from threadpoolctl import threadpool_limits
 
 import rlcore
 from rlcore import FeatureSpec, InputError, views
@@ -65,10 +64,8 @@ def require_app() -> None:
         PagesManager.uses_pages_directory = False
         st.rerun()
 
-# The app solves many small dense problems (eigendecompositions, least squares); with
-# several sessions on a 2-core server a multi-threaded BLAS spends more time
-# synchronising than computing, so each computation runs on one BLAS thread.
-threadpool_limits(limits=1, user_api="blas")
+# BLAS threads: rlcore.threads chooses them per computation, as in the CLI and the library
+# (one thread for the many small dense problems, the pool for large ones).
 
 #: Size limit (bytes) of a maze file or of the Draw box's text: the parser's own limit
 #: (:data:`rlcore.MAX_TEXT_CHARS`), so 10,000 cells with CRLF and trailing spaces fit.

@@ -12,6 +12,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .threads import blas_threads
+
 
 @dataclass(frozen=True, eq=False)
 class Fit:
@@ -24,8 +26,9 @@ def least_squares_fit(features: np.ndarray, values: np.ndarray) -> Fit:
     """Project ``values`` on the span of the columns of ``features`` (eq. 4.10)."""
     Phi = np.asarray(features, dtype=float)
     V = np.asarray(values, dtype=float)
-    theta, *_ = np.linalg.lstsq(Phi, V, rcond=None)
-    fitted = Phi @ theta
+    with blas_threads(Phi.shape[0]):
+        theta, *_ = np.linalg.lstsq(Phi, V, rcond=None)
+        fitted = Phi @ theta
     return Fit(theta, fitted, float(np.mean((fitted - V) ** 2)))
 
 

@@ -42,6 +42,7 @@ import numpy as np
 
 from ..errors import InputError
 from ..sampling import Transitions
+from ..threads import blas_threads
 
 #: Defaults: eps of eq. 2.24, Lagoudakis & Parr's stopping distance and iteration cap.
 EPSILON = 1e-2
@@ -114,8 +115,9 @@ def lstdq(phi_sa: np.ndarray, samples: SampleTable, policy: np.ndarray, epsilon:
     next_phi = np.einsum("sa,sak->sk", pi, phi_sa.reshape(S, A, -1))          # sum_a' pi(a'|s') phi(s', a')
     X = phi_sa[samples.sa]
     Y = X - samples.discount[:, None] * next_phi[samples.s_next]
-    M = (X * samples.count[:, None]).T @ Y + epsilon * np.eye(phi_sa.shape[1])
-    return _solve(M, X.T @ samples.reward, epsilon, "LSTDQ")
+    with blas_threads(phi_sa.shape[1]):
+        M = (X * samples.count[:, None]).T @ Y + epsilon * np.eye(phi_sa.shape[1])
+        return _solve(M, X.T @ samples.reward, epsilon, "LSTDQ")
 
 
 def q_values(phi_sa: np.ndarray, theta: np.ndarray, n_actions: int) -> np.ndarray:

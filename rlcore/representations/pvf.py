@@ -40,6 +40,7 @@ from ..graphs import laplacian
 from ..mdp import FiniteMDP
 from ..sampling import Transitions
 from .common import GRAPH_PARAMS, state_graph
+from ..threads import blas_threads
 from .registry import FeatureSpec, Method, Param, check_dimension, register
 
 sp = lazy.module("scipy.sparse")
@@ -65,7 +66,8 @@ def smallest_eigenpairs(L: sp.spmatrix, k: int) -> tuple[np.ndarray, np.ndarray]
     """The ``k`` smallest eigenpairs of a symmetric PSD sparse matrix, ascending, sign-fixed."""
     n = L.shape[0]
     if n <= DENSE_LIMIT or k >= n - 1:
-        vals, vecs = np.linalg.eigh(L.toarray())
+        with blas_threads(n):
+            vals, vecs = np.linalg.eigh(L.toarray())
         vals, vecs = vals[:k], vecs[:, :k]
     else:
         # A fixed start vector makes ARPACK deterministic; the constant vector would

@@ -23,6 +23,7 @@ import numpy as np
 from ..errors import InputError
 from ..mdp import FiniteMDP
 from ..plugins import Registry
+from ..threads import blas_threads
 from ..sampling import Transitions
 
 
@@ -164,7 +165,8 @@ def compute_features(mdp: FiniteMDP, spec: FeatureSpec, data: "Transitions | Non
     rng = np.random.default_rng(spec.seed)
     method = get_method(spec.method)
     extra = {"data": data} if data is not None and method.uses_data else {}
-    features = np.asarray(method.build(mdp, spec.dim, rng, spec.kwargs, **extra), dtype=float)
+    with blas_threads(mdp.n_states):
+        features = np.asarray(method.build(mdp, spec.dim, rng, spec.kwargs, **extra), dtype=float)
     if features.shape != (mdp.n_states, spec.dim):
         raise RuntimeError(f"{spec.method} returned shape {features.shape}, expected {(mdp.n_states, spec.dim)}")
     bad = ~np.isfinite(features).all(axis=1)
