@@ -6,6 +6,7 @@ import streamlit as st
 from appkit import downloads, tour_banner, ui
 from rlcore import InputError
 from rlcore.deep.config import GAME_NAMES, INSTALL_HINT, jax_installed
+from rlcore.deep.frames import RANDOM_ACTIONS, stored_first_frames
 from rlcore.deep.render import frame_rgb
 from rlcore.studies.ch6_deep import SETTINGS, curves_figure, run_curves, stored_figures, summary
 from rlcore.text import markdown_literal
@@ -27,9 +28,20 @@ have_jax = jax_installed()
 if not have_jax:
     st.info(f"Running the agents needs JAX, which is not installed here: `{INSTALL_HINT}`. "
             "The stored curves below need nothing extra.")
-# Filled last: importing JAX and compiling the five games takes ~10 s on a first visit, and the
-# stored curves below need neither, so they are drawn first.
-agent_view = st.container()
+# The page opens on stored data (the curves, the games' frames): JAX is imported, and one game
+# compiled, only when a run is asked for.
+st.subheader("What the agent sees")
+try:
+    first_frames = stored_first_frames()
+except InputError as err:
+    st.error(markdown_literal(str(err)))
+    first_frames = {}
+for col, (game, (frame, channels)) in zip(st.columns(len(GAME_NAMES)), first_frames.items()):
+    col.image(frame_rgb(frame), caption=f"{game.replace('_', ' ')}: 10×10×{frame.shape[2]} frame",
+              width="stretch")
+    col.caption("Channels (colours in order): " + ", ".join(channels))
+if first_frames:
+    st.caption(f"Each game after {RANDOM_ACTIONS} random actions from its start (seed 0), stored with the app.")
 
 st.subheader("Stored curves of the last full runs")
 
@@ -75,7 +87,8 @@ else:
         if frames % bin_frames:
             st.error(f"Frames per run must be a multiple of {bin_frames}.")
         else:
-            bar = st.progress(0.0, text="compiling and running (the first run compiles for ~30 s)")
+            bar = st.progress(0.0, text="compiling and running (a game's first run compiles for ~30 s; "
+                                        "the compiled program is cached for the next visits)")
             try:
                 data = run_curves([game], [lr], range(int(seeds)), int(frames), bin_frames, 2,
                                   progress=lambda f: bar.progress(min(f, 1.0), text=f"{100 * f:.0f}%"))
@@ -86,32 +99,3 @@ else:
                 downloads.chart(curves_figure(data), key="deep_run", page="deep", width="stretch")
                 st.caption(summary(data))
 
-
-@st.cache_data(show_spinner=False)
-def _first_frames(game: str, n: int = 12, seed: int = 0):
-    """The frame after ``n`` random actions from the game's start, and its channels' names."""
-    import jax
-
-    from rlcore.deep import minatar
-
-    g = minatar.GAMES[game]
-    key = jax.random.PRNGKey(seed)
-    state = minatar.env_reset(g, key)
-    rng = np.random.default_rng(seed)
-    step = jax.jit(minatar.env_step, static_argnums=0)     # a third of the CPU time of running it op by op
-    for _ in range(n):
-        key, k = jax.random.split(key)
-        state, frame, _, _ = step(g, k, state, int(rng.integers(g.n_actions)))
-    return np.asarray(frame), g.channels
-
-
-if have_jax:
-    with agent_view:
-        st.subheader("What the agent sees")
-        cols = st.columns(len(GAME_NAMES))
-        with st.spinner("Drawing a frame of each game (the first visit compiles them, ~10 s)…"):
-            for col, game in zip(cols, GAME_NAMES):
-                frame, channels = _first_frames(game)
-                col.image(frame_rgb(frame), caption=f"{game.replace('_', ' ')}: 10×10×{frame.shape[2]} frame",
-                          width="stretch")
-                col.caption("Channels (colours in order): " + ", ".join(channels))

@@ -5,7 +5,7 @@ import pytest
 
 from rlcore.credit import TraceLearner, constant, et, per_episode, per_visit, run_prediction, sample_streams
 from rlcore.credit import learners
-from rlcore.credit.engine import seed_generators
+from rlcore.credit.engine import run_on_streams, seed_generators
 from rlcore.environments import multichain_mdp, open_world_mdp
 
 CONFIGS = [et(0.9, per_visit(0.8)), et(0.5, per_visit(0.3), trace="replacing"), et(0.7, constant(0.3), beta=constant(1.5)),
@@ -43,7 +43,7 @@ def test_trace_after_a_column_step_is_z_of_the_state():
     """y_t = z(S_t) (eta = 0) is read back from Theta, equal to the full-row learner's y_t."""
     mdp = multichain_mdp(64, 4)
     streams = sample_streams(mdp, 5, seed_generators([3]))
-    a = TraceLearner([et(0.9, per_visit(0.5))], mdp.n_states)
+    a = TraceLearner([et(0.9, per_visit(0.5))], mdp.n_states, batched=True)     # one run, the batch's column step
     b = TraceLearner([et(0.9, per_visit(0.5))], mdp.n_states, path="support")      # the full-row path
     for t in range(streams.n_steps):
         cols = [np.array([getattr(streams, k)[0, t]]) for k in ("s", "r", "discount", "s_next")]
@@ -85,11 +85,13 @@ def test_column_restricted_et_equals_full_rows_when_episodes_revisit_states():
     for seed in (0, 1):
         mdp = random_mdp(np.random.default_rng(seed), 120)              # cyclic: episodes revisit states
         assert mdp.n_states >= learners.COLUMN_MIN_DIM
+        streams = sample_streams(mdp, 12, seed_generators([seed + 1]), max_steps=60)
         for config in CONFIGS + [et(0.7, per_episode(), beta=per_visit(1.0))]:
-            fast = run_prediction(mdp, [config], [seed + 1], 12, max_steps=60, path="fast")
-            rows = run_prediction(mdp, [config], [seed + 1], 12, max_steps=60, path="support")
-            np.testing.assert_array_equal(fast.values, rows.values)
-            assert np.abs(fast.values).max() > 0.1
+            fast, rows = (TraceLearner([config], mdp.n_states, path=path, batched=True) for path in ("fast", "support"))
+            for lrn in (fast, rows):
+                run_on_streams(lrn, streams, np.zeros(1, int))
+            np.testing.assert_array_equal(fast.values(), rows.values())
+            assert np.abs(fast.values()).max() > 0.1
 
 
 @pytest.mark.parametrize("dtype", [np.float32, np.float64])
@@ -101,7 +103,7 @@ def test_column_restricted_et_stepped_directly_equals_full_rows_bit_for_bit(dtyp
     mdp = random_mdp(np.random.default_rng(1), 120)
     streams = sample_streams(mdp, 12, seed_generators([2]), max_steps=60)
     config = et(0.7, per_episode(), beta=per_visit(1.0))
-    a = TraceLearner([config], mdp.n_states, dtype=dtype)
+    a = TraceLearner([config], mdp.n_states, dtype=dtype, batched=True)        # one run, the batch's column step
     b = TraceLearner([config], mdp.n_states, dtype=dtype, path="support")
     for t in range(streams.n_steps):
         if not streams.active[0, t]:

@@ -120,6 +120,18 @@ def run_on_streams(learner: TraceLearner, streams: EpisodeStreams, stream_of_run
     of an episode with the mask of the runs that finished one.  A learner on the reference
     path counts its own visits and reads the streams in float64.
     """
+    if learner.single:                 # one run: a plain loop over its stream's transitions
+        b = int(stream_of_run[0])
+        live = streams.active[b]
+        steps = np.flatnonzero(live)                  # the stream's own steps (the padding skipped)
+        hook = None if on_episode_end is None else (
+            lambda t: on_episode_end(learner, np.ones(1, bool), streams.episode[[b], steps[t]]))
+        alpha, beta = StreamStepSizes(learner, streams, stream_of_run).block(0, streams.n_steps)
+        with np.errstate(over="ignore", invalid="ignore"):
+            learner.run_stream(*(a[b][live] for a in (streams.s, streams.r, streams.discount, streams.s_next,
+                                                       streams.first, streams.last)),
+                               alpha[live, 0], None if beta is None else beta[live, 0], on_last=hook)
+        return
     reference = learner.path == "reference"
     step_sizes = None if reference else StreamStepSizes(learner, streams, stream_of_run)
     padded = not streams.active.all()

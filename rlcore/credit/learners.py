@@ -48,6 +48,12 @@ per state (also with features), the visit counted before the step.
 
 The paths agree to rounding (the tests step them side by side on random MDPs).
 
+A batch of one run on the ``"fast"`` path in float64 (the Credit page's runs, ``rlcore credit
+--seeds 1``) takes none of the batch's shortcuts: :meth:`TraceLearner.run_stream` and
+:meth:`TraceLearner.step` run the plain per-transition update on 1-D arrays and Python scalars
+(the equations above, as :mod:`rlcore.credit.reference` states them), which costs what a lean
+hand-written numpy loop costs, where the batch's fancy-indexed bookkeeping costs several times it.
+
 Two readings of the step size (``step_size``, :data:`STEP_SIZES`), which differ only
 for visit-count schedules (with a constant or per-episode schedule the count is the
 same for every weight, and the readings coincide):
@@ -103,6 +109,18 @@ COLUMN_MIN_DIM = 100
 #: Values beyond this magnitude count as diverged (no return in the thesis's
 #: environments comes within orders of magnitude of it).
 DIVERGENCE_LIMIT = 1e6
+
+
+def _schedule_terms(schedule: Schedule) -> tuple[int, float, float]:
+    """``(code, scale, exponent)`` of a schedule as Python numbers (:func:`_step_size` reads them)."""
+    return int(schedule.code), float(schedule.scale), float(schedule.exponent)
+
+
+def _step_size(terms: tuple[int, float, float], episode: float, visits: float) -> float:
+    """One run's step size, as :class:`~rlcore.credit.schedules.ScheduleArrays` evaluates a batch's."""
+    code, scale, exponent = terms
+    count = visits if code == 2 else episode if code == 1 else 1.0
+    return scale * count ** -exponent
 
 
 def check_path(path: str) -> str:
@@ -181,13 +199,16 @@ class TraceLearner:
     """
 
     def __init__(self, configs: list[TraceConfig], n_states: int, features: SparseFeatures | None = None,
-                 dtype=np.float64, path: str = "fast"):
+                 dtype=np.float64, path: str = "fast", batched: bool = False):
         """``dtype`` float32 halves the memory traffic of large sweeps (values of order 10
         keep about 6 significant digits, far below the errors being measured); ``path``
-        is one of :data:`PATHS` (module docstring)."""
+        is one of :data:`PATHS` (module docstring); ``batched`` keeps a single run on the
+        batch's code (its shortcuts), for the tests that check them on one run."""
         if not configs:
             raise InputError("Give at least one learner configuration.")
         self.path = check_path(path)
+        #: A single float64 run on the fast path: the plain loop of :meth:`_single_loop_function`.
+        self.single = len(configs) == 1 and path == "fast" and np.dtype(dtype) == np.float64 and not batched
         kinds = {batch_kind(c) for c in configs}
         if len(kinds) != 1:
             raise ValueError("a TraceLearner batch needs one algo, trace, target and step-size reading; "
@@ -229,7 +250,8 @@ class TraceLearner:
             self._step = np.zeros((B, d), dtype)
         # Episode support (tabular TD, and ET with eta = 0 and the instantaneous target):
         # the states visited in the current episode, where alone the trace is non-zero.
-        self._support_cap = n_states // SUPPORT_RATIO if self._identity and path in ("fast", "support") else 0
+        self._support_cap = (n_states // SUPPORT_RATIO if self._identity and path in ("fast", "support")
+                             and not self.single else 0)
         if self.expected and not (self._pure_expected and self.target == "instantaneous"):
             self._support_cap = 0
         if self._support_cap >= 2:
@@ -263,6 +285,8 @@ class TraceLearner:
         if path == "reference":
             self._runs = [reference.initial_state(c, n_states, d) for c in configs]
             self._dense_features = self.features.dense()
+        if self.single:
+            self._single_loop = self._single_loop_function()
 
     # -- reading the state -------------------------------------------------
     def values(self) -> np.ndarray:
@@ -308,6 +332,11 @@ class TraceLearner:
     def begin_episode(self, runs: np.ndarray | None = None) -> None:
         """Start a new episode in ``runs`` (a boolean mask; default all): traces reset, ``k += 1``."""
         every = runs is None
+        if self.single and (every or runs[0]):
+            clock = self._single_clock
+            clock[0], clock[1] = 0.0, clock[1] + 1.0
+            self.episode[0] = clock[1]
+            return
         if self.path == "reference":
             for b in range(self.n_runs) if every else np.flatnonzero(runs):
                 self._publish(b, reference.begin_episode(self._runs[b]))
@@ -347,6 +376,14 @@ class TraceLearner:
                 raise ValueError("the reference path evaluates its own step sizes; pass none")
             self._reference_step(s, r, discount, s_next, active)
             return
+        if self.single:
+            if active is not None and not active[0]:      # a padded step: counted, then no step size
+                if alpha is None:
+                    self.step_sizes(s)
+                alpha, beta = np.zeros(1), None if not self.expected else np.zeros(1)
+            self._single_loop([int(s[0])], [float(r[0])], [float(discount[0])], [int(s_next[0])], [False], [False],
+                              [None if alpha is None else float(alpha[0])], [None if beta is None else float(beta[0])])
+            return
         if self._identity:                 # S_t's position in the flat B x d arrays, used again below
             here = self._row_starts + s
             v, v_next = self._w_flat.take(here), self._w_flat.take(self._row_starts + s_next)
@@ -369,6 +406,133 @@ class TraceLearner:
         # lambda gamma_{t+1}, in the learners' float type (a new array: ``decay`` is not written)
         self._decay = np.multiply(self.lam, discount, dtype=self.w.dtype)
         self.delta, self.alpha_used = delta, alpha
+
+    def run_stream(self, s, r, discount, s_next, first, last, alpha=None, beta=None, on_last=None) -> None:
+        """A single run (:attr:`single`) over one stream: transition ``t`` is ``(s[t], r[t],
+        discount[t], s_next[t])``, ``first[t]`` starts an episode and ``on_last(t)`` is called after
+        each transition with ``last[t]``; ``alpha`` and ``beta`` (per transition) as in :meth:`step`:
+        when not given, the learner counts the visits and evaluates its schedules."""
+        if not self.single:
+            raise ValueError("run_stream runs a single float64 run on the fast path")
+        n = len(s)
+        self._single_loop(s.tolist(), r.tolist(), discount.tolist(), s_next.tolist(), first.tolist(), last.tolist(),
+                          [None] * n if alpha is None else alpha.tolist(),
+                          [None] * n if beta is None else beta.tolist(), on_last)
+
+    def _single_loop_function(self):
+        """The single run's loop over transitions: steps 1-4 of the module docstring on 1-D arrays
+        and Python scalars, the operations of :meth:`_dense_step` on its row in the same order.
+        A closure over the run's arrays and settings, so the per-transition code reads locals, not
+        attributes.  ``self._single_clock`` holds ``[gamma_t lambda, episode k]`` between calls."""
+        w, e, visits = self.w[0], self.e[0], self.visits[0]
+        expected, instantaneous = self.expected, self.target == "instantaneous"
+        y, theta = (self._y[0], self.theta[:, 0, :]) if expected else (None, None)
+        config = self.configs[0]
+        lam, eta = float(config.lam), float(config.eta)
+        alpha_terms = _schedule_terms(config.alpha)
+        beta_terms = _schedule_terms(config.beta_schedule) if expected else None
+        identity, per_weight = self._identity, self.step_size == "per-weight"
+        accumulating = self.trace_kind == "accumulating"
+        index, value = self.features.index, self.features.value
+        add_gradient, update_z, value_of = self._add_gradient1, self._update_expected_trace1, self._value_of
+        clock = self._single_clock = [0.0, 0.0]
+
+        def loop(states, rewards, discounts, next_states, firsts, lasts, alphas, betas, on_last=None):
+            nonlocal w, e, y            # updated in place (``x *= ...`` rebinds to the same array)
+            decay, episode = clock
+            delta = alpha = 0.0
+            for t, (s, r, discount, s_next, first, last, alpha, beta) in enumerate(zip(
+                    states, rewards, discounts, next_states, firsts, lasts, alphas, betas)):
+                if first:                                   # begin_episode
+                    decay, episode = 0.0, episode + 1.0
+                if identity:
+                    delta = r + discount * w.item(s_next) - w.item(s)
+                    idx = val = None
+                else:
+                    idx, val = index[s], value[s]
+                    delta = r + discount * value_of(s_next) - value_of(s)
+                if alpha is None:
+                    n = visits.item(s) + 1.0
+                    visits[s] = n
+                    alpha = _step_size(alpha_terms, episode, n)
+                    beta = _step_size(beta_terms, episode, n) if expected else None
+                if per_weight:
+                    self._count_weights(np.array([s]), np.array([s]), np.array([alpha]))
+                if not expected:
+                    e *= decay
+                    if idx is None and accumulating:
+                        e[s] += 1.0
+                    else:
+                        add_gradient(e, s, idx, val)
+                    used = e
+                else:
+                    if instantaneous:
+                        e *= decay
+                        add_gradient(e, s, idx, val)
+                        target = e
+                    else:  # eq. 6.8: x_t + gamma_t lambda y_{t-1}
+                        target = decay * y
+                        add_gradient(target, s, idx, val)
+                    z = update_z(s, idx, val, target, beta)
+                    if eta == 0.0:
+                        y[:] = z
+                    else:  # eq. 6.3
+                        y *= eta * decay
+                        add_gradient(y, s, idx, None if val is None else val * eta, scale=eta)
+                        y += z * (1.0 - eta)
+                    used = y
+                if per_weight:
+                    w += used * (0.0 if alpha == 0.0 else delta) * self.weight_alpha[0]
+                else:
+                    w += used * (alpha * delta)
+                decay = lam * discount
+                if last and on_last is not None:
+                    clock[:] = decay, episode
+                    self.episode[0], self.delta[0], self.alpha_used[0] = episode, delta, alpha
+                    on_last(t)
+            clock[:] = decay, episode
+            self.episode[0], self.delta[0], self.alpha_used[0] = episode, delta, alpha
+
+        return loop
+
+    def _value_of(self, s: int) -> float:
+        """``w^T x(s)`` of the single run, summed feature by feature as :meth:`_value` does."""
+        w, idx, val = self.w[0], self.features.index[s], self.features.value[s]
+        v = w.item(idx[0]) * val.item(0)
+        for j in range(1, idx.shape[0]):
+            v += w.item(idx[j]) * val.item(j)
+        return v
+
+    def _add_gradient1(self, trace: np.ndarray, s: int, idx, val, scale: float = 1.0) -> None:
+        """:meth:`_add_gradient` on the single run's 1-D ``trace`` (tabular when ``idx`` is None)."""
+        if idx is None:
+            if self.trace_kind == "accumulating":
+                trace[s] += scale
+            else:
+                trace[s] = scale
+        elif self.trace_kind == "accumulating":
+            trace[idx] += val
+        else:
+            trace[idx] = np.where(val != 0, val, trace[idx])
+
+    def _update_expected_trace1(self, s: int, idx, val, target: np.ndarray, beta: float) -> np.ndarray:
+        """:meth:`_update_expected_trace` for the single run; returns the updated ``z = Theta x``."""
+        theta = self.theta[:, 0, :]
+        if idx is None:            # z(s) is column s of Theta: row s of theta, updated in place
+            z = theta[s]
+            step = target - z
+            step *= beta
+            z += step
+            return z
+        z = theta[idx[0]] * val[0]
+        for j in range(1, idx.shape[0]):
+            z += theta[idx[j]] * val[j]
+        step = target - z
+        step *= beta
+        for j in range(idx.shape[0]):
+            theta[idx[j]] += val[j] * step
+        z += step * float((val * val).sum())
+        return z
 
     def _reference_step(self, s, r, discount, s_next, active) -> None:
         """Each active run's transition through :func:`rlcore.credit.reference.step`."""

@@ -24,12 +24,31 @@ def jax_installed() -> bool:
 
 
 def require_jax() -> None:
-    """Raise :class:`InputError` with the install command when the deep stack is missing."""
+    """Raise :class:`InputError` with the install command when the deep stack is missing; else
+    import it, with JAX's persistent compilation cache in the user's cache folder
+    (:func:`use_compilation_cache`).  Every run (CLI, studies, app) passes here first."""
     try:
-        import jax  # noqa: F401
+        import jax
         import optax  # noqa: F401
     except ImportError:
         raise InputError(f"Deep RL needs JAX and optax, which are not installed; run `{INSTALL_HINT}`.") from None
+    use_compilation_cache(jax)
+
+
+def use_compilation_cache(jax) -> None:
+    """Keep JAX's compiled programs in ``cache_dir("jax")`` across processes (a game's first run
+    compiles for tens of seconds; a later process, or the app after a restart, reads it back),
+    unless a cache folder is already set (``JAX_COMPILATION_CACHE_DIR``).  An unusable cache
+    folder leaves JAX without a persistent cache: runs still work, only compile again."""
+    if jax.config.jax_compilation_cache_dir:
+        return
+    from ..files import cache_dir
+
+    try:
+        folder = cache_dir("jax")
+    except InputError:
+        return
+    jax.config.update("jax_compilation_cache_dir", str(folder))
 
 
 @dataclass(frozen=True)
