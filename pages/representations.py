@@ -6,7 +6,6 @@ so the app's session-state and link mechanism keeps this page's settings.
 
 import numpy as np
 import streamlit as st
-from sklearn.decomposition import PCA
 
 import rlcore
 from appkit import chart, downloads, tour_banner, ui, widgets
@@ -231,6 +230,8 @@ def curve_view() -> None:
 
 def pca_view() -> None:
     """Fig 5.2-style 2-D PCA of each representation's features, linked to a map of the picked states."""
+    from sklearn.decomposition import PCA
+
     maze = ui.load(choice)[1]
     if maze is None:                   # rooms are a maze's: a graph's points are coloured by value
         st.session_state["repr_pca_colour"] = "value"

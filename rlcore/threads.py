@@ -3,13 +3,14 @@
 A problem of order ``n`` (the side of the matrix that is factorised or multiplied: the
 number of states for features and eigenproblems, the number of features for LSTD's
 solves) runs on one BLAS thread when ``n < POOL_FROM`` and on the whole pool otherwise.
-Below that size a pool of threads synchronises for longer than it computes, and on a busy
-2-core machine far longer (issue 27: the dense eigensolver of a sub-600-state Laplacian
-37 ms with OpenBLAS's default pool against 1.8 ms on one thread; an LSPI iteration 16 ms
-against 5 ms); above it the arithmetic dominates and more cores shorten it.
+Below that size the pool gains little even on an idle machine, and on a busy one (the app's
+server, shared by sessions and by other users' processes) its threads wait for each other far
+longer than they compute: one thread is the robust choice.  Above it the arithmetic grows as
+``n^3`` and more cores shorten it.  ``bench/bench_startup.py`` prints both thread counts side
+by side at several sizes.
 
 Use ``with blas_threads(n): ...`` around the computation; nested uses restore the outer
-limit on exit.  ``bench/bench_startup.py`` prints the two eigensolver timings side by side.
+limit on exit.
 """
 
 from __future__ import annotations
@@ -19,9 +20,8 @@ import os
 import sys
 from functools import lru_cache
 
-#: Order from which a dense problem gets the whole BLAS pool: PVF's dense/sparse eigensolver
-#: boundary (rlcore.representations.pvf.DENSE_LIMIT), below which every dense problem the app
-#: solves sits.
+#: Order from which a dense problem gets the whole BLAS pool (PVF's eigensolver turns from dense
+#: to sparse at the same size, rlcore.representations.pvf.DENSE_LIMIT).
 POOL_FROM = 600
 
 

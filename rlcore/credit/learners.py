@@ -437,10 +437,17 @@ class TraceLearner:
         add_gradient, update_z, value_of = self._add_gradient1, self._update_expected_trace1, self._value_of
         clock = self._single_clock = [0.0, 0.0]
 
+        def publish(decay, episode, delta, alpha, y_state):
+            """The loop's state where the learner's readers find it."""
+            clock[:] = decay, episode
+            self.episode[0], self.delta[0], self.alpha_used[0] = episode, delta, alpha
+            self._y_at = None if y_state is None else np.array([y_state])
+
         def loop(states, rewards, discounts, next_states, firsts, lasts, alphas, betas, on_last=None):
             nonlocal w, e, y            # updated in place (``x *= ...`` rebinds to the same array)
             decay, episode = clock
             delta = alpha = 0.0
+            y_state = None              # the state whose z is y_t, while y is left in Theta
             for t, (s, r, discount, s_next, first, last, alpha, beta) in enumerate(zip(
                     states, rewards, discounts, next_states, firsts, lasts, alphas, betas)):
                 if first:                                   # begin_episode
@@ -458,40 +465,47 @@ class TraceLearner:
                     beta = _step_size(beta_terms, episode, n) if expected else None
                 if per_weight:
                     self._count_weights(np.array([s]), np.array([s]), np.array([alpha]))
-                if not expected:
+                if not expected or instantaneous:
                     e *= decay
                     if idx is None and accumulating:
                         e[s] += 1.0
                     else:
                         add_gradient(e, s, idx, val)
+                if not expected:
                     used = e
                 else:
                     if instantaneous:
-                        e *= decay
-                        add_gradient(e, s, idx, val)
                         target = e
                     else:  # eq. 6.8: x_t + gamma_t lambda y_{t-1}
                         target = decay * y
                         add_gradient(target, s, idx, val)
-                    z = update_z(s, idx, val, target, beta)
-                    if eta == 0.0:
+                    if idx is None:          # z(s) is column s of Theta: row s of theta, updated in place
+                        z = theta[s]
+                        step = target - z
+                        step *= beta
+                        z += step
+                    else:
+                        z = update_z(s, idx, val, target, beta)
+                    if eta == 0.0 and idx is None and instantaneous:
+                        used = z             # y_t = z(S_t), read back from Theta when asked (``y``)
+                        y_state = s
+                    elif eta == 0.0:
                         y[:] = z
+                        used = y
                     else:  # eq. 6.3
                         y *= eta * decay
                         add_gradient(y, s, idx, None if val is None else val * eta, scale=eta)
                         y += z * (1.0 - eta)
-                    used = y
+                        used = y
                 if per_weight:
                     w += used * (0.0 if alpha == 0.0 else delta) * self.weight_alpha[0]
                 else:
                     w += used * (alpha * delta)
                 decay = lam * discount
                 if last and on_last is not None:
-                    clock[:] = decay, episode
-                    self.episode[0], self.delta[0], self.alpha_used[0] = episode, delta, alpha
+                    publish(decay, episode, delta, alpha, y_state)
                     on_last(t)
-            clock[:] = decay, episode
-            self.episode[0], self.delta[0], self.alpha_used[0] = episode, delta, alpha
+            publish(decay, episode, delta, alpha, y_state)
 
         return loop
 

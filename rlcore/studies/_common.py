@@ -6,12 +6,14 @@ from __future__ import annotations
 from functools import lru_cache, wraps
 
 import numpy as np
-from threadpoolctl import threadpool_limits
 
+from .. import _lazy as lazy
 from ..environments import PRESETS, load_env, load_maze
 from ..maze import GridDynamics, maze_to_mdp
 from ..mdp import FiniteMDP
 from ..representations import FeatureSpec, compute_features
+
+threadpool_limits = lazy.function("threadpoolctl", "threadpool_limits")
 
 #: node2vec's skip-gram engine in every recorded study (REPRODUCTION.md): gensim's, pinned here
 #: because the method's default became the count engine after those verdicts were measured.

@@ -23,12 +23,9 @@ values, because GraphWave embeds structure, not position.  Here:
 
 from __future__ import annotations
 
-import networkx as nx
 import numpy as np
-import plotly.graph_objects as go
-from networkx.algorithms.isomorphism import GraphMatcher
-from plotly.subplots import make_subplots
 
+from .. import _lazy as lazy
 from ..approximation import least_squares_fit
 from ..environments import load_maze
 from ..graphs import ground_truth_graph
@@ -39,6 +36,11 @@ from ..representations.graphwave import graphwave_points
 from ..solvers import optimal_values
 from . import Study, register_study
 from ._common import cached_env, features, one_blas_thread, run_seeds
+
+nx = lazy.module("networkx")
+go = lazy.module("plotly.graph_objects")
+GraphMatcher = lazy.function("networkx.algorithms.isomorphism", "GraphMatcher")
+make_subplots = lazy.function("plotly.subplots", "make_subplots")
 
 THESIS_DIM = 70
 

@@ -58,10 +58,8 @@ the biased collection: on the random policy's ``D`` every pair is the same run, 
 from __future__ import annotations
 
 import numpy as np
-import plotly.graph_objects as go
-import scipy.sparse as sp
-from plotly.subplots import make_subplots
 
+from .. import _lazy as lazy
 from ..control import GRPIConfig, accessible_states, collect, expected_steps, grpi, optimal_actions, rollout_steps
 from ..control.features import block_features
 from ..control.grpi import TODAYS_READINGS
@@ -72,6 +70,10 @@ from ..representations.pvf import fix_signs
 from ..sweep import grid, run_sweep
 from . import Study, register_study
 from ._common import RECORDED_NODE2VEC_ENGINE, cached_env, one_blas_thread, run_seeds
+
+go = lazy.module("plotly.graph_objects")
+sp = lazy.module("scipy.sparse")
+make_subplots = lazy.function("plotly.subplots", "make_subplots")
 
 ENVS = ("two-room", "obstacle-room")
 METHODS = ("pvf", "node2vec", "struc2vec", "vgae", "graphwave", "random")

@@ -37,9 +37,8 @@ and the curves are averaged over runs.
 from __future__ import annotations
 
 import numpy as np
-import plotly.graph_objects as go
-import scipy.sparse as sp
 
+from .. import _lazy as lazy
 from ..environments import load_maze
 from ..graphs import estimated_graph, ground_truth_graph, laplacian, smoothness
 from ..maze import GridDynamics, maze_to_mdp
@@ -50,6 +49,9 @@ from ..solvers import optimal_values, random_policy_values
 from ..sweep import run_sweep
 from . import Study, register_study
 from ._common import cached_env, one_blas_thread, run_seeds, spread
+
+go = lazy.module("plotly.graph_objects")
+sp = lazy.module("scipy.sparse")
 
 THESIS_TABLE = {"estimated": 14831.72, "true": 5705.65}
 #: An MSE below this fraction of mean(V*^2) is a negligible error: near d = |S| both fits are exact to

@@ -20,10 +20,8 @@ many; the eigenvalues are in the data so a reader can see when that happens.
 from __future__ import annotations
 
 import numpy as np
-import plotly.graph_objects as go
-import scipy.sparse.csgraph as csgraph
-from scipy.stats import spearmanr
 
+from .. import _lazy as lazy
 from ..environments import load_maze
 from ..graphs import ground_truth_graph, laplacian
 from ..maze import DOORWAY, room_labels
@@ -31,6 +29,10 @@ from ..plots import DIVERGING, grid_of, state_maps
 from ..representations.pvf import smallest_eigenpairs
 from . import Study, register_study
 from ._common import cached_env, one_blas_thread
+
+go = lazy.module("plotly.graph_objects")
+csgraph = lazy.module("scipy.sparse.csgraph")
+spearmanr = lazy.function("scipy.stats", "spearmanr")
 
 SHOWN = tuple(range(2, 8))
 

@@ -24,8 +24,8 @@ smoke run whose node2vec numbers are worse than the full run's.
 from __future__ import annotations
 
 import numpy as np
-import plotly.graph_objects as go
 
+from .. import _lazy as lazy
 from ..approximation import least_squares_fit, mse_by_dimension
 from ..plots import PALETTE, curves
 from ..representations import FeatureSpec, compute_features
@@ -34,6 +34,8 @@ from ..solvers import value_iteration
 from ..sweep import run_sweep
 from . import Study, register_study
 from ._common import RECORDED_NODE2VEC_ENGINE, cached_env, one_blas_thread
+
+go = lazy.module("plotly.graph_objects")
 
 ENV = "three-room"
 DIMS = (10, 20, 30, 50, 70, 100)

@@ -24,14 +24,16 @@ baseline.  ``quick`` changes nothing: every map takes about a second.
 from __future__ import annotations
 
 import numpy as np
-import plotly.graph_objects as go
 
+from .. import _lazy as lazy
 from ..graphs import ground_truth_graph, laplacian
 from ..plots import DIVERGING, state_maps
 from ..representations import FeatureSpec
 from ..representations.pvf import smallest_eigenpairs
 from . import Study, register_study
 from ._common import SECTION51_NODE2VEC, SHOWN_Q, features, one_blas_thread, section51_env
+
+go = lazy.module("plotly.graph_objects")
 
 SHOWN = 18
 FIG53_PVFS = (4, 9)

@@ -32,14 +32,16 @@ the same representation and samples of each run.
 from __future__ import annotations
 
 import numpy as np
-import plotly.graph_objects as go
-from plotly.subplots import make_subplots
 
+from .. import _lazy as lazy
 from ..control.multitask import FOUR_ROOM_TASKS, four_room, run_tasks, section54_config
 from ..plots import PALETTE
 from ..sweep import grid, run_sweep
 from . import Study, register_study
 from ._common import RECORDED_NODE2VEC_ENGINE, one_blas_thread, run_seeds
+
+go = lazy.module("plotly.graph_objects")
+make_subplots = lazy.function("plotly.subplots", "make_subplots")
 
 TASKS = tuple(t.name for t in FOUR_ROOM_TASKS)
 N_RUNS, QUICK_RUNS = 10, 2

@@ -25,10 +25,8 @@ single pass, next to the method's default of 10).
 from __future__ import annotations
 
 import numpy as np
-import plotly.graph_objects as go
-from plotly.subplots import make_subplots
-from scipy.stats import spearmanr, ttest_ind
 
+from .. import _lazy as lazy
 from ..approximation import least_squares_fit
 from ..representations import REGISTRY, FeatureSpec, compute_features
 from ..plots import PALETTE, curves
@@ -36,6 +34,11 @@ from ..solvers import random_policy_values
 from ..sweep import run_sweep
 from . import Study, register_study
 from ._common import SECTION51_NODE2VEC, one_blas_thread, run_seeds, section51_env, spread
+
+go = lazy.module("plotly.graph_objects")
+make_subplots = lazy.function("plotly.subplots", "make_subplots")
+spearmanr = lazy.function("scipy.stats", "spearmanr")
+ttest_ind = lazy.function("scipy.stats", "ttest_ind")
 
 ENVS = ("four-room", "tree", "torus")
 Q_VALUES = (0.25, 0.5, 1.0, 2.0, 4.0)

@@ -34,13 +34,8 @@ disparity of the 2-D projections (scipy), with the random baseline again.
 from __future__ import annotations
 
 import numpy as np
-import plotly.graph_objects as go
-from plotly.subplots import make_subplots
-from scipy.spatial import procrustes
-from scipy.spatial.distance import cdist
-from sklearn.decomposition import PCA
-from sklearn.metrics import silhouette_score
 
+from .. import _lazy as lazy
 from ..environments import load_maze
 from ..environments import with_gamma
 from ..maze import DOORWAY, room_labels
@@ -49,6 +44,13 @@ from ..representations import REGISTRY, FeatureSpec
 from ..solvers import random_policy_values, successor_representation
 from . import Study, register_study
 from ._common import SECTION51_NODE2VEC, SHOWN_Q, features, one_blas_thread, run_seeds, section51_env, spread
+
+go = lazy.module("plotly.graph_objects")
+make_subplots = lazy.function("plotly.subplots", "make_subplots")
+procrustes = lazy.function("scipy.spatial", "procrustes")
+cdist = lazy.function("scipy.spatial.distance", "cdist")
+PCA = lazy.function("sklearn.decomposition", "PCA")
+silhouette_score = lazy.function("sklearn.metrics", "silhouette_score")
 
 ENV = "four-room"
 STATE2VEC_DIM = 50

@@ -26,13 +26,15 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
-import plotly.graph_objects as go
-from plotly.subplots import make_subplots
 
+from .. import _lazy as lazy
 from ..deep.config import algo_config, require_jax
 from ..errors import InputError
 from ..files import cache_dir, cache_root, write_atomic
 from . import Study, register_study
+
+go = lazy.module("plotly.graph_objects")
+make_subplots = lazy.function("plotly.subplots", "make_subplots")
 
 DATA_DIR = Path(__file__).resolve().parents[2] / "assets" / "deep"
 FIG6_7_GAMES = ("breakout", "space_invaders")

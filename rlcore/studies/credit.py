@@ -11,9 +11,8 @@ hyperparameter sees the same episodes.
 from __future__ import annotations
 
 import numpy as np
-import plotly.graph_objects as go
-from plotly.subplots import make_subplots
 
+from .. import _lazy as lazy
 from ..credit.animation import sample_episodes
 from ..credit.learners import STEP_SIZES
 # The multi-chain sweep tasks live in a module the sweep's workers import cheaply.
@@ -27,6 +26,9 @@ from ..solvers import optimal_values, policy_evaluation
 from ..sweep import run_sweep
 from . import Study, register_study
 from ._common import run_seeds
+
+go = lazy.module("plotly.graph_objects")
+make_subplots = lazy.function("plotly.subplots", "make_subplots")
 
 LINEAR_ALPHAS = (0.01, 0.03, 0.1)
 COLORS = {"TD": "#1f77b4", "ET": "#ff7f0e", "TD(0)": "#2ca02c", "ET, beta = 1/n": "#d62728"}
