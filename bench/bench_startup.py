@@ -8,8 +8,9 @@
    hand-written numpy loop of the same equations on the same episodes (TD(0.9) and ET(0.9),
    two-room, 50 episodes, alpha = beta = n(s)^-0.5), best of alternating runs, and the largest
    difference of their values (they must agree).
-4. Each page's first run in AppTest (a fresh process per run, the page file alone) against a bare
-   page with one plotly heatmap, and its cached rerun (the second ``at.run()``); median of runs.
+4. Each page's first run in AppTest (a fresh process per run: app.py on the page's link, everything
+   imported and computed as on a fresh server's first visit) against a bare page with one plotly
+   heatmap, and its cached rerun (the second ``at.run()``); median of runs.
 5. ``--chromium``: each page's first visit in a fresh Chromium context (no HTTP or code cache),
    opened on its link, until its figures are drawn and the app is idle, against a bare Streamlit
    app's page in a fresh context; the server warm (a first visit before), median of runs.
@@ -45,7 +46,7 @@ from rlcore.commands import COMMANDS  # noqa: E402
 
 PAGES = ("maze", "editor", "representations", "control", "credit", "studies", "deep", "tour")
 #: Plotly charts each page draws on its first visit (Chromium waits for them).
-FIGURES = {"maze": 2, "editor": 1, "representations": 3, "control": 1, "credit": 1, "studies": 1, "deep": 2,
+FIGURES = {"maze": 2, "editor": 1, "representations": 3, "control": 1, "credit": 1, "studies": 0, "deep": 2,
            "tour": 0, "bare": 1}
 BARE_PAGE = '''import numpy as np
 import plotly.graph_objects as go
@@ -56,9 +57,12 @@ st.plotly_chart(go.Figure(go.Heatmap(z=np.arange(100.0).reshape(10, 10))))
 '''
 APPTEST_PROBE = '''
 import json, sys, time
+from pathlib import Path
 sys.path.insert(0, sys.argv[2])
 from streamlit.testing.v1 import AppTest
 at = AppTest.from_file(sys.argv[1], default_timeout=600)
+if sys.argv[3]:
+    at.switch_page(sys.argv[3])       # a link to the page: app.py runs it on the session's first run
 start = time.perf_counter()
 at.run()
 first = time.perf_counter() - start
@@ -169,21 +173,22 @@ def single_credit_run(runs: int, quick: bool) -> None:
               f"speed vs lean {lean / single:4.2f}x   max |values difference| {diff:.1e}")
 
 
-def apptest(page: Path) -> dict:
-    out = subprocess.run([sys.executable, "-c", APPTEST_PROBE, str(page), str(ROOT)], cwd=ROOT, capture_output=True,
-                         text=True, check=True, timeout=900)
+def apptest(app: Path, page: str = "") -> dict:
+    out = subprocess.run([sys.executable, "-c", APPTEST_PROBE, str(app), str(ROOT), page], cwd=ROOT,
+                         capture_output=True, text=True, check=True, timeout=900)
     return json.loads(out.stdout.strip().splitlines()[-1])
 
 
 def first_runs(runs: int, pages: tuple[str, ...], bare: Path) -> None:
-    print(f"first run in AppTest (fresh process, the page file alone; median of {runs}, alternating with the bare page):")
+    print(f"first run in AppTest (a fresh process: app.py on the page's link, as a first visit to a fresh server; "
+          f"median of {runs}, alternating with the bare page):")
     bare_runs = []
     rows = {}
     for page in pages:
         first, rerun, problems = [], [], []
         for _ in range(runs):
             bare_runs.append(apptest(bare)["first"])
-            probe = apptest(ROOT / "pages" / f"{page}.py")
+            probe = apptest(ROOT / "app.py", f"pages/{page}.py")
             first.append(probe["first"])
             rerun.append(probe["rerun"])
             problems = probe["problems"]
@@ -225,6 +230,7 @@ def chromium_visits(runs: int, pages: tuple[str, ...], bare_dir: Path) -> None:
                 took, trouble = visit(browser, f"{app_url}/{page}", FIGURES[page])
                 times.append(took)
             rows[page] = statistics.median(times), trouble
+            print(f"    ({page}: {', '.join(f'{t:.2f}' for t in times)} s)", file=sys.stderr, flush=True)
         bare_s = statistics.median(bare_times)
         print(f"  {'bare Streamlit page':24s} {bare_s:6.2f} s")
         for page, (took, trouble) in rows.items():

@@ -64,6 +64,8 @@ FIGURES = {
                      rf"40x40 open grid .* ratio {NUMBER} \[target <= 1\.5\]"],
     "bench_readings.py": [rf"per-weight / per-step: {NUMBER} wall", rf"per-weight is {NUMBER}x faster"],
     "bench_sgns_convergence.py": [rf"^ +20 steps: final {NUMBER}, .* vs previous"],
+    "bench_startup.py": [rf"^  rlcore --help +{NUMBER} s +{NUMBER}x import numpy", rf"speed vs lean {NUMBER}x",
+                         rf"^  deep +first +{NUMBER} s +{NUMBER}x bare"],
     "bench_studies.py": [rf"^start-up .*: {NUMBER} s wall", rf"^fig4\.9 +quick +{NUMBER} +{NUMBER}$"],
     "bench_walks.py": [rf"warm {NUMBER} s = {NUMBER} M steps/s", rf"default engine .* compute_features {NUMBER}",
                        rf"^  struc2vec: {NUMBER}, {NUMBER} s"],

@@ -63,3 +63,35 @@ def test_runs_use_a_persistent_compilation_cache(tmp_path):
     out = subprocess.run([sys.executable, "-c", code], cwd=ROOT, capture_output=True, text=True, check=True,
                          env=env, timeout=120)
     assert out.stdout.strip().splitlines()[-1] == str(tmp_path / "rlcore" / "jax")
+
+
+_NO_JAX_PROBE = """
+import importlib.abc, json, sys
+
+
+class NoJax(importlib.abc.MetaPathFinder):
+    def find_spec(self, name, path=None, target=None):
+        if name.split(".")[0] in ("jax", "jaxlib", "optax"):
+            raise ModuleNotFoundError(f"No module named {name!r}", name=name)
+        return None
+
+
+sys.meta_path.insert(0, NoJax())
+import rlcore.deep.config
+rlcore.deep.config.jax_installed = lambda: False          # as find_spec answers without the deep stack
+from streamlit.testing.v1 import AppTest
+at = AppTest.from_file(sys.argv[1], default_timeout=120)
+at.run()
+print(json.dumps({"exception": [str(e.value) for e in at.exception], "error": [e.value for e in at.error],
+                  "images": len(at.get("image")), "info": [i.value for i in at.info]}))
+"""
+
+
+def test_deep_page_opens_without_jax():
+    """With JAX unimportable, the page shows the stored frames and says how to install the deep stack."""
+    out = subprocess.run([sys.executable, "-c", _NO_JAX_PROBE, str(ROOT / "pages" / "deep.py")], cwd=ROOT,
+                         capture_output=True, text=True, check=True, timeout=300)
+    probe = json.loads(out.stdout.strip().splitlines()[-1])
+    assert probe["exception"] == [] and probe["error"] == []
+    assert probe["images"] == len(GAME_NAMES)
+    assert any("requirements-deep.txt" in i for i in probe["info"])
