@@ -485,7 +485,7 @@ class TraceLearner:
                         step *= beta
                         z += step
                     else:
-                        z = update_z(s, idx, val, target, beta)
+                        z = update_z(idx, val, target, beta)
                     if eta == 0.0 and idx is None and instantaneous:
                         used = z             # y_t = z(S_t), read back from Theta when asked (``y``)
                         y_state = s
@@ -529,15 +529,10 @@ class TraceLearner:
         else:
             trace[idx] = np.where(val != 0, val, trace[idx])
 
-    def _update_expected_trace1(self, s: int, idx, val, target: np.ndarray, beta: float) -> np.ndarray:
-        """:meth:`_update_expected_trace` for the single run; returns the updated ``z = Theta x``."""
+    def _update_expected_trace1(self, idx, val, target: np.ndarray, beta: float) -> np.ndarray:
+        """:meth:`_update_expected_trace` for the single run with linear features (the loop updates a
+        tabular ``z`` in place); returns the updated ``z = Theta x``."""
         theta = self.theta[:, 0, :]
-        if idx is None:            # z(s) is column s of Theta: row s of theta, updated in place
-            z = theta[s]
-            step = target - z
-            step *= beta
-            z += step
-            return z
         z = theta[idx[0]] * val[0]
         for j in range(1, idx.shape[0]):
             z += theta[idx[j]] * val[j]
