@@ -143,16 +143,19 @@ def features(choice: EnvChoice, spec: FeatureSpec) -> np.ndarray:
 
 
 @cache.bounded(64 * cache.MB, copy=False)
-def _view_data(path: str, choice: EnvChoice, settings: tuple):
-    return views.pipeline(path).compute(load(choice), dict(settings))
+def _view_data(path: str, choice: EnvChoice, settings: tuple, options: tuple):
+    return views.pipeline(path).compute(load(choice), dict(settings), **dict(options))
 
 
-def view_data(view: "views.View", choice: EnvChoice, settings: dict):
-    """The data of ``view`` on ``choice`` at ``settings`` (its pipeline's ``compute``, kept in the
-    app's cache keyed by the settings it reads); a problem it refuses is shown with st.error and
-    ends the run.  Read-only: the figures are drawn from it on every rerun."""
+def view_data(view: "views.View", choice: EnvChoice, settings: dict, **options):
+    """The data of ``view`` on ``choice`` at ``settings`` (its pipeline's ``compute``, given
+    ``options`` such as a time budget), kept in the app's cache keyed by the settings it reads (its
+    ``compute_settings``, all of them where it declares none); a problem it refuses is shown with
+    st.error and ends the run.  Read-only: the figures are drawn from it on every rerun."""
+    pipeline = views.pipeline(view.path)
+    read = getattr(pipeline, "compute_settings", dict)(settings)
     try:
-        return _view_data(view.path, choice, tuple(sorted(settings.items())))
+        return _view_data(view.path, choice, tuple(sorted(read.items())), tuple(sorted(options.items())))
     except InputError as err:
         show_error(err)
 

@@ -1,39 +1,35 @@
 """Representations: features of the chosen environment and how well they fit its values.
 
-Every widget's key starts with ``repr_`` (``repr_<k>_...`` for the k-th representation),
-so the app's session-state and link mechanism keeps this page's settings.
+The page draws the view's widgets (rlcore.views.REPRESENTATIONS; a representation's own from its
+method's Params), computes through the view's pipeline (rlcore.views.representations) in the app's
+cache and draws its figures; the MSE curves wait for a button where they train once per dimension.
 """
 
 import numpy as np
 import streamlit as st
-from sklearn.decomposition import PCA
 
 import rlcore
 from appkit import chart, downloads, tour_banner, ui, widgets
 from rlcore import FeatureSpec, InputError, budgets, plots
 from rlcore import views
-from rlcore.views import GALLERY, MAX_APP_DIM, REPRESENTATIONS
+from rlcore.views import MAX_APP_DIM, REPRESENTATIONS
 from rlcore.views import representations as repr_view
-from rlcore.maze import room_labels
-from rlcore.representations.pvf import DENSE_LIMIT as PVF_DENSE_LIMIT
 from rlcore.text import markdown_literal
 
 ui.require_app()
 tour_banner.show("pages/representations.py")
 
-CURVE_POINTS = 10
-
 choice, mdp = ui.current_env()
+env = ui.load(choice)
 st.title(f"Representations — {markdown_literal(choice.label)}")
-methods = sorted(rlcore.REGISTRY)
 
 
 def label(name: str) -> str:
     return rlcore.REGISTRY[name].label
 
 
-def method_controls(k: int) -> FeatureSpec | None:
-    """Widgets for the k-th representation; the spec, or None after showing an error."""
+def method_controls(k: int) -> bool:
+    """Widgets for the k-th representation; False after showing an error in them."""
     key = f"repr_{k}"
     name = widgets.setting(REPRESENTATIONS, f"{key}_method", format_func=label)
     method = rlcore.REGISTRY[name]
@@ -46,7 +42,7 @@ def method_controls(k: int) -> FeatureSpec | None:
         top = views.dimension_top(mdp, method, params)
     except InputError as err:
         st.error(str(err))
-        return None
+        return False
     if name == "onehot":
         dim = mdp.n_states
         st.caption(f"One-hot features have {dim} dimensions, one per state.")
@@ -60,11 +56,7 @@ def method_controls(k: int) -> FeatureSpec | None:
                         help=f"At most {top} here.")
     widgets.note("representation" if k == 0 else "and", label(name))
     widgets.note("d" if k == 0 else "its d", dim)
-    try:           # the features of these settings as a link or a settings file names them (export's too)
-        return repr_view.feature_spec(mdp, ui.session_settings(REPRESENTATIONS), k)
-    except InputError as err:
-        st.error(str(err))
-        return None
+    return True
 
 
 def cached(spec: FeatureSpec) -> bool:
@@ -72,69 +64,46 @@ def cached(spec: FeatureSpec) -> bool:
     return ui.features.key(choice, spec) in ui.features.cache
 
 
-def build(spec: FeatureSpec) -> np.ndarray | None:
-    """The features of ``spec``, or None after an error: also when their estimated work
-    (rlcore.budgets, before any of it) is over the budget of one request and not cached."""
-    seconds = budgets.feature_seconds(spec.method, mdp.n_states, spec.dim, spec.kwargs)
-    if seconds > budgets.BUDGET_SECONDS and not cached(spec):
-        st.error(f"{label(spec.method)} at d = {spec.dim} with these settings would take about {seconds:,.0f} s "
-                 f"here, over the {budgets.BUDGET_SECONDS:.0f} s one request may take: lower d or the "
-                 "hyperparameters that multiply the work (walks, steps, epochs), or compute the features "
-                 "from the command line (python -m rlcore features --help).")
-        return None
-    try:
-        with st.spinner(f"Computing {spec.method} features…"):
-            return ui.features(choice, spec)
-    except InputError as err:
-        st.error(str(err))
-        return None
-
-
 policy_col, scale_col, compare_col = st.columns([1, 1.3, 1.2])
 with policy_col:
     target = widgets.setting(REPRESENTATIONS, "repr_policy")
 with scale_col:
-    value_scale = widgets.setting(REPRESENTATIONS, "repr_value_scale")
+    widgets.setting(REPRESENTATIONS, "repr_value_scale")
 with compare_col:
     compare = widgets.setting(REPRESENTATIONS, "repr_compare")
-V = ui.values(choice, target)
-kinds = ui.kinds(choice)
-n_columns = 2 if compare else 1
-
-if compare:  # the target once, above the two representations
-    _, mid, _ = st.columns([1, 2, 1])
-    with mid:
-        downloads.chart(plots.state_map(mdp, V, f"true V ({target} policy)", kinds=kinds, height=330,
-                                      scale=value_scale), key="repr_chart_true")
-
-shown = []  # (column index, spec, features, fit) of each representation that could be built
-for k, col in enumerate(st.columns(n_columns) if compare else [st.container()]):
+true_slot = st.container()      # the target once, above the two representations' columns
+columns = st.columns(2) if compare else [st.container()]
+usable = []
+for k, col in enumerate(columns):
     with col:
-        spec = method_controls(k)
-        phi = None if spec is None else build(spec)
-        if phi is None:
+        usable.append(method_controls(k))
+settings = ui.session_settings(REPRESENTATIONS)
+with st.spinner("Computing features…"):
+    data = ui.view_data(REPRESENTATIONS, choice, settings, budget_seconds=budgets.BUDGET_SECONDS)
+V = data["V"]
+shown = repr_view.built(data)
+if compare:
+    with true_slot, st.columns([1, 2, 1])[1]:
+        downloads.chart(repr_view.figures(env, settings, data, ["repr_chart_true"])["repr_chart_true"],
+                    key="repr_chart_true")
+for item, col, ok in zip(data["shown"], columns, usable):
+    with col:
+        if isinstance(item, repr_view.Refused):
+            if ok:
+                st.error(item.message)
             continue
-        fit = rlcore.least_squares_fit(phi, V)
-        shown.append((k, spec, phi, fit))
-        st.metric(f"MSE of the least-squares fit ({label(spec.method)}, d = {spec.dim})", f"{fit.mse:.4g}")
-        maps = plots.fit_maps(mdp, V, fit.fitted, value_scale, kinds=kinds, compare=compare)
-        for j, (sub, fig) in enumerate(zip(st.columns(len(maps)), maps)):
+        st.metric(f"MSE of the least-squares fit ({label(item.spec.method)}, d = {item.spec.dim})",
+                  f"{item.fit.mse:.4g}")
+        n_maps = 2 if compare else 3
+        maps = repr_view.figures(env, settings, data, [f"repr_chart_fit_{item.k}_{j}" for j in range(n_maps)])
+        for j, sub in enumerate(st.columns(n_maps)):
             with sub:
-                downloads.chart(fig, key=f"repr_chart_fit_{k}_{j}")
+                downloads.chart(maps[f"repr_chart_fit_{item.k}_{j}"], key=f"repr_chart_fit_{item.k}_{j}")
 
 if not shown:
     st.stop()
-st.query_params.update(method=shown[0][1].method, dim=str(shown[0][1].dim))
-names_shown = list(dict.fromkeys(spec.method for _, spec, _, _ in shown))
-
-
-def curve_builds(bases: list[FeatureSpec], dims: np.ndarray) -> tuple[list[FeatureSpec], list[FeatureSpec]]:
-    """The feature builds of the MSE curves: one at the largest dimension per nested basis,
-    one per dimension for the others (which wait for the button)."""
-    nested = [FeatureSpec(b.method, int(dims[-1]), b.seed, b.params) for b in bases if rlcore.REGISTRY[b.method].nested]
-    others = [FeatureSpec(b.method, int(d), b.seed, b.params) for b in bases if not rlcore.REGISTRY[b.method].nested
-              for d in dims]
-    return nested, others
+st.query_params.update(method=shown[0].spec.method, dim=str(shown[0].spec.dim))
+names_shown = list(dict.fromkeys(s.spec.method for s in shown))
 
 
 def budget_share(specs: list[FeatureSpec]) -> tuple[float, dict[str, float]]:
@@ -156,23 +125,14 @@ def curve_view() -> None:
     chosen = list(dict.fromkeys([m for m in names_shown if m != "onehot"] + others))
     if not chosen:
         st.info("One-hot features fit every value function exactly: add representations to see their curves.")
-    # Nested bases are one build for the whole curve, and on graphs within PVFs' dense limit one
-    # decomposition gives every d at once (NetMF, the other nested basis, factorises a dense
-    # matrix anyway): those curves go as far as the slider.
-    cheap = all(rlcore.REGISTRY[m].nested for m in chosen) and mdp.n_states <= PVF_DENSE_LIMIT
-    cap = MAX_APP_DIM if cheap else MAX_APP_DIM // 2
-    top = min([rlcore.REGISTRY[m].max_dim(mdp, rlcore.REGISTRY[m].defaults()) for m in chosen] + [cap])
-    step = max(rlcore.REGISTRY[m].dim_step for m in chosen) if chosen else 1
-    dims = np.unique(np.linspace(step, top, min(CURVE_POINTS, top)) // step * step).astype(int)
-    above = {spec.method: spec for _, spec, _, _ in reversed(shown)}  # the left one wins a tie
-    bases = [above.get(name, FeatureSpec.of(name, rlcore.REGISTRY[name].min_dim)) for name in chosen]
+    above = {s.spec.method: s.spec for s in reversed(shown)}  # the left one wins a tie
+    dims, bases, nested_builds, slow_builds = repr_view.curve_plan(mdp, chosen, above)
     # Nested bases (PVFs) need one build for the whole curve and are drawn at once; the
     # others train once per dimension, so they wait for the button.
     slow = [b for b in bases if not rlcore.REGISTRY[b.method].nested]
     curve_key = (choice, target, tuple(bases), tuple(dims))
     asked = st.session_state.setdefault("curves_asked", set())
     # The work is estimated before any of it is done (rlcore.budgets), on the builds not yet cached.
-    nested_builds, slow_builds = curve_builds(bases, dims)
     _, refused = budget_share(nested_builds)
     slow_seconds, refused_slow = budget_share(slow_builds)
     refused.update(refused_slow)
@@ -214,8 +174,7 @@ def curve_view() -> None:
         st.caption(note)
     if series:
         colours = {label(name): plots.method_colour(name) for name in chosen}
-        current = [(label(spec.method), spec.dim, fit.mse) for _, spec, _, fit in shown
-                   if label(spec.method) in series]
+        current = [(label(s.spec.method), s.spec.dim, s.fit.mse) for s in shown if label(s.spec.method) in series]
         fig = plots.mse_curves(dims, series, mdp.n_states, colours=colours, current=current)
         downloads.chart(fig, key="repr_chart_curve")
         notes = ["Diamonds and dotted lines: the representations and dimensions chosen above."]
@@ -231,38 +190,32 @@ def curve_view() -> None:
 
 def pca_view() -> None:
     """Fig 5.2-style 2-D PCA of each representation's features, linked to a map of the picked states."""
-    maze = ui.load(choice)[1]
-    if maze is None:                   # rooms are a maze's: a graph's points are coloured by value
+    if env[1] is None:                 # rooms are a maze's: a graph's points are coloured by value
         st.session_state["repr_pca_colour"] = "value"
-    colour_by = widgets.setting(REPRESENTATIONS, "repr_pca_colour", disabled=maze is None)
-    colour = room_labels(maze) if colour_by == "room" else V
-    highlight = sorted({int(p["customdata"]) for k, *_ in shown
-                        for p in chart.selection(f"repr_pca_pick_{k}")["points"] if "customdata" in p})
+    widgets.setting(REPRESENTATIONS, "repr_pca_colour", disabled=env[1] is None)
+    highlight = sorted({int(p["customdata"]) for s in shown
+                        for p in chart.selection(f"repr_pca_pick_{s.k}")["points"] if "customdata" in p})
     scatter_cols = st.columns(len(shown) + (0 if compare else 1))
-    for col, (k, spec, phi, _) in zip(scatter_cols, shown):
+    drawable = [s for s in shown if s.phi.shape[1] >= 2]
+    figs = repr_view.figures(env, ui.session_settings(REPRESENTATIONS), data, highlight=highlight,
+                             keys=[f"repr_pca_pick_{s.k}" for s in drawable] + ["repr_chart_pca_map"])
+    for col, s in zip(scatter_cols, shown):
         with col:
-            if phi.shape[1] < 2:
-                st.info(f"PCA of {label(spec.method)} needs at least two dimensions.")
+            if s not in drawable:
+                st.info(f"PCA of {label(s.spec.method)} needs at least two dimensions.")
                 continue
-            points = PCA(n_components=2).fit_transform(phi)
-            fig = plots.embedding_scatter(points, colour, mdp.state_names(),
-                                          f"PCA of {label(spec.method)} (d = {spec.dim})",
-                                          categorical=colour_by == "room", highlight=highlight, scale=value_scale,
-                                          height=400)
-            downloads.chart(fig, key=f"repr_pca_pick_{k}", on_select="rerun", selection_mode=("points", "box", "lasso"))
+            downloads.chart(figs[f"repr_pca_pick_{s.k}"], key=f"repr_pca_pick_{s.k}", on_select="rerun",
+                            selection_mode=("points", "box", "lasso"))
     st.caption("Click or box-select points to highlight their cells on the map.")
-    map_col = st.columns([1, 2, 1])[1] if compare else scatter_cols[-1]
-    with map_col:
-        downloads.chart(plots.state_map(mdp, V, "selected states", kinds=kinds, highlight=highlight,
-                                      scale=value_scale, height=400 if not compare else 330),
-                      key="repr_chart_pca_map")
+    with st.columns([1, 2, 1])[1] if compare else scatter_cols[-1]:
+        downloads.chart(figs["repr_chart_pca_map"], key="repr_chart_pca_map")
 
 
 def gallery_view() -> None:
     """Fig 4.4-style basis functions of each representation, one map per feature."""
-    for k, spec, phi, _ in shown:
-        downloads.chart(plots.basis_gallery(mdp, phi, label(spec.method), kinds=kinds, n_shown=GALLERY),
-                      key=f"repr_chart_gallery_{k}")
+    figs = repr_view.figures(env, settings, data, [f"repr_chart_gallery_{s.k}" for s in shown])
+    for s in shown:
+        downloads.chart(figs[f"repr_chart_gallery_{s.k}"], key=f"repr_chart_gallery_{s.k}")
     st.caption("Each feature on its own diverging scale: red positive, blue negative, white 0; "
                "a constant feature is one colour.")
     if "pvf" in names_shown:
