@@ -76,6 +76,9 @@ with ui.link_guard():
     ui.mono_style()
     if lecture:
         ui.lecture_style()
+    # Off in .streamlit/config.toml until a first run gets here (a process-wide option: on for every
+    # session from now on; a lecture view's navigation is hidden by its position instead).
+    st.set_option("client.showSidebarNavigation", True)
     page = st.navigation(PAGES, position="hidden" if lecture else "sidebar")
     ui.environment_sidebar()
     ui.show_link_notice()

@@ -58,7 +58,8 @@ def test_a_lecture_link_states_its_settings_and_hides_the_controls_captions(serv
 
 def test_a_fresh_servers_sidebar_lists_only_pages_at_every_moment(browser):
     """Polled every 0.5 s from the first request on.  Until app.py's first run calls st.navigation,
-    Streamlit lists the entry point ("app") and the files of pages/: those must be pages only."""
+    Streamlit would list the entry point ("app") and the files of pages/ by their names: the
+    navigation is off until then (.streamlit/config.toml), so only the pages' titles ever show."""
     from pathlib import Path
 
     pages = {p.stem for p in (Path(__file__).resolve().parent.parent / "pages").glob("*.py")}
@@ -76,4 +77,4 @@ def test_a_fresh_servers_sidebar_lists_only_pages_at_every_moment(browser):
     names = {name.split("\n")[-1] for name in seen}         # an icon's ligature comes first in the text
     titles = {"About", "Guided tour", "Maze & values", "Maze editor", "Representations", "Control (GRPI)",
               "Credit assignment", "Studies", "Deep traces"}
-    assert "Maze & values" in names and names <= pages | titles | {"app"}, names - pages - titles
+    assert "Maze & values" in names and names <= titles, names - titles
