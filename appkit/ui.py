@@ -27,6 +27,7 @@ from rlcore import FeatureSpec, InputError, views
 from rlcore.maze import cell_kinds
 from rlcore.maze_edit import grid_rows, pack_maze, unpack_maze
 from rlcore.text import markdown_literal
+from rlcore.views import reading
 
 from appkit import cache, chart, widgets
 
@@ -94,17 +95,13 @@ class EnvChoice:
 
 @cache.bounded(64 * cache.MB, copy=False)
 def load(choice: EnvChoice):
-    """``(mdp, maze or None)``; raises InputError for a bad maze."""
-    if choice.preset is not None:
-        preset = rlcore.PRESETS[choice.preset]
-        maze = preset.maze() if preset.maze is not None else None
-        mdp = rlcore.load_env(choice.preset, choice.gamma)
-        return mdp, maze
-    maze = parsed_maze(choice.text or "", choice.name)
-    if isinstance(maze, InputError):
-        raise InputError(str(maze))
-    dyn = rlcore.GridDynamics() if choice.gamma is None else rlcore.GridDynamics(gamma=choice.gamma)
-    return rlcore.maze_to_mdp(maze, dyn), maze
+    """``(mdp, maze or None)`` (:func:`rlcore.views.reading.build_environment`); raises InputError for a bad maze."""
+    maze = None
+    if choice.preset is None:
+        maze = parsed_maze(choice.text or "", choice.name)
+        if isinstance(maze, InputError):
+            raise InputError(str(maze))
+    return reading.build_environment(choice.preset, maze, choice.gamma)
 
 
 @cache.bounded(16 * cache.MB, copy=False)

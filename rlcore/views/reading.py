@@ -40,23 +40,32 @@ def declared(settings: dict, key: str, decl=None):
     return decl.check(_typed(key, value, decl.kind))
 
 
+def build_environment(preset: str | None, maze=None, gamma: float | None = None):
+    """``(mdp, maze or None)`` of a preset (by name) or of a parsed maze, at discount ``gamma``
+    (None: the environment's own): the one place the app's sidebar and a settings document build
+    their environment."""
+    from .. import maze as maze_module
+
+    if maze is not None:
+        dyn = maze_module.GridDynamics() if gamma is None else maze_module.GridDynamics(gamma=gamma)
+        return maze_module.maze_to_mdp(maze, dyn), maze
+    if preset not in PRESETS:
+        raise InputError(f"Unknown environment {str(preset)[:40]!r}; one of {', '.join(PRESETS)}.")
+    spec = PRESETS[preset]
+    return load_env(preset, gamma), (spec.maze() if spec.maze is not None else None)
+
+
 def environment(view):
     """``(mdp, maze or None)`` of the settings' environment and discount (the sidebar's)."""
-    from .. import maze as maze_module
+    from ..maze import parse_maze
 
     gamma = None
     if not declared(view.settings, "env_own_gamma"):
         gamma = declared(view.settings, "env_gamma")
         if not 0.0 < gamma <= 1.0:
             raise InputError(f"env_gamma must be in (0, 1], not {gamma}.")
-    if view.maze is not None:
-        maze = maze_module.parse_maze(view.maze, "maze")
-        dyn = maze_module.GridDynamics() if gamma is None else maze_module.GridDynamics(gamma=gamma)
-        return maze_module.maze_to_mdp(maze, dyn), maze
-    if view.env not in PRESETS:
-        raise InputError(f"Unknown environment {view.env[:40]!r}; one of {', '.join(PRESETS)}.")
-    preset = PRESETS[view.env]
-    return load_env(view.env, gamma), (preset.maze() if preset.maze is not None else None)
+    maze = parse_maze(view.maze, "maze") if view.maze is not None else None
+    return build_environment(view.env, maze, gamma)
 
 
 def schedule(settings: dict, prefix: str):
