@@ -106,19 +106,6 @@ st.query_params.update(method=shown[0].spec.method, dim=str(shown[0].spec.dim))
 names_shown = list(dict.fromkeys(s.spec.method for s in shown))
 
 
-def budget_share(specs: list[FeatureSpec]) -> tuple[float, dict[str, float]]:
-    """Methods join in the plot's order while their estimated work fits the budget:
-    ``(seconds of those kept, {refused method: its seconds})``; cached builds cost nothing."""
-    work = budgets.work_seconds(mdp.n_states, [(s.method, s.dim, s.kwargs) for s in specs if not cached(s)])
-    kept, refused = 0.0, {}
-    for name, seconds in work.by_method:
-        if kept + seconds > budgets.BUDGET_SECONDS:
-            refused[name] = seconds
-        else:
-            kept += seconds
-    return kept, refused
-
-
 def curve_view() -> None:
     """Fig 4.6-style MSE against d of the representations shown and any added ones."""
     others = widgets.setting(REPRESENTATIONS, "repr_curve_methods", format_func=label)
@@ -133,8 +120,9 @@ def curve_view() -> None:
     curve_key = (choice, target, tuple(bases), tuple(dims))
     asked = st.session_state.setdefault("curves_asked", set())
     # The work is estimated before any of it is done (rlcore.budgets), on the builds not yet cached.
-    _, refused = budget_share(nested_builds)
-    slow_seconds, refused_slow = budget_share(slow_builds)
+    _, refused = repr_view.share_budget(mdp, [b for b in nested_builds if not cached(b)], budgets.BUDGET_SECONDS)
+    slow_seconds, refused_slow = repr_view.share_budget(mdp, [b for b in slow_builds if not cached(b)],
+                                                        budgets.BUDGET_SECONDS)
     refused.update(refused_slow)
     if refused:
         st.warning(f"Left out of the curves: {', '.join(f'{label(m)} (about {s:,.0f} s)' for m, s in refused.items())} "

@@ -75,3 +75,47 @@ def test_a_settings_file_of_version_1_of_today_opens_in_the_pipeline():
     doc = read_settings(text)
     fig = views.pipeline("maze").figure(doc, "maze_optimal")
     assert fig.data and not any(getattr(t, "mode", None) == "markers+text" for t in fig.data[1:])
+
+
+def test_representations_curve_plan_builds_nested_bases_once_and_others_per_dimension():
+    from rlcore import FeatureSpec, load_env
+    from rlcore.views import representations as repr_view
+
+    mdp = load_env("two-room-small")
+    dims, specs, nested, others = repr_view.curve_plan(mdp, ["pvf", "sr"], {"sr": FeatureSpec.of("sr", 6, seed=3)})
+    assert list(dims) == sorted(set(dims)) and 1 <= dims[0] and len(dims) <= repr_view.CURVE_POINTS
+    assert dims[-1] <= views.MAX_APP_DIM // 2                    # SR is not nested: half the app's range
+    assert [s.method for s in specs] == ["pvf", "sr"] and specs[1].seed == 3
+    assert [(s.method, s.dim) for s in nested] == [("pvf", int(dims[-1]))]
+    assert [(s.method, s.dim, s.seed) for s in others] == [("sr", int(d), 3) for d in dims]
+
+
+def test_representations_budget_admits_methods_in_order_while_they_fit():
+    from rlcore import FeatureSpec, budgets, load_env
+    from rlcore.views import representations as repr_view
+
+    mdp = load_env("four-room")
+    specs = [FeatureSpec.of("node2vec", 10), FeatureSpec.of("pvf", 10), FeatureSpec.of("sr", 10)]
+    seconds = dict(budgets.work_seconds(mdp.n_states, [(s.method, s.dim, s.kwargs) for s in specs]).by_method)
+    assert repr_view.share_budget(mdp, specs, 1e9) == (pytest.approx(sum(seconds.values())), {})
+    budget = seconds["node2vec"] * 0.99                           # node2vec alone is over it; the others fit
+    kept, refused = repr_view.share_budget(mdp, specs, budget)
+    assert refused == {"node2vec": seconds["node2vec"]}
+    assert kept == pytest.approx(seconds["pvf"] + seconds["sr"]) and kept <= budget
+
+
+def test_representations_view_refuses_one_representation_over_the_budget_and_builds_the_other():
+    from rlcore.views import representations as repr_view
+    from rlcore.views.reading import build_environment
+
+    env = build_environment("two-room-small")
+    settings = {"repr_compare": True, "repr_1_method": "node2vec"}
+    data = repr_view.compute(env, settings, budget_seconds=1e-9)
+    assert all(isinstance(s, repr_view.Refused) and "over the" in s.message for s in data["shown"])
+    data = repr_view.compute(env, settings)                       # no budget: both built, fits exact least squares
+    first, second = repr_view.built(data)
+    assert (first.spec.method, second.spec.method) == ("pvf", "node2vec")
+    import numpy as np
+
+    coef = np.linalg.lstsq(first.phi, data["V"], rcond=None)[0]
+    assert np.allclose(first.fit.fitted, first.phi @ coef)

@@ -212,3 +212,19 @@ def curve_plan(mdp, methods: list[str], bases: dict) -> tuple[np.ndarray, list, 
     others = [FeatureSpec(b.method, int(d), b.seed, b.params) for b in specs if not REGISTRY[b.method].nested
               for d in dims]
     return dims, specs, nested, others
+
+
+def share_budget(mdp, specs: list, budget_seconds: float) -> tuple[float, dict[str, float]]:
+    """Methods join a curve in the plot's order while the estimated work of their builds ``specs``
+    (:func:`rlcore.budgets.work_seconds`) fits ``budget_seconds``: ``(seconds of those kept,
+    {refused method: its seconds})``."""
+    from .. import budgets
+
+    work = budgets.work_seconds(mdp.n_states, [(s.method, s.dim, s.kwargs) for s in specs])
+    kept, refused = 0.0, {}
+    for name, seconds in work.by_method:
+        if kept + seconds > budget_seconds:
+            refused[name] = seconds
+        else:
+            kept += seconds
+    return kept, refused
