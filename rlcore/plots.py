@@ -9,9 +9,13 @@ Colour conventions, the same on every page:
 
 * a quantity that is constant to ``CONSTANT_TOL`` is drawn in one colour (round-off
   of 1e-16 is not stretched over the whole scale);
-* signed quantities (errors, basis functions) on a diverging scale centred at 0
-  (``scale="diverging"``), values on ``"linear"``, ``"log"`` (symmetric log) or
-  ``"quantile"`` (``VALUE_SCALES``): the random policy's value spans four decades;
+* values on ``"linear"``, ``"log"`` (symmetric log) or ``"quantile"`` (``VALUE_SCALES``):
+  the random policy's value spans four decades;
+* a signed quantity (one with a negative value: errors, basis functions, a fit's
+  undershoot, a maze with danger cells) is drawn on a diverging scale centred at 0 whatever
+  the scale named (``is_signed``): linear, symmetric log or signed rank, so a cell of
+  V = -2.5 is blue, never the colour of 0; only a non-negative quantity gets the sequential
+  Viridis, from its minimum up (``"diverging"`` asks for the centred scale outright);
 * lines: one fixed colour per registered method (``method_colour``), other series a
   colour-blind-safe palette, then dashes (``line_style``);
 * log axes labelled as powers of ten; plotly's toolbar gets a row of its own above
@@ -105,24 +109,41 @@ def is_constant(values, tol: float = CONSTANT_TOL) -> bool:
     return v.size == 0 or float(v.max() - v.min()) <= tol * max(1.0, float(np.abs(v).max()))
 
 
+def is_signed(values, tol: float = CONSTANT_TOL) -> bool:
+    """Whether ``values`` has a negative finite entry beyond round-off (below ``-tol * max(1, max |v|)``):
+    a quantity whose sign a colour scale must show."""
+    v = _finite(values)
+    return v.size > 0 and float(v.min()) < -tol * max(1.0, float(np.abs(v).max()))
+
+
 def _symlog(x, c: float):
     """Symmetric log, sign(x) log10(1 + |x|/c): logarithmic above ``c``, linear below."""
     x = np.asarray(x, dtype=float)
     return np.sign(x) * np.log10(1.0 + np.abs(x) / c)
 
 
-def colour_mapping(values, *, scale: str = "linear", reference=None, zrange=None) -> dict:
-    """How ``values`` are coloured: ``z`` (what the colour scale sees), ``zmin``, ``zmax``
-    and the colourbar's ``tickvals`` / ``ticktext`` (in the values' own units).
+def colour_mapping(values, *, scale: str = "linear", reference=None, zrange=None, signed: bool | None = None) -> dict:
+    """How ``values`` are coloured: ``z`` (what the colour scale sees), ``zmin``, ``zmax``,
+    the colourbar's ``tickvals`` / ``ticktext`` (in the values' own units) and ``signed``:
+    whether the range is centred at 0, for a diverging colour scale (:func:`colourscale_of`).
 
     ``reference`` (default ``values``) sets the range, so panels that pass the same
-    reference (true and fitted V) share one scale; ``zrange`` fixes a linear range.
+    reference (true and fitted V) share one scale; ``zrange`` fixes the range.
     A constant quantity (``is_constant``) is drawn in one colour: ``z`` is its mean and
     the range is widened around it.  ``"diverging"`` is symmetric about 0.
+
+    ``signed`` (default: whether ``values``, ``reference`` or ``zrange`` go below 0,
+    :func:`is_signed`) centres every scale at 0: ``"linear"`` as ``"diverging"``, ``"log"``
+    the symmetric log on ``[-m, m]``, ``"quantile"`` the rank among the negative values on
+    ``[-1, 0)`` and among the positive ones on ``(0, 1]``.  So 0 is the scale's middle colour
+    and a negative value is never painted as 0 (on a range clipped at 0 it was).
     """
     if scale not in VALUE_SCALES + ("diverging",):
         raise ValueError(f"unknown colour scale {scale!r}; one of {VALUE_SCALES + ('diverging',)}")
     values = np.asarray(values, dtype=float)
+    if signed is None:
+        signed = scale == "diverging" or is_signed(values) or (reference is not None and is_signed(reference)) \
+            or (zrange is not None and is_signed(np.asarray(zrange, dtype=float)))
     if is_constant(values):
         finite = _finite(values)
         values = np.where(np.isfinite(values), finite.mean() if finite.size else 0.0, np.nan)
@@ -130,10 +151,12 @@ def colour_mapping(values, *, scale: str = "linear", reference=None, zrange=None
     ref = ref if ref.size else np.zeros(1)
     lo, hi = (float(ref.min()), float(ref.max())) if zrange is None else map(float, zrange)
     big = max(abs(lo), abs(hi))
-    out = dict(z=values, tickvals=None, ticktext=None)
-    if scale == "diverging":
+    out = dict(z=values, tickvals=None, ticktext=None, signed=bool(signed))
+    if signed:
         m = big if big > CONSTANT_TOL else 1.0
-        return out | dict(zmin=-m, zmax=m)
+        lo, hi = -m, m
+        if scale in ("linear", "diverging"):
+            return out | dict(zmin=-m, zmax=m)
     if scale == "linear" or is_constant([lo, hi]):
         if hi - lo <= CONSTANT_TOL * max(1.0, big):
             pad = 0.5 * max(1.0, big)
@@ -145,20 +168,61 @@ def colour_mapping(values, *, scale: str = "linear", reference=None, zrange=None
         powers = powers[::-1][::int(np.ceil(powers.size / 3))][::-1]  # at most 3 decades labelled
         ticks = np.r_[-powers[::-1], [0.0], powers]
         ticks = ticks[(ticks >= lo) & (ticks <= hi)]
-        if lo < 0 < hi:  # the smaller side (a fit's overshoot, say): its largest tick only
+        if lo < 0 < hi and not signed:  # the smaller side (a fit's overshoot, say): its largest tick only
             minor = ticks < 0 if -lo < hi else ticks > 0
             ticks = ticks[~minor | (np.abs(ticks) == np.abs(ticks[minor]).max(initial=0))]
         if ticks.size < 2 and hi > lo:  # under a decade: a lone "1" says little, so the range's ends too
             ends = np.clip([_two_digits_inside(lo, up=True), _two_digits_inside(hi, up=False)], lo, hi)
             ticks = np.unique(np.r_[ticks, ends])
-        return dict(z=_symlog(values, c), zmin=float(_symlog(lo, c)), zmax=float(_symlog(hi, c)),
-                    tickvals=_symlog(ticks, c).tolist(), ticktext=[plain_number(t) for t in ticks])
+        return out | dict(z=_symlog(values, c), zmin=float(_symlog(lo, c)), zmax=float(_symlog(hi, c)),
+                          tickvals=_symlog(ticks, c).tolist(), ticktext=[plain_number(t) for t in ticks])
+    if signed:
+        return out | _signed_ranks(values, ref)
     # quantile: the mid-rank of each value among the reference values, in [0, 1]
-    u, counts = np.unique(ref, return_counts=True)
-    ranks = (np.cumsum(counts) - 0.5 * counts - 0.5) / (ref.size - 1)
+    u, ranks = _mid_ranks(ref)
     qs = np.array([0.0, 0.25, 0.5, 0.75, 1.0])
-    return dict(z=np.interp(values, u, ranks), zmin=0.0, zmax=1.0, tickvals=qs.tolist(),
-                ticktext=[plain_number(t) for t in np.interp(qs, ranks, u)])
+    return out | dict(z=np.interp(values, u, ranks), zmin=0.0, zmax=1.0, tickvals=qs.tolist(),
+                      ticktext=[plain_number(t) for t in np.interp(qs, ranks, u)])
+
+
+def _mid_ranks(ref: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The distinct values of ``ref`` and the mid-rank of each in [0, 1] (0.5 for a single value)."""
+    u, counts = np.unique(ref, return_counts=True)
+    if ref.size < 2:
+        return u, np.full(u.size, 0.5)
+    return u, (np.cumsum(counts) - 0.5 * counts - 0.5) / (ref.size - 1)
+
+
+def _signed_ranks(values: np.ndarray, ref: np.ndarray) -> dict:
+    """The quantile scale of a signed quantity: a negative value's rank among the reference's
+    negative values on [-1, 0), a positive one's among the positive on (0, 1], 0 at 0 (a side
+    the reference lacks is ranked among the values'); the colour bar labels each side's median
+    and end."""
+    z = np.where(np.isfinite(values), 0.0, np.nan)
+    tickvals, ticktext = [0.0], ["0"]
+    finite = values[np.isfinite(values)]
+    for sign in (-1.0, 1.0):
+        side = np.abs(ref[ref * sign > 0])
+        if not side.size:          # a side the reference lacks (a fit's undershoot): ranked among its own values
+            side = np.abs(finite[finite * sign > 0])
+        if not side.size:
+            continue
+        u, ranks = _mid_ranks(side)
+        ranks = 0.05 + 0.95 * ranks                       # off 0: the side's smallest is not 0's colour
+        inside = np.isfinite(values) & (values * sign > 0)
+        z[inside] = sign * np.interp(np.abs(values[inside]), u, ranks)
+        qs = np.array([0.5, 1.0]) if u.size > 1 else np.array([ranks[0]])
+        tickvals += (sign * qs).tolist()
+        ticktext += [plain_number(sign * t) for t in np.interp(qs, ranks, u)]
+    order = np.argsort(tickvals)
+    return dict(z=z, zmin=-1.0, zmax=1.0, tickvals=np.asarray(tickvals)[order].tolist(),
+                ticktext=[ticktext[k] for k in order])
+
+
+def colourscale_of(mapping: dict) -> str:
+    """The plotly colour scale of a :func:`colour_mapping`: :data:`DIVERGING` centred at 0 for a
+    signed quantity, :data:`COLOURSCALE` (Viridis) otherwise."""
+    return DIVERGING if mapping.get("signed") else COLOURSCALE
 
 
 def _two_digits_inside(x: float, up: bool) -> float:
@@ -332,13 +396,11 @@ def _policy_arrows(mdp: FiniteMDP, policy: np.ndarray, kinds: np.ndarray | None)
                                          (arrow_polygons(mdp, policy, kinds), "white", "greedy policy"))]
 
 
-def _resolve_scale(scale: str | None, colourscale: str | None, zmid: float | None) -> tuple[str, str]:
-    """The named scale and its plotly colour scale; ``zmid`` or DIVERGING mean diverging."""
+def _resolve_scale(scale: str | None, colourscale: str | None, zmid: float | None) -> str:
+    """The named scale; ``zmid`` or DIVERGING mean diverging."""
     if scale is None:
         scale = "diverging" if zmid is not None or colourscale == DIVERGING else "linear"
-    if colourscale is None:
-        colourscale = DIVERGING if scale == "diverging" else COLOURSCALE
-    return scale, colourscale
+    return scale
 
 
 #: Grids of this many cells or more get no click layer: plotly.js draws every marker as its own
@@ -364,19 +426,20 @@ def grid_traces(mdp: FiniteMDP, per_state: np.ndarray, *, kinds: np.ndarray | No
                 zmid: float | None = None, showscale: bool = True, zrange=None,
                 highlight: list[int] | None = None, colorbar_x: float | None = None,
                 clickable: bool = False, scale: str | None = None, reference=None,
-                colourbar_below: bool = False, colourbar: dict | None = None) -> list:
+                colourbar_below: bool = False, colourbar: dict | None = None, signed: bool | None = None) -> list:
     """The traces of one grid panel: walls, the value heatmap, arrows, marks, highlights.
 
-    ``scale`` / ``reference`` / ``zrange`` as in ``colour_mapping`` (``zmid`` or the
-    DIVERGING colour scale imply ``scale="diverging"``).  ``clickable`` adds a nearly
+    ``scale`` / ``reference`` / ``zrange`` / ``signed`` as in ``colour_mapping`` (``zmid`` or
+    the DIVERGING colour scale imply ``scale="diverging"``); the colour scale is
+    ``colourscale`` when given, else diverging for a signed quantity (:func:`colourscale_of`).  ``clickable`` adds a nearly
     transparent marker on every cell, carrying its state in ``customdata``: heatmaps
     report no point selections, markers do; only on grids of fewer than
     :data:`CLICKABLE_CELLS` cells (:func:`clickable_grid`).
     """
-    scale, colourscale = _resolve_scale(scale, colourscale, zmid)
-    h, w = mdp.grid_shape
+    scale = _resolve_scale(scale, colourscale, zmid)
     raw = np.asarray(per_state, dtype=float)
-    mapping = colour_mapping(raw, scale=scale, reference=reference, zrange=zrange)
+    mapping = colour_mapping(raw, scale=scale, reference=reference, zrange=zrange, signed=signed)
+    colourscale = colourscale or colourscale_of(mapping)
     plain = scale in ("linear", "diverging")  # z is the value itself: hover shows z
     # Hover data as numbers (the state, and the value where z holds its colour mapping), not
     # one string per cell: plotly deep-copies object arrays element by element, which on
@@ -419,11 +482,12 @@ def graph_traces(mdp: FiniteMDP, per_state: np.ndarray, *, colourscale: str | No
                  zmid: float | None = None, showscale: bool = True, zrange=None,
                  highlight: list[int] | None = None, colorbar_x: float | None = None,
                  scale: str | None = None, reference=None, colourbar_below: bool = False,
-                 colourbar: dict | None = None) -> list:
+                 colourbar: dict | None = None, signed: bool | None = None) -> list:
     """Node-link traces for a graph environment drawn at ``mdp.positions``."""
-    scale, colourscale = _resolve_scale(scale, colourscale, zmid)
+    scale = _resolve_scale(scale, colourscale, zmid)
     raw = np.asarray(per_state, dtype=float)
-    mapping = colour_mapping(raw, scale=scale, reference=reference, zrange=zrange)
+    mapping = colour_mapping(raw, scale=scale, reference=reference, zrange=zrange, signed=signed)
+    colourscale = colourscale or colourscale_of(mapping)
     pos = mdp.positions
     xs, ys = [], []
     for i, j in zip(*graph_edges(mdp)):
@@ -655,7 +719,7 @@ def embedding_scatter(points: np.ndarray, colour, names: list[str], title: str,
         fig.add_trace(go.Scatter(x=points[:, 0], y=points[:, 1], mode="markers",
                                  text=[f"{n}<br>{v:.4g}" for n, v in zip(names, raw)],
                                  customdata=np.arange(len(names)),
-                                 marker=dict(size=9, color=mapping["z"], colorscale=COLOURSCALE,
+                                 marker=dict(size=9, color=mapping["z"], colorscale=colourscale_of(mapping),
                                              cmin=mapping["zmin"], cmax=mapping["zmax"], showscale=True,
                                              colorbar=_colourbar(mapping, False)),
                                  showlegend=False,
@@ -672,11 +736,14 @@ def fit_maps(mdp: FiniteMDP, V: np.ndarray, fitted: np.ndarray, scale: str, kind
              compare: bool = False) -> list[go.Figure]:
     """The maps of a least-squares fit (eq. 4.10): the true ``V`` (not in compare mode, where it
     is drawn once above both fits), the fitted values on the true values' colour scale (a
-    fit's overshoot saturates; its size is in the error map) and the error on a diverging one."""
-    panels = [("fitted V", dict(per_state=fitted, scale=scale, reference=V)),
+    fit's overshoot saturates; its size is in the error map) and the error on a diverging one.
+    A fit below 0 (or a V with danger cells) puts both value maps on a scale centred at 0
+    (:func:`colour_mapping`'s ``signed``), so the fit's negative cells show as negative."""
+    signed = is_signed(V) or is_signed(fitted)     # one scale for both: centred at 0 when either has a sign
+    panels = [("fitted V", dict(per_state=fitted, scale=scale, reference=V, signed=signed)),
               ("error = fitted − true", dict(per_state=fitted - V, scale="diverging"))]
     if not compare:
-        panels.insert(0, ("true V", dict(per_state=V, scale=scale)))
+        panels.insert(0, ("true V", dict(per_state=V, scale=scale, signed=signed)))
     return [state_map(mdp, title=title, kinds=kinds, height=270 if compare else 310, **kw) for title, kw in panels]
 
 
@@ -727,13 +794,16 @@ def colour_levels(values, zrange, n_levels: int = COLOUR_LEVELS) -> np.ndarray:
     return np.nan_to_num(u * (n_levels - 1), nan=0.0).round().astype(np.uint8)
 
 
-def colour_table(n_levels: int = COLOUR_LEVELS) -> np.ndarray:
-    """:data:`COLOURSCALE` (plotly's Viridis) in ``n_levels`` steps, an ``n_levels x 3`` uint8
-    RGB table: the colour of :func:`colour_levels`' step ``k`` is ``colour_table()[k]``."""
-    from plotly.colors import sequential
+def colour_table(n_levels: int = COLOUR_LEVELS, colourscale: str = COLOURSCALE) -> np.ndarray:
+    """The plotly colour scale ``colourscale`` (default :data:`COLOURSCALE`, Viridis; :data:`DIVERGING`
+    for a signed quantity) in ``n_levels`` steps, an ``n_levels x 3`` uint8 RGB table, interpolated
+    between its stops as plotly.js does: the colour of :func:`colour_levels`' step ``k`` is
+    ``colour_table()[k]``."""
+    from plotly.colors import get_colorscale, hex_to_rgb, unlabel_rgb
 
-    stops = np.array([hex_rgb(c) for c in sequential.Viridis], dtype=float)
-    at = np.linspace(0.0, 1.0, len(stops))
+    scale = get_colorscale(colourscale)
+    at = np.array([float(u) for u, _ in scale])
+    stops = np.array([hex_to_rgb(c) if c.startswith("#") else unlabel_rgb(c) for _, c in scale], dtype=float)
     u = np.linspace(0.0, 1.0, n_levels)
     return np.stack([np.interp(u, at, stops[:, ch]) for ch in range(3)], axis=1).round().astype(np.uint8)
 
@@ -762,10 +832,11 @@ def _animated_panel(mdp: FiniteMDP, levels: np.ndarray, zrange, kinds: np.ndarra
     ticks = nice_ticks(lo, hi)
     bar = _colourbar(dict(tickvals=(colour_levels(ticks, zrange).astype(float)).tolist(),
                           ticktext=[plain_number(t) for t in ticks]), False)
+    colourscale = DIVERGING if lo < 0 else COLOURSCALE       # a signed range is symmetric (animated_state_maps)
     states = np.full(mdp.grid_shape, -1, dtype=np.int16)
     on_grid = np.flatnonzero(mdp.coords[:, 0] >= 0)
     states[mdp.coords[on_grid, 0], mdp.coords[on_grid, 1]] = on_grid
-    return [go.Heatmap(z=levels, colorscale=COLOURSCALE, zmin=0, zmax=COLOUR_LEVELS - 1, showscale=showscale,
+    return [go.Heatmap(z=levels, colorscale=colourscale, zmin=0, zmax=COLOUR_LEVELS - 1, showscale=showscale,
                        colorbar=bar, customdata=states, name="value",
                        hovertemplate="state %{customdata}<br>row %{y}, col %{x}<extra></extra>"),
             _walls_trace(np.isnan(grid_of(mdp, np.zeros(mdp.n_states))), hovertemplate="wall<extra></extra>",
@@ -782,7 +853,8 @@ def animated_state_maps(mdp: FiniteMDP, values: np.ndarray, titles: list[str], f
     ``paths[f]`` (states) is drawn as a line over every panel in frame ``f``;
     ``marked[f]`` puts a ★ in the label of frames where a reward arrived.  One linear colour
     scale for every panel and frame (``zrange``, default the values' range; ``(v, v + 1)``
-    when they are all ``v``), drawn in :data:`COLOUR_LEVELS` steps (:func:`colour_levels`,
+    when they are all ``v``; a range below 0 is made symmetric, ``(-m, m)``, on the diverging
+    scale), drawn in :data:`COLOUR_LEVELS` steps (:func:`colour_levels`,
     one byte per cell and frame).  The controls run in the browser, without a server round trip:
     play (``duration_ms`` per frame), pause, reset, one frame back / forward, and the slider.
     Plotly has no relative "next frame", so each frame's layout carries the three buttons whose
@@ -799,6 +871,9 @@ def animated_state_maps(mdp: FiniteMDP, values: np.ndarray, titles: list[str], f
         zrange = (float(np.nanmin(values)), float(np.nanmax(values)))
     if not zrange[1] > zrange[0]:
         zrange = (zrange[0], zrange[0] + 1.0)
+    if zrange[0] < 0:            # signed values: a diverging scale centred at 0
+        m = max(-zrange[0], zrange[1])
+        zrange = (-m, m)
     fig = make_subplots(rows=1, cols=n_panels, subplot_titles=titles, horizontal_spacing=0.03)
     cells = np.flatnonzero(mdp.coords[:, 0] >= 0)
     rows, cols = mdp.coords[cells, 0], mdp.coords[cells, 1]

@@ -4,8 +4,8 @@ A fresh browser tab fetches and compiles plotly.js (the app's cartesian bundle, 
 for Streamlit's own) before it can draw its first chart: 0.5-2 s on this 2-core machine.  A
 picture shows with the page's text.
 It draws what :func:`rlcore.plots.state_map` draws, minus the hover: the cells in the same
-colours (:func:`rlcore.plots.colour_mapping` on Viridis, in :data:`rlcore.plots.COLOUR_LEVELS`
-steps, one pixel per cell of an embedded PNG scaled up without smoothing), walls in
+colours (:func:`rlcore.plots.colour_mapping` on Viridis, or the diverging scale centred at 0
+for a signed quantity, in :data:`rlcore.plots.COLOUR_LEVELS` steps, one pixel per cell of an embedded PNG scaled up without smoothing), walls in
 :data:`rlcore.plots.WALL_COLOUR`, the cell marks of :data:`rlcore.plots.MARK_STYLE` as
 vectors, and the colour bar below with the same ticks.  Graph environments are drawn as
 node-link pictures at ``mdp.positions``.
@@ -22,8 +22,8 @@ from html import escape
 import numpy as np
 
 from .mdp import FiniteMDP
-from .plots import (MARK_FRACTION, MARK_STYLE, WALL_COLOUR, colour_levels, colour_mapping, colour_table, graph_edges,
-                    grid_of, hex_rgb, nice_ticks, plain_number)
+from .plots import (MARK_FRACTION, MARK_STYLE, WALL_COLOUR, colour_levels, colour_mapping, colour_table, colourscale_of,
+                    graph_edges, grid_of, hex_rgb, nice_ticks, plain_number)
 
 #: Pixels above the map for its title, and below it for the colour bar and its labels.
 TITLE_PX, BAR_PX = 28, 44
@@ -37,15 +37,19 @@ TITLE_CHAR_PX = 8.5
 FONT = "font-family='Source Sans Pro, sans-serif' fill='#31333f'"
 
 
+def _table(mapping: dict) -> np.ndarray:
+    """The colour steps of ``mapping``'s scale: diverging for a signed quantity, Viridis otherwise."""
+    return colour_table(colourscale=colourscale_of(mapping))
+
+
 def _hex(rgb) -> str:
     return "#%02x%02x%02x" % tuple(int(c) for c in rgb)
 
 
-def _png_data_uri(levels: np.ndarray, wall: np.ndarray) -> str:
-    """One pixel per cell: its colour level, or wall grey; a palette PNG as a data URI."""
+def _png_data_uri(levels: np.ndarray, wall: np.ndarray, table: np.ndarray) -> str:
+    """One pixel per cell: its colour level (a row of ``table``), or wall grey; a palette PNG as a data URI."""
     from PIL import Image
 
-    table = colour_table()
     wall_index = len(table)
     pixels = np.where(wall, wall_index, levels).astype(np.uint8)
     palette = np.vstack([table, [hex_rgb(WALL_COLOUR)]]).astype(np.uint8)
@@ -80,7 +84,7 @@ def _mark(ch: str, cx: float, cy: float, cell: float) -> str:
 
 def _colour_bar(mapping: dict, x0: float, y0: float, length: float) -> list[str]:
     """The horizontal colour bar from ``(x0, y0)``, ``length`` wide, its ticks labelled below."""
-    table = colour_table()
+    table = _table(mapping)
     stops = "".join(f"<stop offset='{u:.3f}' stop-color='{_hex(table[round(u * (len(table) - 1))])}'/>"
                     for u in np.linspace(0.0, 1.0, BAR_STOPS))
     lo, hi = mapping["zmin"], mapping["zmax"]
@@ -106,7 +110,7 @@ def _grid_body(mdp: FiniteMDP, mapping: dict, kinds, top: float, width: int, hei
     z = grid_of(mdp, mapping["z"])                       # NaN off the cells: walls
     levels = colour_levels(z, (mapping["zmin"], mapping["zmax"]))
     body = [f"<image x='0' y='{top}' width='{w * cell:.1f}' height='{h * cell:.1f}' preserveAspectRatio='none' "
-            f"style='image-rendering:pixelated' href='{_png_data_uri(levels, np.isnan(z))}'/>"]
+            f"style='image-rendering:pixelated' href='{_png_data_uri(levels, np.isnan(z), _table(mapping))}'/>"]
     if kinds is not None:
         for s in np.flatnonzero(mdp.coords[:, 0] >= 0):
             if kinds[s] in MARK_STYLE:
@@ -125,7 +129,7 @@ def _graph_body(mdp: FiniteMDP, mapping: dict, top: float, width: int, height: i
     xy = np.c_[(pos[:, 0] - pos[:, 0].min()) * scale, (pos[:, 1].max() - pos[:, 1]) * scale] + NODE_RADIUS + 1
     xy[:, 1] += top
     path = "".join(f"M{xy[i, 0]:.1f},{xy[i, 1]:.1f}L{xy[j, 0]:.1f},{xy[j, 1]:.1f}" for i, j in zip(*graph_edges(mdp)))
-    table = colour_table()
+    table = _table(mapping)
     levels = colour_levels(mapping["z"], (mapping["zmin"], mapping["zmax"]))
     body = [f"<path d='{path}' stroke='#bbbbbb' stroke-width='1' fill='none'/>"]
     body += [f"<circle cx='{x:.1f}' cy='{y:.1f}' r='{NODE_RADIUS}' fill='{_hex(table[k])}' stroke='#333' "

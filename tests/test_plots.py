@@ -269,8 +269,9 @@ def test_the_animation_sends_colour_levels_under_its_walls():
     mdp = rlcore.load_env("two-room-small")
     rng = np.random.default_rng(0)
     values = rng.normal(size=(4, 3, mdp.n_states))
-    zrange = (-1.0, 2.0)
-    fig = plots.animated_state_maps(mdp, values, ["a", "b", "c"], ["f0", "f1", "f2", "f3"], zrange=zrange, start=2)
+    fig = plots.animated_state_maps(mdp, values, ["a", "b", "c"], ["f0", "f1", "f2", "f3"], zrange=(-1.0, 2.0),
+                                    start=2)
+    zrange = (-2.0, 2.0)          # a signed range is drawn symmetric about 0, on the diverging scale
     spec = fig.to_dict()
     cells = np.flatnonzero(mdp.coords[:, 0] >= 0)
     r, c = mdp.coords[cells, 0], mdp.coords[cells, 1]
@@ -286,9 +287,83 @@ def test_the_animation_sends_colour_levels_under_its_walls():
     # each panel: its values, then its walls over them
     assert len(values_at) == len(walls_at) == 3 and all(w == v + 1 for v, w in zip(values_at, walls_at))
     assert all(spec["data"][i]["hoverongaps"] is False for i in walls_at)    # free cells hover their state
+    diverging = plots.go.Heatmap(colorscale=plots.DIVERGING).colorscale
+    assert all(fig.data[i].colorscale == diverging for i in values_at)
     np.testing.assert_array_equal(_array(spec["data"][values_at[0]]["z"])[r, c],
                                   plots.colour_levels(values[2, 0, cells], zrange))   # opens on frame 2
     # levels: 0 at the bottom of the range, the last at its top, clipped outside
-    np.testing.assert_array_equal(plots.colour_levels([-1.0, 2.0, 0.5, -5.0, 9.0, np.nan], zrange),
+    np.testing.assert_array_equal(plots.colour_levels([-1.0, 2.0, 0.5, -5.0, 9.0, np.nan], (-1.0, 2.0)),
                                   [0, plots.COLOUR_LEVELS - 1, round(0.5 * (plots.COLOUR_LEVELS - 1)), 0,
                                    plots.COLOUR_LEVELS - 1, 0])
+
+
+def drawn_colour(trace, z: float) -> str:
+    """The colour the heatmap ``trace`` paints a cell whose ``z`` is ``z``: its colour scale at
+    ``(z - zmin) / (zmax - zmin)``, clipped to the range as plotly.js clips it."""
+    from plotly.colors import sample_colorscale
+
+    u = float(np.clip((z - trace.zmin) / (trace.zmax - trace.zmin), 0.0, 1.0))
+    return sample_colorscale([list(stop) for stop in trace.colorscale], [u])[0]
+
+
+@pytest.fixture(scope="module")
+def undershooting_fit(small):
+    """A two-PVF least-squares fit of the random policy's V on the small two-room: it goes below 0
+    (about -0.25) where V is small, the issue's fitted V = -2.523 in miniature."""
+    V = rlcore.random_policy_values(small)
+    phi = rlcore.compute_features(small, rlcore.FeatureSpec.of("pvf", 2))
+    fitted = rlcore.least_squares_fit(phi, V).fitted
+    assert V.min() >= 0 and fitted.min() < -0.2
+    return V, fitted
+
+
+@pytest.mark.parametrize("scale", plots.VALUE_SCALES)
+def test_a_fitted_map_paints_its_negative_cells_apart_from_zero_on_every_scale(small, undershooting_fit, scale):
+    V, fitted = undershooting_fit
+    true_map, fitted_map, _ = plots.fit_maps(small, V, fitted, scale)
+    heat = value_heatmap(fitted_map.data)
+    z = np.asarray(heat.z, dtype=float)
+    lowest = np.nanmin(z)                        # the most negative cell, as the scale sees it
+    zero = plots.colour_mapping(np.r_[0.0, fitted], scale=scale, reference=V, signed=True)["z"][0]
+    assert heat.zmin <= lowest < zero == 0.0
+    assert drawn_colour(heat, lowest) != drawn_colour(heat, zero)
+    assert heat.zmin == -heat.zmax                                   # centred: 0 is the middle colour
+    # the reported bug: a range from the true V's 0 up clipped every negative cell to 0's colour
+    assert drawn_colour(heat, zero) == drawn_colour(heat, (heat.zmin + heat.zmax) / 2)
+    # the true V shares the fit's scale, so a colour means one value on both maps
+    true_heat = value_heatmap(true_map.data)
+    assert (true_heat.zmin, true_heat.zmax, true_heat.colorscale) == (heat.zmin, heat.zmax, heat.colorscale)
+    assert z.shape == small.grid_shape
+
+
+@pytest.mark.parametrize("scale", plots.VALUE_SCALES)
+def test_a_negative_value_and_its_opposite_get_opposite_sides_of_the_scale(scale):
+    values = np.array([-2.523, -0.5, 0.0, 0.01, 1.0, 54.0])
+    m = plots.colour_mapping(values, scale=scale)
+    z = np.asarray(m["z"])
+    assert m["signed"] and m["zmin"] == -m["zmax"]
+    assert np.all(np.sign(z) == np.sign(values))                 # below 0's colour, at it, above it
+    assert plots.colourscale_of(m) == plots.DIVERGING
+
+
+@pytest.mark.parametrize("scale", plots.VALUE_SCALES)
+def test_a_non_negative_quantity_keeps_the_sequential_scale_from_its_minimum(scale):
+    values = rlcore.random_policy_values(rlcore.load_env("two-room-small"))
+    m = plots.colour_mapping(values, scale=scale)
+    assert not m["signed"] and plots.colourscale_of(m) == plots.COLOURSCALE
+    assert m["zmin"] == pytest.approx(float(np.min(m["z"])))
+    # round-off below 0 does not make a quantity signed
+    assert not plots.colour_mapping(np.r_[values, -1e-15], scale=scale)["signed"]
+
+
+def test_errors_basis_functions_traces_and_scatters_of_signed_quantities_are_centred(small, pvf):
+    signed = np.linspace(-1.0, 3.0, small.n_states)
+    for trace in (value_heatmap(plots.grid_traces(small, signed)),                    # scale left unnamed
+                  value_heatmap(plots.grid_traces(small, signed, scale="log")),
+                  value_heatmap(plots.basis_gallery(small, pvf, "PVF").data)):
+        assert trace.zmin == -trace.zmax
+        assert trace.colorscale == value_heatmap(plots.grid_traces(small, signed, scale="diverging")).colorscale
+    trace_map = plots.expected_trace_maps(small, 3, signed, None, 10)["cr_trace"]
+    assert value_heatmap(trace_map.data).zmin == -3.0
+    scatter = plots.embedding_scatter(np.zeros((small.n_states, 2)), signed, small.state_names(), "PCA")
+    assert scatter.data[0].marker.cmin == -scatter.data[0].marker.cmax

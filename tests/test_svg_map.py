@@ -103,3 +103,27 @@ def test_a_graph_environment_is_drawn_as_coloured_nodes():
     cy = np.array([float(n.get("cy")) for n in nodes])
     assert cx.min() >= 0 and cx.max() <= float(root.get("width"))
     assert cy.min() >= 0 and cy.max() <= float(root.get("height")) - svg_map.BAR_PX
+
+
+@pytest.mark.parametrize("scale", plots.VALUE_SCALES)
+def test_a_signed_map_paints_negative_cells_blue_and_zero_white_as_the_plotly_maps(scale):
+    from plotly.colors import sample_colorscale
+
+    mdp = rlcore.load_env("two-room-small")
+    v = rlcore.random_policy_values(mdp)
+    v = v - 0.4 * v.max()                               # cells well below 0
+    v[np.argmin(np.abs(v))] = 0.0
+    pixels, _ = cell_pixels(svg_map.state_map_svg(mdp, v, "t", scale=scale))
+    cells = np.flatnonzero(mdp.coords[:, 0] >= 0)
+    rows, cols = mdp.coords[cells].T
+    colours = pixels[rows, cols].astype(int)
+    zero, lowest = colours[np.flatnonzero(v[cells] == 0.0)[0]], colours[np.argmin(v[cells])]
+    white = np.array(plots.hex_rgb("#f7f7f7"))
+    assert np.abs(zero - white).max() <= 2                         # 0: the diverging scale's middle
+    assert lowest[2] > lowest[0] + 40                              # the most negative cell: blue
+    mapping = plots.colour_mapping(v, scale=scale)
+    u = np.clip((mapping["z"][cells] - mapping["zmin"]) / (mapping["zmax"] - mapping["zmin"]), 0, 1)
+    u = np.round(u * (plots.COLOUR_LEVELS - 1)) / (plots.COLOUR_LEVELS - 1)
+    expected = np.array([[float(c) for c in s[4:-1].split(",")] for s in
+                         sample_colorscale(plots.DIVERGING, u.tolist(), colortype="rgb")])
+    assert np.abs(colours - expected).max() <= 1
