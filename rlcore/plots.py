@@ -37,18 +37,20 @@ WALL_COLOUR = "#3b3b3b"
 COLOURSCALE = "Viridis"
 DIVERGING = "RdBu_r"
 #: Colour-blind-safe qualitative palette (Okabe & Ito 2008), its yellow replaced by
-#: grey, which reads better as a line on white.  Fixed colours also keep a series the
+#: grey, which reads better as a line on white, and its black by Paul Tol's teal, which
+#: reads on the dark theme's background too.  Fixed colours also keep a series the
 #: same across panels of one figure (plotly's colourway would give each panel new ones).
-PALETTE = ("#0072B2", "#D55E00", "#009E73", "#E69F00", "#CC79A7", "#56B4E9", "#000000", "#999999")
+PALETTE = ("#0072B2", "#D55E00", "#009E73", "#E69F00", "#CC79A7", "#56B4E9", "#44AA99", "#999999")
 #: After the palette's colours, the dashes: ``len(PALETTE) * len(DASHES)`` distinct lines.
 DASHES = ("solid", "dash", "dot", "dashdot")
 #: One colour per registered representation method, the same on every plot.  Okabe-Ito
-#: first (the most compared pair, PVF and node2vec, opposite: blue and vermillion), then
-#: three of Paul Tol's colour-blind-safe "muted" colours.
+#: first (the most compared pair, PVF and node2vec, opposite: blue and vermillion; Tol's teal
+#: for Okabe-Ito's black, unreadable on the dark theme), then four of Paul Tol's colour-blind-safe
+#: "muted" colours (wine #882255 and indigo #332288 lightened to #B8336A and #6F5FC7 for the dark theme).
 METHOD_COLOURS = {
     "pvf": "#0072B2", "node2vec": "#D55E00", "krylov": "#009E73", "graphwave": "#E69F00",
-    "sr": "#CC79A7", "bebf": "#56B4E9", "onehot": "#000000", "random": "#999999",
-    "state2vec": "#882255", "struc2vec": "#999933", "vgae": "#332288", "netmf": "#AA4499",
+    "sr": "#CC79A7", "bebf": "#56B4E9", "onehot": "#44AA99", "random": "#999999",
+    "state2vec": "#B8336A", "struc2vec": "#999933", "vgae": "#6F5FC7", "netmf": "#AA4499",
 }
 #: Spread below which a quantity counts as constant, relative to max(1, its magnitude).
 CONSTANT_TOL = 1e-9
@@ -217,6 +219,21 @@ def _signed_ranks(values: np.ndarray, ref: np.ndarray) -> dict:
     order = np.argsort(tickvals)
     return dict(z=z, zmin=-1.0, zmax=1.0, tickvals=np.asarray(tickvals)[order].tolist(),
                 ticktext=[ticktext[k] for k in order])
+
+
+def centred_colourscale(lo: float, hi: float, stops: int = 21) -> list:
+    """:data:`DIVERGING` cut to the range ``[lo, hi]`` (``lo < 0``) of a quantity coloured linearly
+    on it: the colour of a value ``v`` is the diverging scale's at ``v`` on ``[-m, m]``
+    (``m = max(-lo, hi)``), 0 its white middle.  For a picture whose cells are already levels
+    of ``[lo, hi]`` (the animation's bytes, :func:`colour_levels`): its numbers stay, its colours
+    centre at 0."""
+    from plotly.colors import sample_colorscale
+
+    m = max(-lo, hi, CONSTANT_TOL)
+    v = np.unique(np.r_[np.linspace(lo, hi, stops), [0.0] if lo < 0 < hi else []])
+    u = (v - lo) / (hi - lo) if hi > lo else np.zeros_like(v)
+    colours = sample_colorscale(DIVERGING, (0.5 + 0.5 * np.clip(v / m, -1, 1)).tolist())
+    return [[float(a), c] for a, c in zip(u, colours)]
 
 
 def colourscale_of(mapping: dict) -> str:
@@ -537,16 +554,19 @@ MAP_BACKGROUND = "rgba(0,0,0,0)"
 
 
 def _finish(fig: go.Figure, title: str, height: int, *, extra_top: int = 0, bottom: int = 10,
-            keep_select: bool = False, plot_bgcolor: str = "white", **layout) -> go.Figure:
+            keep_select: bool = False, plot_bgcolor: str | None = None, **layout) -> go.Figure:
     """The layout every figure shares: the toolbar on a row of its own above the title.
 
     ``extra_top`` makes room for subplot titles under the main title; ``keep_select``
     keeps the box / lasso selection buttons (for scatters that select points).  Curves are
-    drawn on white (their colours are chosen for it); maps pass :data:`MAP_BACKGROUND`.
+    drawn on the theme's background (``plot_bgcolor`` None: white in the light theme and in
+    exports, dark in the dark theme; their colours read on both); maps pass :data:`MAP_BACKGROUND`.
     """
     remove = [b for b in TOOLBAR_REMOVE if not (keep_select and b in ("lasso2d", "select2d"))]
+    if plot_bgcolor is not None:
+        layout["plot_bgcolor"] = plot_bgcolor
     fig.update_layout(
-        height=height, plot_bgcolor=plot_bgcolor,
+        height=height,
         margin=dict(l=10, r=10, t=TOOLBAR_PX + (TITLE_PX if title else 0) + extra_top, b=bottom),
         title=dict(text=title, x=0.0, xref="paper", xanchor="left", y=1 - TOOLBAR_PX / height,
                    yref="container", yanchor="top", font=dict(size=16)),
@@ -832,7 +852,7 @@ def _animated_panel(mdp: FiniteMDP, levels: np.ndarray, zrange, kinds: np.ndarra
     ticks = nice_ticks(lo, hi)
     bar = _colourbar(dict(tickvals=(colour_levels(ticks, zrange).astype(float)).tolist(),
                           ticktext=[plain_number(t) for t in ticks]), False)
-    colourscale = DIVERGING if lo < 0 else COLOURSCALE       # a signed range is symmetric (animated_state_maps)
+    colourscale = centred_colourscale(lo, hi) if lo < 0 else COLOURSCALE
     states = np.full(mdp.grid_shape, -1, dtype=np.int16)
     on_grid = np.flatnonzero(mdp.coords[:, 0] >= 0)
     states[mdp.coords[on_grid, 0], mdp.coords[on_grid, 1]] = on_grid
@@ -853,8 +873,8 @@ def animated_state_maps(mdp: FiniteMDP, values: np.ndarray, titles: list[str], f
     ``paths[f]`` (states) is drawn as a line over every panel in frame ``f``;
     ``marked[f]`` puts a ★ in the label of frames where a reward arrived.  One linear colour
     scale for every panel and frame (``zrange``, default the values' range; ``(v, v + 1)``
-    when they are all ``v``; a range below 0 is made symmetric, ``(-m, m)``, on the diverging
-    scale), drawn in :data:`COLOUR_LEVELS` steps (:func:`colour_levels`,
+    when they are all ``v``; a range below 0 is coloured by :func:`centred_colourscale`, 0 white),
+    drawn in :data:`COLOUR_LEVELS` steps (:func:`colour_levels`,
     one byte per cell and frame).  The controls run in the browser, without a server round trip:
     play (``duration_ms`` per frame), pause, reset, one frame back / forward, and the slider.
     Plotly has no relative "next frame", so each frame's layout carries the three buttons whose
@@ -871,9 +891,6 @@ def animated_state_maps(mdp: FiniteMDP, values: np.ndarray, titles: list[str], f
         zrange = (float(np.nanmin(values)), float(np.nanmax(values)))
     if not zrange[1] > zrange[0]:
         zrange = (zrange[0], zrange[0] + 1.0)
-    if zrange[0] < 0:            # signed values: a diverging scale centred at 0
-        m = max(-zrange[0], zrange[1])
-        zrange = (-m, m)
     fig = make_subplots(rows=1, cols=n_panels, subplot_titles=titles, horizontal_spacing=0.03)
     cells = np.flatnonzero(mdp.coords[:, 0] >= 0)
     rows, cols = mdp.coords[cells, 0], mdp.coords[cells, 1]

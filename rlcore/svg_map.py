@@ -34,7 +34,8 @@ BAR_STOPS = 16
 NODE_RADIUS = 6
 #: A generous width of one character of the 16 px title, so that the picture never cuts it.
 TITLE_CHAR_PX = 8.5
-FONT = "font-family='Source Sans Pro, sans-serif' fill='#31333f'"
+#: Text in a mid grey that reads on the light and the dark theme's backgrounds (the picture has none of its own).
+FONT = "font-family='Source Sans Pro, sans-serif' fill='#808495'"
 
 
 def _table(mapping: dict) -> np.ndarray:
@@ -98,7 +99,7 @@ def _colour_bar(mapping: dict, x0: float, y0: float, length: float) -> list[str]
     for value, label in zip(tickvals, ticktext):
         x = x0 + length * (value - lo) / (hi - lo) if hi > lo else x0 + length / 2
         out.append(f"<line x1='{x:.1f}' x2='{x:.1f}' y1='{y0 + BAR_THICKNESS:.1f}' y2='{y0 + BAR_THICKNESS + 4:.1f}' "
-                   f"stroke='#31333f'/><text x='{x:.1f}' y='{y0 + BAR_THICKNESS + 17:.1f}' font-size='11' "
+                   f"stroke='#808495'/><text x='{x:.1f}' y='{y0 + BAR_THICKNESS + 17:.1f}' font-size='11' "
                    f"text-anchor='middle' {FONT}>{escape(label)}</text>")
     return out
 

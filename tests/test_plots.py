@@ -269,9 +269,8 @@ def test_the_animation_sends_colour_levels_under_its_walls():
     mdp = rlcore.load_env("two-room-small")
     rng = np.random.default_rng(0)
     values = rng.normal(size=(4, 3, mdp.n_states))
-    fig = plots.animated_state_maps(mdp, values, ["a", "b", "c"], ["f0", "f1", "f2", "f3"], zrange=(-1.0, 2.0),
-                                    start=2)
-    zrange = (-2.0, 2.0)          # a signed range is drawn symmetric about 0, on the diverging scale
+    zrange = (-1.0, 2.0)
+    fig = plots.animated_state_maps(mdp, values, ["a", "b", "c"], ["f0", "f1", "f2", "f3"], zrange=zrange, start=2)
     spec = fig.to_dict()
     cells = np.flatnonzero(mdp.coords[:, 0] >= 0)
     r, c = mdp.coords[cells, 0], mdp.coords[cells, 1]
@@ -287,12 +286,18 @@ def test_the_animation_sends_colour_levels_under_its_walls():
     # each panel: its values, then its walls over them
     assert len(values_at) == len(walls_at) == 3 and all(w == v + 1 for v, w in zip(values_at, walls_at))
     assert all(spec["data"][i]["hoverongaps"] is False for i in walls_at)    # free cells hover their state
-    diverging = plots.go.Heatmap(colorscale=plots.DIVERGING).colorscale
-    assert all(fig.data[i].colorscale == diverging for i in values_at)
+    # signed: the levels' colours centre at 0 (white), -1 the colour of -1 on the diverging scale of [-2, 2]
+    from plotly.colors import sample_colorscale
+
+    scale = [list(stop) for stop in fig.data[values_at[0]].colorscale]
+    at = lambda v: sample_colorscale(scale, [(v + 1.0) / 3.0])[0]                  # noqa: E731
+    assert at(0.0) == sample_colorscale(plots.DIVERGING, [0.5])[0]
+    assert at(-1.0) == sample_colorscale(plots.DIVERGING, [0.25])[0]
+    assert at(2.0) == sample_colorscale(plots.DIVERGING, [1.0])[0]
     np.testing.assert_array_equal(_array(spec["data"][values_at[0]]["z"])[r, c],
                                   plots.colour_levels(values[2, 0, cells], zrange))   # opens on frame 2
     # levels: 0 at the bottom of the range, the last at its top, clipped outside
-    np.testing.assert_array_equal(plots.colour_levels([-1.0, 2.0, 0.5, -5.0, 9.0, np.nan], (-1.0, 2.0)),
+    np.testing.assert_array_equal(plots.colour_levels([-1.0, 2.0, 0.5, -5.0, 9.0, np.nan], zrange),
                                   [0, plots.COLOUR_LEVELS - 1, round(0.5 * (plots.COLOUR_LEVELS - 1)), 0,
                                    plots.COLOUR_LEVELS - 1, 0])
 
@@ -367,3 +372,38 @@ def test_errors_basis_functions_traces_and_scatters_of_signed_quantities_are_cen
     assert value_heatmap(trace_map.data).zmin == -3.0
     scatter = plots.embedding_scatter(np.zeros((small.n_states, 2)), signed, small.state_names(), "PCA")
     assert scatter.data[0].marker.cmin == -scatter.data[0].marker.cmax
+
+
+def contrast(a: str, b: str) -> float:
+    """WCAG 2 contrast ratio of two ``#rrggbb`` colours."""
+    def luminance(colour):
+        c = np.array(plots.hex_rgb(colour)) / 255
+        c = np.where(c <= 0.03928, c / 12.92, ((c + 0.055) / 1.055) ** 2.4)
+        return float(c @ [0.2126, 0.7152, 0.0722])
+    hi, lo = sorted((luminance(a), luminance(b)), reverse=True)
+    return (hi + 0.05) / (lo + 0.05)
+
+
+def test_every_line_colour_reads_on_the_light_and_the_dark_themes_backgrounds():
+    import json
+    from pathlib import Path
+
+    themes = json.loads((Path(__file__).parent.parent / "assets" / "streamlit_plotly_theme.json").read_text())
+    backgrounds = {base: themes[base]["layout"]["plot_bgcolor"] for base in ("light", "dark")}
+    for colour in {*plots.PALETTE, *plots.METHOD_COLOURS.values()}:
+        for base, background in backgrounds.items():
+            assert contrast(colour, background) >= 2.0, (colour, base)
+
+
+def test_curves_and_scatters_leave_their_background_to_the_theme(small, pvf):
+    """No white plot area in the dark theme: a curve, the MSE curve and the PCA scatter set no
+    background of their own (the theme's template gives it: the dark theme's is dark), maps a
+    transparent one."""
+    figures = [plots.curves([1, 2], {"a": [1.0, 2.0]}, "t", "x", "y"),
+               plots.mse_curves([1, 2], {"pvf": [1.0, 0.5]}, small.n_states),
+               plots.embedding_scatter(pvf[:, 1:3], pvf[:, 1], small.state_names(), "PCA"),
+               plots.embedding_scatter(pvf[:, 1:3], ["a"] * small.n_states, small.state_names(), "PCA",
+                                       categorical=True)]
+    for fig in figures:
+        assert fig.layout.plot_bgcolor is None and fig.layout.paper_bgcolor is None
+    assert plots.state_map(small, pvf[:, 1]).layout.plot_bgcolor == plots.MAP_BACKGROUND == "rgba(0,0,0,0)"
