@@ -4,10 +4,13 @@ Pages call :func:`chart` instead of ``st.plotly_chart`` (it draws with
 :func:`appkit.chart.plotly_chart`).  Under the figure, a compact "Export" popover offers:
 
 * PNG / SVG at a slide's size (1600 x 900, or twice as sharp), drawn by plotly.js in the
-  system's Chromium (:func:`rlcore.figure_files.figure_image`).  Each is made on the click
+  system's Chromium (:func:`rlcore.figure_files.figure_image`), laid out for a slide: 20 px
+  ticks, the title with the view's settings line under it (the maze, the method and d:
+  :func:`slide_caption`), an SVG's maps as one rectangle per cell.  Each is made on the click
   (Streamlit's deferred download data, so a rerun costs nothing) and kept in a small cache
   keyed by the figure's JSON, bounded in bytes;
 * the figure's data as CSV (its traces' x / y / z, or the table the page passes);
+* the share link as a QR code (:func:`rlcore.figure_files.qr_code`), for a slide;
 * the page's settings as JSON (the link's keys, :func:`appkit.ui.link_params`, plus the maze),
   and an upload that restores such a file through the link's own checks (:func:`apply_settings`).
   The same file drives ``python -m rlcore export --settings view.json --out fig.png``.
@@ -20,7 +23,9 @@ import hashlib
 import streamlit as st
 
 import rlcore
-from appkit import cache, ui
+from urllib.parse import urlencode
+
+from appkit import cache, ui, widgets
 from appkit.chart import plotly_chart
 from rlcore import InputError, figure_files
 
@@ -38,10 +43,22 @@ cache.CACHES[_IMAGES.name] = _IMAGES
 _PAGE_OF_PREFIX = {p: page for page, prefixes in reversed(ui.PAGE_PREFIXES.items()) for p in prefixes}
 
 
-def _cached_image(fig, fmt: str, scale: float) -> bytes:
-    """The figure's image, from the cache when the same figure was drawn before."""
-    digest = hashlib.sha256(f"{fmt} {scale} ".encode() + fig.to_json().encode()).hexdigest()
-    return _IMAGES.get_or_compute(digest, lambda: figure_files.figure_image(fig, fmt, scale=scale))
+def _cached_image(fig, fmt: str, scale: float, caption: str | None = None) -> bytes:
+    """The figure's image as a slide, ``caption`` under its title, from the cache when the same
+    figure was drawn before with the same caption."""
+    digest = hashlib.sha256(f"{fmt} {scale} {caption} ".encode() + fig.to_json().encode()).hexdigest()
+    return _IMAGES.get_or_compute(digest, lambda: figure_files.figure_image(fig, fmt, scale=scale, caption=caption))
+
+
+def slide_caption() -> str:
+    """The open view's settings in one line (:func:`appkit.widgets.settings_line`: the environment and
+    each setting this run drew so far, the method and d among them), for an exported figure's title."""
+    return widgets.settings_line(ui.environment_label())
+
+
+def share_url(page: str) -> str:
+    """The link to the open view of ``page`` (the sidebar's "Share this view" link)."""
+    return f"{ui.page_url(st.context.url or '', page)}?{urlencode(ui.link_params(page))}"
 
 
 def _deferred(make):
@@ -134,11 +151,12 @@ def chart(fig, key: str, data: dict | None = None, page: str | None = None, **pl
         size = st.radio("Size", list(SIZES), horizontal=True, key=f"_export_size_{key}",
                         help="The figure is redrawn at a slide's size (16:9); SVG is vector.")
         scale = SIZES[size]
+        caption = slide_caption()      # now: the settings drawn above this figure, in this run
         png, svg = st.columns(2)
-        png.download_button("PNG", _deferred(lambda: _cached_image(fig, "png", scale)), file_name=f"{key}.png",
+        png.download_button("PNG", _deferred(lambda: _cached_image(fig, "png", scale, caption)), file_name=f"{key}.png",
                             mime="image/png", on_click="ignore", key=f"_export_png_{key}", icon=":material/image:",
                             help=DRAWN_ON_CLICK)
-        svg.download_button("SVG", _deferred(lambda: _cached_image(fig, "svg", scale)), file_name=f"{key}.svg",
+        svg.download_button("SVG", _deferred(lambda: _cached_image(fig, "svg", scale, caption)), file_name=f"{key}.svg",
                             mime="image/svg+xml", on_click="ignore", key=f"_export_svg_{key}",
                             icon=":material/draw:", help=DRAWN_ON_CLICK)
         csv_data = (lambda: figure_files.table_csv(data)) if data is not None else (lambda: figure_files.figure_csv(fig))
@@ -149,6 +167,11 @@ def chart(fig, key: str, data: dict | None = None, page: str | None = None, **pl
                            icon=":material/tune:",
                            help="This view's settings and maze: upload them here later, or make the figure "
                                 "without the app: python -m rlcore export --settings FILE --out fig.png")
+        link = share_url(page)
+        st.download_button("QR code of the link (PNG)", _deferred(lambda: figure_files.qr_code(link, "png")),
+                           file_name=f"{page or 'view'}-link.png", mime="image/png", on_click="ignore",
+                           key=f"_export_qr_{key}", icon=":material/qr_code_2:",
+                           help="The link to this view as a QR code, for a slide: the room opens the same view.")
         upload_key = f"_export_upload_{key}"
         st.file_uploader("Upload settings (JSON)", type=["json"], key=upload_key, on_change=apply_settings,
                          args=(upload_key,), max_upload_size=1)

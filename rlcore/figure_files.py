@@ -1,5 +1,6 @@
-"""Exports for slides and handouts: figures as PNG / SVG, their data as CSV, the credit
-animation as a GIF, and a view's settings as a JSON document.
+"""Exports for slides and handouts: figures as PNG / SVG (laid out for a slide: :func:`slide_figure`),
+their data as CSV, the credit animation as a GIF, a view's settings as a JSON document, and the
+view's share link as a QR code.
 
 Static images are drawn by plotly.js itself in the system's Chromium, driven by kaleido
 (>= 1.0, through choreographer): the same renderer as ``fig.to_image``, pointed at an
@@ -135,30 +136,202 @@ def image_size(width: int | None = None, height: int | None = None, scale: float
 
 
 def figure_image(fig: go.Figure, format: str = "png", width: int | None = None, height: int | None = None,
-                 scale: float = 1.0, timeout: float = RENDER_TIMEOUT) -> bytes:
-    """The figure drawn by plotly.js in Chromium: PNG or SVG bytes.
+                 scale: float = 1.0, timeout: float = RENDER_TIMEOUT, caption: str | None = None) -> bytes:
+    """The figure drawn by plotly.js in Chromium as a slide (:func:`slide_figure`): PNG or SVG bytes.
 
     The layout is drawn at ``width x height`` CSS pixels (default :data:`PRESENTATION`); a PNG
     has ``scale`` times as many pixels a side (``scale=2`` for a sharp 3200 x 1800 slide), an
     SVG is vector and ``scale`` only sets its nominal size.  An animated figure is drawn at the
-    frame it opens on.  :class:`InputError` when no Chromium is installed or it fails.
+    frame it opens on.  ``caption`` (the view's settings in one line: method, d, maze) goes
+    under the title.  :class:`InputError` when no Chromium is installed or it fails.
     """
     if format not in FORMATS:
         raise InputError(f"Unknown image format {format!r}; one of {', '.join(FORMATS)}.")
     width, height, scale = image_size(width, height, scale)
+    fig_dict = slide_figure(fig, caption=caption, vector=format == "svg", size=(width, height))
+    opts = dict(format=format, width=width, height=height, scale=scale)
+    return _RENDERER.render(fig_dict, opts, timeout)
+
+
+#: A slide's type sizes (CSS pixels at 1600 x 900), readable from the back of a room: ticks,
+#: axis and subplot titles, the title and the caption under it, legend; and the colour bars' thickness.
+SLIDE_FONT = dict(tick=20, axis=22, title=30, caption=20, legend=20, annotation=22)
+SLIDE_BAR_PX = 24
+#: Characters of the caption a line (at 20 px, about 1,400 pixels): longer captions wrap.
+CAPTION_LINE = 120
+#: Pixels above the plot for the title, and for each line of the caption under it.
+SLIDE_TITLE_PX, SLIDE_CAPTION_PX = 56, 28
+
+
+def wrap_caption(caption: str, width: int = CAPTION_LINE) -> list[str]:
+    """``caption`` in lines of at most ``width`` characters, broken after its " · " separators
+    (within a part at spaces)."""
+    import textwrap
+
+    lines, line = [], ""
+    for part in caption.split(" · "):
+        piece = part if not line else f"{line} · {part}"
+        if len(piece) <= width:
+            line = piece
+            continue
+        if line:
+            lines.append(line + " ·")
+        wrapped = textwrap.wrap(part, width) or [""]
+        lines += wrapped[:-1]
+        line = wrapped[-1]
+    return lines + ([line] if line else [])
+
+
+def slide_figure(fig: go.Figure, caption: str | None = None, vector: bool = False,
+                 size: tuple[int, int] = PRESENTATION) -> dict:
+    """The figure's dict laid out for a slide: white (plotly's "plotly_white" template in place of
+    the app's theme), type of :data:`SLIDE_FONT` (ticks 20 px), colour bars :data:`SLIDE_BAR_PX`
+    thick, the title bold with ``caption`` (wrapped, :func:`wrap_caption`) under it and the top
+    margin made for both; a still of an animation (its frames dropped).  ``vector``: each heatmap
+    cell becomes a rectangle (:func:`vector_cells`), so an SVG's map is shapes, not a picture.
+    ``size``: the slide's width and height in pixels."""
+    import plotly.io as pio
+
     fig_dict = fig.to_dict()
     fig_dict.pop("frames", None)            # a still: the frame shown, not the animation
     layout = fig_dict.setdefault("layout", {})
-    panel_height = layout.pop("height", None)   # the app's panel height would override the slide's
+    layout.pop("height", None)              # the app's panel height would override the slide's
     layout.pop("width", None)
+    layout["template"] = pio.templates["plotly_white"].to_plotly_json()
+    layout["font"] = dict(layout.get("font") or {}, size=SLIDE_FONT["tick"], color="#262730")
+    for name in [k for k in layout if k.startswith(("xaxis", "yaxis"))]:
+        axis = layout[name]
+        axis["tickfont"] = dict(axis.get("tickfont") or {}, size=SLIDE_FONT["tick"])
+        if isinstance(axis.get("title"), dict):
+            axis["title"] = dict(axis["title"], font=dict(axis["title"].get("font") or {}, size=SLIDE_FONT["axis"]))
+    for note in layout.get("annotations") or []:
+        note["font"] = dict(note.get("font") or {}, size=SLIDE_FONT["annotation"])
+    if "legend" in layout or any(t.get("showlegend") is not False for t in fig_dict.get("data", [])):
+        layout["legend"] = dict(layout.get("legend") or {}, font=dict(size=SLIDE_FONT["legend"]))
+    for trace in fig_dict.get("data", []):
+        for holder in (trace, trace.get("marker") or {}):
+            if isinstance(holder.get("colorbar"), dict):
+                bar = holder["colorbar"]
+                holder["colorbar"] = dict(bar, thickness=SLIDE_BAR_PX,
+                                          tickfont=dict(bar.get("tickfont") or {}, size=SLIDE_FONT["tick"]))
+    for menu in layout.get("updatemenus") or []:
+        menu["visible"] = False                # an animation's buttons do nothing on a slide
+    for slider in layout.get("sliders") or []:
+        slider["visible"] = False
     title = layout.get("title")
-    if panel_height and isinstance(title, dict) and title.get("yref") == "container" and "y" in title:
-        # The title's place is a fraction of the figure's height, set for the panel's pixels
-        # (rlcore.plots._finish): kept at the same pixels from the top, it stays in the top
-        # margin above the plot on a taller slide instead of dropping into the plot.
-        layout["title"] = dict(title, y=1 - (1 - title["y"]) * panel_height / height)
-    opts = dict(format=format, width=width, height=height, scale=scale)
-    return _RENDERER.render(fig_dict, opts, timeout)
+    text = (title.get("text") if isinstance(title, dict) else title) or ""
+    lines = wrap_caption(caption) if caption else []
+    margin = layout.get("margin") or {}
+    extra = max(0, int(margin.get("t", 0)) - 60)        # room the figure made for subplot titles
+    top = (SLIDE_TITLE_PX if text else 0) + SLIDE_CAPTION_PX * len(lines)
+    layout["margin"] = dict(margin, t=top + extra + 16, b=max(int(margin.get("b", 0)), _slide_bottom(fig_dict)))
+    if text or lines:
+        heading = f"<b>{text}</b>" if text and not text.startswith("<b>") else text
+        # plotly.js places the title's first line at y: the caption's lines hang below it
+        layout["title"] = dict(text=heading or " ", x=0.0, xref="paper", xanchor="left", y=1 - 12 / size[1],
+                               yref="container", yanchor="top", font=dict(size=SLIDE_FONT["title"]),
+                               subtitle=dict(text="<br>".join(lines), font=dict(size=SLIDE_FONT["caption"])))
+    _slide_bar_lengths(fig_dict, size)
+    if vector:
+        vector_cells(fig_dict)
+    return fig_dict
+
+
+def _slide_bar_lengths(fig_dict: dict, size: tuple[int, int]) -> None:
+    """A map's colour bar measured in pixels (:func:`rlcore.plots.map_bar_px`, for the app's panel)
+    measured again for the slide's plot area, so it stays under its map, not wider."""
+    from .plots import map_bar_px
+
+    layout = fig_dict["layout"]
+    margin = layout.get("margin") or {}
+    plot_h = size[1] - margin.get("t", 0) - margin.get("b", 0)
+    plot_w = size[0] - margin.get("l", 0) - margin.get("r", 0)
+    for trace in fig_dict.get("data", []):
+        bar = trace.get("colorbar")
+        z = _array(trace.get("z"))
+        if isinstance(bar, dict) and bar.get("lenmode") == "pixels" and z is not None and z.ndim == 2:
+            bar["len"] = map_bar_px(z.shape, plot_h, plot_w)
+
+
+def _slide_bottom(fig_dict: dict) -> int:
+    """The bottom margin a slide needs: room for a horizontal colour bar and its 20 px ticks."""
+    below = any(isinstance(t.get("colorbar"), dict) and t["colorbar"].get("orientation") == "h"
+                and t.get("showscale", True) for t in fig_dict.get("data", []))
+    return SLIDE_BAR_PX + 2 * SLIDE_FONT["tick"] + 30 if below else 0
+
+
+def _colour_at(colourscale, u: np.ndarray) -> list[str]:
+    """The colours of a plotly colour scale (a name or ``[[position, colour], ...]``) at ``u`` in [0, 1],
+    interpolated between its stops as plotly.js does."""
+    from plotly.colors import get_colorscale, sample_colorscale
+
+    scale = get_colorscale(colourscale) if isinstance(colourscale, str) else [list(s) for s in colourscale]
+    return sample_colorscale(scale, np.clip(u, 0.0, 1.0).tolist())
+
+
+def vector_cells(fig_dict: dict) -> int:
+    """Every heatmap's cells as rectangles (layout shapes under the traces, one per finite cell, in
+    the cell's colour on the trace's scale), the heatmap left with no cells to draw but its colour
+    bar; so plotly.js's SVG draws the map as shapes rather than one stretched picture.  Returns the
+    number of rectangles."""
+    shapes = list(fig_dict["layout"].get("shapes") or [])
+    n = 0
+    for trace in fig_dict.get("data", []):
+        if trace.get("type") != "heatmap":
+            continue
+        z = _array(trace.get("z"))
+        if z is None or z.ndim != 2:
+            continue
+        z = np.asarray(z, dtype=float)
+        finite = np.isfinite(z)
+        if not finite.any():
+            continue
+        lo = float(trace["zmin"]) if trace.get("zmin") is not None else float(z[finite].min())
+        hi = float(trace["zmax"]) if trace.get("zmax") is not None else float(z[finite].max())
+        rows, cols = np.nonzero(finite)
+        u = (z[rows, cols] - lo) / (hi - lo) if hi > lo else np.full(rows.size, 0.5)
+        colours = _colour_at(trace.get("colorscale") or "Viridis", u)
+        x = _array(trace.get("x"))
+        y = _array(trace.get("y"))
+        dx, dy = float(trace.get("dx", 1.0)), float(trace.get("dy", 1.0))
+        xs = (x.astype(float)[cols] if x is not None else float(trace.get("x0", 0.0)) + dx * cols)
+        ys = (y.astype(float)[rows] if y is not None else float(trace.get("y0", 0.0)) + dy * rows)
+        xref, yref = trace.get("xaxis", "x"), trace.get("yaxis", "y")
+        shapes += [dict(type="rect", xref=xref, yref=yref, x0=a - dx / 2, x1=a + dx / 2, y0=b - dy / 2,
+                        y1=b + dy / 2, fillcolor=c, line=dict(width=0), layer="below")
+                   for a, b, c in zip(xs.tolist(), ys.tolist(), colours)]
+        n += rows.size
+        # the trace keeps its colour bar (explicit range) and hover-less place, but draws no cells
+        trace["z"] = np.full(z.shape, np.nan).tolist()
+        trace["zmin"], trace["zmax"] = lo, hi
+        trace.pop("text", None)
+        trace.pop("customdata", None)
+    fig_dict["layout"]["shapes"] = shapes
+    return n
+
+
+# --- The share link as a QR code --------------------------------------------------------------
+
+QR_FORMATS = ("png", "svg")
+#: Pixels a module of the QR code's PNG (a 4-module quiet zone around it): a link of ~300
+#: characters (version 10, 57 modules) is about 650 pixels square, sharp on a slide.
+QR_MODULE_PX = 10
+MAX_QR_CHARS = 2000
+
+
+def qr_code(url: str, format: str = "png") -> bytes:
+    """The QR code of ``url`` (segno, error correction M) as PNG or SVG bytes: a slide's way
+    to give a room the link to the view.  :class:`InputError` for an unknown format or a
+    link longer than :data:`MAX_QR_CHARS` characters."""
+    import segno
+
+    if format not in QR_FORMATS:
+        raise InputError(f"A QR code is written as {' or '.join(QR_FORMATS)}, not {format!r}.")
+    if not url or len(url) > MAX_QR_CHARS:
+        raise InputError(f"A QR code holds a link of 1 to {MAX_QR_CHARS} characters, not {len(url)}.")
+    out = io.BytesIO()
+    segno.make(url, error="m", micro=False).save(out, kind=format, scale=QR_MODULE_PX, border=4)
+    return out.getvalue()
 
 
 # --- Data as CSV -------------------------------------------------------------------------

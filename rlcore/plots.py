@@ -574,10 +574,30 @@ def _finish(fig: go.Figure, title: str, height: int, *, extra_top: int = 0, bott
     return fig
 
 
+#: A map's colour bar below it: this share of the map's width (never wider than the map).
+BAR_SHARE = 0.9
+
+
+def map_bar_px(grid_shape: tuple[int, int], plot_height: float, plot_width: float | None = None) -> float:
+    """The pixel length of the colour bar under a grid map drawn in a plot area ``plot_height``
+    (and at most ``plot_width``) pixels: :data:`BAR_SHARE` of the map's width, the map's aspect
+    kept (cells square), so the bar is never wider than its map."""
+    h, w = grid_shape
+    width = plot_height * w / h
+    if plot_width is not None:
+        width = min(width, plot_width)
+    return float(max(BAR_SHARE * width, 60.0))
+
+
 def state_map(mdp: FiniteMDP, per_state: np.ndarray, title: str = "", height: int = 420, **kwargs) -> go.Figure:
-    """One panel of a per-state quantity (value, feature, error), its colourbar below; with
-    ``policy``, its greedy arrows (lines, or on large grids one picture: :func:`image_arrows`)."""
+    """One panel of a per-state quantity (value, feature, error), its colourbar below (as long as
+    :func:`map_bar_px` of the map's width on a wide column); with ``policy``, its greedy arrows
+    (lines, or on large grids one picture: :func:`image_arrows`)."""
     kwargs.setdefault("colourbar_below", True)
+    top, bottom = TOOLBAR_PX + (TITLE_PX if title else 0), 50
+    if kwargs["colourbar_below"] and mdp.grid_shape is not None:
+        kwargs["colourbar"] = dict(lenmode="pixels", len=map_bar_px(mdp.grid_shape, height - top - bottom)) \
+            | (kwargs.get("colourbar") or {})
     policy = kwargs.pop("policy", None)
     as_image = policy is not None and mdp.grid_shape is not None and bool(mdp.action_deltas) and image_arrows(mdp)
     fig = go.Figure(state_traces(mdp, per_state, policy=None if as_image else policy, **kwargs))
@@ -764,7 +784,7 @@ def fit_maps(mdp: FiniteMDP, V: np.ndarray, fitted: np.ndarray, scale: str, kind
               ("error = fitted − true", dict(per_state=fitted - V, scale="diverging"))]
     if not compare:
         panels.insert(0, ("true V", dict(per_state=V, scale=scale, signed=signed)))
-    return [state_map(mdp, title=title, kinds=kinds, height=270 if compare else 310, **kw) for title, kw in panels]
+    return [state_map(mdp, title=title, kinds=kinds, height=340 if compare else 400, **kw) for title, kw in panels]
 
 
 def basis_gallery(mdp: FiniteMDP, phi: np.ndarray, label: str, kinds: np.ndarray | None = None,

@@ -14,6 +14,9 @@ module per view, ``rlcore.views.maze``, ``.representations``, ``.credit``, ``.co
 declarations.  :data:`FIGURES` is the table of what can be exported, by page (the keys of the
 app's figures); :data:`REFUSED` lists the app's other figures (they depend on clicks a settings
 file does not hold, or on long runs) with the reason, given as the one-line error.
+A PNG or SVG is laid out for a slide (:func:`rlcore.figure_files.slide_figure`): 20 px ticks, the
+figure's title with the view's settings under it (:func:`view_caption`: the maze, the representation
+and d, the page's settings), an SVG's maps as one rectangle per cell.
 Output format from the file's extension: .png, .svg, .csv, and .gif for the credit animation::
 
     python -m rlcore export --settings credit.json --out credit.gif
@@ -118,6 +121,59 @@ def view_figure(view, figure: str | None = None):
     return key, pipeline(view.page).figure(view, key)
 
 
+def _shown(value) -> str:
+    """A setting's value as the app's settings line writes it."""
+    if isinstance(value, (list, tuple)):
+        return ", ".join(map(str, value)) or "none"
+    return f"{value:g}" if isinstance(value, float) else str(value)
+
+
+def _representations(view) -> list[str]:
+    """The representation(s) a Representations or Control view shows, with their dimension, as
+    the page resolves them (its defaults filled in): ``"Representation node2vec, d = 10"``."""
+    from ..representations import REGISTRY
+    from ..views.reading import declared, environment
+
+    if view.page == "representations":
+        from ..views.representations import feature_spec
+
+        mdp, _ = environment(view)
+        specs = [feature_spec(mdp, view.settings, k) for k in range(2 if declared(view.settings, "repr_compare")
+                                                                    else 1)]
+        pairs = [(spec.method, spec.dim) for spec in specs]
+    elif view.page == "control":
+        from ..views.control import grpi_config
+
+        mdp, _ = environment(view)
+        config, _ = grpi_config(mdp, view.settings)
+        pairs = [(config.method, config.dim)]
+    else:
+        return []
+    return [f"Representation {REGISTRY[name].label if name in REGISTRY else name}, d = {dim}" for name, dim in pairs]
+
+
+def view_caption(view) -> str:
+    """The view's settings in one line, for a slide's title (as the app's settings line): the maze (a
+    preset's name, or "drawn maze H×W"), the representation(s) and d where the page has them (its
+    defaults filled in), then the page's declared settings the file sets (a link and a settings file
+    leave defaults out; not its tabs or its hidden state)."""
+    from ..maze import maze_rows
+    from ..views import VIEWS
+    from ..views.reading import declared
+
+    if view.maze is not None:
+        rows = maze_rows(view.maze)
+        where = f"drawn maze {len(rows)}×{len(rows[0])}"
+    else:
+        where = view.env
+    parts = [where, *_representations(view)]
+    for decl in VIEWS[view.page].settings if view.page in VIEWS else ():
+        if decl.widget in ("state", "tabs") or decl.name.endswith("_method") or decl.name not in view.settings:
+            continue
+        parts.append(f"{decl.label or decl.name} {_shown(declared(view.settings, decl.name))}")
+    return "Settings: " + " · ".join(parts)
+
+
 def run(args):
     path = Path(args.settings)
     try:
@@ -145,7 +201,8 @@ def run(args):
     else:
         key, fig = view_figure(view, key)
         data = (figure_csv(fig).encode("utf-8") if fmt == "csv" else
-                figure_image(fig, fmt, width=args.width, height=args.height, scale=args.scale))
+                figure_image(fig, fmt, width=args.width, height=args.height, scale=args.scale,
+                             caption=view_caption(view)))
     try:
         write_atomic(out, data)              # whole or not at all: a new temporary file, renamed
     except OSError as err:
