@@ -138,7 +138,7 @@ def _question(chapter_key: str, k: int) -> None:
         st.button("Reveal the answer", key=f"tour_reveal_{chapter_key}_{k}", on_click=_reveal, args=(where,),
                   icon=":material/visibility:")
         return
-    with st.spinner("Computing the answer from rlcore…"):
+    with st.spinner("Computing the answer…"):
         answer = step.answer()
     right = step.choices[answer.correct]
     verdict = ("" if pick is None else "Your prediction is right: " if pick == right

@@ -15,10 +15,10 @@ ui.require_app()
 tour_banner.show("pages/studies.py")
 
 st.title("Studies: the thesis's figures, recomputed")
-st.markdown("Each study is a function of `rlcore` that returns the figure's numbers; the same data is "
-            "written by `python -m rlcore reproduce ID --out DIR`. *Quick* settings finish in seconds; "
-            "full settings follow the thesis and can take minutes, so the app runs only what it estimates "
-            f"at {BUDGET_SECONDS:.0f} s or less and gives the command for the rest.")
+st.markdown("Each study recomputes one of the thesis's figures or tables from scratch and puts the thesis's "
+            "claim beside what it measures. *Quick* settings finish in seconds; full settings follow the thesis "
+            f"and can take minutes, so the app runs only what it estimates at {BUDGET_SECONDS:.0f} s or less, and "
+            "for the rest gives the command that runs it on your own computer.")
 
 
 
@@ -47,13 +47,13 @@ with right:
         command = f"python -m rlcore reproduce {study_id}{' --quick' if quick else ''} --seed {seed} --out DIR"
         st.info(("This run has not been timed here" if estimate is None else
                  f"This run takes {estimate.describe()}") + f", over the {BUDGET_SECONDS:.0f} s one request may "
-                f"hold the server. Run it from the command line:\n\n`{command}`", icon=":material/terminal:")
+                f"hold the server. With the app's package installed, this command runs it on your own computer:\n\n`{command}`", icon=":material/terminal:")
 with left:
     st.markdown(f"**The thesis:** {study.claim}")
     verdict = study_verdicts().get(study_id)
     if verdict is not None:
-        # Written from full runs in REPRODUCTION.md; one line per reading of an unstated setting.
-        st.markdown("**Verdict (full runs, REPRODUCTION.md):**\n\n" + describe(verdict))
+        # Written from full runs (REPRODUCTION.md's table); one line per reading of an unstated setting.
+        st.markdown("**Verdict (from the full runs):**\n\n" + describe(verdict))
 
 key = (study_id, quick, seed)
 done = st.session_state.setdefault("study_results", {})

@@ -18,8 +18,8 @@ banner.show("pages/tour.py")
 st.title("Guided tour")
 st.markdown("One walkthrough per chapter of the thesis, for a class. Each step opens a page on the settings "
             "that make its point; the step's text and a question are at the top of that page. **Predict** the "
-            "answer, then **Reveal** it: it is computed live from `rlcore`, and where the numbers disagree with "
-            "the thesis's story the step says so and why. *Back* and *Next* move through the steps.")
+            "answer, then **Reveal** it: it is computed live, on the step's settings, and where the numbers disagree "
+            "with the thesis's story the step says so and why. *Back* and *Next* move through the steps.")
 flat = {where: i for i, where in enumerate(ORDER)}
 for chapter in CHAPTERS.values():
     with st.container(border=True):

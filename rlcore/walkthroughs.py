@@ -89,7 +89,7 @@ def rooms_ratio(preset: str = "two-room-small") -> Answer:
     text = (f"Mean V of the random policy: {v[inside].mean():.3g} in the goal's room, {v[other].mean():.3g} in the "
             f"other room — the other room keeps {100 * ratio:.1f} % of it. The reward diffuses through the graph "
             "and most of it is lost at the one doorway: a step at the wall, smooth inside each room.")
-    caveat = None if ratio < 0.5 else ("Here the two rooms are close in value: the wall is not the sharp step "
+    caveat = None if ratio < 0.5 else ("Here the two rooms are close in value and the wall is not the sharp step "
                                        "the thesis describes, because the doorway lets most of the value through.")
     return Answer(correct, text, caveat)
 
@@ -122,8 +122,9 @@ def pvf_room_split(preset: str = "two-room-small", dim: int = 8, candidates: int
                                               if j != best) +
             ". It is the Fiedler vector, the smoothest non-constant function on the graph: it changes sign "
             "where the graph is thinnest, at the doorway.")
-    caveat = None if best == 1 else (f"The thesis's Fig 4.4 has feature 2 split the rooms; here it is feature "
-                                     f"{best + 1}, so the Laplacian's eigenvalues are ordered differently on this maze.")
+    caveat = None if best == 1 else (f"The thesis's Fig 4.4 has feature 2 split the rooms, but here it is feature "
+                                     f"{best + 1}, because on this maze {'another eigenvector is' if best > 1 else 'no eigenvector is'} "
+                                     "smoother than the one that changes sign at the doorway.")
     return Answer(best, text, caveat)
 
 
@@ -137,7 +138,8 @@ def pvf_mse_drop(preset: str = "four-room", low: int = 10, high: int = 40) -> An
     factor = float(m_low / max(m_high, 1e-300))
     text = (f"MSE {m_low:.4g} at d = {low} and {m_high:.4g} at d = {high}: {factor:.1f} times smaller. "
             "PVFs are nested (the d smoothest eigenvectors), so every added feature can only lower the error.")
-    caveat = None if factor > 1 else "The error did not fall: more features did not help on this maze."
+    caveat = None if factor > 1 else ("The error did not fall, because on this maze the features added after "
+                                      f"d = {low} carry no part of V that the first {low} miss.")
     return Answer(_pick(factor, (2.0, 10.0)), text, caveat)
 
 
@@ -161,11 +163,11 @@ def graph_fit(preset: str = "four-room", dim: int = 20, walks: int = 20, steps: 
         exact = W.toarray() > 0
         missed, edges = int((exact & ~drawn).sum()) // 2, int(exact.sum()) // 2
         weights = np.unique(W.data.round(6))
-        scale = (f"the true graph's edges all weigh {weights[0]:g}, the estimate's 1, which scales the Laplacian "
-                 "without changing its eigenvectors; " if weights.size == 1 else "")
-        caveat = (f"The estimated graph fits better here, though it knows less: {scale}the {walks} walks never "
-                  f"crossed {missed} of the maze's {edges} edges. Cutting them changes the smoothest eigenvectors, "
-                  "and on this maze the cut happens to suit the value function: one seed, not a rule.")
+        scale = (f"; its edges weigh 1 against the true graph's {weights[0]:g}, which only scales the Laplacian"
+                 if weights.size == 1 else "")
+        caveat = (f"The estimated graph fits better here, though it knows less, because its {walks} walks never "
+                  f"crossed {missed} of the maze's {edges} edges, and cutting them changed the smoothest eigenvectors "
+                  f"in a way that happens to suit this maze's value function (one seed{scale}).")
     return Answer(correct, text, caveat)
 
 
@@ -188,9 +190,9 @@ def node2vec_vs_pvf() -> Answer:
     caveat = None
     if found.correct != 1:
         where = "it is behind" if found.correct == 0 else "it is not clearly ahead"
-        caveat = (f"Chapters 4-5 find node2vec ahead of PVFs at low d (Fig 4.11, §4.4); on this small maze at "
-                  f"d = 20 with one seed {where}: the four-room's value function is smooth enough for 20 "
-                  "Laplacian eigenvectors, and node2vec's skip-gram training adds its own noise.")
+        caveat = (f"Chapters 4-5 find node2vec ahead of PVFs at low d (Fig 4.11, §4.4), but on this small maze at "
+                  f"d = 20 with one seed {where}, because the four-room's value function is smooth enough for 20 "
+                  "Laplacian eigenvectors and node2vec's skip-gram training adds its own noise.")
     return Answer(found.correct, found.text, caveat)
 
 
@@ -204,21 +206,34 @@ def sr_vs_pvf() -> Answer:
 
 @functools.lru_cache(maxsize=None)
 def pca_rooms(preset: str = "four-room", method: str = "node2vec", dim: int = 20) -> Answer:
-    """How well the 2-D PCA of a representation separates the rooms: the silhouette score."""
+    """How well the 2-D PCA of a representation separates the rooms: the silhouette score, beside the
+    silhouette in all ``dim`` dimensions and the share of variance the two components keep, which
+    say whether the projection or the embedding itself mixes the rooms."""
     from sklearn.decomposition import PCA
     from sklearn.metrics import silhouette_score
 
     mdp, maze = _maze_mdp(preset)
     phi = compute_features(mdp, FeatureSpec.of(method, dim))
-    points = PCA(n_components=2).fit_transform(phi)
+    pca = PCA(n_components=2).fit(phi)
+    points = pca.transform(phi)
     labels = room_labels(maze)
     rooms = labels != DOORWAY
     score = float(silhouette_score(points[rooms], labels[rooms]))
+    full = float(silhouette_score(phi[rooms], labels[rooms]))
+    kept = float(pca.explained_variance_ratio_.sum())
     correct = 2 - _pick(score, (0.25, 0.5))
     text = (f"Silhouette score of the rooms in the 2-D PCA: {score:.2f} (1: tight, separate clusters; 0: "
-            "overlapping). Walks rarely cross a doorway, so states of one room share contexts and embed together.")
-    caveat = None if score >= 0.25 else ("The thesis's Fig 5.2 shows the rooms as clusters; here, at these "
-                                         "settings, two PCA components do not separate them.")
+            f"overlapping); in all {dim} dimensions {full:.2f}, and the two components keep {100 * kept:.0f} % of "
+            "the embedding's variance. ")
+    text += ("Walks rarely cross a doorway, so states of one room share contexts and embed together." if score >= 0.25
+             else "The rooms overlap in this picture: states of different rooms sit among each other.")
+    caveat = None
+    if score < 0.25:
+        why = (f"the rooms are further apart in all {dim} dimensions (silhouette {full:.2f}) and two components keep "
+               f"only {100 * kept:.0f} % of the variance, so the projection mixes them" if full >= score + 0.05 else
+               f"even in all {dim} dimensions their silhouette is {full:.2f}, so at these settings the embedding "
+               "itself, not the projection, mixes the rooms")
+        caveat = f"The thesis's Fig 5.2 shows the rooms as clusters, but not here, because {why}."
     return Answer(correct, text, caveat)
 
 
@@ -277,9 +292,10 @@ def et_first_reward() -> Answer:
             "states that led to s in earlier episodes.")
     caveat = None
     if found["episode"] != 7:
-        caveat = (f"In the thesis the first reward came in the 7th episode; with seed {CREDIT['seed']} here it "
-                  f"came in episode {found['episode']} (the reward is a coin flip, p = 0.2), so ET had "
-                  f"{found['episode'] - 1} earlier episode(s) to learn z from.")
+        earlier = found["episode"] - 1
+        caveat = (f"In the thesis the first reward came in the 7th episode, but with seed {CREDIT['seed']} here it "
+                  f"came in episode {found['episode']} because the reward is a coin flip (p = 0.2), so ET had "
+                  f"{earlier} earlier episode{'' if earlier == 1 else 's'} to learn z from.")
     return Answer(correct, text, caveat)
 
 
@@ -309,15 +325,14 @@ def td_vs_et_final() -> Answer:
     if et_e >= td_e:
         later = final_errors(2 * n, CREDIT["seed"], CREDIT["lam"], CREDIT["eta"])
         td4, et4 = later["rmse"][1], later["rmse"][2]
-        caveat = (f"This contradicts the thesis's story (Fig 6.2: ET(λ) converges faster than TD(λ)). Why: ET "
-                  f"learns its expected trace z from the same episodes, with β = 1/√k; after {n} episodes the "
-                  f"learned z is still {100 * found['z_error']:.0f} % off the exact E[e | S = s] (relative error), "
-                  "and credit spread with a wrong z adds error to V. ")
+        caveat = (f"This contradicts the thesis's story (Fig 6.2: ET(λ) converges faster than TD(λ)), because ET "
+                  f"learns its expected trace z from the same episodes (β = 1/√k) and after {n} episodes z is still "
+                  f"{100 * found['z_error']:.0f} % off the exact E[e | S = s], so the credit it spreads adds error to V")
         if et4 < td4:
-            caveat += (f"With {2 * n} episodes z is {100 * later['z_error']:.0f} % off and ET is ahead: "
-                       f"{et_l} {et4:.3g} against {td_l} {td4:.3g}.")
+            caveat += (f"; with {2 * n} episodes z is {100 * later['z_error']:.0f} % off and ET is ahead "
+                       f"({et_l} {et4:.3g} against {td_l} {td4:.3g}).")
         else:
-            caveat += (f"Even with {2 * n} episodes ET is not ahead here ({et_l} {et4:.3g}, {td_l} {td4:.3g}; "
+            caveat += (f"; even with {2 * n} episodes ET is not ahead here ({et_l} {et4:.3g}, {td_l} {td4:.3g}; "
                        f"z {100 * later['z_error']:.0f} % off).")
     return Answer(correct, text, caveat)
 
@@ -346,8 +361,13 @@ def multichain_final(m: int, n: int, lam: float, eta: float, n_episodes: int, n_
     text = (f"RMSE after {n_episodes} episodes, mean of {n_seeds} seeds: {td_l} {td_e:.3g} ± {se[0][-1]:.2g}, "
             f"{et_l} {et_e:.3g} ± {se[1][-1]:.2g} (standard errors). A −1 at the bottleneck is credited by ET to "
             "every chain that leads there, by TD(λ) only to the chain of this episode.")
-    caveat = None if correct == 1 else ("This does not show Fig 6.4's result (ET(λ) consistently lower) at these "
-                                        "settings: the difference is within two standard errors or reversed.")
+    caveat = None
+    if correct != 1:
+        why = (f"the gap, {td_e - et_e:+.2g}, is within two standard errors ({2 * spread:.2g}) of {n_seeds} seeds, "
+               "too few to separate a difference this small" if correct == 2 else
+               f"{et_l} ends {et_e - td_e:.2g} higher, with the per-visit step size α = n(s)^-0.8 that decays "
+               "as each state is visited, one of the two step sizes the thesis's text allows")
+        caveat = f"This does not show Fig 6.4's result (ET(λ) consistently lower) at these settings, because {why}."
     return Answer(correct, text, caveat)
 
 
@@ -392,8 +412,10 @@ def grpi_answer() -> Answer:
             f"the optimal policy {found['optimal']:.1f} ({extra:+.1f}).")
     caveat = None
     if CONTROL["method"] == "pvf" and CONTROL["dim"] < 70 and extra < 5:
-        caveat = ("The thesis's Fig 4.8 has PVFs needing d = 70 on the two-room to get close to optimal; here "
-                  f"d = {CONTROL['dim']} is already within 5 steps (one seed, {CONTROL['walks']} walks).")
+        caveat = ("The thesis's Fig 4.8 has PVFs needing d = 70 on the two-room to get close to optimal, but here "
+                  f"d = {CONTROL['dim']} is already within 5 steps, because this is one run (seed "
+                  f"{CONTROL['seed']}, {CONTROL['walks']} walks) where the figure averages many, and one lucky "
+                  "sample can be enough.")
     return Answer(_pick(extra, (5.0, 20.0)), text, caveat)
 
 

@@ -2,6 +2,7 @@
 checked like every other door's, and a damaged stored deep run gives a message on the page."""
 
 import json
+import re
 from pathlib import Path
 
 import pytest
@@ -119,3 +120,103 @@ def test_a_full_study_settings_file_opens_the_view_and_runs_nothing(tmp_path, mo
     assert any("python -m rlcore reproduce fig6.7 --seed 0 --out DIR" in i.value for i in at.info)
     assert at.button(key="study_run").disabled
     assert not (tmp_path / "EXECUTED").exists()
+
+
+# --- Words a visitor can follow (issue 23): the Studies page and the tour -------------------------
+
+#: What a web visitor can neither open nor run: a file name, a code span, a call with keyword
+#: arguments, a Python identifier (snake_case words); the command that runs a full study on one's
+#: own computer is the one code a visitor is given.
+CODE_WORDS = re.compile(r"`(?!python -m rlcore )[^`]*`|\b[\w-]+\.(?:md|py|json|txt|csv|npz|toml)\b"
+                        r"|\b[A-Za-z]\w*\([^)]*=|\b[A-Za-z]{2,}_[A-Za-z]{2,}\w*\b|\brlcore\b(?![^`]*`)")
+
+
+def code_words(text: str) -> list[str]:
+    return [m[0] for m in CODE_WORDS.finditer(text)]
+
+
+def test_the_code_words_pattern_finds_what_the_issue_found():
+    assert code_words("Verdict (full runs, REPRODUCTION.md):") == ["REPRODUCTION.md"]
+    assert code_words("chaining (`estimated_graph(chain_episodes=...)`)") == ["`estimated_graph(chain_episodes=...)`"]
+    assert code_words("step-size reading (step_size)") == ["step_size"]
+    assert code_words("computed live from rlcore") == ["rlcore"]
+    assert code_words("per-step alpha_t = n_t(S_t)^-d, ET(λ) 0.12, d = 20, Fig 6.4") == []
+    assert code_words("run `python -m rlcore reproduce fig4.6 --seed 0 --out DIR`") == []
+
+
+def page_texts(at) -> list[str]:
+    """Every text an AppTest page shows: title, headers, markdown, captions, notices, widget labels and help."""
+    out = [e.value for kind in ("title", "header", "subheader", "markdown", "caption", "info", "warning",
+                                "success", "error") for e in getattr(at, kind)]
+    for kind in ("button", "selectbox", "radio", "toggle", "checkbox", "number_input", "slider", "expander"):
+        for e in at.get(kind):
+            out += [str(getattr(e, "label", "") or ""), str(getattr(e, "help", "") or "")]
+            out += [str(o) for o in getattr(e, "options", []) or []]
+    return [t for t in out if t]
+
+
+def tour_texts() -> list[tuple[str, str]]:
+    """Every step's title, text, question, choices and its computed answer and caveat."""
+    from rlcore.walkthroughs import steps
+
+    out = []
+    for chapter, k, step in steps():
+        where = f"{chapter.key} step {k + 1}"
+        answer = step.answer()
+        out += [(where, t) for t in (chapter.title, step.title, step.text, step.question, *step.choices,
+                                     answer.text, answer.caveat or "")]
+    return out
+
+
+def test_the_studies_page_speaks_to_a_visitor():
+    from rlcore.studies import STUDIES
+    from rlcore.studies.verdicts import describe, study_verdicts
+
+    found = {}
+    at = AppTest.from_file(APP, default_timeout=120)
+    at.run()
+    at.switch_page("pages/studies.py")
+    at.run()
+    for study_id in sorted(STUDIES):
+        at.selectbox(key="study_id").set_value(study_id).run()
+        assert not at.exception
+        for text in page_texts(at):
+            if code_words(text):
+                found[(study_id, text[:80])] = code_words(text)
+    for study_id, verdict in study_verdicts().items():
+        text = describe(verdict)
+        if code_words(text):
+            found[(study_id, text[:80])] = code_words(text)
+    assert found == {}
+
+
+def test_the_tour_speaks_to_a_visitor_and_each_caveat_gives_its_reason_in_one_sentence():
+    at = AppTest.from_file(APP, default_timeout=120)
+    at.run()
+    at.switch_page("pages/tour.py")
+    at.run()
+    assert not at.exception
+    texts = [("tour page", t) for t in page_texts(at)] + tour_texts()
+    assert {(where, text[:80]): code_words(text) for where, text in texts if code_words(text)} == {}
+    from rlcore.walkthroughs import steps
+
+    caveats = [(f"{c.key} {k + 1}", s.answer().caveat) for c, k, s in steps() if s.answer().caveat]
+    assert caveats                                                  # the tour's defaults do leave some
+    for where, caveat in caveats:
+        sentences = re.split(r"(?<=[.!?])\s+(?=[A-Z])", caveat.strip())
+        assert len(sentences) == 1 and caveat.rstrip().endswith((".", ")")), (where, caveat)
+        assert " because " in caveat, (where, caveat)
+
+
+def test_the_pca_step_says_what_its_silhouette_says():
+    """Chapter 5 step 2: a silhouette under 0.25 is "no clusters", and the text then does not say the
+    rooms embed together; above it, it does (the issue's 0.18 followed by "embed together")."""
+    from rlcore.walkthroughs import CHAPTERS
+
+    step = CHAPTERS["ch5"].steps[1]
+    answer = step.answer()
+    score = float(re.search(r"2-D PCA: (-?[\d.]+)", answer.text)[1])
+    clustered = score >= 0.25
+    assert (step.choices[answer.correct] == "no (below 0.25)") == (not clustered)
+    assert ("embed together" in answer.text) == clustered
+    assert (answer.caveat is None) == clustered

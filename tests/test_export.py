@@ -46,7 +46,7 @@ def test_svg_is_xml_with_the_title(four_room):
     svg = figure_files.figure_image(four_room[2], "svg")
     root = ET.fromstring(svg)
     assert root.tag.endswith("svg")
-    texts = [t.text for t in root.iter() if t.tag.endswith("text") and t.text]
+    texts = ["".join(t.itertext()) for t in root.iter() if t.tag.endswith("text")]   # the title is bold: a tspan
     assert "Random policy V" in texts
 
 

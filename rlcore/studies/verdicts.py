@@ -69,10 +69,29 @@ def study_verdicts() -> dict[str, StudyVerdicts]:
     return parse_verdicts(REPRODUCTION.read_text(encoding="utf-8"))
 
 
+#: A code span (the name of a parameter or a function in the table, for developers), with the
+#: parentheses or the comma that set it into the sentence.
+_CODE = re.compile(r"\s*\((?:\s*`[^`]*`\s*,?)+\s*\)|,?\s*`[^`]*`")
+
+
+def for_visitors(text: str) -> str:
+    """A verdict cell as a web visitor reads it: without the code spans of the table (parameter
+    and function names such as ``step_size`` or ``estimated_graph(chain_episodes=...)``, which
+    name a setting for developers), the sentence closed up around them; a reading written as
+    ``name=value`` stays, in words ("expected transform sgd")."""
+    out = re.sub(r"`(\w+)=(\w+)`", lambda m: f"{m[1].replace('_', ' ')} {m[2]}", text)  # a reading: in words
+    out = _CODE.sub("", out)
+    out = re.sub(r"\(\s*:\s*", "(", out)               # "(`x=adam`: stored run" -> "(stored run"
+    out = re.sub(r"\s+([,:;)])", r"\1", out)
+    out = re.sub(r"\(\s*\)", "", out)
+    return re.sub(r"[ \t]{2,}", " ", out).strip()
+
+
 def describe(entry: StudyVerdicts) -> str:
-    """Markdown for the Studies page: each reading's verdict and, when two readings differ, what decides."""
+    """Markdown for the Studies page: each reading's verdict and, when two readings differ, what
+    decides, worded for a visitor (:func:`for_visitors`)."""
     shown = [r for r in entry.readings if r.text not in ("", "-")]
-    lines = [f"- {r.text}" for r in shown]
+    lines = [f"- {for_visitors(r.text)}" for r in shown]
     if len({r.verdict for r in shown}) > 1:
-        lines.append(f"- *Decided by:* {entry.deciding}")
+        lines.append(f"- *Decided by:* {for_visitors(entry.deciding)}")
     return "\n".join(lines)
