@@ -46,7 +46,8 @@ def editor_figure(rows: list[str], box: bool = False, origin: tuple[int, int] = 
     ])
     side = min(640, max(320, 28 * max(h, w)))
     fig.update_layout(height=side if h >= w else max(240, int(side * h / w) + 40), dragmode="select" if box else False,
-                      hovermode="closest", margin=dict(l=10, r=10, t=10, b=10), plot_bgcolor=plots.MAP_BACKGROUND)
+                      hovermode="closest", margin=dict(l=10, r=10, t=plots.TOOLBAR_PX, b=10),   # the toolbar: a row of its own
+                      plot_bgcolor=plots.MAP_BACKGROUND)
     fig.update_xaxes(visible=False, range=[c0 - 0.5, c0 + w - 0.5], constrain="domain")
     fig.update_yaxes(visible=False, range=[r0 + h - 0.5, r0 - 0.5], scaleanchor="x", constrain="domain")
     return fig

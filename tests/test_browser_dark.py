@@ -87,3 +87,29 @@ def test_no_chart_has_a_white_background_in_the_dark_theme(dark_server, name):
             seen += 1
         browser.close()
     assert seen >= 1, name
+
+
+def test_at_1920_maps_are_wide_their_colour_bars_narrower_and_the_toolbar_clears_the_editor(dark_server):
+    """The issue's 1920 x 1080 screen: the Representations page's three maps were ~190 px wide under
+    colour bars wider than them, and the toolbar covered the editor's top row on hover."""
+    with sync_playwright() as p:
+        browser = p.chromium.launch(executable_path=CHROMIUM, args=FLAGS)
+        page = browser.new_page(viewport={"width": 1920, "height": 1080})
+        page.goto(f"{dark_server}/representations?env=two-room", timeout=60_000)
+        page.wait_for_function("() => document.querySelectorAll('.js-plotly-plot').length >= 3", timeout=90_000)
+        page.wait_for_timeout(2500)
+        maps = [chart.evaluate("e => ({map: e._fullLayout.xaxis._length, bar: e.querySelector('.colorbar')"
+                               " .querySelector('.cbfills').getBoundingClientRect().width})")
+                for chart in page.locator(".js-plotly-plot").all()[:3]]
+        page.goto(f"{dark_server}/editor?env=two-room-small", timeout=60_000)
+        page.wait_for_function("() => document.querySelectorAll('.js-plotly-plot').length >= 1", timeout=90_000)
+        page.wait_for_timeout(2000)
+        editor = page.locator(".js-plotly-plot").first
+        box = editor.bounding_box()
+        page.mouse.move(box["x"] + box["width"] / 2, box["y"] + box["height"] / 2)
+        page.wait_for_timeout(500)
+        toolbar, top_row = editor.evaluate("e => [e.querySelector('.modebar').getBoundingClientRect().bottom"
+                                           " - e.getBoundingClientRect().top, e._fullLayout._size.t]")
+        browser.close()
+    assert len(maps) == 3 and all(m["map"] >= 250 and 0 < m["bar"] <= m["map"] for m in maps), maps
+    assert toolbar <= top_row, (toolbar, top_row)
