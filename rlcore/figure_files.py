@@ -36,7 +36,7 @@ import plotly.graph_objects as go
 
 from .errors import InputError
 from .maze import maze_rows
-from .plots import COLOUR_LEVELS, WALL_COLOUR, colour_levels, colour_table, hex_rgb
+from .plots import COLOUR_LEVELS, WALL_COLOUR, colour_levels, hex_rgb, level_table
 
 #: Presentation size of an exported figure (pixels, 16:9) and the largest accepted.
 PRESENTATION = (1600, 900)
@@ -437,10 +437,11 @@ N_LEVELS = COLOUR_LEVELS
 WHITE, WALL, TEXT = N_LEVELS, N_LEVELS + 1, N_LEVELS + 2
 
 
-def gif_palette() -> np.ndarray:
-    """The ``256 x 3`` palette of :func:`value_frames`' indices."""
+def gif_palette(zrange=(0.0, 1.0)) -> np.ndarray:
+    """The ``256 x 3`` palette of :func:`value_frames`' indices on ``zrange``: Viridis, or centred
+    at 0 for a range below 0, as the app's animation (:func:`rlcore.plots.level_table`)."""
     palette = np.zeros((256, 3), dtype=np.uint8)
-    palette[:N_LEVELS] = colour_table()
+    palette[:N_LEVELS] = level_table(zrange)
     palette[[WHITE, WALL, TEXT]] = [(255, 255, 255), WALL_RGB, TEXT_RGB]
     return palette
 
@@ -512,7 +513,7 @@ def animation_gif(frames, grid_shape: tuple[int, int], coords: np.ndarray, label
     draw.text((bar_x0 - 6, top + h + 6), f"{zrange[0]:.3g}", fill=TEXT, anchor="ra")
     draw.text((bar_x0 + bar_w + 6, top + h + 6), f"{zrange[1]:.3g}", fill=TEXT)
     base = np.asarray(base)
-    palette = gif_palette().ravel().tolist()
+    palette = gif_palette(zrange).ravel().tolist()
     images = []
     for f in range(n_frames):
         page = base.copy()

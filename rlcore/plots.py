@@ -848,6 +848,19 @@ def colour_table(n_levels: int = COLOUR_LEVELS, colourscale: str = COLOURSCALE) 
     return np.stack([np.interp(u, at, stops[:, ch]) for ch in range(3)], axis=1).round().astype(np.uint8)
 
 
+def level_table(zrange, n_levels: int = COLOUR_LEVELS) -> np.ndarray:
+    """The RGB colour of each of :func:`colour_levels`' steps on ``zrange`` as the animation draws
+    them: Viridis (:func:`colour_table`), or for a range below 0 :func:`centred_colourscale`'s
+    (0 white); an ``n_levels x 3`` uint8 table, for pictures coloured without plotly (the GIF)."""
+    lo, hi = map(float, zrange)
+    if not lo < 0:
+        return colour_table(n_levels)
+    from plotly.colors import sample_colorscale, unlabel_rgb
+
+    colours = sample_colorscale(centred_colourscale(lo, hi), np.linspace(0.0, 1.0, n_levels).tolist())
+    return np.array([unlabel_rgb(c) for c in colours], dtype=float).round().astype(np.uint8)
+
+
 def nice_ticks(lo: float, hi: float, most: int = 5) -> np.ndarray:
     """At most ``most`` round numbers (1, 2 or 5 times a power of ten apart) in ``[lo, hi]``."""
     span = hi - lo

@@ -407,3 +407,19 @@ def test_curves_and_scatters_leave_their_background_to_the_theme(small, pvf):
     for fig in figures:
         assert fig.layout.plot_bgcolor is None and fig.layout.paper_bgcolor is None
     assert plots.state_map(small, pvf[:, 1]).layout.plot_bgcolor == plots.MAP_BACKGROUND == "rgba(0,0,0,0)"
+
+
+def test_the_gif_and_the_animation_colour_a_signed_range_alike():
+    from plotly.colors import sample_colorscale, unlabel_rgb
+
+    from rlcore.figure_files import gif_palette
+
+    zrange = (-1.0, 3.0)
+    table = gif_palette(zrange)[:plots.COLOUR_LEVELS].astype(int)
+    scale = plots.centred_colourscale(*zrange)
+    for level in (0, 63, 125, 200, plots.COLOUR_LEVELS - 1):
+        drawn = unlabel_rgb(sample_colorscale(scale, [level / (plots.COLOUR_LEVELS - 1)])[0])
+        assert np.abs(table[level] - np.array(drawn)).max() <= 1
+    zero = plots.colour_levels([0.0], zrange)[0]
+    assert np.abs(table[zero] - np.array(plots.hex_rgb("#f7f7f7"))).max() <= 3     # 0 is white
+    np.testing.assert_array_equal(gif_palette((0.0, 2.0))[:plots.COLOUR_LEVELS], plots.colour_table())
