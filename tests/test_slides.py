@@ -151,3 +151,21 @@ def test_the_qr_code_reads_back_as_the_share_link():
         figure_files.qr_code("x" * (figure_files.MAX_QR_CHARS + 1))
     with pytest.raises(rlcore.InputError):
         figure_files.qr_code(link, "gif")
+
+
+def test_the_apps_export_menu_offers_the_links_qr_code_and_a_caption_naming_method_and_d(app_py_runs_first):
+    from pathlib import Path
+
+    from streamlit.testing.v1 import AppTest
+
+    from appkit import widgets
+
+    at = AppTest.from_file(str(Path(__file__).resolve().parent.parent / "app.py"), default_timeout=120)
+    at.run()
+    at.switch_page("pages/representations.py")
+    at.run()
+    assert not at.exception
+    qr = [e for e in at.get("download_button") if e.proto.id.endswith("_export_qr_repr_chart_fit_0_1")]
+    assert len(qr) == 1 and qr[0].proto.label.startswith("QR code")
+    shown = dict(at.session_state[widgets.SHOWN])           # what the settings line (the slide's caption) lists
+    assert shown["Representation"] == "Proto-value functions" and "10" in shown.values(), shown
