@@ -773,13 +773,15 @@ def embedding_scatter(points: np.ndarray, colour, names: list[str], title: str,
 
 
 def fit_maps(mdp: FiniteMDP, V: np.ndarray, fitted: np.ndarray, scale: str, kinds: np.ndarray | None = None,
-             compare: bool = False) -> list[go.Figure]:
+             compare: bool = False, signed: bool | None = None) -> list[go.Figure]:
     """The maps of a least-squares fit (eq. 4.10): the true ``V`` (not in compare mode, where it
     is drawn once above both fits), the fitted values on the true values' colour scale (a
     fit's overshoot saturates; its size is in the error map) and the error on a diverging one.
     A fit below 0 (or a V with danger cells) puts both value maps on a scale centred at 0
-    (:func:`colour_mapping`'s ``signed``), so the fit's negative cells show as negative."""
-    signed = is_signed(V) or is_signed(fitted)     # one scale for both: centred at 0 when either has a sign
+    (:func:`colour_mapping`'s ``signed``), so the fit's negative cells show as negative; ``signed``
+    given decides it for several fits drawn beside one true V (compare mode)."""
+    if signed is None:                             # one scale for both: centred at 0 when either has a sign
+        signed = is_signed(V) or is_signed(fitted)
     panels = [("fitted V", dict(per_state=fitted, scale=scale, reference=V, signed=signed)),
               ("error = fitted − true", dict(per_state=fitted - V, scale="diverging"))]
     if not compare:

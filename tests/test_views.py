@@ -119,3 +119,25 @@ def test_representations_view_refuses_one_representation_over_the_budget_and_bui
 
     coef = np.linalg.lstsq(first.phi, data["V"], rcond=None)[0]
     assert np.allclose(first.fit.fitted, first.phi @ coef)
+
+
+def test_representations_compare_draws_every_value_map_on_one_scale():
+    """Beside one true V, both fits' value maps and the true V share their colour scale and range, so a
+    colour means one value on all three (centred at 0 as soon as one fit goes below 0)."""
+    from rlcore import plots
+    from rlcore.views import representations as repr_view
+    from rlcore.views.reading import build_environment
+
+    env = build_environment("four-room")
+    settings = {"repr_compare": True, "repr_1_method": "sr", "repr_1_sr_dim": 3}
+    data = repr_view.compute(env, settings)
+    assert any(plots.is_signed(s.fit.fitted) for s in repr_view.built(data))   # SR at d = 3 undershoots below 0
+    figs = repr_view.figures(env, settings, data, ["repr_chart_true", "repr_chart_fit_0_0", "repr_chart_fit_1_0"])
+
+    def scale(fig):
+        heat = next(t for t in fig.data if t.type == "heatmap" and t.name == "value")
+        return heat.colorscale, heat.zmin, heat.zmax
+
+    first = scale(figs["repr_chart_true"])
+    assert first[0] == go.Heatmap(colorscale=plots.DIVERGING).colorscale
+    assert scale(figs["repr_chart_fit_0_0"])[0] == first[0] == scale(figs["repr_chart_fit_1_0"])[0]

@@ -121,7 +121,8 @@ MAZE = View("maze", "pages/maze.py", "Maze & values", ("maze",), (
     Setting("maze_arrows", True, "The greedy action of each cell with respect to the value function shown.",
             bool, label="Greedy-policy arrows", widget="toggle"),
     Setting("maze_value_scale", "log", "log: symmetric log, four decades below the largest value, so the random "
-            "policy's diffusion away from the goal shows; quantile: colour by rank.", str, choices=VALUE_SCALES,
+            "policy's diffusion away from the goal shows; quantile: colour by rank. Values below 0 (danger cells) "
+            "put the map on a scale centred at 0: blue below, red above.", str, choices=VALUE_SCALES,
             label="Colour scale", widget="radio"),
 ))
 
@@ -146,8 +147,8 @@ REPRESENTATIONS = View("representations", "pages/representations.py", "Represent
     Setting("repr_policy", "random", "Least squares (eq. 4.10) against the exact value function of this policy.",
             str, choices=("random", "optimal"), label="Fit the values of", widget="radio"),
     Setting("repr_value_scale", "log", "log: symmetric log, four decades below the largest value, so the random "
-            "policy's diffusion away from the goal shows; quantile: colour by rank. Errors stay on a linear "
-            "scale centred at 0.", str, choices=VALUE_SCALES, label="Value colour scale", widget="radio"),
+            "policy's diffusion away from the goal shows; quantile: colour by rank. A fit or a V below 0 puts "
+            "the value maps on a scale centred at 0 (blue below, red above); errors stay on a linear one.", str, choices=VALUE_SCALES, label="Value colour scale", widget="radio"),
     Setting("repr_compare", False, "Side by side in every tab: fit, MSE curves, PCA and basis functions.", bool,
             label="Compare two methods", widget="toggle"),
     _tabs("repr_tab", REPR_TABS),

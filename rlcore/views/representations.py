@@ -148,6 +148,8 @@ def figures(env, settings: dict, data: dict, keys=None, highlight=()) -> dict:
     compare = declared(settings, "repr_compare")
     target = declared(settings, "repr_policy")
     V = data["V"]
+    # Beside one true V (compare), every value map is on one scale: centred at 0 when any has a sign.
+    signed = (plots.is_signed(V) or any(plots.is_signed(s.fit.fitted) for s in built(data))) if compare else None
     wanted = None if keys is None else set(keys)
     out = {}
 
@@ -156,13 +158,13 @@ def figures(env, settings: dict, data: dict, keys=None, highlight=()) -> dict:
 
     if compare and want("repr_chart_true"):
         out["repr_chart_true"] = plots.state_map(mdp, V, f"true V ({target} policy)", kinds=kinds, height=330,
-                                                 scale=scale)
+                                                 scale=scale, signed=signed)
     by_room = declared(settings, "repr_pca_colour")
     for s in built(data):
         label = REGISTRY[s.spec.method].label
         fit_keys = [f"repr_chart_fit_{s.k}_{j}" for j in range(2 if compare else 3)]
         if any(want(key) for key in fit_keys):
-            maps = plots.fit_maps(mdp, V, s.fit.fitted, scale, kinds=kinds, compare=compare)
+            maps = plots.fit_maps(mdp, V, s.fit.fitted, scale, kinds=kinds, compare=compare, signed=signed)
             out.update({key: fig for key, fig in zip(fit_keys, maps) if want(key)})
         if want(f"repr_chart_gallery_{s.k}"):
             out[f"repr_chart_gallery_{s.k}"] = plots.basis_gallery(mdp, s.phi, label, kinds=kinds, n_shown=GALLERY)
