@@ -26,6 +26,7 @@ from rlcore import FeatureSpec, InputError, views
 from rlcore.maze import cell_kinds
 from rlcore.maze_edit import grid_rows, pack_maze, unpack_maze
 from rlcore.text import markdown_literal
+from rlcore.views import reading
 
 from appkit import cache, chart, widgets
 
@@ -91,17 +92,13 @@ class EnvChoice:
 
 @cache.bounded(64 * cache.MB, copy=False)
 def load(choice: EnvChoice):
-    """``(mdp, maze or None)``; raises InputError for a bad maze."""
-    if choice.preset is not None:
-        preset = rlcore.PRESETS[choice.preset]
-        maze = preset.maze() if preset.maze is not None else None
-        mdp = rlcore.load_env(choice.preset, choice.gamma)
-        return mdp, maze
-    maze = parsed_maze(choice.text or "", choice.name)
-    if isinstance(maze, InputError):
-        raise InputError(str(maze))
-    dyn = rlcore.GridDynamics() if choice.gamma is None else rlcore.GridDynamics(gamma=choice.gamma)
-    return rlcore.maze_to_mdp(maze, dyn), maze
+    """``(mdp, maze or None)`` (:func:`rlcore.views.reading.build_environment`); raises InputError for a bad maze."""
+    maze = None
+    if choice.preset is None:
+        maze = parsed_maze(choice.text or "", choice.name)
+        if isinstance(maze, InputError):
+            raise InputError(str(maze))
+    return reading.build_environment(choice.preset, maze, choice.gamma)
 
 
 @cache.bounded(16 * cache.MB, copy=False)
@@ -140,16 +137,19 @@ def features(choice: EnvChoice, spec: FeatureSpec) -> np.ndarray:
 
 
 @cache.bounded(64 * cache.MB, copy=False)
-def _view_data(path: str, choice: EnvChoice, settings: tuple):
-    return views.pipeline(path).compute(load(choice), dict(settings))
+def _view_data(path: str, choice: EnvChoice, settings: tuple, options: tuple):
+    return views.pipeline(path).compute(load(choice), dict(settings), **dict(options))
 
 
-def view_data(view: "views.View", choice: EnvChoice, settings: dict):
-    """The data of ``view`` on ``choice`` at ``settings`` (its pipeline's ``compute``, kept in the
-    app's cache keyed by the settings it reads); a problem it refuses is shown with st.error and
-    ends the run.  Read-only: the figures are drawn from it on every rerun."""
+def view_data(view: "views.View", choice: EnvChoice, settings: dict, **options):
+    """The data of ``view`` on ``choice`` at ``settings`` (its pipeline's ``compute``, given
+    ``options`` such as a time budget), kept in the app's cache keyed by the settings it reads (its
+    ``compute_settings``, all of them where it declares none); a problem it refuses is shown with
+    st.error and ends the run.  Read-only: the figures are drawn from it on every rerun."""
+    pipeline = views.pipeline(view.path)
+    read = getattr(pipeline, "compute_settings", dict)(settings)
     try:
-        return _view_data(view.path, choice, tuple(sorted(settings.items())))
+        return _view_data(view.path, choice, tuple(sorted(read.items())), tuple(sorted(options.items())))
     except InputError as err:
         show_error(err)
 
