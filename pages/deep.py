@@ -93,6 +93,7 @@ else:
                 data = run_curves([game], [lr], range(int(seeds)), int(frames), bin_frames, 2,
                                   progress=lambda f: bar.progress(min(f, 1.0), text=f"{100 * f:.0f}%"))
             except InputError as err:
+                bar.empty()
                 st.error(str(err))
             else:
                 bar.empty()
