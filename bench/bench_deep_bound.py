@@ -32,6 +32,7 @@ from __future__ import annotations
 import argparse
 import json
 import os
+import re
 import shutil
 import subprocess
 import sys
@@ -106,7 +107,8 @@ def patched_update(replacement):
 
 def compiled_step(cfg, frames: int, replacement=None):
     """A timer of one ``frames``-frame chunk of ``SEEDS`` vmapped seeds: ``run_chunk`` compiled ahead of
-    time (with ``agent.update`` replaced by ``replacement`` if given), so the variants alternate freely."""
+    time (with ``agent.update`` replaced by ``replacement`` if given), so the variants alternate freely;
+    the timer's ``hlo`` is the compiled program's text."""
     carry = runner.init_runs(cfg, 1, jnp.arange(SEEDS))
     lrs = jnp.asarray([1e-4], jnp.float32)
     with patched_update(replacement):
@@ -117,7 +119,65 @@ def compiled_step(cfg, frames: int, replacement=None):
         t = time.perf_counter()
         jax.block_until_ready(program(lrs, carry))
         return time.perf_counter() - t
+    seconds.hlo = program.as_text()
     return seconds
+
+
+#: Bytes per element of XLA's array types, the arrays in an HLO type string, one instruction line, and the
+#: ops that move no array data themselves.
+_DTYPE_BYTES = {"f32": 4, "s32": 4, "u32": 4, "f64": 8, "s64": 8, "u64": 8, "f16": 2, "bf16": 2, "pred": 1, "s8": 1, "u8": 1}
+_ARRAY = re.compile(r"\b(f32|s32|u32|f64|s64|u64|f16|bf16|pred|s8|u8)\[([\d,]*)\]")
+_INSTR = re.compile(r"^\s*(?:ROOT )?%([\w.\-]+) = (.+?) ([\w\-]+)\((.*?)\)(, .*)?$")
+FREE = {"get-tuple-element", "bitcast", "tuple", "parameter", "constant", "while", "conditional", "call"}
+
+
+def _bytes(types: str) -> list[int]:
+    out = []
+    for dtype, dims in _ARRAY.findall(types):
+        n = 1
+        for d in filter(None, dims.split(",")):
+            n *= int(d)
+        out.append(n * _DTYPE_BYTES[dtype])
+    return out
+
+
+def loop_traffic(hlo: str, min_bytes: int = 1 << 20) -> list[tuple[str, str, int]]:
+    """``(instruction, op, bytes)`` of each instruction of the compiled program's main loop body (the
+    ``while`` with the largest state: one frame of every seed) that reads or writes arrays of at least
+    ``min_bytes``: the bytes of those operands and results, each counted once (a fused loop reads each
+    operand once).  What the compiler makes the step move, as against what it must move."""
+    computations, name = {}, None
+    for line in hlo.splitlines():
+        head = re.match(r"^(?:ENTRY )?%([\w.\-]+) .*\{$", line)
+        if head:
+            name, computations[head.group(1)] = head.group(1), []
+        elif line.startswith("}"):
+            name = None
+        elif name is not None:
+            computations[name].append(line)
+    whiles = []
+    for lines in computations.values():
+        for line in lines:
+            m = _INSTR.match(line)
+            if m and m.group(3) == "while":
+                body = re.search(r"body=%([\w.\-]+)", line).group(1)
+                whiles.append((sum(_bytes(m.group(2))), body))
+    body = max(whiles)[1]
+    shapes, rows = {}, []
+    for line in computations[body]:
+        m = _INSTR.match(line)
+        if not m:
+            continue
+        out, op, args = m.group(1), m.group(3), m.group(4)
+        result = [b for b in _bytes(m.group(2)) if b >= min_bytes]
+        shapes[out] = sum(_bytes(m.group(2)))
+        if op in FREE:
+            continue
+        reads = [shapes.get(a, 0) for a in re.findall(r"%([\w.\-]+)", args)]
+        moved = sum(result) + sum(r for r in reads if r >= min_bytes)
+        if moved:
+            rows.append((out, op, moved))
+    return rows
 
 
 def copy_bandwidth(n_bytes: int = 256 * 2 ** 20) -> float:
@@ -188,6 +248,11 @@ def main(argv=None):
             print(f"{'':9s} the update: {update_jax:.3f} ms in JAX against {best['update_bound']:.3f} ms ideal; a copy of "
                   f"its {state_bytes / 1e6:.1f} MB of state (10 seeds) runs at {bandwidth_here:.1f} GB/s, one read and "
                   f"one write of it in {ideal_ms:.3f} ms, so JAX's update takes {update_jax / ideal_ms:.1f} such passes")
+            rows = loop_traffic(timers["whole"].hlo)
+            moved = sum(b for *_, b in rows)
+            print(f"{'':9s} the compiled step (XLA's loop body, arrays of 1 MB or more) moves {moved / 1e6:.1f} MB per "
+                  f"10-seed step, {moved / (2 * state_bytes):.2f}x the ideal update's {2 * state_bytes / 1e6:.1f} MB: "
+                  + ", ".join(f"{op} {b / 1e6:.1f}" for _, op, b in rows))
 
 
 if __name__ == "__main__":
