@@ -65,9 +65,6 @@ def require_app() -> None:
         PagesManager.uses_pages_directory = False
         st.rerun()
 
-# BLAS threads: rlcore.threads chooses them per computation, as in the CLI and the library
-# (one thread for the many small dense problems, the pool for large ones).
-
 #: Size limit (bytes) of a maze file or of the Draw box's text: the parser's own limit
 #: (:data:`rlcore.MAX_TEXT_CHARS`), so 10,000 cells with CRLF and trailing spaces fit.
 MAX_UPLOAD_BYTES = rlcore.MAX_TEXT_CHARS

@@ -5,7 +5,8 @@ scipy.sparse as sp`` but imports SciPy only when code first reads an attribute o
 (then caches it, so later reads cost a plain attribute lookup).  ``rlcore --help``, a
 command's ``--help`` and a page that only lists methods then load numpy alone (issue 27;
 scientific-python SPEC 1 lazy loading).  ``lazy.function("scipy.special", "expit")``
-stands for ``from scipy.special import expit``.
+stands for ``from scipy.special import expit`` where the name is only called (a function,
+or a class that is only instantiated); nothing is imported at module level.
 """
 
 from __future__ import annotations
