@@ -28,6 +28,7 @@ import numpy as np
 from . import _lazy as lazy
 from .errors import InputError
 from .mdp import FiniteMDP
+from .threads import on_states
 
 sp = lazy.module("scipy.sparse")
 spla = lazy.module("scipy.sparse.linalg")
@@ -180,6 +181,7 @@ def state_values(mdp: FiniteMDP, policy: str) -> np.ndarray:
     raise ValueError(f"policy must be 'random' or 'optimal', got {policy!r}")
 
 
+@on_states
 def successor_representation(mdp: FiniteMDP, pi: np.ndarray | None = None) -> np.ndarray:
     """Dense ``Psi = (I - gamma M_pi)^-1`` (eq. 5.13); ``pi`` defaults to the random policy."""
     pi = mdp.uniform_policy() if pi is None else pi

@@ -9,8 +9,9 @@ longer than they compute: one thread is the robust choice.  Above it the arithme
 ``n^3`` and more cores shorten it.  ``bench/bench_startup.py`` prints both thread counts side
 by side at several sizes.
 
-Use ``with blas_threads(n): ...`` around the computation; nested uses restore the outer
-limit on exit.
+Use ``with blas_threads(n): ...`` around the computation, or ``@on_states`` on a function of
+an MDP whose dense work is of order ``mdp.n_states``; nested uses restore the outer limit on
+exit.
 """
 
 from __future__ import annotations
@@ -18,7 +19,7 @@ from __future__ import annotations
 import contextlib
 import os
 import sys
-from functools import lru_cache
+from functools import lru_cache, wraps
 
 #: Order from which a dense problem gets the whole BLAS pool (PVF's eigensolver turns from dense
 #: to sparse at the same size, rlcore.representations.pvf.DENSE_LIMIT).
@@ -42,3 +43,13 @@ def blas_threads(order: int) -> contextlib.AbstractContextManager:
     """A context in which BLAS uses :func:`threads_for` ``(order)`` threads."""
     controller = _controller("scipy.linalg" in sys.modules)
     return controller.limit(limits=threads_for(order), user_api="blas")
+
+
+def on_states(function):
+    """``function(mdp, ...)`` run under :func:`blas_threads` ``(mdp.n_states)``: for the dense
+    ``S x S`` solves and inverses of an MDP's closed forms."""
+    @wraps(function)
+    def sized(mdp, *args, **kwargs):
+        with blas_threads(mdp.n_states):
+            return function(mdp, *args, **kwargs)
+    return sized

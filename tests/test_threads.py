@@ -40,3 +40,20 @@ def test_a_small_eigenproblem_runs_on_one_thread(monkeypatch):
     with blas_threads(POOL_FROM):                     # an outer pool does not leak into a small problem
         compute_features(maze_to_mdp(open_grid_maze(5, 5)), FeatureSpec.of("pvf", 4))
     assert seen and all(s == {1} for s in seen)
+
+
+def test_closed_forms_of_an_mdp_follow_the_policy(monkeypatch):
+    """The credit page's expected traces (a dense S x S inverse) run on one thread for a small MDP."""
+    from rlcore.credit import expected_traces
+
+    seen = []
+    inv = np.linalg.inv
+
+    def recording(a, *args, **kwargs):
+        seen.append(_blas_threads_now())
+        return inv(a, *args, **kwargs)
+
+    monkeypatch.setattr(np.linalg, "inv", recording)
+    with blas_threads(POOL_FROM):
+        expected_traces(maze_to_mdp(open_grid_maze(4, 4)), 0.9)
+    assert seen and all(s == {1} for s in seen)

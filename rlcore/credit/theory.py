@@ -21,8 +21,10 @@ import numpy as np
 
 from ..errors import InputError
 from ..mdp import FiniteMDP
+from ..threads import on_states
 
 
+@on_states
 def expected_visits(mdp: FiniteMDP, policy: np.ndarray | None = None) -> np.ndarray:
     """``d(s)``: expected number of visits to ``s`` per episode under ``policy``."""
     pi = mdp.uniform_policy() if policy is None else policy
@@ -33,6 +35,7 @@ def expected_visits(mdp: FiniteMDP, policy: np.ndarray | None = None) -> np.ndar
         raise InputError("The policy never terminates from some start state: episodic visits are infinite.") from None
 
 
+@on_states
 def expected_traces(mdp: FiniteMDP, lam: float, policy: np.ndarray | None = None,
                     features: np.ndarray | None = None) -> np.ndarray:
     """``Z[s] = z(s) = E[e_t | S_t = s]`` for accumulating traces (``S x d``; tabular by default)."""
@@ -46,6 +49,7 @@ def expected_traces(mdp: FiniteMDP, lam: float, policy: np.ndarray | None = None
     return Z.T
 
 
+@on_states
 def td_fixed_point(mdp: FiniteMDP, features: np.ndarray, lam: float,
                    policy: np.ndarray | None = None) -> np.ndarray:
     """Weights ``w`` of the linear TD(lambda) fixed point (see the module docstring)."""
