@@ -104,7 +104,7 @@ def blas_threads(runs: int, quick: bool) -> None:
     pool = os.cpu_count() or 1
     rng = np.random.default_rng(0)
     print(f"BLAS threads: a dense symmetric eigenproblem (PVF's dense branch), {runs} alternating runs:")
-    for n in (200,) if quick else (100, 300, 599, 1000, 2000):
+    for n in (200,) if quick else (100, 300, 600, 1000, 1999, 2500):
         a = rng.standard_normal((n, n))
         a += a.T
         times: dict[int, list[float]] = {1: [], pool: []}

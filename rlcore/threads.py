@@ -21,9 +21,10 @@ import os
 import sys
 from functools import lru_cache, wraps
 
-#: Order from which a dense problem gets the whole BLAS pool (PVF's eigensolver turns from dense
-#: to sparse at the same size, rlcore.representations.pvf.DENSE_LIMIT).
-POOL_FROM = 600
+#: Order from which a dense problem gets the whole BLAS pool: where an eigendecomposition takes
+#: about a second on one thread.  Below it the pool's gain on an idle machine is small and its loss
+#: on a busy one large (bench/bench_startup.py prints both at several sizes).
+POOL_FROM = 2000
 
 
 def threads_for(order: int) -> int:
