@@ -21,6 +21,7 @@ from __future__ import annotations
 from dataclasses import dataclass, replace
 from typing import Any
 
+from ..bellman import MAX_SWEEPS as MAX_BELLMAN_SWEEPS, OPERATORS as BELLMAN_OPERATORS
 from ..control.collection import ON_GOAL
 from ..control.grpi import GRPIConfig
 from ..control.lstd import STARTS
@@ -123,6 +124,14 @@ MAZE = View("maze", "pages/maze.py", "Maze & values", ("maze",), (
     Setting("maze_value_scale", "log", "log: symmetric log, four decades below the largest value, so the random "
             "policy's diffusion away from the goal shows; quantile: colour by rank.", str, choices=VALUE_SCALES,
             label="Colour scale", widget="radio"),
+    # Live stepping (rlcore.bellman): k sweeps of one operator from V = 0, one more per click.
+    Setting("maze_live", False, "Policy evaluation or value iteration one sweep at a time, the values written in "
+            "the cells.", bool, label="Step live", widget="toggle"),
+    Setting("maze_operator", BELLMAN_OPERATORS[0], "Policy evaluation: V <- T_pi V for the random policy (eq. 2.13). "
+            "Value iteration: V <- max_a Q (the optimality operator).", str, choices=BELLMAN_OPERATORS,
+            label="Operator", widget="radio"),
+    Setting("maze_sweeps", 0, "Sweeps applied so far, from V = 0 (type a number to jump there).", int, low=0,
+            high=MAX_BELLMAN_SWEEPS, label="Sweeps k", step=1),
 ))
 
 # ------------------------------------------------------------------ Maze editor

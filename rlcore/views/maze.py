@@ -1,5 +1,7 @@
 """The Maze & values view: the exact values of the random and the optimal policy (eq. 2.13-2.14,
-policy iteration), each map with its greedy policy (§2.4), from the view's settings.
+policy iteration), each map with its greedy policy (§2.4), from the view's settings; with
+``maze_live`` on, ``V_k`` after ``maze_sweeps`` sweeps of policy evaluation or value iteration
+(:mod:`rlcore.bellman`), the values written in the cells.
 
 ``compute(env, settings) -> data`` solves the environment (the app keeps ``data`` in its cache);
 ``figures(env, settings, data) -> {key: figure}`` draws the page's two maps; ``figure(view, key)``
@@ -8,14 +10,18 @@ is the same for a settings document (``rlcore export``).
 
 from __future__ import annotations
 
+from ..bellman import OPERATORS
 from .reading import declared, environment
 
 POLICIES = ("random", "optimal")
+#: The exact map each live operator converges to: policy evaluation of the random policy, value iteration to V*.
+LIMITS = dict(zip(OPERATORS, POLICIES))
 
 
 def compute(env, settings: dict) -> dict:
     """``{policy: (values, greedy or None)}``: the exact values of both policies and, with the
-    view's arrows on, the greedy policy of each (:func:`rlcore.greedy_policy`)."""
+    view's arrows on, the greedy policy of each (:func:`rlcore.greedy_policy`); with ``maze_live``
+    on, ``"live"``: :func:`live_sweeps` of the chosen operator."""
     from ..solvers import greedy_policy, state_values
 
     mdp = env[0]
@@ -24,7 +30,28 @@ def compute(env, settings: dict) -> dict:
     for policy in POLICIES:
         v = state_values(mdp, policy)
         data[policy] = (v, greedy_policy(mdp, v) if arrows else None)
+    if declared(settings, "maze_live"):
+        operator = declared(settings, "maze_operator")
+        limit = data[LIMITS[operator]][0]
+        data["live"] = live_sweeps(mdp, operator, declared(settings, "maze_sweeps"), limit)
     return data
+
+
+def live_sweeps(mdp, operator: str, k: int, fixed_point) -> dict:
+    """``V_k`` (k sweeps of ``operator`` from 0, :func:`rlcore.bellman.sweeps`; policy evaluation
+    evaluates the random policy, the left map's), its greedy policy, the change the last sweep made
+    and the distance to the operator's fixed point (the exact map beside it)."""
+    import numpy as np
+
+    from ..bellman import BellmanArrays, greedy_actions, sweeps
+
+    arrays = BellmanArrays.of(mdp)
+    pi = mdp.uniform_policy() if operator == OPERATORS[0] else None
+    before = sweeps(arrays, operator, max(k - 1, 0), pi)
+    values = sweeps(arrays, operator, 1, pi, V0=before) if k > 0 else before
+    return dict(values=values, greedy=greedy_actions(arrays, values), operator=operator, k=k,
+                last_change=float(np.max(np.abs(values - before))), fixed_point=fixed_point,
+                distance=float(np.max(np.abs(values - fixed_point))))
 
 
 def figures(env, settings: dict, data: dict) -> dict:
@@ -35,8 +62,17 @@ def figures(env, settings: dict, data: dict) -> dict:
     mdp, maze = env
     scale = declared(settings, "maze_value_scale")
     kinds = cell_kinds(maze) if maze is not None else None
-    return {f"maze_{policy}": plots.value_map(mdp, v, policy, scale, kinds=kinds, greedy=pi)
-            for policy, (v, pi) in data.items()}
+    out = {f"maze_{policy}": plots.value_map(mdp, data[policy][0], policy, scale, kinds=kinds,
+                                             greedy=data[policy][1]) for policy in POLICIES if policy in data}
+    if "live" in data:
+        from ..plots_live import live_value_map
+
+        live = data["live"]
+        name = "V of the random policy" if LIMITS[live["operator"]] == "random" else "V*"
+        out["maze_live_map"] = live_value_map(mdp, live["values"], f"{live['operator']}: V after {live['k']} sweeps "
+                                          f"(towards {name})", fixed_point=live["fixed_point"], kinds=kinds,
+                                          greedy=live["greedy"])
+    return out
 
 
 def figure(view, key: str):
