@@ -280,31 +280,41 @@ def learn_view() -> None:
     if st.session_state.get("ctl_shown") and st.session_state.get("control_learned") is None:
         learn_clicked = True
 
-    config = None
-    try:
-        # The run of these settings as a link or a settings file names it (export makes the same one).
-        config, _ = control_view.grpi_config(mdp, ui.session_settings(CONTROL))
+    # The tab's data before a run: V* and its policy, the run these settings name, what its samples
+    # see of the goal (the view's compute, in the app's cache under the tab's own settings).
+    env = ui.load(choice)
+    settings = control_view.learn_settings(ui.session_settings(CONTROL))
+    data = ui.view_data(CONTROL, choice, settings)
+    config = data["config"]
+    if data["problem"]:
+        st.error(data["problem"])
+        if learn_clicked:
+            st.session_state.pop("control_learned", None)
+    else:
         estimate = grpi_seconds(mdp, config)
         with c4:
             widgets.control_caption(f"{n_walks * length:,} samples · about {estimate:.1f} s")
-        if learn_clicked:
-            cc.check_budget(estimate, "GRPI run")
-            st.session_state["control_learned"] = (choice, config, seed)
-    except InputError as err:
-        st.error(str(err))
-        if learn_clicked:
+        try:
+            if learn_clicked:
+                cc.check_budget(estimate, "GRPI run")
+                st.session_state["control_learned"] = (choice, config, seed)
+        except InputError as err:
+            st.error(str(err))
             st.session_state.pop("control_learned", None)
 
     learned_key = st.session_state.get("control_learned")
     if learned_key is not None and learned_key[0] != choice:  # the sidebar's maze changed
         learned_key = None
+    current = config is not None and learned_key is not None and learned_key[1:] == (config, seed)
+    if config is not None and not current:       # before a run, or the settings changed since
+        sample_notice(data, config, seed)
     learned = None
     st.session_state["ctl_shown"] = False
     if learned_key is None:
         widgets.control_caption("Choose a representation, d and the sample budget, then press **Learn**. Below: what "
                                 "the learner should find, the optimal policy and its values V*.", info=True)
-        downloads.chart(plots_control.preview_map(mdp, ui.values(choice, "optimal"), ui.greedy(choice, "optimal"),
-                                                kinds=kinds), key="control_preview", page="control")
+        downloads.chart(control_view.figures(env, settings, data)["control_preview"], key="control_preview",
+                        page="control")
     else:
         try:
             learned = cc.learn(*learned_key)
@@ -313,7 +323,7 @@ def learn_view() -> None:
             st.error(str(err))
     if learned is not None:
         shown = learned_key[1]
-        if config is not None and (shown, learned_key[2]) != (config, seed):
+        if not current and config is not None:
             st.info("The settings above changed since the last **Learn**: the results below are still those of "
                     f"{rlcore.REGISTRY[shown.method].label}, d = {shown.dim}, {shown.num_walks} × "
                     f"{shown.walk_length} samples, seed {learned_key[2]}.")
@@ -332,19 +342,18 @@ def learn_view() -> None:
             f"LSPI: {learned.iterations} iterations, "
             f"{ {'converged': 'converged', 'cycle': 'cycling', 'cap': 'stopped at the cap'}[learned.ending]}."
         )
+        goal_caption(learned.goal_entries, learned.n_samples, shown)
         for note in learned.notes():
             st.warning(note)
-        st.session_state.setdefault("ctl_start", int(live[np.argmax(learned.optimal_expected[live])]))
+        st.session_state.setdefault("ctl_start", control_view.default_start(mdp, learned))
         new = selected_state("ctl_policy_map", "control_last_click", set(live.tolist()))
         if new is not None:
             st.session_state["ctl_start"] = new
         if st.session_state["ctl_start"] not in set(live.tolist()):
-            st.session_state["ctl_start"] = int(live[0])
+            st.session_state["ctl_start"] = control_view.default_start(mdp, learned)
         start = st.session_state["ctl_start"]
-        path = cc.rollout_path(*learned_key, start)
-        figures = plots_control.grpi_figures(mdp, learned, ui.values(choice, "optimal"), shown.dim, start, path,
-                                             kinds=kinds, horizon=HORIZON)
-        current = config is not None and (shown, learned_key[2]) == (config, seed)
+        run = dict(data, learned=learned, learned_config=shown, start=start, path=cc.rollout_path(*learned_key, start))
+        figures = control_view.figures(env, settings, run)
         st.session_state["ctl_shown"] = current
 
         def draw(key: str, **kwargs) -> None:
@@ -376,7 +385,50 @@ def learn_view() -> None:
         with right:
             draw("control_rollout")
             st.caption(f"Press ▶ play. The optimal policy needs {learned.optimal_expected[start]:.1f} steps from "
-                       f"{names[start]} on average; a move fails (the agent stays) with probability 0.1.")
+                       f"{names[start]} on average; a move fails (the agent stays) with probability 0.1."
+                       + (" The rollout starts at the maze's start S until you click another cell."
+                          if mdp.start is not None else ""))
+
+
+def use_samples(n: int, t: int) -> None:
+    st.session_state["ctl_walks"], st.session_state["ctl_length"] = n, t
+
+
+def goal_caption(entries: int, n_samples: int, config) -> None:
+    """What the samples of a run saw of the goal, and what that means for LSPI."""
+    if entries == 0:
+        return
+    st.caption(f"**Samples at the goal:** {entries} of the {n_samples:,} transitions enter the goal, so LSPI saw the "
+               f"goal's reward {entries} time{'s' if entries != 1 else ''}. All it knows of where the goal is comes "
+               "from these; with few of them Q is fitted from a handful of rewards (more walks N or longer walks T "
+               "give more).")
+
+
+def sample_notice(data: dict, config, seed: int) -> None:
+    """Before a run: how many of these settings' samples enter the goal (the walks replayed), and when
+    none does, the smallest N × T whose walks do on this maze with this seed."""
+    entries = data["goal_entries"]
+    where = "from the maze's start S" if mdp.start is not None else "from random cells"
+    if entries > 0:
+        widgets.control_caption(f"Samples at the goal: the {config.num_walks} × {config.walk_length} walks ({where}, "
+                                f"seed {seed}) enter the goal {entries} time{'s' if entries != 1 else ''}, so LSPI "
+                                "will see its reward.")
+        return
+    smallest = data["smallest"]
+    text = (f"**No sample reaches the goal.** The {config.num_walks} walks of at most {config.walk_length} steps "
+            f"({where}, seed {seed}) never enter it, so no reward is seen: LSPI has nothing to learn the goal from "
+            "(its weights stay 0 and the policy is one action everywhere), and **Learn** will refuse.")
+    if smallest is None:
+        from rlcore.control.reach import searched_samples
+
+        st.warning(text + f" No N × T up to {searched_samples():,} samples reaches it with this seed either: a longer "
+                   "T (the goal is far from the start) or another seed.")
+        return
+    st.warning(text + f" The smallest N × T that reaches it here (the walks replayed with this seed): "
+               f"**{smallest.num_walks} × {smallest.walk_length}** ({smallest.goal_entries} "
+               f"entr{'ies' if smallest.goal_entries != 1 else 'y'}).")
+    st.button(f"Use N × T = {smallest.num_walks} × {smallest.walk_length}", key="ctl_use_samples_go",
+              on_click=use_samples, args=(smallest.num_walks, smallest.walk_length))
 
 
 def sweep_view() -> None:

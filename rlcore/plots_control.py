@@ -127,8 +127,8 @@ def grpi_figures(mdp: FiniteMDP, learned, optimal_values: np.ndarray, dim: int, 
     """The Control page's figures of one GRPI run (:class:`rlcore.control.learned.Learned`), by
     their keys :data:`GRPI_FIGURES`: the learned greedy policy over ``max_a Q`` (``start``
     ringed, clickable), the optimal one over ``optimal_values`` (V*), the steps bars, the
-    learned policy's expected steps from each cell (capped at ``horizon``), the samples'
-    coverage and the rollout ``path`` from ``start``."""
+    learned policy's expected steps from each cell (capped at ``horizon``, ``start`` ringed), the
+    samples' coverage and the rollout ``path`` from ``start``."""
     from .control.lstd import as_policy_matrix
 
     S, A = mdp.n_states, mdp.n_actions
@@ -145,7 +145,8 @@ def grpi_figures(mdp: FiniteMDP, learned, optimal_values: np.ndarray, dim: int, 
                                          kinds=kinds, policy=as_policy_matrix(learned.optimal_policy, S, A)),
         "control_steps_bars": steps_bars(report.exact_avg_steps, report.avg_steps, report.optimal_avg_steps, horizon),
         "control_steps_map": state_map(mdp, learned.expected, "learned policy: expected steps to the goal",
-                                       kinds=kinds, colourscale="YlOrRd", zrange=(0.0, float(horizon))),
+                                       kinds=kinds, colourscale="YlOrRd", zrange=(0.0, float(horizon)),
+                                       highlight=[start]),
         "control_coverage": coverage_map(mdp, learned.visits, f"sample coverage: {seen} of {live.size} cells visited",
                                          kinds=kinds),
         "control_rollout": rollout_animation(mdp, learned.values, policy, path,

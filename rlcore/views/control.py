@@ -8,7 +8,7 @@ import numpy as np
 from ..budgets import BUDGET_SECONDS, check_budget
 from ..budgets.grpi import grpi_seconds, solve_seconds
 from ..errors import InputError
-from . import MAX_APP_DIM, default_dim, dimension_top, method_key
+from . import MAX_APP_DIM, SETTINGS, default_dim, dimension_top, method_key
 from .reading import declared, environment, setting
 
 
@@ -56,26 +56,93 @@ def checked_config(mdp, settings: dict):
     return config, seed
 
 
-def figures(view) -> dict:
-    """The Control page's figures of the GRPI run of these settings (its "Learn" button), by key
-    (:data:`rlcore.plots_control.GRPI_FIGURES`): :func:`rlcore.control.learned.run_grpi`, the
-    rollout from ``ctl_start`` (default: the cell farthest from the goal under the optimal policy)."""
-    from ..control import HORIZON, optimal_actions
-    from ..control.learned import rollout_path, run_grpi
-    from ..maze import cell_kinds
-    from ..plots_control import grpi_figures
-    from ..solvers import state_values
+#: The declared settings the "Learn a policy" tab reads (beside its method's ``ctl_<method>_...``):
+#: its data is kept under these alone, so a click elsewhere on the page recomputes nothing.
+LEARN_SETTINGS = ("ctl_method", "ctl_graph", "ctl_on_goal", "ctl_lspi_start", "ctl_ties", "ctl_walks", "ctl_length",
+                  "ctl_seed")
 
-    mdp, maze = control_maze(view)
-    config, seed = checked_config(mdp, view.settings)
-    learned = run_grpi(mdp, config, seed, optimal_actions(mdp))
+
+def learn_settings(settings: dict) -> dict:
+    """The settings of ``settings`` the "Learn a policy" tab reads (:data:`LEARN_SETTINGS` and the
+    chosen method's hyperparameters and dimension)."""
+    name = settings.get("ctl_method", SETTINGS["ctl_method"].default)
+    return {k: v for k, v in settings.items()
+            if k in LEARN_SETTINGS or (isinstance(name, str) and k.startswith(method_key("ctl", name, "")))}
+
+
+def compute(env, settings: dict) -> dict:
+    """The "Learn a policy" tab before a run: the optimal values and policy (``optimal``: V* and its
+    greedy policy, the preview map), the run these settings name (``config``, ``seed``, or the reason
+    they name none in ``problem``) and what its samples see of the goal (:func:`sample_diagnosis`)."""
+    from ..solvers import greedy_policy, state_values
+
+    mdp = env[0]
+    values = state_values(mdp, "optimal")
+    data = dict(optimal=(values, greedy_policy(mdp, values)), config=None, seed=None, problem=None,
+                goal_entries=None, smallest=None)
+    try:
+        config, seed = grpi_config(mdp, settings)
+    except InputError as err:
+        return data | dict(problem=str(err))
+    return data | dict(config=config, seed=seed) | sample_diagnosis(mdp, config, seed)
+
+
+def sample_diagnosis(mdp, config, seed: int) -> dict:
+    """``goal_entries``: how many of the run's samples enter the goal (its own collection, replayed:
+    :func:`rlcore.control.reach.goal_entries`); ``smallest``: when none does, the smallest ``N x T``
+    of the ladder whose walks (same seed and behaviour) do (:func:`~rlcore.control.reach.smallest_reaching`,
+    None when none does within its search)."""
+    from ..control.reach import goal_entries, smallest_reaching
+
+    entries = goal_entries(mdp, config, seed)
+    return dict(goal_entries=entries, smallest=smallest_reaching(mdp, config, seed) if entries == 0 else None)
+
+
+def default_start(mdp, learned) -> int:
+    """Where the rollout starts until a cell is clicked: the maze's start cell S when it has one
+    (every walk starts there too), else the cell farthest from the goal under the optimal policy."""
+    if mdp.start is not None:
+        return int(np.argmax(mdp.start))
     live = np.flatnonzero(~mdp.terminal)
-    start = setting(view.settings, "ctl_start", int(live[np.argmax(learned.optimal_expected[live])]), int)
-    if start not in set(live.tolist()):
+    return int(live[np.argmax(learned.optimal_expected[live])])
+
+
+def figures(env, settings: dict, data: dict) -> dict:
+    """The tab's figures from :func:`compute`'s ``data``: the map before a run (``control_preview``)
+    and, once ``data`` also holds a run (``learned``: :func:`rlcore.control.learned.run_grpi` of
+    ``learned_config``, the rollout ``path`` from ``start``), the run's figures (:data:`rlcore.plots_control.GRPI_FIGURES`)."""
+    from ..control import HORIZON
+    from ..maze import cell_kinds
+    from ..plots_control import grpi_figures, preview_map
+
+    mdp, maze = env
+    kinds = cell_kinds(maze) if maze is not None else None
+    values, greedy = data["optimal"]
+    out = {"control_preview": preview_map(mdp, values, greedy, kinds=kinds)}
+    if data.get("learned") is not None:
+        learned = data["learned"]
+        out |= grpi_figures(mdp, learned, values, data["learned_config"].dim, data["start"], data["path"],
+                            kinds=kinds, horizon=HORIZON)
+    return out
+
+
+def run(env, settings: dict) -> dict:
+    """:func:`compute`'s data with the run of these settings (export's "Learn"): the run
+    (:func:`rlcore.control.learned.run_grpi`, refused over the budget as :func:`checked_config`),
+    the rollout from ``ctl_start`` (default :func:`default_start`)."""
+    from ..control import optimal_actions
+    from ..control.learned import rollout_path, run_grpi
+
+    mdp = env[0]
+    data = compute(env, settings)
+    config, seed = checked_config(mdp, settings)
+    learned = run_grpi(mdp, config, seed, optimal_actions(mdp))
+    live = set(np.flatnonzero(~mdp.terminal).tolist())
+    start = setting(settings, "ctl_start", default_start(mdp, learned), int)
+    if start not in live:
         raise InputError(f"ctl_start must be a non-goal state of the maze (0..{mdp.n_states - 1}), not {start}.")
-    path = rollout_path(mdp, learned.policy, seed, start)
-    return grpi_figures(mdp, learned, state_values(mdp, "optimal"), config.dim, start, path,
-                        kinds=cell_kinds(maze) if maze is not None else None, horizon=HORIZON)
+    return data | dict(learned=learned, learned_config=config, start=start,
+                       path=rollout_path(mdp, learned.policy, seed, start))
 
 
 def control_maze(view):
@@ -86,17 +153,6 @@ def control_maze(view):
     if not mdp.terminal.any():
         raise InputError("This environment has no goal cell (G): GRPI's steps to the goal are undefined.")
     return mdp, maze
-
-
-def preview(view):
-    """The Control page's map before a run: the optimal policy over V* (:func:`rlcore.plots_control.preview_map`)."""
-    from ..maze import cell_kinds
-    from ..plots_control import preview_map
-    from ..solvers import greedy_policy, state_values
-
-    mdp, maze = control_maze(view)
-    values = state_values(mdp, "optimal")
-    return preview_map(mdp, values, greedy_policy(mdp, values), kinds=cell_kinds(maze) if maze is not None else None)
 
 
 def sweep_configs(mdp, settings: dict) -> list:
@@ -146,8 +202,9 @@ def sweep_figure(view):
 
 def figure(view, key: str):
     """The Control view's figure ``key``: the map before a run, the Fig 4.8 sweep, or a figure of the run."""
-    if key == "control_preview":
-        return preview(view)
     if key == "control_sweep_chart":
         return sweep_figure(view)
-    return figures(view)[key]
+    env = control_maze(view)
+    if key == "control_preview":
+        return figures(env, view.settings, compute(env, view.settings))[key]
+    return figures(env, view.settings, run(env, view.settings))[key]
