@@ -48,10 +48,11 @@ def cells_from_selection(selection: dict) -> list[tuple[int, int]]:
             if p.get("curve_number") == 1 and "x" in p and "y" in p]
 
 
-def click(ss, cells, kind: str) -> bool:
-    """Paint ``cells`` with ``kind``; True when the maze changed (InputError on a bad kind)."""
+def click(ss, cells, kind: str, reward: float | None = None) -> bool:
+    """Paint ``cells`` with ``kind`` (a goal or danger cell with its own ``reward``, :func:`rlcore.paint`);
+    True when the maze changed (InputError on a bad kind)."""
     before = current_text(ss)
-    text = paint(before, cells, kind)
+    text = paint(before, cells, kind, reward)
     if text == before:
         return False
     set_maze(ss, text)

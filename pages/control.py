@@ -33,7 +33,6 @@ ui.require_app()
 tour_banner.show("pages/control.py")
 
 DEFAULT = GRPIConfig()
-MAX_TASKS = 6
 
 choice, mdp = ui.current_env()
 st.title(f"Control with GRPI — {markdown_literal(choice.label)}")
@@ -129,12 +128,14 @@ def multitask_tab(maze) -> None:
     left, right = st.columns([1, 1.3])
     with left:
         st.markdown("**Tasks** — pick a task and a tool, then click cells of the map.")
-        k = st.radio("Task", list(range(len(tasks))), format_func=lambda i: f"task {tasks[i]['name']}",
-                     horizontal=True, key="ctl_mt_task")
-        k = min(k, len(tasks) - 1)
+        decl = CONTROL.setting("ctl_mt_task")          # declared; its options are the tasks there are
+        if not 0 <= st.session_state.setdefault(decl.name, decl.default) < len(tasks):
+            st.session_state[decl.name] = decl.default
+        k = st.radio(decl.label, list(range(len(tasks))), format_func=lambda i: f"task {tasks[i]['name']}",
+                     horizontal=True, key=decl.name, help=decl.help)
         tool = widgets.setting(CONTROL, "ctl_mt_tool")
         b1, b2, b3 = st.columns(3)
-        if b1.button("Add task", key="ctl_mt_add_go", use_container_width=True, disabled=len(tasks) >= MAX_TASKS):
+        if b1.button("Add task", key="ctl_mt_add_go", use_container_width=True, disabled=len(tasks) >= views.MAX_TASKS):
             used = {t["name"] for t in tasks}
             tasks.append(dict(name=next(c for c in "abcdefgh" if c not in used), goals=[], dangers=[]))
             st.rerun()

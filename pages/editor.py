@@ -10,7 +10,7 @@ import rlcore
 from appkit import chart, downloads, editing, tour_banner, ui, widgets
 from appkit.editing import EDIT_WINDOW
 from rlcore import InputError, plots
-from rlcore.maze_edit import changed_cells, grid_rows, resize, value_change
+from rlcore.maze_edit import KIND_REWARDS, changed_cells, grid_rows, resize, split_maze, value_change
 from rlcore.views import EDITOR
 
 ui.require_app()
@@ -23,19 +23,22 @@ CODES = {ch: i for i, ch in enumerate(KINDS)}
 
 
 def editor_figure(rows: list[str], box: bool = False, origin: tuple[int, int] = (0, 0),
-                  window: int = EDIT_WINDOW) -> go.Figure:
+                  window: int = EDIT_WINDOW, rewards: dict | None = None) -> go.Figure:
     """The maze's cells from ``origin = (row, col)``, at most ``window`` a side, coloured,
     with an invisible marker per cell for clicks and boxes (plotly heatmaps report no
     selections; markers do), at the cells' own coordinates in the whole maze.  ``box``: a
     drag selects a box of cells; otherwise a drag does nothing, so that a click selects one
-    cell (in plotly's box mode a click only clears the selection)."""
+    cell (in plotly's box mode a click only clears the selection).  A cell with its own reward
+    (``rewards``) shows it under its letter."""
     r0, c0 = origin
     shown = [row[c0:c0 + window] for row in rows[r0:r0 + window]]
     h, w = len(shown), len(shown[0])
     z = np.array([[CODES[ch] for ch in row] for row in shown])
     n = len(KINDS)
     scale = [[edge / n, colour] for k, (_, colour) in enumerate(KINDS.values()) for edge in (k, k + 1)]
-    text = [[ch if ch in "GXS~" else "" for ch in row] for row in shown]
+    own = rewards or {}
+    text = [[(ch if ch in "GXS~" else "") + (f"<br>{own[(r0 + i, c0 + j)]:g}" if (r0 + i, c0 + j) in own else "")
+             for j, ch in enumerate(row)] for i, row in enumerate(shown)]
     rr, cc = np.divmod(np.arange(h * w), w)
     fig = go.Figure([
         go.Heatmap(z=z, x0=c0, y0=r0, zmin=-0.5, zmax=n - 0.5, colorscale=scale, showscale=False, text=text,
@@ -55,14 +58,14 @@ def editor_figure(rows: list[str], box: bool = False, origin: tuple[int, int] = 
 def window_origin(h: int, w: int) -> tuple[int, int]:
     """Where the drawn window of a maze larger than :data:`EDIT_WINDOW` starts (its sliders)."""
     origin = []
-    for size, key, label in ((h, "edit_row0", "rows from"), (w, "edit_col0", "columns from")):
+    for size, key in ((h, "edit_row0"), (w, "edit_col0")):
         if size <= EDIT_WINDOW:
             origin.append(0)
             continue
-        last = size - EDIT_WINDOW
-        if not 0 <= st.session_state.get(key, 0) <= last:   # a smaller maze since the slider was set
-            st.session_state[key] = 0
-        origin.append(int(st.slider(f"{label} (of {size})", 0, last, key=key, step=1,
+        decl, last = EDITOR.setting(key), size - EDIT_WINDOW    # declared; the top is this maze's
+        if not 0 <= st.session_state.get(key, decl.default) <= last:   # a smaller maze since the slider was set
+            st.session_state[key] = decl.default
+        origin.append(int(st.slider(f"{decl.label} (of {size})", 0, last, key=key, step=1,
                                     help=f"The editor draws {EDIT_WINDOW} x {EDIT_WINDOW} cells at a time.")))
     return origin[0], origin[1]
 
@@ -71,10 +74,17 @@ def on_select(chart_key: str) -> None:
     """Paint the clicked or boxed cells with the palette's kind."""
     cells = editing.cells_from_selection(chart.selection(chart_key))
     if cells:
+        kind = st.session_state.get("edit_kind", "#")
         try:
-            editing.click(st.session_state, cells, st.session_state.get("edit_kind", "#"))
+            editing.click(st.session_state, cells, kind, own_reward(kind))
         except InputError as err:
             st.session_state["editor_error"] = str(err)
+
+
+def own_reward(kind: str) -> float | None:
+    """The reward the palette gives a painted goal or danger cell (its slider), None for other kinds."""
+    name = {"G": "edit_goal_reward", "X": "edit_danger_reward"}.get(kind)
+    return None if name is None else float(st.session_state.get(name, KIND_REWARDS[kind]))
 
 
 def load_preset() -> None:
@@ -113,7 +123,7 @@ st.title("Maze editor")
 lecture = ui.lecture_mode()
 text = editing.current_text(st.session_state)
 try:
-    rows = grid_rows(text)
+    rows, rewards = split_maze(text)
 except InputError as err:
     st.error(f"{err} Fix the text in the sidebar or start from a preset below.")
     rows = None
@@ -121,7 +131,8 @@ except InputError as err:
 ss = st.session_state
 if rows is not None and ss.get("editor_shape") != (len(rows), len(rows[0])):
     ss["editor_shape"] = ss["edit_rows"], ss["edit_cols"] = len(rows), len(rows[0])
-for name in ("edit_kind", "edit_start", "edit_policy"):   # read by the callbacks before the widgets are drawn
+for name in ("edit_kind", "edit_start", "edit_policy", "edit_goal_reward", "edit_danger_reward"):
+    # read by the callbacks before the widgets are drawn
     ss.setdefault(name, EDITOR.setting(name).default)
 
 st.markdown("Pick a kind of cell, then **click** a cell, or choose *drag a box* and drag over several, to paint. "
@@ -131,6 +142,11 @@ with paint_col:
     widgets.setting(EDITOR, "edit_kind", format_func=lambda ch: f"{ch}  {KINDS[ch][0]}")
 with mouse_col:
     widgets.setting(EDITOR, "edit_mouse")
+if ss["edit_kind"] in KIND_REWARDS:       # the painted cell's own reward (REINFORCEjs's reward slider)
+    name = "edit_goal_reward" if ss["edit_kind"] == "G" else "edit_danger_reward"
+    widgets.setting(EDITOR, name)
+    widgets.control_caption("Cells painted now pay this on entering them; the maze text keeps it as a line "
+                            f"'reward row,col value' under the grid ({KIND_REWARDS[ss['edit_kind']]:g} writes none).")
 tools = st.columns([2, 1, 1, 1, 1, 1, 1])
 with tools[0]:
     widgets.setting(EDITOR, "edit_start", label_visibility="collapsed")
@@ -144,11 +160,9 @@ with tools[3]:
     st.button("Redo", key="edit_redo_go", on_click=editing.redo, args=(ss,), disabled=not ss.get("editor_redo"),
               icon=":material/redo:", width="stretch")
 with tools[4]:
-    st.number_input("rows", min_value=1, max_value=rlcore.MAX_CELLS, step=1, key="edit_rows",
-                    label_visibility="collapsed", help="Rows")
+    widgets.setting(EDITOR, "edit_rows", label_visibility="collapsed")
 with tools[5]:
-    st.number_input("cols", min_value=1, max_value=rlcore.MAX_CELLS, step=1, key="edit_cols",
-                    label_visibility="collapsed", help="Columns")
+    widgets.setting(EDITOR, "edit_cols", label_visibility="collapsed")
 with tools[6]:
     st.button("Resize", key="edit_resize_go", on_click=do_resize, disabled=rows is None, width="stretch",
               help=f"Rows x columns (at most {rlcore.MAX_CELLS:,} cells); cells are added or cut at the bottom and "
@@ -173,14 +187,15 @@ with left:
         r0 = c0 = 0
         st.caption(walls)
     if lecture:
-        chart.plotly_chart(editor_figure(rows, origin=(r0, c0)), key=chart_key)
+        chart.plotly_chart(editor_figure(rows, origin=(r0, c0), rewards=rewards), key=chart_key)
     else:
-        chart.plotly_chart(editor_figure(rows, box=ss["edit_mouse"] == "drag a box", origin=(r0, c0)),
+        chart.plotly_chart(editor_figure(rows, box=ss["edit_mouse"] == "drag a box", origin=(r0, c0),
+                                         rewards=rewards),
                             key=chart_key, on_select=functools.partial(on_select, chart_key),
                             selection_mode=("points", "box"))
     down, up = st.columns(2)
     with down:
-        st.download_button("Download maze file", "\n".join(rows) + "\n", file_name="maze.txt",
+        st.download_button("Download maze file", "\n".join(grid_rows(text)) + "\n", file_name="maze.txt",
                            key="edit_download_go", icon=":material/download:")
     with up:
         st.file_uploader("Upload a maze file", type=["txt"], key="edit_upload", on_change=upload,

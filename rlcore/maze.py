@@ -11,6 +11,10 @@ Format: one character per cell, rows of equal length.
 ``S``   start (optional; otherwise episodes start anywhere)
 ======  =====================================================================
 
+After the grid, optional reward lines ``reward <row>,<col> <value>`` give one cell its own
+reward on entering it (a goal's value, a danger cell's cost; e.g. ``reward 9,10 50``): a maze
+without them is the maze it always was (G pays ``goal_reward``, X ``danger_reward``).
+
 Dynamics (§4.3.1): four actions (up, right, down, left); a possible move succeeds
 with probability ``success`` (``difficult_success`` into a ``~`` cell), otherwise the
 agent stays; a move into a wall or off the grid leaves it in place.  Rewards are paid
@@ -20,6 +24,7 @@ States are the non-wall cells in row-major order.
 
 from __future__ import annotations
 
+import re
 from collections import deque
 from dataclasses import dataclass
 
@@ -42,12 +47,26 @@ DOORWAY = "doorway"
 MAX_CELLS = 10_000
 
 
+#: A reward line (module docstring): a cell's own reward on entering it.
+REWARD_LINE = re.compile(r"reward (\d{1,5}),(\d{1,5}) (-?\d{1,7}(?:\.\d{1,6})?)")
+#: Largest size of a cell's own reward.
+MAX_CELL_REWARD = 1_000_000
+
+
+def reward_line(cell: tuple[int, int], value: float) -> str:
+    """The reward line of ``cell``: ``reward r,c value`` (a whole value without its ``.0``)."""
+    return f"reward {cell[0]},{cell[1]} {int(value) if float(value).is_integer() else round(float(value), 6)}"
+
+
 @dataclass(frozen=True)
 class Maze:
-    """A parsed maze: ``rows`` is the layout, one string per row (hashable, for caching)."""
+    """A parsed maze: ``rows`` is the layout, one string per row (hashable, for caching);
+    ``rewards`` the cells' own rewards on entering them, ``((row, col), value)`` in row-major
+    order (the reward lines of the module docstring)."""
 
     rows: tuple[str, ...]
     name: str = "maze"
+    rewards: tuple[tuple[tuple[int, int], float], ...] = ()
 
     @property
     def shape(self) -> tuple[int, int]:
@@ -62,7 +81,7 @@ class Maze:
 
     @property
     def text(self) -> str:
-        return "\n".join(self.rows)
+        return "\n".join(self.rows + tuple(reward_line(cell, v) for cell, v in self.rewards))
 
 
 @dataclass(frozen=True)
@@ -94,7 +113,8 @@ def parse_maze(text: str, name: str = "maze", max_cells: int = MAX_CELLS,
     ``# . ~ G X S`` with a free cell, at most one start and (``require_goal``) a
     reachable goal is refused with a message saying what is wrong.
     """
-    maze = Maze(tuple(maze_rows(text, max_cells)), name)
+    rows, rewards = split_rewards(maze_rows(text, max_cells))
+    maze = Maze(tuple(rows), name, rewards)
     flat = "".join(maze.rows)
     if flat.count(WALL) == len(flat):
         raise InputError("The maze has no free cell.")
@@ -119,7 +139,8 @@ MAX_TEXT_CHARS = max_text_chars(MAX_CELLS)
 
 
 def maze_rows(text: str, max_cells: int = MAX_CELLS) -> list[str]:
-    """The rows of a maze text: a rectangle of known cell characters, at most ``max_cells``.
+    """The rows of a maze text: a rectangle of known cell characters, at most ``max_cells``,
+    then its reward lines (module docstring; their spaces collapsed), each checked.
 
     Tolerated, as editors write them: one leading byte-order mark (U+FEFF), ``\\r\\n`` or a
     lone ``\\r`` as line ends, spaces and tabs at the end of each line, blank lines before
@@ -140,6 +161,15 @@ def maze_rows(text: str, max_cells: int = MAX_CELLS) -> list[str]:
         lines.pop()
     first = next((i for i, line in enumerate(lines) if line), len(lines))
     lines = lines[first:]
+    n_grid = len(lines)
+    while n_grid and lines[n_grid - 1].startswith("reward"):
+        n_grid -= 1
+    rewards = [" ".join(line.split()) for line in lines[n_grid:]]
+    for line in rewards:
+        if not REWARD_LINE.fullmatch(line) or abs(float(line.rsplit(" ", 1)[1])) > MAX_CELL_REWARD:
+            raise InputError(f"{line[:40]!r} is not a reward line: 'reward <row>,<col> <value>', a value of at most "
+                             f"{MAX_CELL_REWARD:,} in size with at most 6 decimals.")
+    lines = lines[:n_grid]
     if not lines:
         raise InputError("The maze is empty.")
     width = len(lines[0])
@@ -158,7 +188,26 @@ def maze_rows(text: str, max_cells: int = MAX_CELLS) -> list[str]:
             bad = sorted(set(line) - CELL_CHARS)
             if bad:
                 raise InputError(f"Row {i + 1} has unknown character {bad[0]!r}; use # . ~ G X S.")
-    return lines
+    return lines + rewards
+
+
+def split_rewards(lines: list[str]) -> tuple[list[str], tuple]:
+    """``(rows, rewards)`` of :func:`maze_rows`' lines: the grid, and its reward lines as
+    ``((row, col), value)`` sorted by cell; a reward on a wall, outside the grid or given twice is
+    refused (:class:`InputError`)."""
+    grid = [line for line in lines if not line.startswith("reward")]
+    rewards = {}
+    for line in lines[len(grid):]:
+        r, c, value = REWARD_LINE.fullmatch(line).groups()
+        cell = (int(r), int(c))
+        inside = cell[0] < len(grid) and cell[1] < len(grid[0])
+        if not inside or grid[cell[0]][cell[1]] == WALL:
+            raise InputError(f"{line!r}: cell ({r},{c}) is {'a wall' if inside else 'outside the maze'}; a reward "
+                             "belongs to a cell an agent can enter.")
+        if cell in rewards:
+            raise InputError(f"Cell ({r},{c}) has two reward lines.")
+        rewards[cell] = float(value)
+    return grid, tuple(sorted(rewards.items()))
 
 
 def _goal_reachable(maze: Maze) -> bool:
@@ -192,6 +241,8 @@ def maze_to_mdp(maze: Maze, dynamics: GridDynamics = GridDynamics()) -> FiniteMD
     terminal = kind == GOAL
     enter_reward = np.where(kind == GOAL, dynamics.goal_reward,
                             np.where(kind == DANGER, dynamics.danger_reward, 0.0))
+    for cell, value in maze.rewards:
+        enter_reward[index[cell]] = value
     P, R = [], []
     for dr, dc in ACTION_DELTAS:
         rows, cols, probs, rews = [], [], [], []

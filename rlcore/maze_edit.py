@@ -14,7 +14,8 @@ import zlib
 import numpy as np
 
 from .errors import InputError
-from .maze import CELL_CHARS, MAX_CELLS, START, WALL, Maze, maze_rows
+from .maze import (CELL_CHARS, DANGER, GOAL, MAX_CELL_REWARD, MAX_CELLS, START, WALL, GridDynamics, Maze, maze_rows,
+                   reward_line, split_rewards)
 
 #: Longest packed maze accepted from a link (characters of base64url).  A maze of
 #: MAX_CELLS cells packs to a few kB at most; anything longer is not one of ours.
@@ -22,24 +23,48 @@ MAX_PACKED_CHARS = 20_000
 
 
 def grid_rows(text: str, max_cells: int = MAX_CELLS) -> list[str]:
-    """The rows of a maze text: rectangular, known characters, at most ``max_cells``.
+    """The lines of a maze text: its rows (rectangular, known characters, at most ``max_cells``),
+    then its reward lines (:mod:`rlcore.maze`).
 
-    The rows :func:`rlcore.maze.maze_rows` reads (byte-order mark, CRLF or CR, trailing
+    The lines :func:`rlcore.maze.maze_rows` reads (byte-order mark, CRLF or CR, trailing
     spaces tolerated), laxer than :func:`rlcore.parse_maze` (no goal or free cell needed):
     an editor shows a half-drawn maze.  Raises :class:`InputError` otherwise.
     """
     return maze_rows(text, max_cells)
 
 
-def paint(text: str, cells, kind: str) -> str:
+def split_maze(text: str, max_cells: int = MAX_CELLS) -> tuple[list[str], dict]:
+    """``(rows, rewards)``: the grid's rows and ``{(row, col): reward}`` of its reward lines
+    (a reward on a wall or outside the grid is refused, as :func:`rlcore.parse_maze` refuses it)."""
+    rows, rewards = split_rewards(grid_rows(text, max_cells))
+    return rows, dict(rewards)
+
+
+def join_maze(rows: list[str], rewards: dict) -> str:
+    """The maze text of ``rows`` and the rewards of its cells that are not walls, in row-major order."""
+    kept = sorted((cell, v) for cell, v in rewards.items()
+                  if cell[0] < len(rows) and cell[1] < len(rows[0]) and rows[cell[0]][cell[1]] != WALL)
+    return "\n".join(list(rows) + [reward_line(cell, v) for cell, v in kept])
+
+
+#: The reward a painted goal or danger cell pays unless given its own (thesis §4.3.1, §5.4).
+KIND_REWARDS = {GOAL: GridDynamics.goal_reward, DANGER: GridDynamics.danger_reward}
+
+
+def paint(text: str, cells, kind: str, reward: float | None = None) -> str:
     """``text`` with every ``(row, col)`` of ``cells`` set to the character ``kind``.
 
     A maze has at most one start, so painting ``S`` moves the start: earlier ``S``
-    cells become free.  Cells outside the grid are ignored.
+    cells become free.  Cells outside the grid are ignored.  A painted cell loses its own
+    reward; ``reward`` (a goal's value, a danger cell's cost) gives it one, written only where
+    it differs from the kind's own (:data:`KIND_REWARDS`; ``0`` for the other kinds).
     """
     if kind not in CELL_CHARS:
         raise InputError(f"Unknown cell kind {kind!r}; use # . ~ G X S.")
-    grid = [list(row) for row in grid_rows(text)]
+    if reward is not None and (kind == WALL or not abs(reward) <= MAX_CELL_REWARD):
+        raise InputError(f"A reward belongs to a cell an agent can enter, of at most {MAX_CELL_REWARD:,} in size.")
+    rows, rewards = split_maze(text)
+    grid = [list(row) for row in rows]
     h, w = len(grid), len(grid[0])
     inside = [(int(r), int(c)) for r, c in cells if 0 <= int(r) < h and 0 <= int(c) < w]
     if kind == START and inside:
@@ -47,7 +72,10 @@ def paint(text: str, cells, kind: str) -> str:
         inside = inside[-1:]
     for r, c in inside:
         grid[r][c] = kind
-    return "\n".join("".join(row) for row in grid)
+        rewards.pop((r, c), None)
+        if reward is not None and float(reward) != KIND_REWARDS.get(kind, 0.0):
+            rewards[(r, c)] = float(reward)
+    return join_maze(["".join(row) for row in grid], rewards)
 
 
 def resize(text: str, rows: int, cols: int, max_cells: int = MAX_CELLS) -> str:
@@ -60,23 +88,27 @@ def resize(text: str, rows: int, cols: int, max_cells: int = MAX_CELLS) -> str:
         raise InputError("A maze needs at least one row and one column.")
     if rows * cols > max_cells:
         raise InputError(f"{rows} x {cols} = {rows * cols} cells; the limit is {max_cells}.")
-    old = grid_rows(text, max_cells=max_cells)
+    old, rewards = split_maze(text, max_cells=max_cells)
     h, w = len(old), len(old[0])
     walled = h >= 3 and w >= 3 and set(old[0] + old[-1] + "".join(r[0] + r[-1] for r in old)) == {WALL}
     if walled and rows >= 3 and cols >= 3:
         inner = [row[1:-1] for row in old[1:-1]]
         body = [(inner[r] if r < len(inner) else "").ljust(cols - 2, ".")[: cols - 2] for r in range(rows - 2)]
-        return "\n".join([WALL * cols] + [WALL + row + WALL for row in body] + [WALL * cols])
-    return "\n".join((old[r] if r < h else "").ljust(cols, ".")[:cols] for r in range(rows))
+        return join_maze([WALL * cols] + [WALL + row + WALL for row in body] + [WALL * cols], rewards)
+    return join_maze([(old[r] if r < h else "").ljust(cols, ".")[:cols] for r in range(rows)], rewards)
 
 
 def changed_cells(before: str, after: str) -> list[tuple[int, int, str, str]]:
-    """``(row, col, old, new)`` for each cell that differs (cells outside one grid count as walls)."""
-    a, b = grid_rows(before), grid_rows(after)
+    """``(row, col, old, new)`` for each cell that differs, in kind or in its own reward (cells outside
+    one grid count as walls)."""
+    (a, ra), (b, rb) = split_maze(before), split_maze(after)
     h, w = max(len(a), len(b)), max(len(a[0]), len(b[0]))
 
     def at(g, r, c):
-        return g[r][c] if r < len(g) and c < len(g[0]) else WALL
+        """The cell's character, with its own reward when it has one (``G=50``)."""
+        rewards = ra if g is a else rb
+        ch = g[r][c] if r < len(g) and c < len(g[0]) else WALL
+        return f"{ch}={rewards[(r, c)]:g}" if (r, c) in rewards else ch
 
     return [(r, c, at(a, r, c), at(b, r, c)) for r in range(h) for c in range(w) if at(a, r, c) != at(b, r, c)]
 

@@ -244,6 +244,8 @@ def test_the_declared_link_bounds_are_the_widgets_own():
                                  "cr_beta_kind": "'" + schedules[1]}),
             ("pages/credit.py", {"cr_tab": ui.CREDIT_TABS[1], "mc_alpha_kind": "'" + schedules[1]}),
             ("pages/maze.py", {}), ("pages/editor.py", {}), ("pages/studies.py", {}),
+            ("pages/maze.py", {"maze_live": "true"}), ("pages/editor.py", {"edit_kind": "G"}),
+            ("pages/editor.py", {"edit_kind": "X"}),
             ("pages/representations.py", {"repr_compare": "true", "repr_tab": "'" + ui.REPR_TABS[1]})]:
         at = opened({"env_own_gamma": "false", **link}, page)
         assert not at.exception, link
@@ -257,8 +259,8 @@ def test_the_declared_link_bounds_are_the_widgets_own():
         shown = [rlcore.REGISTRY[o].label if o in rlcore.REGISTRY else str(o) for o in options]
         assert list(widgets[key].options) == shown, key
     for key, rule in ui.LINK_SETTINGS.items():
-        if key in ("cr_tab", "repr_tab", "ctl_tab") + ui.SHOWN_KEYS:
-            continue                                           # the tabs' labels, checked above; no widget
+        if key in ("cr_tab", "repr_tab", "ctl_tab") + ui.SHOWN_KEYS + rlcore.views.DRAWN_RANGES:
+            continue               # the tabs' labels, checked above; no widget; ranges of the page's (test_app_*)
         widget = widgets[key]
         if rule.choices is not None:     # as drawn: a format_func may follow each option (the editor's "#  wall")
             shown = tuple(widget.options)

@@ -10,8 +10,8 @@ choices, so a bound or a label changed here changes all of them.
 
 Settings that are not declared here are a method's hyperparameters (declared by the
 method itself, :mod:`rlcore.representations.registry`) and a few widgets whose bounds
-depend on the environment (the Representations dimension slider, the editor's window),
-which their widgets check when drawn.
+depend on the environment (the Representations dimension slider), which their widgets check
+when drawn; the editor's window is declared with the largest bounds (:data:`DRAWN_RANGES`).
 
 No Streamlit: rlcore knows the views by name, never the app's widgets.
 """
@@ -28,6 +28,7 @@ from ..control.lstd import STARTS
 from ..control.multitask import EXPLORATION_LENGTH, EXPLORATION_WALKS
 from ..control.steps_sweep import FIG_DIMS
 from ..environments import MAZE_PRESETS
+from ..maze import MAX_CELLS
 from ..representations import REGISTRY
 from ..representations.pvf import TIE_READINGS
 from ..errors import InputError
@@ -138,7 +139,8 @@ MAZE = View("maze", "pages/maze.py", "Maze & values", ("maze",), (
 #: The cells the editor paints (the maze format's characters, README "Mazes").
 EDITOR_KINDS = ("#", ".", "~", "G", "X", "S")
 EDITOR = View("editor", "pages/editor.py", "Maze editor", ("edit", "maze"), (
-    Setting("edit_kind", "#", "A maze has one start at most: painting S moves it. G is terminal (+100), X costs 10.",
+    Setting("edit_kind", "#", "A maze has one start at most: painting S moves it. G is terminal (its value, +100 unless set), X costs "
+            "its cost (10 unless set).",
             str, choices=EDITOR_KINDS, label="Paint", widget="radio"),
     Setting("edit_mouse", "click a cell", "Click: one cell per click. Box: drag over a rectangle of cells to paint "
             "them all.", str, choices=("click a cell", "drag a box"), label="Mouse", widget="radio"),
@@ -146,7 +148,22 @@ EDITOR = View("editor", "pages/editor.py", "Maze editor", ("edit", "maze"), (
             choices=("blank",) + tuple(MAZE_PRESETS), label="Start from", widget="selectbox"),
     Setting("edit_policy", "random", "The exact value function of the random policy or the optimal one.", str,
             choices=("random", "optimal"), label="Values of", widget="radio"),
+    # A painted G or X cell's own reward (a reward line of the maze text, rlcore.maze); at the
+    # kind's own (+100, -10) none is written, so a maze drawn without them is unchanged.
+    Setting("edit_goal_reward", 100.0, "Paid on entering a goal painted now (the episode ends there).", float,
+            low=1.0, high=1000.0, label="Goal value", widget="slider", step=1.0),
+    Setting("edit_danger_reward", -10.0, "Paid on entering a danger cell painted now (the episode goes on).",
+            float, low=-1000.0, high=-1.0, label="Danger cost", widget="slider", step=1.0),
+    # The maze's size (the Resize button applies it) and, on a maze over EDIT_WINDOW a side, the
+    # drawn window's first row and column; their bounds are the maze's, checked when drawn.
+    Setting("edit_rows", 10, "Rows", int, low=1, high=MAX_CELLS, label="rows", step=1),
+    Setting("edit_cols", 10, "Columns", int, low=1, high=MAX_CELLS, label="cols", step=1),
+    Setting("edit_row0", 0, "", int, low=0, high=MAX_CELLS, label="rows from", widget="slider", step=1),
+    Setting("edit_col0", 0, "", int, low=0, high=MAX_CELLS, label="columns from", widget="slider", step=1),
 ))
+#: Declared settings whose widget's range is the page's when drawn, within the declared one: the
+#: editor's window (the maze's size less the window), the §5.4 tab's task (the tasks there are).
+DRAWN_RANGES = ("edit_row0", "edit_col0", "ctl_mt_task")
 
 # ------------------------------------------------------------------ Representations
 REPR_TABS = {"curve": "MSE vs dimension", "pca": "2-D PCA of the features", "gallery": "Basis functions"}
@@ -173,6 +190,8 @@ CONTROL_TABS = {"learn": "Learn a policy (Alg. 1)", "sweep": "Steps vs d (Fig 4.
                 "tasks": "Several tasks, one representation (§5.4)"}
 #: The §5.4 tab's editing tools (its radio, and the links that set it).
 CONTROL_TOOLS = ("goal (+100, ends the episode)", "danger (-10)", "clear")
+#: Most tasks the §5.4 tab holds.
+MAX_TASKS = 6
 _GRPI = GRPIConfig()
 
 
@@ -212,6 +231,8 @@ def _control_settings(methods: tuple) -> tuple:
         Setting("ctl_mt_explore_length", EXPLORATION_LENGTH, "§5.4: 100.", int, low=1, high=5000,
                 label="Exploration walk length"),
         Setting("ctl_mt_tool", CONTROL_TOOLS[0], "", str, choices=CONTROL_TOOLS, label="Tool", widget="radio"),
+        Setting("ctl_mt_task", 0, "The task the map edits (one radio option per task).", int, low=0,
+                high=MAX_TASKS - 1, label="Task", widget="radio"),
         # Not widgets: the view showed a run, a finished sweep, at its settings (the page redoes them).
         Setting("ctl_shown", False, "", bool, widget="state"),
         Setting("ctl_fig_shown", False, "", bool, widget="state"),
