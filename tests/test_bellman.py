@@ -153,3 +153,19 @@ def decoded(z):
         flat = np.frombuffer(base64.b64decode(z["bdata"]), dtype=z["dtype"])
         return flat.reshape(z["shape"] if isinstance(z["shape"], list) else [int(n) for n in z["shape"].split(",")])
     return z
+
+
+def test_export_makes_the_live_map_of_a_settings_file():
+    from rlcore.commands.export import view_figure, view_figures
+    from rlcore.figure_files import ViewSettings
+
+    doc = ViewSettings("maze", {"maze_live": True, "maze_sweeps": 4}, env="two-room-small")
+    assert "maze_live_map" in view_figures(doc)
+    key, fig = view_figure(doc, "maze_live_map")
+    mdp = rlcore.load_env("two-room-small")
+    written = next(t for t in fig.data if t.name == "values")
+    from rlcore.plots_live import written as shown
+
+    assert list(written.text) == [shown(independent_sweeps(mdp, "policy evaluation", 4))[s] for s in range(mdp.n_states)]
+    with pytest.raises(InputError, match="maze_live_map"):
+        view_figure(ViewSettings("maze", {}, env="two-room-small"), "maze_live_map")

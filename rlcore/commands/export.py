@@ -40,7 +40,7 @@ HELP = ("recompute a view from the app's settings file (JSON) and write its figu
 #: recomputes from a settings file.  ``*`` stands for an index or a name the view fixes
 #: (:func:`view_figures`: the Representations page's compare mode, the Studies page's study).
 #: tests/test_export.py checks that every key the pages can produce is here or in :data:`REFUSED`.
-FIGURES = {"maze": ("maze_random", "maze_optimal"),
+FIGURES = {"maze": ("maze_random", "maze_optimal", "maze_live_map"),
            "editor": ("edit_values",),
            "representations": ("repr_chart_fit_*_*", "repr_chart_true", "repr_chart_gallery_*", "repr_pca_pick_*"),
            "credit": ("cr_anim", "cr_trace", "cr_trace_exact") + MULTICHAIN_FIGURES,

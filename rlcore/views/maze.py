@@ -75,6 +75,11 @@ def figures(env, settings: dict, data: dict) -> dict:
     return out
 
 
+def figure_keys(view) -> tuple:
+    """The view's figures: the two exact maps, and the live map when ``maze_live`` is on."""
+    return tuple(f"maze_{p}" for p in POLICIES) + (("maze_live_map",) if declared(view.settings, "maze_live") else ())
+
+
 def figure(view, key: str):
     env = environment(view)
     return figures(env, view.settings, compute(env, view.settings))[key]
