@@ -14,22 +14,12 @@ import numpy as np
 import streamlit as st
 
 from appkit import cache, ui
-from rlcore import FiniteMDP, InputError
+from rlcore import InputError
 from rlcore.budgets import BUDGET_SECONDS
 from rlcore.control import HORIZON, GRPIConfig
 from rlcore.control import learned, steps_sweep
 from rlcore.control.learned import Learned, run_grpi
 
-
-
-def unusable(mdp: FiniteMDP) -> str | None:
-    """Why GRPI's steps to the goal cannot be shown on ``mdp`` (None when they can)."""
-    if mdp.grid_shape is None or not mdp.action_deltas:
-        return ("GRPI is shown on mazes: this environment is a graph without a grid, so there is no map to "
-                "draw a policy on. Pick a maze preset or draw a maze in the sidebar.")
-    if not mdp.terminal.any():
-        return "This environment has no goal cell (G): steps to the goal are undefined. Add a G to the maze."
-    return None
 
 
 def check_budget(seconds: float, what: str) -> None:
@@ -79,11 +69,6 @@ def exact_steps(choice: ui.EnvChoice, config: GRPIConfig, seed: int) -> float:
 def sweep_point(choice: ui.EnvChoice, config: GRPIConfig, seed: int) -> float:
     """The task :func:`rlcore.run_sweep` evaluates: one run of one method at one ``d``."""
     return exact_steps(choice, config, seed)
-
-
-@cache.bounded(1 * cache.MB)
-def optimal_steps(choice: ui.EnvChoice) -> float:
-    return steps_sweep.avg_steps(ui.load(choice)[0], optimal_policy(choice))
 
 
 # ---- §5.4: several tasks, one representation ----------------------------------------

@@ -16,18 +16,16 @@ import streamlit as st
 import rlcore
 from appkit import control_cache as cc
 from appkit import chart, downloads, tour_banner, ui, widgets
-from rlcore import GRPIConfig, InputError, plots, plots_control
-from rlcore.control import HORIZON, as_policy_matrix
+from rlcore import GRPIConfig, InputError
+from rlcore.control import HORIZON
 from rlcore.control.grpi import grpi_method   # the method's widgets, with GRPI's defaults (Alg. 1's text)
 from rlcore.budgets.grpi import grpi_seconds, solve_seconds
 from rlcore.control.multitask import (
-    FOUR_ROOM_TASKS, Task, neutral_layout, section54_config, task_maze,
+    Task, neutral_layout, section54_config,
 )
 from rlcore import views
-from rlcore.environments import load_maze
 from rlcore.views import CONTROL
 from rlcore.views import control as control_view
-from rlcore.maze import cell_kinds
 from rlcore.text import markdown_literal
 ui.require_app()
 tour_banner.show("pages/control.py")
@@ -42,7 +40,7 @@ st.markdown(
     "runs **LSPI** to fit Q(s, a) = φ(s, a)·θ, and acts greedily. The learned policy is then compared "
     "with the optimal one, computed from the true model."
 )
-problem = cc.unusable(mdp)
+problem = control_view.unusable(mdp)
 if problem is None and 2 * solve_seconds(mdp) > cc.BUDGET_SECONDS:
     problem = (f"{markdown_literal(choice.label)} has {mdp.n_states:,} states: the exact optimal policy this page "
                "compares against "
@@ -90,35 +88,15 @@ def selected_state(chart_key: str, last_key: str, allowed) -> int | None:
     return clicked[0] if clicked[0] in allowed else None
 
 
-# §5.4's tasks: edited in the session state, one dict per task.
+# §5.4's tasks: edited in the session state, one dict per task (views.control.default_tasks).
 TOOLS = views.CONTROL_TOOLS
-KIND_COLOURS = [[0.0, "#e4572e"], [0.5, "#f4f4f4"], [1.0, "#2ca02c"]]
-
-
-def default_tasks(maze) -> list[dict]:
-    """§5.4's four-room tasks on the four-room layout, else one task with the maze's own G and X cells."""
-    if neutral_layout(maze) == neutral_layout(load_maze("four-room")):
-        return [dict(name=t.name, goals=list(t.goals), dangers=list(t.dangers)) for t in FOUR_ROOM_TASKS]
-    kind = cell_kinds(maze)
-    cells = [tuple(int(x) for x in rc) for rc in mdp.coords]
-    return [dict(name="a", goals=[c for c, k in zip(cells, kind) if k == "G"],
-                 dangers=[c for c, k in zip(cells, kind) if k == "X"])]
-
-
-def task_map_values(task: dict) -> np.ndarray:
-    """+1 on the task's goals, -1 on its danger cells, 0 elsewhere (the editor's colours)."""
-    cell = {tuple(int(x) for x in rc): s for s, rc in enumerate(mdp.coords)}
-    values = np.zeros(mdp.n_states)
-    values[[cell[c] for c in task["goals"] if c in cell]] = 1.0
-    values[[cell[c] for c in task["dangers"] if c in cell]] = -1.0
-    return values
 
 
 def multitask_tab(maze) -> None:
     layout = neutral_layout(maze)
     edit = st.session_state.get("control_tasks")
     if edit is None or edit["layout"] != layout:
-        edit = {"layout": layout, "tasks": default_tasks(maze)}
+        edit = {"layout": layout, "tasks": control_view.default_tasks(mdp, maze)}
         st.session_state["control_tasks"] = edit
     tasks = edit["tasks"]
     st.markdown(
@@ -143,7 +121,7 @@ def multitask_tab(maze) -> None:
             tasks.pop(k)
             st.rerun()
         if b3.button("Reset tasks", key="ctl_mt_reset_go", use_container_width=True):
-            edit["tasks"] = default_tasks(maze)
+            edit["tasks"] = control_view.default_tasks(mdp, maze)
             st.rerun()
         new = selected_state("ctl_mt_map", "control_mt_last_click", set(range(mdp.n_states)))
         task = tasks[k]
@@ -156,10 +134,8 @@ def multitask_tab(maze) -> None:
                 task["goals"].append(cell)
             elif tool == TOOLS[1] and not was_danger:
                 task["dangers"].append(cell)
-        downloads.chart(plots.state_map(mdp, task_map_values(task), f"task {task['name']}: green goal, red danger",
-                                      colourscale=KIND_COLOURS, zrange=(-1.0, 1.0), showscale=False,
-                                      clickable=True, height=380),
-                      key="ctl_mt_map", page="control", on_select="rerun", selection_mode="points")
+        downloads.chart(control_view.task_map(mdp, task), key="ctl_mt_map", page="control", on_select="rerun",
+                        selection_mode="points")
         st.caption("Clicking a cell with the tool it already has clears it. " + " · ".join(
             f"task {t['name']}: {len(t['goals'])} goal(s), {len(t['dangers'])} danger cell(s)" for t in tasks))
     with right:
@@ -205,10 +181,8 @@ def multitask_tab(maze) -> None:
                 f"{learned_tasks[3]} × {learned_tasks[4]} exploration steps and shared by the "
                 f"{len(result.outcomes)} tasks; each task's LSPI saw its own {shown.num_walks} episodes.")
     outcomes = result.outcomes
-    downloads.chart(plots_control.task_returns([f"task {o.task.name}" for o in outcomes],
-                                             [o.average_return for o in outcomes],
-                                             [o.optimal_return for o in outcomes]), key="control_mt_returns",
-                  page="control")
+    task_figures = control_view.task_figures(layout, outcomes)
+    downloads.chart(task_figures["control_mt_returns"], key="control_mt_returns", page="control")
     st.caption("Average cumulative reward: the expected sum of rewards of the greedy policy over at most "
                f"{HORIZON} steps from a random start cell, computed exactly from the task's model.")
     never = [o.task.name for o in outcomes if not o.mdp.terminal[o.result.data.s_next].any()]
@@ -218,22 +192,15 @@ def multitask_tab(maze) -> None:
     columns = st.columns(2)
     for j, o in enumerate(outcomes):
         with columns[j % 2]:
-            downloads.chart(plots.state_map(
-                o.mdp, o.q.max(axis=1), f"task {o.task.name}: reward {o.average_return:.1f} "
-                f"(optimal {o.optimal_return:.1f})", kinds=cell_kinds(task_maze(layout, o.task)),
-                policy=as_policy_matrix(o.policy, o.mdp.n_states, o.mdp.n_actions), height=380),
-                key=f"control_mt_policy_{j}", page="control")
+            downloads.chart(task_figures[f"control_mt_policy_{j}"], key=f"control_mt_policy_{j}", page="control")
 
 
 def draw_sweep(job: dict, chart_slot, note_slot) -> None:
     """The Fig 4.8 figure of the runs finished so far (:func:`rlcore.plots_control.sweep_figure`);
     once every run is finished, with the export menu (its settings file makes the same figure:
     ``python -m rlcore export --figure control_sweep_chart``), in ``chart_slot``; its notes in ``note_slot``."""
-    methods_, dims_, runs_ = job["spec"][1], job["spec"][2], job["spec"][3]
-    values = np.array([np.nan if v is None else v for v in job["results"]]).reshape(len(methods_), len(dims_), runs_)
     done = sum(v is not None for v in job["results"])
-    fig = plots_control.sweep_figure([rlcore.REGISTRY[m].label for m in methods_], dims_, values, done,
-                                     cc.optimal_steps(job["spec"][0]), HORIZON, job["spec"][0].label)
+    fig = control_view.sweep_chart(job["spec"][1:4], job["results"], job["optimal_steps"], job["spec"][0].label)
     if done == len(job["results"]):
         with chart_slot.container():
             downloads.chart(fig, key="control_sweep_chart", page="control")
@@ -458,7 +425,9 @@ def sweep_view() -> None:
     if run_sweep_clicked:
         try:             # the sweep of these settings as a link or a settings file names it (export's too)
             configs = control_view.sweep_configs(mdp, ui.session_settings(CONTROL))
-            job = {"spec": sweep_spec, "configs": configs, "results": [None] * len(configs), "stopped": False}
+            job = {"spec": sweep_spec, "configs": configs, "results": [None] * len(configs), "stopped": False,
+                   "optimal_steps": ui.view_data(CONTROL, choice, control_view.learn_settings(
+                       ui.session_settings(CONTROL)))["optimal_steps"]}
             st.session_state["control_sweep"] = job
         except InputError as err:
             st.error(str(err))

@@ -72,14 +72,16 @@ def learn_settings(settings: dict) -> dict:
 
 def compute(env, settings: dict) -> dict:
     """The "Learn a policy" tab before a run: the optimal values and policy (``optimal``: V* and its
-    greedy policy, the preview map), the run these settings name (``config``, ``seed``, or the reason
+    greedy policy, the preview map; ``optimal_steps``: its average steps to the goal, Fig 4.8's line), the run these settings name (``config``, ``seed``, or the reason
     they name none in ``problem``) and what its samples see of the goal (:func:`sample_diagnosis`)."""
+    from ..control.steps_sweep import avg_steps
     from ..solvers import greedy_policy, state_values
 
     mdp = env[0]
     values = state_values(mdp, "optimal")
-    data = dict(optimal=(values, greedy_policy(mdp, values)), config=None, seed=None, problem=None,
-                goal_entries=None, smallest=None)
+    greedy = greedy_policy(mdp, values)
+    data = dict(optimal=(values, greedy), optimal_steps=avg_steps(mdp, np.argmax(greedy, axis=1)), config=None,
+                seed=None, problem=None, goal_entries=None, smallest=None)
     try:
         config, seed = grpi_config(mdp, settings)
     except InputError as err:
@@ -145,13 +147,22 @@ def run(env, settings: dict) -> dict:
                        path=rollout_path(mdp, learned.policy, seed, start))
 
 
-def control_maze(view):
-    """``(mdp, maze)`` of a Control view, refused where the page shows no figure."""
-    mdp, maze = environment(view)
+def unusable(mdp) -> str | None:
+    """Why GRPI's steps to the goal cannot be shown on ``mdp`` (None when they can)."""
     if mdp.grid_shape is None or not mdp.action_deltas:
-        raise InputError("The Control page draws mazes; these settings' environment is a graph without a grid.")
+        return ("GRPI is shown on mazes: this environment is a graph without a grid, so there is no map to "
+                "draw a policy on. Pick a maze preset or draw a maze in the sidebar.")
     if not mdp.terminal.any():
-        raise InputError("This environment has no goal cell (G): GRPI's steps to the goal are undefined.")
+        return "This environment has no goal cell (G): steps to the goal are undefined. Add a G to the maze."
+    return None
+
+
+def control_maze(view):
+    """``(mdp, maze)`` of a Control view, refused where the page shows no figure (:func:`unusable`)."""
+    mdp, maze = environment(view)
+    problem = unusable(mdp)
+    if problem is not None:
+        raise InputError(problem)
     return mdp, maze
 
 
@@ -177,27 +188,38 @@ def sweep_configs(mdp, settings: dict) -> list:
     return configs
 
 
-def sweep_figure(view):
-    """The Control page's Fig 4.8 sweep (its "Steps vs d" tab, ``ctl_fig_...`` with the page's
-    defaults): every run of :func:`rlcore.control.steps_sweep.sweep_runs` through
-    :func:`rlcore.run_sweep`, drawn by :func:`rlcore.plots_control.sweep_figure`.  Refused, as on
-    the page, when a run or the whole sweep is estimated over its budget (each run by the
-    page's :func:`rlcore.budgets.grpi.grpi_seconds`, the sweep at most
-    :data:`~rlcore.control.steps_sweep.MAX_SWEEP_SECONDS`)."""
+def sweep_chart(spec: tuple, results: list, optimal: float, env_label: str):
+    """Fig 4.8 of the runs finished so far (``results`` in :func:`sweep_configs`' order, None for a run
+    not finished): ``spec = (methods, dims, runs)``, each method's mean ± s.e. over its finished runs
+    (:func:`rlcore.plots_control.sweep_figure`), ``optimal`` the optimal policy's average steps."""
     from ..control import HORIZON
-    from ..control.steps_sweep import exact_avg_steps, optimal_avg_steps
     from ..plots_control import sweep_figure
     from ..representations import REGISTRY
+
+    methods, dims, runs = spec
+    values = np.array([np.nan if v is None else v for v in results], dtype=float).reshape(len(methods), len(dims), runs)
+    return sweep_figure([REGISTRY[m].label for m in methods], dims, values, sum(v is not None for v in results),
+                        optimal, HORIZON, env_label)
+
+
+def sweep_spec(settings: dict) -> tuple:
+    """``(methods, sorted dims, runs)`` of the Fig 4.8 settings."""
+    return (tuple(declared(settings, "ctl_fig_methods")), tuple(sorted(declared(settings, "ctl_fig_dims"))),
+            declared(settings, "ctl_fig_runs"))
+
+
+def sweep_figure(view):
+    """The Control page's Fig 4.8 sweep (its "Steps vs d" tab, ``ctl_fig_...`` with the page's
+    defaults): every run of :func:`sweep_configs` through :func:`rlcore.run_sweep`, drawn by
+    :func:`sweep_chart`.  Refused, as on the page, when a run or the whole sweep is estimated
+    over its budget."""
+    from ..control.steps_sweep import exact_avg_steps, optimal_avg_steps
     from ..sweep import run_sweep
 
-    s = view.settings
     mdp, _ = control_maze(view)
-    configs = sweep_configs(mdp, s)
-    methods, dims, runs = declared(s, "ctl_fig_methods"), sorted(declared(s, "ctl_fig_dims")), declared(s, "ctl_fig_runs")
+    configs = sweep_configs(mdp, view.settings)
     results = run_sweep(exact_avg_steps, [dict(mdp=mdp, **c) for c in configs])
-    values = np.array(results, dtype=float).reshape(len(methods), len(dims), runs)
-    return sweep_figure([REGISTRY[m].label for m in methods], dims, values, len(results),
-                        optimal_avg_steps(mdp), HORIZON, view.env or "maze")
+    return sweep_chart(sweep_spec(view.settings), results, optimal_avg_steps(mdp), view.env or "maze")
 
 
 def figure(view, key: str):
@@ -208,3 +230,57 @@ def figure(view, key: str):
     if key == "control_preview":
         return figures(env, view.settings, compute(env, view.settings))[key]
     return figures(env, view.settings, run(env, view.settings))[key]
+
+
+# ---- §5.4: several tasks on one maze (the "Several tasks" tab) -----------------------------
+
+#: The task map's colours: red danger (-1), light free (0), green goal (+1), as the editor paints them.
+TASK_COLOURS = [[0.0, "#e4572e"], [0.5, "#f4f4f4"], [1.0, "#2ca02c"]]
+
+
+def default_tasks(mdp, maze) -> list[dict]:
+    """The tab's tasks to start from: §5.4's four-room tasks on the four-room layout, else one task
+    with the maze's own G and X cells (``{"name", "goals", "dangers"}``, cells as ``(row, col)``)."""
+    from ..control.multitask import FOUR_ROOM_TASKS, neutral_layout
+    from ..environments import load_maze
+    from ..maze import cell_kinds
+
+    if neutral_layout(maze) == neutral_layout(load_maze("four-room")):
+        return [dict(name=t.name, goals=list(t.goals), dangers=list(t.dangers)) for t in FOUR_ROOM_TASKS]
+    kind = cell_kinds(maze)
+    cells = [tuple(int(x) for x in rc) for rc in mdp.coords]
+    return [dict(name="a", goals=[c for c, k in zip(cells, kind) if k == "G"],
+                 dangers=[c for c, k in zip(cells, kind) if k == "X"])]
+
+
+def task_map(mdp, task: dict):
+    """The clickable map of one task: +1 on its goals, -1 on its danger cells, 0 elsewhere."""
+    from ..plots import state_map
+
+    cell = {tuple(int(x) for x in rc): s for s, rc in enumerate(mdp.coords)}
+    values = np.zeros(mdp.n_states)
+    values[[cell[c] for c in task["goals"] if c in cell]] = 1.0
+    values[[cell[c] for c in task["dangers"] if c in cell]] = -1.0
+    return state_map(mdp, values, f"task {task['name']}: green goal, red danger", colourscale=TASK_COLOURS,
+                     zrange=(-1.0, 1.0), showscale=False, clickable=True, height=380)
+
+
+def task_figures(layout, outcomes) -> dict:
+    """The figures of the tasks learned on ``layout`` (:func:`rlcore.control.multitask.run_tasks`'
+    outcomes): their returns against the optimal (``control_mt_returns``) and each task's learned
+    policy over ``max_a Q`` (``control_mt_policy_<j>``)."""
+    from ..control.lstd import as_policy_matrix
+    from ..control.multitask import task_maze
+    from ..maze import cell_kinds
+    from ..plots import state_map
+    from ..plots_control import task_returns
+
+    out = {"control_mt_returns": task_returns([f"task {o.task.name}" for o in outcomes],
+                                              [o.average_return for o in outcomes],
+                                              [o.optimal_return for o in outcomes])}
+    for j, o in enumerate(outcomes):
+        out[f"control_mt_policy_{j}"] = state_map(
+            o.mdp, o.q.max(axis=1), f"task {o.task.name}: reward {o.average_return:.1f} "
+            f"(optimal {o.optimal_return:.1f})", kinds=cell_kinds(task_maze(layout, o.task)),
+            policy=as_policy_matrix(o.policy, o.mdp.n_states, o.mdp.n_actions), height=380)
+    return out
