@@ -88,10 +88,12 @@ if st.session_state.get("maze_live"):
               help=f"One sweep every {PLAY_SECONDS:g} s until the values stop changing.")
     st.fragment(live_panel, run_every=PLAY_SECONDS if playing else None)()
 
-if mdp.grid_shape is not None and kinds is not None:
-    st.markdown("Walls dark grey · ★ goal (+100, terminal) · ✕ danger (−10) · ○ start · "
-                "open squares: difficult access (a move in succeeds w.p. 0.2 instead of 0.9).")
 maze = ui.load(choice)[1]
+if mdp.grid_shape is not None and kinds is not None:
+    own = "; cells with their own reward: " + ", ".join(f"({r},{c}) {v:+g}" for (r, c), v in maze.rewards[:12]) + (
+        " …" if len(maze.rewards) > 12 else "") if maze.rewards else ""
+    st.markdown("Walls dark grey · ★ goal (+100, terminal) · ✕ danger (−10) · ○ start · "
+                f"open squares: difficult access (a move in succeeds w.p. 0.2 instead of 0.9){own}.")
 if maze is not None:
     text = st.expander("Maze text", key="_maze_text_open", on_change="rerun")
     if text.open:                      # a code block loads Streamlit's syntax highlighter: only when asked

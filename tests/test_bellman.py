@@ -32,6 +32,18 @@ def independent_sweeps(mdp, operator, k):
     return V
 
 
+def cell_texts(fig) -> dict:
+    """``(row, col) -> text`` of the numbers a live map writes in its cells."""
+    return {(round(y + 0.3), round(x)): t for trace in fig.data if trace.name == "values"
+            for x, y, t in zip(trace.x, trace.y, trace.text)}
+
+
+def expected_texts(mdp, values) -> dict:
+    from rlcore.plots_live import written
+
+    return {tuple(int(v) for v in mdp.coords[s]): written(values)[s] for s in range(mdp.n_states)}
+
+
 def chain():
     """s0 -> s1 -> goal, every move succeeds, +1 on entering the goal, gamma = 0.5: by hand,
     V_1 = (0, 1, 0), V_2 = V_3 = (0.5, 1, 0) under value iteration (action 0 = forward)."""
@@ -112,10 +124,7 @@ def test_the_view_shows_k_sweeps():
     np.testing.assert_allclose(data["live"]["last_change"],
                                np.abs(expected - independent_sweeps(mdp, "value iteration", 4)).max(), rtol=1e-12)
     fig = maze_view.figures((mdp, maze), settings, data)["maze_live_map"]
-    written = next(t for t in fig.data if t.name == "values")
-    from rlcore.plots_live import written as shown
-
-    assert list(written.text) == [shown(expected)[s] for s in range(mdp.n_states)]
+    assert cell_texts(fig) == expected_texts(mdp, expected)
     assert "maze_live_map" not in maze_view.figures((mdp, maze), {}, maze_view.compute((mdp, maze), {}))
 
 
@@ -163,9 +172,6 @@ def test_export_makes_the_live_map_of_a_settings_file():
     assert "maze_live_map" in view_figures(doc)
     key, fig = view_figure(doc, "maze_live_map")
     mdp = rlcore.load_env("two-room-small")
-    written = next(t for t in fig.data if t.name == "values")
-    from rlcore.plots_live import written as shown
-
-    assert list(written.text) == [shown(independent_sweeps(mdp, "policy evaluation", 4))[s] for s in range(mdp.n_states)]
+    assert cell_texts(fig) == expected_texts(mdp, independent_sweeps(mdp, "policy evaluation", 4))
     with pytest.raises(InputError, match="maze_live_map"):
         view_figure(ViewSettings("maze", {}, env="two-room-small"), "maze_live_map")
