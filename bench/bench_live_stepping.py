@@ -60,7 +60,20 @@ def server_side(preset: str, clicks: int) -> list[float]:
     return times
 
 
-def browser(preset: str, clicks: int) -> list[float]:
+#: One frame of the live map in the browser, as its play button and slider show it (Plotly.animate).
+STEP_JS = """async (name) => {
+  const gd = [...document.querySelectorAll('.js-plotly-plot')].find(e => e._transitionData && e._transitionData._frames
+                                                                     && e._transitionData._frames.length);
+  const t0 = performance.now();
+  await window.Plotly.animate(gd, [name], {mode: 'immediate', frame: {duration: 0, redraw: true},
+                                           transition: {duration: 0}});
+  return (performance.now() - t0) / 1000;
+}"""
+
+
+def browser(preset: str, clicks: int) -> tuple[list[float], list[float]]:
+    """``(server, in_browser)``: seconds from a Sweep click to the redrawn map (a round trip to the
+    server), and of one step of the map's own frames (its play button's and slider's)."""
     from playwright.sync_api import sync_playwright
 
     with app_server() as url:
@@ -71,15 +84,20 @@ def browser(preset: str, clicks: int) -> list[float]:
             title = page.locator(".js-plotly-plot .gtitle", has_text="after 0 sweeps")
             title.first.wait_for(timeout=120_000)
             page.wait_for_timeout(1500)
-            times = []
+            server = []
             for k in range(1, clicks + 1):
                 start = time.perf_counter()
                 page.get_by_role("button", name="Sweep", exact=True).click()
                 page.locator(".js-plotly-plot .gtitle", has_text=f"after {k} sweeps").first.wait_for(timeout=60_000)
-                times.append(time.perf_counter() - start)
+                server.append(time.perf_counter() - start)
                 page.wait_for_timeout(300)
+            page.wait_for_timeout(1000)
+            frames = page.evaluate("() => { const gd = [...document.querySelectorAll('.js-plotly-plot')].find("
+                                   "e => e._transitionData && e._transitionData._frames && "
+                                   "e._transitionData._frames.length); return gd ? gd._transitionData._frames.length : 0; }")
+            local = [page.evaluate(STEP_JS, str(clicks + j)) for j in range(1, min(frames, clicks + 1))]
             b.close()
-    return times
+    return server, local
 
 
 def main() -> None:
@@ -96,9 +114,14 @@ def main() -> None:
         t = server_side(preset, clicks)
         print(f"server rerun after a Sweep click, {preset}: median {median(t):.3f} s, max {max(t):.3f} s")
     for preset in ("four-room",) if args.quick else ("four-room", "three-room"):
-        t = browser(preset, clicks)
-        print(f"Chromium, Sweep click to redrawn live map, {preset}: median {median(t):.3f} s, max {max(t):.3f} s "
-              "(limit 0.3 s on the four-room)")
+        server, local = browser(preset, clicks)
+        print(f"Chromium, Sweep click to redrawn live map (server round trip), {preset}: median {median(server):.3f} s, "
+              f"max {max(server):.3f} s (limit 0.3 s on the four-room)")
+        if local:
+            print(f"Chromium, one sweep of the map's own play/slider (no server), {preset}: median {median(local):.3f} s, "
+                  f"max {max(local):.3f} s")
+        else:
+            print(f"Chromium, {preset}: the live map has no frames (values not written on a grid this large)")
 
 
 if __name__ == "__main__":

@@ -33,26 +33,16 @@ for column, policy in ((left, "random"), (right, "optimal")):
         downloads.chart(figures[f"maze_{policy}"], key=f"maze_{policy}", data={"state": mdp.state_names(), "value": v})
         st.caption(f"min {v.min():.3g}, max {v.max():.3g}, mean {v.mean():.3g}")
 
-PLAYING = "_maze_playing"      # not a setting: a link opens paused
-#: Seconds between two sweeps while playing.
-PLAY_SECONDS = 0.5
-
-
 def sweep(step: int | None) -> None:
     """One more sweep (``step`` 1), or back to V = 0 (None)."""
     k = st.session_state.get("maze_sweeps", 0)
     st.session_state["maze_sweeps"] = 0 if step is None else min(k + step, MAX_SWEEPS)
 
 
-def toggle_play() -> None:
-    st.session_state[PLAYING] = not st.session_state.get(PLAYING, False)
-
-
+@st.fragment
 def live_panel() -> None:
-    """V_k of the chosen operator, one sweep per click or per tick while playing (a fragment: only
-    this panel reruns)."""
-    if st.session_state.get(PLAYING):
-        sweep(1)
+    """V_k of the chosen operator, one sweep per click (a fragment: only this panel reruns); the
+    map carries the next sweeps too, which its own slider and play button step through in the browser."""
     op_col, k_col, step_col, reset_col = st.columns([2.2, 1, 0.8, 0.8], vertical_alignment="bottom")
     with op_col:
         widgets.setting(MAZE, "maze_operator")
@@ -63,30 +53,28 @@ def live_panel() -> None:
     reset_col.button("Reset", key="maze_reset_go", on_click=sweep, args=(None,), width="stretch", help="Back to V = 0.")
     live_settings = ui.view_settings(MAZE)
     live = ui.view_data(MAZE, choice, live_settings)["live"]
+    fig = maze_view.figures(ui.load(choice), live_settings, {"live": live})["maze_live_map"]
     left, right = st.columns([3, 2])
     with left:
-        downloads.chart(maze_view.figures(ui.load(choice), live_settings, {"live": live})["maze_live_map"],
-                        key="maze_live_map", data={"state": mdp.state_names(), "value": live["values"]})
+        downloads.chart(fig, key="maze_live_map", data={"state": mdp.state_names(), "value": live["values"]})
     with right:
         st.markdown(f"**k = {live['k']}** sweeps of {live['operator']} from V = 0.")
         st.caption(f"Largest change in the last sweep: {live['last_change']:.3g}. Largest distance to the exact "
                    f"map above: {live['distance']:.3g} (at most γ^k × its largest value, γ = {mdp.gamma:g}: the "
                    "operator is a γ-contraction).")
+        if fig.to_dict().get("frames"):
+            ahead, settled = live["frames"][-1][0], len(live["frames"]) <= maze_view.FRAMES_AHEAD
+            st.caption(f"▶ play under the map (or its slider) steps on to k = {ahead} in the browser, one sweep "
+                       f"every {maze_view.PLAY_MS / 1000:g} s" + (" (there the values have settled)" if settled else "")
+                       + "; **Sweep** and the number above set the k a link opens on.")
         st.caption("Arrows: the greedy action of V_k. Under value iteration they settle on an optimal policy "
                    "long before the values stop moving.")
-    if st.session_state.get(PLAYING) and (live["k"] >= MAX_SWEEPS or (live["k"] > 0 and live["last_change"] < 1e-6)):
-        st.session_state[PLAYING] = False       # converged: stop, and drop the timer
-        st.rerun(scope="app")
 
 
 if not ui.lecture_mode():
     widgets.setting(MAZE, "maze_live")
 if st.session_state.get("maze_live"):
-    playing = st.session_state.get(PLAYING, False)
-    st.button("Pause" if playing else "Play", key="maze_play_go", on_click=toggle_play,
-              icon=":material/pause:" if playing else ":material/play_arrow:",
-              help=f"One sweep every {PLAY_SECONDS:g} s until the values stop changing.")
-    st.fragment(live_panel, run_every=PLAY_SECONDS if playing else None)()
+    live_panel()
 
 maze = ui.load(choice)[1]
 if mdp.grid_shape is not None and kinds is not None:

@@ -11,7 +11,7 @@ import numpy as np
 import plotly.graph_objects as go
 
 from .mdp import FiniteMDP
-from .plots import state_map
+from .plots import FramedFigure, grid_of, state_map
 
 #: Largest grid side on which the values are written (beyond it a number does not fit its cell).
 MAX_WRITTEN_SIDE = 24
@@ -29,26 +29,75 @@ def written(values: np.ndarray) -> list[str]:
     return out
 
 
-def live_value_map(mdp: FiniteMDP, values: np.ndarray, title: str, *, fixed_point: np.ndarray,
-                   kinds: np.ndarray | None = None, greedy: np.ndarray | None = None) -> go.Figure:
-    """``values`` (``V_k``) on a linear colour range fixed by ``fixed_point`` (the operator's
-    limit, V_pi or V*), so a cell's colour means the same number at every sweep; its value
-    written at the top of each cell (grids up to :data:`MAX_WRITTEN_SIDE` a side; dark on the
-    scale's light half, light on its dark half) and its greedy arrows.  Drawn about
-    :data:`CELL_PX` a cell, so that a number and an arrow fit side by side."""
+#: The greedy action's arrow, by its move (row, col), as the cell writes it.
+ARROW_GLYPHS = {(-1, 0): "↑", (0, 1): "→", (1, 0): "↓", (0, -1): "←"}
+#: Text on the colour scale's dark part, and on its light part (viridis turns light past 0.55).
+ON_DARK, ON_LIGHT, LIGHT_FROM = "#f4f4f4", "#111111", 0.55
+
+
+def _cell_traces(mdp: FiniteMDP, values: np.ndarray, greedy: np.ndarray, cells: np.ndarray, lo: float,
+                 hi: float) -> list[dict]:
+    """Four text traces' data: the greedy arrows (none on a goal or a zero row of ``greedy``), then the values as written, each
+    on the cells of the scale's dark part then of its light part (:data:`LIGHT_FROM`), so that a
+    text's colour reads on its cell."""
+    text = written(values)
+    actions = np.argmax(greedy, axis=1)
+    light = (np.asarray(values, float)[cells] - lo) / ((hi - lo) or 1.0) > LIGHT_FROM
+    out = []
+    none = mdp.terminal | (np.asarray(greedy).sum(axis=1) == 0)       # a goal, or every action ties
+    for offset, label in ((0.08, lambda s: "" if none[s] else ARROW_GLYPHS.get(tuple(mdp.action_deltas[actions[s]]), "")),
+                          (-0.3, text.__getitem__)):
+        for bright in (False, True):
+            idx = cells[light == bright]
+            out.append(dict(type="scatter", x=mdp.coords[idx, 1].astype(float), y=mdp.coords[idx, 0] + offset,
+                            text=[label(s) for s in idx]))
+    return out
+
+
+def live_value_map(mdp: FiniteMDP, frames: list[tuple[int, np.ndarray, np.ndarray]], title, *,
+                   fixed_point: np.ndarray, kinds: np.ndarray | None = None, duration_ms: int = 500) -> go.Figure:
+    """``V_k`` after ``k`` sweeps, ``frames`` = ``[(k, V_k, greedy of V_k), ...]`` for consecutive k
+    (the first is drawn; ``title(k)`` names each): a linear colour range fixed by ``fixed_point``
+    (the operator's limit, V_pi or V*), so a colour means the same number at every sweep.  On grids
+    up to :data:`MAX_WRITTEN_SIDE` a side each cell writes its value and its greedy arrow (a glyph),
+    and the later sweeps are plotly frames that the browser steps through itself (a slider, one
+    sweep a tick, and play / pause at ``duration_ms`` a sweep): stepping costs a redraw of a few
+    kB, not a round trip to the server.  Larger grids draw the arrows as :func:`rlcore.plots.state_map`
+    does and no frames.  About :data:`CELL_PX` a cell."""
+    k, values, greedy = frames[0]
     lo, hi = min(0.0, float(np.min(fixed_point))), max(0.0, float(np.max(fixed_point)))
     side = max(mdp.grid_shape) if mdp.grid_shape is not None else 0
     height = int(np.clip(CELL_PX * side + 110, 420, 900))
-    fig = state_map(mdp, values, title, kinds=kinds, policy=greedy, scale="linear", zrange=(lo, hi), height=height)
-    if mdp.grid_shape is not None and side <= MAX_WRITTEN_SIDE:
-        on_grid = np.flatnonzero(mdp.coords[:, 0] >= 0)
-        cell = (height - 110) / side
-        text = written(values)
-        light = (np.asarray(values, float) - lo) / ((hi - lo) or 1.0) > 0.55       # viridis turns light there
-        for bright in (False, True):
-            idx = on_grid[light[on_grid] == bright]
-            fig.add_trace(go.Scatter(x=mdp.coords[idx, 1], y=mdp.coords[idx, 0] - 0.3, mode="text",
-                                     text=[text[s] for s in idx], hoverinfo="skip", showlegend=False,
-                                     textfont=dict(size=int(np.clip(cell / 4, 7, 12)),
-                                                   color="#111" if bright else "#f4f4f4"), name="values"))
-    return fig
+    if mdp.grid_shape is None or not mdp.action_deltas or side > MAX_WRITTEN_SIDE:
+        return state_map(mdp, values, title(k), kinds=kinds, policy=greedy, scale="linear", zrange=(lo, hi),
+                         height=height)
+    fig = state_map(mdp, values, title(k), kinds=kinds, scale="linear", zrange=(lo, hi), height=height)
+    cells = np.flatnonzero(mdp.coords[:, 0] >= 0)
+    cell = (height - 110) / side
+    sizes = {"arrows": int(np.clip(cell / 2.2, 8, 22)), "values": int(np.clip(cell / 4, 7, 12))}
+    for n, trace in enumerate(_cell_traces(mdp, values, greedy, cells, lo, hi)):
+        name = "arrows" if n < 2 else "values"
+        fig.add_trace(go.Scatter(x=trace["x"], y=trace["y"], text=trace["text"], mode="text", hoverinfo="skip",
+                                 showlegend=False, name=name,
+                                 textfont=dict(size=sizes[name], color=ON_LIGHT if n % 2 else ON_DARK)))
+    if len(frames) == 1:
+        return fig
+    traces = [i for i, t in enumerate(fig.data) if t.name in ("value", "arrows", "values")]
+    plotly_frames = [dict(data=[dict(type="heatmap", z=grid_of(mdp, v)), *_cell_traces(mdp, v, pi, cells, lo, hi)],
+                          traces=traces, name=str(j), layout=dict(title=dict(text=title(j))))
+                     for j, v, pi in frames]
+    animate = dict(mode="immediate", frame=dict(duration=0, redraw=True), transition=dict(duration=0))
+    steps = [dict(method="animate", label=str(j), args=[[str(j)], animate]) for j, _, _ in frames]
+    play = dict(label="▶ play", method="animate",
+                args=[None, dict(frame=dict(duration=duration_ms, redraw=True), transition=dict(duration=0),
+                                 fromcurrent=True)])
+    pause = dict(label="❚❚ pause", method="animate", args=[[None], animate])
+    # The controls and the frames unvalidated (plotly validates each step and text at length).
+    spec = fig.to_dict()
+    spec["layout"]["margin"]["b"] = 110
+    spec["layout"].update(
+        updatemenus=[dict(type="buttons", direction="left", x=0.0, y=-0.12, xanchor="left", yanchor="top",
+                          buttons=[play, pause])],
+        sliders=[dict(active=0, steps=steps, x=0.3, y=-0.12, len=0.7, pad=dict(t=10),
+                      currentvalue=dict(prefix="sweeps k = "))])
+    return FramedFigure(go.Figure(spec, _validate=False), plotly_frames)

@@ -1,6 +1,7 @@
 """Live stepping (issue 23): one sweep of the Bellman expectation / optimality operator at a time
 (rlcore.bellman), and the Maze & values page's live map after k clicks."""
 
+import json
 from pathlib import Path
 
 import numpy as np
@@ -34,8 +35,8 @@ def independent_sweeps(mdp, operator, k):
 
 def cell_texts(fig) -> dict:
     """``(row, col) -> text`` of the numbers a live map writes in its cells."""
-    return {(round(y + 0.3), round(x)): t for trace in fig.data if trace.name == "values"
-            for x, y, t in zip(trace.x, trace.y, trace.text)}
+    return {(round(y + 0.3), round(x)): t for trace in json.loads(fig.to_json())["data"] if trace.get("name") == "values"
+            for x, y, t in zip(decoded(trace["x"]), decoded(trace["y"]), trace["text"])}
 
 
 def expected_texts(mdp, values) -> dict:
@@ -126,6 +127,28 @@ def test_the_view_shows_k_sweeps():
     fig = maze_view.figures((mdp, maze), settings, data)["maze_live_map"]
     assert cell_texts(fig) == expected_texts(mdp, expected)
     assert "maze_live_map" not in maze_view.figures((mdp, maze), {}, maze_view.compute((mdp, maze), {}))
+    # the sweeps ahead, which the browser steps through: frame j writes j sweeps' values, arrows of V_j
+    frames = json.loads(fig.to_json())["frames"]                 # as the browser gets them
+    assert [f["name"] for f in frames][:3] == ["5", "6", "7"]
+    for frame in (frames[1], frames[-1]):
+        j = int(frame["name"])
+        def written_in(traces, offset):
+            return {(round(y - offset), round(x)): t for trace in traces
+                    for x, y, t in zip(decoded(trace["x"]), decoded(trace["y"]), trace["text"])}
+
+        v_j = independent_sweeps(mdp, "value iteration", j)
+        assert written_in(frame["data"][3:5], -0.3) == expected_texts(mdp, v_j)
+        q = rlcore.q_from_v(mdp, v_j)
+        arrows, tied = q.argmax(axis=1), q.max(axis=1) - q.min(axis=1) <= 1e-9
+        glyphs = {tuple(int(c) for c in mdp.coords[s]): "" if mdp.terminal[s] or tied[s] else "↑→↓←"[arrows[s]]
+                  for s in range(mdp.n_states)}
+        assert written_in(frame["data"][1:3], 0.08) == glyphs       # the greedy arrows of V_j
+        assert frame["layout"]["title"]["text"].startswith(f"value iteration: V after {j} sweeps")
+        z = np.array(decoded(frame["data"][0]["z"]), dtype=float)
+        np.testing.assert_allclose(z, rlcore.plots.grid_of(mdp, v_j), rtol=1e-12)
+    last, before = independent_sweeps(mdp, "value iteration", j), independent_sweeps(mdp, "value iteration", j - 1)
+    assert np.abs(last - before).max() < maze_view.STILL <= np.abs(before - independent_sweeps(
+        mdp, "value iteration", j - 2)).max()                     # the frames end where the values settle
 
 
 def test_the_page_steps_one_sweep_per_click(app_py_runs_first):
@@ -148,7 +171,7 @@ def test_the_page_steps_one_sweep_per_click(app_py_runs_first):
     z = next(t for t in live["data"] if t.get("name") == "value")["z"]
     mdp = rlcore.load_env("two-room-small")
     grid = rlcore.plots.grid_of(mdp, independent_sweeps(mdp, "policy evaluation", 3))
-    shown = np.array([[np.nan if v is None else v for v in row] for row in decoded(z)])
+    shown = np.array(decoded(z), dtype=float)
     np.testing.assert_allclose(shown, grid, rtol=1e-12)
     at.button(key="maze_reset_go").click().run()
     assert at.number_input(key="maze_sweeps").value == 0
@@ -160,8 +183,9 @@ def decoded(z):
         import base64
 
         flat = np.frombuffer(base64.b64decode(z["bdata"]), dtype=z["dtype"])
-        return flat.reshape(z["shape"] if isinstance(z["shape"], list) else [int(n) for n in z["shape"].split(",")])
-    return z
+        shape = z.get("shape", [flat.size])
+        return flat.reshape(shape if isinstance(shape, list) else [int(n) for n in str(shape).split(",")])
+    return [[np.nan if v is None else v for v in row] if isinstance(row, list) else row for row in z]
 
 
 def test_export_makes_the_live_map_of_a_settings_file():

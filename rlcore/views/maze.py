@@ -16,6 +16,14 @@ from .reading import declared, environment
 POLICIES = ("random", "optimal")
 #: The exact map each live operator converges to: policy evaluation of the random policy, value iteration to V*.
 LIMITS = dict(zip(OPERATORS, POLICIES))
+#: Sweeps past the shown one that the live map carries for the browser to step through.
+FRAMES_AHEAD = 30
+#: A sweep that changes no value by more than this ends the frames: the values have settled.
+STILL = 1e-6
+#: Actions whose values differ by at most this tie: a cell where all do gets no arrow.
+TIE = 1e-9
+#: Milliseconds a sweep while the live map plays in the browser.
+PLAY_MS = 500
 
 
 def compute(env, settings: dict) -> dict:
@@ -39,17 +47,32 @@ def compute(env, settings: dict) -> dict:
 
 def live_sweeps(mdp, operator: str, k: int, fixed_point) -> dict:
     """``V_k`` (k sweeps of ``operator`` from 0, :func:`rlcore.bellman.sweeps`; policy evaluation
-    evaluates the random policy, the left map's), its greedy policy, the change the last sweep made
-    and the distance to the operator's fixed point (the exact map beside it)."""
+    evaluates the random policy, the left map's), its greedy policy (no action where all tie), the change the last sweep made
+    and the distance to the operator's fixed point (the exact map beside it); ``frames``:
+    ``(j, V_j, greedy)`` for ``j = k, k + 1, ...``, up to :data:`FRAMES_AHEAD` sweeps ahead or until
+    a sweep changes no value by more than :data:`STILL` (the browser steps through them)."""
     import numpy as np
 
-    from ..bellman import BellmanArrays, greedy_actions, sweeps
+    from ..bellman import MAX_SWEEPS, BellmanArrays, expectation_sweep, greedy_actions, optimality_sweep, sweeps
 
     arrays = BellmanArrays.of(mdp)
     pi = mdp.uniform_policy() if operator == OPERATORS[0] else None
     before = sweeps(arrays, operator, max(k - 1, 0), pi)
     values = sweeps(arrays, operator, 1, pi, V0=before) if k > 0 else before
-    return dict(values=values, greedy=greedy_actions(arrays, values), operator=operator, k=k,
+    def arrows(v):
+        """The greedy policy of ``v``; a zero row where every action ties (no value has reached the cell)."""
+        q = arrays.action_values(v)
+        return np.where((q.max(axis=1) - q.min(axis=1) > TIE)[:, None], greedy_actions(arrays, v), 0.0)
+
+    frames = [(k, values, arrows(values))]
+    v = values
+    for j in range(k + 1, min(k + FRAMES_AHEAD, MAX_SWEEPS) + 1):
+        new = expectation_sweep(arrays, pi, v) if pi is not None else optimality_sweep(arrays, v)
+        frames.append((j, new, arrows(new)))
+        still, v = np.max(np.abs(new - v)) < STILL, new
+        if still:
+            break
+    return dict(values=values, greedy=frames[0][2], operator=operator, k=k, frames=frames,
                 last_change=float(np.max(np.abs(values - before))), fixed_point=fixed_point,
                 distance=float(np.max(np.abs(values - fixed_point))))
 
@@ -69,9 +92,9 @@ def figures(env, settings: dict, data: dict) -> dict:
 
         live = data["live"]
         name = "V of the random policy" if LIMITS[live["operator"]] == "random" else "V*"
-        out["maze_live_map"] = live_value_map(mdp, live["values"], f"{live['operator']}: V after {live['k']} sweeps "
-                                          f"(towards {name})", fixed_point=live["fixed_point"], kinds=kinds,
-                                          greedy=live["greedy"])
+        out["maze_live_map"] = live_value_map(
+            mdp, live["frames"], lambda k: f"{live['operator']}: V after {k} sweeps (towards {name})",
+            fixed_point=live["fixed_point"], kinds=kinds, duration_ms=PLAY_MS)
     return out
 
 
