@@ -2,7 +2,7 @@
 
 The Maze & values page steps policy evaluation and value iteration live, one sweep per click
 (as REINFORCEjs's GridWorld does), so a class sees the values spread from the goal.  Each sweep
-is one application of an operator of thesis §2.3 on the arrays
+is one application of a Bellman operator of thesis Ch. 2 on the arrays
 
 * ``P[a, s, s']``: the transition probabilities (a sequence of ``S x S`` matrices, one per
   action: a dense ``A x S x S`` array or :attr:`rlcore.FiniteMDP.P`'s sparse matrices),
@@ -14,7 +14,7 @@ Bellman expectation operator of a policy ``pi`` (eq. 2.13)::
 
     (T_pi V)(s) = sum_a pi(a|s) [ R(s, a) + gamma sum_s' P(s'|s, a) continuation(s') V(s') ]
 
-Bellman optimality operator (eq. 2.14 with the max, value iteration)::
+Bellman optimality operator (eq. 2.10 and 2.12: value iteration)::
 
     (T V)(s) = max_a [ R(s, a) + gamma sum_s' P(s'|s, a) continuation(s') V(s') ]
 

@@ -8,6 +8,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from hypothesis import given, strategies as st
 
 import rlcore
 from rlcore import InputError
@@ -108,3 +109,33 @@ def test_the_editor_paints_a_goal_with_its_value(app_py_runs_first):
     maze = rlcore.parse_maze(choice.text)
     assert maze.rewards == (((1, 1), 40.0),)
     assert any("G=40" in c.value for c in at.caption)               # the change list names it
+
+
+@st.composite
+def mazes_with_rewards(draw):
+    h, w = draw(st.integers(2, 6)), draw(st.integers(2, 6))
+    grid = [[draw(st.sampled_from("#..~X")) for _ in range(w)] for _ in range(h)]
+    r, c = draw(st.integers(0, h - 1)), draw(st.integers(0, w - 1))
+    grid[r][c] = "G"
+    rows = ["".join(row) for row in grid]
+    open_cells = [(i, j) for i in range(h) for j in range(w) if rows[i][j] != "#"]
+    chosen = draw(st.lists(st.sampled_from(open_cells), unique=True, max_size=4))
+    values = draw(st.lists(st.integers(-10**6, 10**6).map(lambda v: v / 100), min_size=len(chosen),
+                           max_size=len(chosen)))
+    return rows, dict(zip(chosen, values))
+
+
+@given(mazes_with_rewards())
+def test_a_maze_with_reward_lines_round_trips_through_its_text_and_its_link_token(case):
+    from rlcore.maze_edit import join_maze
+
+    rows, rewards = case
+    text = join_maze(rows, rewards)
+    assert split_maze(text) == (rows, rewards)
+    assert unpack_maze(pack_maze(text)) == text
+    try:
+        maze = rlcore.parse_maze(text)
+    except InputError as err:                      # a walled-in goal: refused for that reason alone
+        assert "walled in" in str(err) or "no free cell" in str(err)
+        return
+    assert dict(maze.rewards) == rewards and rlcore.parse_maze(maze.text) == maze
