@@ -275,7 +275,7 @@ def learn_view() -> None:
         learned_key = None
     current = config is not None and learned_key is not None and learned_key[1:] == (config, seed)
     if config is not None and not current:       # before a run, or the settings changed since
-        sample_notice(data, config, seed)
+        sample_notice(data)
     learned = None
     st.session_state["ctl_shown"] = False
     if learned_key is None:
@@ -310,7 +310,7 @@ def learn_view() -> None:
             f"LSPI: {learned.iterations} iterations, "
             f"{ {'converged': 'converged', 'cycle': 'cycling', 'cap': 'stopped at the cap'}[learned.ending]}."
         )
-        goal_caption(learned.goal_entries, learned.n_samples, shown)
+        st.caption(control_view.goal_entries_text(learned.goal_entries, learned.n_samples))
         for note in learned.notes():
             st.warning(note)
         st.session_state.setdefault("ctl_start", control_view.default_start(mdp, learned))
@@ -362,41 +362,18 @@ def use_samples(n: int, t: int) -> None:
     st.session_state["ctl_walks"], st.session_state["ctl_length"] = n, t
 
 
-def goal_caption(entries: int, n_samples: int, config) -> None:
-    """What the samples of a run saw of the goal, and what that means for LSPI."""
-    if entries == 0:
+def sample_notice(data: dict) -> None:
+    """Before a run: what these settings' samples see of the goal (:func:`views.control.sample_diagnosis_text`),
+    and the smallest N × T that reaches it to use."""
+    level, text = control_view.sample_diagnosis_text(data, mdp.start is not None)
+    if level == "caption":
+        widgets.control_caption(text)
         return
-    st.caption(f"**Samples at the goal:** {entries} of the {n_samples:,} transitions enter the goal, so LSPI saw the "
-               f"goal's reward {entries} time{'s' if entries != 1 else ''}. All it knows of where the goal is comes "
-               "from these; with few of them Q is fitted from a handful of rewards (more walks N or longer walks T "
-               "give more).")
-
-
-def sample_notice(data: dict, config, seed: int) -> None:
-    """Before a run: how many of these settings' samples enter the goal (the walks replayed), and when
-    none does, the smallest N × T whose walks do on this maze with this seed."""
-    entries = data["goal_entries"]
-    where = "from the maze's start S" if mdp.start is not None else "from random cells"
-    if entries > 0:
-        widgets.control_caption(f"Samples at the goal: the {config.num_walks} × {config.walk_length} walks ({where}, "
-                                f"seed {seed}) enter the goal {entries} time{'s' if entries != 1 else ''}, so LSPI "
-                                "will see its reward.")
-        return
+    st.warning(text)
     smallest = data["smallest"]
-    text = (f"**No sample reaches the goal.** The {config.num_walks} walks of at most {config.walk_length} steps "
-            f"({where}, seed {seed}) never enter it, so no reward is seen: LSPI has nothing to learn the goal from "
-            "(its weights stay 0 and the policy is one action everywhere), and **Learn** will refuse.")
-    if smallest is None:
-        from rlcore.control.reach import searched_samples
-
-        st.warning(text + f" No N × T up to {searched_samples():,} samples reaches it with this seed either: a longer "
-                   "T (the goal is far from the start) or another seed.")
-        return
-    st.warning(text + f" The smallest N × T that reaches it here (the walks replayed with this seed): "
-               f"**{smallest.num_walks} × {smallest.walk_length}** ({smallest.goal_entries} "
-               f"entr{'ies' if smallest.goal_entries != 1 else 'y'}).")
-    st.button(f"Use N × T = {smallest.num_walks} × {smallest.walk_length}", key="ctl_use_samples_go",
-              on_click=use_samples, args=(smallest.num_walks, smallest.walk_length))
+    if smallest is not None:
+        st.button(f"Use N × T = {smallest.num_walks} × {smallest.walk_length}", key="ctl_use_samples_go",
+                  on_click=use_samples, args=(smallest.num_walks, smallest.walk_length))
 
 
 def sweep_view() -> None:

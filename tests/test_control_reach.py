@@ -108,3 +108,22 @@ def test_the_page_counts_the_goal_entries_before_a_run(app_py_runs_first):
     entries = goal_entries(mdp, GRPIConfig(dim=4), 0)      # the page's default d on 26 states is 4 or more
     text = " ".join(c.value for c in at.caption)
     assert f"enter the goal {entries} times" in text and not at.warning
+
+
+def test_the_views_words_follow_the_measured_walks():
+    from rlcore.views import control
+
+    corridor = (mdp_of(CORRIDOR), rlcore.parse_maze(CORRIDOR))
+    data = control.compute(corridor, {"ctl_walks": 10, "ctl_length": 10, "ctl_pvf_dim": 5})
+    found = smallest_reaching(corridor[0], GRPIConfig(num_walks=10, walk_length=10), 0)
+    assert data["goal_entries"] == 0 and data["smallest"] == found
+    level, text = control.sample_diagnosis_text(data, from_start=True)
+    assert level == "warning" and "no reward is seen" in text and f"{found.num_walks} × {found.walk_length}" in text
+    near = (mdp_of(NEXT_DOOR), rlcore.parse_maze(NEXT_DOOR))
+    data = control.compute(near, {"ctl_walks": 10, "ctl_length": 10, "ctl_pvf_dim": 3})
+    level, text = control.sample_diagnosis_text(data, from_start=True)
+    assert level == "caption" and f"enter the goal {data['goal_entries']} times" in text and data["smallest"] is None
+    walled = "#######\n#S.#..#\n#..#.G#\n#######"
+    data = control.compute((mdp_of(walled), rlcore.parse_maze(walled)), {"ctl_pvf_dim": 3})
+    assert data["goal_entries"] == 0 and data["smallest"] is None
+    assert "No N × T up to" in control.sample_diagnosis_text(data, from_start=True)[1]

@@ -100,6 +100,40 @@ def sample_diagnosis(mdp, config, seed: int) -> dict:
     return dict(goal_entries=entries, smallest=smallest_reaching(mdp, config, seed) if entries == 0 else None)
 
 
+def goal_entries_text(entries: int, n_samples: int) -> str:
+    """After a run: how often its samples entered the goal, and what that means for LSPI."""
+    return (f"**Samples at the goal:** {entries} of the {n_samples:,} transitions enter the goal, so LSPI saw the "
+            f"goal's reward {_times(entries)}. All it knows of where the goal is comes from these; with few of them "
+            "Q is fitted from a handful of rewards (more walks N or longer walks T give more).")
+
+
+def sample_diagnosis_text(data: dict, from_start: bool) -> tuple[str, str]:
+    """Before a run (:func:`compute`'s ``data``): ``("caption", text)`` when the samples enter the goal,
+    ``("warning", text)`` when none does: no reward seen, so LSPI cannot learn the goal, and the smallest
+    ``N x T`` whose walks reach it (same seed), or that none up to the search's largest does.
+    ``from_start``: the walks start at the maze's S (else at random cells)."""
+    from ..control.reach import searched_samples
+
+    config, seed, entries, smallest = data["config"], data["seed"], data["goal_entries"], data["smallest"]
+    where = "from the maze's start S" if from_start else "from random cells"
+    if entries > 0:
+        return "caption", (f"Samples at the goal: the {config.num_walks} × {config.walk_length} walks ({where}, seed "
+                           f"{seed}) enter the goal {_times(entries)}, so LSPI will see its reward.")
+    text = (f"**No sample reaches the goal.** The {config.num_walks} walks of at most {config.walk_length} steps "
+            f"({where}, seed {seed}) never enter it, so no reward is seen: LSPI has nothing to learn the goal from "
+            "(its weights stay 0 and the policy is one action everywhere), and **Learn** will refuse.")
+    if smallest is None:
+        return "warning", text + (f" No N × T up to {searched_samples():,} samples reaches it with this seed either: "
+                                  "a longer T (the goal is far from the start) or another seed.")
+    return "warning", text + (f" The smallest N × T that reaches it here (the walks replayed with this seed): "
+                              f"**{smallest.num_walks} × {smallest.walk_length}** "
+                              f"({smallest.goal_entries} entr{'ies' if smallest.goal_entries != 1 else 'y'}).")
+
+
+def _times(n: int) -> str:
+    return f"{n} time{'s' if n != 1 else ''}"
+
+
 def default_start(mdp, learned) -> int:
     """Where the rollout starts until a cell is clicked: the maze's start cell S when it has one
     (every walk starts there too), else the cell farthest from the goal under the optimal policy."""
