@@ -59,9 +59,10 @@ def live_panel() -> None:
         downloads.chart(fig, key="maze_live_map", data={"state": mdp.state_names(), "value": live["values"]})
     with right:
         st.markdown(f"**k = {live['k']}** sweeps of {live['operator']} from V = 0.")
+        bound = (f"at most γ^k × its largest value, γ = {mdp.gamma:g}: the operator is a γ-contraction"
+                 if mdp.gamma < 1 else "γ = 1: no contraction, the values settle only because every walk ends")
         st.caption(f"Largest change in the last sweep: {live['last_change']:.3g}. Largest distance to the exact "
-                   f"map above: {live['distance']:.3g} (at most γ^k × its largest value, γ = {mdp.gamma:g}: the "
-                   "operator is a γ-contraction).")
+                   f"map above: {live['distance']:.3g} ({bound}).")
         if fig.to_dict().get("frames"):
             ahead, settled = live["frames"][-1][0], len(live["frames"]) <= maze_view.FRAMES_AHEAD
             st.caption(f"▶ play under the map (or its slider) steps on to k = {ahead} in the browser, one sweep "
