@@ -3,10 +3,11 @@
 import streamlit as st
 
 from appkit import downloads, tour_banner, ui, widgets
-from rlcore.views import maze as maze_view
-from rlcore.text import markdown_literal
 from rlcore.bellman import MAX_SWEEPS
+from rlcore.plots_live import writes_cells
+from rlcore.text import markdown_literal
 from rlcore.views import MAZE
+from rlcore.views import maze as maze_view
 
 ui.require_app()
 tour_banner.show("pages/maze.py")
@@ -32,6 +33,7 @@ for column, policy in ((left, "random"), (right, "optimal")):
         v = data[policy][0]
         downloads.chart(figures[f"maze_{policy}"], key=f"maze_{policy}", data={"state": mdp.state_names(), "value": v})
         st.caption(f"min {v.min():.3g}, max {v.max():.3g}, mean {v.mean():.3g}")
+
 
 def sweep(step: int | None) -> None:
     """One more sweep (``step`` 1), or back to V = 0 (None)."""
@@ -63,7 +65,7 @@ def live_panel() -> None:
                  if mdp.gamma < 1 else "γ = 1: no contraction, the values settle only because every walk ends")
         st.caption(f"Largest change in the last sweep: {live['last_change']:.3g}. Largest distance to the exact "
                    f"map above: {live['distance']:.3g} ({bound}).")
-        if fig.to_dict().get("frames"):
+        if writes_cells(mdp) and len(live["frames"]) > 1:
             ahead, settled = live["frames"][-1][0], len(live["frames"]) <= maze_view.FRAMES_AHEAD
             st.caption(f"▶ play under the map (or its slider) steps on to k = {ahead} in the browser, one sweep "
                        f"every {maze_view.PLAY_MS / 1000:g} s" + (" (there the values have settled)" if settled else "")

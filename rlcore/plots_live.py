@@ -54,6 +54,12 @@ def _cell_traces(mdp: FiniteMDP, values: np.ndarray, greedy: np.ndarray, cells: 
     return out
 
 
+def writes_cells(mdp: FiniteMDP) -> bool:
+    """Whether the live map of ``mdp`` writes values and arrows in its cells and carries its next
+    sweeps as frames (grids up to :data:`MAX_WRITTEN_SIDE` a side)."""
+    return mdp.grid_shape is not None and bool(mdp.action_deltas) and max(mdp.grid_shape) <= MAX_WRITTEN_SIDE
+
+
 def live_value_map(mdp: FiniteMDP, frames: list[tuple[int, np.ndarray, np.ndarray]], title, *,
                    fixed_point: np.ndarray, kinds: np.ndarray | None = None, duration_ms: int = 500) -> go.Figure:
     """``V_k`` after ``k`` sweeps, ``frames`` = ``[(k, V_k, greedy of V_k), ...]`` for consecutive k
@@ -68,7 +74,7 @@ def live_value_map(mdp: FiniteMDP, frames: list[tuple[int, np.ndarray, np.ndarra
     lo, hi = min(0.0, float(np.min(fixed_point))), max(0.0, float(np.max(fixed_point)))
     side = max(mdp.grid_shape) if mdp.grid_shape is not None else 0
     height = int(np.clip(CELL_PX * side + 110, 420, 900))
-    if mdp.grid_shape is None or not mdp.action_deltas or side > MAX_WRITTEN_SIDE:
+    if not writes_cells(mdp):
         return state_map(mdp, values, title(k), kinds=kinds, policy=greedy, scale="linear", zrange=(lo, hi),
                          height=height)
     fig = state_map(mdp, values, title(k), kinds=kinds, scale="linear", zrange=(lo, hi), height=height)
