@@ -16,24 +16,21 @@ import streamlit as st
 import rlcore
 from appkit import control_cache as cc
 from appkit import chart, downloads, tour_banner, ui, widgets
-from rlcore import GRPIConfig, InputError, plots, plots_control
-from rlcore.control import HORIZON, as_policy_matrix
+from rlcore import GRPIConfig, InputError
+from rlcore.control import HORIZON
 from rlcore.control.grpi import grpi_method   # the method's widgets, with GRPI's defaults (Alg. 1's text)
 from rlcore.budgets.grpi import grpi_seconds, solve_seconds
 from rlcore.control.multitask import (
-    FOUR_ROOM_TASKS, Task, neutral_layout, section54_config, task_maze,
+    Task, neutral_layout, section54_config,
 )
 from rlcore import views
-from rlcore.environments import load_maze
 from rlcore.views import CONTROL
 from rlcore.views import control as control_view
-from rlcore.maze import cell_kinds
 from rlcore.text import markdown_literal
 ui.require_app()
 tour_banner.show("pages/control.py")
 
 DEFAULT = GRPIConfig()
-MAX_TASKS = 6
 
 choice, mdp = ui.current_env()
 st.title(f"Control with GRPI — {markdown_literal(choice.label)}")
@@ -43,7 +40,7 @@ st.markdown(
     "runs **LSPI** to fit Q(s, a) = φ(s, a)·θ, and acts greedily. The learned policy is then compared "
     "with the optimal one, computed from the true model."
 )
-problem = cc.unusable(mdp)
+problem = control_view.unusable(mdp)
 if problem is None and 2 * solve_seconds(mdp) > cc.BUDGET_SECONDS:
     problem = (f"{markdown_literal(choice.label)} has {mdp.n_states:,} states: the exact optimal policy this page "
                "compares against "
@@ -91,35 +88,15 @@ def selected_state(chart_key: str, last_key: str, allowed) -> int | None:
     return clicked[0] if clicked[0] in allowed else None
 
 
-# §5.4's tasks: edited in the session state, one dict per task.
+# §5.4's tasks: edited in the session state, one dict per task (views.control.default_tasks).
 TOOLS = views.CONTROL_TOOLS
-KIND_COLOURS = [[0.0, "#e4572e"], [0.5, "#f4f4f4"], [1.0, "#2ca02c"]]
-
-
-def default_tasks(maze) -> list[dict]:
-    """§5.4's four-room tasks on the four-room layout, else one task with the maze's own G and X cells."""
-    if neutral_layout(maze) == neutral_layout(load_maze("four-room")):
-        return [dict(name=t.name, goals=list(t.goals), dangers=list(t.dangers)) for t in FOUR_ROOM_TASKS]
-    kind = cell_kinds(maze)
-    cells = [tuple(int(x) for x in rc) for rc in mdp.coords]
-    return [dict(name="a", goals=[c for c, k in zip(cells, kind) if k == "G"],
-                 dangers=[c for c, k in zip(cells, kind) if k == "X"])]
-
-
-def task_map_values(task: dict) -> np.ndarray:
-    """+1 on the task's goals, -1 on its danger cells, 0 elsewhere (the editor's colours)."""
-    cell = {tuple(int(x) for x in rc): s for s, rc in enumerate(mdp.coords)}
-    values = np.zeros(mdp.n_states)
-    values[[cell[c] for c in task["goals"] if c in cell]] = 1.0
-    values[[cell[c] for c in task["dangers"] if c in cell]] = -1.0
-    return values
 
 
 def multitask_tab(maze) -> None:
     layout = neutral_layout(maze)
     edit = st.session_state.get("control_tasks")
     if edit is None or edit["layout"] != layout:
-        edit = {"layout": layout, "tasks": default_tasks(maze)}
+        edit = {"layout": layout, "tasks": control_view.default_tasks(mdp, maze)}
         st.session_state["control_tasks"] = edit
     tasks = edit["tasks"]
     st.markdown(
@@ -129,12 +106,14 @@ def multitask_tab(maze) -> None:
     left, right = st.columns([1, 1.3])
     with left:
         st.markdown("**Tasks** — pick a task and a tool, then click cells of the map.")
-        k = st.radio("Task", list(range(len(tasks))), format_func=lambda i: f"task {tasks[i]['name']}",
-                     horizontal=True, key="ctl_mt_task")
-        k = min(k, len(tasks) - 1)
+        decl = CONTROL.setting("ctl_mt_task")          # declared; its options are the tasks there are
+        if not 0 <= st.session_state.setdefault(decl.name, decl.default) < len(tasks):
+            st.session_state[decl.name] = decl.default
+        k = st.radio(decl.label, list(range(len(tasks))), format_func=lambda i: f"task {tasks[i]['name']}",
+                     horizontal=True, key=decl.name, help=decl.help)
         tool = widgets.setting(CONTROL, "ctl_mt_tool")
         b1, b2, b3 = st.columns(3)
-        if b1.button("Add task", key="ctl_mt_add_go", use_container_width=True, disabled=len(tasks) >= MAX_TASKS):
+        if b1.button("Add task", key="ctl_mt_add_go", use_container_width=True, disabled=len(tasks) >= views.MAX_TASKS):
             used = {t["name"] for t in tasks}
             tasks.append(dict(name=next(c for c in "abcdefgh" if c not in used), goals=[], dangers=[]))
             st.rerun()
@@ -142,7 +121,7 @@ def multitask_tab(maze) -> None:
             tasks.pop(k)
             st.rerun()
         if b3.button("Reset tasks", key="ctl_mt_reset_go", use_container_width=True):
-            edit["tasks"] = default_tasks(maze)
+            edit["tasks"] = control_view.default_tasks(mdp, maze)
             st.rerun()
         new = selected_state("ctl_mt_map", "control_mt_last_click", set(range(mdp.n_states)))
         task = tasks[k]
@@ -155,10 +134,8 @@ def multitask_tab(maze) -> None:
                 task["goals"].append(cell)
             elif tool == TOOLS[1] and not was_danger:
                 task["dangers"].append(cell)
-        downloads.chart(plots.state_map(mdp, task_map_values(task), f"task {task['name']}: green goal, red danger",
-                                      colourscale=KIND_COLOURS, zrange=(-1.0, 1.0), showscale=False,
-                                      clickable=True, height=380),
-                      key="ctl_mt_map", page="control", on_select="rerun", selection_mode="points")
+        downloads.chart(control_view.task_map(mdp, task), key="ctl_mt_map", page="control", on_select="rerun",
+                        selection_mode="points")
         st.caption("Clicking a cell with the tool it already has clears it. " + " · ".join(
             f"task {t['name']}: {len(t['goals'])} goal(s), {len(t['dangers'])} danger cell(s)" for t in tasks))
     with right:
@@ -204,10 +181,8 @@ def multitask_tab(maze) -> None:
                 f"{learned_tasks[3]} × {learned_tasks[4]} exploration steps and shared by the "
                 f"{len(result.outcomes)} tasks; each task's LSPI saw its own {shown.num_walks} episodes.")
     outcomes = result.outcomes
-    downloads.chart(plots_control.task_returns([f"task {o.task.name}" for o in outcomes],
-                                             [o.average_return for o in outcomes],
-                                             [o.optimal_return for o in outcomes]), key="control_mt_returns",
-                  page="control")
+    task_figures = control_view.task_figures(layout, outcomes)
+    downloads.chart(task_figures["control_mt_returns"], key="control_mt_returns", page="control")
     st.caption("Average cumulative reward: the expected sum of rewards of the greedy policy over at most "
                f"{HORIZON} steps from a random start cell, computed exactly from the task's model.")
     never = [o.task.name for o in outcomes if not o.mdp.terminal[o.result.data.s_next].any()]
@@ -217,22 +192,15 @@ def multitask_tab(maze) -> None:
     columns = st.columns(2)
     for j, o in enumerate(outcomes):
         with columns[j % 2]:
-            downloads.chart(plots.state_map(
-                o.mdp, o.q.max(axis=1), f"task {o.task.name}: reward {o.average_return:.1f} "
-                f"(optimal {o.optimal_return:.1f})", kinds=cell_kinds(task_maze(layout, o.task)),
-                policy=as_policy_matrix(o.policy, o.mdp.n_states, o.mdp.n_actions), height=380),
-                key=f"control_mt_policy_{j}", page="control")
+            downloads.chart(task_figures[f"control_mt_policy_{j}"], key=f"control_mt_policy_{j}", page="control")
 
 
 def draw_sweep(job: dict, chart_slot, note_slot) -> None:
     """The Fig 4.8 figure of the runs finished so far (:func:`rlcore.plots_control.sweep_figure`);
     once every run is finished, with the export menu (its settings file makes the same figure:
     ``python -m rlcore export --figure control_sweep_chart``), in ``chart_slot``; its notes in ``note_slot``."""
-    methods_, dims_, runs_ = job["spec"][1], job["spec"][2], job["spec"][3]
-    values = np.array([np.nan if v is None else v for v in job["results"]]).reshape(len(methods_), len(dims_), runs_)
     done = sum(v is not None for v in job["results"])
-    fig = plots_control.sweep_figure([rlcore.REGISTRY[m].label for m in methods_], dims_, values, done,
-                                     cc.optimal_steps(job["spec"][0]), HORIZON, job["spec"][0].label)
+    fig = control_view.sweep_chart(job["spec"][1:4], job["results"], job["optimal_steps"], job["spec"][0].label)
     if done == len(job["results"]):
         with chart_slot.container():
             downloads.chart(fig, key="control_sweep_chart", page="control")
@@ -280,31 +248,41 @@ def learn_view() -> None:
     if st.session_state.get("ctl_shown") and st.session_state.get("control_learned") is None:
         learn_clicked = True
 
-    config = None
-    try:
-        # The run of these settings as a link or a settings file names it (export makes the same one).
-        config, _ = control_view.grpi_config(mdp, ui.session_settings(CONTROL))
+    # The tab's data before a run: V* and its policy, the run these settings name, what its samples
+    # see of the goal (the view's compute, in the app's cache under the tab's own settings).
+    env = ui.load(choice)
+    settings = control_view.learn_settings(ui.session_settings(CONTROL))
+    data = ui.view_data(CONTROL, choice, settings)
+    config = data["config"]
+    if data["problem"]:
+        st.error(data["problem"])
+        if learn_clicked:
+            st.session_state.pop("control_learned", None)
+    else:
         estimate = grpi_seconds(mdp, config)
         with c4:
             widgets.control_caption(f"{n_walks * length:,} samples · about {estimate:.1f} s")
-        if learn_clicked:
-            cc.check_budget(estimate, "GRPI run")
-            st.session_state["control_learned"] = (choice, config, seed)
-    except InputError as err:
-        st.error(str(err))
-        if learn_clicked:
+        try:
+            if learn_clicked:
+                cc.check_budget(estimate, "GRPI run")
+                st.session_state["control_learned"] = (choice, config, seed)
+        except InputError as err:
+            st.error(str(err))
             st.session_state.pop("control_learned", None)
 
     learned_key = st.session_state.get("control_learned")
     if learned_key is not None and learned_key[0] != choice:  # the sidebar's maze changed
         learned_key = None
+    current = config is not None and learned_key is not None and learned_key[1:] == (config, seed)
+    if config is not None and not current:       # before a run, or the settings changed since
+        sample_notice(data)
     learned = None
     st.session_state["ctl_shown"] = False
     if learned_key is None:
         widgets.control_caption("Choose a representation, d and the sample budget, then press **Learn**. Below: what "
                                 "the learner should find, the optimal policy and its values V*.", info=True)
-        downloads.chart(plots_control.preview_map(mdp, ui.values(choice, "optimal"), ui.greedy(choice, "optimal"),
-                                                kinds=kinds), key="control_preview", page="control")
+        downloads.chart(control_view.figures(env, settings, data)["control_preview"], key="control_preview",
+                        page="control")
     else:
         try:
             learned = cc.learn(*learned_key)
@@ -313,7 +291,7 @@ def learn_view() -> None:
             st.error(str(err))
     if learned is not None:
         shown = learned_key[1]
-        if config is not None and (shown, learned_key[2]) != (config, seed):
+        if not current and config is not None:
             st.info("The settings above changed since the last **Learn**: the results below are still those of "
                     f"{rlcore.REGISTRY[shown.method].label}, d = {shown.dim}, {shown.num_walks} × "
                     f"{shown.walk_length} samples, seed {learned_key[2]}.")
@@ -332,19 +310,18 @@ def learn_view() -> None:
             f"LSPI: {learned.iterations} iterations, "
             f"{ {'converged': 'converged', 'cycle': 'cycling', 'cap': 'stopped at the cap'}[learned.ending]}."
         )
+        st.caption(control_view.goal_entries_text(learned.goal_entries, learned.n_samples))
         for note in learned.notes():
             st.warning(note)
-        st.session_state.setdefault("ctl_start", int(live[np.argmax(learned.optimal_expected[live])]))
+        st.session_state.setdefault("ctl_start", control_view.default_start(mdp, learned))
         new = selected_state("ctl_policy_map", "control_last_click", set(live.tolist()))
         if new is not None:
             st.session_state["ctl_start"] = new
         if st.session_state["ctl_start"] not in set(live.tolist()):
-            st.session_state["ctl_start"] = int(live[0])
+            st.session_state["ctl_start"] = control_view.default_start(mdp, learned)
         start = st.session_state["ctl_start"]
-        path = cc.rollout_path(*learned_key, start)
-        figures = plots_control.grpi_figures(mdp, learned, ui.values(choice, "optimal"), shown.dim, start, path,
-                                             kinds=kinds, horizon=HORIZON)
-        current = config is not None and (shown, learned_key[2]) == (config, seed)
+        run = dict(data, learned=learned, learned_config=shown, start=start, path=cc.rollout_path(*learned_key, start))
+        figures = control_view.figures(env, settings, run)
         st.session_state["ctl_shown"] = current
 
         def draw(key: str, **kwargs) -> None:
@@ -376,7 +353,27 @@ def learn_view() -> None:
         with right:
             draw("control_rollout")
             st.caption(f"Press ▶ play. The optimal policy needs {learned.optimal_expected[start]:.1f} steps from "
-                       f"{names[start]} on average; a move fails (the agent stays) with probability 0.1.")
+                       f"{names[start]} on average; a move fails (the agent stays) with probability 0.1."
+                       + (" The rollout starts at the maze's start S until you click another cell."
+                          if mdp.start is not None else ""))
+
+
+def use_samples(n: int, t: int) -> None:
+    st.session_state["ctl_walks"], st.session_state["ctl_length"] = n, t
+
+
+def sample_notice(data: dict) -> None:
+    """Before a run: what these settings' samples see of the goal (:func:`views.control.sample_diagnosis_text`),
+    and the smallest N × T that reaches it to use."""
+    level, text = control_view.sample_diagnosis_text(data, mdp.start is not None)
+    if level == "caption":
+        widgets.control_caption(text)
+        return
+    st.warning(text)
+    smallest = data["smallest"]
+    if smallest is not None:
+        st.button(f"Use N × T = {smallest.num_walks} × {smallest.walk_length}", key="ctl_use_samples_go",
+                  on_click=use_samples, args=(smallest.num_walks, smallest.walk_length))
 
 
 def sweep_view() -> None:
@@ -405,7 +402,9 @@ def sweep_view() -> None:
     if run_sweep_clicked:
         try:             # the sweep of these settings as a link or a settings file names it (export's too)
             configs = control_view.sweep_configs(mdp, ui.session_settings(CONTROL))
-            job = {"spec": sweep_spec, "configs": configs, "results": [None] * len(configs), "stopped": False}
+            job = {"spec": sweep_spec, "configs": configs, "results": [None] * len(configs), "stopped": False,
+                   "optimal_steps": ui.view_data(CONTROL, choice, control_view.learn_settings(
+                       ui.session_settings(CONTROL)))["optimal_steps"]}
             st.session_state["control_sweep"] = job
         except InputError as err:
             st.error(str(err))
