@@ -142,7 +142,7 @@ def features(choice: EnvChoice, spec: FeatureSpec) -> np.ndarray:
     return rlcore.compute_features(load(choice)[0], spec)
 
 
-@cache.bounded(64 * cache.MB, copy=False)
+@cache.bounded(512 * cache.MB, copy=False)
 def _view_data(path: str, choice: EnvChoice, settings: tuple):
     return views.pipeline(path).compute(load(choice), dict(settings))
 
@@ -498,6 +498,11 @@ def decode_param(key: str, text: str):
                 not all(type(v) is type(options[0]) and v in options for v in value):
             raise InputError(f"{key} must be a list of distinct options of its control, not {text[:40]!r}")
         return value
+    if getattr(views.SETTINGS.get(key), "widget", None) == "range":      # two ends: the declaration checks them
+        try:
+            return views.SETTINGS[key].check(value)
+        except InputError as err:
+            raise InputError(str(err).rstrip(".")) from None
     rule = link_rule(key)
     if rule is None:
         return value
@@ -814,45 +819,3 @@ def study_data(study_id: str, quick: bool, seed: int) -> dict:
     from rlcore.studies import get_study
 
     return get_study(study_id).run(quick=quick, seed=seed)
-
-
-@cache.bounded(128 * cache.MB, copy=False)
-def credit_views(choice: EnvChoice, n_episodes: int, seed: int, lam: float, eta: float, alpha, beta):
-    """``(episodes, steps, window)`` of :func:`rlcore.credit.animation_views`: what the credit
-    page opens on, both views from one learning pass; read-only.
-
-    Kept without a copy per rerun: an entry is at most 12 MB of frames plus ET's final traces
-    on the visited states (at most 32 MB), within the cache's bytes; each computation is
-    refused up front over its time and memory budget.
-    """
-    from rlcore.credit import animation_views
-
-    return animation_views(load(choice)[0], n_episodes=n_episodes, seed=seed, lam=lam, eta=eta,
-                           alpha=alpha, beta=beta)
-
-
-@cache.bounded(64 * cache.MB, copy=False)
-def credit_frames(choice: EnvChoice, n_episodes: int, seed: int, lam: float, eta: float, alpha, beta,
-                  window: tuple[int, int], stride: int | None = None):
-    """The steps view of another window or stride than the page opens on
-    (:func:`rlcore.credit.animation_frames`, learning up to the window's end), read-only;
-    at most 6 MB of frames per entry."""
-    from rlcore.credit import animation_frames
-
-    return animation_frames(load(choice)[0], n_episodes=n_episodes, seed=seed, lam=lam, eta=eta,
-                            alpha=alpha, beta=beta, view="steps", window=window, stride=stride)
-
-
-@cache.bounded(192 * cache.MB)
-def multichain_history(m: int, n: int, lam: float, eta: float, alpha, n_episodes: int, n_seeds: int) -> dict:
-    from rlcore.credit import multichain_history as history
-
-    return history(m=m, n=n, lam=lam, eta=eta, alpha=alpha, n_episodes=n_episodes, seeds=range(n_seeds))
-
-
-@cache.bounded(64 * cache.MB, copy=False)
-def exact_expected_traces(choice: EnvChoice, lam: float):
-    """``state -> z(state)`` of eq. 6.6 (a sparse LU factor kept per environment and lambda)."""
-    from rlcore.credit import exact_expected_trace
-
-    return exact_expected_trace(load(choice)[0], lam)

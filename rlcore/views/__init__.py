@@ -50,18 +50,37 @@ class Setting(Param):
     label and the kind of widget that shows it.
 
     ``widget`` is one of ``slider``, ``select_slider``, ``number``, ``radio``, ``selectbox``,
-    ``checkbox``, ``toggle``, ``multiselect``, ``tabs`` (the page's tab bar) or ``state``
-    (no widget: view state the page keeps, e.g. "a run was shown").  ``step`` is a slider's
-    or a number input's step.  A ``multiselect``'s default is a tuple of its choices.
+    ``checkbox``, ``toggle``, ``multiselect``, ``range`` (a slider of two ends, ``[low end, high end]``),
+    ``tabs`` (the page's tab bar) or ``state`` (no widget: view state the page keeps, e.g. "a run was
+    shown").  ``step`` is a slider's or a number input's step.  A ``multiselect``'s default is a tuple of
+    its choices.  ``kind=object`` takes exactly one of ``choices`` of mixed types ("auto" or a number).
+    ``env_bounds``: the widget's bounds or options depend on the environment (the page draws it and
+    checks them; the declaration bounds what any environment allows); a default of None is then the
+    environment's own (e.g. the episodes around the first reward).
     """
 
     label: str = ""
     widget: str = "number"
     step: float | None = None
     format: str | None = None
+    env_bounds: bool = False
 
     def check(self, value: Any) -> Any:
-        """As :meth:`Param.check`; a multiselect's value is a list of distinct choices."""
+        """As :meth:`Param.check`; a multiselect's value is a list of distinct choices, a range's a list of
+        two ends in order, a mixed choice (``kind=object``) one of the choices with its own type."""
+        if value is None and self.default is None and self.env_bounds:
+            return None
+        if self.widget == "range":
+            if not isinstance(value, (list, tuple)) or len(value) != 2:
+                raise InputError(f"{self.name} must be two values [first, last], not {value!r:.40}.")
+            ends = [Param.check(self, v) for v in value]
+            if ends[0] > ends[1]:
+                raise InputError(f"{self.name} must be two values [first, last] in order, not {value!r:.40}.")
+            return ends
+        if self.kind is object:
+            if isinstance(value, bool) or not any(type(value) is type(c) and value == c for c in self.choices):
+                raise InputError(f"{self.name} must be one of {', '.join(map(str, self.choices))}, not {value!r:.40}.")
+            return value
         if self.widget == "multiselect":
             if not isinstance(value, (list, tuple)) or len(set(map(repr, value))) != len(value) \
                     or not all(type(v) is self.kind and v in self.choices for v in value):
@@ -221,6 +240,9 @@ CREDIT_SPEEDS = (1, 2, 4, 8, 16, 32)
 MULTICHAIN_CHAINS = (1, 2, 4, 8, 16, 32, 64, 128)
 #: Most episodes one credit run learns from (the page also stops at its time budget).
 MAX_CREDIT_EPISODES = 2000
+#: Episodes on a maze of at most 1,000 states: enough that the error panel separates ET(λ) from TD(λ)
+#: and TD(0) on every preset (measured, bench/bench_credit_errors.py; REPRODUCTION.md, Fig 6.1-6.2).
+MAZE_EPISODES = 50
 
 
 def _schedule(prefix: str, label: str, default: int) -> tuple:
@@ -244,7 +266,8 @@ def _episodes(name: str, default: int) -> Setting:
 
 def maze_episodes(n_states: int) -> Setting:
     """The Credit page's episodes on a maze: fewer by default on a large one (its episodes are longer)."""
-    return replace(CREDIT.setting("cr_n_env"), default=20 if n_states <= 1000 else 10)
+    return replace(CREDIT.setting("cr_n_env"), default=MAZE_EPISODES if n_states <= 1000 else 10)
+
 
 
 CREDIT = View("credit", "pages/credit.py", "Credit assignment", ("cr", "mc"), (
@@ -254,14 +277,27 @@ CREDIT = View("credit", "pages/credit.py", "Credit assignment", ("cr", "mc"), (
             widget="radio"),
     _episodes("cr_n", 100),
     # Random-walk episodes in a maze are ~50x longer than in the open world: fewer by default.
-    _episodes("cr_n_env", 20),
+    _episodes("cr_n_env", MAZE_EPISODES),
     _seed("cr_seed"),
     *_schedule("cr_alpha", "α", 0),
+    # On a maze: random-walk episodes revisit each cell many times, and λ = 0.9's accumulating traces
+    # with the open world's 1/√k overshoot (RMSE ~2x TD(0)'s); the per-visit n(s)^-0.8 of §6.4.2 does not.
+    *_schedule("cr_maze_alpha", "α", 2),
     Setting("cr_beta_same", True, "", bool, label="β follows α", widget="checkbox"),
     *_schedule("cr_beta", "β", 0),
     Setting("cr_view", CREDIT_VIEWS[0], "Steps: how each reward spreads. Episodes: how the values converge.", str,
             choices=CREDIT_VIEWS, label="Frames", widget="radio"),
-    Setting("cr_speed", 8, "", int, choices=CREDIT_SPEEDS, label="speed (frames/s)", widget="select_slider"),
+    Setting("cr_speed", 8, "The player's opening speed (its own speed buttons change it in the browser, "
+            "without a rerun) and the exported GIF's and MP4's.", int, choices=CREDIT_SPEEDS,
+            label="speed (frames/s)", widget="select_slider"),
+    Setting("cr_window", None, "Episodes whose every step is a frame; it opens around the first reward.", int,
+            low=1, high=MAX_CREDIT_EPISODES, label="episodes shown", widget="range", env_bounds=True),
+    Setting("cr_stride", "auto", "Rewards and episode ends always get a frame; 'auto' shows every step when "
+            "the window's steps fit the animation's frames.", object, choices=CREDIT_STRIDES,
+            label="one frame every … steps", widget="select_slider"),
+    Setting("cr_state", None, "z(s): how much credit each state receives when a TD error occurs in s — an "
+            "estimate of the discounted, λ-weighted visits of its predecessors.", int, low=0, high=MAX_WIDGET_INT,
+            label="State", widget="selectbox", env_bounds=True),
     _probability("cr_lam", 0.9, "λ"),
     _probability("cr_eta", 0.0, "η (ET only; η = 1 is TD(λ))"),
     _probability("mc_lam", 0.9, "λ"),

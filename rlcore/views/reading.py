@@ -35,7 +35,7 @@ def declared(settings: dict, key: str, decl=None):
     declaration, as the link reader checks it."""
     decl = decl or SETTINGS[key]
     value = settings.get(key, decl.default)
-    if decl.widget == "multiselect":
+    if decl.widget in ("multiselect", "range") or value is None:
         return decl.check(value)
     return decl.check(_typed(key, value, decl.kind))
 
