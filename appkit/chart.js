@@ -98,6 +98,123 @@ function onFullscreenChange(Plotly, el) {
   Plotly.relayout(el, full ? {width: window.screen.width, height: window.screen.height} : el.__rlcoreSize);
 }
 
+// The animation player (appkit/chart.py): reset, step, play / pause, speed and a slider, in the browser.
+// Playing shows the frame due at the chosen speed since play was pressed, skipping frames when drawing
+// falls behind, so the rate follows the speed; one frame is drawn at a time (the latest asked for).
+const SPEEDS = [1, 2, 4, 8, 16, 32];
+
+function button(text, title, onClick) {
+  const b = document.createElement("button");
+  b.type = "button";
+  b.textContent = text;
+  b.title = title;
+  b.style.cssText = "color:inherit;background:transparent;border:1px solid rgba(128,128,128,.5);" +
+    "border-radius:4px;padding:1px 8px;font:inherit;cursor:pointer;";
+  b.addEventListener("click", onClick);
+  return b;
+}
+
+function makePlayer(Plotly, el) {
+  const p = {frame: 0, shown: 0, target: 0, n: 1, labels: [], playing: false, fps: 8, serverFps: null,
+             busy: false, timer: null, t0: 0, f0: 0, drawn: 0};
+  const bar = document.createElement("div");
+  bar.className = "rlcore-player";
+  bar.style.cssText = "display:flex;flex-wrap:wrap;align-items:center;gap:6px;margin-top:4px;font-size:14px;";
+  const label = document.createElement("span");
+  label.className = "rlcore-player-label";
+  label.style.cssText = "flex-basis:100%;font-weight:600;";
+  const slider = document.createElement("input");
+  slider.type = "range";
+  slider.min = "0";
+  slider.className = "rlcore-player-slider";
+  slider.style.cssText = "flex:1 1 200px;";
+  const speed = document.createElement("select");
+  speed.className = "rlcore-player-speed";
+  speed.title = "frames per second";
+  speed.style.cssText = "color:inherit;background:transparent;font:inherit;";
+  for (const s of SPEEDS) speed.add(new Option(s + " frames/s", String(s)));
+  const play = button("▶ play", "play from this frame", () => (p.playing ? stop() : start()));
+  play.className = "rlcore-player-play";
+
+  function setLabel() {
+    label.textContent = "frame " + (p.frame + 1) + " of " + p.n + ": " + (p.labels[p.frame] || "");
+    slider.value = String(p.frame);
+    play.textContent = p.playing ? "❚❚ pause" : "▶ play";
+  }
+  function pump() {        // draw the latest frame asked for, one at a time
+    if (p.busy || p.target === p.shown || !el.isConnected) return;
+    const f = p.target;
+    p.busy = true;
+    Promise.resolve(Plotly.animate(el, [String(f)], {mode: "immediate", frame: {duration: 0, redraw: true},
+                                                     transition: {duration: 0}}))
+      .catch(() => null)
+      .then(() => { p.busy = false; p.shown = f; p.drawn += 1; pump(); });
+  }
+  function show(f) {
+    p.frame = Math.max(0, Math.min(p.n - 1, f));
+    p.target = p.frame;
+    setLabel();
+    pump();
+  }
+  function tick() {
+    p.timer = null;
+    if (!p.playing) return;
+    const due = p.f0 + Math.floor((performance.now() - p.t0) * p.fps / 1000);
+    if (due >= p.n - 1) { show(p.n - 1); stop(); return; }
+    if (due !== p.frame) show(due);
+    p.timer = setTimeout(tick, Math.max(4, Math.min(50, 250 / p.fps)));
+  }
+  function start() {
+    if (p.frame >= p.n - 1) show(0);
+    p.playing = true;
+    p.t0 = performance.now();
+    p.f0 = p.frame;
+    setLabel();
+    tick();
+  }
+  function stop() {
+    p.playing = false;
+    if (p.timer) clearTimeout(p.timer);
+    p.timer = null;
+    setLabel();
+  }
+  function setSpeed(fps) {
+    p.fps = fps;
+    speed.value = String(fps);
+    if (p.playing) { p.t0 = performance.now(); p.f0 = p.frame; }
+  }
+  speed.addEventListener("change", () => setSpeed(Number(speed.value)));
+  slider.addEventListener("input", () => { stop(); show(Number(slider.value)); });
+  bar.append(label, button("|◀ reset", "the first frame", () => { stop(); show(0); }),
+             button("◀ step", "one frame back", () => { stop(); show(p.frame - 1); }), play,
+             button("step ▶", "one frame on", () => { stop(); show(p.frame + 1); }), speed, slider);
+  el.after(bar);
+  Object.assign(p, {bar, show, stop, setSpeed, setLabel,
+    load(meta) {              // a new figure: its frames, opening on meta.start
+      stop();
+      p.n = meta.n;
+      p.labels = meta.labels;
+      slider.max = String(meta.n - 1);
+      p.frame = p.shown = p.target = meta.start;
+      setLabel();
+    }});
+  return p;
+}
+
+function updatePlayer(Plotly, el, figure, player) {
+  const meta = ((figure.layout || {}).meta || {}).player;
+  if (!meta) return;
+  const p = el.__rlcorePlayer || (el.__rlcorePlayer = makePlayer(Plotly, el));
+  if (p.figure !== el.__rlcoreFigure) {
+    p.figure = el.__rlcoreFigure;
+    p.load(meta);
+  }
+  if (player.fps && player.fps !== p.serverFps) {   // the page's speed setting changed (or is new)
+    p.serverFps = player.fps;
+    p.setSpeed(player.fps);
+  }
+}
+
 export default function (component) {
   const {parentElement, setStateValue} = component;
   const data = JSON.parse(new TextDecoder().decode(component.data));   // appkit/chart.py's _payload
@@ -124,7 +241,11 @@ export default function (component) {
   el.__rlcoreSize = {width: layout.width || null, height: layout.height || null};
   loadPlotly().then((Plotly) => {
     if (!el.isConnected) return null;   // unmounted while plotly.js loaded: nothing to draw, nothing to leak
-    const drawn = Plotly.react(el, {data: figure.data || [], layout, frames: figure.frames || [], config});
+    // The figure drawn already (a rerun that changed something else): drawing it again would only
+    // reset an animation's frame.
+    const same = el.__rlcoreFigure === data.figure_id && data.figure_id && el.__rlcoreDrawn;
+    const drawn = same ? null : Promise.resolve(
+      Plotly.react(el, {data: figure.data || [], layout, frames: figure.frames || [], config}));
     if (!el.__rlcoreListening) {
       el.__rlcoreListening = true;
       const report = (event) => {   // a selection the page already has would only rerun it
@@ -144,6 +265,8 @@ export default function (component) {
     }
     el.__rlcoreModes = modes;
     el.__rlcoreFigure = data.figure_id;
+    el.__rlcoreDrawn = true;
+    updatePlayer(Plotly, el, figure, data.player || {});
     return drawn;
   }, (err) => {
     el.textContent = "This chart could not be drawn (" + err.message + "). Start the app from its folder " +
@@ -151,8 +274,11 @@ export default function (component) {
   }).catch((err) => {
     el.textContent = "This chart could not be drawn: " + err.message;
   });
-  return () => {   // unmounted: plotly's listeners and the observer go with the chart
+  return () => {   // unmounted: plotly's listeners, the observer and the player go with the chart
     if (el.__rlcoreResize) el.__rlcoreResize.disconnect();
+    if (el.__rlcorePlayer) { el.__rlcorePlayer.stop(); el.__rlcorePlayer.bar.remove(); el.__rlcorePlayer = null; }
+    el.__rlcoreDrawn = false;
+    el.__rlcoreFigure = null;
     if (window.Plotly) window.Plotly.purge(el);
     el.__rlcoreListening = false;
   };

@@ -23,6 +23,13 @@ It keeps what ``st.plotly_chart`` gives the pages:
   never follows points of a maze or an embedding that has since changed;
 * animation frames, ``config``, a figure's own height (450 px otherwise) and width.
 
+A figure whose ``layout.meta["player"]`` lists its frames' labels (``rlcore.credit.figures``) gets the
+app's player under it (chart.js): reset, step back, play / pause, step forward, a speed choice and a
+slider over every frame, all in the browser.  Playing shows the frame that is due at the chosen speed
+(frames are skipped when drawing falls behind, so the rate follows the speed even under load).  The
+speed (``player={"fps": ...}``) is sent beside the figure, not in it: a rerun that changes only the
+speed, or nothing, draws nothing again and the player keeps its frame and goes on playing.
+
 A figure with a trace outside the bundle (a table) goes to ``st.plotly_chart``.
 """
 
@@ -83,22 +90,23 @@ def _no_callback() -> None:
     """``on_select="rerun"``: the selection reruns the page, nothing else."""
 
 
-def _payload(figure_json: str, config: dict, modes: list[str], figure_id: str = "") -> bytes:
+def _payload(figure_json: str, config: dict, modes: list[str], figure_id: str = "", player: dict | None = None) -> bytes:
     """The element's data as JSON bytes, the figure's JSON spliced in as it is.
 
     Bytes, because Streamlit forwards them untouched: a dict would be searched for data
     frames, which imports pandas in the script's thread, and plotly's serialiser in another
     session's thread then finds pandas half imported (an AttributeError seen under load)."""
-    rest = json.dumps({"figure_id": figure_id, "config": config, "select": modes, "height": DEFAULT_HEIGHT},
-                      separators=(",", ":"))
+    rest = json.dumps({"figure_id": figure_id, "config": config, "select": modes, "height": DEFAULT_HEIGHT,
+                       "player": player or {}}, separators=(",", ":"))
     return b'{"figure":' + figure_json.encode() + b',"themes":' + _THEMES_JSON + b"," + rest[1:].encode()
 
 
 def plotly_chart(fig, key: str, on_select="ignore", selection_mode=SELECTION_MODES, config: dict | None = None,
-                 width="stretch"):
+                 width="stretch", player: dict | None = None):
     """``st.plotly_chart(fig, key=key, ...)`` on the cartesian bundle; returns
     ``{"selection": ...}`` (:func:`selection`, for the figure drawn now) when a selection is
-    asked for, ``{}`` otherwise.  ``on_select``: "ignore", "rerun" or a callable."""
+    asked for, ``{}`` otherwise.  ``on_select``: "ignore", "rerun" or a callable; ``player``:
+    ``{"fps": frames a second}`` for an animation with a player (see the module docstring)."""
     if not (on_select in ("ignore", "rerun") or callable(on_select)):
         raise ValueError(f'on_select must be "ignore", "rerun" or a callable, not {on_select!r}')
     if not _trace_types(fig) <= CARTESIAN_TRACES:
@@ -107,7 +115,7 @@ def plotly_chart(fig, key: str, on_select="ignore", selection_mode=SELECTION_MOD
     modes = [] if on_select == "ignore" else _modes(selection_mode)
     figure_json = fig.to_json()
     figure_id = _digest(figure_json)
-    data = _payload(figure_json, config or {}, modes, figure_id)
+    data = _payload(figure_json, config or {}, modes, figure_id, player)
     if not modes:
         _ELEMENT(key=key, data=data, width=width)
         return {}

@@ -1,13 +1,17 @@
-"""Credit assignment: TD(0), TD(λ) and ET(λ) spreading reward information, side by side (Ch. 6)."""
+"""Credit assignment: TD(0), TD(λ) and ET(λ) spreading reward information, side by side (Ch. 6).
 
-import numpy as np
+A thin page over its view (:mod:`rlcore.views.credit`): it draws the view's settings, computes the
+view's parts through the app's one cache (``ui.view_data``) and draws the view's figures."""
+
 import streamlit as st
 
 from appkit import chart, downloads, tour_banner, ui, widgets
-from rlcore import InputError, figure_files, plots
-from rlcore.credit import animation, constant, per_episode, per_visit, rmse
+from rlcore.credit import animation, error_curves, movie
+from rlcore.credit.figures import value_range
+from rlcore.figure_files import animation_labels, frames_csv
+from rlcore import plots
 from rlcore.views import credit as credit_view
-from rlcore.views import CREDIT, CREDIT_ENVS, CREDIT_SCHEDULES, CREDIT_STRIDES, CREDIT_VIEWS, maze_episodes
+from rlcore.views import CREDIT, CREDIT_ENVS, CREDIT_SCHEDULES, CREDIT_VIEWS, maze_episodes
 
 ui.require_app()
 tour_banner.show("pages/credit.py")
@@ -20,30 +24,57 @@ st.markdown(
     "one, also from earlier episodes (its expected trace z(s), Alg. 2)."
 )
 
-
-def schedule_controls(prefix: str):
-    """A step-size schedule from the widgets; a bad one shows st.error and ends the run."""
-    try:
-        return _schedule(prefix)
-    except InputError as err:
-        ui.show_error(err)
-
-
-def _schedule(prefix: str):
-    kind = widgets.setting(CREDIT, f"{prefix}_kind")
-    if kind == CREDIT_SCHEDULES[1]:
-        return constant(widgets.setting(CREDIT, f"{prefix}_value"))
-    if kind == CREDIT_SCHEDULES[2]:
-        return per_visit(widgets.setting(CREDIT, f"{prefix}_d"))
-    return per_episode()
-
-
 #: Plotly's toolbar would cover the panels' titles; the animation needs none of it.
 NO_TOOLBAR = {"displayModeBar": False}
 
 
+def schedule_widgets(prefix: str) -> None:
+    """A step-size schedule's widgets: its kind, then the value or the exponent it takes."""
+    kind = widgets.setting(CREDIT, f"{prefix}_kind")
+    if kind == CREDIT_SCHEDULES[1]:
+        widgets.setting(CREDIT, f"{prefix}_value")
+    elif kind == CREDIT_SCHEDULES[2]:
+        widgets.setting(CREDIT, f"{prefix}_d")
+
+
+def follow_first_reward(key: tuple, first_rewarded, n_episodes: int) -> None:
+    """The window follows the first reward whenever the episodes change (a new seed, environment or
+    count); a session's first run keeps a valid window it was given (e.g. restored from a link)."""
+    given = st.session_state.get("cr_window")
+    keep = ("credit_window_for" not in st.session_state and isinstance(given, (tuple, list)) and len(given) == 2
+            and 1 <= given[0] <= given[1] <= n_episodes)
+    if st.session_state.get("credit_window_for") != key:
+        if not keep:
+            st.session_state["cr_window"] = animation.default_window(first_rewarded, n_episodes)
+        st.session_state["credit_window_for"] = key
+
+
+def animation_exports(mdp, maze, frames, fps: float) -> None:
+    """The "Export animation" popover: GIF and MP4 (with the goal, start, path and reward marks), the
+    frames' values as CSV and the settings, each made on the click."""
+    if ui.lecture_mode():
+        return
+    labels = animation_labels(frames)
+    with st.popover("Export animation", icon=":material/download:", key="_export_cr_anim"):
+        gif, mp4, csv = st.columns(3)
+        for column, fmt, mime in ((gif, "gif", "image/gif"), (mp4, "mp4", "video/mp4")):
+            column.download_button(
+                fmt.upper(), downloads._deferred(lambda fmt=fmt: movie.animation_movie(mdp, frames, maze, fmt, fps)),
+                file_name=f"cr_anim.{fmt}", mime=mime, on_click="ignore", key=f"_export_{fmt}_cr_anim",
+                help=f"{len(labels)} frames at {fps:g} frames/s: the three learners and the true V, the goal (star), "
+                     "the start (ring), the agent's path and a ring at each reward.")
+        csv.download_button(
+            "Data (CSV)", downloads._deferred(lambda: frames_csv(frames, mdp.state_names(), labels).encode()),
+            file_name="cr_anim.csv", mime="text/csv", on_click="ignore", key="_export_csv_cr_anim",
+            help="One row per frame and state: each learner's value and the true value.")
+        st.download_button("Settings (JSON)", downloads.view_settings("credit").to_json(), file_name="credit.json",
+                           mime="application/json", on_click="ignore", key="_export_json_cr_anim",
+                           icon=":material/tune:")
+
+
 def open_world_view() -> None:
-    """Fig 6.1-6.2: the three learners animated on the open world or the sidebar's grid."""
+    """Fig 6.1-6.2: the three learners animated on the open world or the sidebar's grid, their error
+    over paired seeds beside them, and the expected trace of a state."""
     c1, c2, c3 = st.columns(3)
     with c1:
         sidebar = ui.environment_label()
@@ -51,103 +82,52 @@ def open_world_view() -> None:
                                 format_func=lambda e: f"{e} ({sidebar})" if e == CREDIT_ENVS[1] else e)
         open_world = where == CREDIT_ENVS[0]
         choice = ui.EnvChoice("open-world") if open_world else ui.current_env()[0]
-        mdp = ui.load(choice)[0]
-        # Random-walk episodes in a maze are ~50x longer than in the open world: fewer by default.
-        if open_world:
-            n_episodes = widgets.setting(CREDIT, "cr_n")
-        else:
-            n_episodes = widgets.draw(maze_episodes(mdp.n_states))
+        mdp, maze = ui.load(choice)
+        n_episodes = widgets.setting(CREDIT, "cr_n") if open_world else widgets.draw(maze_episodes(mdp.n_states))
         seed = widgets.setting(CREDIT, "cr_seed")
     with c2:
-        lam = widgets.setting(CREDIT, "cr_lam")
+        widgets.setting(CREDIT, "cr_lam")
         widgets.setting(CREDIT, "cr_eta")
-    with c3:                      # drawn (and a bad schedule shown) here; the run reads them below
-        schedule_controls("cr_alpha")
+    with c3:
+        schedule_widgets("cr_alpha" if open_world else "cr_maze_alpha")
         if not widgets.setting(CREDIT, "cr_beta_same"):
-            schedule_controls("cr_beta")
-
+            schedule_widgets("cr_beta")
     if mdp.grid_shape is None:
         st.info("Animations draw grid environments; for the multi-chain use the next tab.")
         return
-    # The learners' settings as a link or a settings file names them (export reads the same).
-    run = credit_view.run_settings(ui.session_settings(CREDIT), mdp.n_states, open_world)
-    try:
-        with st.spinner("Running the three learners…"):
-            summary, opening, opening_window = ui.credit_views(choice, **run)
-    except InputError as err:
-        ui.show_error(err)
 
+    settings = ui.session_settings(CREDIT)
+    with st.spinner("Running the three learners, and again on paired seeds for the error panel…"):
+        data = dict(ui.view_data(CREDIT, choice, credit_view.inputs(settings, "learn")))
+    summary = data["summary"]
     rewarded = summary.reward_episodes
     first_rewarded = int(rewarded[0]) if rewarded.size else None
     if first_rewarded is None:
         st.warning(f"No reward occurred in these {n_episodes} episodes ({summary.n_transitions:,} transitions): "
                    "every learner's values are still 0. Add episodes or change the seed.")
     else:
-        st.caption(f"{summary.n_transitions:,} transitions; {summary.n_rewards} non-zero rewards, the first in "
-                   f"episode {first_rewarded + 1}.")
+        st.caption(f"Seed {seed}: {summary.n_transitions:,} transitions; {summary.n_rewards} non-zero rewards, the "
+                   f"first in episode {first_rewarded + 1}.")
 
     v1, v2, v3 = st.columns([2, 2, 1])
     with v1:
-        view = widgets.setting(CREDIT, "cr_view", horizontal=False)
-    steps_view = view == CREDIT_VIEWS[0]
+        steps_view = widgets.setting(CREDIT, "cr_view", horizontal=False) == CREDIT_VIEWS[0]
     with v2:
-        # The window follows the first reward whenever the episodes change (a new seed, environment or
-        # count); a session's first run keeps a valid window it was given (e.g. restored from a link).
-        episodes_key = (choice, n_episodes, seed)
-        given = st.session_state.get("cr_window")
-        keep = ("credit_window_for" not in st.session_state and isinstance(given, (tuple, list)) and len(given) == 2
-                and 1 <= given[0] <= given[1] <= n_episodes)
-        if st.session_state.get("credit_window_for") != episodes_key:
-            if not keep:
-                st.session_state["cr_window"] = animation.default_window(first_rewarded, n_episodes)
-            st.session_state["credit_window_for"] = episodes_key
+        follow_first_reward((choice, n_episodes, seed), first_rewarded, n_episodes)
+        window = CREDIT.setting("cr_window")      # its bounds are the run's episodes
         if n_episodes > 1:
-            lo, hi = st.slider("episodes shown", 1, n_episodes, key="cr_window", disabled=not steps_view)
+            st.slider(window.label, 1, n_episodes, key=window.name, disabled=not steps_view, help=window.help)
         else:  # a slider needs two ends: with one episode there is nothing to choose
-            lo = hi = 1
+            st.session_state["cr_window"] = (1, 1)
             widgets.control_caption("Episodes shown: the only one, episode 1.")
-        stride = st.select_slider("one frame every … steps", CREDIT_STRIDES, value="auto", key="cr_stride",
-                                  disabled=not steps_view,
-                                  help="Rewards and episode ends always get a frame; 'auto' shows every step "
-                                       f"when the window has at most {animation.MAX_FRAMES} of them.")
+        widgets.setting(CREDIT, "cr_stride", disabled=not steps_view)
     with v3:
         fps = widgets.setting(CREDIT, "cr_speed")
-    try:
-        frames = animation.shown_frames(
-            (summary, opening, opening_window), steps_view, (lo, hi), None if stride == "auto" else int(stride),
-            lambda w, every: ui.credit_frames(choice, **run, window=w, stride=every))
-    except InputError as err:
-        ui.show_error(err)
-    paths = [frames.trajectory(f) for f in range(len(frames.episode))] if steps_view else None
-    labels = figure_files.animation_labels(frames)             # what `rlcore export` labels them
-    if frames.stride > 1:
-        st.caption(f"One frame every {frames.stride} {'steps' if steps_view else 'episodes'} "
-                   f"({len(labels)} frames; at most {animation.frame_cap(int(np.prod(mdp.grid_shape)))} here)"
-                   + (", plus every reward and episode end." if steps_view else "."))
-    bottom, top = figure_files.animation_zrange(frames.values)
-    if first_rewarded is not None and top == bottom == 0.0:
-        st.info(f"No reward in these frames yet, so every value is 0: the first reward arrives in episode "
-                f"{first_rewarded + 1}.")
-    fig = plots.animated_state_maps(mdp, frames.values, frames.labels, labels, paths=paths,
-                                    marked=np.flatnonzero(frames.marked), zrange=(bottom, top),
-                                    duration_ms=int(1000 / fps), kinds=ui.kinds(choice),
-                                    start=int(np.argmax(frames.marked)) if steps_view else len(labels) - 1)
-    chart.plotly_chart(fig, key="cr_anim", config=NO_TOOLBAR)
-    downloads.animation_exports(frames, mdp, labels, fps, (bottom, top), key="cr_anim")
-    st.caption("The animation opens on " + ("the first reward's frame" if steps_view else "the run's last episode")
-               + "; |◀ reset goes to the first frame. The "
-               "buttons and the slider run in the browser. ★ marks a frame where a reward arrived"
-               + ("; the pink line is the current episode's recent path." if steps_view else
-                  " (since the previous frame).") + " One colour scale for the three learners.")
+    settings = ui.session_settings(CREDIT)
+    if credit_view.needs_window(settings, data):
+        data.update(ui.view_data(CREDIT, choice, credit_view.inputs(settings, "window")))
 
-    final = rmse(summary.final_values.astype(float), summary.true_values, mdp.terminal)
-    err = dict(zip(summary.labels, final))
-    st.markdown("**RMSE against the true values after the last episode:** " +
-                " · ".join(f"{k} {v:.3g}" for k, v in err.items()))
-
-    st.subheader("The expected trace of a state (eq. 6.6)")
-    names = mdp.state_names()
-    cells = [s for s in range(mdp.n_states) if not mdp.terminal[s]]
+    cells = credit_view.trace_cells(mdp)
     clicked = chart.selection("cr_trace")["points"]
     clicked = [int(p["customdata"]) for p in clicked if p.get("customdata") in cells]
     if clicked and clicked != st.session_state.get("credit_last_click"):  # a new click on the map picks the state
@@ -155,27 +135,57 @@ def open_world_view() -> None:
         st.session_state["credit_last_click"] = clicked
     if st.session_state.get("cr_state") not in cells:
         st.session_state["cr_state"] = cells[-1]
+    data.update(ui.view_data(CREDIT, choice, credit_view.inputs(ui.session_settings(CREDIT), "trace")))
+    figures = credit_view.figures((mdp, maze), ui.session_settings(CREDIT), data)
+
+    frames = credit_view.shown_frames(settings, data)
+    maps, panel = st.columns([5, 2])
+    with maps:
+        chart.plotly_chart(figures[credit_view.ANIMATION], key=credit_view.ANIMATION, config=NO_TOOLBAR,
+                           player={"fps": fps})
+        animation_exports(mdp, maze, frames, float(fps))
+        low, high = value_range(frames)
+        true = summary.true_values
+        learned_top = float(frames.values.max())
+        over = (f" Learned values reach {learned_top:.3g} where the true V is at most {true.max():.3g}: the scale "
+                "extends to them, so the overshoot shows as colours brighter than any true value."
+                if learned_top > true.max() * 1.05 else "")
+        st.caption(("Every step of the chosen episodes; the animation opens on the first reward's frame. "
+                    "The pink line is the current episode's recent path, ★ a frame where a reward arrived. "
+                    if steps_view else "One frame per episode; ★ marks an episode with a reward. ") +
+                   "The buttons, the speed and the slider run in the browser. "
+                   f"One linear colour scale, {low:.3g} to {high:.3g}, for the three learners and the true V "
+                   "(nothing clipped)." + over)
+        if frames.stride > 1:
+            st.caption(f"One frame every {frames.stride} {'steps' if steps_view else 'episodes'} "
+                       f"({len(frames.t)} frames; at most {animation.frame_cap(mdp.grid_shape[0] * mdp.grid_shape[1])} "
+                       "here)" + (", plus every reward and episode end." if steps_view else "."))
+    with panel:
+        errors = data["errors"]
+        if isinstance(errors, str):
+            st.info(errors)
+        else:
+            downloads.chart(figures[credit_view.ERRORS], key=credit_view.ERRORS, config=NO_TOOLBAR)
+            st.markdown(error_curves.statement(errors))
+            if len(errors.seeds) < errors.requested_seeds:
+                st.caption(f"{len(errors.seeds)} of {errors.requested_seeds} seeds fit this page's time budget here.")
+
+    st.subheader("The expected trace of a state (eq. 6.6)")
+    names = mdp.state_names()
     label = "State (or click a cell of the left map)" if plots.clickable_grid(mdp) else "State"
-    state = st.selectbox(label, cells, format_func=lambda s: names[s], key="cr_state",
-                         help="z(s): how much credit each state receives when a TD error occurs in s — "
-                              "an estimate of the discounted, λ-weighted visits of its predecessors.")
-    learned = summary.expected_trace(state) if summary.expected_traces is not None else None
-    try:
-        exact = ui.exact_expected_traces(choice, lam)(state)
-    except InputError as err:
-        exact, exact_error = None, str(err)
-    figures = plots.expected_trace_maps(mdp, state, learned, exact, n_episodes, kinds=ui.kinds(choice))
+    state = CREDIT.setting("cr_state")            # its options are the environment's states
+    st.selectbox(label, cells, format_func=lambda s: names[s], key=state.name, help=state.help)
     left, right = st.columns(2)
     with left:
-        if learned is None:
+        if "cr_trace" not in figures:
             st.info(f"ET's learned traces are kept up to {animation.KEEP_TRACES_BYTES // 2**20} MB; these episodes "
                     "visit too many states for that: use fewer episodes to see them.")
         else:
             downloads.chart(figures["cr_trace"], key="cr_trace", on_select="rerun", selection_mode="points",
-                          config=NO_TOOLBAR)
+                            config=NO_TOOLBAR)
     with right:
-        if exact is None:
-            st.info(exact_error)
+        if "cr_trace_exact" not in figures:
+            st.info(data["exact"])
         else:
             downloads.chart(figures["cr_trace_exact"], key="cr_trace_exact", config=NO_TOOLBAR)
 
@@ -184,22 +194,18 @@ def multichain_view() -> None:
     """Fig 6.3-6.6: TD(λ) and ET(λ) on the multi-chain, values and RMSE over episodes."""
     c1, c2, c3 = st.columns(3)
     with c1:
-        m = widgets.setting(CREDIT, "mc_m")
-        n = widgets.setting(CREDIT, "mc_n")
+        widgets.setting(CREDIT, "mc_m")
+        widgets.setting(CREDIT, "mc_n")
     with c2:
-        mc_lam = widgets.setting(CREDIT, "mc_lam")
-        mc_eta = widgets.setting(CREDIT, "mc_eta")
+        widgets.setting(CREDIT, "mc_lam")
+        widgets.setting(CREDIT, "mc_eta")
     with c3:
-        mc_alpha = schedule_controls("mc_alpha")
-        mc_episodes = widgets.setting(CREDIT, "mc_k")
-        mc_seeds = widgets.setting(CREDIT, "mc_seeds")
-    run = credit_view.multichain_settings(ui.view_settings(CREDIT))     # the widgets' values, as export reads them
-    try:
-        with st.spinner("Running TD(λ) and ET(λ) on the multi-chain…"):
-            hist = ui.multichain_history(m, n, mc_lam, mc_eta, mc_alpha, mc_episodes, mc_seeds)
-    except InputError as err:
-        ui.show_error(err)
-    figures = credit_view.multichain_draw(run, hist)
+        schedule_widgets("mc_alpha")
+        widgets.setting(CREDIT, "mc_k")
+        widgets.setting(CREDIT, "mc_seeds")
+    with st.spinner("Running TD(λ) and ET(λ) on the multi-chain…"):
+        data = ui.view_data(CREDIT, ui.EnvChoice("multichain"), credit_view.inputs(ui.view_settings(CREDIT), "chain"))
+    figures = credit_view.figures((None, None), ui.view_settings(CREDIT), data)
     left, right = st.columns(2)
     for col, k in ((left, 0), (right, 1)):
         with col:

@@ -26,6 +26,8 @@ TWELVE = "\n".join(["############", "#S.........#", *["#..........#"] * 3, "####
 PCA_TAB, GALLERY_TAB = "2-D PCA of the features", "Basis functions"
 CHAIN_TAB = "Multi-chain (Fig 6.3-6.6)"
 SIDEBAR_ENV = "the sidebar's environment"
+#: A maze's step sizes before issue 23 (the open world's 1/sqrt(k); a maze now defaults to n(s)^-0.8).
+OLD_MAZE_ALPHA = "1/√k per episode (thesis §6.4.1)"
 
 
 def cases() -> dict:
@@ -46,7 +48,7 @@ def cases() -> dict:
                                                               "repr_tab": GALLERY_TAB, "repr_policy": "optimal"}),
         "credit-open-world": ("pages/credit.py", {"env": "four-room", "cr_n": "30", "cr_env": "open world (Fig 6.1)"}),
         "credit-drawn-maze": ("pages/credit.py", {"maze": drawn, "cr_env": SIDEBAR_ENV, "cr_n_env": "5",
-                                                  "cr_lam": "0.8"}),
+                                                  "cr_lam": "0.8", "cr_maze_alpha_kind": OLD_MAZE_ALPHA}),
         "credit-chain": ("pages/credit.py", {"env": "four-room", "cr_tab": CHAIN_TAB, "mc_k": "64", "mc_seeds": "2"}),
         "control-preview": ("pages/control.py", {"env": "two-room-small"}),
     }
