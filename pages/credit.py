@@ -165,7 +165,7 @@ def open_world_view() -> None:
         if isinstance(errors, str):
             st.info(errors)
         else:
-            downloads.chart(figures[credit_view.ERRORS], key=credit_view.ERRORS, config=NO_TOOLBAR)
+            downloads.chart(figures[credit_view.ERRORS], key="cr_errors", config=NO_TOOLBAR)
             st.markdown(error_curves.statement(errors))
             if len(errors.seeds) < errors.requested_seeds:
                 st.caption(f"{len(errors.seeds)} of {errors.requested_seeds} seeds fit this page's time budget here.")

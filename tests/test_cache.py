@@ -106,8 +106,7 @@ def test_sessions_asking_for_the_same_missing_result_compute_it_once():
 
 def test_every_app_cache_is_byte_bounded_and_the_readme_states_their_total():
     wrappers = [ui.load, ui.parsed_maze, ui._exact_values, ui.greedy, ui.features, ui.study_data, ui._view_data,
-                ui.credit_views, ui.credit_frames,
-                ui.multichain_history, ui.exact_expected_traces, control_cache.learn,
+                control_cache.learn,
                 control_cache.rollout_path, control_cache.exact_steps, control_cache.optimal_steps,
                 control_cache.shared_task_features, control_cache.run_tasks]
     stores = [w.cache for w in wrappers] + [downloads._IMAGES]     # the exports' rendered images

@@ -439,7 +439,7 @@ def test_cli_recomputes_the_credit_animation_as_the_page_draws_it(app_py_runs_fi
             assert view.settings[key] == ui.decode_value(text), key
     spec = figures["cr_anim"]
     page = _frames_of(spec)                                   # colour levels (one byte a cell), as drawn
-    labels = [s["label"].removeprefix("★ ") for s in spec["layout"]["sliders"][0]["steps"]]
+    labels = [label.removeprefix("★ ") for label in spec["layout"]["meta"]["player"]["labels"]]
     rows = list(csv.DictReader(io.StringIO(_export_cli(tmp_path, capsys, view, "cr_anim").read_text())))
     mdp = rlcore.load_env("open-world") if "env" not in link else rlcore.load_env(link["env"])
     n_frames, n_panels = page.shape[:2]
@@ -452,7 +452,8 @@ def test_cli_recomputes_the_credit_animation_as_the_page_draws_it(app_py_runs_fi
     drawn = page[:, :, r, c].transpose(0, 2, 1)               # [frame, state, panel]
     # the page draws each value's step of the colour scale on the animation's range (the
     # GIF's steps, rlcore.plots.colour_levels); its colour bar is labelled in the values' units
-    zrange = figure_files.animation_zrange(cli.astype(np.float32))
+    true = np.array([float(r["true"]) for r in rows[:mdp.n_states]])   # on the scale too (Credit's fourth map)
+    zrange = figure_files.animation_zrange(np.r_[cli.astype(np.float32).ravel(), true])
     np.testing.assert_array_equal(plots.colour_levels(cli[:, cells].astype(np.float32), zrange), drawn)
     assert drawn.max() > 0                                    # a reward was learned: not all zeros
     heatmap = next(t for t in spec["data"] if t["type"] == "heatmap" and "zmin" in t)
@@ -462,22 +463,25 @@ def test_cli_recomputes_the_credit_animation_as_the_page_draws_it(app_py_runs_fi
     assert [rows[f * mdp.n_states]["label"] for f in range(n_frames)] == labels
     true = rlcore.state_values(mdp, "random")
     np.testing.assert_allclose([float(x["true"]) for x in rows[:mdp.n_states]], true)
-    # the GIF: one frame per animation frame, at the page's speed, each cell in Viridis's colour of
-    # the value the page draws, on the page's colour range
+    # the GIF (rlcore.credit.movie): one frame per animation frame, at the page's speed, each cell (near
+    # its corner, clear of the marks) in Viridis's colour of its value on the page's colour range
+    from rlcore.credit import movie
+
     gif = Image.open(_export_cli(tmp_path, capsys, view, "cr_anim", "gif"))
     assert gif.n_frames == n_frames
     assert abs(gif.info["duration"] - 1000 / int(view.settings.get("cr_speed", 8))) < 10   # GIF: whole centiseconds
     h, w = mdp.grid_shape
-    px = (gif.size[1] - 46) // h                              # the title row (22 px) and the scale's (24 px)
-    lut = figure_files.gif_palette()
+    px = movie._cell_px(mdp.grid_shape)
+    lut = movie.palette()
     for f in (0, n_frames - 1):
         gif.seek(f)
         image = np.asarray(gif.convert("RGB"))
         for p in range(3):
             for s in cells[::5]:
-                level = int(page[f, p, mdp.coords[s, 0], mdp.coords[s, 1]])
-                pixel = image[22 + mdp.coords[s, 0] * px + px // 2, p * (w * px + 8) + mdp.coords[s, 1] * px + px // 2]
-                assert tuple(pixel) == tuple(lut[level]), (f, p, s)
+                level = int(plots.colour_levels(cli[f, s, p], zrange, movie.LEVELS))
+                y = movie.TOP_PX + mdp.coords[s, 0] * px + max(1, px // 10)
+                x = p * (w * px + movie.GAP_PX) + mdp.coords[s, 1] * px + max(1, px // 10)
+                assert tuple(image[y, x]) == tuple(lut[level]), (f, p, s)
 
 
 def test_cli_recomputes_the_control_pages_grpi_run_as_the_page_draws_it(app_py_runs_first, tmp_path, capsys):

@@ -41,6 +41,10 @@ def changed(decl: views.Setting):
     """A value of ``decl`` other than its default, within its bounds."""
     if decl.widget == "multiselect":
         return [c for c in decl.choices if c not in decl.default][:1] or list(decl.choices[:1])
+    if decl.widget == "range":                        # the environment's own default: any valid pair
+        return [int(decl.low), int(decl.low) + 1]
+    if decl.default is None:
+        return decl.kind(decl.low)
     if decl.choices is not None:
         return next(c for c in decl.choices if c != decl.default)
     if decl.kind is bool:

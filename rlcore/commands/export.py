@@ -14,7 +14,7 @@ module per view, ``rlcore.views.maze``, ``.representations``, ``.credit``, ``.co
 declarations.  :data:`FIGURES` is the table of what can be exported, by page (the keys of the
 app's figures); :data:`REFUSED` lists the app's other figures (they depend on clicks a settings
 file does not hold, or on long runs) with the reason, given as the one-line error.
-Output format from the file's extension: .png, .svg, .csv, and .gif for the credit animation::
+Output format from the file's extension: .png, .svg, .csv, and .gif or .mp4 for the credit animation::
 
     python -m rlcore export --settings credit.json --out credit.gif
     python -m rlcore export --settings control.json --out steps.svg --figure control_steps_bars
@@ -43,7 +43,7 @@ HELP = ("recompute a view from the app's settings file (JSON) and write its figu
 FIGURES = {"maze": ("maze_random", "maze_optimal"),
            "editor": ("edit_values",),
            "representations": ("repr_chart_fit_*_*", "repr_chart_true", "repr_chart_gallery_*", "repr_pca_pick_*"),
-           "credit": ("cr_anim", "cr_trace", "cr_trace_exact") + MULTICHAIN_FIGURES,
+           "credit": ("cr_anim", "cr_errors", "cr_trace", "cr_trace_exact") + MULTICHAIN_FIGURES,
            "control": GRPI_FIGURES + ("control_preview", "control_sweep_chart"),
            "studies": ("study_fig_*",),
            "deep": ("deep_curves", "deep_curves_best")}
@@ -77,7 +77,7 @@ def figure_matches(pattern: str, key: str) -> bool:
 
 def add_arguments(p):
     p.add_argument("--settings", required=True, help="a settings file downloaded from the app (JSON)")
-    p.add_argument("--out", required=True, help="the file to write: .png, .svg or .csv (.gif: the credit animation)")
+    p.add_argument("--out", required=True, help="the file to write: .png, .svg or .csv (.gif, .mp4: the credit animation)")
     p.add_argument("--figure", default=None,
                    help="which figure of the view (its key in the app; default the page's first): e.g. "
                         "maze_optimal, repr_pca_pick_0, cr_trace, mc_rmse, control_steps_bars, "
@@ -128,12 +128,12 @@ def run(args):
     view = read_settings(raw)
     out = Path(args.out)
     fmt = out.suffix.lower().lstrip(".")
-    if fmt not in FORMATS + ("csv", "gif"):
-        raise InputError(f"--out must end in .png, .svg, .gif or .csv, not {out.name!r}.")
+    if fmt not in FORMATS + ("csv", "gif", "mp4"):
+        raise InputError(f"--out must end in .png, .svg, .gif, .mp4 or .csv, not {out.name!r}.")
     # The format and the image's size are checked before anything is computed (0 is not "the default").
     key = figure_key(view, args.figure)
-    if (key == ANIMATION) != (fmt == "gif") and fmt != "csv":
-        raise InputError(f"The credit animation ({ANIMATION}) exports as .gif or .csv, not .{fmt}."
+    if (key == ANIMATION) != (fmt in ("gif", "mp4")) and fmt != "csv":
+        raise InputError(f"The credit animation ({ANIMATION}) exports as .gif, .mp4 or .csv, not .{fmt}."
                          if key == ANIMATION else f"Only the credit animation ({ANIMATION}) exports as a GIF; "
                          f"{key} as .png, .svg or .csv.")
     for name in ("width", "height"):

@@ -233,6 +233,17 @@ def document_data(view, parts: tuple) -> tuple:
     return env, data
 
 
+def credit_animation(view):
+    """``(mdp, frames, labels, fps, zrange)``: the Credit page's animation for a settings document, as
+    the page learns it (its ``learn`` part, and its ``window`` part for another window or stride)."""
+    from ..credit.figures import value_range
+    from ..figure_files import animation_labels
+
+    (mdp, _), data = document_data(view, ("learn",))
+    frames = shown_frames(view.settings, data)
+    return mdp, frames, animation_labels(frames), float(declared(view.settings, "cr_speed")), value_range(frames)
+
+
 def animation_data(view, fmt: str) -> bytes:
     """The Credit page's animation as its "Export animation" makes it: a GIF or an MP4 with the goal,
     start, agent path and reward marks (:mod:`rlcore.credit.movie`), or its frames' values (CSV)."""
