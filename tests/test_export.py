@@ -240,7 +240,7 @@ def _doc(page, env="two-room-small", **settings):
     (_doc("maze"), [], "x.gif", "GIF"),
     (_doc("maze"), ["--figure", "cr_anim"], "x.csv", "cr_anim"),
     # the Credit page's animation
-    (_doc("credit", cr_lam=0.5), [], "x.png", ".gif or .csv"),
+    (_doc("credit", cr_lam=0.5), [], "x.png", ".gif, .mp4 or .csv"),
     (_doc("credit", cr_lam=1.5), [], "x.csv", "cr_lam"),
     (_doc("credit", cr_eta="high"), [], "x.gif", "cr_eta"),
     (_doc("credit", cr_env="the moon"), [], "x.csv", "cr_env"),
