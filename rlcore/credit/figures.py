@@ -45,7 +45,7 @@ def opening_frame(frames) -> int:
     return int(np.argmax(frames.marked)) if frames.view == "steps" else len(frames.t) - 1
 
 
-def animation_figure(mdp: FiniteMDP, frames, kinds: np.ndarray | None = None, height: int = 520) -> go.Figure:
+def animation_figure(mdp: FiniteMDP, frames, kinds: np.ndarray | None = None, height: int = 400) -> go.Figure:
     """The three learners' value maps animated over ``frames`` and the true V as a fourth map.
 
     The figure's ``layout.meta["player"]`` tells appkit/chart.js the frames' labels and the frame to
@@ -90,8 +90,8 @@ def error_figure(curves: ErrorCurves, height: int = 520) -> go.Figure:
     k = np.arange(1, curves.n_episodes + 1)
     mean = curves.mean()
     fig = make_subplots(rows=2, cols=1, shared_xaxes=True, vertical_spacing=0.08, row_heights=[0.55, 0.45],
-                        subplot_titles=(f"RMSE to the true V (mean of {len(curves.seeds)} seeds)",
-                                        f"paired difference, ± {Z_BAND:g} s.e. (below 0: ET ahead)"))
+                        subplot_titles=(f"RMSE to the true V, {len(curves.seeds)} seeds",
+                                        f"ET − other, paired, ± {Z_BAND:g} s.e."))
     for learner in range(3):
         fig.add_trace(go.Scatter(x=k, y=mean[learner], mode="lines", name=curves.labels[learner],
                                  line=dict(color=ERROR_COLOURS[learner], width=2)), row=1, col=1)
