@@ -155,18 +155,24 @@ def chart(fig, key: str, data: dict | None = None, page: str | None = None, **pl
     return event
 
 
-def animation_exports(frames, mdp: rlcore.FiniteMDP, labels: list[str], fps: float, zrange, key: str) -> None:
-    """An "Export animation" popover: the frames as a GIF (:func:`rlcore.figure_files.animation_gif`)
-    and their values as CSV, both made on the click."""
+def animation_exports(frames, mdp: rlcore.FiniteMDP, maze, fps: float, key: str) -> None:
+    """An "Export animation" popover: the frames as a GIF and an MP4 with the goal, start, agent path
+    and reward marks (:func:`rlcore.credit.movie.animation_movie`), and their values as CSV, each made
+    on the click."""
+    from rlcore.credit import movie
+
     if ui.lecture_mode():
         return
+    labels = figure_files.animation_labels(frames)
     with st.popover("Export animation", icon=":material/download:", key=f"_export_{key}"):
-        gif, csv_col = st.columns(2)
-        gif.download_button(
-            "GIF", _deferred(lambda: figure_files.animation_gif(frames, mdp.grid_shape, mdp.coords, labels=labels, fps=fps,
-                                                          zrange=zrange)),
-            file_name=f"{key}.gif", mime="image/gif", on_click="ignore", key=f"_export_gif_{key}",
-            icon=":material/animated_images:", help=f"{len(labels)} frames at {fps:g} frames/s, looping.")
+        gif, mp4, csv_col = st.columns(3)
+        for column, fmt, mime in ((gif, "gif", "image/gif"), (mp4, "mp4", "video/mp4")):
+            column.download_button(
+                fmt.upper(), _deferred(lambda fmt=fmt: movie.animation_movie(mdp, frames, maze, fmt, fps)),
+                file_name=f"{key}.{fmt}", mime=mime, on_click="ignore", key=f"_export_{fmt}_{key}",
+                icon=":material/animated_images:",
+                help=f"{len(labels)} frames at {fps:g} frames/s: the three learners and the true V, the goal (star), "
+                     "the start (ring), the agent's recent path and a ring at each reward.")
         csv_col.download_button(
             "Data (CSV)", _deferred(lambda: figure_files.frames_csv(frames, mdp.state_names(), labels).encode()),
             file_name=f"{key}.csv", mime="text/csv", on_click="ignore", key=f"_export_csv_{key}",

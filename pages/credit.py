@@ -6,9 +6,8 @@ view's parts through the app's one cache (``ui.view_data``) and draws the view's
 import streamlit as st
 
 from appkit import chart, downloads, tour_banner, ui, widgets
-from rlcore.credit import animation, error_curves, movie
+from rlcore.credit import animation, error_curves
 from rlcore.credit.figures import value_range
-from rlcore.figure_files import animation_labels, frames_csv
 from rlcore import plots
 from rlcore.views import credit as credit_view
 from rlcore.views import CREDIT, CREDIT_ENVS, CREDIT_SCHEDULES, CREDIT_VIEWS, maze_episodes
@@ -47,29 +46,6 @@ def follow_first_reward(key: tuple, first_rewarded, n_episodes: int) -> None:
         if not keep:
             st.session_state["cr_window"] = animation.default_window(first_rewarded, n_episodes)
         st.session_state["credit_window_for"] = key
-
-
-def animation_exports(mdp, maze, frames, fps: float) -> None:
-    """The "Export animation" popover: GIF and MP4 (with the goal, start, path and reward marks), the
-    frames' values as CSV and the settings, each made on the click."""
-    if ui.lecture_mode():
-        return
-    labels = animation_labels(frames)
-    with st.popover("Export animation", icon=":material/download:", key="_export_cr_anim"):
-        gif, mp4, csv = st.columns(3)
-        for column, fmt, mime in ((gif, "gif", "image/gif"), (mp4, "mp4", "video/mp4")):
-            column.download_button(
-                fmt.upper(), downloads._deferred(lambda fmt=fmt: movie.animation_movie(mdp, frames, maze, fmt, fps)),
-                file_name=f"cr_anim.{fmt}", mime=mime, on_click="ignore", key=f"_export_{fmt}_cr_anim",
-                help=f"{len(labels)} frames at {fps:g} frames/s: the three learners and the true V, the goal (star), "
-                     "the start (ring), the agent's path and a ring at each reward.")
-        csv.download_button(
-            "Data (CSV)", downloads._deferred(lambda: frames_csv(frames, mdp.state_names(), labels).encode()),
-            file_name="cr_anim.csv", mime="text/csv", on_click="ignore", key="_export_csv_cr_anim",
-            help="One row per frame and state: each learner's value and the true value.")
-        st.download_button("Settings (JSON)", downloads.view_settings("credit").to_json(), file_name="credit.json",
-                           mime="application/json", on_click="ignore", key="_export_json_cr_anim",
-                           icon=":material/tune:")
 
 
 def open_world_view() -> None:
@@ -143,7 +119,7 @@ def open_world_view() -> None:
     with maps:
         chart.plotly_chart(figures[credit_view.ANIMATION], key=credit_view.ANIMATION, config=NO_TOOLBAR,
                            player={"fps": fps})
-        animation_exports(mdp, maze, frames, float(fps))
+        downloads.animation_exports(frames, mdp, maze, float(fps), key="cr_anim")
         low, high = value_range(frames)
         true = summary.true_values
         learned_top = float(frames.values.max())

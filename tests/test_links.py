@@ -237,9 +237,11 @@ def test_the_declared_link_bounds_are_the_widgets_own():
     # Each credit and control tab runs only when open: open each in turn.
     for page, link in [("pages/credit.py", {"cr_tab": tab}) for tab in ui.CREDIT_TABS] + [
             ("pages/representations.py", {})] + [("pages/control.py", {"ctl_tab": tab}) for tab in ui.CONTROL_TABS] + [
-            ("pages/credit.py", {"cr_alpha_kind": "'" + schedules[1], "cr_beta_same": "false",
+            ("pages/credit.py", {"cr_maze_alpha_kind": "'" + schedules[1], "cr_beta_same": "false",
                                  "cr_beta_kind": "'" + schedules[2], "cr_env": "'" + rlcore.views.CREDIT_ENVS[1],
                                  "env": "two-room-small"}),
+            ("pages/credit.py", {"cr_env": "'" + rlcore.views.CREDIT_ENVS[1], "env": "two-room-small"}),
+            ("pages/credit.py", {"cr_alpha_kind": "'" + schedules[1]}),
             ("pages/credit.py", {"cr_alpha_kind": "'" + schedules[2], "cr_beta_same": "false",
                                  "cr_beta_kind": "'" + schedules[1]}),
             ("pages/credit.py", {"cr_tab": ui.CREDIT_TABS[1], "mc_alpha_kind": "'" + schedules[1]}),
@@ -260,6 +262,8 @@ def test_the_declared_link_bounds_are_the_widgets_own():
         if key in ("cr_tab", "repr_tab", "ctl_tab") + ui.SHOWN_KEYS:
             continue                                           # the tabs' labels, checked above; no widget
         widget = widgets[key]
+        if rule.env_bounds:                                    # its bounds are the environment's, not declared
+            continue
         if rule.choices is not None:     # as drawn: a format_func may follow each option (the editor's "#  wall")
             shown = tuple(widget.options)
             assert len(shown) == len(rule.choices) and all(
