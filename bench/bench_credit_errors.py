@@ -54,7 +54,7 @@ def main() -> None:
         run = credit_view.run_settings({}, mdp.n_states, name == "open-world")
         start = time.perf_counter()
         try:
-            curves = ec.error_curves(mdp, **run, n_seeds=n_seeds)
+            curves = ec.paired_error_curves(mdp, **run, n_seeds=n_seeds)
         except rlcore.InputError as err:
             print(f"{name:<16} {mdp.n_states:>5} refused: {err}")
             continue

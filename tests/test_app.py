@@ -141,14 +141,14 @@ def test_credit_page_animates_the_three_learners_and_the_multichain():
     at.run()
     assert not at.exception and not at.error
     keys = {c.key for c in charts(at)}
-    assert keys == {"cr_anim", "cr_trace", "cr_trace_exact"}  # the multi-chain tab is closed: not run
+    assert keys == {"cr_anim", "cr_errors", "cr_trace", "cr_trace_exact"}  # the multi-chain tab is closed: not run
     assert any("non-zero rewards" in c.value for c in at.caption)
-    title = next(c for c in charts(at) if c.key == "cr_anim").figure["layout"]["title"]["text"]
-    assert "★" in title                                  # steps: opens on the first reward's frame
+    assert any("paired difference over 20 seeds" in m.value for m in at.markdown)      # the error panel's verdict
+    player = next(c for c in charts(at) if c.key == "cr_anim").figure["layout"]["meta"]["player"]
+    assert "★" in player["labels"][player["start"]]      # steps: opens on the first reward's frame
     at.radio(key="cr_view").set_value(rlcore.views.CREDIT_VIEWS[1]).run()
-    title = next(c for c in charts(at) if c.key == "cr_anim").figure["layout"]["title"]["text"]
-    n_frames = title.split(" of ")[1].split(":")[0]
-    assert title.startswith(f"<b>frame {n_frames} of {n_frames}:")    # episodes: opens on the run's end
+    player = next(c for c in charts(at) if c.key == "cr_anim").figure["layout"]["meta"]["player"]
+    assert player["start"] == player["n"] - 1 == len(player["labels"]) - 1    # episodes: opens on the run's end
     at.session_state["cr_tab"] = ui.CREDIT_TABS[1]
     at.run()
     assert not at.exception and not at.error

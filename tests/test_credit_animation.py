@@ -219,14 +219,21 @@ def test_fig62_open_world_maps_have_one_frame_per_episode():
     np.testing.assert_allclose(frames.values[-1], frames.final_values.reshape(3, -1))
 
 
-def test_shown_frames_learns_again_only_another_window_or_stride():
-    from rlcore.credit import shown_frames
-    views = ("episodes", "steps", (2, 4))
-    asked = []
-    learn = lambda w, st: asked.append((w, st)) or "relearned"
-    assert shown_frames(views, False, (1, 9), 3, learn) == "episodes"
-    assert shown_frames(views, True, (2, 4), None, learn) == "steps"
-    assert not asked
-    assert shown_frames(views, True, (2, 5), None, learn) == "relearned"
-    assert shown_frames(views, True, (2, 4), 2, learn) == "relearned"
-    assert asked == [((1, 4), None), ((1, 3), 2)]             # 0-based windows
+def test_the_view_learns_a_window_again_only_for_another_window_or_stride():
+    from rlcore.views import CREDIT_VIEWS
+    from rlcore.views.credit import needs_window, shown_frames
+
+    data = {"summary": "episodes", "opening": "steps", "opening_window": (2, 4), "run": {"n_episodes": 9}}
+    steps, episodes = CREDIT_VIEWS
+    assert shown_frames({"cr_view": episodes, "cr_window": [1, 9], "cr_stride": 5}, data) == "episodes"
+    assert shown_frames({"cr_view": steps, "cr_window": [2, 4]}, data) == "steps"
+    assert shown_frames({"cr_view": steps}, data) == "steps"                     # no window: the opening one
+    for other in ({"cr_window": [2, 5]}, {"cr_window": [2, 4], "cr_stride": 2}):
+        settings = {"cr_view": steps, **other}
+        assert needs_window(settings, data)
+        with pytest.raises(KeyError):
+            shown_frames(settings, data)                       # the window part's frames are needed
+        assert shown_frames(settings, {**data, "frames": "relearned"}) == "relearned"
+    assert not needs_window({"cr_view": steps, "cr_window": [2, 4]}, data)
+    with pytest.raises(rlcore.InputError):
+        shown_frames({"cr_view": steps, "cr_window": [2, 10]}, data)          # past the run's episodes

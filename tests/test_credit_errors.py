@@ -8,7 +8,7 @@ import rlcore
 from rlcore import InputError
 from rlcore.credit import animation_views, per_visit, rmse, run_prediction, sample_streams, td, et
 from rlcore.credit.engine import seed_generators
-from rlcore.credit.error_curves import (ErrorCurves, error_curves, paired_difference, seeds_that_fit, statement,
+from rlcore.credit.error_curves import (ErrorCurves, paired_error_curves, paired_difference, seeds_that_fit, statement,
                                         verdict)
 from rlcore.credit.figures import error_figure
 from rlcore.views import credit as credit_view
@@ -74,7 +74,7 @@ def environments():
 def test_each_seeds_curves_are_the_three_learners_on_that_seeds_episodes(name):
     mdp = environments()[name]
     alpha = per_visit(0.8)
-    curves = error_curves(mdp, n_episodes=4, seed=5, lam=0.9, alpha=alpha, n_seeds=3)
+    curves = paired_error_curves(mdp, n_episodes=4, seed=5, lam=0.9, alpha=alpha, n_seeds=3)
     assert curves.seeds == [5, 6, 7] and curves.rmse.shape == (3, 3, 4)
     for i, s in enumerate(curves.seeds):           # one seed at a time, on that seed's own episodes
         streams = sample_streams(mdp, 4, seed_generators([s]), mdp.uniform_policy(), 1000)
@@ -86,7 +86,7 @@ def test_each_seeds_curves_are_the_three_learners_on_that_seeds_episodes(name):
 def test_the_first_seed_is_the_animations_run():
     mdp = rlcore.load_env("two-room-small")
     run = dict(n_episodes=6, seed=3, lam=0.9, eta=0.0, alpha=per_visit(0.8), beta=None)
-    curves = error_curves(mdp, **run, n_seeds=2)
+    curves = paired_error_curves(mdp, **run, n_seeds=2)
     summary = animation_views(mdp, **run)[0]
     final = rmse(summary.final_values.astype(float), summary.true_values, mdp.terminal)
     np.testing.assert_allclose(curves.rmse[:, 0, -1], final, rtol=1e-5)
@@ -97,7 +97,7 @@ def test_a_maze_too_large_for_two_seeds_is_refused_with_its_reason_and_the_rest_
     assert 2 <= seeds_that_fit(104, np.full(20, 20_000), 20) <= 20
     mdp = rlcore.load_env("three-room")
     with pytest.raises(InputError, match="error panel"):
-        error_curves(mdp, n_episodes=1, n_seeds=20)
+        paired_error_curves(mdp, n_episodes=1, n_seeds=20)
     data = credit_view.compute((mdp, None), credit_view.inputs({"cr_env": "the sidebar's environment",
                                                                "cr_n_env": 1}, "learn"))
     assert isinstance(data["errors"], str) and "error panel" in data["errors"]

@@ -8,12 +8,15 @@
 * :mod:`.engine` - vectorised sweeps over seeds and hyperparameters, RMSE;
 * :mod:`.theory` - expected traces (eq. 6.6) and TD(lambda) fixed points in closed form;
 * :mod:`.control` - Q(lambda) (Alg. 3) and QET(lambda) (Alg. 4), epsilon-greedy;
-* :mod:`.animation` - precomputed frames for the app.
+* :mod:`.animation` - precomputed frames for the app;
+* :mod:`.error_curves` - the three learners' RMSE over paired seeds and the verdict from its band;
+* :mod:`.figures`, :mod:`.movie` - the app's animation and error panel, the animation as GIF / MP4.
 """
 
 from . import reference
 from .animation import (Frames, animation_frames, animation_views, default_window, exact_expected_trace,
-                        multichain_cost, multichain_history, shown_frames)
+                        multichain_cost, multichain_history)
+from .error_curves import ErrorCurves, paired_error_curves
 from .q_lambda import ControlConfig, ControlResult, QLearner, run_control
 from .engine import PredictionResult, rmse, run_prediction
 from .features import SparseFeatures, multichain_features, sparse_from_dense, tabular_features

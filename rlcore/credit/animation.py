@@ -285,22 +285,6 @@ def animation_views(mdp: FiniteMDP, n_episodes: int = 100, seed: int = 0, lam: f
     return episodes, steps, window
 
 
-def shown_frames(views: tuple[Frames, Frames, tuple], steps_view: bool, window: tuple[int, int],
-                 stride: int | None, learn_steps) -> Frames:
-    """The frames the credit page shows, from its :func:`animation_views` ``views``.
-
-    The episodes view, or the steps view it opened on when ``window`` (1-based, inclusive) is
-    its window and ``stride`` is None ("auto"); any other window or stride is learned again by
-    ``learn_steps(window, stride)`` (0-based window), e.g. :func:`animation_frames` with
-    ``view="steps"`` behind the app's cache.  The page and ``rlcore export`` both choose so."""
-    episodes, steps, opening_window = views
-    if not steps_view:
-        return episodes
-    if tuple(window) == tuple(opening_window) and stride is None:
-        return steps
-    return learn_steps((window[0] - 1, window[1] - 1), stride)
-
-
 def _episodes(mdp, n_episodes, seed, policy, max_steps, alpha):
     if n_episodes < 1:
         raise InputError(f"The number of episodes must be at least 1, got {n_episodes}.")

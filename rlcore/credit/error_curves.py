@@ -119,9 +119,9 @@ def seeds_that_fit(n_states: int, steps_of_seed: np.ndarray, wanted: int) -> int
     return 0
 
 
-def error_curves(mdp: FiniteMDP, n_episodes: int, seed: int = 0, lam: float = 0.9, eta: float = 0.0,
-                 alpha: Schedule | None = None, beta: Schedule | None = None, n_seeds: int = ERROR_SEEDS,
-                 policy: np.ndarray | None = None, max_steps: int = 1000) -> ErrorCurves:
+def paired_error_curves(mdp: FiniteMDP, n_episodes: int, seed: int = 0, lam: float = 0.9, eta: float = 0.0,
+                        alpha: Schedule | None = None, beta: Schedule | None = None, n_seeds: int = ERROR_SEEDS,
+                        policy: np.ndarray | None = None, max_steps: int = 1000) -> ErrorCurves:
     """TD(0), TD(lambda), ET(lambda, eta) on the episodes of seeds ``seed, seed + 1, ...``, paired.
 
     As many of the ``n_seeds`` seeds as fit the panel's budget (:func:`seeds_that_fit`; the episodes

@@ -7,7 +7,7 @@ state or a new window of episodes does not learn the three learners again:
 
 * ``learn``: one learning pass of the animation's seed (:func:`rlcore.credit.animation_views`: the
   per-episode frames, the opening window's steps, ET's final traces) and the error panel's paired
-  runs over seeds (:func:`rlcore.credit.error_curves.error_curves`);
+  runs over seeds (:func:`rlcore.credit.paired_error_curves`);
 * ``window``: the steps of another window or stride than the one the page opens on;
 * ``trace``: the exact expected trace of the state ``cr_state``;
 * ``chain``: the multi-chain's history.
@@ -77,14 +77,14 @@ def window_of(settings: dict, n_episodes: int, opening_window: tuple) -> tuple:
 
 def _learn(mdp, settings: dict) -> dict:
     from ..credit import animation_views
-    from ..credit.error_curves import error_curves
+    from ..credit.error_curves import paired_error_curves
 
     if mdp.grid_shape is None:
         raise InputError("The Credit page's first tab draws grid environments; this environment is a graph.")
     run = run_settings(settings, mdp.n_states, is_open_world(settings))
     summary, opening, opening_window = animation_views(mdp, **run)
     try:
-        errors = error_curves(mdp, **run)
+        errors = paired_error_curves(mdp, **run)
     except InputError as err:       # the panel's own refusal; the animation is still shown
         errors = str(err)
     return dict(run=run, summary=summary, opening=opening, opening_window=opening_window, errors=errors)
