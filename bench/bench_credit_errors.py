@@ -47,18 +47,18 @@ def main() -> None:
     args = parser.parse_args()
     names = args.env or (["open-world", "drawn two-room"] if args.quick else GRIDS)
     n_seeds = 4 if args.quick else args.seeds
-    print(f"{'environment':<16} {'S':>5} {'K':>4} {'alpha':<22} {'seeds':>5} {'time':>7} {'est':>7}  "
+    print(f"{'environment':<16} {'S':>5} {'K':>4} {'alpha':<22} {'seeds':>5} {'wall':>7} {'cpu':>7} {'est':>7}  "
           f"{'TD(0)':>7} {'TD(l)':>7} {'ET(l)':>7}  {'ET-TD(l) mean+-se':>22} verdict   {'ET-TD(0)':>20} verdict")
     for name in names:
         mdp = environment(name)
         run = credit_view.run_settings({}, mdp.n_states, name == "open-world")
-        start = time.perf_counter()
+        start, cpu = time.perf_counter(), time.process_time()
         try:
             curves = ec.paired_error_curves(mdp, **run, n_seeds=n_seeds)
         except rlcore.InputError as err:
             print(f"{name:<16} {mdp.n_states:>5} refused: {err}")
             continue
-        seconds = time.perf_counter() - start
+        seconds, cpu = time.perf_counter() - start, time.process_time() - cpu
         streams = rlcore.credit.sample_streams(mdp, run["n_episodes"], rlcore.credit.engine.seed_generators(curves.seeds),
                                                mdp.uniform_policy(), 1000)
         estimate = ec.error_seconds(mdp.n_states, int(streams.active.sum(axis=1).max()), 3 * len(curves.seeds))
@@ -70,7 +70,7 @@ def main() -> None:
         kind = run["alpha"]
         alpha = f"{kind.kind} {kind.scale:g}·n^-{kind.exponent:g}"
         print(f"{name:<16} {mdp.n_states:>5} {run['n_episodes']:>4} {alpha:<22} {len(curves.seeds):>5} "
-              f"{seconds:6.2f}s {estimate:6.2f}s  " + " ".join(f"{v:7.4g}" for v in final) + "  " + " ".join(cells),
+              f"{seconds:6.2f}s {cpu:6.2f}s {estimate:6.2f}s  " + " ".join(f"{v:7.4g}" for v in final) + "  " + " ".join(cells),
               flush=True)
     print(f"seeds {0}..{n_seeds - 1} (paired: seed s gives the three learners the same episodes); "
           f"verdict from ± {ec.Z_BAND:g} s.e. of the paired difference after the last episode")

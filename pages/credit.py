@@ -73,7 +73,7 @@ def open_world_view() -> None:
         return
 
     settings = ui.session_settings(CREDIT)
-    with st.spinner("Running the three learners, and again on paired seeds for the error panel…"):
+    with st.spinner("Running the three learners…"):
         data = dict(ui.view_data(CREDIT, choice, credit_view.inputs(settings, "learn")))
     summary = data["summary"]
     rewarded = summary.reward_episodes
@@ -137,12 +137,19 @@ def open_world_view() -> None:
                        f"({len(frames.t)} frames; at most {animation.frame_cap(mdp.grid_shape[0] * mdp.grid_shape[1])} "
                        "here)" + (", plus every reward and episode end." if steps_view else "."))
     with panel:
-        errors = data["errors"]
+        with st.spinner(f"The error panel: the three learners on {error_curves.ERROR_SEEDS} seeds…"):
+            errors = ui.view_data(CREDIT, choice, credit_view.inputs(settings, "errors"))["errors"]
+        figures.update(credit_view.figures((mdp, maze), settings, {"errors": errors}))
         if isinstance(errors, str):
             st.info(errors)
         else:
             downloads.chart(figures[credit_view.ERRORS], key="cr_errors", config=NO_TOOLBAR)
             st.markdown(error_curves.statement(errors))
+            behind = error_curves.verdict(*(x[-1] for x in errors.difference(2, 1))) == "behind"
+            if behind and open_world and st.session_state.get("cr_beta_same", True):
+                st.caption("The thesis reports ET(λ) ahead here (Fig 6.2). Its text's β = 1/√k starts ET's expected "
+                           "traces damped; with β = n(s)^-1 (untick “β follows α”, then n(s)^-d per visit, d = 1) "
+                           "z(s) is the mean of the traces seen in s (Prop. 2), and ET(λ) comes out ahead.")
             if len(errors.seeds) < errors.requested_seeds:
                 st.caption(f"{len(errors.seeds)} of {errors.requested_seeds} seeds fit this page's time budget here.")
 

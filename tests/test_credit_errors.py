@@ -99,6 +99,6 @@ def test_a_maze_too_large_for_two_seeds_is_refused_with_its_reason_and_the_rest_
     with pytest.raises(InputError, match="error panel"):
         paired_error_curves(mdp, n_episodes=1, n_seeds=20)
     data = credit_view.compute((mdp, None), credit_view.inputs({"cr_env": "the sidebar's environment",
-                                                               "cr_n_env": 1}, "learn"))
+                                                               "cr_n_env": 1}, "errors"))
     assert isinstance(data["errors"], str) and "error panel" in data["errors"]
     assert "cr_errors" not in credit_view.figures((mdp, None), {"cr_env": "the sidebar's environment"}, data)

@@ -6,8 +6,9 @@ The view has parts, each computed from its own settings (:data:`PART_SETTINGS`),
 state or a new window of episodes does not learn the three learners again:
 
 * ``learn``: one learning pass of the animation's seed (:func:`rlcore.credit.animation_views`: the
-  per-episode frames, the opening window's steps, ET's final traces) and the error panel's paired
-  runs over seeds (:func:`rlcore.credit.paired_error_curves`);
+  per-episode frames, the opening window's steps, ET's final traces);
+* ``errors``: the error panel's paired runs over seeds (:func:`rlcore.credit.paired_error_curves`), on
+  the same settings (a part of its own, so that the page draws the animation before it waits for them);
 * ``window``: the steps of another window or stride than the one the page opens on;
 * ``trace``: the exact expected trace of the state ``cr_state``;
 * ``chain``: the multi-chain's history.
@@ -40,6 +41,7 @@ PART_SETTINGS = {
     "chain": tuple(s.name for s in CREDIT.settings if s.name.startswith("mc_")),
 }
 PART_SETTINGS["window"] = PART_SETTINGS["learn"] + ("cr_window", "cr_stride")
+PART_SETTINGS["errors"] = PART_SETTINGS["learn"]
 
 
 def inputs(settings: dict, part: str) -> dict:
@@ -75,19 +77,28 @@ def window_of(settings: dict, n_episodes: int, opening_window: tuple) -> tuple:
     return tuple(window)
 
 
-def _learn(mdp, settings: dict) -> dict:
-    from ..credit import animation_views
-    from ..credit.error_curves import paired_error_curves
-
+def _grid(mdp) -> None:
     if mdp.grid_shape is None:
         raise InputError("The Credit page's first tab draws grid environments; this environment is a graph.")
+
+
+def _learn(mdp, settings: dict) -> dict:
+    from ..credit import animation_views
+
+    _grid(mdp)
     run = run_settings(settings, mdp.n_states, is_open_world(settings))
     summary, opening, opening_window = animation_views(mdp, **run)
+    return dict(run=run, summary=summary, opening=opening, opening_window=opening_window)
+
+
+def _errors(mdp, settings: dict) -> dict:
+    from ..credit import paired_error_curves
+
+    _grid(mdp)
     try:
-        errors = paired_error_curves(mdp, **run)
-    except InputError as err:       # the panel's own refusal; the animation is still shown
-        errors = str(err)
-    return dict(run=run, summary=summary, opening=opening, opening_window=opening_window, errors=errors)
+        return dict(errors=paired_error_curves(mdp, **run_settings(settings, mdp.n_states, is_open_world(settings))))
+    except InputError as err:       # the panel's own refusal (its budget): the rest of the view stands
+        return dict(errors=str(err))
 
 
 def _window(mdp, settings: dict) -> dict:
@@ -126,6 +137,8 @@ def compute(env, settings: dict) -> dict:
     part = settings.get("part")
     if part == "learn":
         return _learn(env[0], settings)
+    if part == "errors":
+        return _errors(env[0], settings)
     if part == "window":
         return _window(env[0], settings)
     if part == "trace":
@@ -174,8 +187,9 @@ def needs_window(settings: dict, data: dict) -> bool:
 
 def figures(env, settings: dict, data: dict) -> dict:
     """The figures the data's parts allow: the animation (``cr_anim``, with the true V as a fourth
-    map) and the error panel (``cr_errors``) from ``learn`` (and ``window``), the expected-trace maps
-    (``cr_trace``, ``cr_trace_exact``) from ``learn`` and ``trace``, the multi-chain's from ``chain``."""
+    map) from ``learn`` (and ``window``), the error panel (``cr_errors``) from ``errors``, the
+    expected-trace maps (``cr_trace``, ``cr_trace_exact``) from ``learn`` and ``trace``, the
+    multi-chain's from ``chain``."""
     from .. import plots
     from ..credit import figures as credit_figures
     from ..maze import cell_kinds
@@ -186,8 +200,8 @@ def figures(env, settings: dict, data: dict) -> dict:
     if "summary" in data:
         frames = shown_frames(settings, data)
         out[ANIMATION] = credit_figures.animation_figure(mdp, frames, kinds=kinds)
-        if not isinstance(data["errors"], str):
-            out[ERRORS] = credit_figures.error_figure(data["errors"])
+    if "errors" in data and not isinstance(data["errors"], str):
+        out[ERRORS] = credit_figures.error_figure(data["errors"])
     if "exact" in data and "summary" in data:
         summary, state = data["summary"], data["state"]
         learned = summary.expected_trace(state) if summary.expected_traces is not None else None
@@ -266,7 +280,7 @@ def figure(view, key: str):
         raise InputError(f"The credit animation ({ANIMATION}) exports as .gif, .mp4 or .csv.")
     if key.startswith("mc_"):
         return figures((None, None), view.settings, compute(None, inputs(view.settings, "chain")))[key]
-    parts = ("learn", "trace") if key.startswith("cr_trace") else ("learn",)
+    parts = ("learn", "trace") if key.startswith("cr_trace") else ("errors",) if key == ERRORS else ("learn",)
     env, data = document_data(view, parts)
     shown = figures(env, view.settings, data)
     if key not in shown:
