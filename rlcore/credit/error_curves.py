@@ -138,9 +138,14 @@ def paired_error_curves(mdp: FiniteMDP, n_episodes: int, seed: int = 0, lam: flo
     steps = streams.active.sum(axis=1)
     fits = seeds_that_fit(mdp.n_states, np.maximum.accumulate(steps), n_seeds)
     if fits == 0:
+        traces = MIN_SEEDS * mdp.n_states ** 2 * 8
+        cost = (f"ET's expected traces for {MIN_SEEDS} seeds would take {traces / 2**20:,.0f} MB (the panel's limit "
+                f"is {THETA_BUDGET // 2**20} MB)" if traces > THETA_BUDGET else
+                f"about {error_seconds(mdp.n_states, int(steps[:MIN_SEEDS].max()), 3 * MIN_SEEDS):.0f} s of learning "
+                f"(its budget is {ERROR_SECONDS:g} s)")
         raise InputError(f"The error panel needs at least {MIN_SEEDS} seeds of {n_episodes} episodes on "
-                         f"{mdp.n_states:,} states, about {error_seconds(mdp.n_states, int(steps[:2].max()), 6):.0f} s "
-                         f"(its budget is {ERROR_SECONDS:g} s): use fewer episodes or a smaller maze.")
+                         f"{mdp.n_states:,} states: {cost}. Use "
+                         + ("a smaller maze." if traces > THETA_BUDGET else "fewer episodes or a smaller maze."))
     if fits < n_seeds:
         seeds = seeds[:fits]
         streams = sample_streams(mdp, n_episodes, seed_generators(seeds), pi, max_steps)
