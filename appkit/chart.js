@@ -225,7 +225,8 @@ export default function (component) {
     parentElement.appendChild(el);
   }
   const figure = data.figure;
-  const layout = themed(figure, data.themes, themeBase(parentElement));
+  const base = themeBase(parentElement);
+  const layout = themed(figure, data.themes, base);
   const modes = data.select || [];
   if (modes.length) selectionLayout(layout, modes);
   el.style.height = (layout.height || data.height) + "px";
@@ -243,7 +244,8 @@ export default function (component) {
     if (!el.isConnected) return null;   // unmounted while plotly.js loaded: nothing to draw, nothing to leak
     // The figure drawn already (a rerun that changed something else): drawing it again would only
     // reset an animation's frame.
-    const same = el.__rlcoreFigure === data.figure_id && data.figure_id && el.__rlcoreDrawn;
+    const same = el.__rlcoreFigure === data.figure_id && data.figure_id && el.__rlcoreDrawn &&
+      el.__rlcoreTheme === base;
     const drawn = same ? null : Promise.resolve(
       Plotly.react(el, {data: figure.data || [], layout, frames: figure.frames || [], config}));
     if (!el.__rlcoreListening) {
@@ -266,6 +268,7 @@ export default function (component) {
     el.__rlcoreModes = modes;
     el.__rlcoreFigure = data.figure_id;
     el.__rlcoreDrawn = true;
+    el.__rlcoreTheme = base;
     updatePlayer(Plotly, el, figure, data.player || {});
     return drawn;
   }, (err) => {

@@ -92,7 +92,9 @@ def open_world_view() -> None:
         follow_first_reward((choice, n_episodes, seed), first_rewarded, n_episodes)
         window = CREDIT.setting("cr_window")      # its bounds are the run's episodes
         if n_episodes > 1:
-            st.slider(window.label, 1, n_episodes, key=window.name, disabled=not steps_view, help=window.help)
+            lo, hi = st.slider(window.label, 1, n_episodes, key=window.name, disabled=not steps_view, help=window.help)
+            if steps_view:
+                widgets.note(window.label, f"{lo}–{hi}")
         else:  # a slider needs two ends: with one episode there is nothing to choose
             st.session_state["cr_window"] = (1, 1)
             widgets.control_caption("Episodes shown: the only one, episode 1.")
@@ -157,7 +159,8 @@ def open_world_view() -> None:
     names = mdp.state_names()
     label = "State (or click a cell of the left map)" if plots.clickable_grid(mdp) else "State"
     state = CREDIT.setting("cr_state")            # its options are the environment's states
-    st.selectbox(label, cells, format_func=lambda s: names[s], key=state.name, help=state.help)
+    widgets.note(state.label, names[st.selectbox(label, cells, format_func=lambda s: names[s], key=state.name,
+                                                 help=state.help)])
     left, right = st.columns(2)
     with left:
         if "cr_trace" not in figures:
