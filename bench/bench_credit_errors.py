@@ -4,7 +4,8 @@ For each environment: the panel's learning time (measured, beside its estimate,
 ``rlcore.credit.error_curves.error_seconds``), the seeds it averaged over, the mean RMSE of TD(0),
 TD(lambda), ET(lambda) after the last episode, and the paired differences ET - TD(lambda) and
 ET - TD(0) (mean +- s.e. over the seeds, same episodes per seed) with the page's verdict.  These are
-the effect sizes REPRODUCTION.md reports beside Fig 6.1-6.2.
+the effect sizes REPRODUCTION.md reports beside Fig 6.1-6.2.  Then the opening animation's GIF and MP4
+(rlcore.credit.movie) at the page's defaults: frames, bytes and seconds to make.
 
 Usage: python bench/bench_credit_errors.py [--env NAME ...] [--quick] [--seeds N]
 
@@ -74,6 +75,25 @@ def main() -> None:
               flush=True)
     print(f"seeds {0}..{n_seeds - 1} (paired: seed s gives the three learners the same episodes); "
           f"verdict from ± {ec.Z_BAND:g} s.e. of the paired difference after the last episode")
+    movies(["open-world", "drawn two-room"] if args.quick else ["open-world", "four-room", "drawn two-room"])
+
+
+def movies(names: list[str]) -> None:
+    from rlcore.credit import movie
+    from rlcore.maze import cell_kinds
+
+    for name in names:
+        mdp = environment(name)
+        maze = rlcore.parse_maze(DRAWN, "drawn") if name == "drawn two-room" else (
+            rlcore.PRESETS[name].maze() if rlcore.PRESETS[name].maze is not None else None)
+        settings = {} if name == "open-world" else {"cr_env": "the sidebar's environment"}
+        data = credit_view.compute((mdp, maze), credit_view.inputs(settings, "learn"))
+        frames = credit_view.shown_frames(settings, data)
+        for fmt in movie.FORMATS:
+            start = time.perf_counter()
+            size = len(movie.animation_movie(mdp, frames, maze, fmt, fps=8))
+            print(f"movie {name:<16} {fmt}: {len(frames.t)} frames, {size / 2**20:.2f} MB, "
+                  f"{time.perf_counter() - start:.1f} s", flush=True)
 
 
 if __name__ == "__main__":
