@@ -75,7 +75,7 @@ def main() -> None:
               flush=True)
     print(f"seeds {0}..{n_seeds - 1} (paired: seed s gives the three learners the same episodes); "
           f"verdict from ± {ec.Z_BAND:g} s.e. of the paired difference after the last episode")
-    movies(["open-world", "drawn two-room"] if args.quick else ["open-world", "four-room", "drawn two-room"])
+    movies(["open-world"] if args.quick else ["open-world", "four-room", "drawn two-room"])
 
 
 def movies(names: list[str]) -> None:
