@@ -40,7 +40,7 @@ Z_BAND = 2.0
 #: Budget of the panel's learning, seconds (the animation's run has its own, ``animation.LEARN_SECONDS``;
 #: both within ``rlcore.budgets.BUDGET_SECONDS``).
 ERROR_SECONDS = 6.0
-#: Cost of one step of a batched learner, ``a + b * runs * S`` seconds: ~2.5x the CPU time measured by
+#: Cost of one step of a batched learner, ``a + b * runs * S`` seconds: about twice the CPU time measured by
 #: bench/bench_credit_errors.py on the 2-core machine (20 us a step for 60 runs on 104 states), which
 #: leaves room for a busy machine, as ``animation.STEP_COST`` does.
 ERROR_STEP_COST = (40e-6, 2e-9)
