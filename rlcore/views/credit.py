@@ -280,12 +280,18 @@ def figure(view, key: str):
         raise InputError(f"The credit animation ({ANIMATION}) exports as .gif, .mp4 or .csv.")
     if key.startswith("mc_"):
         return figures((None, None), view.settings, compute(None, inputs(view.settings, "chain")))[key]
-    parts = ("learn", "trace") if key.startswith("cr_trace") else ("errors",) if key == ERRORS else ("learn",)
-    env, data = document_data(view, parts)
+    if key == ERRORS:
+        env, data = document_data(view, ("errors",))
+        if isinstance(data["errors"], str):                       # the panel's refusal, with its reason
+            raise InputError(data["errors"])
+    else:
+        env, data = document_data(view, ("learn", "trace"))
     shown = figures(env, view.settings, data)
+    if key == "cr_trace_exact" and isinstance(data.get("exact"), str):       # e.g. a policy that never ends
+        raise InputError(data["exact"])
+    if key == "cr_trace" and key not in shown:
+        raise InputError("ET's learned traces are not kept for these episodes (too many states visited): "
+                         "use fewer episodes (cr_n / cr_n_env).")
     if key not in shown:
-        raise InputError(data["errors"] if key == ERRORS and isinstance(data.get("errors"), str) else
-                         f"ET's learned traces are not kept for these episodes (too many states visited): "
-                         f"use fewer episodes (cr_n / cr_n_env)." if key == "cr_trace" else
-                         f"The credit view has no figure {key!r:.40} for these settings.")
+        raise InputError(f"The credit view has no figure {key!r:.40} for these settings.")
     return shown[key]
