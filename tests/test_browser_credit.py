@@ -30,15 +30,21 @@ def label_frame(page) -> int:
     return int(re.match(r"frame (\d+) of", text)[1]) - 1
 
 
-def advance(page, fps: int, seconds: float = 2.0) -> int:
-    """Frames the player moves on in ``seconds`` of play at ``fps`` (from a frame far from the end)."""
+#: Frames the player has moved on since play was pressed, and the seconds since, read together.
+PLAYED = (f"() => {{ const p = ({PLOT}).__rlcorePlayer;"
+          " return [p.frame - p.f0, (performance.now() - p.t0) / 1000, p.playing]; }")
+
+
+def advance(page, fps: int, seconds: float = 2.0) -> tuple[int, float]:
+    """``(frames moved on, seconds)`` after about ``seconds`` of play at ``fps`` from the first frame."""
     page.locator(".rlcore-player-speed").select_option(str(fps))
     page.locator(".rlcore-player button", has_text="reset").click()
-    start = page.evaluate(FRAME)
     page.locator(".rlcore-player-play").click()
     time.sleep(seconds)
+    moved, elapsed, playing = page.evaluate(PLAYED)
     page.locator(".rlcore-player-play").click()            # pause
-    return page.evaluate(FRAME) - start
+    assert playing
+    return moved, elapsed
 
 
 def test_the_player_steps_plays_at_its_speed_and_keeps_its_frame_over_a_rerun(server, tmp_path):  # noqa: F811
@@ -61,8 +67,9 @@ def test_the_player_steps_plays_at_its_speed_and_keeps_its_frame_over_a_rerun(se
         page.locator(".rlcore-player button", has_text="step ▶").click()
         page.wait_for_function(f"() => ({SHOWN})() === {opening - 2}", timeout=10_000)
 
-        fast, slow = advance(page, 32), advance(page, 2)
-        assert fast >= 32 and slow <= 6 and fast >= 6 * slow, (fast, slow)   # 2 s at 32/s and at 2/s
+        for fps in (32, 2):                          # the frame shown is the one due at the speed chosen
+            moved, elapsed = advance(page, fps)
+            assert abs(moved - fps * elapsed) <= max(1.5, 0.1 * fps * elapsed), (fps, moved, elapsed)
 
         # The page's speed setting: a rerun that keeps the player's frame and sets its speed.
         page.locator(".rlcore-player button", has_text="◀ step").click()
