@@ -90,7 +90,8 @@ def _no_callback() -> None:
     """``on_select="rerun"``: the selection reruns the page, nothing else."""
 
 
-def _payload(figure_json: str, config: dict, modes: list[str], figure_id: str = "", player: dict | None = None) -> bytes:
+def _payload(figure_json: str, config: dict, modes: list[str], figure_id: str = "",
+             player: dict | None = None) -> bytes:
     """The element's data as JSON bytes, the figure's JSON spliced in as it is.
 
     Bytes, because Streamlit forwards them untouched: a dict would be searched for data

@@ -60,7 +60,8 @@ def main() -> None:
             print(f"{name:<16} {mdp.n_states:>5} refused: {err}")
             continue
         seconds, cpu = time.perf_counter() - start, time.process_time() - cpu
-        streams = rlcore.credit.sample_streams(mdp, run["n_episodes"], rlcore.credit.engine.seed_generators(curves.seeds),
+        streams = rlcore.credit.sample_streams(mdp, run["n_episodes"],
+                                               rlcore.credit.engine.seed_generators(curves.seeds),
                                                mdp.uniform_policy(), 1000)
         estimate = ec.error_seconds(mdp.n_states, int(streams.active.sum(axis=1).max()), 3 * len(curves.seeds))
         final = curves.mean()[:, -1]
@@ -71,7 +72,8 @@ def main() -> None:
         kind = run["alpha"]
         alpha = f"{kind.kind} {kind.scale:g}·n^-{kind.exponent:g}"
         print(f"{name:<16} {mdp.n_states:>5} {run['n_episodes']:>4} {alpha:<22} {len(curves.seeds):>5} "
-              f"{seconds:6.2f}s {cpu:6.2f}s {estimate:6.2f}s  " + " ".join(f"{v:7.4g}" for v in final) + "  " + " ".join(cells),
+              f"{seconds:6.2f}s {cpu:6.2f}s {estimate:6.2f}s  " + " ".join(f"{v:7.4g}" for v in final) + "  "
+              + " ".join(cells),
               flush=True)
     print(f"seeds {0}..{n_seeds - 1} (paired: seed s gives the three learners the same episodes); "
           f"verdict from ± {ec.Z_BAND:g} s.e. of the paired difference after the last episode")
@@ -80,7 +82,6 @@ def main() -> None:
 
 def movies(names: list[str]) -> None:
     from rlcore.credit import movie
-    from rlcore.maze import cell_kinds
 
     for name in names:
         mdp = environment(name)

@@ -100,7 +100,8 @@ def error_figure(curves: ErrorCurves, height: int = 520) -> go.Figure:
         colour = ERROR_COLOURS[other]
         name = f"{curves.labels[2]} − {curves.labels[other]}"
         fig.add_trace(go.Scatter(x=np.r_[k, k[::-1]], y=np.r_[d + Z_BAND * se, (d - Z_BAND * se)[::-1]],
-                                 fill="toself", fillcolor="rgba({},{},{},0.2)".format(*plots.hex_rgb(colour)), line=dict(width=0),
+                                 fill="toself", fillcolor="rgba({},{},{},0.2)".format(*plots.hex_rgb(colour)),
+                                 line=dict(width=0),
                                  hoverinfo="skip", showlegend=False, name=f"{name} band"), row=2, col=1)
         word = verdict(float(d[-1]), float(se[-1]))
         fig.add_trace(go.Scatter(x=k, y=d, mode="lines", name=f"{name}: {word}",

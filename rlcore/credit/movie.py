@@ -206,7 +206,8 @@ def movie_bytes(images: list[np.ndarray], fmt: str, fps: float) -> bytes:
         path = os.path.join(folder, "animation.mp4")
         writer = imageio_ffmpeg.write_frames(path, (padded_w, padded_h), fps=fps, codec="libx264",
                                              pix_fmt_out="yuv420p", quality=7, macro_block_size=1,
-                                             output_params=["-preset", "ultrafast", "-movflags", "+faststart"], ffmpeg_log_level="error")
+                                             output_params=["-preset", "ultrafast", "-movflags", "+faststart"],
+                                             ffmpeg_log_level="error")
         writer.send(None)
         for a in images:
             frame = np.full((padded_h, padded_w, 3), 255, np.uint8)

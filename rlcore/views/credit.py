@@ -62,8 +62,9 @@ def run_settings(settings: dict, n_states: int, open_world: bool) -> dict:
     ``cr_n`` episodes and ``cr_alpha`` (the thesis's 1/√k, §6.4.1), a maze with ``cr_n_env`` and
     ``cr_maze_alpha`` (n(s)^-0.8 per visit, §6.4.2)."""
     n_episodes = declared(settings, "cr_n") if open_world else declared(settings, "cr_n_env", maze_episodes(n_states))
+    alpha = schedule(settings, "cr_alpha" if open_world else "cr_maze_alpha")
     return dict(n_episodes=n_episodes, seed=declared(settings, "cr_seed"), lam=declared(settings, "cr_lam"),
-                eta=declared(settings, "cr_eta"), alpha=schedule(settings, "cr_alpha" if open_world else "cr_maze_alpha"),
+                eta=declared(settings, "cr_eta"), alpha=alpha,
                 beta=None if declared(settings, "cr_beta_same") else schedule(settings, "cr_beta"))
 
 
