@@ -182,7 +182,8 @@ def test_a_drawn_maze_is_the_credit_pages_environment_and_survives_the_tour():
     assert not at.exception and not at.error
     assert at.radio(key="cr_env").value == views.CREDIT_ENVS[1]
     assert at.session_state["env_choice"].text == edited
-    assert at.number_input(key="cr_n_env").value == 20            # the maze's episodes, not the open world's
+    # the maze's episodes, not the open world's
+    assert at.number_input(key="cr_n_env").value == views.MAZE_EPISODES != views.CREDIT.setting("cr_n").default
 
     at.switch_page("pages/tour.py")
     at.run()
