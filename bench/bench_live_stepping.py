@@ -94,7 +94,8 @@ def browser(preset: str, clicks: int) -> tuple[list[float], list[float]]:
             page.wait_for_timeout(1000)
             frames = page.evaluate("() => { const gd = [...document.querySelectorAll('.js-plotly-plot')].find("
                                    "e => e._transitionData && e._transitionData._frames && "
-                                   "e._transitionData._frames.length); return gd ? gd._transitionData._frames.length : 0; }")
+                                   "e._transitionData._frames.length); "
+                                   "return gd ? gd._transitionData._frames.length : 0; }")
             local = [page.evaluate(STEP_JS, str(clicks + j)) for j in range(1, min(frames, clicks + 1))]
             b.close()
     return server, local
@@ -115,11 +116,11 @@ def main() -> None:
         print(f"server rerun after a Sweep click, {preset}: median {median(t):.3f} s, max {max(t):.3f} s")
     for preset in ("four-room",) if args.quick else ("four-room", "three-room"):
         server, local = browser(preset, clicks)
-        print(f"Chromium, Sweep click to redrawn live map (server round trip), {preset}: median {median(server):.3f} s, "
-              f"max {max(server):.3f} s (limit 0.3 s on the four-room)")
+        print(f"Chromium, Sweep click to redrawn live map (server round trip), {preset}: "
+              f"median {median(server):.3f} s, max {max(server):.3f} s (limit 0.3 s on the four-room)")
         if local:
-            print(f"Chromium, one sweep of the map's own play/slider (no server), {preset}: median {median(local):.3f} s, "
-                  f"max {max(local):.3f} s")
+            print(f"Chromium, one sweep of the map's own play/slider (no server), {preset}: "
+                  f"median {median(local):.3f} s, max {max(local):.3f} s")
         else:
             print(f"Chromium, {preset}: the live map has no frames (values not written on a grid this large)")
 

@@ -37,20 +37,20 @@ ON_DARK, ON_LIGHT, LIGHT_FROM = "#f4f4f4", "#111111", 0.55
 
 def _cell_traces(mdp: FiniteMDP, values: np.ndarray, greedy: np.ndarray, cells: np.ndarray, lo: float,
                  hi: float) -> list[dict]:
-    """Four text traces' data: the greedy arrows (none on a goal or a zero row of ``greedy``), then the values as written, each
-    on the cells of the scale's dark part then of its light part (:data:`LIGHT_FROM`), so that a
-    text's colour reads on its cell."""
+    """Four text traces' data: the greedy arrows (none on a goal or a zero row of ``greedy``), then
+    the values as written, each on the cells of the scale's dark part then of its light part
+    (:data:`LIGHT_FROM`), so that a text's colour reads on its cell."""
     text = written(values)
     actions = np.argmax(greedy, axis=1)
     light = (np.asarray(values, float)[cells] - lo) / ((hi - lo) or 1.0) > LIGHT_FROM
     out = []
     none = mdp.terminal | (np.asarray(greedy).sum(axis=1) == 0)       # a goal, or every action ties
-    for offset, label in ((0.08, lambda s: "" if none[s] else ARROW_GLYPHS.get(tuple(mdp.action_deltas[actions[s]]), "")),
-                          (-0.3, text.__getitem__)):
+    glyphs = ["" if none[s] else ARROW_GLYPHS.get(tuple(mdp.action_deltas[a]), "") for s, a in enumerate(actions)]
+    for offset, label in ((0.08, glyphs), (-0.3, text)):
         for bright in (False, True):
             idx = cells[light == bright]
             out.append(dict(type="scatter", x=mdp.coords[idx, 1].astype(float), y=mdp.coords[idx, 0] + offset,
-                            text=[label(s) for s in idx]))
+                            text=[label[s] for s in idx]))
     return out
 
 

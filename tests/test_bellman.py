@@ -35,7 +35,8 @@ def independent_sweeps(mdp, operator, k):
 
 def cell_texts(fig) -> dict:
     """``(row, col) -> text`` of the numbers a live map writes in its cells."""
-    return {(round(y + 0.3), round(x)): t for trace in json.loads(fig.to_json())["data"] if trace.get("name") == "values"
+    traces = [t for t in json.loads(fig.to_json())["data"] if t.get("name") == "values"]
+    return {(round(y + 0.3), round(x)): t for trace in traces
             for x, y, t in zip(decoded(trace["x"]), decoded(trace["y"]), trace["text"])}
 
 

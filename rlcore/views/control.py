@@ -72,8 +72,8 @@ def learn_settings(settings: dict) -> dict:
 
 def compute(env, settings: dict) -> dict:
     """The "Learn a policy" tab before a run: the optimal values and policy (``optimal``: V* and its
-    greedy policy, the preview map; ``optimal_steps``: its average steps to the goal, Fig 4.8's line), the run these settings name (``config``, ``seed``, or the reason
-    they name none in ``problem``) and what its samples see of the goal (:func:`sample_diagnosis`)."""
+    greedy policy, the preview map; ``optimal_steps``: its average steps to the goal, Fig 4.8's
+    line), the run these settings name (``config``, ``seed``, or the reason they name none in ``problem``) and what its samples see of the goal (:func:`sample_diagnosis`)."""
     from ..control.steps_sweep import avg_steps
     from ..solvers import greedy_policy, state_values
 
@@ -146,7 +146,8 @@ def default_start(mdp, learned) -> int:
 def figures(env, settings: dict, data: dict) -> dict:
     """The tab's figures from :func:`compute`'s ``data``: the map before a run (``control_preview``)
     and, once ``data`` also holds a run (``learned``: :func:`rlcore.control.learned.run_grpi` of
-    ``learned_config``, the rollout ``path`` from ``start``), the run's figures (:data:`rlcore.plots_control.GRPI_FIGURES`)."""
+    ``learned_config``, the rollout ``path`` from ``start``), the run's figures
+    (:data:`rlcore.plots_control.GRPI_FIGURES`)."""
     from ..control import HORIZON
     from ..maze import cell_kinds
     from ..plots_control import grpi_figures, preview_map

@@ -47,7 +47,8 @@ def compute(env, settings: dict) -> dict:
 
 def live_sweeps(mdp, operator: str, k: int, fixed_point) -> dict:
     """``V_k`` (k sweeps of ``operator`` from 0, :func:`rlcore.bellman.sweeps`; policy evaluation
-    evaluates the random policy, the left map's), its greedy policy (no action where all tie), the change the last sweep made
+    evaluates the random policy, the left map's), its greedy policy (no action where all tie), the
+    change the last sweep made
     and the distance to the operator's fixed point (the exact map beside it); ``frames``:
     ``(j, V_j, greedy)`` for ``j = k, k + 1, ...``, up to :data:`FRAMES_AHEAD` sweeps ahead or until
     a sweep changes no value by more than :data:`STILL` (the browser steps through them)."""
