@@ -73,7 +73,8 @@ def learn_settings(settings: dict) -> dict:
 def compute(env, settings: dict) -> dict:
     """The "Learn a policy" tab before a run: the optimal values and policy (``optimal``: V* and its
     greedy policy, the preview map; ``optimal_steps``: its average steps to the goal, Fig 4.8's
-    line), the run these settings name (``config``, ``seed``, or the reason they name none in ``problem``) and what its samples see of the goal (:func:`sample_diagnosis`)."""
+    line), the run these settings name (``config``, ``seed``, or the reason they name none in
+    ``problem``) and what its samples see of the goal (:func:`sample_diagnosis`)."""
     from ..control.steps_sweep import avg_steps
     from ..solvers import greedy_policy, state_values
 
