@@ -72,6 +72,7 @@ def live_panel() -> None:
                        + "; **Sweep** and the number above set the k a link opens on.")
         st.caption("Arrows: the greedy action of V_k. Under value iteration they settle on an optimal policy "
                    "long before the values stop moving.")
+    ui.write_link(MAZE.path)      # a fragment's rerun does not reach app.py, which writes the link after a page
 
 
 if not ui.lecture_mode():

@@ -119,7 +119,8 @@ def sample_diagnosis_text(data: dict, from_start: bool) -> tuple[str, str]:
     where = "from the maze's start S" if from_start else "from random cells"
     if entries > 0:
         return "caption", (f"Samples at the goal: the {config.num_walks} × {config.walk_length} walks ({where}, seed "
-                           f"{seed}) enter the goal {_times(entries)}, so LSPI will see its reward.")
+                           f"{seed}) enter the goal {_times(entries)}: LSPI learns where the goal is from these "
+                           f"{entries} rewarded transitions alone (the fewer, the rougher its Q away from the goal).")
     text = (f"**No sample reaches the goal.** The {config.num_walks} walks of at most {config.walk_length} steps "
             f"({where}, seed {seed}) never enter it, so no reward is seen: LSPI has nothing to learn the goal from "
             "(its weights stay 0 and the policy is one action everywhere), and **Learn** will refuse.")
