@@ -208,6 +208,7 @@ function updatePlayer(Plotly, el, figure, player) {
   if (p.figure !== el.__rlcoreFigure) {
     p.figure = el.__rlcoreFigure;
     p.load(meta);
+    if (meta.fps && !player.fps) p.setSpeed(meta.fps);   // the figure's own speed (rlcore.plots.player_meta)
   }
   if (player.fps && player.fps !== p.serverFps) {   // the page's speed setting changed (or is new)
     p.serverFps = player.fps;

@@ -229,7 +229,9 @@ def environment_sidebar() -> None:
             st.session_state.setdefault(key, preset_text(preset))
             text = st.text_area("Maze (one character per cell)", height=260, key=key,
                                 help="Paste or type a maze: # wall, . free, ~ difficult access (entered w.p. 0.2), "
-                                     "G goal (+100, terminal), X danger (-10), S start. Rows of equal length.")
+                                     "G goal (+100, terminal), X danger (-10), S start. Rows of equal length. Under the grid, "
+                                     "a line 'reward <row>,<col> <value>' gives one goal or danger cell its own reward "
+                                     "(e.g. reward 9,10 50).")
             size = text_bytes(text)
             if size > MAX_UPLOAD_BYTES:  # refused before parsing: a 10 MB paste costs nothing more
                 st.error(f"The maze text is {size:,} bytes; at most {MAX_UPLOAD_BYTES:,} are accepted (a maze "

@@ -1051,6 +1051,22 @@ class FramedFigure(go.Figure):
         return out
 
 
+#: The speeds (frames a second) the app's player offers (appkit/chart.js ``SPEEDS``).
+PLAYER_SPEEDS = (1, 2, 4, 8, 16, 32)
+
+
+def player_meta(labels: list[str], start: int = 0, fps: float | None = None) -> dict:
+    """``layout.meta`` of an animation stepped by the app's player (appkit/chart.js: reset, step,
+    play / pause, speed and a slider, in the browser) instead of plotly's own buttons, whose pause
+    rejects a promise with nothing (a ``pageerror`` "undefined"): the frames must be named
+    ``"0"``, ``"1"``, ... in order; ``labels`` names each for the player, ``start`` is the frame it
+    opens on, ``fps`` its opening speed (the nearest it offers)."""
+    meta = {"labels": list(labels), "start": int(start), "n": len(labels)}
+    if fps is not None:
+        meta["fps"] = min(PLAYER_SPEEDS, key=lambda v: abs(v - fps))
+    return {"player": meta}
+
+
 def typed_array(array: np.ndarray) -> dict:
     """A float32 / uint8 / int16 / int32 array as a plotly.js typed-array spec (base64), as plotly encodes validated arrays."""
     array = np.ascontiguousarray(array)

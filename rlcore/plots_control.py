@@ -11,7 +11,7 @@ import numpy as np
 import plotly.graph_objects as go
 
 from .mdp import FiniteMDP
-from .plots import PALETTE, curves, state_map
+from .plots import PALETTE, curves, player_meta, state_map
 from .text import html_literal
 
 LEARNED_COLOUR = PALETTE[0]
@@ -68,8 +68,9 @@ def rollout_animation(mdp: FiniteMDP, values: np.ndarray, policy: np.ndarray, pa
                       kinds: np.ndarray | None = None, duration_ms: int = 200, height: int = 460) -> go.Figure:
     """One rollout ``path`` (states, start first) animated over the value map with the
     arrows of ``policy`` (``S x A``, as :func:`rlcore.plots.state_map`): frame ``t`` shows
-    the agent after ``t`` steps and the trail so far.  Play / pause and the slider run in
-    the browser.  The colour bar stands at the right: below the map the buttons would cover it."""
+    the agent after ``t`` steps and the trail so far, stepped by the app's player in the browser
+    (:func:`rlcore.plots.player_meta`).  The colour bar stands at the right: below the map the
+    player's bar would cover it."""
     fig = state_map(mdp, values, title, height=height, kinds=kinds, policy=policy, colourbar_below=False)
     xs, ys = mdp.coords[path, 1].astype(float), mdp.coords[path, 0].astype(float)
     fig.add_trace(go.Scatter(x=xs[:1], y=ys[:1], mode="lines", line=dict(color=AGENT_COLOUR, width=3),
@@ -83,19 +84,8 @@ def rollout_animation(mdp: FiniteMDP, values: np.ndarray, policy: np.ndarray, pa
     frames = [dict(data=[dict(type="scatter", x=xs[: t + 1], y=ys[: t + 1]),
                          dict(type="scatter", x=xs[t:t + 1], y=ys[t:t + 1])], traces=[trail, agent], name=str(t))
               for t in range(len(path))]
-    steps = [dict(method="animate", label=str(t),
-                  args=[[str(t)], dict(mode="immediate", frame=dict(duration=0, redraw=False),
-                                       transition=dict(duration=0))]) for t in range(len(path))]
-    play = dict(label="▶ play", method="animate",
-                args=[None, dict(frame=dict(duration=duration_ms, redraw=False), transition=dict(duration=0),
-                                 fromcurrent=True)])
-    pause = dict(label="❚❚ pause", method="animate",
-                 args=[[None], dict(mode="immediate", frame=dict(duration=0, redraw=False), transition=dict(duration=0))])
-    layout = fig.layout.to_plotly_json() | dict(
-        updatemenus=[dict(type="buttons", direction="left", x=0.0, y=-0.02, xanchor="left", yanchor="top",
-                          buttons=[play, pause])],
-        sliders=[dict(active=0, steps=steps, x=0.2, y=-0.02, len=0.8, currentvalue=dict(prefix="step "),
-                      pad=dict(t=10))])
+    layout = fig.layout.to_plotly_json() | dict(meta=player_meta([f"step {t}" for t in range(len(path))],
+                                                                   fps=1000 / duration_ms))
     return go.Figure(data=fig.data, layout=layout, frames=frames)
 
 

@@ -11,7 +11,7 @@ import numpy as np
 import plotly.graph_objects as go
 
 from .mdp import FiniteMDP
-from .plots import FramedFigure, grid_of, state_map
+from .plots import FramedFigure, grid_of, player_meta, state_map
 
 #: Largest grid side on which the values are written (beyond it a number does not fit its cell).
 MAX_WRITTEN_SIDE = 24
@@ -90,20 +90,10 @@ def live_value_map(mdp: FiniteMDP, frames: list[tuple[int, np.ndarray, np.ndarra
         return fig
     traces = [i for i, t in enumerate(fig.data) if t.name in ("value", "arrows", "values")]
     plotly_frames = [dict(data=[dict(type="heatmap", z=grid_of(mdp, v)), *_cell_traces(mdp, v, pi, cells, lo, hi)],
-                          traces=traces, name=str(j), layout=dict(title=dict(text=title(j))))
-                     for j, v, pi in frames]
-    animate = dict(mode="immediate", frame=dict(duration=0, redraw=True), transition=dict(duration=0))
-    steps = [dict(method="animate", label=str(j), args=[[str(j)], animate]) for j, _, _ in frames]
-    play = dict(label="▶ play", method="animate",
-                args=[None, dict(frame=dict(duration=duration_ms, redraw=True), transition=dict(duration=0),
-                                 fromcurrent=True)])
-    pause = dict(label="❚❚ pause", method="animate", args=[[None], animate])
-    # The controls and the frames unvalidated (plotly validates each step and text at length).
+                          traces=traces, name=str(f), layout=dict(title=dict(text=title(j))))
+                     for f, (j, v, pi) in enumerate(frames)]
+    # Stepped by the app's player (rlcore.plots.player_meta); the frames unvalidated (plotly
+    # validates each one at length).
     spec = fig.to_dict()
-    spec["layout"]["margin"]["b"] = 110
-    spec["layout"].update(
-        updatemenus=[dict(type="buttons", direction="left", x=0.0, y=-0.12, xanchor="left", yanchor="top",
-                          buttons=[play, pause])],
-        sliders=[dict(active=0, steps=steps, x=0.3, y=-0.12, len=0.7, pad=dict(t=10),
-                      currentvalue=dict(prefix="sweeps k = "))])
+    spec["layout"]["meta"] = player_meta([f"{j} sweeps" for j, _, _ in frames], fps=1000 / duration_ms)
     return FramedFigure(go.Figure(spec, _validate=False), plotly_frames)

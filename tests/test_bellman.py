@@ -129,10 +129,12 @@ def test_the_view_shows_k_sweeps():
     assert cell_texts(fig) == expected_texts(mdp, expected)
     assert "maze_live_map" not in maze_view.figures((mdp, maze), {}, maze_view.compute((mdp, maze), {}))
     # the sweeps ahead, which the browser steps through: frame j writes j sweeps' values, arrows of V_j
-    frames = json.loads(fig.to_json())["frames"]                 # as the browser gets them
-    assert [f["name"] for f in frames][:3] == ["5", "6", "7"]
+    spec = json.loads(fig.to_json())                             # as the browser gets it
+    frames = spec["frames"]
+    assert [f["name"] for f in frames] == [str(f) for f in range(len(frames))]      # the player's frame names
+    assert spec["layout"]["meta"]["player"]["labels"][:3] == ["5 sweeps", "6 sweeps", "7 sweeps"]
     for frame in (frames[1], frames[-1]):
-        j = int(frame["name"])
+        j = 5 + int(frame["name"])
         def written_in(traces, offset):
             return {(round(y - offset), round(x)): t for trace in traces
                     for x, y, t in zip(decoded(trace["x"]), decoded(trace["y"]), trace["text"])}

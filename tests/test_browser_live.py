@@ -52,8 +52,8 @@ def test_a_sweep_click_and_the_maps_own_play_show_k_sweeps(server, browser):
     shown = int(page.locator(".gtitle", has_text="sweeps").first.text_content().split("after ")[1].split(" ")[0])
     assert shown >= 5 and page.evaluate(WRITTEN) == expected(shown)
     assert page.get_by_text("k = 2 sweeps").count() == 1      # the server's k is still the link's
-    # Pausing interrupts plotly's running animation, whose promise then rejects with nothing ("undefined").
-    assert all(e == "undefined" for e in errors), errors
+    assert not errors, errors                                 # the app's player: no rejected promise on pause
+
     page.close()
 
 
