@@ -10,8 +10,8 @@ choices, so a bound or a label changed here changes all of them.
 
 Settings that are not declared here are a method's hyperparameters (declared by the
 method itself, :mod:`rlcore.representations.registry`) and a few widgets whose bounds
-depend on the environment (the Representations dimension slider, the editor's window),
-which their widgets check when drawn.
+depend on the environment (the Representations dimension slider), which their widgets check
+when drawn; the editor's window is declared with the largest bounds (:data:`DRAWN_RANGES`).
 
 No Streamlit: rlcore knows the views by name, never the app's widgets.
 """
@@ -21,12 +21,14 @@ from __future__ import annotations
 from dataclasses import dataclass, replace
 from typing import Any
 
+from ..bellman import MAX_SWEEPS as MAX_BELLMAN_SWEEPS, OPERATORS as BELLMAN_OPERATORS
 from ..control.collection import ON_GOAL
 from ..control.grpi import GRPIConfig
 from ..control.lstd import STARTS
 from ..control.multitask import EXPLORATION_LENGTH, EXPLORATION_WALKS
 from ..control.steps_sweep import FIG_DIMS
 from ..environments import MAZE_PRESETS
+from ..maze import MAX_CELLS
 from ..representations import REGISTRY
 from ..representations.pvf import TIE_READINGS
 from ..errors import InputError
@@ -50,18 +52,37 @@ class Setting(Param):
     label and the kind of widget that shows it.
 
     ``widget`` is one of ``slider``, ``select_slider``, ``number``, ``radio``, ``selectbox``,
-    ``checkbox``, ``toggle``, ``multiselect``, ``tabs`` (the page's tab bar) or ``state``
-    (no widget: view state the page keeps, e.g. "a run was shown").  ``step`` is a slider's
-    or a number input's step.  A ``multiselect``'s default is a tuple of its choices.
+    ``checkbox``, ``toggle``, ``multiselect``, ``range`` (a slider of two ends, ``[low end, high end]``),
+    ``tabs`` (the page's tab bar) or ``state`` (no widget: view state the page keeps, e.g. "a run was
+    shown").  ``step`` is a slider's or a number input's step.  A ``multiselect``'s default is a tuple of
+    its choices.  ``kind=object`` takes exactly one of ``choices`` of mixed types ("auto" or a number).
+    ``env_bounds``: the widget's bounds or options depend on the environment (the page draws it and
+    checks them; the declaration bounds what any environment allows); a default of None is then the
+    environment's own (e.g. the episodes around the first reward).
     """
 
     label: str = ""
     widget: str = "number"
     step: float | None = None
     format: str | None = None
+    env_bounds: bool = False
 
     def check(self, value: Any) -> Any:
-        """As :meth:`Param.check`; a multiselect's value is a list of distinct choices."""
+        """As :meth:`Param.check`; a multiselect's value is a list of distinct choices, a range's a list of
+        two ends in order, a mixed choice (``kind=object``) one of the choices with its own type."""
+        if value is None and self.default is None and self.env_bounds:
+            return None
+        if self.widget == "range":
+            if not isinstance(value, (list, tuple)) or len(value) != 2:
+                raise InputError(f"{self.name} must be two values [first, last], not {value!r:.40}.")
+            ends = [Param.check(self, v) for v in value]
+            if ends[0] > ends[1]:
+                raise InputError(f"{self.name} must be two values [first, last] in order, not {value!r:.40}.")
+            return ends
+        if self.kind is object:
+            if isinstance(value, bool) or not any(type(value) is type(c) and value == c for c in self.choices):
+                raise InputError(f"{self.name} must be one of {', '.join(map(str, self.choices))}, not {value!r:.40}.")
+            return value
         if self.widget == "multiselect":
             if not isinstance(value, (list, tuple)) or len(set(map(repr, value))) != len(value) \
                     or not all(type(v) is self.kind and v in self.choices for v in value):
@@ -124,13 +145,22 @@ MAZE = View("maze", "pages/maze.py", "Maze & values", ("maze",), (
             "policy's diffusion away from the goal shows; quantile: colour by rank. Values below 0 (danger cells) "
             "put the map on a scale centred at 0: blue below, red above.", str, choices=VALUE_SCALES,
             label="Colour scale", widget="radio"),
+    # Live stepping (rlcore.bellman): k sweeps of one operator from V = 0, one more per click.
+    Setting("maze_live", False, "Policy evaluation or value iteration one sweep at a time, the values written in "
+            "the cells.", bool, label="Step live", widget="toggle"),
+    Setting("maze_operator", BELLMAN_OPERATORS[0], "Policy evaluation: V <- T_pi V for the random policy (eq. 2.13). "
+            "Value iteration: V <- max_a Q (the optimality operator).", str, choices=BELLMAN_OPERATORS,
+            label="Operator", widget="radio"),
+    Setting("maze_sweeps", 0, "Sweeps applied so far, from V = 0 (type a number to jump there).", int, low=0,
+            high=MAX_BELLMAN_SWEEPS, label="Sweeps k", step=1),
 ))
 
 # ------------------------------------------------------------------ Maze editor
 #: The cells the editor paints (the maze format's characters, README "Mazes").
 EDITOR_KINDS = ("#", ".", "~", "G", "X", "S")
 EDITOR = View("editor", "pages/editor.py", "Maze editor", ("edit", "maze"), (
-    Setting("edit_kind", "#", "A maze has one start at most: painting S moves it. G is terminal (+100), X costs 10.",
+    Setting("edit_kind", "#", "A maze has one start at most: painting S moves it. G is terminal (its value, +100 unless set), X costs "
+            "its cost (10 unless set).",
             str, choices=EDITOR_KINDS, label="Paint", widget="radio"),
     Setting("edit_mouse", "click a cell", "Click: one cell per click. Box: drag over a rectangle of cells to paint "
             "them all.", str, choices=("click a cell", "drag a box"), label="Mouse", widget="radio"),
@@ -138,7 +168,22 @@ EDITOR = View("editor", "pages/editor.py", "Maze editor", ("edit", "maze"), (
             choices=("blank",) + tuple(MAZE_PRESETS), label="Start from", widget="selectbox"),
     Setting("edit_policy", "random", "The exact value function of the random policy or the optimal one.", str,
             choices=("random", "optimal"), label="Values of", widget="radio"),
+    # A painted G or X cell's own reward (a reward line of the maze text, rlcore.maze); at the
+    # kind's own (+100, -10) none is written, so a maze drawn without them is unchanged.
+    Setting("edit_goal_reward", 100.0, "Paid on entering a goal painted now (the episode ends there).", float,
+            low=1.0, high=1000.0, label="Goal value", widget="slider", step=1.0),
+    Setting("edit_danger_reward", -10.0, "Paid on entering a danger cell painted now (the episode goes on).",
+            float, low=-1000.0, high=-1.0, label="Danger cost", widget="slider", step=1.0),
+    # The maze's size (the Resize button applies it) and, on a maze over EDIT_WINDOW a side, the
+    # drawn window's first row and column; their bounds are the maze's, checked when drawn.
+    Setting("edit_rows", 10, "Rows", int, low=1, high=MAX_CELLS, label="rows", step=1),
+    Setting("edit_cols", 10, "Columns", int, low=1, high=MAX_CELLS, label="cols", step=1),
+    Setting("edit_row0", 0, "", int, low=0, high=MAX_CELLS, label="rows from", widget="slider", step=1),
+    Setting("edit_col0", 0, "", int, low=0, high=MAX_CELLS, label="columns from", widget="slider", step=1),
 ))
+#: Declared settings whose widget's range is the page's when drawn, within the declared one: the
+#: editor's window (the maze's size less the window), the §5.4 tab's task (the tasks there are).
+DRAWN_RANGES = ("edit_row0", "edit_col0", "ctl_mt_task")
 
 # ------------------------------------------------------------------ Representations
 REPR_TABS = {"curve": "MSE vs dimension", "pca": "2-D PCA of the features", "gallery": "Basis functions"}
@@ -165,6 +210,8 @@ CONTROL_TABS = {"learn": "Learn a policy (Alg. 1)", "sweep": "Steps vs d (Fig 4.
                 "tasks": "Several tasks, one representation (§5.4)"}
 #: The §5.4 tab's editing tools (its radio, and the links that set it).
 CONTROL_TOOLS = ("goal (+100, ends the episode)", "danger (-10)", "clear")
+#: Most tasks the §5.4 tab holds.
+MAX_TASKS = 6
 _GRPI = GRPIConfig()
 
 
@@ -204,6 +251,8 @@ def _control_settings(methods: tuple) -> tuple:
         Setting("ctl_mt_explore_length", EXPLORATION_LENGTH, "§5.4: 100.", int, low=1, high=5000,
                 label="Exploration walk length"),
         Setting("ctl_mt_tool", CONTROL_TOOLS[0], "", str, choices=CONTROL_TOOLS, label="Tool", widget="radio"),
+        Setting("ctl_mt_task", 0, "The task the map edits (one radio option per task).", int, low=0,
+                high=MAX_TASKS - 1, label="Task", widget="radio"),
         # Not widgets: the view showed a run, a finished sweep, at its settings (the page redoes them).
         Setting("ctl_shown", False, "", bool, widget="state"),
         Setting("ctl_fig_shown", False, "", bool, widget="state"),
@@ -222,6 +271,9 @@ CREDIT_SPEEDS = (1, 2, 4, 8, 16, 32)
 MULTICHAIN_CHAINS = (1, 2, 4, 8, 16, 32, 64, 128)
 #: Most episodes one credit run learns from (the page also stops at its time budget).
 MAX_CREDIT_EPISODES = 2000
+#: Episodes on a maze of at most 1,000 states: enough that the error panel separates ET(λ) from TD(λ)
+#: and TD(0) on every preset (measured, bench/bench_credit_errors.py; REPRODUCTION.md, Fig 6.1-6.2).
+MAZE_EPISODES = 50
 
 
 def _schedule(prefix: str, label: str, default: int) -> tuple:
@@ -245,7 +297,8 @@ def _episodes(name: str, default: int) -> Setting:
 
 def maze_episodes(n_states: int) -> Setting:
     """The Credit page's episodes on a maze: fewer by default on a large one (its episodes are longer)."""
-    return replace(CREDIT.setting("cr_n_env"), default=20 if n_states <= 1000 else 10)
+    return replace(CREDIT.setting("cr_n_env"), default=MAZE_EPISODES if n_states <= 1000 else 10)
+
 
 
 CREDIT = View("credit", "pages/credit.py", "Credit assignment", ("cr", "mc"), (
@@ -255,14 +308,27 @@ CREDIT = View("credit", "pages/credit.py", "Credit assignment", ("cr", "mc"), (
             widget="radio"),
     _episodes("cr_n", 100),
     # Random-walk episodes in a maze are ~50x longer than in the open world: fewer by default.
-    _episodes("cr_n_env", 20),
+    _episodes("cr_n_env", MAZE_EPISODES),
     _seed("cr_seed"),
     *_schedule("cr_alpha", "α", 0),
+    # On a maze: random-walk episodes revisit each cell many times, and λ = 0.9's accumulating traces
+    # with the open world's 1/√k overshoot (RMSE ~2x TD(0)'s); the per-visit n(s)^-0.8 of §6.4.2 does not.
+    *_schedule("cr_maze_alpha", "α", 2),
     Setting("cr_beta_same", True, "", bool, label="β follows α", widget="checkbox"),
     *_schedule("cr_beta", "β", 0),
     Setting("cr_view", CREDIT_VIEWS[0], "Steps: how each reward spreads. Episodes: how the values converge.", str,
             choices=CREDIT_VIEWS, label="Frames", widget="radio"),
-    Setting("cr_speed", 8, "", int, choices=CREDIT_SPEEDS, label="speed (frames/s)", widget="select_slider"),
+    Setting("cr_speed", 8, "The player's opening speed (its own speed buttons change it in the browser, "
+            "without a rerun) and the exported GIF's and MP4's.", int, choices=CREDIT_SPEEDS,
+            label="speed (frames/s)", widget="select_slider"),
+    Setting("cr_window", None, "Episodes whose every step is a frame; it opens around the first reward.", int,
+            low=1, high=MAX_CREDIT_EPISODES, label="episodes shown", widget="range", env_bounds=True),
+    Setting("cr_stride", "auto", "Rewards and episode ends always get a frame; 'auto' shows every step when "
+            "the window's steps fit the animation's frames.", object, choices=CREDIT_STRIDES,
+            label="one frame every … steps", widget="select_slider"),
+    Setting("cr_state", None, "z(s): how much credit each state receives when a TD error occurs in s — an "
+            "estimate of the discounted, λ-weighted visits of its predecessors.", int, low=0, high=MAX_WIDGET_INT,
+            label="State", widget="selectbox", env_bounds=True),
     _probability("cr_lam", 0.9, "λ"),
     _probability("cr_eta", 0.0, "η (ET only; η = 1 is TD(λ))"),
     _probability("mc_lam", 0.9, "λ"),
