@@ -27,10 +27,12 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-import scipy.sparse as sp
 
+from . import _lazy as lazy
 from .errors import InputError
 from .mdp import FiniteMDP
+
+sp = lazy.module("scipy.sparse")
 
 #: The two live operators, as the page names them.
 OPERATORS = ("policy evaluation", "value iteration")

@@ -8,10 +8,12 @@ Kept apart from :mod:`rlcore.plots` (the colour scales' module): it only adds th
 from __future__ import annotations
 
 import numpy as np
-import plotly.graph_objects as go
 
+from . import _lazy as lazy
 from .mdp import FiniteMDP
 from .plots import FramedFigure, grid_of, player_meta, state_map
+
+go = lazy.module("plotly.graph_objects")
 
 #: Largest grid side on which the values are written (beyond it a number does not fit its cell).
 MAX_WRITTEN_SIDE = 24

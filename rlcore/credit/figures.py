@@ -12,12 +12,14 @@ than any true value, never clipped; :func:`value_range` says how far each oversh
 from __future__ import annotations
 
 import numpy as np
-import plotly.graph_objects as go
-from plotly.subplots import make_subplots
 
+from .. import _lazy as lazy
 from .. import plots
 from ..mdp import FiniteMDP
 from .error_curves import Z_BAND, ErrorCurves, verdict
+
+go = lazy.module("plotly.graph_objects")
+make_subplots = lazy.function("plotly.subplots", "make_subplots")
 
 TRUE_TITLE = "true V (random policy)"
 #: The player's label of a frame where a reward arrived.
