@@ -1,7 +1,5 @@
 """Studies: the thesis's figures and tables, recomputed, with its claim beside the result."""
 
-import re
-
 import streamlit as st
 
 from appkit import downloads, tour_banner, ui, widgets
@@ -20,19 +18,7 @@ st.markdown("Each study recomputes one of the thesis's figures or tables from sc
             f"and can take minutes, so the app runs only what it estimates at {BUDGET_SECONDS:.0f} s or less, and "
             "for the rest gives the command that runs it on your own computer.")
 
-
-
-def thesis_order(study_id: str) -> tuple:
-    """fig4.4 < tab4.1 < fig4.6 < ... < fig6.6 < figA.1 < studies of our own design."""
-    found = re.fullmatch(r"(?:fig|tab)([0-9A-Z]+)\.(\d+)", study_id)
-    if not found:
-        return (99, 0, study_id)
-    chapter = int(found[1]) if found[1].isdigit() else 50
-    return (chapter, int(found[2]), study_id)
-
-
-ids = sorted(STUDIES, key=thesis_order)
-study_id = st.selectbox("Study", ids, format_func=lambda i: f"{i} — {STUDIES[i].title}", key="study_id")
+study_id = widgets.setting(STUDIES_VIEW, "study_id", format_func=lambda i: f"{i} — {STUDIES[i].title}")
 study = STUDIES[study_id]
 left, right = st.columns([2, 1])
 with right:

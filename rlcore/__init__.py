@@ -15,6 +15,7 @@ import importlib
 #: submodule (relative to rlcore) -> the public names it defines and rlcore re-exports.
 _EXPORTS: dict[str, tuple[str, ...]] = {
     "approximation": ("Fit", "least_squares_fit", "mse_by_dimension",),
+    "bellman": ("BellmanArrays", "dense_arrays", "expectation_sweep", "optimality_sweep", "sweeps",),
     "credit": (
         "ControlConfig", "ControlResult", "EpisodeStreams", "Frames", "PredictionResult", "QLearner",
         "Schedule", "SparseFeatures", "TraceConfig", "TraceLearner", "animation_frames",
@@ -32,6 +33,9 @@ _EXPORTS: dict[str, tuple[str, ...]] = {
         "tabular_q_learning",
     ),
     "control.grpi": ("TEXT_READINGS", "TODAYS_READINGS", "grpi_method",),
+    "control.reach": ("goal_entries", "smallest_reaching",),
+    "credit.error_curves": ("ErrorCurves", "paired_error_curves",),
+    "credit.movie": ("animation_movie",),
     "control.lstd": ("initial_policy_of",),
     "control.multitask": (
         "FOUR_ROOM_TASKS", "MultiTaskResult", "Task", "TaskOutcome", "exploration_mdp", "four_room",

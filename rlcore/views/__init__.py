@@ -33,6 +33,7 @@ from ..representations import REGISTRY
 from ..representations.pvf import TIE_READINGS
 from ..errors import InputError
 from ..representations.registry import Param
+from ..studies import STUDY_MODULES
 
 #: Largest dimension the app offers (the Representations and Control sliders, their links and
 #: ``export``): keeps a rerun interactive on the largest mazes and LSPI's 4 d system small
@@ -341,7 +342,22 @@ CREDIT = View("credit", "pages/credit.py", "Credit assignment", ("cr", "mc"), (
 ))
 
 # ------------------------------------------------------------------ Studies, deep traces, tour
+def thesis_order(study_id: str) -> tuple:
+    """fig4.4 < tab4.1 < fig4.6 < ... < fig6.6 < figA.1 < studies of our own design."""
+    import re
+
+    found = re.fullmatch(r"(?:fig|tab)([0-9A-Z]+)\.(\d+)", study_id)
+    if not found:
+        return (99, 0, study_id)
+    chapter = int(found[1]) if found[1].isdigit() else 50
+    return (chapter, int(found[2]), study_id)
+
+
+#: Every study's id in the thesis's order (the Studies page's list; the first is its default).
+STUDY_IDS = tuple(sorted(STUDY_MODULES, key=thesis_order))
+
 STUDIES = View("studies", "pages/studies.py", "Studies", ("study", "st"), (
+    Setting("study_id", STUDY_IDS[0], "", str, choices=STUDY_IDS, label="Study", widget="selectbox"),
     Setting("study_quick", True, "Fewer seeds, walks and dimensions: the same study, smaller.", bool,
             label="Quick settings", widget="toggle"),
     _seed("study_seed", "Root seed"),

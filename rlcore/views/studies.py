@@ -2,15 +2,12 @@
 
 from __future__ import annotations
 
-from .reading import declared, setting
+from .reading import declared
 
 
 def study_settings(settings: dict):
     """``(study_id, quick, seed)`` of the Studies page's settings."""
-    from ..studies import STUDIES
-
-    study_id = setting(settings, "study_id", sorted(STUDIES)[0], str, list(STUDIES))
-    return study_id, declared(settings, "study_quick"), declared(settings, "study_seed")
+    return declared(settings, "study_id"), declared(settings, "study_quick"), declared(settings, "study_seed")
 
 
 def figure_keys(view) -> tuple:
