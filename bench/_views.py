@@ -35,11 +35,27 @@ def link(view: views.View, settings: dict, **environment) -> dict:
     return params
 
 
-def open_view(view: views.View, settings: dict | None = None, timeout: float = 600, **environment):
-    """An AppTest of the app opened on a link to ``view`` (see :func:`link`), run once."""
+def app_test(timeout: float = 600):
+    """An AppTest of app.py that runs app.py before a page, as the server does (tests/conftest.py):
+    its first run's st.navigation stands for the pages folder."""
+    from streamlit.runtime.pages_manager import PagesManager
     from streamlit.testing.v1 import AppTest
 
-    at = AppTest.from_file(str(ROOT / "app.py"), default_timeout=timeout)
+    if not getattr(PagesManager, "_bench_patched", False):
+        init = PagesManager.__init__
+
+        def __init__(self, *a, **k):
+            init(self, *a, **k)
+            PagesManager.uses_pages_directory = False
+
+        PagesManager.__init__ = __init__
+        PagesManager._bench_patched = True
+    return AppTest.from_file(str(ROOT / "app.py"), default_timeout=timeout)
+
+
+def open_view(view: views.View, settings: dict | None = None, timeout: float = 600, **environment):
+    """An AppTest of the app (:func:`app_test`) opened on a link to ``view`` (see :func:`link`), run once."""
+    at = app_test(timeout)
     at.query_params.update(link(view, settings or {}, **environment))
     at.run()
     at.switch_page(view.page)

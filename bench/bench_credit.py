@@ -43,6 +43,7 @@ from rlcore import PRESETS, GridDynamics, load_env, maze_to_mdp, parse_maze  # n
 from rlcore.environments import multichain_mdp, open_world_mdp  # noqa: E402
 from rlcore.studies.credit import EXPONENTS, LAMBDAS, multichain_sweep, multichain_sweep_cost  # noqa: E402
 from rlcore.sweep import run_sweep  # noqa: E402
+from _lean_credit import lean_loop  # noqa: E402
 
 MS = (1, 2, 4, 8, 16, 32, 64, 128)
 SEEDS = list(range(10))
@@ -78,33 +79,6 @@ def reference_runs(mdp, streams, seed_index: int) -> float:
     run_prediction(mdp, [td(0.9, per_visit(0.8)), et(0.9, per_visit(0.8))], [0], EPISODES, streams=one,
                    path="reference")
     return time.perf_counter() - start
-
-
-def lean_loop(n_states: int, streams, seed_index: int, lam: float, d: float, expected: bool) -> tuple[float, float]:
-    """Wall and CPU seconds for one run of tabular TD(lambda) / ET(lambda) (alpha = beta = n(s)^-d), written plainly."""
-    s_, r_, g_, s2_, first = (getattr(streams, k)[seed_index].tolist()
-                              for k in ("s", "r", "discount", "s_next", "first"))
-    V, e, n = np.zeros(n_states), np.zeros(n_states), [0] * n_states
-    theta = np.zeros((n_states, n_states)) if expected else None   # row s = z(s)
-    gamma_prev = 0.0
-    start, cpu = time.perf_counter(), time.process_time()
-    for t in range(len(s_)):
-        s, s2 = s_[t], s2_[t]
-        if first[t]:
-            gamma_prev = 0.0
-        n[s] += 1
-        step = n[s] ** -d
-        delta = r_[t] + g_[t] * V[s2] - V[s]
-        e *= lam * gamma_prev
-        e[s] += 1.0
-        if expected:
-            z = theta[s]
-            z += step * (e - z)
-            V += (step * delta) * z
-        else:
-            V += (step * delta) * e
-        gamma_prev = g_[t]
-    return time.perf_counter() - start, time.process_time() - cpu
 
 
 def main():
@@ -158,7 +132,7 @@ def main():
         per_run = [plain_loop(mdp, config, streams[m], 0) for config in (td(0.9, per_visit(0.8)), et(0.9, per_visit(0.8)))]
         measured += sum(per_run)
         plain_total += (per_run[0] + per_run[1]) * runs_per_m / 2
-        lean, cpu = zip(*(lean_loop(mdp.n_states, streams[m], 0, 0.9, 0.8, expected) for expected in (False, True)))
+        lean, cpu, _ = zip(*(lean_loop(mdp.n_states, streams[m], 0, 0.9, 0.8, expected) for expected in (False, True)))
         lean_measured += sum(lean)
         lean_total += sum(lean) * runs_per_m / 2
         lean_cpu += sum(cpu)

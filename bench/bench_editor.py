@@ -14,26 +14,14 @@ ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
 from _app_server import app_server, launch_chromium  # noqa: E402
+from _views import open_view  # noqa: E402
+from rlcore import views  # noqa: E402
 
 
 def server_side(preset: str, clicks: int = 6) -> list[float]:
-    from streamlit.runtime.pages_manager import PagesManager
-    from streamlit.testing.v1 import AppTest
-
     from appkit import editing
 
-    init = PagesManager.__init__
-
-    def __init__(self, *a, **k):  # run app.py first, as the server does (tests/conftest.py)
-        init(self, *a, **k)
-        PagesManager.uses_pages_directory = False
-
-    PagesManager.__init__ = __init__
-    at = AppTest.from_file(str(ROOT / "app.py"), default_timeout=120)
-    at.query_params["env"] = preset
-    at.run()
-    at.switch_page("pages/editor.py")
-    at.run()
+    at = open_view(views.EDITOR, timeout=120, env=preset)
     times = []
     for i in range(clicks):
         editing.click(at.session_state, [(2, 2 + (i // 2) % 2)], "#" if i % 2 == 0 else ".")

@@ -15,6 +15,8 @@ ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
 from _app_server import app_server, launch_chromium  # noqa: E402
+from _views import open_view  # noqa: E402
+from rlcore import views  # noqa: E402
 
 
 def pure(preset: str, repeats: int) -> dict:
@@ -36,21 +38,7 @@ def pure(preset: str, repeats: int) -> dict:
 
 
 def server_side(preset: str, clicks: int) -> list[float]:
-    from streamlit.runtime.pages_manager import PagesManager
-    from streamlit.testing.v1 import AppTest
-
-    init = PagesManager.__init__
-
-    def __init__(self, *a, **k):  # run app.py first, as the server does (tests/conftest.py)
-        init(self, *a, **k)
-        PagesManager.uses_pages_directory = False
-
-    PagesManager.__init__ = __init__
-    at = AppTest.from_file(str(ROOT / "app.py"), default_timeout=120)
-    at.query_params.update({"env": preset, "maze_live": "true", "maze_operator": "value iteration"})
-    at.run()
-    at.switch_page("pages/maze.py")
-    at.run()
+    at = open_view(views.MAZE, {"maze_live": True, "maze_operator": "value iteration"}, timeout=120, env=preset)
     times = []
     for _ in range(clicks):
         start = time.perf_counter()

@@ -43,6 +43,7 @@ ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
 from rlcore.commands import COMMANDS  # noqa: E402
+from _lean_credit import lean_loop  # noqa: E402
 
 PAGES = ("maze", "editor", "representations", "control", "credit", "studies", "deep", "tour")
 #: Plotly charts each page draws on its first visit (Chromium waits for them).
@@ -120,33 +121,6 @@ def blas_threads(runs: int, quick: bool) -> None:
               f"rlcore.threads: {threads_for(n)}")
 
 
-def lean_loop(streams, n_states: int, lam: float, d: float, expected: bool) -> tuple[float, np.ndarray]:
-    """Seconds and final values of tabular TD(lambda) / ET(lambda) (alpha = beta = n(s)^-d), written plainly."""
-    live = streams.active[0]
-    s_, r_, g_, s2_, first = (getattr(streams, k)[0][live].tolist() for k in ("s", "r", "discount", "s_next", "first"))
-    V, e, n = np.zeros(n_states), np.zeros(n_states), [0] * n_states
-    theta = np.zeros((n_states, n_states)) if expected else None      # row s = z(s)
-    gamma_prev = 0.0
-    start = time.perf_counter()
-    for t in range(len(s_)):
-        s, s2 = s_[t], s2_[t]
-        if first[t]:
-            gamma_prev = 0.0
-        n[s] += 1
-        step = n[s] ** -d
-        delta = r_[t] + g_[t] * V[s2] - V[s]
-        e *= lam * gamma_prev
-        e[s] += 1.0
-        if expected:
-            z = theta[s]
-            z += step * (e - z)
-            V += (step * delta) * z
-        else:
-            V += (step * delta) * e
-        gamma_prev = g_[t]
-    return time.perf_counter() - start, V
-
-
 def single_credit_run(runs: int, quick: bool) -> None:
     from rlcore import load_env
     from rlcore.credit import TraceLearner, et, per_visit, sample_streams, td
@@ -161,7 +135,7 @@ def single_credit_run(runs: int, quick: bool) -> None:
         config = make(0.9, per_visit(0.5))
         lean, single, diff = np.inf, np.inf, 0.0
         for _ in range(runs):
-            seconds_lean, v_lean = lean_loop(streams, mdp.n_states, 0.9, 0.5, expected)
+            seconds_lean, _, v_lean = lean_loop(mdp.n_states, streams, 0, 0.9, 0.5, expected)
             learner = TraceLearner([config], mdp.n_states)
             assert learner.single
             start = time.perf_counter()

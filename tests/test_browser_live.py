@@ -2,13 +2,11 @@
 values written in the cells; the map's own play steps on in the browser, without the server), and a
 goal painted with its own value in the editor, carried by the link to a fresh browser."""
 
-import pytest
-from playwright.sync_api import sync_playwright
-
 import rlcore
 from rlcore.bellman import BellmanArrays, sweeps
 from rlcore.plots_live import written
-from test_browser import CHROMIUM, FLAGS, server  # noqa: F401 - the fixture: a fresh server
+from test_browser import server  # noqa: F401 - the fixture: a fresh server
+from test_browser_editor import browser  # noqa: F401 - the fixture: one Chromium for the module
 
 #: The written values of the live map (its "values" text traces), by cell.
 WRITTEN = ("() => { const el = [...document.querySelectorAll('.js-plotly-plot')].find("
@@ -17,14 +15,6 @@ WRITTEN = ("() => { const el = [...document.querySelectorAll('.js-plotly-plot')]
            " for (const t of el._fullData.filter(t => t.name === 'values'))"
            "   for (let i = 0; i < t.x.length; i++) out[`${Math.round(t.y[i] + 0.3)},${Math.round(t.x[i])}`] = t.text[i];"
            " return out; }")
-
-
-@pytest.fixture(scope="module")
-def browser():
-    with sync_playwright() as p:
-        b = p.chromium.launch(executable_path=CHROMIUM, args=FLAGS)
-        yield b
-        b.close()
 
 
 def expected(k: int) -> dict:
