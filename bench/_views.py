@@ -14,7 +14,7 @@ sys.path.insert(0, str(ROOT))
 from rlcore import views  # noqa: E402
 
 #: A declared setting's widget kind -> the AppTest accessor of that widget.
-_ACCESSORS = {"slider": "slider", "select_slider": "select_slider", "number": "number_input", "radio": "radio",
+_ACCESSORS = {"slider": "slider", "range": "slider", "select_slider": "select_slider", "number": "number_input", "radio": "radio",
               "selectbox": "selectbox", "toggle": "toggle", "checkbox": "checkbox", "multiselect": "multiselect"}
 
 

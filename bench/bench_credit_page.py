@@ -25,6 +25,8 @@ sys.path.insert(0, str(ROOT))
 from streamlit.testing.v1 import AppTest  # noqa: E402
 
 import rlcore  # noqa: E402
+from _views import open_view, widget  # noqa: E402
+from rlcore.views import CREDIT, CREDIT_ENVS  # noqa: E402
 
 MAZE_12 = "\n".join(["############"] + ["#..........#"] * 9 + ["#.........G#", "############"])
 GRIDS = ["open-world"] + [n for n, p in rlcore.PRESETS.items() if p.maze is not None] + ["drawn 12x12"]
@@ -46,35 +48,33 @@ def timed(at: AppTest, label: str, action=None) -> float:
 
 
 def bench_env(name: str) -> dict:
-    at = AppTest.from_file(str(ROOT / "app.py"), default_timeout=300)
-    at.run()
-    if name == "drawn 12x12":
-        at.sidebar.radio(key="env_source").set_value("Draw / edit")
-        at.run()
-        at.sidebar.text_area(key="maze_text_four-room").set_value(MAZE_12)
-        at.run()
-    elif name != "open-world":
-        at.sidebar.selectbox(key="env_preset").set_value(name)
-        at.run()
-    at.switch_page("pages/credit.py")
+    """The page's interactions on ``name``, opened on a link to the Credit view (bench/_views.py), its
+    settings changed through the widgets their declarations name."""
+    environment = ({"maze": rlcore.pack_maze(MAZE_12)} if name == "drawn 12x12"
+                   else {} if name == "open-world" else {"env": name})
     print(f"{name}:")
-    times = {"first visit": timed(at, "first visit (open world)" if name == "open-world" else "first visit")}
+    start = time.perf_counter()
+    at = open_view(CREDIT, timeout=300, **environment)
+    times = {"first visit": time.perf_counter() - start}
+    print(f"  {'first visit (app and page)':<34} {times['first visit']:6.2f} s")
+
+    def set_to(setting: str, value):
+        return lambda: widget(at, CREDIT, setting).set_value(value)
+
     if name != "open-world":
-        times["environment"] = timed(at, "switch to the sidebar's environment",
-                                     lambda: at.radio(key="cr_env").set_value("the sidebar's environment"))
-    times["lambda"] = timed(at, "λ 0.9 → 0.8", lambda: at.slider(key="cr_lam").set_value(0.8))
-    times["seed"] = timed(at, "seed 0 → 1", lambda: at.number_input(key="cr_seed").set_value(1))
-    lo, hi = at.slider(key="cr_window").value
-    times["window"] = timed(at, f"window → {lo}..{hi + 1}", lambda: at.slider(key="cr_window").set_value((lo, hi + 1)))
-    times["stride"] = timed(at, "stride → 5", lambda: at.select_slider(key="cr_stride").set_value(5))
-    times["episodes view"] = timed(at, "one frame per episode",
-                                   lambda: at.radio(key="cr_view").set_value("one frame per episode (its end)"))
-    times["speed"] = timed(at, "speed 8 → 16 frames/s", lambda: at.select_slider(key="cr_speed").set_value(16))
-    n_cells = len(at.selectbox(key="cr_state").options)
+        times["environment"] = timed(at, "switch to the sidebar's environment", set_to("cr_env", CREDIT_ENVS[1]))
+    times["lambda"] = timed(at, "λ 0.9 → 0.8", set_to("cr_lam", 0.8))
+    times["seed"] = timed(at, "seed 0 → 1", set_to("cr_seed", 1))
+    lo, hi = widget(at, CREDIT, "cr_window").value
+    times["window"] = timed(at, f"window → {lo}..{hi + 1}", set_to("cr_window", (lo, hi + 1)))
+    times["stride"] = timed(at, "stride → 5", set_to("cr_stride", 5))
+    times["episodes view"] = timed(at, "one frame per episode", set_to("cr_view", CREDIT.setting("cr_view").choices[1]))
+    times["speed"] = timed(at, "speed 8 → 16 frames/s", set_to("cr_speed", 16))
+    n_cells = len(widget(at, CREDIT, "cr_state").options)
     times["state"] = timed(at, "another state's expected trace",
-                           lambda: at.selectbox(key="cr_state").select_index(n_cells // 2))
-    times["cached"] = timed(at, "back to λ 0.9, seed 0 (cached)", lambda: (at.slider(key="cr_lam").set_value(0.9),
-                                                                          at.number_input(key="cr_seed").set_value(0)))
+                           lambda: widget(at, CREDIT, "cr_state").select_index(n_cells // 2))
+    times["cached"] = timed(at, "back to λ 0.9, seed 0 (cached)",
+                            lambda: (set_to("cr_lam", 0.9)(), set_to("cr_seed", 0)()))
     return times
 
 
