@@ -1,6 +1,6 @@
 """The environments of the thesis, as presets.
 
-Grid mazes live as text files under ``assets/mazes`` (format in :mod:`rlcore.maze`);
+Grid mazes live as text files under ``rlcore/data/mazes`` (format in :mod:`rlcore.maze`);
 the others are built in code:
 
 * ``three-room`` (§4.3.3, Fig 4.11a): 50 rows x 100 columns, two horizontal inner
@@ -35,7 +35,7 @@ from .errors import InputError
 from .maze import MAX_CELLS, GridDynamics, Maze, max_text_chars, maze_to_mdp, parse_maze
 from .mdp import FiniteMDP
 
-MAZE_DIR = Path(__file__).resolve().parent.parent / "assets" / "mazes"
+MAZE_DIR = Path(__file__).resolve().parent / "data" / "mazes"   # package data (pyproject.toml)
 
 
 def three_room_maze(rows: int = 50, cols: int = 100, door: int = 3) -> Maze:

@@ -264,7 +264,7 @@ def test_a_full_study_writes_only_under_out_and_the_cache(in_tmp, capsys, monkey
     stored = ch6_deep.stored_figures()
     assert stored["deep_curves"][2].startswith("your full run (") and list(stored["deep_curves"][0]["games"]) == \
         ["breakout"]
-    assert stored["deep_curves_best"][2] == "the run shipped with rlcore (assets/deep/curves-fig6.8.json)"
+    assert stored["deep_curves_best"][2] == "the run shipped with rlcore (rlcore/data/deep/curves-fig6.8.json)"
 
 
 @pytest.mark.parametrize("damage", [lambda t: t[: len(t) // 2], lambda t: "", lambda t: '{"games": {}}',

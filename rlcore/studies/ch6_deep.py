@@ -11,7 +11,7 @@ Every seed gives both algorithms the same initial network and game keys (paired)
 verdict compares the area under the curve (mean return over the whole run) and the
 final-window return, paired by seed.
 
-The curves of full runs shipped with rlcore (``assets/deep/curves.json`` for fig6.7,
+The curves of full runs shipped with rlcore (``rlcore/data/deep/curves.json`` for fig6.7,
 ``curves-fig6.8.json`` for fig6.8) are read-only data: a full run (``quick=False``) writes its
 own, small, to the user's cache (:func:`results_dir`, with its checkpoints; ``reproduce --out``
 writes it where the user says), never into the checkout or the package.  The app's Deep traces
@@ -34,7 +34,7 @@ from ..errors import InputError
 from ..files import cache_dir, cache_root, write_atomic
 from . import Study, register_study
 
-DATA_DIR = Path(__file__).resolve().parents[2] / "assets" / "deep"
+DATA_DIR = Path(__file__).resolve().parents[1] / "data" / "deep"   # package data (pyproject.toml)
 FIG6_7_GAMES = ("breakout", "space_invaders")
 FIG6_8_GAMES = ("breakout", "seaquest", "asterix", "freeway")
 COLORS = {"Q(0.95)": "#1f77b4", "QET(0.95)": "#ff7f0e"}
@@ -163,7 +163,7 @@ class StoredRun:
     @property
     def source(self) -> str:
         return (f"your full run ({self.path})" if self.yours else
-                f"the run shipped with rlcore (assets/deep/{self.path.name})")
+                f"the run shipped with rlcore (rlcore/data/deep/{self.path.name})")
 
 
 def load_stored(name: str = STORED) -> StoredRun | None:
