@@ -203,7 +203,7 @@ TINY = {"frames": 300, "seeds": 2, "lrs": (1e-3,), "bin": 100, "window": 1}
 
 def test_a_pickle_planted_in_a_full_studys_cache_runs_nothing(in_tmp):
     folder = ch6_deep.checkpoint_dir("fig6.7-seed0")
-    crafted_pickle(folder / "breakout-q.npz")
+    crafted_pickle(folder / ch6_deep.checkpoint_name("breakout", "q", 1e-3, [0, 1]))
     with pytest.raises(InputError, match="not a checkpoint of this command"):
         ch6_deep._run(False, 0, games=("breakout",), full=TINY)
     assert not (in_tmp / "EXECUTED").exists()
@@ -229,7 +229,7 @@ def test_a_cache_folder_another_user_could_write_is_refused(in_tmp, capsys, monk
 
 
 def test_export_of_a_full_study_settings_file_is_refused_before_any_run(in_tmp, capsys, monkeypatch):
-    crafted_pickle(ch6_deep.checkpoint_dir("fig6.7-seed0") / "breakout-q.npz")
+    crafted_pickle(ch6_deep.checkpoint_dir("fig6.7-seed0") / ch6_deep.checkpoint_name("breakout", "q", 1e-3, [0, 1]))
     monkeypatch.setattr(ch6_deep, "run_curves", lambda *a, **k: pytest.fail("a full study started"))
     (in_tmp / "study.json").write_text(json.dumps({"kind": "rlcore view settings", "version": 1, "page": "studies",
                                                    "env": "four-room",
@@ -257,7 +257,8 @@ def test_a_full_study_writes_only_under_out_and_the_cache(in_tmp, capsys, monkey
     before = {p: p.stat().st_mtime_ns for p in in_tmp.rglob("*")}
     assert main(["reproduce", "fig6.7", "--out", "out"]) == 0, capsys.readouterr().err
     written = sorted(str(p.relative_to(in_tmp)) for p in in_tmp.rglob("*") if p.is_file() and p not in before)
-    assert written == ["cache/rlcore/deep/fig6.7-seed0/breakout-q.npz", "cache/rlcore/deep/fig6.7-seed0/breakout-qet.npz",
+    assert written == ["cache/rlcore/deep/fig6.7-seed0/breakout-q-lr0.001-seeds0-1.npz",
+                       "cache/rlcore/deep/fig6.7-seed0/breakout-qet-lr0.001-seeds0-1.npz",
                        "cache/rlcore/deep/results/curves.json", "out/fig6.7.html", "out/fig6.7.json"]
     assert {p: p.stat().st_mtime_ns for p in checkout if p.exists()} == checkout
     os.chmod(shipped, 0o755)

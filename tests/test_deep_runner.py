@@ -92,7 +92,8 @@ def test_study_run_resumes_from_its_checkpoints(tmp_path, monkeypatch):
     args = (["breakout"], [1e-3], [0, 1], 300, 100, 1)
     fresh = run_curves(*args)
     saved = run_curves(*args, checkpoints=tmp_path / "fig")
-    assert sorted(p.name for p in (tmp_path / "fig").iterdir()) == ["breakout-q.npz", "breakout-qet.npz"]
+    assert sorted(p.name for p in (tmp_path / "fig").iterdir()) == ["breakout-q-lr0.001-seeds0-1.npz",
+                                                                    "breakout-qet-lr0.001-seeds0-1.npz"]
     assert saved == fresh
     # a finished checkpoint is the whole run: nothing is trained again
     monkeypatch.setattr(runner, "run_chunk", lambda *a, **k: pytest.fail("trained again"))

@@ -50,6 +50,9 @@ STORED = "curves.json"      # fig6.7's full run, which the page shows (and fig6.
 STORED_FIG6_8 = "curves-fig6.8.json"
 #: Largest stored-curves file read (the shipped ones are a few kB).
 MAX_STORED_BYTES = 4_000_000
+#: Seeds trained together in one task of a deep study (one vmapped scan): fewer tasks, but
+#: each a worker's for longer; fig6.8's full run is 4 games x 2 algorithms x 2 step sizes x 1 block.
+SEED_BLOCK = 5
 
 
 def _paired(a: np.ndarray, b: np.ndarray) -> dict:
@@ -70,36 +73,74 @@ def results_dir(create: bool = True) -> Path:
     return cache_dir("deep", "results", create=create)
 
 
+def checkpoint_name(game: str, algo: str, lr: float, seeds) -> str:
+    """The checkpoint file of one :func:`deep_run` task in a study's checkpoint folder."""
+    return f"{game}-{algo}-lr{lr:g}-seeds{seeds[0]}-{seeds[-1]}.npz"
+
+
+def deep_run(game: str, algo: str, lr: float, seeds: list[int], frames: int, bin_frames: int,
+             checkpoint: str | None = None, progress=None) -> tuple[np.ndarray, np.ndarray]:
+    """One task of the deep studies' sweep (:func:`rlcore.run_sweep`): ``algo`` on ``game`` at
+    step size ``lr`` for a block of seeds, trained together (rlcore.deep.runner.train, one vmapped
+    scan); per seed and bin, the summed returns and the episode counts (``len(seeds) x bins``).
+    With ``checkpoint`` (a file) it saves as it goes and resumes where a stopped run left off.  A
+    run's numbers do not depend on the other runs trained beside it, so any split into tasks gives
+    the curves of one run of all seeds and step sizes."""
+    require_jax()
+    from ..deep.runner import train
+
+    curves = train(algo_config(algo, game), [lr], seeds, frames, bin_frames=bin_frames, progress=progress,
+                   checkpoint=checkpoint)
+    return curves.returns[:, 0], curves.episodes[:, 0]
+
+
 def run_curves(games, lrs, seeds, frames: int, bin_frames: int, window: int, progress=None,
                checkpoints: Path | None = None) -> dict:
     """Both algorithms on every game: per game, algo and lr the mean curve, its s.e. and paired verdicts.
 
-    With ``checkpoints`` (a folder) every game and algorithm saves its state there as it goes,
-    and a run stopped part way resumes where it stopped (rlcore.deep.runner.train)."""
+    Every game x algorithm x step size x block of :data:`SEED_BLOCK` seeds is one task of
+    :func:`rlcore.run_sweep` (``reproduce --jobs/--dask`` spread them over workers).  With
+    ``checkpoints`` (a folder) each task saves its state there as it goes (:func:`checkpoint_name`),
+    and a run stopped part way resumes where it stopped.  ``progress(fraction)``: only for a
+    sequential run (the app's)."""
     require_jax()
-    from ..deep.runner import train
+    from ..deep.config import check_lrs
+    from ..deep.runner import Curves
+    from ..sweep import run_sweep
 
-    out = {"frames_per_run": frames, "seeds": list(seeds), "lrs": list(lrs), "bin_frames": bin_frames,
+    lrs, seeds = list(check_lrs(lrs)), [int(s) for s in seeds]
+    if not seeds or min(seeds) < 0:
+        raise InputError("Give at least one non-negative seed.")
+    blocks = [seeds[i:i + SEED_BLOCK] for i in range(0, len(seeds), SEED_BLOCK)]
+    keys = [(g, a, k, b) for g in games for a in ("q", "qet") for k in range(len(lrs)) for b in range(len(blocks))]
+    configs = [dict(game=g, algo=a, lr=lrs[k], seeds=blocks[b], frames=frames, bin_frames=bin_frames) for g, a, k, b in keys]
+    if checkpoints is not None:
+        checkpoints.mkdir(parents=True, exist_ok=True)
+        for c in configs:
+            c["checkpoint"] = str(checkpoints / checkpoint_name(c["game"], c["algo"], c["lr"], c["seeds"]))
+    if progress is not None:
+        for i, c in enumerate(configs):
+            c["progress"] = lambda done, total, i=i: progress((i + done / total) / len(configs))
+    runs = dict(zip(keys, run_sweep(deep_run, configs)))
+
+    out = {"frames_per_run": frames, "seeds": seeds, "lrs": lrs, "bin_frames": bin_frames,
            "window": window, "games": {}}
-    jobs = [(g, a) for g in games for a in ("q", "qet")]
-    for i, (game, algo) in enumerate(jobs):
-        cfg = algo_config(algo, game)
-        step = None if progress is None else (lambda done, total, i=i: progress((i + done / total) / len(jobs)))
-        checkpoint = None
-        if checkpoints is not None:
-            checkpoints.mkdir(parents=True, exist_ok=True)
-            checkpoint = checkpoints / f"{game}-{algo}.npz"
-        curves = train(cfg, lrs, seeds, frames, bin_frames=bin_frames, progress=step, checkpoint=checkpoint)
-        per_seed = curves.mean_return(window)                     # S x K x points
-        entry = out["games"].setdefault(game, {"frames": curves.frames(window).tolist(), "algos": {}})
-        with np.errstate(invalid="ignore"):
-            entry["algos"][cfg.label] = {
-                "mean": np.nanmean(per_seed, axis=0).tolist(),
-                "stderr": (np.nanstd(per_seed, axis=0, ddof=1) / np.sqrt(len(seeds))).tolist()
-                if len(seeds) > 1 else np.zeros(per_seed.shape[1:]).tolist(),
-                "auc": np.nanmean(per_seed, axis=2).tolist(),       # S x K: mean return over the run
-                "final": per_seed[:, :, -1].tolist(),              # S x K: the last window
-            }
+    for game in games:
+        for algo in ("q", "qet"):
+            cfg = algo_config(algo, game)
+            parts = [[runs[game, algo, k, b] for b in range(len(blocks))] for k in range(len(lrs))]
+            curves = Curves(*(np.stack([np.concatenate([p[j] for p in row]) for row in parts], axis=1)
+                              for j in (0, 1)), bin_frames)                # S x K x bins
+            per_seed = curves.mean_return(window)                          # S x K x points
+            entry = out["games"].setdefault(game, {"frames": curves.frames(window).tolist(), "algos": {}})
+            with np.errstate(invalid="ignore"):
+                entry["algos"][cfg.label] = {
+                    "mean": np.nanmean(per_seed, axis=0).tolist(),
+                    "stderr": (np.nanstd(per_seed, axis=0, ddof=1) / np.sqrt(len(seeds))).tolist()
+                    if len(seeds) > 1 else np.zeros(per_seed.shape[1:]).tolist(),
+                    "auc": np.nanmean(per_seed, axis=2).tolist(),       # S x K: mean return over the run
+                    "final": per_seed[:, :, -1].tolist(),              # S x K: the last window
+                }
     for game, entry in out["games"].items():
         q, qet = (np.asarray(entry["algos"][k]["auc"], float) for k in ("Q(0.95)", "QET(0.95)"))
         qf, qetf = (np.asarray(entry["algos"][k]["final"], float) for k in ("Q(0.95)", "QET(0.95)"))
