@@ -19,6 +19,7 @@ from __future__ import annotations
 import contextlib
 import contextvars
 import itertools
+import os
 import sys
 from dataclasses import dataclass
 from typing import Any, Callable, Iterable, Iterator
@@ -93,10 +94,15 @@ def _from_dask(err: BaseException) -> bool:
 
 
 def _progress_bar(task: Callable, total: int):
-    """tqdm's bar on stderr (counts, elapsed, ETA), named after the task."""
+    """tqdm's bar on stderr (counts, elapsed, ETA), named after the task, as wide as the terminal
+    (80 x 24 where it gives no size, as a fresh pseudo-terminal does: tqdm would draw nothing)."""
     from tqdm import tqdm
+    try:
+        size = os.get_terminal_size(sys.stderr.fileno())
+    except (OSError, ValueError):
+        size = os.terminal_size((0, 0))
     return tqdm(total=total, desc=getattr(task, "__name__", "sweep"), file=sys.stderr, unit="run",
-                dynamic_ncols=True, mininterval=0.2)
+                ncols=size.columns or 80, nrows=size.lines or 24, mininterval=0.2)
 
 
 def grid(**axes: Iterable) -> list[dict[str, Any]]:

@@ -50,6 +50,7 @@ def run(args):
             raise InputError("The seed must be non-negative.")
         if Path(args.out).exists() and not Path(args.out).is_dir():
             raise InputError(f"--out {args.out} is a file, not a folder.")
+    settings = Workers(jobs=args.jobs, dask=args.dask, progress=not args.quiet and sys.stderr.isatty())
     # Imported here: the studies pull in scipy.stats and scikit-learn, which every other
     # command would otherwise pay for at start-up.
     from ..studies import STUDIES, get_study
@@ -57,7 +58,6 @@ def run(args):
     if args.list:
         return {"studies": [{"id": s.id, "title": s.title} for s in STUDIES.values()]}
     study = get_study(args.id)
-    settings = Workers(jobs=args.jobs, dask=args.dask, progress=not args.quiet and sys.stderr.isatty())
     with workers(settings):
         data = study.run(quick=args.quick, seed=args.seed)
     out = Path(args.out)
