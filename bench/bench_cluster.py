@@ -50,12 +50,12 @@ def dask_cluster(n_workers: int = 2):
     dask = [sys.executable, "-m", "dask"]
     quiet = dict(env=ENV, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     procs = [subprocess.Popen([*dask, "scheduler", "--host", "127.0.0.1", "--port", str(port), "--no-dashboard"], **quiet)]
-    procs += [subprocess.Popen([*dask, "worker", address, "--host", "127.0.0.1", "--nthreads", "1", "--no-dashboard"],
-                               **quiet) for _ in range(n_workers)]
+    procs += [subprocess.Popen([*dask, "worker", address, "--host", "127.0.0.1", "--nthreads", "1", "--no-dashboard",
+                                "--no-nanny"], **quiet) for _ in range(n_workers)]
     try:
         with Client(address, timeout=60) as client:
             client.wait_for_workers(n_workers, timeout=120)
-        yield address
+        yield address, [p.pid for p in procs]
     finally:
         for p in procs:
             p.send_signal(signal.SIGTERM)
@@ -66,14 +66,23 @@ def dask_cluster(n_workers: int = 2):
                 p.kill()
 
 
+def cpu_seconds(pids) -> float:
+    """User + system CPU seconds of running processes (/proc/PID/stat)."""
+    total = 0
+    for pid in pids:
+        fields = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()
+        total += int(fields[11]) + int(fields[12])
+    return total / os.sysconf("SC_CLK_TCK")
+
+
 def load() -> str:
     return "load %.1f" % os.getloadavg()[0]
 
 
-def reproduce(study: str, quick: bool, extra: list[str], out: Path) -> tuple[float, float, str]:
-    """Wall and CPU seconds (this process's children: the CLI, and for --jobs its loky workers that
-    have exited) of one ``rlcore reproduce`` run, and the JSON it wrote."""
-    before = os.times()
+def reproduce(study: str, quick: bool, extra: list[str], out: Path, cluster=()) -> tuple[float, float, str]:
+    """Wall and CPU seconds of one ``rlcore reproduce`` run (the CLI's and its loky workers', which it
+    waits for, and those of the ``cluster`` processes meanwhile), and the JSON it wrote."""
+    before, cluster_before = os.times(), cpu_seconds(cluster)
     start = time.perf_counter()
     proc = subprocess.run([sys.executable, "-m", "rlcore", "reproduce", study, *(["--quick"] if quick else []),
                            "--out", str(out), *extra], env=ENV, cwd=out.parent, capture_output=True, text=True)
@@ -82,7 +91,7 @@ def reproduce(study: str, quick: bool, extra: list[str], out: Path) -> tuple[flo
     if proc.returncode != 0:
         raise SystemExit(f"reproduce {study} {' '.join(extra)} failed: {proc.stderr.strip()}")
     cpu = (after.children_user - before.children_user) + (after.children_system - before.children_system)
-    return wall, cpu, (out / f"{study}.json").read_text()
+    return wall, cpu + cpu_seconds(cluster) - cluster_before, (out / f"{study}.json").read_text()
 
 
 def bench_fig64(quick: bool) -> None:
@@ -91,14 +100,13 @@ def bench_fig64(quick: bool) -> None:
         tmp = Path(tmp)
         rows = [("sequential", *reproduce("fig6.4", quick, [], tmp / "seq"))]
         rows.append(("--jobs 2", *reproduce("fig6.4", quick, ["--jobs", "2"], tmp / "jobs")))
-        with dask_cluster(2) as address:
-            rows.append(("--dask, 2 workers", *reproduce("fig6.4", quick, ["--dask", address], tmp / "dask")))
+        with dask_cluster(2) as (address, pids):
+            rows.append(("--dask, 2 workers", *reproduce("fig6.4", quick, ["--dask", address], tmp / "dask", pids)))
     base = rows[0][1]
     print(f"{label}, as the CLI runs it (start-up included), {load()}:")
     for name, wall, cpu, data in rows:
         same = "same JSON" if data == rows[0][3] else "JSON DIFFERS from sequential"
-        print(f"  {name:<18} {wall:7.1f} s wall  speed-up {base / wall:4.2f}x  ({same})")
-    print(f"  CPU of the sequential run: {rows[0][2]:.1f} s")
+        print(f"  {name:<18} {wall:7.1f} s wall  speed-up {base / wall:4.2f}x  {cpu:7.1f} s CPU  ({same})")
 
 
 def deep_grid(quick: bool, frames: int | None) -> dict:
@@ -123,7 +131,7 @@ def bench_fig68(quick: bool, frames: int | None) -> None:
     for name, settings in (("sequential", Workers()), ("2 processes", Workers(jobs=2)), ("dask, 2 workers", None)):
         start = time.perf_counter()
         if settings is None:
-            with dask_cluster(2) as address, workers(Workers(dask=address)):
+            with dask_cluster(2) as (address, _), workers(Workers(dask=address)):
                 start = time.perf_counter()       # the cluster's start-up is not the study's
                 data = run_curves(*args)
         else:
