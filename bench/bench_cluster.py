@@ -113,7 +113,8 @@ def deep_grid(quick: bool, frames: int | None) -> dict:
     from rlcore.studies.ch6_deep import FIG6_8_GAMES
     if quick:
         return dict(games=FIG6_8_GAMES[:1], lrs=[1e-3], seeds=[0, 1], frames=frames or 500, bin_frames=100, window=1)
-    return dict(games=FIG6_8_GAMES, lrs=[3e-4, 1e-3], seeds=[0, 1], frames=frames or 5_000, bin_frames=500, window=2)
+    # a final window of 3,000 frames: Freeway's episodes last 2,500
+    return dict(games=FIG6_8_GAMES, lrs=[3e-4, 1e-3], seeds=[0, 1], frames=frames or 6_000, bin_frames=1_000, window=3)
 
 
 def bench_fig68(quick: bool, frames: int | None) -> None:
@@ -150,7 +151,7 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--quick", action="store_true", help="tiny settings, a few seconds of work")
     parser.add_argument("--deep", action="store_true", help="also the fig6.8 reduced grid (JAX)")
-    parser.add_argument("--frames", type=int, default=None, help="frames per deep run (default 5000; quick 500)")
+    parser.add_argument("--frames", type=int, default=None, help="frames per deep run (default 6000; quick 500)")
     args = parser.parse_args()
     bench_fig64(args.quick)
     if args.deep:

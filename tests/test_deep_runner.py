@@ -109,3 +109,10 @@ def test_heldout_seeds_rerun_each_game_at_its_chosen_step_size():
     assert held["seeds"] == [2, 3] and held["games"]["breakout"]["lr"] == chosen
     assert {k: held["games"]["breakout"][k] for k in ("auc", "final")} == {k: again[k] for k in ("auc", "final")}
     assert "Held out, seeds 2-3" in summary({**data, "heldout": held})
+
+
+def test_a_game_with_no_episode_ended_in_the_final_window_is_one_clear_error():
+    """Freeway's episodes last 2,500 frames: 300 frames end none, so no step size can be chosen."""
+    from rlcore.studies.ch6_deep import run_curves
+    with pytest.raises(InputError, match="No episode of freeway ended in the last window of 100 frames"):
+        run_curves(["freeway"], [1e-3], [0], 300, 100, 1)

@@ -22,6 +22,7 @@ and say which (:func:`load_stored`).  Needs the deep stack (requirements-deep.tx
 from __future__ import annotations
 
 import json
+import warnings
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -146,7 +147,12 @@ def run_curves(games, lrs, seeds, frames: int, bin_frames: int, window: int, pro
         qf, qetf = (np.asarray(entry["algos"][k]["final"], float) for k in ("Q(0.95)", "QET(0.95)"))
         entry["verdict"] = [{"lr": lr, "auc": _paired(q[:, k], qet[:, k]), "final": _paired(qf[:, k], qetf[:, k])}
                             for k, lr in enumerate(lrs)]
-        best = int(np.nanargmax(np.nanmean(qetf, axis=0)))
+        if not np.isfinite(qetf).any():
+            raise InputError(f"No episode of {game} ended in the last window of {window * bin_frames} frames, so "
+                             "there is no final score to choose a step size by: run more frames or a wider window.")
+        with np.errstate(invalid="ignore"), warnings.catch_warnings():
+            warnings.simplefilter("ignore", RuntimeWarning)            # a step size with no finished episode
+            best = int(np.nanargmax(np.nanmean(qetf, axis=0)))
         entry["best_lr"] = lrs[best]
     return out
 
