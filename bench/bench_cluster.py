@@ -1,10 +1,12 @@
 """Speed-up of a study on more workers: sequential against ``--jobs 2`` against a two-worker Dask cluster.
 
 1. ``rlcore reproduce fig6.4`` (full: 8 m x 2 step-size readings, 30 seeds x 1024 episodes each)
-   run as a user runs it (a subprocess, start-up included) three ways: sequential, ``--jobs 2``
-   and ``--dask`` on a ``dask scheduler`` with two ``dask worker`` processes (one thread each)
-   started here on 127.0.0.1; wall seconds, and the speed-up against sequential (at most 2 on
-   two cores).  The three JSON files must be identical (checked; a difference is printed as such).
+   run as a user runs it (a subprocess, start-up included): sequential, sequential with one BLAS
+   thread (as each worker runs: joblib gives each of N workers 1/N of the cores' threads),
+   ``--jobs 2`` and ``--dask`` on a ``dask scheduler`` with two ``dask worker`` processes (one
+   thread each) started here on 127.0.0.1; wall and CPU seconds (all the processes'), and the
+   speed-up against sequential (at most 2 on two cores).  The JSON files must be identical
+   (checked; a difference is printed as such).
 2. fig6.8 on a reduced grid (``--deep``): the deep study's tasks (game x algorithm x step size x
    seed block) through :func:`rlcore.studies.ch6_deep.run_curves` in this process, sequential,
    on 2 local processes and on the two-worker cluster.  Each process compiles each game's
@@ -79,13 +81,16 @@ def load() -> str:
     return "load %.1f" % os.getloadavg()[0]
 
 
-def reproduce(study: str, quick: bool, extra: list[str], out: Path, cluster=()) -> tuple[float, float, str]:
+ONE_BLAS_THREAD = {name: "1" for name in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS")}
+
+
+def reproduce(study: str, quick: bool, extra: list[str], out: Path, cluster=(), env=None) -> tuple[float, float, str]:
     """Wall and CPU seconds of one ``rlcore reproduce`` run (the CLI's and its loky workers', which it
     waits for, and those of the ``cluster`` processes meanwhile), and the JSON it wrote."""
     before, cluster_before = os.times(), cpu_seconds(cluster)
     start = time.perf_counter()
     proc = subprocess.run([sys.executable, "-m", "rlcore", "reproduce", study, *(["--quick"] if quick else []),
-                           "--out", str(out), *extra], env=ENV, cwd=out.parent, capture_output=True, text=True)
+                           "--out", str(out), *extra], env={**ENV, **(env or {})}, cwd=out.parent, capture_output=True, text=True)
     wall = time.perf_counter() - start
     after = os.times()
     if proc.returncode != 0:
@@ -99,6 +104,8 @@ def bench_fig64(quick: bool) -> None:
     with tempfile.TemporaryDirectory() as tmp:
         tmp = Path(tmp)
         rows = [("sequential", *reproduce("fig6.4", quick, [], tmp / "seq"))]
+        # what one process does with the machine's BLAS threads left at one, as each worker's are
+        rows.append(("sequential, 1 BLAS", *reproduce("fig6.4", quick, [], tmp / "seq1", env=ONE_BLAS_THREAD)))
         rows.append(("--jobs 2", *reproduce("fig6.4", quick, ["--jobs", "2"], tmp / "jobs")))
         with dask_cluster(2) as (address, pids):
             rows.append(("--dask, 2 workers", *reproduce("fig6.4", quick, ["--dask", address], tmp / "dask", pids)))
@@ -106,7 +113,7 @@ def bench_fig64(quick: bool) -> None:
     print(f"{label}, as the CLI runs it (start-up included), {load()}:")
     for name, wall, cpu, data in rows:
         same = "same JSON" if data == rows[0][3] else "JSON DIFFERS from sequential"
-        print(f"  {name:<18} {wall:7.1f} s wall  speed-up {base / wall:4.2f}x  {cpu:7.1f} s CPU  ({same})")
+        print(f"  {name:<19} {wall:7.1f} s wall  speed-up {base / wall:4.2f}x  {cpu:7.1f} s CPU  ({same})")
 
 
 def deep_grid(quick: bool, frames: int | None) -> dict:
