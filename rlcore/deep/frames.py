@@ -3,7 +3,7 @@
 The Deep traces page shows what the agent sees: the frame after :data:`RANDOM_ACTIONS`
 random actions from each game's start (seed 0).  Computing it imports JAX and compiles
 the game's step (seconds per game), so the frames are computed once by
-:func:`compute_first_frame` and shipped in ``assets/deep/first-frames.json``
+:func:`compute_first_frame` and shipped in ``rlcore/data/deep/first-frames.json`` (package data)
 (:func:`write_first_frames`; ``python -m rlcore.deep.frames`` rewrites the file).
 ``tests/test_deep_frames.py`` recomputes them with JAX and compares.
 """
@@ -19,7 +19,7 @@ from ..errors import InputError
 from ..files import write_atomic
 from .config import GAME_NAMES
 
-FRAMES_FILE = Path(__file__).resolve().parents[2] / "assets" / "deep" / "first-frames.json"
+FRAMES_FILE = Path(__file__).resolve().parents[1] / "data" / "deep" / "first-frames.json"
 #: Random actions taken from the start before the frame is taken (a few objects have moved by then).
 RANDOM_ACTIONS = 12
 
