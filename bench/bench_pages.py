@@ -147,7 +147,7 @@ def main() -> None:
                     # until the animation shows this maze, its rows and its walls (the open world's chart,
                     # wall-less, is there meanwhile)
                     page.wait_for_function("(rows) => [...document.querySelectorAll('.js-plotly-plot')].some(el =>"
-                                           " (el.layout.sliders || []).length && el._fullData.some(t =>"
+                                           " ((el.layout.meta || {}).player) && el._fullData.some(t =>"
                                            " t.name === 'value' && t.z.length === rows) && el._fullData.some(t =>"
                                            " t.name === 'walls' && Array.from(t.z).some(r => Array.from(r)"
                                            ".some(v => v === 1))))", arg=grid_rows(env), timeout=180_000,

@@ -57,9 +57,9 @@ def test_clicking_a_cell_shows_its_expected_trace(server):
         page.goto(server, timeout=60_000)
         open_page(page, "Credit assignment")
         page.get_by_text("The expected trace of a state").wait_for(timeout=60_000)
-        page.wait_for_function("() => document.querySelectorAll('.js-plotly-plot').length >= 3", timeout=60_000)
+        learned = page.locator(".js-plotly-plot", has=page.locator(".gtitle", has_text="learned z("))
+        learned.wait_for(timeout=60_000)
         page.wait_for_timeout(1000)
-        learned = page.locator(".js-plotly-plot").nth(1)   # after the animation: learned z(s)
         area = learned.locator(".nsewdrag").first.bounding_box()
         # The open world's top-left cell, state (0,0), where every episode starts.
         page.mouse.click(area["x"] + area["width"] * 0.05, area["y"] + area["height"] * 0.05)

@@ -388,7 +388,10 @@ def test_every_line_colour_reads_on_the_light_and_the_dark_themes_backgrounds():
     import json
     from pathlib import Path
 
-    themes = json.loads((Path(__file__).parent.parent / "assets" / "streamlit_plotly_theme.json").read_text())
+    theme_file = Path(__file__).parent.parent / "assets" / "streamlit_plotly_theme.json"
+    if not theme_file.exists():      # the app's file: a checkout has it, the installed package (.ci/package-check) not
+        pytest.skip("the app's Streamlit theme (assets/) is not beside the tests")
+    themes = json.loads(theme_file.read_text())
     backgrounds = {base: themes[base]["layout"]["plot_bgcolor"] for base in ("light", "dark")}
     for colour in {*plots.PALETTE, *plots.METHOD_COLOURS.values()}:
         for base, background in backgrounds.items():
