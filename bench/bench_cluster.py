@@ -125,10 +125,12 @@ def deep_grid(quick: bool, frames: int | None) -> dict:
 
 
 def bench_fig68(quick: bool, frames: int | None) -> None:
+    from rlcore.deep.config import INSTALL_HINT, require_jax
+    from rlcore.errors import InputError
     try:
-        import jax  # noqa: F401
-    except ImportError:
-        print("fig6.8 reduced grid: skipped, the deep stack is not installed (pip install -r requirements-deep.txt)")
+        require_jax()
+    except InputError:
+        print(f"fig6.8 reduced grid: skipped, the deep stack is not installed ({INSTALL_HINT})")
         return
     from rlcore.studies.ch6_deep import run_curves
     from rlcore.sweep import Workers, workers
