@@ -16,6 +16,29 @@ ROOT = Path(__file__).resolve().parent.parent
 CHROMIUM_FLAGS = ["--headless", "--no-sandbox", "--disable-gpu", "--disable-background-networking"]
 
 
+def free_port_run(n: int, tries: int = 50) -> int:
+    """A port p with p, p+1, ..., p+n-1 all free on 127.0.0.1 (a proxy and its replicas: deploy/serve.sh);
+    RuntimeError after ``tries`` draws without one."""
+    for _ in range(tries):
+        with socket.socket() as s:
+            s.bind(("127.0.0.1", 0))
+            base = s.getsockname()[1]
+        if base + n > 65535:
+            continue
+        socks = []
+        try:
+            for k in range(n):
+                socks.append(socket.socket())
+                socks[-1].bind(("127.0.0.1", base + k))
+            return base
+        except OSError:
+            continue
+        finally:
+            for s in socks:
+                s.close()
+    raise RuntimeError(f"no run of {n} free ports on 127.0.0.1 in {tries} tries")
+
+
 @contextmanager
 def app_server(timeout: float = 60.0, folder: Path = ROOT, flags: tuple[str, ...] = ()):
     """Start ``streamlit run app.py`` (the real entry point, so pages run under its view-state

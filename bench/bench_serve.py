@@ -23,7 +23,6 @@ import argparse
 import os
 import shutil
 import signal
-import socket
 import statistics
 import subprocess
 import sys
@@ -35,7 +34,7 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
-from bench._app_server import CHROMIUM_FLAGS  # noqa: E402
+from bench._app_server import CHROMIUM_FLAGS, free_port_run  # noqa: E402
 
 TICK = os.sysconf("SC_CLK_TCK")
 PRESETS = ("two-room-small", "two-room", "obstacle-room", "four-room", "difficult-rooms")
@@ -53,31 +52,11 @@ def cpu_seconds(pid: int) -> float:
     return (int(fields[11]) + int(fields[12])) / TICK          # utime + stime (fields 14, 15 of stat)
 
 
-def _free_run(n: int) -> int:
-    while True:
-        with socket.socket() as s:
-            s.bind(("127.0.0.1", 0))
-            base = s.getsockname()[1]
-        if base + n > 65535:
-            continue
-        socks = []
-        try:
-            for k in range(n):
-                socks.append(socket.socket())
-                socks[-1].bind(("127.0.0.1", base + k))
-            return base
-        except OSError:
-            continue
-        finally:
-            for s in socks:
-                s.close()
-
-
 @contextmanager
 def served(n: int):
     """``deploy/serve.sh n`` on free ports; yields the proxy's URL and the replicas' pids."""
     run = Path(tempfile.mkdtemp(prefix="bench-serve-"))
-    port = _free_run(n + 1)
+    port = free_port_run(n + 1)
     proc = subprocess.Popen(["bash", str(ROOT / "deploy" / "serve.sh"), str(n)], cwd=ROOT, start_new_session=True,
                             env=dict(os.environ, PORT=str(port), PYTHON=sys.executable, RUN_DIR=str(run)),
                             stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)

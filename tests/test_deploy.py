@@ -10,7 +10,6 @@ replica again.  The JavaScript comes gzip-compressed.
 import os
 import shutil
 import signal
-import socket
 import subprocess
 import sys
 import time
@@ -19,6 +18,7 @@ from pathlib import Path
 
 import pytest
 
+from bench._app_server import free_port_run
 from tests.test_browser import CHROMIUM, FLAGS
 from tests.test_browser_sessions import expected_mse
 
@@ -31,24 +31,10 @@ VIEWS = [("two-room-small", "pvf", 3), ("two-room", "random", 4), ("obstacle-roo
 
 def _free_ports(n: int) -> int:
     """A port p with p, p+1, ..., p+n-1 all free on 127.0.0.1."""
-    for _ in range(50):
-        with socket.socket() as s:
-            s.bind(("127.0.0.1", 0))
-            base = s.getsockname()[1]
-        if base + n > 65535:
-            continue
-        try:
-            socks = []
-            for k in range(n):
-                socks.append(socket.socket())
-                socks[-1].bind(("127.0.0.1", base + k))
-            return base
-        except OSError:
-            continue
-        finally:
-            for s in socks:
-                s.close()
-    pytest.fail("no free run of ports")
+    try:
+        return free_port_run(n)
+    except RuntimeError as err:
+        pytest.fail(str(err))
 
 
 @pytest.fixture(scope="module")
