@@ -27,41 +27,12 @@ from rlcore.credit.engine import seed_generators  # noqa: E402
 from rlcore.credit.learners import STEP_SIZES  # noqa: E402
 from rlcore.environments import multichain_mdp  # noqa: E402
 from rlcore.studies.credit import EXPONENTS, LAMBDAS  # noqa: E402
+from _lean_credit import lean_loop  # noqa: E402
 
 MS = (1, 2, 4, 8, 16, 32, 64, 128)
 SEEDS = list(range(10))
 EPISODES = 1024
 QUICK_MS, QUICK_SEEDS, QUICK_EPISODES = (1, 2), [0, 1], 16
-
-
-def lean_per_weight(n_states: int, streams, seed_index: int, lam: float, d: float, expected: bool) -> tuple:
-    """(wall, CPU) seconds for one run of tabular TD / ET with per-weight alpha_i = n(i)^-d and beta = n(S_t)^-d."""
-    s_, r_, g_, s2_, first = (getattr(streams, k)[seed_index].tolist()
-                              for k in ("s", "r", "discount", "s_next", "first"))
-    V, e = np.zeros(n_states), np.zeros(n_states)
-    n = [0] * n_states
-    alpha = np.ones(n_states)
-    theta = np.zeros((n_states, n_states)) if expected else None
-    gamma_prev = 0.0
-    start, cpu = time.perf_counter(), time.process_time()
-    for t in range(len(s_)):
-        s, s2 = s_[t], s2_[t]
-        if first[t]:
-            gamma_prev = 0.0
-        n[s] += 1
-        step = n[s] ** -d
-        alpha[s] = step
-        delta = r_[t] + g_[t] * V[s2] - V[s]
-        e *= lam * gamma_prev
-        e[s] += 1.0
-        if expected:
-            z = theta[s]
-            z += step * (e - z)
-            V += delta * (alpha * z)
-        else:
-            V += delta * (alpha * e)
-        gamma_prev = g_[t]
-    return time.perf_counter() - start, time.process_time() - cpu
 
 
 def main():
@@ -87,7 +58,7 @@ def main():
     for m in MS:
         mdp = multichain_mdp(m, 4)
         for expected in (False, True):
-            measured += lean_per_weight(mdp.n_states, streams[m], 0, 0.9, 0.8, expected)
+            measured += lean_loop(mdp.n_states, streams[m], 0, 0.9, 0.8, expected, per_weight=True)[:2]
     total = measured * n_runs / 2
     print(f"  lean hand-written per-weight loop: measured {2 * len(MS)} runs in {measured[0]:.2f} s wall, "
           f"{measured[1]:.2f} s CPU; extrapolated to {len(MS) * n_runs} runs: {total[0]:.1f} s wall, "
