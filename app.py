@@ -4,11 +4,17 @@ Every run: restore the view state (and, on a session's first run, read the link)
 the sidebar environment picker, run the page, then mirror the view in the URL.
 """
 
+import sys
+
 import streamlit as st
 
 from appkit import ui, widgets
 from rlcore import InputError, svg_map
 
+# While a session's script runs, the server's event loop (static files, websockets) waits for the
+# GIL: at Python's default 5 ms switch interval a new tab's 50-odd JavaScript chunks took 0.2-0.5 s each
+# while its own page ran (or another session's); at 0.5 ms about half as long (bench/bench_startup.py --chromium).
+sys.setswitchinterval(0.0005)
 st.set_page_config(page_title="Data-efficient RL, explored", page_icon=":material/explore:", layout="wide")
 
 

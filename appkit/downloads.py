@@ -1,7 +1,8 @@
 """A figure with its export menu: PNG and SVG for slides, its data as CSV, the view's settings.
 
 Pages call :func:`chart` instead of ``st.plotly_chart`` (it draws with
-:func:`appkit.chart.plotly_chart`).  Under the figure, a compact "Export" popover offers:
+:func:`appkit.chart.plotly_chart`).  Under the figure, a compact "Export" popover (filled only while
+open, :func:`export_menu`) offers:
 
 * PNG / SVG at a slide's size (1600 x 900, or twice as sharp), drawn by plotly.js in the
   system's Chromium (:func:`rlcore.figure_files.figure_image`), laid out for a slide: 20 px
@@ -132,6 +133,15 @@ def _open_uploaded_page() -> None:
         st.switch_page(f"pages/{page}.py")
 
 
+def export_menu(label: str, key: str):
+    """The popover of an export menu, which the page fills only while it is open.
+
+    A closed menu's buttons and upload would be a dozen elements a chart for every run to send and
+    every new tab to build (a third of a page's elements with four charts); opening it reruns the
+    page, from its caches, and draws them."""
+    return st.popover(label, icon=":material/download:", key=f"_export_{key}", on_change="rerun")
+
+
 def chart(fig, key: str, data: dict | None = None, page: str | None = None, **plotly_chart_kwargs):
     """:func:`appkit.chart.plotly_chart` (``fig``, ``key`` and its ``on_select``, ``selection_mode``,
     ``config``, ``width``) with an export menu under it; returns its value.
@@ -147,7 +157,10 @@ def chart(fig, key: str, data: dict | None = None, page: str | None = None, **pl
     if ui.lecture_mode():
         return event
     page = page or page_of(key)
-    with st.popover("Export", icon=":material/download:", key=f"_export_{key}"):
+    menu = export_menu("Export", key)
+    if not menu.open:
+        return event
+    with menu:
         size = st.radio("Size", list(SIZES), horizontal=True, key=f"_export_size_{key}",
                         help="The figure is redrawn at a slide's size (16:9); SVG is vector.")
         scale = SIZES[size]
@@ -186,8 +199,11 @@ def animation_exports(frames, mdp: rlcore.FiniteMDP, maze, fps: float, key: str)
 
     if ui.lecture_mode():
         return
+    menu = export_menu("Export animation", key)
+    if not menu.open:
+        return
     labels = figure_files.animation_labels(frames)
-    with st.popover("Export animation", icon=":material/download:", key=f"_export_{key}"):
+    with menu:
         gif, mp4, csv_col = st.columns(3)
         for column, fmt, mime in ((gif, "gif", "image/gif"), (mp4, "mp4", "video/mp4")):
             column.download_button(

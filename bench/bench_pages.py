@@ -27,6 +27,7 @@ ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
 import rlcore  # noqa: E402
+from appkit.ui import CHART_CODE_KEY  # noqa: E402
 from _app_server import app_server, launch_chromium  # noqa: E402
 
 DRAWN_12 = "\n".join(["############"] + ["#..........#"] * 4 + ["#....##....#"] + ["#..........#"] * 4
@@ -35,8 +36,8 @@ ENVS = [n for n, p in rlcore.PRESETS.items() if p.maze is not None] + ["drawn 12
 #: Each page: its title in the sidebar and how many figures it draws.
 #: The landing page's title, and a reader's pause on it before the first click.
 ABOUT_TITLE, READING_SECONDS = "Data-efficient reinforcement learning, explored", 2.0
-PAGES = {"maze": ("Maze & values", 2), "editor": ("Maze editor", 1), "representations": ("Representations", 3),
-         "control": ("Control (GRPI)", 1), "credit": ("Credit assignment", 1), "tour": ("Guided tour", 0)}
+PAGES = {"maze": ("Maze & values", 2), "editor": ("Maze editor", 2), "representations": ("Representations", 4),
+         "control": ("Control (GRPI)", 1), "credit": ("Credit assignment", 4), "tour": ("Guided tour", 0)}
 
 
 def env_link(env: str, page: str = "") -> str:
@@ -50,9 +51,10 @@ def grid_rows(env: str) -> int:
 
 
 def idle(page, start: float, figures: int) -> float:
-    """Seconds since ``start`` until ``figures`` plotly charts are drawn and the app is idle."""
+    """Seconds since ``start`` until ``figures`` plotly charts are drawn and the app is idle
+    (the out-of-sight chart that loads plotly.js, ``ui.load_chart_code``, is not one of them)."""
     page.wait_for_function(f"() => [...document.querySelectorAll('.js-plotly-plot')]"
-                           f".filter(e => e._fullData).length >= {figures} || "
+                           f".filter(e => e._fullData && !e.closest('.st-key-{CHART_CODE_KEY}')).length >= {figures} || "
                            "document.querySelector('[data-testid=stException], [data-testid=stAlertContentError]')",
                            timeout=180_000)
     time.sleep(0.15)                      # the status widget appears a moment after a click

@@ -46,8 +46,8 @@ from rlcore.commands import COMMANDS  # noqa: E402
 from _lean_credit import lean_loop  # noqa: E402
 
 PAGES = ("maze", "editor", "representations", "control", "credit", "studies", "deep", "tour")
-#: Plotly charts each page draws on its first visit (Chromium waits for them).
-FIGURES = {"maze": 2, "editor": 1, "representations": 3, "control": 1, "credit": 1, "studies": 0, "deep": 2,
+#: Plotly charts each page draws on its first visit, all of them (Chromium waits for them).
+FIGURES = {"maze": 2, "editor": 2, "representations": 4, "control": 1, "credit": 4, "studies": 0, "deep": 2,
            "tour": 0, "bare": 1}
 BARE_PAGE = '''import numpy as np
 import plotly.graph_objects as go

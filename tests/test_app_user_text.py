@@ -22,6 +22,8 @@ def maze_page() -> AppTest:
     at.run()
     at.switch_page("pages/maze.py")
     at.run()
+    at.session_state["_export_maze_random"] = True        # open the first map's export menu
+    at.run()
     assert not at.exception
     return at
 

@@ -165,7 +165,14 @@ def test_the_apps_export_menu_offers_the_links_qr_code_and_a_caption_naming_meth
     at.switch_page("pages/representations.py")
     at.run()
     assert not at.exception
+    # A closed menu is empty (its buttons would be a dozen elements a chart for every run to send);
+    # opening it reruns the page and fills it.
+    assert not at.get("download_button") and not at.get("file_uploader")
+    at.session_state["_export_repr_chart_fit_0_1"] = True
+    at.run()
+    assert not at.exception
     qr = [e for e in at.get("download_button") if e.proto.id.endswith("_export_qr_repr_chart_fit_0_1")]
     assert len(qr) == 1 and qr[0].proto.label.startswith("QR code")
+    assert len(at.get("file_uploader")) == 1            # the open menu's upload, the only one drawn
     shown = dict(at.session_state[widgets.SHOWN])           # what the settings line (the slide's caption) lists
     assert shown["Representation"] == "Proto-value functions" and "10" in shown.values(), shown
