@@ -151,6 +151,41 @@ def view_data(view: "views.View", choice: EnvChoice, settings: dict, **options):
         show_error(err)
 
 
+#: The views' figures drawn lately, shared by every session (:func:`view_figures`).
+_FIGURES = cache.ByteLRU("appkit.ui.view_figures", 128 * cache.MB)
+cache.CACHES[_FIGURES.name] = _FIGURES
+
+
+def _frozen(value):
+    """``value`` as a hashable key part: containers as tuples, arrays by their bytes."""
+    if isinstance(value, dict):
+        return tuple(sorted((k, _frozen(v)) for k, v in value.items()))
+    if isinstance(value, (list, tuple)):
+        return tuple(_frozen(v) for v in value)
+    if isinstance(value, (set, frozenset)):
+        return tuple(sorted(value))
+    if isinstance(value, np.ndarray):
+        return value.shape, value.dtype.str, value.tobytes()
+    if isinstance(value, np.generic):
+        return value.item()
+    hash(value)                       # a value with no key form fails here, never a wrong hit
+    return value
+
+
+def view_figures(view: "views.View", choice: EnvChoice, env, settings: dict, data: dict, *args, **kwargs) -> dict:
+    """``figures(env, settings, data, *args, **kwargs)`` of ``view``'s pipeline, from the app's cache when
+    the view drew them before on ``choice`` (whose environment ``env`` is) with the same settings, parts of
+    data and arguments.
+
+    The data need not be in the key: a page's data is its view's ``compute`` on the same environment
+    and settings (:func:`view_data`), so the same key is the same data and the same figures.  A hit
+    skips plotly's figure building, most of a cached rerun's time on the server (0.05-0.1 s on the
+    Credit page) and of a new tab's run.  Shared by every session: read-only (a chart serialises a
+    figure, an export copies it)."""
+    key = (view.path, choice, _frozen(settings), tuple(sorted(data)), _frozen(args), _frozen(kwargs))
+    return _FIGURES.get_or_compute(key, lambda: views.pipeline(view.path).figures(env, settings, data, *args, **kwargs))
+
+
 def session_settings(view: "views.View") -> dict:
     """Every setting of ``view`` in this session, as a link or a settings file holds them: its declared
     settings (their defaults where not set) and its methods' (``ctl_pvf_dim``, ...)."""

@@ -50,11 +50,12 @@ def grid_rows(env: str) -> int:
     return 12 if env == "drawn 12x12" else rlcore.load_env(env).grid_shape[0]
 
 
-def idle(page, start: float, figures: int) -> float:
-    """Seconds since ``start`` until ``figures`` plotly charts are drawn and the app is idle
-    (the out-of-sight chart that loads plotly.js, ``ui.load_chart_code``, is not one of them)."""
+def idle(page, start: float, figures: int, loader: bool = False) -> float:
+    """Seconds since ``start`` until ``figures`` plotly charts are drawn and the app is idle; the
+    out-of-sight chart that loads plotly.js (``ui.load_chart_code``) counts only with ``loader``."""
+    shown = "" if loader else f" && !e.closest('.st-key-{CHART_CODE_KEY}')"
     page.wait_for_function(f"() => [...document.querySelectorAll('.js-plotly-plot')]"
-                           f".filter(e => e._fullData && !e.closest('.st-key-{CHART_CODE_KEY}')).length >= {figures} || "
+                           f".filter(e => e._fullData{shown}).length >= {figures} || "
                            "document.querySelector('[data-testid=stException], [data-testid=stAlertContentError]')",
                            timeout=180_000)
     time.sleep(0.15)                      # the status widget appears a moment after a click
@@ -133,7 +134,7 @@ def main() -> None:
             page.wait_for_function("() => [...document.querySelectorAll('[data-testid=stImage] img')]"
                                    ".some(i => i.complete && i.naturalWidth > 0)", timeout=180_000)
             about = time.time() - start
-            charts = idle(page, start, 1)         # the hidden chart (ui.load_chart_code): plotly.js ready
+            charts = idle(page, start, 1, loader=True)   # the hidden chart (ui.load_chart_code): plotly.js ready
             time.sleep(READING_SECONDS)
             opened = open_page(page, "Maze & values", 2)
             print(f"{'(tab opened)':16s} {env:16s} {about:6.2f}s          (About's text {text:.2f} s, its map "

@@ -212,6 +212,72 @@ def chromium_visits(runs: int, pages: tuple[str, ...], bare_dir: Path) -> None:
         browser.close()
 
 
+#: One radio of each page's declared settings (rlcore.views), moved to ``choice`` and back: the first
+#: move computes, the return and the next move are cached interactions.  A third entry names the
+#: popover the radio is in.
+INTERACTIONS = {"maze": ("maze_value_scale", "linear"), "editor": ("edit_policy", "optimal"),
+                "representations": ("repr_value_scale", "linear"),
+                "control": ("ctl_lspi_start", "zero", "More settings"),
+                "credit": ("cr_view", "one frame per episode (its end)")}
+#: Installed in each page: the time of the document's last change (a rerun's deltas, a chart's redraw).
+LAST_CHANGE = """window.__lastChange = performance.now();
+new MutationObserver(() => { window.__lastChange = performance.now(); })
+  .observe(document, {subtree: true, childList: true, attributes: true, characterData: true});"""
+
+
+def settled(page, quiet: float = 0.4) -> float:
+    """``performance.now()`` of the page's last change once nothing has changed for ``quiet`` seconds and
+    the app is idle."""
+    while True:
+        time.sleep(0.05)
+        since = page.evaluate("performance.now() - window.__lastChange")
+        if since > quiet * 1000 and not page.locator("[data-testid=stStatusWidget]").count():
+            return page.evaluate("window.__lastChange")
+
+
+def chromium_interactions(pages: tuple[str, ...]) -> None:
+    """Each page's radio of INTERACTIONS moved and moved back, twice, in one tab: the seconds from the
+    click to the page's last change (its rerun's elements and redrawn charts), the first move computed,
+    the others answered from the caches."""
+    from playwright.sync_api import sync_playwright
+
+    from _app_server import app_server, launch_chromium
+    from bench_pages import idle
+
+    from rlcore import views
+
+    print("interactions in Chromium (a radio moved and back, twice; click to the page's last change):")
+    with sync_playwright() as pw, app_server() as app_url:
+        browser = launch_chromium(pw)
+        for name in pages:
+            if name not in INTERACTIONS:
+                continue
+            key, choice, *popover = INTERACTIONS[name]
+            setting = views.VIEWS[name].setting(key)
+            context = browser.new_context(viewport={"width": 1280, "height": 900})
+            page = context.new_page()
+            page.add_init_script(LAST_CHANGE)
+            page.goto(f"{app_url}/{name}", timeout=180_000)
+            idle(page, time.time(), FIGURES[name])
+            settled(page)
+            times = []
+            for value in (choice, setting.default, choice, setting.default):
+                option = page.locator(f".st-key-{key} label").filter(has_text=str(value)).first
+                if popover and not option.is_visible():
+                    page.get_by_role("button", name=popover[0]).click()
+                    option.wait_for()
+                    settled(page)
+                clicked = page.evaluate("performance.now()")
+                option.click()
+                time.sleep(0.2)                      # the rerun starts
+                times.append((settled(page) - clicked) / 1000)
+            context.close()
+            cached = times[1:]
+            print(f"  {name:16s} {key} = {choice!r}: first {times[0]:.2f} s, cached {', '.join(f'{t:.2f}' for t in cached)} s"
+                  f" (max {max(cached):.2f}; target 0.3)")
+        browser.close()
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     parser.add_argument("--runs", type=int, default=5, help="runs per measurement (default 5; quick 2)")
@@ -231,6 +297,7 @@ def main() -> None:
         if args.chromium and not args.quick:
             sys.path.insert(0, str(ROOT / "bench"))
             chromium_visits(runs, tuple(args.pages), bare_dir)
+            chromium_interactions(tuple(args.pages))
     print("deep step against its bound: bench/bench_deep_bound.py")
 
 

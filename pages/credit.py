@@ -114,7 +114,7 @@ def open_world_view() -> None:
     if st.session_state.get("cr_state") not in cells:
         st.session_state["cr_state"] = cells[-1]
     data.update(ui.view_data(CREDIT, choice, credit_view.inputs(ui.session_settings(CREDIT), "trace")))
-    figures = credit_view.figures((mdp, maze), ui.session_settings(CREDIT), data)
+    figures = ui.view_figures(CREDIT, choice, (mdp, maze), ui.session_settings(CREDIT), data)
 
     frames = credit_view.shown_frames(settings, data)
     maps, panel = st.columns([5, 2])
@@ -141,7 +141,7 @@ def open_world_view() -> None:
     with panel:
         with st.spinner(f"The error panel: the three learners on {error_curves.ERROR_SEEDS} seeds…"):
             errors = ui.view_data(CREDIT, choice, credit_view.inputs(settings, "errors"))["errors"]
-        figures.update(credit_view.figures((mdp, maze), settings, {"errors": errors}))
+        figures.update(ui.view_figures(CREDIT, choice, (mdp, maze), settings, {"errors": errors}))
         if isinstance(errors, str):
             st.info(errors)
         else:
@@ -190,8 +190,9 @@ def multichain_view() -> None:
         widgets.setting(CREDIT, "mc_k")
         widgets.setting(CREDIT, "mc_seeds")
     with st.spinner("Running TD(λ) and ET(λ) on the multi-chain…"):
-        data = ui.view_data(CREDIT, ui.EnvChoice("multichain"), credit_view.inputs(ui.view_settings(CREDIT), "chain"))
-    figures = credit_view.figures((None, None), ui.view_settings(CREDIT), data)
+        chain = ui.EnvChoice("multichain")
+        data = ui.view_data(CREDIT, chain, credit_view.inputs(ui.view_settings(CREDIT), "chain"))
+    figures = ui.view_figures(CREDIT, chain, (None, None), ui.view_settings(CREDIT), data)
     left, right = st.columns(2)
     for col, k in ((left, 0), (right, 1)):
         with col:

@@ -1,6 +1,5 @@
 """Deep traces: online Q(lambda) vs QET(lambda) on MinAtar games (thesis §6.4.4-6.5, Fig 6.7-6.8)."""
 
-import numpy as np
 import streamlit as st
 
 from appkit import downloads, tour_banner, ui

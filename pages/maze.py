@@ -26,7 +26,7 @@ kinds = ui.kinds(choice)
 settings = ui.view_settings(MAZE)
 data = ui.view_data(MAZE, choice, settings)
 # the exact maps only: the live map is drawn by its panel below, which reruns on its own
-figures = maze_view.figures(ui.load(choice), settings, {p: data[p] for p in maze_view.POLICIES})
+figures = ui.view_figures(MAZE, choice, ui.load(choice), settings, {p: data[p] for p in maze_view.POLICIES})
 left, right = st.columns(2)
 for column, policy in ((left, "random"), (right, "optimal")):
     with column:

@@ -84,7 +84,7 @@ V = data["V"]
 shown = repr_view.built(data)
 if compare:
     with true_slot, st.columns([1, 2, 1])[1]:
-        downloads.chart(repr_view.figures(env, settings, data, ["repr_chart_true"])["repr_chart_true"],
+        downloads.chart(ui.view_figures(REPRESENTATIONS, choice, env, settings, data, ["repr_chart_true"])["repr_chart_true"],
                     key="repr_chart_true")
 for item, col, ok in zip(data["shown"], columns, usable):
     with col:
@@ -95,7 +95,8 @@ for item, col, ok in zip(data["shown"], columns, usable):
         st.metric(f"MSE of the least-squares fit ({label(item.spec.method)}, d = {item.spec.dim})",
                   f"{item.fit.mse:.4g}")
         n_maps = 2 if compare else 3
-        maps = repr_view.figures(env, settings, data, [f"repr_chart_fit_{item.k}_{j}" for j in range(n_maps)])
+        maps = ui.view_figures(REPRESENTATIONS, choice, env, settings, data,
+                               [f"repr_chart_fit_{item.k}_{j}" for j in range(n_maps)])
         for j, sub in enumerate(st.columns(n_maps)):
             with sub:
                 downloads.chart(maps[f"repr_chart_fit_{item.k}_{j}"], key=f"repr_chart_fit_{item.k}_{j}")
@@ -185,7 +186,7 @@ def pca_view() -> None:
                         for p in chart.selection(f"repr_pca_pick_{s.k}")["points"] if "customdata" in p})
     scatter_cols = st.columns(len(shown) + (0 if compare else 1))
     drawable = [s for s in shown if s.phi.shape[1] >= 2]
-    figs = repr_view.figures(env, ui.session_settings(REPRESENTATIONS), data, highlight=highlight,
+    figs = ui.view_figures(REPRESENTATIONS, choice, env, ui.session_settings(REPRESENTATIONS), data, highlight=highlight,
                              keys=[f"repr_pca_pick_{s.k}" for s in drawable] + ["repr_chart_pca_map"])
     for col, s in zip(scatter_cols, shown):
         with col:
@@ -201,7 +202,7 @@ def pca_view() -> None:
 
 def gallery_view() -> None:
     """Fig 4.4-style basis functions of each representation, one map per feature."""
-    figs = repr_view.figures(env, settings, data, [f"repr_chart_gallery_{s.k}" for s in shown])
+    figs = ui.view_figures(REPRESENTATIONS, choice, env, settings, data, [f"repr_chart_gallery_{s.k}" for s in shown])
     for s in shown:
         downloads.chart(figs[f"repr_chart_gallery_{s.k}"], key=f"repr_chart_gallery_{s.k}")
     st.caption("Each feature on its own diverging scale: red positive, blue negative, white 0; "

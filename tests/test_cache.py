@@ -109,7 +109,7 @@ def test_every_app_cache_is_byte_bounded_and_the_readme_states_their_total():
                 control_cache.learn,
                 control_cache.rollout_path, control_cache.exact_steps,
                 control_cache.shared_task_features, control_cache.run_tasks]
-    stores = [w.cache for w in wrappers] + [downloads._IMAGES]     # the exports' rendered images
+    stores = [w.cache for w in wrappers] + [downloads._IMAGES, ui._FIGURES]     # rendered images, views' figures
     assert all(isinstance(s, ByteLRU) for s in stores)
     for path in ("appkit/ui.py", "appkit/control_cache.py", "pages/credit.py", "pages/representations.py"):
         assert not re.search(r"st\.cache_(data|resource)\(", (ROOT / path).read_text()), path
@@ -133,3 +133,37 @@ def test_a_feature_cache_keeps_real_feature_matrices_within_its_bytes():
         phi = store.get_or_compute((choice, spec), lambda: rlcore.compute_features(ui.load(choice)[0], spec))
         assert phi.shape == (104, d) and store.bytes <= store.max_bytes
     assert 0 < len(store) < 39
+
+
+def test_a_views_figures_are_built_once_for_the_same_environment_settings_and_data_parts(monkeypatch):
+    from rlcore import views
+
+    calls = []
+    maze = views.pipeline("maze")
+    build = maze.figures
+
+    def figures(env, settings, data, *args, **kwargs):
+        calls.append((settings, tuple(data), args, kwargs))
+        return build(env, settings, data, *args, **kwargs)
+
+    monkeypatch.setattr(maze, "figures", figures)
+    ui._FIGURES.clear()
+    choice = ui.EnvChoice("two-room-small")
+    env = ui.load(choice)
+    settings = {s.name: s.default for s in views.MAZE.settings if s.widget not in ("tabs", "state")}
+    data = maze.compute(env, settings)
+    parts = {p: data[p] for p in maze.POLICIES}
+    first = ui.view_figures(views.MAZE, choice, env, settings, parts)
+    again = ui.view_figures(views.MAZE, choice, env, dict(settings), dict(parts))
+    assert again is first and len(calls) == 1                      # a hit: the same figures, not rebuilt
+    linear = ui.view_figures(views.MAZE, choice, env, {**settings, "maze_value_scale": "linear"}, parts)
+    assert linear is not first and len(calls) == 2                 # another setting: other colours
+    assert linear["maze_random"].to_json() != first["maze_random"].to_json()
+    ui.view_figures(views.MAZE, choice, env, settings, {"random": parts["random"]})
+    assert len(calls) == 3                                          # other parts of the data: another entry
+    other = ui.EnvChoice("two-room")
+    ui.view_figures(views.MAZE, other, ui.load(other), settings, maze.compute(ui.load(other), settings))
+    assert len(calls) == 4
+    with pytest.raises(TypeError):                                  # no key form: refused, never a wrong hit
+        ui.view_figures(views.MAZE, choice, env, {**settings, "x": object.__new__(type("U", (), {"__hash__": None}))},
+                        parts)
