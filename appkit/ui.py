@@ -186,6 +186,14 @@ def view_figures(view: "views.View", choice: EnvChoice, env, settings: dict, dat
     return _FIGURES.get_or_compute(key, lambda: views.pipeline(view.path).figures(env, settings, data, *args, **kwargs))
 
 
+def cached_figure(build, *args, **kwargs):
+    """``build(*args, **kwargs)``, a figure of a pure function of small arguments (curves, not a
+    view's data), from the same cache as :func:`view_figures`: keyed by the function and its
+    arguments (arrays by their bytes).  Shared by every session: read-only."""
+    key = (f"{build.__module__}.{build.__qualname__}", _frozen(args), _frozen(kwargs))
+    return _FIGURES.get_or_compute(key, lambda: build(*args, **kwargs))
+
+
 def session_settings(view: "views.View") -> dict:
     """Every setting of ``view`` in this session, as a link or a settings file holds them: its declared
     settings (their defaults where not set) and its methods' (``ctl_pvf_dim``, ...)."""

@@ -219,10 +219,12 @@ INTERACTIONS = {"maze": ("maze_value_scale", "linear"), "editor": ("edit_policy"
                 "representations": ("repr_value_scale", "linear"),
                 "control": ("ctl_lspi_start", "zero", "More settings"),
                 "credit": ("cr_view", "one frame per episode (its end)")}
-#: Installed in each page: the time of the document's last change (a rerun's deltas, a chart's redraw).
+#: Installed in each page: the time of the document's last change (a rerun's deltas, a chart's redraw)
+#: and of the last press of a pointer (the user's click, after Playwright's own checks before it).
 LAST_CHANGE = """window.__lastChange = performance.now();
 new MutationObserver(() => { window.__lastChange = performance.now(); })
-  .observe(document, {subtree: true, childList: true, attributes: true, characterData: true});"""
+  .observe(document, {subtree: true, childList: true, attributes: true, characterData: true});
+document.addEventListener("pointerdown", () => { window.__lastPress = performance.now(); }, true);"""
 
 
 def settled(page, quiet: float = 0.4) -> float:
@@ -237,8 +239,8 @@ def settled(page, quiet: float = 0.4) -> float:
 
 def chromium_interactions(pages: tuple[str, ...]) -> None:
     """Each page's radio of INTERACTIONS moved and moved back, twice, in one tab: the seconds from the
-    click to the page's last change (its rerun's elements and redrawn charts), the first move computed,
-    the others answered from the caches."""
+    press on the option to the page's last change (its rerun's elements and redrawn charts), the first
+    move computed, the others answered from the caches."""
     from playwright.sync_api import sync_playwright
 
     from _app_server import app_server, launch_chromium
@@ -246,7 +248,7 @@ def chromium_interactions(pages: tuple[str, ...]) -> None:
 
     from rlcore import views
 
-    print("interactions in Chromium (a radio moved and back, twice; click to the page's last change):")
+    print("interactions in Chromium (a radio moved and back, twice; the press on it to the page's last change):")
     with sync_playwright() as pw, app_server() as app_url:
         browser = launch_chromium(pw)
         for name in pages:
@@ -267,10 +269,9 @@ def chromium_interactions(pages: tuple[str, ...]) -> None:
                     page.get_by_role("button", name=popover[0]).click()
                     option.wait_for()
                     settled(page)
-                clicked = page.evaluate("performance.now()")
                 option.click()
                 time.sleep(0.2)                      # the rerun starts
-                times.append((settled(page) - clicked) / 1000)
+                times.append((settled(page) - page.evaluate("window.__lastPress")) / 1000)
             context.close()
             cached = times[1:]
             print(f"  {name:16s} {key} = {choice!r}: first {times[0]:.2f} s, cached {', '.join(f'{t:.2f}' for t in cached)} s"

@@ -164,7 +164,7 @@ def curve_view() -> None:
     if series:
         colours = {label(name): plots.method_colour(name) for name in chosen}
         current = [(label(s.spec.method), s.spec.dim, s.fit.mse) for s in shown if label(s.spec.method) in series]
-        fig = plots.mse_curves(dims, series, mdp.n_states, colours=colours, current=current)
+        fig = ui.cached_figure(plots.mse_curves, dims, series, mdp.n_states, colours=colours, current=current)
         downloads.chart(fig, key="repr_chart_curve")
         notes = ["Diamonds and dotted lines: the representations and dimensions chosen above."]
         if any(trace.name.endswith(": exact fit") for trace in fig.data):

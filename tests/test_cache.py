@@ -167,3 +167,15 @@ def test_a_views_figures_are_built_once_for_the_same_environment_settings_and_da
     with pytest.raises(TypeError):                                  # no key form: refused, never a wrong hit
         ui.view_figures(views.MAZE, choice, env, {**settings, "x": object.__new__(type("U", (), {"__hash__": None}))},
                         parts)
+
+
+def test_a_cached_figure_is_built_once_per_function_and_arguments():
+    from rlcore import plots
+
+    ui._FIGURES.clear()
+    dims = [1, 2, 4]
+    series = {"PVF": np.array([3.0, 2.0, 1.0])}
+    first = ui.cached_figure(plots.mse_curves, dims, series, 10)
+    assert ui.cached_figure(plots.mse_curves, list(dims), {"PVF": series["PVF"].copy()}, 10) is first
+    other = ui.cached_figure(plots.mse_curves, dims, {"PVF": np.array([3.0, 2.0, 0.5])}, 10)
+    assert other is not first and list(other.data[0].y) == [3.0, 2.0, 0.5]      # arrays keyed by their bytes
