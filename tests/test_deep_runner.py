@@ -116,3 +116,48 @@ def test_a_game_with_no_episode_ended_in_the_final_window_is_one_clear_error():
     from rlcore.studies.ch6_deep import run_curves
     with pytest.raises(InputError, match="No episode of freeway ended in the last window of 100 frames"):
         run_curves(["freeway"], [1e-3], [0], 300, 100, 1)
+
+
+def _nested_bins(cfg, bin_frames, n_bins, lr, carry):
+    """The loop of bins the runner had before: an inner loop of frames inside a loop of bins."""
+    from functools import partial
+
+    def one_bin(c, _):
+        c, (ret, ended) = jax.lax.scan(partial(runner.step, cfg, lr), c, None, length=bin_frames)
+        return c, (ret.sum(), ended.sum())
+    return jax.lax.scan(one_bin, carry, None, length=n_bins)
+
+
+@pytest.mark.parametrize("algo", ["q", "qet"])
+def test_one_loop_of_frames_updates_the_weights_in_place_with_the_nested_loops_numbers(algo):
+    import re
+    from functools import partial
+
+    import jax.numpy as jnp
+
+    cfg = algo_config(algo, "breakout")
+    carry = runner.init_runs(cfg, 2, jnp.arange(2))
+    lrs = jnp.asarray([1e-4, 1e-3], jnp.float32)
+    tuned = runner.run_chunk.lower(cfg, 5, 3, lrs, carry).compile()
+
+    @partial(jax.jit, static_argnums=(0, 1, 2))
+    def nested(cfg, bin_frames, n_bins, lrs, carry):
+        per_lr = jax.vmap(partial(_nested_bins, cfg, bin_frames, n_bins), in_axes=(0, 0))
+        return jax.vmap(per_lr, in_axes=(None, 0))(lrs, carry)
+
+    got, want = jax.tree.leaves(tuned(lrs, carry)), jax.tree.leaves(nested(cfg, 5, 3, lrs, carry))
+    assert len(got) == len(want)
+    for a, b in zip(got, want):                     # bit for bit: the same arithmetic
+        assert a.dtype == b.dtype
+        np.testing.assert_array_equal(np.asarray(a), np.asarray(b))
+    # No copy of the dense layer's weights (or its trace or moments) inside the compiled loop: outside
+    # it (XLA's entry computation) the carry is copied once per chunk.
+    dense = "{},{}]".format(*runner.init_runs(cfg, 1, jnp.arange(1)).learner.params["torso"]["dense_w"].shape[-2:])
+    computation, copies = None, []
+    for line in tuned.as_text().splitlines():
+        head = re.match(r"^(?:ENTRY )?%([\w.\-]+) .*\{$", line)
+        computation = head.group(1) if head else computation
+        if f"{dense}{{" in line and " copy(" in line and not line.lstrip().startswith("ROOT"):
+            copies.append((computation, line.strip()[:80]))
+    entry = re.search(r"^ENTRY %([\w.\-]+) ", tuned.as_text(), re.M).group(1)
+    assert [c for c in copies if c[0] != entry] == [], copies

@@ -95,13 +95,22 @@ def step(cfg: DeepConfig, lr, carry: Carry, _=None):
 
 
 def _run_bins(cfg: DeepConfig, bin_frames: int, n_bins: int, lr, carry: Carry):
-    def one_bin(c, _):
-        c, (ret, ended) = jax.lax.scan(partial(step, cfg, lr), c, None, length=bin_frames)
-        return c, (ret.sum(), ended.sum())
-    return jax.lax.scan(one_bin, carry, None, length=n_bins)
+    """``n_bins * bin_frames`` frames as one loop, each bin's returns and episodes summed after it.
+
+    One loop, not a loop of bins: XLA updates the weights of a single loop in place (with
+    :data:`LOOP_OPTIONS`), where the inner loop of two nested ones copied them every step."""
+    carry, (ret, ended) = jax.lax.scan(partial(step, cfg, lr), carry, None, length=n_bins * bin_frames)
+    return carry, (ret.reshape(n_bins, bin_frames).sum(axis=1), ended.reshape(n_bins, bin_frames).sum(axis=1))
 
 
-@partial(jax.jit, static_argnums=(0, 1, 2))
+#: XLA's options for the training loop.  Region-based copy insertion lets the while loop update the
+#: dense layer's weights in place, where the default inserted a copy of them every step (10.5 MB per
+#: 10-seed step of 84; bench/bench_deep_bound.py: Q(lambda) 0.46 -> 0.68 of its bound).  The same
+#: arithmetic, so the same numbers (tests/test_deep_runner.py).
+LOOP_OPTIONS = {"xla_cpu_copy_insertion_use_region_analysis": True}
+
+
+@partial(jax.jit, static_argnums=(0, 1, 2), compiler_options=LOOP_OPTIONS)
 def run_chunk(cfg: DeepConfig, bin_frames: int, n_bins: int, lrs, carry: Carry):
     """``n_bins`` bins for every seed (axis 0) and step size (axis 1) of ``carry``."""
     per_lr = jax.vmap(partial(_run_bins, cfg, bin_frames, n_bins), in_axes=(0, 0))
