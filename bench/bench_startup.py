@@ -14,7 +14,10 @@
 5. ``--chromium``: each page's first visit in a fresh Chromium context (no HTTP or code cache),
    opened on its link, until its figures are drawn and the app is idle, against a bare Streamlit
    app's page in a fresh context; the server warm (a first visit before), median of runs.
-6. The deep step against its bound: ``bench/bench_deep_bound.py`` prints it (its own run).
+6. ``--chromium`` also: each page's cached interactions (a declared radio moved and back, from the press
+   to the page's last change; target 0.3 s).
+7. The deep step against its bound: ``bench/bench_deep_bound.py --rounds RUNS``, run as its own process
+   (it pins its cores) at the end; without the optional deep stack it says so.
 
 Ratios, not seconds, are the figures: on this shared 2-core machine absolute times move with the
 load (printed at the start).
@@ -299,7 +302,11 @@ def main() -> None:
             sys.path.insert(0, str(ROOT / "bench"))
             chromium_visits(runs, tuple(args.pages), bare_dir)
             chromium_interactions(tuple(args.pages))
-    print("deep step against its bound: bench/bench_deep_bound.py")
+    if args.quick:          # its own quick check is a test of its own (tests/test_bench_quick.py)
+        print("deep step against its bound: bench/bench_deep_bound.py")
+    else:
+        print("deep step against its bound (bench/bench_deep_bound.py):", flush=True)
+        subprocess.run([sys.executable, str(ROOT / "bench" / "bench_deep_bound.py"), "--rounds", str(runs)], check=True)
 
 
 if __name__ == "__main__":
