@@ -13,6 +13,7 @@ import json
 import math
 import re
 import threading
+import types
 from dataclasses import dataclass, replace
 from urllib.parse import urlencode
 
@@ -172,7 +173,8 @@ def _frozen(value):
     return value
 
 
-def view_figures(view: "views.View", choice: EnvChoice, env, settings: dict, data: dict, *args, **kwargs) -> dict:
+def view_figures(view: "views.View", choice: EnvChoice, env, settings: dict, data: dict, *args,
+                 **kwargs) -> types.MappingProxyType:
     """``figures(env, settings, data, *args, **kwargs)`` of ``view``'s pipeline, from the app's cache when
     the view drew them before on ``choice`` (whose environment ``env`` is) with the same settings, parts of
     data and arguments.
@@ -180,10 +182,13 @@ def view_figures(view: "views.View", choice: EnvChoice, env, settings: dict, dat
     The data need not be in the key: a page's data is its view's ``compute`` on the same environment
     and settings (:func:`view_data`), so the same key is the same data and the same figures.  A hit
     skips plotly's figure building, most of a cached rerun's time on the server (0.05-0.1 s on the
-    Credit page) and of a new tab's run.  Shared by every session: read-only (a chart serialises a
-    figure, an export copies it)."""
+    Credit page) and of a new tab's run.  Shared by every session, so read-only: a read-only mapping
+    (a page that combines two calls makes a dict of its own), whose figures a chart serialises and an
+    export copies."""
     key = (view.path, choice, _frozen(settings), tuple(sorted(data)), _frozen(args), _frozen(kwargs))
-    return _FIGURES.get_or_compute(key, lambda: views.pipeline(view.path).figures(env, settings, data, *args, **kwargs))
+    figures = _FIGURES.get_or_compute(key, lambda: views.pipeline(view.path).figures(env, settings, data, *args,
+                                                                                      **kwargs))
+    return types.MappingProxyType(figures)      # the cached dict itself is every session's
 
 
 def cached_figure(build, *args, **kwargs):

@@ -277,7 +277,8 @@ def chromium_interactions(pages: tuple[str, ...]) -> None:
                 times.append((settled(page) - page.evaluate("window.__lastPress")) / 1000)
             context.close()
             cached = times[1:]
-            print(f"  {name:16s} {key} = {choice!r}: first {times[0]:.2f} s, cached {', '.join(f'{t:.2f}' for t in cached)} s"
+            shown = ", ".join(f"{t:.2f}" for t in cached)
+            print(f"  {name:16s} {key} = {choice!r}: first {times[0]:.2f} s, cached {shown} s"
                   f" (max {max(cached):.2f}; target 0.3)")
         browser.close()
 

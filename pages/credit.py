@@ -114,7 +114,7 @@ def open_world_view() -> None:
     if st.session_state.get("cr_state") not in cells:
         st.session_state["cr_state"] = cells[-1]
     data.update(ui.view_data(CREDIT, choice, credit_view.inputs(ui.session_settings(CREDIT), "trace")))
-    figures = ui.view_figures(CREDIT, choice, (mdp, maze), ui.session_settings(CREDIT), data)
+    figures = dict(ui.view_figures(CREDIT, choice, (mdp, maze), ui.session_settings(CREDIT), data))
 
     frames = credit_view.shown_frames(settings, data)
     maps, panel = st.columns([5, 2])

@@ -84,8 +84,8 @@ V = data["V"]
 shown = repr_view.built(data)
 if compare:
     with true_slot, st.columns([1, 2, 1])[1]:
-        downloads.chart(ui.view_figures(REPRESENTATIONS, choice, env, settings, data, ["repr_chart_true"])["repr_chart_true"],
-                    key="repr_chart_true")
+        true_map = ui.view_figures(REPRESENTATIONS, choice, env, settings, data, ["repr_chart_true"])["repr_chart_true"]
+        downloads.chart(true_map, key="repr_chart_true")
 for item, col, ok in zip(data["shown"], columns, usable):
     with col:
         if isinstance(item, repr_view.Refused):
@@ -186,8 +186,8 @@ def pca_view() -> None:
                         for p in chart.selection(f"repr_pca_pick_{s.k}")["points"] if "customdata" in p})
     scatter_cols = st.columns(len(shown) + (0 if compare else 1))
     drawable = [s for s in shown if s.phi.shape[1] >= 2]
-    figs = ui.view_figures(REPRESENTATIONS, choice, env, ui.session_settings(REPRESENTATIONS), data, highlight=highlight,
-                             keys=[f"repr_pca_pick_{s.k}" for s in drawable] + ["repr_chart_pca_map"])
+    figs = ui.view_figures(REPRESENTATIONS, choice, env, ui.session_settings(REPRESENTATIONS), data,
+                           highlight=highlight, keys=[f"repr_pca_pick_{s.k}" for s in drawable] + ["repr_chart_pca_map"])
     for col, s in zip(scatter_cols, shown):
         with col:
             if s not in drawable:

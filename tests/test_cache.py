@@ -155,9 +155,11 @@ def test_a_views_figures_are_built_once_for_the_same_environment_settings_and_da
     parts = {p: data[p] for p in maze.POLICIES}
     first = ui.view_figures(views.MAZE, choice, env, settings, parts)
     again = ui.view_figures(views.MAZE, choice, env, dict(settings), dict(parts))
-    assert again is first and len(calls) == 1                      # a hit: the same figures, not rebuilt
+    assert again["maze_random"] is first["maze_random"] and len(calls) == 1    # a hit: the same figures
+    with pytest.raises(TypeError):                                  # every session's: read-only
+        first["maze_random"] = None
     linear = ui.view_figures(views.MAZE, choice, env, {**settings, "maze_value_scale": "linear"}, parts)
-    assert linear is not first and len(calls) == 2                 # another setting: other colours
+    assert linear["maze_random"] is not first["maze_random"] and len(calls) == 2   # another setting, other colours
     assert linear["maze_random"].to_json() != first["maze_random"].to_json()
     ui.view_figures(views.MAZE, choice, env, settings, {"random": parts["random"]})
     assert len(calls) == 3                                          # other parts of the data: another entry
