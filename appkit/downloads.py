@@ -156,10 +156,10 @@ def chart(fig, key: str, data: dict | None = None, page: str | None = None, **pl
     event = plotly_chart(fig, key=key, **plotly_chart_kwargs)
     if ui.lecture_mode():
         return event
-    page = page or page_of(key)
     menu = export_menu("Export", key)
     if not menu.open:
         return event
+    page = page or page_of(key)
     with menu:
         size = st.radio("Size", list(SIZES), horizontal=True, key=f"_export_size_{key}",
                         help="The figure is redrawn at a slide's size (16:9); SVG is vector.")

@@ -47,11 +47,12 @@ sys.path.insert(0, str(ROOT))
 
 from rlcore.commands import COMMANDS  # noqa: E402
 from _lean_credit import lean_loop  # noqa: E402
+from bench_pages import PAGES as SIDEBAR_PAGES, idle, problems  # noqa: E402
 
 PAGES = ("maze", "editor", "representations", "control", "credit", "studies", "deep", "tour")
-#: Plotly charts each page draws on its first visit, all of them (Chromium waits for them).
-FIGURES = {"maze": 2, "editor": 2, "representations": 4, "control": 1, "credit": 4, "studies": 0, "deep": 2,
-           "tour": 0, "bare": 1}
+#: Plotly charts each page draws on its first visit, all of them (Chromium waits for them): bench_pages'
+#: counts, and those of the pages it does not open.
+FIGURES = {**{name: charts for name, (_, charts) in SIDEBAR_PAGES.items()}, "studies": 0, "deep": 2, "bare": 1}
 BARE_PAGE = '''import numpy as np
 import plotly.graph_objects as go
 import streamlit as st
@@ -181,7 +182,6 @@ def chromium_visits(runs: int, pages: tuple[str, ...], bare_dir: Path) -> None:
     from playwright.sync_api import sync_playwright
 
     from _app_server import app_server, launch_chromium
-    from bench_pages import idle, problems
 
     def visit(browser, url: str, figures: int) -> tuple[float, str]:
         context = browser.new_context(viewport={"width": 1280, "height": 720})
@@ -247,7 +247,6 @@ def chromium_interactions(pages: tuple[str, ...]) -> None:
     from playwright.sync_api import sync_playwright
 
     from _app_server import app_server, launch_chromium
-    from bench_pages import idle
 
     from rlcore import views
 
@@ -300,7 +299,6 @@ def main() -> None:
         (bare_dir / "app.py").write_text(BARE_PAGE)
         first_runs(1 if args.quick else runs, ("deep",) if args.quick else tuple(args.pages), bare_dir / "app.py")
         if args.chromium and not args.quick:
-            sys.path.insert(0, str(ROOT / "bench"))
             chromium_visits(runs, tuple(args.pages), bare_dir)
             chromium_interactions(tuple(args.pages))
     if args.quick:          # its own quick check is a test of its own (tests/test_bench_quick.py)

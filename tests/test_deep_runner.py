@@ -152,7 +152,7 @@ def test_one_loop_of_frames_updates_the_weights_in_place_with_the_nested_loops_n
         np.testing.assert_array_equal(np.asarray(a), np.asarray(b))
     # No copy of the dense layer's weights (or its trace or moments) inside the compiled loop: outside
     # it (XLA's entry computation) the carry is copied once per chunk.
-    dense = "{},{}]".format(*runner.init_runs(cfg, 1, jnp.arange(1)).learner.params["torso"]["dense_w"].shape[-2:])
+    dense = "{},{}]".format(*carry.learner.params["torso"]["dense_w"].shape[-2:])
     computation, copies = None, []
     for line in tuned.as_text().splitlines():
         head = re.match(r"^(?:ENTRY )?%([\w.\-]+) .*\{$", line)
